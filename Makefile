@@ -1,0 +1,56 @@
+# Ontogeny: `make demo` (the main job) and `make test` (every test). Run `make help` for the rest.
+#
+# Everything Python lives in .venv (made by `make setup` from the machine's python3, pinned
+# versions from pyproject.toml). C builds against the MuJoCo the mujoco wheel ships; its
+# paths are read from the venv, never hard-coded.
+
+PYTHON  ?= python3
+VENV    := .venv
+PY      := $(VENV)/bin/python
+BUILD   := build
+CC      ?= cc
+CFLAGS  ?= -O2 -g
+WARN    := -std=c99 -Wall -Wextra -Werror -pedantic
+STAMP   := $(VENV)/.ontogeny-installed
+
+# Read lazily (=), after setup has made the venv.
+MJ_CFLAGS = $(shell $(PY) -m hierarchies.mujoco_build --cflags)
+MJ_LIBS   = $(shell $(PY) -m hierarchies.mujoco_build --libs)
+MODEL     := hierarchies/models/humanoid27.xml
+
+.PHONY: help setup demo test test-c test-py clean
+
+help:
+	@echo "make demo   set up, then run the main job and say what it did"
+	@echo "make test   every test: the C tests, then pytest"
+	@echo "make setup  .venv with pinned dependencies (idempotent; other targets call it)"
+	@echo "make clean  remove build/ (keeps .venv)"
+
+setup: $(STAMP)
+
+$(STAMP): pyproject.toml
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check --upgrade "pip>=23"
+	$(PY) -m pip install --quiet --disable-pip-version-check -e ".[dev]"
+	@touch $@
+	@echo "setup: .venv ready ($$($(PY) -c 'import mujoco,casadi,neat;print("mujoco",mujoco.__version__,"casadi",casadi.__version__)'))"
+
+$(BUILD)/tests/test_model_c: tests/c/test_model_c.c $(STAMP)
+	@mkdir -p $(dir $@)
+	$(CC) $(WARN) $(CFLAGS) $(MJ_CFLAGS) $< -o $@ $(MJ_LIBS) -lm
+
+test-c: $(BUILD)/tests/test_model_c
+	$(BUILD)/tests/test_model_c $(MODEL)
+
+test-py: setup
+	$(PY) -m pytest -q
+
+test: test-c test-py
+
+demo: setup
+	@echo "== demo: the humanoid (training, codegen and the harness land with their issues) =="
+	$(VENV)/bin/ontogeny model-info
+	@echo "demo: printed the model table above; next steps: train / codegen / harness (see README)"
+
+clean:
+	rm -rf $(BUILD)

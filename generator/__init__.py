@@ -1,0 +1,1 @@
+"""Ontogeny's code generator: controller.json to allocation-free C through CasADi."""
