@@ -18,11 +18,12 @@ MJ_CFLAGS = $(shell $(PY) -m hierarchies.mujoco_build --cflags)
 MJ_LIBS   = $(shell $(PY) -m hierarchies.mujoco_build --libs)
 MODEL     := hierarchies/models/humanoid27.xml
 
-.PHONY: help setup demo test test-c test-py clean
+.PHONY: help setup lib demo test test-c test-py clean
 
 help:
 	@echo "make demo   set up, then run the main job and say what it did"
 	@echo "make test   every test: the C tests, then pytest"
+	@echo "make lib    build/libontogeny.so, the C runtime the trainer calls"
 	@echo "make setup  .venv with pinned dependencies (idempotent; other targets call it)"
 	@echo "make clean  remove build/ (keeps .venv)"
 
@@ -35,6 +36,19 @@ $(STAMP): pyproject.toml
 	@touch $@
 	@echo "setup: .venv ready ($$($(PY) -c 'import mujoco,casadi,neat;print("mujoco",mujoco.__version__,"casadi",casadi.__version__)'))"
 
+# The C runtime, as the shared library the Python binding loads (no compile at import time).
+RT_SRC  := $(wildcard runtime_c/*.c)
+RT_HDR  := $(wildcard runtime_c/*.h)
+RT_LIB  := $(BUILD)/libontogeny.so
+# -ffp-contract=off: no fused multiply-adds, so C and Python agree to the last bit.
+RT_FLAGS = $(WARN) $(CFLAGS) -ffp-contract=off -fPIC $(MJ_CFLAGS)
+
+$(RT_LIB): $(RT_SRC) $(RT_HDR) $(STAMP)
+	@mkdir -p $(dir $@)
+	$(CC) $(RT_FLAGS) -shared $(RT_SRC) -o $@ $(MJ_LIBS) -lm
+
+lib: $(RT_LIB)
+
 $(BUILD)/tests/test_model_c: tests/c/test_model_c.c $(STAMP)
 	@mkdir -p $(dir $@)
 	$(CC) $(WARN) $(CFLAGS) $(MJ_CFLAGS) $< -o $@ $(MJ_LIBS) -lm
@@ -42,7 +56,7 @@ $(BUILD)/tests/test_model_c: tests/c/test_model_c.c $(STAMP)
 test-c: $(BUILD)/tests/test_model_c
 	$(BUILD)/tests/test_model_c $(MODEL)
 
-test-py: setup
+test-py: setup lib
 	$(PY) -m pytest -q
 
 test: test-c test-py

@@ -1,0 +1,62 @@
+/* ont_character: the MuJoCo adapter. Finds the humanoid's parts in an mjModel once, then fills
+ * the controller's input vector and the per-frame measurements from mjData.
+ *
+ * Requires of a model: a free root body named "pelvis", one hinge-driving motor per
+ * controlled DoF (actuator order is output order), sites "foot_r", "foot_l" (sole centres)
+ * and "hand_r", geoms "humerus_r" and "thorax", and a keyframe "rest".
+ */
+#ifndef ONT_CHARACTER_H
+#define ONT_CHARACTER_H
+
+#include <mujoco/mujoco.h>
+
+#include "ont_control.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define ONT_MAX_DOF 64
+
+typedef struct ont_character_ {
+  int ndof;                    /* actuated hinges, in actuator order */
+  int qpos[ONT_MAX_DOF];       /* qpos address of each */
+  int dof[ONT_MAX_DOF];        /* qvel address of each */
+  double lo[ONT_MAX_DOF];      /* joint range */
+  double hi[ONT_MAX_DOF];
+  double rest[ONT_MAX_DOF];    /* angle in the rest keyframe */
+  int root_body;               /* pelvis */
+  int foot_site[2];            /* right, left */
+  int hand_site;               /* right hand */
+  int humerus_geom, thorax_geom;
+  int rest_key;
+  double standing_com_height;  /* COM height standing in the rest pose, soles on the floor */
+  double rest_hand[3];         /* right hand in the heading frame of the rest pose */
+} ont_character;
+
+/* What the objectives need from one frame. Positions in the heading frame are relative to
+ * the pelvis; heights are world z. */
+typedef struct ont_frame_ {
+  double theta[ONT_MAX_DOF];   /* joint angles, actuator order */
+  double com_offset[2];        /* COM minus midpoint of the feet, heading frame, m */
+  double com_height_error;     /* COM height minus standing_com_height, m */
+  double foot_height[2];       /* sole heights, right and left, m */
+  double feet_apart;           /* horizontal distance between the soles, m */
+  double hand[3];              /* right hand, heading frame relative to the pelvis, m */
+  double arm_penetration;      /* how deep humerus_r is inside the thorax, m (0 if apart) */
+} ont_frame;
+
+/* Find the parts; 0 on success, else -1 with a message naming what is missing. */
+int ont_character_init(ont_character* c, const mjModel* m, char* error, int error_sz);
+
+/* Measure a frame. d must have positions computed (mj_step1 or mj_forward). */
+void ont_character_measure(const ont_character* c, const mjModel* m, mjData* d, ont_frame* f);
+
+/* Fill the input vector. d must have positions and velocities computed; calls mj_subtreeVel. */
+void ont_character_inputs(const ont_character* c, const mjModel* m, mjData* d, double reach,
+                          double in[ONT_NINPUT]);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* ONT_CHARACTER_H */

@@ -1,0 +1,5 @@
+#include "ont_control.h"
+
+const char* const ont_input_names[ONT_NINPUT] = {
+    "com_forward", "com_left", "vel_forward", "vel_left", "com_height", "reach", "bias",
+};

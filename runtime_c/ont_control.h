@@ -1,0 +1,62 @@
+/* ont_control: the controller's I/O contract and the PD law, engine-agnostic.
+ *
+ * Inputs (ONT_NINPUT, Figure 4.3 of the thesis): the balance sensors, the reach-control
+ * input and the bias. The balance sensors are the centre of mass relative to a balanced
+ * target, expressed in the pelvis heading frame (x forward, y left, z up) and scaled so
+ * that a standing character sees values of order one:
+ *   com_forward, com_left   COM minus the midpoint of the feet, in ground plane, / 0.1 m
+ *   vel_forward, vel_left   COM velocity in the ground plane, / 0.5 m/s
+ *   com_height              COM height minus its standing height, / 0.1 m
+ *   reach                   the reaching state machine: 0 rest, 1 reach
+ *   bias                    always 1.0
+ * Outputs: one target angle per actuated DoF. A network output s in [0,1] maps onto the
+ * joint's range with s = 0.5 at the rest angle (piecewise linear, lo at 0, hi at 1), so that
+ * a new network with small weights starts near the rest pose, in the middle of the sigmoid.
+ *
+ * PD (Eq. 3.2) with a zero target velocity: tau = kp (theta_d - theta) - kv dtheta,
+ * clamped to +-tau_max. A non-finite operand gives zero torque, never a full-torque command.
+ */
+#ifndef ONT_CONTROL_H
+#define ONT_CONTROL_H
+
+#include <math.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+enum {
+  ONT_IN_COM_FORWARD = 0,
+  ONT_IN_COM_LEFT,
+  ONT_IN_VEL_FORWARD,
+  ONT_IN_VEL_LEFT,
+  ONT_IN_COM_HEIGHT,
+  ONT_IN_REACH,
+  ONT_IN_BIAS,
+  ONT_NINPUT
+};
+
+#define ONT_SCALE_COM 0.1    /* m: COM offset and height error per unit input */
+#define ONT_SCALE_VEL 0.5    /* m/s: COM velocity per unit input */
+#define ONT_TAU_MAX 200.0    /* Nm: the clamp of section 3.3.3 */
+
+extern const char* const ont_input_names[ONT_NINPUT];
+
+/* Network output s in [0,1] -> target angle in [lo,hi], rest angle at s = 0.5. */
+static inline double ont_output_to_angle(double s, double lo, double rest, double hi) {
+  double u = 2.0 * s - 1.0;
+  return rest + u * (u >= 0.0 ? hi - rest : rest - lo);
+}
+
+/* Eq. 3.2 for one DoF, clamped; zero torque when any operand is not finite. */
+static inline double ont_pd(double kp, double kv, double theta_d, double theta, double dtheta,
+                            double tau_max) {
+  double tau = kp * (theta_d - theta) - kv * dtheta;
+  if (!isfinite(tau)) return 0.0;
+  return tau > tau_max ? tau_max : (tau < -tau_max ? -tau_max : tau);
+}
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* ONT_CONTROL_H */

@@ -1,0 +1,95 @@
+#include "ont_sim.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+
+#include <mujoco/mjbatch.h>
+
+ont_sim* ont_sim_load(const char* xml, int passive_springs, char* error, int error_sz) {
+  char mjerr[1000] = "";
+  mjModel* m = mj_loadXML(xml, NULL, mjerr, sizeof(mjerr));
+  if (!m) {
+    if (error) snprintf(error, (size_t)error_sz, "%s: %s", xml, mjerr);
+    return NULL;
+  }
+  if (passive_springs)
+    for (mjtSize j = 0; j < m->njnt; j++)
+      if (m->jnt_type[j] == mjJNT_HINGE) m->jnt_stiffness[j] = ONT_PASSIVE_SPRING;
+  ont_sim* sim = (ont_sim*)calloc(1, sizeof(ont_sim));
+  if (!sim) {
+    mj_deleteModel(m);
+    if (error) snprintf(error, (size_t)error_sz, "out of memory");
+    return NULL;
+  }
+  sim->model = m;
+  char cerr[500] = "";
+  if (ont_character_init(&sim->character, m, cerr, sizeof(cerr)) != 0) {
+    if (error) snprintf(error, (size_t)error_sz, "%s: %s", xml, cerr);
+    ont_sim_free(sim);
+    return NULL;
+  }
+  return sim;
+}
+
+void ont_sim_free(ont_sim* sim) {
+  if (!sim) return;
+  mj_deleteModel(sim->model);
+  free(sim);
+}
+
+const ont_character* ont_sim_character(const ont_sim* sim) { return &sim->character; }
+double ont_sim_timestep(const ont_sim* sim) { return sim->model->opt.timestep; }
+
+typedef struct job_ {
+  const ont_sim* sim;
+  const ont_task* task;
+  const ont_net* nets;
+  const uint32_t* masks;
+  ont_result* out;
+} job;
+
+static void run_one(const mjModel* m, mjData* d, int i, void* arg) {
+  const job* j = (const job*)arg;
+  ont_episode_run(&j->sim->character, m, d, &j->nets[i], j->masks[i], j->task, &j->out[i]);
+}
+
+int ont_sim_evaluate(ont_sim* sim, const ont_task* task, int nnet, const ont_net* nets,
+                     const uint32_t* masks, int nthread, ont_result* out, char* error,
+                     int error_sz) {
+  if (ont_task_check(task, &sim->character, error, error_sz) != 0) return -1;
+  if (nnet <= 0) return 0;
+  mjBatchConfig config;
+  mjb_defaultConfig(&config);
+  config.nthread = nthread;
+  config.persistent = 0;
+  mjBatch* b = mjb_makeBatch(sim->model, nnet, &config, error, error_sz);
+  if (!b) return -1;
+  job j = {sim, task, nets, masks, out};
+  mjb_apply(b, NULL, nnet, run_one, &j, 0);
+  mjb_deleteBatch(b);
+  return 0;
+}
+
+int ont_sim_episode_state(ont_sim* sim, const ont_task* task, const ont_net* net, uint32_t mask,
+                          ont_result* out, double* qpos, double* qvel, char* error, int error_sz) {
+  if (ont_task_check(task, &sim->character, error, error_sz) != 0) return -1;
+  mjData* d = mj_makeData(sim->model);
+  if (!d) {
+    if (error) snprintf(error, (size_t)error_sz, "could not allocate mjData");
+    return -1;
+  }
+  ont_episode_run(&sim->character, sim->model, d, net, mask, task, out);
+  for (mjtSize i = 0; i < sim->model->nq; i++) qpos[i] = d->qpos[i];
+  for (mjtSize i = 0; i < sim->model->nv; i++) qvel[i] = d->qvel[i];
+  mj_deleteData(d);
+  return 0;
+}
+
+double ont_api_pd(double kp, double kv, double theta_d, double theta, double dtheta, double tau_max) {
+  return ont_pd(kp, kv, theta_d, theta, dtheta, tau_max);
+}
+double ont_api_output_to_angle(double s, double lo, double rest, double hi) {
+  return ont_output_to_angle(s, lo, rest, hi);
+}
+const char* ont_api_input_name(int i) { return i >= 0 && i < ONT_NINPUT ? ont_input_names[i] : NULL; }
+int ont_api_ninput(void) { return ONT_NINPUT; }

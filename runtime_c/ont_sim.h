@@ -1,0 +1,52 @@
+/* ont_sim: a loaded character and batched episode evaluation on MuJoCo's thread pool.
+ *
+ * ont_sim_evaluate runs one episode per network through mjb_apply (mjbatch.h): each
+ * network's episode starts from mj_resetDataKeyframe and touches only its own result, so a
+ * network's result is bit-identical whatever the thread count and the batch order.
+ * This is the C API the Python binding (hierarchies/runtime.py) calls through ctypes.
+ */
+#ifndef ONT_SIM_H
+#define ONT_SIM_H
+
+#include <stdint.h>
+
+#include "ont_episode.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define ONT_PASSIVE_SPRING 30.0 /* Nm/rad, thesis section 5.2.1 */
+
+typedef struct ont_sim_ {
+  mjModel* model;
+  ont_character character;
+} ont_sim;
+
+/* Load an MJCF file; NULL and a message on failure. */
+ont_sim* ont_sim_load(const char* xml, int passive_springs, char* error, int error_sz);
+void ont_sim_free(ont_sim* sim);
+const ont_character* ont_sim_character(const ont_sim* sim);
+double ont_sim_timestep(const ont_sim* sim);
+
+/* Evaluate nnet networks (masks[i] for network i) on nthread threads (<= 0: one per CPU).
+ * Returns 0, or -1 with a message when the task or the batch is unusable. A malformed
+ * network is not an error: its result has reason ONT_END_BAD_NETWORK and fitness 0. */
+int ont_sim_evaluate(ont_sim* sim, const ont_task* task, int nnet, const ont_net* nets,
+                     const uint32_t* masks, int nthread, ont_result* out, char* error,
+                     int error_sz);
+
+/* Run one episode on the calling thread and copy the final qpos (nq) and qvel (nv) out. */
+int ont_sim_episode_state(ont_sim* sim, const ont_task* task, const ont_net* net, uint32_t mask,
+                          ont_result* out, double* qpos, double* qvel, char* error, int error_sz);
+
+/* Out-of-line copies of the inline contract functions, for bindings and tests. */
+double ont_api_pd(double kp, double kv, double theta_d, double theta, double dtheta, double tau_max);
+double ont_api_output_to_angle(double s, double lo, double rest, double hi);
+const char* ont_api_input_name(int i);
+int ont_api_ninput(void);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* ONT_SIM_H */
