@@ -134,6 +134,8 @@ class ObjectivesStruct(ct.Structure):
     ]
 
 
+STRUCTS = (NetStruct, TaskStruct, ResultStruct, FrameStruct, CharacterStruct, ObjectivesStruct)
+
 _lib = None
 
 
@@ -178,6 +180,8 @@ def lib() -> ct.CDLL:
         L.ont_api_input_name.restype = ct.c_char_p
         L.ont_api_input_name.argtypes = [ct.c_int]
         L.ont_api_ninput.restype = ct.c_int
+        L.ont_api_sizeof.restype = ct.c_int
+        L.ont_api_sizeof.argtypes = [ct.c_int]
         L.ont_objectives_reset.argtypes = [ct.POINTER(ObjectivesStruct), ct.POINTER(TaskStruct), ct.POINTER(ct.c_double)]
         L.ont_objectives_frame.restype = ct.c_int
         L.ont_objectives_frame.argtypes = [ct.POINTER(ObjectivesStruct), ct.POINTER(FrameStruct)]

@@ -93,3 +93,15 @@ double ont_api_output_to_angle(double s, double lo, double rest, double hi) {
 }
 const char* ont_api_input_name(int i) { return i >= 0 && i < ONT_NINPUT ? ont_input_names[i] : NULL; }
 int ont_api_ninput(void) { return ONT_NINPUT; }
+
+int ont_api_sizeof(int which) {
+  switch (which) {
+    case 0: return (int)sizeof(ont_net);
+    case 1: return (int)sizeof(ont_task);
+    case 2: return (int)sizeof(ont_result);
+    case 3: return (int)sizeof(ont_frame);
+    case 4: return (int)sizeof(ont_character);
+    case 5: return (int)sizeof(ont_objectives);
+  }
+  return -1;
+}

@@ -45,6 +45,9 @@ double ont_api_pd(double kp, double kv, double theta_d, double theta, double dth
 double ont_api_output_to_angle(double s, double lo, double rest, double hi);
 const char* ont_api_input_name(int i);
 int ont_api_ninput(void);
+/* sizeof of the structs a binding mirrors: 0 ont_net, 1 ont_task, 2 ont_result, 3 ont_frame,
+ * 4 ont_character, 5 ont_objectives; -1 for another index. */
+int ont_api_sizeof(int which);
 
 #ifdef __cplusplus
 }

@@ -1,0 +1,43 @@
+import random
+
+import pytest
+
+from hierarchies import model, neat_config, network, runtime
+
+
+@pytest.fixture(scope="session")
+def sim():
+    return runtime.Simulator()
+
+
+@pytest.fixture(scope="session")
+def dof_names():
+    return [d.name for d in model.describe(model.load()).dofs]
+
+
+def random_genome(config, rng_seed, mutations=30):
+    """A neat-python genome grown by its own mutation operators (hidden nodes, links, weights)."""
+    from neat.innovation import InnovationTracker
+
+    random.seed(rng_seed)
+    if config.genome_config.innovation_tracker is None:
+        config.genome_config.innovation_tracker = InnovationTracker()
+    genome = config.genome_type(rng_seed)
+    genome.configure_new(config.genome_config)
+    for _ in range(mutations):
+        genome.mutate(config.genome_config)
+    return genome
+
+
+@pytest.fixture(scope="session")
+def growth_config():
+    """A config that grows topology quickly, for random test genomes."""
+    return neat_config.make_config({"DefaultGenome": {
+        "initial_connection": "partial_direct 0.5", "node_add_prob": 0.5, "conn_add_prob": 0.8,
+        "weight_init_stdev": 1.0, "weight_mutate_power": 0.5, "enabled_mutate_rate": 0.05,
+    }})
+
+
+def merged(config, genomes):
+    gc = config.genome_config
+    return network.merge(list(enumerate(genomes)), gc.input_keys, gc.output_keys)
