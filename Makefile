@@ -18,13 +18,14 @@ MJ_CFLAGS = $(shell $(PY) -m hierarchies.mujoco_build --cflags)
 MJ_LIBS   = $(shell $(PY) -m hierarchies.mujoco_build --libs)
 MODEL     := hierarchies/models/humanoid27.xml
 
-.PHONY: help setup lib demo test test-c test-py clean
+.PHONY: help setup lib demo test test-c test-py bench-rollout clean
 
 help:
 	@echo "make demo   set up, then run the main job and say what it did"
 	@echo "make test   every test: the C tests, then pytest"
 	@echo "make lib    build/libontogeny.so, the C runtime the trainer calls"
 	@echo "make setup  .venv with pinned dependencies (idempotent; other targets call it)"
+	@echo "make bench-rollout   C episodes vs plain mj_step vs a Python loop"
 	@echo "make clean  remove build/ (keeps .venv)"
 
 setup: $(STAMP)
@@ -65,6 +66,9 @@ demo: setup
 	@echo "== demo: the humanoid (training, codegen and the harness land with their issues) =="
 	$(VENV)/bin/ontogeny model-info
 	@echo "demo: printed the model table above; next steps: train / codegen / harness (see README)"
+
+bench-rollout: setup lib
+	$(VENV)/bin/ontogeny bench rollout
 
 clean:
 	rm -rf $(BUILD)

@@ -180,6 +180,12 @@ def lib() -> ct.CDLL:
         L.ont_api_input_name.restype = ct.c_char_p
         L.ont_api_input_name.argtypes = [ct.c_int]
         L.ont_api_ninput.restype = ct.c_int
+        L.ont_bench_record.restype = ct.c_int
+        L.ont_bench_record.argtypes = [ct.c_void_p, ct.POINTER(TaskStruct), ct.POINTER(NetStruct),
+                                       ct.POINTER(ct.c_double), ct.POINTER(ResultStruct), ct.c_char_p, ct.c_int]
+        L.ont_bench_replay.restype = ct.c_int
+        L.ont_bench_replay.argtypes = [ct.c_void_p, ct.POINTER(ct.c_double), ct.c_int, ct.c_int, ct.c_int,
+                                       ct.c_char_p, ct.c_int]
         L.ont_api_sizeof.restype = ct.c_int
         L.ont_api_sizeof.argtypes = [ct.c_int]
         L.ont_objectives_reset.argtypes = [ct.POINTER(ObjectivesStruct), ct.POINTER(TaskStruct), ct.POINTER(ct.c_double)]

@@ -157,7 +157,7 @@ static int diverged(const mjModel* m, const mjData* d) {
 }
 
 void ont_episode_run(const ont_character* c, const mjModel* m, mjData* d, const ont_net* net,
-                     uint32_t mask, const ont_task* task, ont_result* out) {
+                     uint32_t mask, const ont_task* task, ont_result* out, double* ctrl_log) {
   ont_objectives o;
   ont_objectives_reset(&o, task, c->rest_hand);
   if (ont_net_check(net, NULL) != ONT_NET_OK || net->ninput != ONT_NINPUT || net->noutput != c->ndof) {
@@ -183,6 +183,8 @@ void ont_episode_run(const ont_character* c, const mjModel* m, mjData* d, const 
       tau[j] = ont_pd(task->kp[j], task->kv[j], target[j], d->qpos[c->qpos[j]], d->qvel[c->dof[j]], task->tau_max);
       d->ctrl[j] = tau[j];
     }
+    if (ctrl_log)
+      for (int j = 0; j < c->ndof; j++) ctrl_log[(long)step * c->ndof + j] = tau[j];
     ont_objectives_torque(&o, tau, c->ndof);
     mj_step2(m, d);
     if (diverged(m, d)) {

@@ -115,9 +115,10 @@ const ont_result* ont_objectives_finish(ont_objectives* o, int reason);
 /* Check a task against a character: 0, or -1 with a message. */
 int ont_task_check(const ont_task* t, const ont_character* c, char* error, int error_sz);
 
-/* Run one episode. d is any mjData of m (it is reset). */
+/* Run one episode. d is any mjData of m (it is reset). ctrl_log, if not NULL, receives the
+ * torques of every physics step (nstep x ndof; rows past an early end are left alone). */
 void ont_episode_run(const ont_character* c, const mjModel* m, mjData* d, const ont_net* net,
-                     uint32_t mask, const ont_task* task, ont_result* out);
+                     uint32_t mask, const ont_task* task, ont_result* out, double* ctrl_log);
 
 #ifdef __cplusplus
 }

@@ -50,7 +50,7 @@ typedef struct job_ {
 
 static void run_one(const mjModel* m, mjData* d, int i, void* arg) {
   const job* j = (const job*)arg;
-  ont_episode_run(&j->sim->character, m, d, &j->nets[i], j->masks[i], j->task, &j->out[i]);
+  ont_episode_run(&j->sim->character, m, d, &j->nets[i], j->masks[i], j->task, &j->out[i], NULL);
 }
 
 int ont_sim_evaluate(ont_sim* sim, const ont_task* task, int nnet, const ont_net* nets,
@@ -78,7 +78,7 @@ int ont_sim_episode_state(ont_sim* sim, const ont_task* task, const ont_net* net
     if (error) snprintf(error, (size_t)error_sz, "could not allocate mjData");
     return -1;
   }
-  ont_episode_run(&sim->character, sim->model, d, net, mask, task, out);
+  ont_episode_run(&sim->character, sim->model, d, net, mask, task, out, NULL);
   for (mjtSize i = 0; i < sim->model->nq; i++) qpos[i] = d->qpos[i];
   for (mjtSize i = 0; i < sim->model->nv; i++) qvel[i] = d->qvel[i];
   mj_deleteData(d);
@@ -104,4 +104,47 @@ int ont_api_sizeof(int which) {
     case 5: return (int)sizeof(ont_objectives);
   }
   return -1;
+}
+
+/* --- benchmark: the same physics without the controller ------------------------------- */
+
+typedef struct replay_ {
+  const ont_sim* sim;
+  const double* ctrl;
+  int nstep;
+} replay;
+
+static void replay_one(const mjModel* m, mjData* d, int i, void* arg) {
+  (void)i;
+  const replay* r = (const replay*)arg;
+  int nu = r->sim->character.ndof;
+  mj_resetDataKeyframe(m, d, r->sim->character.rest_key);
+  for (int step = 0; step < r->nstep; step++) {
+    for (int j = 0; j < nu; j++) d->ctrl[j] = r->ctrl[(long)step * nu + j];
+    mj_step(m, d);
+  }
+}
+
+int ont_bench_record(ont_sim* sim, const ont_task* task, const ont_net* net, double* ctrl_log,
+                     ont_result* out, char* error, int error_sz) {
+  if (ont_task_check(task, &sim->character, error, error_sz) != 0) return -1;
+  mjData* d = mj_makeData(sim->model);
+  if (!d) return -1;
+  ont_episode_run(&sim->character, sim->model, d, net, 0xFFFFFFFFu, task, out, ctrl_log);
+  mj_deleteData(d);
+  return 0;
+}
+
+int ont_bench_replay(ont_sim* sim, const double* ctrl_log, int nstep, int nsim, int nthread,
+                     char* error, int error_sz) {
+  mjBatchConfig config;
+  mjb_defaultConfig(&config);
+  config.nthread = nthread;
+  config.persistent = 0;
+  mjBatch* b = mjb_makeBatch(sim->model, nsim, &config, error, error_sz);
+  if (!b) return -1;
+  replay r = {sim, ctrl_log, nstep};
+  mjb_apply(b, NULL, nsim, replay_one, &r, 0);
+  mjb_deleteBatch(b);
+  return 0;
 }

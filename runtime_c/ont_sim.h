@@ -40,6 +40,13 @@ int ont_sim_evaluate(ont_sim* sim, const ont_task* task, int nnet, const ont_net
 int ont_sim_episode_state(ont_sim* sim, const ont_task* task, const ont_net* net, uint32_t mask,
                           ont_result* out, double* qpos, double* qvel, char* error, int error_sz);
 
+/* Benchmark helpers: record one episode's torques (task->nstep x ndof), then replay them
+ * open loop with plain mj_step on nsim simulations: the same physics, no controller. */
+int ont_bench_record(ont_sim* sim, const ont_task* task, const ont_net* net, double* ctrl_log,
+                     ont_result* out, char* error, int error_sz);
+int ont_bench_replay(ont_sim* sim, const double* ctrl_log, int nstep, int nsim, int nthread,
+                     char* error, int error_sz);
+
 /* Out-of-line copies of the inline contract functions, for bindings and tests. */
 double ont_api_pd(double kp, double kv, double theta_d, double theta, double dtheta, double tau_max);
 double ont_api_output_to_angle(double s, double lo, double rest, double hi);
