@@ -41,3 +41,26 @@ def growth_config():
 def merged(config, genomes):
     gc = config.genome_config
     return network.merge(list(enumerate(genomes)), gc.input_keys, gc.output_keys)
+
+
+def sample_controller(config, seeds=(11, 12, 13), names=("posing", "standing", "reaching")):
+    """A controller.json-ready Controller from random module genomes (no training needed)."""
+    from hierarchies import contract, controller, model
+
+    info = model.describe(model.load())
+    genomes = [random_genome(config, s) for s in seeds]
+    net = merged(config, genomes)
+    modules = [{"name": n, "index": i, "depends_on": list(names[:i])} for i, n in enumerate(names[: len(seeds)])]
+    return controller.build(
+        net, modules, [d.name for d in info.dofs], [d.lo for d in info.dofs],
+        [0.0] * len(info.dofs), [d.hi for d in info.dofs], [contract.default_kp(d.name) for d in info.dofs],
+    )
+
+
+@pytest.fixture
+def sample_controller_path(tmp_path, growth_config):
+    from hierarchies import controller
+
+    path = tmp_path / "controller.json"
+    controller.save(sample_controller(growth_config), path)
+    return path
