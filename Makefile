@@ -18,7 +18,7 @@ MJ_CFLAGS = $(shell $(PY) -m hierarchies.mujoco_build --cflags)
 MJ_LIBS   = $(shell $(PY) -m hierarchies.mujoco_build --libs)
 MODEL     := hierarchies/models/humanoid27.xml
 
-.PHONY: help setup lib demo test test-c test-py bench-rollout clean
+.PHONY: help setup lib demo test test-c test-py bench-rollout bench-controller clean
 
 help:
 	@echo "make demo   set up, then run the main job and say what it did"
@@ -26,6 +26,7 @@ help:
 	@echo "make lib    build/libontogeny.so, the C runtime the trainer calls"
 	@echo "make setup  .venv with pinned dependencies (idempotent; other targets call it)"
 	@echo "make bench-rollout   C episodes vs plain mj_step vs a Python loop"
+	@echo "make bench-controller   generated C vs the interpreter vs neat-python, control steps/s"
 	@echo "make clean  remove build/ (keeps .venv)"
 
 setup: $(STAMP)
@@ -69,6 +70,11 @@ demo: setup
 
 bench-rollout: setup lib
 	$(VENV)/bin/ontogeny bench rollout
+
+# The generated controller (ontogeny codegen) against runtime_c's interpreter and neat-python;
+# compiles its own C in a temporary folder, needs no build/ library.
+bench-controller: setup
+	$(VENV)/bin/ontogeny bench controller
 
 clean:
 	rm -rf $(BUILD)

@@ -82,7 +82,7 @@ def python_episode(m, data, ffn, t: task.Task, info: model.ModelInfo, sim: runti
             _ = (r[2], l[2], math.hypot(r[0] - l[0], r[1] - l[1]))
             mujoco.mj_geomDistance(m, data, arm, thorax, 0.05, None)
             s = ffn.activate(x)
-            target = [contract.output_to_angle(s[j], sim.lo[j], sim.rest[j], sim.hi[j]) for j in range(len(s))]
+            target = [contract.output_to_angle(s[j], sim.lo[j], sim.hi[j]) for j in range(len(s))]
         qpos, qvel, ctrl = data.qpos, data.qvel, data.ctrl
         for j in range(len(target)):
             tau = contract.pd(kp[j], kv[j], target[j], qpos[qadr[j]], qvel[vadr[j]])

@@ -22,10 +22,9 @@ def sigmoid(x: float) -> float:
     return 1.0 / (1.0 + math.exp(-z))
 
 
-def output_to_angle(s: float, lo: float, rest: float, hi: float) -> float:
-    """Network output in [0,1] -> target angle in [lo,hi], the rest angle at 0.5."""
-    u = 2.0 * s - 1.0
-    return rest + u * (hi - rest if u >= 0.0 else rest - lo)
+def output_to_angle(s: float, lo: float, hi: float) -> float:
+    """Network output in [0,1] -> target angle in [lo,hi], linearly (ont_output_to_angle)."""
+    return lo + s * (hi - lo)
 
 
 def pd(kp: float, kv: float, theta_d: float, theta: float, dtheta: float, tau_max: float = TAU_MAX) -> float:

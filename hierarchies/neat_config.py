@@ -98,6 +98,10 @@ def make_config(overrides: dict | None = None, genome_type=neat.DefaultGenome,
     sections = {name: dict(params) for name, params in DEFAULTS.items()}
     for section, params in (overrides or {}).items():
         sections.setdefault(section, {}).update(params)
+    # neat-python reads each class's section under the class's own name
+    rename = {"DefaultGenome": genome_type.__name__, "DefaultReproduction": reproduction_type.__name__,
+              "DefaultSpeciesSet": species_set_type.__name__, "DefaultStagnation": stagnation_type.__name__}
+    sections = {rename.get(name, name): params for name, params in sections.items()}
     fd, path = tempfile.mkstemp(suffix=".ini", prefix="ontogeny-neat-")
     try:
         with os.fdopen(fd, "w") as f:

@@ -191,3 +191,21 @@ def module_mask(modules) -> int:
         mask |= 1 << m
     return mask
 
+
+
+def pose_net(lo, hi, pose, ninput: int, bias_input: int, module: int = 0) -> FlatNet:
+    """A network whose only links run from the bias input to each output, with the weights
+    that make the outputs hold `pose` (clipped inside the range): what a perfect posing
+    module converges to. Used by tests and benchmarks as a known-good lower module."""
+    from .contract import SIGMOID_SLOPE
+
+    w = []
+    for a, b, p in zip(lo, hi, pose):
+        s = min(max((p - a) / (b - a), 1e-6), 1 - 1e-6)
+        w.append(float(np.log(s / (1.0 - s)) / SIGMOID_SLOPE))
+    n = len(w)
+    return FlatNet(
+        ninput=ninput, noutput=n, first_link=np.arange(n + 1, dtype=np.int32),
+        link_src=np.full(n, bias_input, dtype=np.int32), link_w=np.array(w),
+        link_module=np.full(n, module, dtype=np.int32), output_node=np.arange(ninput, ninput + n, dtype=np.int32),
+    )

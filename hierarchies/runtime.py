@@ -176,7 +176,7 @@ def lib() -> ct.CDLL:
         L.ont_api_pd.restype = ct.c_double
         L.ont_api_pd.argtypes = [ct.c_double] * 6
         L.ont_api_output_to_angle.restype = ct.c_double
-        L.ont_api_output_to_angle.argtypes = [ct.c_double] * 4
+        L.ont_api_output_to_angle.argtypes = [ct.c_double] * 3
         L.ont_api_input_name.restype = ct.c_char_p
         L.ont_api_input_name.argtypes = [ct.c_int]
         L.ont_api_ninput.restype = ct.c_int

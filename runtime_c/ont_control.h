@@ -9,9 +9,10 @@
  *   com_height              COM height minus its standing height, / 0.1 m
  *   reach                   the reaching state machine: 0 rest, 1 reach
  *   bias                    always 1.0
- * Outputs: one target angle per actuated DoF. A network output s in [0,1] maps onto the
- * joint's range with s = 0.5 at the rest angle (piecewise linear, lo at 0, hi at 1), so that
- * a new network with small weights starts near the rest pose, in the middle of the sigmoid.
+ * Outputs: one target angle per actuated DoF. A network output s in [0,1] maps linearly onto
+ * the joint's range, lo at 0 and hi at 1. A new network with small weights sits in the middle
+ * of the sigmoid, so it starts at mid-range: holding the rest pose (from the bias input) is
+ * what the posing module has to learn, as in the thesis.
  *
  * PD (Eq. 3.2) with a zero target velocity: tau = kp (theta_d - theta) - kv dtheta,
  * clamped to +-tau_max. A non-finite operand gives zero torque, never a full-torque command.
@@ -42,11 +43,8 @@ enum {
 
 extern const char* const ont_input_names[ONT_NINPUT];
 
-/* Network output s in [0,1] -> target angle in [lo,hi], rest angle at s = 0.5. */
-static inline double ont_output_to_angle(double s, double lo, double rest, double hi) {
-  double u = 2.0 * s - 1.0;
-  return rest + u * (u >= 0.0 ? hi - rest : rest - lo);
-}
+/* Network output s in [0,1] -> target angle in [lo,hi]. */
+static inline double ont_output_to_angle(double s, double lo, double hi) { return lo + s * (hi - lo); }
 
 /* Eq. 3.2 for one DoF, clamped; zero torque when any operand is not finite. */
 static inline double ont_pd(double kp, double kv, double theta_d, double theta, double dtheta,

@@ -177,7 +177,7 @@ void ont_episode_run(const ont_character* c, const mjModel* m, mjData* d, const 
       if ((reason = ont_objectives_frame(&o, &f)) != 0) break;
       ont_character_inputs(c, m, d, ont_objectives_reach_input(&o), in);
       ont_net_eval(net, mask, in, value, s);
-      for (int j = 0; j < c->ndof; j++) target[j] = ont_output_to_angle(s[j], c->lo[j], c->rest[j], c->hi[j]);
+      for (int j = 0; j < c->ndof; j++) target[j] = ont_output_to_angle(s[j], c->lo[j], c->hi[j]);
     }
     for (int j = 0; j < c->ndof; j++) {
       tau[j] = ont_pd(task->kp[j], task->kv[j], target[j], d->qpos[c->qpos[j]], d->qvel[c->dof[j]], task->tau_max);

@@ -88,8 +88,8 @@ int ont_sim_episode_state(ont_sim* sim, const ont_task* task, const ont_net* net
 double ont_api_pd(double kp, double kv, double theta_d, double theta, double dtheta, double tau_max) {
   return ont_pd(kp, kv, theta_d, theta, dtheta, tau_max);
 }
-double ont_api_output_to_angle(double s, double lo, double rest, double hi) {
-  return ont_output_to_angle(s, lo, rest, hi);
+double ont_api_output_to_angle(double s, double lo, double hi) {
+  return ont_output_to_angle(s, lo, hi);
 }
 const char* ont_api_input_name(int i) { return i >= 0 && i < ONT_NINPUT ? ont_input_names[i] : NULL; }
 int ont_api_ninput(void) { return ONT_NINPUT; }

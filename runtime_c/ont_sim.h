@@ -49,7 +49,7 @@ int ont_bench_replay(ont_sim* sim, const double* ctrl_log, int nstep, int nsim, 
 
 /* Out-of-line copies of the inline contract functions, for bindings and tests. */
 double ont_api_pd(double kp, double kv, double theta_d, double theta, double dtheta, double tau_max);
-double ont_api_output_to_angle(double s, double lo, double rest, double hi);
+double ont_api_output_to_angle(double s, double lo, double hi);
 const char* ont_api_input_name(int i);
 int ont_api_ninput(void);
 /* sizeof of the structs a binding mirrors: 0 ont_net, 1 ont_task, 2 ont_result, 3 ont_frame,

@@ -142,11 +142,11 @@ def test_pd_non_finite_gives_zero_torque(bad):
         assert L().ont_api_pd(*args, 200.0) == 0.0 == contract.pd(*args)
 
 
-def test_output_mapping_covers_the_range_with_rest_in_the_middle():
-    lo, rest, hi = -0.5, 0.1, 2.0
-    for s, want in ((0.0, lo), (0.5, rest), (1.0, hi), (0.75, rest + 0.5 * (hi - rest)), (0.25, rest - 0.5 * (rest - lo))):
-        got = L().ont_api_output_to_angle(s, lo, rest, hi)
-        assert got == pytest.approx(want, abs=1e-15) and got == contract.output_to_angle(s, lo, rest, hi)
+def test_output_mapping_covers_the_range_linearly():
+    lo, hi = -0.5, 2.0
+    for s, want in ((0.0, lo), (0.5, 0.75), (1.0, hi), (0.25, 0.125)):
+        got = L().ont_api_output_to_angle(s, lo, hi)
+        assert got == pytest.approx(want, abs=1e-15) and got == contract.output_to_angle(s, lo, hi)
 
 
 # --- objectives, termination and the reaching state machine on hand-made frames ----------
@@ -336,13 +336,45 @@ def test_bad_network_and_divergence_end_only_that_individual(sim, dof_names, io_
 
 def test_rest_pose_without_feedback_topples(sim, dof_names):
     """The experiment stays meaningful: PD alone holding the rest pose falls within seconds."""
-    zero = network.FlatNet(7, 27, np.zeros(28, np.int32), np.zeros(0, np.int32), np.zeros(0),
-                           np.zeros(0, np.int32), np.arange(7, 34, dtype=np.int32))
+    pose = network.pose_net(sim.lo, sim.hi, sim.rest, contract.NINPUT, contract.INPUT_NAMES.index("bias"))
     t = task.standing()
     t.duration_s = 10.0
-    r = sim.evaluate(t.to_struct(dof_names, sim.rest, sim.timestep), [zero])
+    r = sim.evaluate(t.to_struct(dof_names, sim.rest, sim.timestep), [pose])
     assert r.reason_names() == ["com_low"]
     assert 2.0 < r.frames[0] / t.control_hz < 8.0
+    posing = task.posing()  # while it stands, the pose is held to within a hundredth of the scale
+    posing.duration_s = 2.0
+    r = sim.evaluate(posing.to_struct(dof_names, sim.rest, sim.timestep), [pose])
+    assert r.reason_names() == ["done"] and r.fraction[0] > 0.98
+
+
+def test_new_networks_start_mid_sigmoid(sim, dof_names):
+    """The saturation trap: with the initial weight spread of Table A.3 as retuned (0.05) and
+    inputs scaled to order one, a new network's outputs sit near the middle of the sigmoid
+    (mid-range targets); with a spread of 0.3 many saturate toward the joint limits."""
+    from hierarchies import neat_thesis, spec as specmod, train
+
+    module = specmod.load("standing").module("standing")
+    config, _ = train.module_config(module, 32)
+    rng = np.random.default_rng(0)
+    standing_inputs = rng.normal(0, 1, (50, contract.NINPUT))  # what a wobbling character feeds in
+    standing_inputs[:, 5], standing_inputs[:, 6] = 0.0, 1.0
+
+    def spread(sigma):
+        nets = []
+        for seed in range(16):
+            g = random_genome(config, seed, mutations=0)  # empty genome; add the balance links
+            g.connections.clear()
+            for i in config.genome_config.input_keys[:5]:
+                for o in config.genome_config.output_keys:
+                    g.add_connection(config.genome_config, i, o, rng.normal(0, sigma), True, innovation=1000 + 100 * i + o)
+            nets.append(merged(config, [g]))
+        s = np.array([runtime.net_eval(n, x) for n in nets for x in standing_inputs])
+        return np.mean(np.abs(s - 0.5) > 0.4)  # share of outputs within 10 % of a limit
+
+    assert neat_thesis.THESIS_PARAMS["weight_init_stdev"] == 0.05
+    assert spread(0.05) < 0.01
+    assert spread(0.3) > 0.2
 
 
 def test_episode_state_matches_batch(sim, dof_names, io_config):

@@ -1,0 +1,308 @@
+"""NEAT as the thesis ran it (Table A.3), on top of neat-python 2.0.
+
+neat-python supplies the genes, genomes, innovation numbers, the speciation loop and the
+spawn arithmetic; the classes here replace the parts where it differs from the original
+C++ NEAT that the thesis used. Mapping of Table A.3:
+
+| Table A.3                     | value (exp / baseline) | here                                            |
+|-------------------------------|------------------------|-------------------------------------------------|
+| weigh mut power               | 0.5                    | `weight_mutate_power` 0.1 (Gaussian sigma), retuned: our inputs are scaled to ~1 and 0.5 throws the steep sigmoid from limit to limit; new links start at `weight_init_stdev` 0.05, mid-sigmoid |
+| mutate link weights prob      | 0.9                    | `mutate_link_weights_prob`: per offspring; then each link is perturbed with `weight_mutate_rate` 0.3 (perturbing all of a module's links at once was slower to converge on posing: 0.45 vs 0.55 of max after 40 generations) |
+| mutate add node prob          | 0.03 / 0.003           | `add_node_prob`  (structural mutations exclude weight mutation, as in C++ NEAT) |
+| mutate add link prob          | 0.05 / 0.005           | `add_link_prob`, with `newlink_tries` = 20 tries to find a new link |
+| mutate toggle enable prob     | 0.001                  | `toggle_enable_prob`                            |
+| mutate gene reenable prob     | 0.0001                 | `reenable_prob`                                 |
+| mutate only prob              | 0.25                   | `mutate_only_prob`: offspring cloned from one parent, then mutated (neat-python always mates) |
+| mate only prob                | 0.2                    | `mate_only_prob`: mated offspring left unmutated |
+| interspecies mate rate        | 0.005                  | `interspecies_mate_rate`: second parent from another species (neat-python has none) |
+| mate multipoint prob          | 0.6                    | `mate_multipoint_prob`: matching genes from either parent |
+| mate multipoint avg prob      | 0.4                    | `mate_multipoint_avg_prob`: matching genes' weights averaged (neat-python has none) |
+| mate singlepoint prob         | 0.0                    | not implemented (probability 0)                 |
+| disjoint / excess coeff       | 1.0 / 1.0              | `compat_disjoint`, `compat_excess`: NEAT's own distance by innovation number |
+| mutdiff coeff                 | 0.4                    | `compat_weight`: mean weight difference of matching genes |
+| normalize                     | 1 / 0                  | `normalize`: divide gene counts by the larger genome's size |
+| compat thresh                 | 3.0                    | `compat_threshold`, the start; adjusted each generation toward `target_species` (neat-python's distance has another scale, and a fixed 3.0 gives one species) |
+| survival thresh               | 0.20                   | `survival_threshold`                            |
+| dropoff age                   | 32 / 64                | `dropoff_age`: a species not improved for that long has its fitness multiplied by 0.01 (C++ NEAT), not removed (neat-python's stagnation removes it) |
+| age significance              | 1.0                    | no youth bonus                                  |
+| pop size                      | 512                    | `population` in the spec                        |
+| recur prob, traits            | 0                      | feed-forward only; no traits                    |
+
+Also fixed: neat-python's crossover inherits `enabled` from a random parent and then
+disables with 0.75, so a gene disabled in one parent ends up disabled 87.5 % of the time;
+here it is exactly `disable_on_crossover` (0.75).
+
+Every random draw goes through the `random` module, as neat-python's do, so one
+`random.seed` makes a run reproducible and `random.getstate()` is all a checkpoint needs.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from itertools import count
+
+import neat
+from neat.graphs import creates_cycle
+from neat.config import ConfigParameter, DefaultClassConfig
+from neat.math_util import mean
+
+THESIS_PARAMS = {  # Table A.3, experimental column, with the documented retuning
+    "weight_init_stdev": 0.05,
+    "weight_mutate_power": 0.1,
+    "weight_max": 30.0,
+    "mutate_link_weights_prob": 0.9,
+    "weight_mutate_rate": 0.3,
+    "add_node_prob": 0.03,
+    "add_link_prob": 0.05,
+    "newlink_tries": 20,
+    "toggle_enable_prob": 0.001,
+    "reenable_prob": 0.0001,
+    "mutate_only_prob": 0.25,
+    "mate_only_prob": 0.2,
+    "interspecies_mate_rate": 0.005,
+    "mate_multipoint_prob": 0.6,
+    "mate_multipoint_avg_prob": 0.4,
+    "disable_on_crossover": 0.75,
+    "compat_disjoint": 1.0,
+    "compat_excess": 1.0,
+    "compat_weight": 0.4,
+    "normalize": True,
+    "compat_threshold": 3.0,
+    "target_species": 8,
+    "compat_step": 0.3,
+    "survival_threshold": 0.2,
+    "dropoff_age": 32,
+    "elitism": 1,
+}
+BASELINE_OVERRIDES = {"add_node_prob": 0.003, "add_link_prob": 0.005, "dropoff_age": 64, "normalize": False}
+
+
+class ThesisParams:
+    """Holder for THESIS_PARAMS-style values, attached to the genome config as `thesis`."""
+
+    def __init__(self, values: dict):
+        unknown = set(values) - set(THESIS_PARAMS)
+        if unknown:
+            raise KeyError(f"unknown NEAT parameter {sorted(unknown)[0]!r}")
+        merged = dict(THESIS_PARAMS)
+        merged.update(values)
+        self.__dict__.update(merged)
+
+    def as_dict(self) -> dict:
+        return {k: getattr(self, k) for k in THESIS_PARAMS}
+
+
+class ThesisGenome(neat.DefaultGenome):
+    """A module's genome: NEAT's operators as the thesis used them.
+
+    The config carries `thesis` (ThesisParams) and `initial_links`, the (input, output) key
+    pairs a new genome starts with (the module's initial topology).
+    """
+
+    def configure_new(self, config):
+        for key in config.output_keys:
+            self.nodes[key] = self.create_node(config, key)
+        for i, o in getattr(config, "initial_links", ()):
+            innovation = config.innovation_tracker.get_innovation_number(i, o, "initial_connection")
+            self.add_connection(config, i, o, random.gauss(0.0, config.thesis.weight_init_stdev), True, innovation)
+
+    # --- crossover ------------------------------------------------------------------------
+    def configure_crossover(self, genome1, genome2, config, average: bool = False):
+        """Multipoint crossover by innovation number; `average` blends matching weights.
+        Disjoint and excess genes come from the fitter parent (genome1 on a tie)."""
+        if genome1 is genome2:  # a clone (mutate-only offspring): copy exactly
+            self.connections = {k: cg.copy() for k, cg in genome1.connections.items()}
+            self.nodes = {k: ng.copy() for k, ng in genome1.nodes.items()}
+            return
+        if genome2.fitness > genome1.fitness:
+            genome1, genome2 = genome2, genome1
+        p = config.thesis
+        other = {cg.innovation: cg for cg in genome2.connections.values()}
+        for cg1 in genome1.connections.values():
+            cg2 = other.get(cg1.innovation)
+            gene = cg1.copy()
+            if cg2 is not None and cg2.key == cg1.key:
+                if average:
+                    gene.weight = 0.5 * (cg1.weight + cg2.weight)
+                elif random.random() < 0.5:
+                    gene.weight = cg2.weight
+                if not cg1.enabled or not cg2.enabled:
+                    gene.enabled = random.random() >= p.disable_on_crossover
+                else:
+                    gene.enabled = True
+            self.connections[gene.key] = gene
+        for key, ng in genome1.nodes.items():
+            self.nodes[key] = ng.copy()
+        # a link can only exist between nodes the child has
+        for key in [k for k in self.connections if (k[0] >= 0 and k[0] not in self.nodes) or k[1] not in self.nodes]:
+            del self.connections[key]
+
+    # --- mutation -------------------------------------------------------------------------
+    def mutate(self, config):
+        """C++ NEAT's order: a structural mutation, or else the non-structural ones."""
+        p = config.thesis
+        if random.random() < p.add_node_prob:
+            self.mutate_add_node(config)
+        elif random.random() < p.add_link_prob:
+            self.mutate_add_link(config)
+        else:
+            if random.random() < p.mutate_link_weights_prob:
+                for cg in self.connections.values():
+                    if random.random() < p.weight_mutate_rate:
+                        cg.weight = max(-p.weight_max, min(p.weight_max, cg.weight + random.gauss(0.0, p.weight_mutate_power)))
+            if self.connections and random.random() < p.toggle_enable_prob:
+                cg = random.choice(list(self.connections.values()))
+                cg.enabled = not cg.enabled
+            if random.random() < p.reenable_prob:
+                for cg in self.connections.values():
+                    if not cg.enabled:
+                        cg.enabled = True
+                        break
+
+    def mutate_add_node(self, config):
+        """Split a random enabled link (neat-python's split, restricted to enabled links)."""
+        enabled = [cg for cg in self.connections.values() if cg.enabled]
+        if not enabled:
+            return
+        cg = random.choice(enabled)
+        new = config.get_new_node_key(self.nodes)
+        self.nodes[new] = self.create_node(config, new)
+        cg.enabled = False
+        i, o = cg.key
+        tracker = config.innovation_tracker
+        self.add_connection(config, i, new, 1.0, True, tracker.get_innovation_number(i, new, "add_node_in"))
+        self.add_connection(config, new, o, cg.weight, True, tracker.get_innovation_number(new, o, "add_node_out"))
+
+    def mutate_add_link(self, config):
+        """Up to newlink_tries attempts at a new feed-forward link. Sources are inputs and
+        hidden nodes, never outputs, so merged modules stay acyclic."""
+        hidden = [k for k in self.nodes if k not in config.output_keys]
+        sources = list(config.input_keys) + hidden
+        targets = list(self.nodes)
+        links = list(self.connections)
+        for _ in range(config.thesis.newlink_tries):
+            key = (random.choice(sources), random.choice(targets))
+            if key in self.connections or key[0] == key[1]:
+                continue
+            if creates_cycle(links, key):
+                continue
+            innovation = config.innovation_tracker.get_innovation_number(key[0], key[1], "add_connection")
+            self.add_connection(config, key[0], key[1], random.gauss(0.0, config.thesis.weight_init_stdev), True, innovation)
+            return
+
+    # --- compatibility --------------------------------------------------------------------
+    def distance(self, other, config):
+        """NEAT's distance: c_excess E / N + c_disjoint D / N + c_weight W, by innovation."""
+        p = config.thesis
+        a = {cg.innovation: cg for cg in self.connections.values()}
+        b = {cg.innovation: cg for cg in other.connections.values()}
+        if not a and not b:
+            return 0.0
+        last = min(max(a, default=0), max(b, default=0))
+        matching = a.keys() & b.keys()
+        unmatched = (a.keys() | b.keys()) - matching
+        excess = sum(1 for k in unmatched if k > last)
+        disjoint = len(unmatched) - excess
+        w = mean([abs(a[k].weight - b[k].weight) for k in matching]) if matching else 0.0
+        n = max(len(a), len(b)) if p.normalize else 1.0
+        return (p.compat_excess * excess + p.compat_disjoint * disjoint) / max(n, 1.0) + p.compat_weight * w
+
+
+class ThesisSpeciesSet(neat.DefaultSpeciesSet):
+    """neat-python's speciation, with the threshold steered toward a target species count."""
+
+    @classmethod
+    def parse_config(cls, param_dict):
+        return DefaultClassConfig(param_dict, [ConfigParameter("compatibility_threshold", float)], "DefaultSpeciesSet")
+
+    def speciate(self, config, population, generation):
+        super().speciate(config, population, generation)
+        p = config.genome_config.thesis
+        n = len(self.species)
+        t = self.species_set_config.compatibility_threshold
+        # multiplicative steps: the useful threshold spans orders of magnitude as genomes grow
+        if n < p.target_species:
+            t = max(1e-3, t / (1.0 + p.compat_step))
+        elif n > p.target_species:
+            t = t * (1.0 + p.compat_step)
+        self.species_set_config.compatibility_threshold = t
+
+
+class ThesisReproduction(neat.DefaultReproduction):
+    """Offspring as C++ NEAT makes them: dropoff-age penalty, mutate-only and mate-only
+    offspring, interspecies mating, multipoint and multipoint-average crossover."""
+
+    def __init__(self, config, reporters, stagnation):
+        super().__init__(config, reporters, stagnation)
+
+    def reproduce(self, config, species, pop_size, generation):
+        p = config.genome_config.thesis
+        config.genome_config.innovation_tracker = self.innovation_tracker
+        self.innovation_tracker.reset_generation()
+
+        all_species = [species.species[sid] for sid in sorted(species.species)]
+        for s in all_species:  # improvement bookkeeping, as neat-python's stagnation does
+            best = max(m.fitness for m in s.members.values())
+            if not s.fitness_history or best > max(s.fitness_history):
+                s.last_improved = generation
+            s.fitness = best
+            s.fitness_history.append(best)
+        fits = [m.fitness for s in all_species for m in s.members.values()]
+        lo, hi = min(fits), max(fits)
+        span = max(1e-12, hi - lo)
+        for s in all_species:
+            af = (mean([m.fitness for m in s.members.values()]) - lo) / span
+            if generation - s.last_improved > p.dropoff_age:
+                af *= 0.01  # C++ NEAT's dropoff: the species fades instead of being removed
+            s.adjusted_fitness = af
+
+        sizes = [len(s.members) for s in all_species]
+        minimum = max(1, p.elitism)
+        spawn = self.compute_spawn([s.adjusted_fitness for s in all_species], sizes, pop_size, minimum)
+        spawn = self._adjust_spawn_exact(spawn, pop_size, minimum)
+
+        ranked = {}
+        for s in all_species:
+            members = sorted(s.members.items(), key=lambda kv: (kv[1].fitness, kv[0]), reverse=True)
+            cutoff = max(2, int(math.ceil(p.survival_threshold * len(members))))
+            ranked[s.key] = members[:cutoff]
+
+        new_population = {}
+        species.species = {}
+        for n, s in zip(spawn, all_species):
+            members = sorted(s.members.items(), key=lambda kv: (kv[1].fitness, kv[0]), reverse=True)
+            s.members = {}
+            species.species[s.key] = s
+            for gid, g in members[: min(p.elitism, n)]:
+                new_population[gid] = g
+            parents = ranked[s.key]
+            for _ in range(n - min(p.elitism, n)):
+                gid = next(self.genome_indexer)
+                child = config.genome_type(gid)
+                mom_id, mom = random.choice(parents)
+                if random.random() < p.mutate_only_prob or len(parents) == 1:
+                    child.configure_crossover(mom, mom, config.genome_config)
+                    child.mutate(config.genome_config)
+                    self.ancestors[gid] = (mom_id,)
+                else:
+                    if random.random() < p.interspecies_mate_rate and len(all_species) > 1:
+                        others = [t for t in all_species if t.key != s.key]
+                        dad_id, dad = random.choice(ranked[random.choice(others).key])
+                    else:
+                        dad_id, dad = random.choice(parents)
+                    total = p.mate_multipoint_prob + p.mate_multipoint_avg_prob
+                    average = random.random() * total >= p.mate_multipoint_prob
+                    child.configure_crossover(mom, dad, config.genome_config, average=average)
+                    if random.random() >= p.mate_only_prob or mom_id == dad_id:
+                        child.mutate(config.genome_config)
+                    self.ancestors[gid] = (mom_id, dad_id)
+                new_population[gid] = child
+        return new_population
+
+
+def indexer_next(counter) -> tuple[int, count]:
+    """Read the next value of an itertools.count without losing it: (value, fresh counter).
+    Checkpoints store ints, not counters: pickling the config would advance its counters."""
+    value = next(counter)
+    return value, count(value)

@@ -1,0 +1,333 @@
+"""`ontogeny train`: evolve a hierarchy's modules one by one (thesis 3.3.2 and 4.1).
+
+Modules train in dependency order. Each evolves with NEAT (hierarchies.neat_thesis) while
+every module it builds on is frozen but active: an individual is evaluated as the merge of
+the frozen modules' best genomes with its own genome, through runtime_c's batched episodes.
+A module stops at its fitness threshold or its generation budget; its best genome is frozen.
+
+The run folder:
+    run.json         the command, seed, spec hash, versions, and state (running, done)
+    spec.toml        the spec as trained (a resumed run must match it)
+    metrics.jsonl    one line per generation (see METRIC_KEYS)
+    checkpoint.pkl   the whole evolutionary state, written atomically every generation
+    controller.json  at the end: the merged network and the per-module results
+
+A killed run continues with --resume and reaches the same controller as an uninterrupted
+run with the same seed: all randomness comes from the `random` module, whose state is in
+the checkpoint, and the checkpoint stores counters as integers (neat-python's own
+checkpointing re-seeds the RNG and advances the id counters when it pickles the config).
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+import random
+import shutil
+import statistics
+import sys
+import time
+from itertools import count
+from pathlib import Path
+
+from . import __version__, controller, model, network, neat_config, runtime
+from . import spec as specmod
+from .neat_thesis import ThesisGenome, ThesisParams, ThesisReproduction, ThesisSpeciesSet, indexer_next
+
+CHECKPOINT_FORMAT = "ontogeny-checkpoint"
+CHECKPOINT_VERSION = 1
+NODE_ID_STRIDE = 100_000  # module k's hidden nodes are numbered from NODE_ID_STRIDE * (k + 1)
+METRIC_KEYS = ("module", "generation", "best_fitness", "best_fraction", "mean_fitness", "median_fitness",
+               "species", "compat_threshold", "best_nodes", "best_links", "eval_s", "reproduce_s",
+               "module_wall_s", "evaluations", "time")
+
+
+class TrainError(ValueError):
+    """A run that cannot start or continue; the message names the file and the problem."""
+
+
+def _write_json(path: Path, doc: dict) -> None:
+    controller.write_atomic(path, json.dumps(doc, indent=1) + "\n")
+
+
+def _write_pickle(path: Path, obj) -> None:
+    import os
+    import tempfile
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            pickle.dump(obj, f, protocol=pickle.HIGHEST_PROTOCOL)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def load_checkpoint(path: Path) -> dict:
+    """Read and check a checkpoint; refuse corrupt or foreign files with a clear message."""
+    try:
+        with open(path, "rb") as f:
+            state = pickle.load(f)
+    except FileNotFoundError:
+        raise TrainError(f"{path}: no checkpoint to resume from") from None
+    except Exception as exc:  # truncated or not a pickle at all
+        raise TrainError(f"{path}: corrupt checkpoint ({type(exc).__name__}: {exc}); nothing was changed") from None
+    if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
+        raise TrainError(f"{path}: not an Ontogeny checkpoint; nothing was changed")
+    if state.get("version") != CHECKPOINT_VERSION:
+        raise TrainError(f"{path}: checkpoint version {state.get('version')!r}, this Ontogeny reads {CHECKPOINT_VERSION}")
+    return state
+
+
+def module_config(module: specmod.ModuleSpec, population: int, threshold: float | None = None):
+    """neat-python config for one module: the thesis's operators and its initial topology."""
+    from . import contract
+
+    config = neat_config.make_config(
+        {"NEAT": {"pop_size": population},
+         "DefaultSpeciesSet": {"compatibility_threshold": threshold if threshold is not None else ThesisParams(module.neat).compat_threshold}},
+        genome_type=ThesisGenome, reproduction_type=ThesisReproduction, species_set_type=ThesisSpeciesSet,
+    )
+    gc = config.genome_config
+    gc.thesis = ThesisParams(module.neat)
+    inputs = {name: key for name, key in zip(contract.INPUT_NAMES, gc.input_keys)}
+    return config, inputs
+
+
+def genome_size(genome) -> tuple[int, int]:
+    """(hidden nodes, enabled links) of a module genome."""
+    hidden = sum(1 for k in genome.nodes if k >= NODE_ID_STRIDE)
+    return hidden, sum(1 for cg in genome.connections.values() if cg.enabled)
+
+
+class Trainer:
+    def __init__(self, spec_path, out: Path, seed: int = 1, threads: int = 0, population: int | None = None,
+                 max_generations: int | None = None, progress: bool = True, argv: list | None = None):
+        self.spec_arg = spec_path
+        self.out = Path(out)
+        self.seed = seed
+        self.threads = threads
+        self.overrides = {"population": population, "max_generations": max_generations}
+        self.progress = progress
+        self.argv = argv or []
+
+    # --- run folder ---------------------------------------------------------------------
+    def _prepare(self, resume: bool, force: bool) -> dict | None:
+        out = self.out
+        if resume:
+            if not (out / "checkpoint.pkl").is_file():
+                raise TrainError(f"{out}: nothing to resume (no checkpoint.pkl)")
+            state = load_checkpoint(out / "checkpoint.pkl")
+            self.spec = specmod.load(out / "spec.toml")
+            if self.spec_arg is not None:
+                given = specmod.load(self.spec_arg)
+                if given.sha256 != self.spec.sha256:
+                    raise TrainError(f"{out}: the run was trained from another spec than {given.path}; resume without SPEC or use a new folder")
+            if state["spec_sha256"] != self.spec.sha256:
+                raise TrainError(f"{out}/spec.toml: does not match the checkpoint (edited after the run started)")
+            for key, value in self.overrides.items():
+                if value is not None and value != state["overrides"][key]:
+                    raise TrainError(f"{out}: --{key.replace('_', '-')} {value} differs from the run's {state['overrides'][key]}")
+            self.overrides = state["overrides"]
+            self.seed = state["seed"]
+            return state
+        self.spec = specmod.load(self.spec_arg)
+        if out.exists() and any(out.iterdir()):
+            if not force:
+                raise TrainError(f"{out}: folder exists and is not empty; use --resume to continue it or --force to overwrite")
+            if not (out / "run.json").is_file():
+                raise TrainError(f"{out}: --force only overwrites a run folder (one with run.json); this one is not, so nothing was removed")
+            shutil.rmtree(out)
+        out.mkdir(parents=True, exist_ok=True)
+        controller.write_atomic(out / "spec.toml", self.spec.text)
+        (out / "metrics.jsonl").write_text("")
+        self._write_run_json("running")
+        return None
+
+    def _write_run_json(self, state: str, extra: dict | None = None) -> None:
+        doc = {
+            "command": " ".join(self.argv) if self.argv else None,
+            "spec": self.spec.name,
+            "spec_sha256": self.spec.sha256,
+            "seed": self.seed,
+            "threads": self.threads,
+            "overrides": self.overrides,
+            "versions": controller.current_versions(),
+            "state": state,
+        }
+        if extra:
+            doc.update(extra)
+        _write_json(self.out / "run.json", doc)
+
+    # --- the loop -----------------------------------------------------------------------
+    def run(self, resume: bool = False, force: bool = False) -> controller.Controller:
+        state = self._prepare(resume, force)
+        m = model.load(self.spec.model, passive_springs=self.spec.passive_springs)
+        self.info = model.describe(m)
+        self.sim = runtime.Simulator(self.spec.model, passive_springs=self.spec.passive_springs)
+        if state is None:
+            random.seed(self.seed)
+            state = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "spec_sha256": self.spec.sha256,
+                     "seed": self.seed, "overrides": self.overrides, "completed": {}, "current": None,
+                     "metrics_lines": 0, "rng": None}
+        else:
+            random.setstate(state["rng"])
+            self._truncate_metrics(state["metrics_lines"])
+        self.state = state
+        for module in self.spec.modules:
+            if module.name in state["completed"]:
+                continue
+            self._train_module(module)
+        return self._finish()
+
+    def _truncate_metrics(self, lines: int) -> None:
+        path = self.out / "metrics.jsonl"
+        kept = path.read_text().splitlines(keepends=True)[:lines] if path.exists() else []
+        controller.write_atomic(path, "".join(kept))
+
+    def _budget(self, module):
+        pop = self.overrides["population"] or module.population
+        gens = self.overrides["max_generations"] or module.max_generations
+        return pop, gens
+
+    def _checkpoint(self) -> None:
+        self.state["rng"] = random.getstate()
+        _write_pickle(self.out / "checkpoint.pkl", self.state)
+
+    def _train_module(self, module: specmod.ModuleSpec) -> None:
+        pop_size, max_gens = self._budget(module)
+        st = self.state
+        cur = st["current"]
+        threshold = cur["compat"] if cur else None
+        config, input_keys = module_config(module, pop_size, threshold)
+        gc = config.genome_config
+        outputs = [d.name for d in self.info.dofs]
+        want_outputs = module.initial_outputs or outputs
+        for name in want_outputs:
+            if name not in outputs:
+                raise TrainError(f"{self.spec.path}: module {module.name!r} topology names unknown DoF {name!r}")
+        gc.initial_links = [(input_keys[i], outputs.index(o)) for i in module.initial_inputs for o in want_outputs]
+        reporters = __import__("neat").reporting.ReporterSet()
+        stagnation = config.stagnation_type(config.stagnation_config, reporters)
+        repro = config.reproduction_type(config.reproduction_config, reporters, stagnation)
+        frozen = [(m.index, st["completed"][m.name]["genome"]) for m in self.spec.closure(module.name) if m.name != module.name]
+        task_struct = module.task.to_struct(outputs, self.sim.rest, self.sim.timestep)
+
+        if cur is None:  # a fresh module
+            gc.node_indexer = count(NODE_ID_STRIDE * (module.index + 1))
+            population = repro.create_new(config.genome_type, gc, pop_size)
+            species = config.species_set_type(config.species_set_config, reporters)
+            species.speciate(config, population, 0)
+            cur = {"module": module.name, "generation": 0, "population": population, "species": species,
+                   "best": None, "wall_s": 0.0, "evaluations": 0}
+            st["current"] = cur
+        else:
+            if cur["module"] != module.name:
+                raise TrainError(f"{self.out}/checkpoint.pkl: checkpoint is inside module {cur['module']!r}, expected {module.name!r}")
+            gc.node_indexer = count(cur["node_next"])
+            repro.genome_indexer = count(cur["genome_next"])
+            repro.innovation_tracker = cur["tracker"]
+            gc.innovation_tracker = cur["tracker"]
+            population, species = cur["population"], cur["species"]
+            species.species_set_config = config.species_set_config
+            species.species_set_config.compatibility_threshold = cur["compat"]
+            species.reporters = reporters
+
+        bar = None
+        if self.progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=max_gens, initial=cur["generation"], desc=f"{module.name:>10}", unit="gen",
+                       file=sys.stderr, dynamic_ncols=True, leave=True)
+        start = time.perf_counter() - cur["wall_s"]
+        done = False
+        while not done:
+            gen = cur["generation"]
+            t0 = time.perf_counter()
+            ids = list(population)
+            nets = [network.merge(frozen + [(module.index, population[g])], gc.input_keys, gc.output_keys) for g in ids]
+            res = self.sim.evaluate(task_struct, nets, threads=self.threads)
+            for g, f in zip(ids, res.fitness):
+                population[g].fitness = float(f)
+            cur["evaluations"] += len(ids)
+            eval_s = time.perf_counter() - t0
+            k = max(range(len(ids)), key=lambda i: (res.fitness[i], -ids[i]))
+            best_now = population[ids[k]]
+            best_fraction = float(res.fraction[k])
+            if cur["best"] is None or res.fitness[k] > cur["best"]["fitness"]:
+                cur["best"] = {"genome": best_now, "fitness": float(res.fitness[k]), "fraction": best_fraction,
+                               "generation": gen, "reason": res.reason_names()[k], "frames": int(res.frames[k])}
+            done = cur["best"]["fraction"] >= module.threshold or gen + 1 >= max_gens
+            t1 = time.perf_counter()
+            if not done:
+                population = repro.reproduce(config, species, pop_size, gen)
+                species.speciate(config, population, gen + 1)
+            repro_s = time.perf_counter() - t1
+            hidden, links = genome_size(best_now)
+            line = {
+                "module": module.name, "generation": gen, "best_fitness": float(res.fitness[k]),
+                "best_fraction": best_fraction, "mean_fitness": float(res.fitness.mean()),
+                "median_fitness": float(statistics.median(res.fitness.tolist())), "species": len(species.species),
+                "compat_threshold": species.species_set_config.compatibility_threshold, "best_nodes": hidden,
+                "best_links": links, "eval_s": eval_s, "reproduce_s": repro_s,
+                "module_wall_s": time.perf_counter() - start, "evaluations": cur["evaluations"], "time": time.time(),
+            }
+            with open(self.out / "metrics.jsonl", "a") as f:
+                f.write(json.dumps(line) + "\n")
+            st["metrics_lines"] += 1
+            if bar:
+                bar.set_postfix_str(f"best {best_fraction:.3f} of max (target {module.threshold:.2f}), {len(species.species)} species")
+                bar.update(1)
+            cur["generation"] = gen + 1
+            cur["population"] = population
+            cur["wall_s"] = time.perf_counter() - start
+            cur["node_next"], gc.node_indexer = indexer_next(gc.node_indexer)
+            cur["genome_next"], repro.genome_indexer = indexer_next(repro.genome_indexer)
+            cur["tracker"] = repro.innovation_tracker
+            cur["compat"] = species.species_set_config.compatibility_threshold
+            if done:
+                best = cur["best"]
+                st["completed"][module.name] = {
+                    "genome": best["genome"], "generations": gen + 1, "wall_s": cur["wall_s"],
+                    "fitness": best["fitness"], "fraction": best["fraction"], "threshold": module.threshold,
+                    "reached": best["fraction"] >= module.threshold, "evaluations": cur["evaluations"],
+                    "best_generation": best["generation"], "population": pop_size,
+                }
+                st["current"] = None
+            self._checkpoint()
+        if bar:
+            bar.close()
+
+    def _finish(self) -> controller.Controller:
+        st = self.state
+        gc = neat_config.make_config().genome_config
+        modules = [(m.index, st["completed"][m.name]["genome"]) for m in self.spec.modules]
+        net = network.merge(modules, gc.input_keys, gc.output_keys)
+        dofs = self.info.dofs
+        first = self.spec.modules[0].task
+        results = []
+        for m in self.spec.modules:
+            c = st["completed"][m.name]
+            hidden, links = genome_size(c["genome"])
+            results.append({"name": m.name, "index": m.index, "depends_on": m.builds_on,
+                            "generations": c["generations"], "wall_s": round(c["wall_s"], 3),
+                            "fitness": c["fitness"], "fraction": c["fraction"], "threshold": c["threshold"],
+                            "reached": c["reached"], "evaluations": c["evaluations"], "population": c["population"],
+                            "hidden": hidden, "links": links})
+        ctl = controller.build(
+            net, results, [d.name for d in dofs], [d.lo for d in dofs], self.sim.rest, [d.hi for d in dofs],
+            [first.kp_of(d.name) for d in dofs], physics_hz=first.physics_hz, control_hz=first.control_hz,
+            model_file=self.spec.model,
+            spec={"name": self.spec.name, "sha256": self.spec.sha256, "text": self.spec.text},
+        )
+        controller.save(ctl, self.out / "controller.json")
+        total = sum(r["wall_s"] for r in results)
+        self._write_run_json("done", {"modules": results, "total_wall_s": round(total, 3),
+                                      "total_generations": sum(r["generations"] for r in results),
+                                      "ontogeny": __version__})
+        return ctl

@@ -1,0 +1,289 @@
+"""The trainer: Table A.3's operators, merging, resume determinism, bad input, and a real
+(small) training run of the posing module to its threshold."""
+
+import json
+import random
+
+import numpy as np
+import pytest
+
+from conftest import random_genome
+from hierarchies import controller, network, neat_thesis, runtime, train
+from hierarchies import spec as specmod
+
+
+@pytest.fixture(scope="module")
+def config():
+    module = specmod.load("reaching").module("standing")
+    cfg, _ = train.module_config(module, 64)
+    from neat.innovation import InnovationTracker
+
+    cfg.genome_config.innovation_tracker = InnovationTracker()
+    cfg.genome_config.node_indexer = __import__("itertools").count(train.NODE_ID_STRIDE * (module.index + 1))
+    cfg.genome_config.initial_links = [(i, o) for i in cfg.genome_config.input_keys[:5] for o in cfg.genome_config.output_keys]
+    return cfg
+
+
+def population(config, n, seed=0):
+    random.seed(seed)
+    pop = {}
+    for k in range(1, n + 1):
+        g = config.genome_type(k)
+        g.configure_new(config.genome_config)
+        g.fitness = random.random() * 100
+        pop[k] = g
+    return pop
+
+
+def offspring(config, n_children=4000, seed=1, **params):
+    """Reproduce one generation and count how each child was made."""
+    from neat.reporting import ReporterSet
+
+    gc = config.genome_config
+    old = gc.thesis
+    gc.thesis = neat_thesis.ThesisParams({**old.as_dict(), **params, "target_species": 1})
+    try:
+        pop = population(config, 64, seed)
+        reporters = ReporterSet()
+        species = config.species_set_type(config.species_set_config, reporters)
+        species.speciate(config, pop, 0)
+        repro = config.reproduction_type(config.reproduction_config, reporters,
+                                         config.stagnation_type(config.stagnation_config, reporters))
+        repro.innovation_tracker = gc.innovation_tracker
+        repro.genome_indexer = __import__("itertools").count(1000)
+        mutated = []
+        real = neat_thesis.ThesisGenome.mutate
+
+        def counting(self, cfg):
+            mutated.append(self.key)
+            return real(self, cfg)
+
+        neat_thesis.ThesisGenome.mutate = counting
+        try:
+            random.seed(seed)
+            new = repro.reproduce(config, species, n_children, 0)
+        finally:
+            neat_thesis.ThesisGenome.mutate = real
+        children = [k for k in new if k >= 1000]
+        return children, set(mutated), repro.ancestors
+    finally:
+        gc.thesis = old
+
+
+def test_mutate_only_and_mate_only_rates(config):
+    children, mutated, ancestors = offspring(config)
+    clones = [c for c in children if len(ancestors[c]) == 1]
+    mated = [c for c in children if len(ancestors[c]) == 2 and ancestors[c][0] != ancestors[c][1]]
+    assert len(clones) / len(children) == pytest.approx(0.25, abs=0.025)  # Table A.3 mutate only prob
+    unmutated = sum(1 for c in mated if c not in mutated)
+    assert unmutated / len(mated) == pytest.approx(0.2, abs=0.025)  # Table A.3 mate only prob
+    assert all(c in mutated for c in clones)
+
+
+def test_interspecies_mating_happens_at_its_rate(config):
+    gc = config.genome_config
+
+    def split(pop):  # two groups far apart in compatibility: odd genomes lose half their links
+        for k, g in pop.items():
+            if k % 2:
+                for key in list(g.connections)[: len(g.connections) // 2]:
+                    del g.connections[key]
+        return pop
+
+    global population
+    plain = population
+    population = lambda cfg, n, seed=0: split(plain(cfg, n, seed))  # noqa: E731
+    config.species_set_config.compatibility_threshold = 0.2
+    try:
+        children, _, ancestors = offspring(config, n_children=2000, interspecies_mate_rate=0.5, mutate_only_prob=0.0)
+    finally:
+        population = plain
+        config.species_set_config.compatibility_threshold = 3.0
+    mated = [c for c in children if len(ancestors[c]) == 2 and ancestors[c][0] != ancestors[c][1]]
+    across = sum(1 for c in mated if ancestors[c][0] % 2 != ancestors[c][1] % 2)
+    # within a species a distinct partner is chosen with p ~ 1 - 1/parents; across: 0.5 of all
+    assert across / len(mated) == pytest.approx(0.5 / (0.5 + 0.5 * (1 - 1 / 7)), abs=0.06)
+    assert gc.thesis.interspecies_mate_rate == 0.005
+
+
+def two_parents(config):
+    gc = config.genome_config
+    a, b = config.genome_type(1), config.genome_type(2)
+    a.configure_new(gc)
+    b.configure_crossover(a, a, gc)
+    key = next(iter(a.connections))
+    a.connections[key].enabled = False
+    a.connections[key].weight, b.connections[key].weight = 1.0, 3.0
+    a.fitness, b.fitness = 1.0, 1.0
+    return a, b, key
+
+
+def test_disable_on_crossover_is_exactly_its_rate(config):
+    a, b, key = two_parents(config)
+    random.seed(0)
+    disabled = 0
+    n = 4000
+    for k in range(n):
+        c = config.genome_type(10 + k)
+        c.configure_crossover(a, b, config.genome_config)
+        disabled += not c.connections[key].enabled
+    assert disabled / n == pytest.approx(0.75, abs=0.02)
+
+
+def test_neat_python_default_crossover_disables_more_often(config):
+    """The defect this project works around: neat-python's rule gives about 0.875, not 0.75."""
+    import neat
+
+    a, b, key = two_parents(config)
+    random.seed(0)
+    n, disabled = 4000, 0
+    for k in range(n):
+        c = neat.DefaultGenome(10 + k)
+        neat.DefaultGenome.configure_crossover(c, a, b, config.genome_config)
+        disabled += not c.connections[key].enabled
+    assert disabled / n == pytest.approx(0.875, abs=0.02)
+
+
+def test_multipoint_average_crossover(config):
+    a, b, key = two_parents(config)
+    c = config.genome_type(5)
+    c.configure_crossover(a, b, config.genome_config, average=True)
+    assert c.connections[key].weight == 2.0
+    picks = set()
+    random.seed(1)
+    for k in range(50):
+        c = config.genome_type(6 + k)
+        c.configure_crossover(a, b, config.genome_config)
+        picks.add(c.connections[key].weight)
+    assert picks == {1.0, 3.0}
+
+
+def test_links_never_leave_output_nodes(config):
+    gc = config.genome_config
+    random.seed(3)
+    g = config.genome_type(1)
+    g.configure_new(gc)
+    for _ in range(300):
+        g.mutate_add_node(gc) if random.random() < 0.3 else g.mutate_add_link(gc)
+    assert not any(a in gc.output_keys for a, _ in g.connections)
+    assert any(b >= train.NODE_ID_STRIDE for _, b in g.connections)  # hidden nodes were grown
+
+
+def test_module_node_ids_do_not_collide():
+    s = specmod.load("reaching")
+    starts = [train.NODE_ID_STRIDE * (m.index + 1) for m in s.modules]
+    assert len(set(starts)) == 3 and min(starts) > 27
+
+
+# --- whole runs -----------------------------------------------------------------------------
+
+TINY = '''
+name = "tiny"
+[defaults]
+population = 16
+max_generations = 4
+duration_s = 0.3
+scales = { rest = 0.2, rest_end = 0.2 }
+[[module]]
+name = "posing"
+topology = { connect = ["bias"] }
+weights = { rest = 3.0, rest_end = 1.0 }
+threshold = 0.999
+fail = ["pose"]
+[[module]]
+name = "standing"
+builds_on = ["posing"]
+weights = { rest = 1.0, com = 1.0, feet = 1.0 }
+threshold = 0.999
+fail = ["com_low", "foot_high", "feet_apart"]
+neat = { add_node_prob = 0.3, add_link_prob = 0.5 }
+'''
+
+
+@pytest.fixture
+def tiny_spec(tmp_path):
+    p = tmp_path / "tiny.toml"
+    p.write_text(TINY)
+    return p
+
+
+def fitness_column(run):
+    return [(d["module"], d["generation"], d["best_fitness"], d["mean_fitness"], d["species"])
+            for d in map(json.loads, (run / "metrics.jsonl").read_text().splitlines())]
+
+
+def test_run_folder_and_controller(tiny_spec, tmp_path):
+    run = tmp_path / "run"
+    ctl = train.Trainer(tiny_spec, run, seed=5, threads=2, progress=False).run()
+    assert {p.name for p in run.iterdir()} >= {"run.json", "spec.toml", "metrics.jsonl", "checkpoint.pkl", "controller.json"}
+    loaded = controller.load(run / "controller.json")
+    assert loaded.hash == ctl.hash and loaded.module_names == ["posing", "standing"]
+    lines = fitness_column(run)
+    assert [(m, g) for m, g, *_ in lines] == [("posing", g) for g in range(4)] + [("standing", g) for g in range(4)]
+    meta = json.loads((run / "run.json").read_text())
+    assert meta["state"] == "done" and meta["seed"] == 5
+    assert meta["modules"][0]["generations"] == 4
+    # merging: standing alone (posing masked off) differs from both modules together
+    x = np.zeros(7); x[6] = 1.0
+    both = runtime.net_eval(loaded.net, x, loaded.mask_of(["posing", "standing"]))
+    posing = runtime.net_eval(loaded.net, x, loaded.mask_of(["posing"]))
+    assert not np.array_equal(both, posing) or loaded.net.nlink == 27
+
+
+def test_same_seed_same_controller_and_resume_equals_uninterrupted(tiny_spec, tmp_path, monkeypatch):
+    a = train.Trainer(tiny_spec, tmp_path / "a", seed=9, threads=1, progress=False).run()
+    b = train.Trainer(tiny_spec, tmp_path / "b", seed=9, threads=2, progress=False).run()
+    assert a.hash == b.hash  # same seed, any thread count: the same controller
+
+    calls = {"n": 0}
+    real = runtime.Simulator.evaluate
+
+    def dying(self, *args, **kw):
+        calls["n"] += 1
+        if calls["n"] == 6:  # killed in the middle of the second module
+            raise KeyboardInterrupt
+        return real(self, *args, **kw)
+
+    monkeypatch.setattr(runtime.Simulator, "evaluate", dying)
+    with pytest.raises(KeyboardInterrupt):
+        train.Trainer(tiny_spec, tmp_path / "c", seed=9, threads=2, progress=False).run()
+    monkeypatch.setattr(runtime.Simulator, "evaluate", real)
+    assert not (tmp_path / "c" / "controller.json").exists()
+    c = train.Trainer(None, tmp_path / "c", threads=2, progress=False).run(resume=True)
+    assert c.hash == a.hash
+    assert fitness_column(tmp_path / "c") == fitness_column(tmp_path / "a")
+
+
+def test_refuses_to_overwrite_and_refuses_bad_checkpoints(tiny_spec, tmp_path):
+    run = tmp_path / "run"
+    train.Trainer(tiny_spec, run, seed=1, threads=2, progress=False).run()
+    with pytest.raises(train.TrainError, match="--resume .* --force"):
+        train.Trainer(tiny_spec, run, progress=False).run()
+    before = {p.name: p.read_bytes() for p in run.iterdir()}
+    (run / "checkpoint.pkl").write_bytes(b"\x80\x04garbage")
+    with pytest.raises(train.TrainError, match="corrupt checkpoint"):
+        train.Trainer(None, run, progress=False).run(resume=True)
+    import pickle
+    (run / "checkpoint.pkl").write_bytes(pickle.dumps({"format": "someone-else"}))
+    with pytest.raises(train.TrainError, match="not an Ontogeny checkpoint"):
+        train.Trainer(None, run, progress=False).run(resume=True)
+    after = {p.name: p.read_bytes() for p in run.iterdir()}
+    assert {k: v for k, v in after.items() if k != "checkpoint.pkl"} == {k: v for k, v in before.items() if k != "checkpoint.pkl"}
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "precious.txt").write_text("keep me")
+    with pytest.raises(train.TrainError, match="nothing was removed"):
+        train.Trainer(tiny_spec, other, progress=False).run(force=True)
+    assert (other / "precious.txt").read_text() == "keep me"
+
+
+def test_cli_train_bad_spec_exits_2(tmp_path):
+    import subprocess
+    import sys
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text('name = "x"\n[[module]]\nname = "p"\nweights = { rest = 1.0 }\n')
+    r = subprocess.run([sys.executable, "-m", "hierarchies.cli", "train", str(bad), "--out", str(tmp_path / "r")],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "threshold" in r.stderr and str(bad) in r.stderr
+    assert not (tmp_path / "r").exists() or not any((tmp_path / "r").iterdir())
