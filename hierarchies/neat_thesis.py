@@ -53,6 +53,7 @@ THESIS_PARAMS = {  # Table A.3, experimental column, with the documented retunin
     "weight_max": 30.0,
     "mutate_link_weights_prob": 0.9,
     "weight_mutate_rate": 0.3,
+    "weight_mutate_decades": 0.0,  # > 0: each sigma drawn log-uniformly over that many decades below the power
     "add_node_prob": 0.03,
     "add_link_prob": 0.05,
     "newlink_tries": 20,
@@ -150,7 +151,8 @@ class ThesisGenome(neat.DefaultGenome):
             if random.random() < p.mutate_link_weights_prob:
                 for cg in self.connections.values():
                     if random.random() < p.weight_mutate_rate:
-                        cg.weight = max(-p.weight_max, min(p.weight_max, cg.weight + random.gauss(0.0, p.weight_mutate_power)))
+                        sigma = p.weight_mutate_power * 10.0 ** (-p.weight_mutate_decades * random.random())
+                        cg.weight = max(-p.weight_max, min(p.weight_max, cg.weight + random.gauss(0.0, sigma)))
             if self.connections and random.random() < p.toggle_enable_prob:
                 cg = random.choice(list(self.connections.values()))
                 cg.enabled = not cg.enabled

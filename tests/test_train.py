@@ -224,7 +224,7 @@ def test_run_folder_and_controller(tiny_spec, tmp_path):
     assert meta["state"] == "done" and meta["seed"] == 5
     assert meta["modules"][0]["generations"] == 4
     # merging: standing alone (posing masked off) differs from both modules together
-    x = np.zeros(7); x[6] = 1.0
+    x = np.array([0.5, -0.3, 0.2, 0.1, -0.4, 0.0, 1.0])  # standing's links read the balance inputs
     both = runtime.net_eval(loaded.net, x, loaded.mask_of(["posing", "standing"]))
     posing = runtime.net_eval(loaded.net, x, loaded.mask_of(["posing"]))
     assert not np.array_equal(both, posing) or loaded.net.nlink == 27

@@ -1,0 +1,196 @@
+"""`ontogeny codegen`: controller.json -> allocation-free, reentrant C through CasADi.
+
+    ontogeny codegen RUN/controller.json --out DIR [--prefix NAME] [--real double|float]
+
+writes into DIR:
+
+    <prefix>.h, <prefix>.c   the controller: network step (control rate), PD step (physics
+                             rate), name tables and constants; C99, also compiles as C++
+    CMakeLists.txt           a static library target <prefix> (add_subdirectory) and,
+                             built on its own, example_engine
+    Makefile                 the same for plain make: lib<prefix>.a, example_engine
+    example_engine.cpp       C++17: many characters in a fixed-timestep game loop
+
+The network and the PD are CasADi SX graphs (generator.casadi_graph, which explains how they
+are kept bit-identical to runtime_c's interpreter); the API around CasADi's functions and the
+tables are written here (generator.templates). Nothing is written to DIR unless every file
+was made: a malformed controller.json is refused (hierarchies.controller.ControllerError,
+naming file and key), and the files are staged in a temporary folder next to DIR and moved
+into place.
+"""
+
+from __future__ import annotations
+
+import keyword
+import os
+import re
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from hierarchies import __version__, controller
+
+from . import casadi_graph, templates
+
+REALS = ("double", "float")
+DEFAULT_PREFIX = "ontogeny"
+
+# C and C++ keywords and names a prefix must not take (the prefix names the files, the
+# functions <prefix>_..., the macros <PREFIX>_... and the library target).
+_RESERVED = {
+    "auto", "break", "case", "char", "const", "continue", "default", "do", "double", "else", "enum",
+    "extern", "float", "for", "goto", "if", "inline", "int", "long", "register", "restrict", "return",
+    "short", "signed", "sizeof", "static", "struct", "switch", "typedef", "union", "unsigned", "void",
+    "volatile", "while", "bool", "class", "delete", "new", "namespace", "operator", "private", "public",
+    "protected", "template", "this", "throw", "try", "catch", "virtual", "using", "friend", "typename",
+    "casadi", "example_engine", "main", "m", "std",
+    # standard header names: <prefix>.h must not shadow one
+    "assert", "complex", "ctype", "errno", "fenv", "float", "inttypes", "iso646", "limits", "locale", "math",
+    "setjmp", "signal", "stdalign", "stdarg", "stdatomic", "stdbool", "stddef", "stdint", "stdio", "stdlib",
+    "stdnoreturn", "string", "tgmath", "threads", "time", "uchar", "wchar", "wctype",
+}
+
+
+class CodegenError(ValueError):
+    """A request the generator refuses (bad prefix, unusable output folder, unsupported controller)."""
+
+
+def check_prefix(prefix: str) -> str:
+    if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]{0,39}", prefix or "") or "__" in prefix or prefix.endswith("_"):
+        raise CodegenError(f"--prefix {prefix!r}: should be a C identifier of 1-40 letters, digits and single "
+                           "underscores, starting with a letter")
+    if prefix.lower() in _RESERVED or keyword.iskeyword(prefix):
+        raise CodegenError(f"--prefix {prefix!r}: a C/C++ keyword or a name the output already uses")
+    return prefix
+
+
+def identifier(name: str) -> str:
+    """A name as the tail of a C macro: upper case, anything else than [A-Z0-9] as '_'."""
+    ident = re.sub(r"[^A-Za-z0-9]+", "_", str(name)).strip("_").upper()
+    return ident if ident and not ident[0].isdigit() else f"N{ident}"
+
+
+def unique_identifiers(names) -> list[str]:
+    out, seen = [], set()
+    for k, name in enumerate(names):
+        ident = identifier(name)
+        if ident in seen:
+            ident = f"{ident}_{k}"
+        seen.add(ident)
+        out.append(ident)
+    return out
+
+
+@dataclass
+class Spec:
+    """Everything the templates need, checked and in C-ready form."""
+
+    prefix: str
+    upper: str
+    real: str
+    c: controller.Controller
+    module_names: list
+    module_bits: list
+    module_idents: list
+    input_idents: list
+    joint_idents: list
+    network_body: str
+    pd_body: str
+    source_name: str
+    hash: str
+    casadi_version: str = casadi_graph.CASADI_VERSION
+    ontogeny_version: str = __version__
+
+    @property
+    def mask_all(self) -> int:
+        mask = 0
+        for b in self.module_bits:
+            mask |= b
+        return mask
+
+
+def make_spec(c: controller.Controller, prefix: str = DEFAULT_PREFIX, real: str = "double",
+              source_name: str = "controller.json") -> Spec:
+    prefix = check_prefix(prefix)
+    if real not in REALS:
+        raise CodegenError(f"--real {real!r}: should be one of {', '.join(REALS)}")
+    if not c.modules:
+        raise CodegenError(f"{source_name}: key 'modules' is empty; a controller needs at least one module")
+    if c.net.noutput < 1:
+        raise CodegenError(f"{source_name}: key 'outputs' is empty; a controller needs at least one joint")
+    if c.net.noutput >= 0x10000 or c.net.ninput >= 0x10000:
+        raise CodegenError(f"{source_name}: more than 65535 inputs or joints; the status codes cannot index them")
+    if real == "float":
+        values = np.concatenate([c.net.link_w, [v for o in c.outputs for v in (o["lo"], o["rest"], o["hi"], o["kp"], o["kv"])],
+                                 [c.tau_max]])
+        with np.errstate(over="ignore"):
+            big = np.flatnonzero(~np.isfinite(values.astype(np.float32)))
+        if big.size:
+            raise CodegenError(f"{source_name}: a weight or joint constant ({values[big[0]]!r}) is beyond float range; "
+                               "generate with --real double")
+    modules = sorted(c.modules, key=lambda m: m["index"])
+    graphs = casadi_graph.build(c, real)
+    bodies = casadi_graph.function_bodies(casadi_graph.casadi_source(graphs, real), prefix, real)
+    return Spec(
+        prefix=prefix, upper=prefix.upper(), real=real, c=c,
+        module_names=[m["name"] for m in modules], module_bits=[1 << m["index"] for m in modules],
+        module_idents=unique_identifiers(m["name"] for m in modules),
+        input_idents=unique_identifiers(i["name"] for i in c.inputs),
+        joint_idents=unique_identifiers(o["name"] for o in c.outputs),
+        network_body=bodies["network"], pd_body=bodies["pd"], source_name=source_name,
+        hash=c.compute_hash(),  # what controller.json's 'hash' holds (load checks they agree)
+    )
+
+
+def render(c: controller.Controller, prefix: str = DEFAULT_PREFIX, real: str = "double",
+           source_name: str = "controller.json") -> dict[str, str]:
+    """Every output file, name -> text, in memory (nothing is written)."""
+    spec = make_spec(c, prefix, real, source_name)
+    return {
+        f"{spec.prefix}.h": templates.header(spec),
+        f"{spec.prefix}.c": templates.source(spec),
+        "CMakeLists.txt": templates.cmake(spec),
+        "Makefile": templates.makefile(spec),
+        "example_engine.cpp": templates.example(spec),
+    }
+
+
+def write_files(files: dict[str, str], out_dir: Path) -> list[Path]:
+    """Write files into out_dir all or nothing as far as the file system allows: staged in a
+    temporary folder beside out_dir, then renamed (out_dir new: one rename of the folder;
+    out_dir already there: one atomic rename per file, other files in it left alone)."""
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise CodegenError(f"--out {out_dir}: exists and is not a folder")
+    parent = out_dir.absolute().parent
+    parent.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out_dir.name}.codegen-"))
+    try:
+        for name, text in files.items():
+            with open(stage / name, "w", newline="\n") as f:
+                f.write(text)
+                f.flush()
+                os.fsync(f.fileno())
+        if not out_dir.exists():
+            os.rename(stage, out_dir)
+        else:
+            for name in files:
+                os.replace(stage / name, out_dir / name)
+    finally:
+        if stage.exists():
+            shutil.rmtree(stage, ignore_errors=True)
+    return [out_dir / name for name in files]
+
+
+def generate(controller_path, out_dir, prefix: str = DEFAULT_PREFIX, real: str = "double") -> list[Path]:
+    """Load and check controller_path, make every file, then write them into out_dir."""
+    check_prefix(prefix)
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise CodegenError(f"--out {out_dir}: exists and is not a folder")
+    c = controller.load(controller_path)
+    files = render(c, prefix, real, source_name=Path(controller_path).name)
+    return write_files(files, out_dir)

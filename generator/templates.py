@@ -1,0 +1,681 @@
+"""The text of the generated files: header, source, CMakeLists.txt, Makefile, example_engine.cpp.
+
+Everything here is plain string building from a codegen.Spec; CasADi's two function bodies
+arrive ready (generator.casadi_graph). The output is deterministic: the same controller,
+prefix and real type give the same bytes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+INPUT_DOC = {
+    "com_forward": "COM minus the midpoint of the feet, forward (pelvis heading frame)",
+    "com_left": "COM minus the midpoint of the feet, to the left",
+    "vel_forward": "COM velocity, forward",
+    "vel_left": "COM velocity, to the left",
+    "com_height": "COM height minus its standing height",
+    "reach": "the reaching state: 0 rest, 1 reach",
+    "bias": "always 1",
+}
+
+
+def c_string(text) -> str:
+    """A C string literal: printable ASCII kept, quotes and backslashes escaped, the rest octal."""
+    out = []
+    for b in str(text).encode("utf-8"):
+        ch = chr(b)
+        if ch in '"\\':
+            out.append("\\" + ch)
+        elif 32 <= b < 127 and ch != "?":  # '?' escaped: no trigraphs
+            out.append(ch)
+        else:
+            out.append(f"\\{b:03o}")
+    return '"' + "".join(out) + '"'
+
+
+def c_comment(text) -> str:
+    """Text safe inside a /* */ comment, on one line."""
+    text = "".join(ch if 32 <= ord(ch) < 127 else "?" for ch in str(text))
+    return text.replace("*/", "* /").replace("/*", "/ *")
+
+
+def c_real(x: float, real: str) -> str:
+    if real == "float":
+        text = str(np.float32(x))
+        suffix = "f"
+    else:
+        text = repr(float(x))
+        suffix = ""
+    if "e" not in text and "." not in text and "inf" not in text and "nan" not in text:
+        text += ".0"
+    return text + suffix
+
+
+def _aligned(rows, indent: str = "") -> str:
+    """(code, comment) rows with the comments in one column."""
+    width = max(len(code) for code, _ in rows)
+    return "\n".join(f"{indent}{code:<{width}}  /* {doc} */" if doc else f"{indent}{code}" for code, doc in rows)
+
+
+def _name_bytes(name) -> int:
+    return len(str(name).encode("utf-8"))
+
+
+def _table(items, per_line: int, indent: str = "  ") -> str:
+    lines, line = [], []
+    for item in items:
+        line.append(item)
+        if len(line) == per_line:
+            lines.append(indent + ", ".join(line) + ",")
+            line = []
+    if line:
+        lines.append(indent + ", ".join(line) + ",")
+    text = "\n".join(lines)
+    return text[:-1] if text.endswith(",") else text
+
+
+def _names(spec) -> dict:
+    c = spec.c
+    inputs = [i["name"] for i in c.inputs]
+    joints = [o["name"] for o in c.outputs]
+    units = [i.get("unit", "") for i in c.inputs]
+    longest = max(_name_bytes(n) for n in inputs + joints + spec.module_names + units)
+    return {"inputs": inputs, "joints": joints, "units": units, "name_max": longest + 1}
+
+
+def _net_summary(spec) -> list[str]:
+    c, net = spec.c, spec.c.net
+    mods = net.link_module.tolist()
+    node_module = net.node_module.tolist() if net.node_module is not None else [-1] * net.nnode
+    lines = []
+    for name, bit, m in zip(spec.module_names, spec.module_bits, sorted(x["index"] for x in c.modules)):
+        links = sum(1 for x in mods if x == m)
+        hidden = sum(1 for x in node_module if x == m)
+        lines.append(f"module {c_comment(name)} (bit {m}): {links} links, {hidden} hidden nodes")
+    return lines
+
+
+# --- the header -------------------------------------------------------------------------
+
+def header(spec) -> str:
+    P, U, c, r = spec.prefix, spec.upper, spec.c, spec.real
+    n = _names(spec)
+    nin, nj, nmod = c.net.ninput, c.net.noutput, len(spec.module_names)
+    every = int(round(c.physics_hz / c.control_hz))
+    scale = {i["name"]: i.get("scale", 1.0) for i in c.inputs}
+    unit = {i["name"]: i.get("unit", "") for i in c.inputs}
+    ex_lines = []
+    for name, ident in zip(n["inputs"], spec.input_idents):
+        if name == "bias":
+            ex_lines.append(f" *     in[{U}_IN_{ident}] = 1;")
+        elif unit[name]:
+            ex_lines.append(f" *     in[{U}_IN_{ident}] = {c_comment(name)}_{c_comment(unit[name]).replace('/', '_per_')} / {scale[name]!r};")
+        else:
+            ex_lines.append(f" *     in[{U}_IN_{ident}] = {c_comment(name)};")
+    first_mod = spec.module_idents[0]
+    mask_example = " | ".join(f"{U}_MODULE_{m}" for m in spec.module_idents[:-1]) or f"{U}_MODULE_{first_mod}"
+    in_enum_rows = []
+    for k, (name, ident) in enumerate(zip(n["inputs"], spec.input_idents)):
+        doc = INPUT_DOC.get(name, c_comment(name))
+        per = f", per {scale[name]!r} {c_comment(unit[name])}" if unit[name] else ""
+        in_enum_rows.append((f"{U}_IN_{ident} = {k}{',' if k < nin - 1 else ''}", f"{doc}{per}"))
+    joint_enum = [f"  {U}_JOINT_{ident} = {k}{',' if k < nj - 1 else ''}" for k, ident in enumerate(spec.joint_idents)]
+    mod_rows = [(f"#define {U}_MODULE_{ident} 0x{bit:X}u", c_comment(name))
+                for ident, bit, name in zip(spec.module_idents, spec.module_bits, spec.module_names)]
+    summary = "\n".join(f" *   {line}" for line in _net_summary(spec))
+    ex = "\n".join(ex_lines)
+    sizes = _aligned([
+        (f"{U}_NINPUT = {nin},", "network inputs"),
+        (f"{U}_NJOINT = {nj},", "actuated joints (DoF): one target angle and one torque each"),
+        (f"{U}_NMODULE = {nmod},", "control modules (behaviours), each switched by its mask bit"),
+        (f"{U}_NHIDDEN = {c.net.nhidden},", "hidden nodes of the merged network"),
+        (f"{U}_NLINK = {c.net.nlink},", "links of the merged network"),
+        (f"{U}_NAME_MAX = {n['name_max']}", "bytes per name-table entry, the terminating NUL included"),
+    ], "  ")
+    rates = _aligned([
+        (f"#define {U}_PHYSICS_HZ {c_real(c.physics_hz, 'double')}", f"the PD step ({P}_physics_step)"),
+        (f"#define {U}_CONTROL_HZ {c_real(c.control_hz, 'double')}", f"the network step ({P}_control_step)"),
+        (f"#define {U}_CONTROL_EVERY {every}", "physics steps per control step"),
+        (f"#define {U}_TAU_MAX {c_real(c.tau_max, 'double')}", f"Nm: every torque is within +-{U}_TAU_MAX"),
+    ])
+    in_enum = _aligned(in_enum_rows, "  ")
+    mod_bits = _aligned(mod_rows)
+    status = _aligned([
+        (f"{U}_OK = 0,", ""),
+        (f"{U}_BAD_INPUT = 0x10000,", "+ i: input[i] is NaN or infinite; targets rest, torque 0"),
+        (f"{U}_BAD_NETWORK = 0x20000,", "+ j: finite inputs so large that target j overflowed; as above"),
+        (f"{U}_BAD_TARGET = 0x30000,", f"+ j: {P}_pd's target[j] is NaN or infinite; tau[j] = 0"),
+        (f"{U}_BAD_THETA = 0x40000,", "+ j: theta[j] is NaN or infinite; tau[j] = 0"),
+        (f"{U}_BAD_DTHETA = 0x50000,", "+ j: dtheta[j] is NaN or infinite; tau[j] = 0"),
+        (f"{U}_BAD_TORQUE = 0x60000", "+ j: finite operands so large that torque j overflowed; tau[j] = 0"),
+    ], "  ")
+    fields = _aligned([
+        (f"{P}_real target[{U}_NJOINT];", "joint target angles (rad), from the last control step"),
+        ("uint32_t mask;", f"modules on ({U}_MODULE_* bits); {U}_MASK_ALL after {P}_init"),
+        ("int status;", f"the last control step's status; not {U}_OK: torques are 0"),
+    ], "  ")
+    data = _aligned([
+        (f"extern const char {P}_controller_hash[65];", "sha256 of the controller.json contents"),
+        (f"extern const char {P}_ontogeny_version[];", "the generator's version"),
+        (f"extern const char {P}_casadi_version[];", ""),
+        (f"extern const char {P}_input_names[{U}_NINPUT][{U}_NAME_MAX];", ""),
+        (f"extern const char {P}_input_units[{U}_NINPUT][{U}_NAME_MAX];", ""),
+        (f"extern const {P}_real {P}_input_scale[{U}_NINPUT];", "physical units per unit of input"),
+        (f"extern const char {P}_joint_names[{U}_NJOINT][{U}_NAME_MAX];", ""),
+        (f"extern const {P}_real {P}_joint_lo[{U}_NJOINT];", "rad: the target at network output 0"),
+        (f"extern const {P}_real {P}_joint_hi[{U}_NJOINT];", "rad: at output 1 (linear in between)"),
+        (f"extern const {P}_real {P}_joint_rest[{U}_NJOINT];", "rad: the rest pose (targets after init or a fault)"),
+        (f"extern const {P}_real {P}_kp[{U}_NJOINT];", "Nm/rad"),
+        (f"extern const {P}_real {P}_kv[{U}_NJOINT];", "Nm s/rad"),
+        (f"extern const char {P}_module_names[{U}_NMODULE][{U}_NAME_MAX];", ""),
+        (f"extern const uint32_t {P}_module_bits[{U}_NMODULE];", ""),
+    ])
+    ind_phys = " " * len(f"int {P}_physics_step(")
+    ind_pd = " " * len(f"int {P}_pd(")
+    if r == "float":
+        accuracy = (" * Float build: constants are the double controller's rounded to float, arithmetic and libm\n"
+                    " * calls are float. Against the double controller: targets within 1e-4 of each joint's\n"
+                    " * range (hi - lo), torques within 0.05 Nm (tests/test_generator.py).")
+    else:
+        accuracy = (" * Double build: the same results as Ontogeny's trainer (runtime_c's interpreter) to the\n"
+                    " * last bit, every module mask, given -ffp-contract=off and the same libm exp.")
+    return f"""\
+/* {P}.h: an Ontogeny character controller as plain C (generated by `ontogeny codegen`; do not edit).
+ *
+ * Usage, for one character (a game keeps one {P}_state per character):
+ *
+ *     #include "{P}.h"
+ *
+ *     {P}_state ctl;
+ *     {P}_init(&ctl);                      // rest-pose targets, every module on
+ *
+ *     // every 1/{U}_CONTROL_HZ s: sensors -> joint target angles (the network)
+ *     {P}_real in[{U}_NINPUT];
+{ex}
+ *     int status = {P}_control_step(&ctl, in);
+ *     if (status != {U}_OK) report({P}_status_string(status));  // torques are 0 until a good step
+ *
+ *     // every 1/{U}_PHYSICS_HZ s: joint angles (rad) and velocities (rad/s) -> torques (Nm)
+ *     {P}_real tau[{U}_NJOINT];
+ *     {P}_physics_step(&ctl, theta, dtheta, tau);   // |tau[j]| <= {U}_TAU_MAX, always finite
+ *
+ *     ctl.mask = {mask_example};  // behaviours on and off at run time
+ *
+ * Arrays are in the orders of {P}_input_names and {P}_joint_names ({U}_IN_*, {U}_JOINT_*);
+ * outputs must not overlap inputs. example_engine.cpp runs many characters in a game loop.
+ *
+ * Build: compile {P}.c with any C99 or C++ compiler and link libm; or add_subdirectory()
+ * this folder (CMake target {P}); or `make` here (lib{P}.a). Compile {P}.c with
+ * -ffp-contract=off (the build files do) to reproduce the trainer's numbers to the last bit.
+ *
+ * No allocation, no global or static mutable state, no stdio, no locks: every function is
+ * reentrant, and thread-safe on distinct states. libm only (exp, fabs, fmin, fmax{', as float' if r == 'float' else ''}).
+ * A NaN or infinite argument never becomes a full-torque command: the step returns a status
+ * naming it, and the torque is 0 (see {U}_OK below).
+{accuracy}
+ *
+ * Controller {spec.hash}
+ *   {nin} inputs, {nj} joints, {c.net.nhidden} hidden nodes, {c.net.nlink} links; physics {c.physics_hz!r} Hz, control {c.control_hz!r} Hz
+{summary}
+ *   trained with {c_comment(', '.join(f'{k} {v}' for k, v in sorted(c.versions.items())) or 'unknown versions')}
+ *   generated by ontogeny {spec.ontogeny_version} through CasADi {spec.casadi_version}, real type {r}
+ */
+#ifndef {U}_H
+#define {U}_H
+
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {{
+#endif
+
+typedef {r} {P}_real;
+
+/* Sizes */
+enum {{
+{sizes}
+}};
+
+/* Rates and limits, as trained */
+{rates}
+
+/* Network inputs, in order: input = physical value / {P}_input_scale[i] */
+enum {{
+{in_enum}
+}};
+
+/* Joints, in actuator order: target angles, theta, dtheta and tau are indexed so */
+enum {{
+{chr(10).join(joint_enum)}
+}};
+
+/* Module mask bits ({P}_state.mask, {P}_network's mask); other bits are ignored */
+{mod_bits}
+#define {U}_MASK_ALL 0x{spec.mask_all:X}u
+
+/* Status: {U}_OK, or the kind of the first bad operand plus its index.
+ * kind = {U}_STATUS_KIND(status), index = {U}_STATUS_INDEX(status). */
+enum {{
+{status}
+}};
+#define {U}_STATUS_KIND(status) ((status) & ~0xFFFF)
+#define {U}_STATUS_INDEX(status) ((status) & 0xFFFF)
+
+/* One character's controller: plain data, copy it freely. */
+typedef struct {P}_state {{
+{fields}
+}} {P}_state;
+
+/* Rest-pose targets, every module on, status {U}_OK. */
+void {P}_init({P}_state* s);
+
+/* The network, at {U}_CONTROL_HZ: input -> s->target with the modules of s->mask. Returns
+ * and stores the status; on a bad input the targets are the rest pose and, until the next
+ * good step, {P}_physics_step gives zero torque. */
+int {P}_control_step({P}_state* s, const {P}_real input[{U}_NINPUT]);
+
+/* The PD law, at {U}_PHYSICS_HZ: tau[j] = kp (target - theta) - kv dtheta, clamped to
+ * +-{U}_TAU_MAX. Every tau is 0 while s->status is not {U}_OK (that status is returned);
+ * otherwise as {P}_pd. */
+int {P}_physics_step(const {P}_state* s, const {P}_real theta[{U}_NJOINT],
+{ind_phys}const {P}_real dtheta[{U}_NJOINT], {P}_real tau[{U}_NJOINT]);
+
+/* The same without a state. {P}_network writes the targets for input under mask (rest-pose
+ * targets and a status on a bad input). {P}_pd writes every tau; a joint whose target, theta
+ * or dtheta is NaN or infinite, or whose torque overflows, gets 0, and the status names the
+ * first such operand (targets first, then theta, dtheta, torques). */
+int {P}_network(const {P}_real input[{U}_NINPUT], uint32_t mask, {P}_real target[{U}_NJOINT]);
+int {P}_pd(const {P}_real target[{U}_NJOINT], const {P}_real theta[{U}_NJOINT],
+{ind_pd}const {P}_real dtheta[{U}_NJOINT], {P}_real tau[{U}_NJOINT]);
+
+/* A constant English phrase for a status's kind ("ok", "a network input is NaN or infinite"). */
+const char* {P}_status_string(int status);
+
+/* The controller's data */
+{data}
+
+#ifdef __cplusplus
+}}
+#endif
+#endif /* {U}_H */
+"""
+
+
+# --- the source -------------------------------------------------------------------------
+
+def source(spec) -> str:
+    P, U, c, r = spec.prefix, spec.upper, spec.c, spec.real
+    n = _names(spec)
+    real = lambda values: _table([c_real(v, r) for v in values], 6)  # noqa: E731
+    strings = lambda values: _table([c_string(v) for v in values], 4)  # noqa: E731
+    col = lambda key: [o[key] for o in c.outputs]  # noqa: E731
+    summary = "\n".join(f" *   {line}" for line in _net_summary(spec))
+    return f"""\
+/* {P}.c: generated by `ontogeny codegen` from {c_comment(spec.source_name)} (see {P}.h); do not edit.
+ *
+ * Controller {spec.hash}
+ * Every module is merged into one network; a link counts when its module's bit is in the
+ * mask, so a module switched off is as if its links were removed (thesis 3.3.2).
+{summary}
+ *
+ * {P}_casadi_network and {P}_casadi_pd, at the bottom, are CasADi {spec.casadi_version}'s code for the
+ * network and PD graphs (generator/casadi_graph.py). They follow runtime_c's interpreter
+ * (ont_net_eval, ont_output_to_angle, ont_pd) operation for operation{', in float' if r == 'float' else ''}:{''' with
+ * -ffp-contract=off and the same libm, they give the interpreter's results to the last bit.''' if r == 'double' else '''
+ * constants are the double controller's rounded to float, arithmetic and libm calls are float.'''}
+ */
+#include "{P}.h"
+
+#include <math.h>
+
+/* ---- the controller's data ---------------------------------------------------------- */
+
+const char {P}_controller_hash[65] = {c_string(spec.hash)};
+const char {P}_ontogeny_version[] = {c_string(spec.ontogeny_version)};
+const char {P}_casadi_version[] = {c_string(spec.casadi_version)};
+
+const char {P}_input_names[{U}_NINPUT][{U}_NAME_MAX] = {{
+{strings(n['inputs'])}
+}};
+const char {P}_input_units[{U}_NINPUT][{U}_NAME_MAX] = {{
+{strings(n['units'])}
+}};
+const {P}_real {P}_input_scale[{U}_NINPUT] = {{
+{real([i.get('scale', 1.0) for i in c.inputs])}
+}};
+
+const char {P}_joint_names[{U}_NJOINT][{U}_NAME_MAX] = {{
+{strings(n['joints'])}
+}};
+const {P}_real {P}_joint_lo[{U}_NJOINT] = {{
+{real(col('lo'))}
+}};
+const {P}_real {P}_joint_rest[{U}_NJOINT] = {{
+{real(col('rest'))}
+}};
+const {P}_real {P}_joint_hi[{U}_NJOINT] = {{
+{real(col('hi'))}
+}};
+const {P}_real {P}_kp[{U}_NJOINT] = {{
+{real(col('kp'))}
+}};
+const {P}_real {P}_kv[{U}_NJOINT] = {{
+{real(col('kv'))}
+}};
+
+const char {P}_module_names[{U}_NMODULE][{U}_NAME_MAX] = {{
+{strings(spec.module_names)}
+}};
+const uint32_t {P}_module_bits[{U}_NMODULE] = {{
+{_table([f'0x{b:X}u' for b in spec.module_bits], 8)}
+}};
+
+/* ---- the API ------------------------------------------------------------------------ */
+
+static void {P}_casadi_network(const {P}_real** arg, {P}_real** res);
+static void {P}_casadi_pd(const {P}_real** arg, {P}_real** res);
+
+static void {P}_rest_targets({P}_real target[{U}_NJOINT]) {{
+  int j;
+  for (j = 0; j < {U}_NJOINT; j++) target[j] = {P}_joint_rest[j];
+}}
+
+void {P}_init({P}_state* s) {{
+  {P}_rest_targets(s->target);
+  s->mask = {U}_MASK_ALL;
+  s->status = {U}_OK;
+}}
+
+int {P}_network(const {P}_real input[{U}_NINPUT], uint32_t mask, {P}_real target[{U}_NJOINT]) {{
+  {P}_real on[{U}_NMODULE];
+  const {P}_real* arg[2];
+  {P}_real* res[1];
+  int i;
+  for (i = 0; i < {U}_NINPUT; i++) {{
+    if (!isfinite(input[i])) {{
+      {P}_rest_targets(target);
+      return {U}_BAD_INPUT + i;
+    }}
+  }}
+  for (i = 0; i < {U}_NMODULE; i++) on[i] = (mask & {P}_module_bits[i]) ? 1 : 0;
+  arg[0] = input;
+  arg[1] = on;
+  res[0] = target;
+  {P}_casadi_network(arg, res);
+  for (i = 0; i < {U}_NJOINT; i++) {{
+    if (!isfinite(target[i])) {{ /* finite inputs beyond any sensor's range overflowed */
+      {P}_rest_targets(target);
+      return {U}_BAD_NETWORK + i;
+    }}
+  }}
+  return {U}_OK;
+}}
+
+/* Which operand made joint torques non-finite (the slow path of {P}_pd). */
+static int {P}_pd_status(const {P}_real target[{U}_NJOINT], const {P}_real theta[{U}_NJOINT],
+                         const {P}_real dtheta[{U}_NJOINT], const {P}_real ok[{U}_NJOINT]) {{
+  int j;
+  for (j = 0; j < {U}_NJOINT; j++)
+    if (!isfinite(target[j])) return {U}_BAD_TARGET + j;
+  for (j = 0; j < {U}_NJOINT; j++)
+    if (!isfinite(theta[j])) return {U}_BAD_THETA + j;
+  for (j = 0; j < {U}_NJOINT; j++)
+    if (!isfinite(dtheta[j])) return {U}_BAD_DTHETA + j;
+  for (j = 0; j < {U}_NJOINT; j++)
+    if (!ok[j]) return {U}_BAD_TORQUE + j;
+  return {U}_OK;
+}}
+
+int {P}_pd(const {P}_real target[{U}_NJOINT], const {P}_real theta[{U}_NJOINT],
+           const {P}_real dtheta[{U}_NJOINT], {P}_real tau[{U}_NJOINT]) {{
+  {P}_real ok[{U}_NJOINT];
+  const {P}_real* arg[3];
+  {P}_real* res[2];
+  int j;
+  arg[0] = target;
+  arg[1] = theta;
+  arg[2] = dtheta;
+  res[0] = tau;
+  res[1] = ok;
+  {P}_casadi_pd(arg, res);
+  for (j = 0; j < {U}_NJOINT; j++)
+    if (!ok[j]) return {P}_pd_status(target, theta, dtheta, ok);
+  return {U}_OK;
+}}
+
+int {P}_control_step({P}_state* s, const {P}_real input[{U}_NINPUT]) {{
+  s->status = {P}_network(input, s->mask, s->target);
+  return s->status;
+}}
+
+int {P}_physics_step(const {P}_state* s, const {P}_real theta[{U}_NJOINT],
+                     const {P}_real dtheta[{U}_NJOINT], {P}_real tau[{U}_NJOINT]) {{
+  int j;
+  if (s->status != {U}_OK) {{
+    for (j = 0; j < {U}_NJOINT; j++) tau[j] = 0;
+    return s->status;
+  }}
+  return {P}_pd(s->target, theta, dtheta, tau);
+}}
+
+const char* {P}_status_string(int status) {{
+  if (status == {U}_OK) return "ok";
+  switch ({U}_STATUS_KIND(status)) {{
+    case {U}_BAD_INPUT: return "a network input is NaN or infinite";
+    case {U}_BAD_NETWORK: return "the network overflowed (inputs far out of range)";
+    case {U}_BAD_TARGET: return "a target angle is NaN or infinite";
+    case {U}_BAD_THETA: return "a joint angle is NaN or infinite";
+    case {U}_BAD_DTHETA: return "a joint velocity is NaN or infinite";
+    case {U}_BAD_TORQUE: return "a torque overflowed (joint state far out of range)";
+    default: break;
+  }}
+  return "unknown status";
+}}
+
+/* ---- CasADi {spec.casadi_version}: network(input, module_on) -> target ---------------------------- */
+
+{spec.network_body}
+/* ---- CasADi {spec.casadi_version}: pd(target, theta, dtheta) -> (tau, ok) ------------------------- */
+
+{spec.pd_body}"""
+
+
+# --- build files ------------------------------------------------------------------------
+
+def cmake(spec) -> str:
+    P = spec.prefix
+    return f"""\
+# {P}: an Ontogeny controller (generated by `ontogeny codegen`).
+#
+# In a game engine's CMake:   add_subdirectory(path/to/this/folder)
+#                             target_link_libraries(game PRIVATE {P})
+# On its own:                 cmake -S . -B build && cmake --build build && ./build/example_engine
+cmake_minimum_required(VERSION 3.10)
+project({P} LANGUAGES C)
+
+add_library({P} STATIC {P}.c)
+add_library(ontogeny::{P} ALIAS {P})
+target_include_directories({P} PUBLIC ${{CMAKE_CURRENT_SOURCE_DIR}})
+set_target_properties({P} PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+                      POSITION_INDEPENDENT_CODE ON)
+# No fused multiply-adds: the trainer's numbers to the last bit.
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options({P} PRIVATE -ffp-contract=off)
+endif()
+find_library({P.upper()}_LIBM m)
+if({P.upper()}_LIBM)
+  target_link_libraries({P} PUBLIC ${{{P.upper()}_LIBM}})
+endif()
+
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
+  enable_language(CXX)
+  add_executable(example_engine example_engine.cpp)
+  set_target_properties(example_engine PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+  target_link_libraries(example_engine PRIVATE {P})
+endif()
+"""
+
+
+def makefile(spec) -> str:
+    P = spec.prefix
+    return f"""\
+# {P}: an Ontogeny controller (generated by `ontogeny codegen`).
+#   make                  lib{P}.a
+#   make example_engine   the C++17 game-loop example
+# Elsewhere: compile {P}.c with -ffp-contract=off, link with -lm.
+
+CC       ?= cc
+CXX      ?= c++
+AR       ?= ar
+CFLAGS   ?= -O2
+CXXFLAGS ?= -O2
+
+all: lib{P}.a
+
+{P}.o: {P}.c {P}.h
+\t$(CC) -std=c99 $(CFLAGS) -ffp-contract=off -c {P}.c -o $@
+
+lib{P}.a: {P}.o
+\t$(AR) rcs $@ {P}.o
+
+example_engine: example_engine.cpp {P}.h lib{P}.a
+\t$(CXX) -std=c++17 $(CXXFLAGS) example_engine.cpp lib{P}.a -lm -o $@
+
+clean:
+\trm -f {P}.o lib{P}.a example_engine
+
+.PHONY: all clean
+"""
+
+
+# --- the example ------------------------------------------------------------------------
+
+def example(spec) -> str:
+    P, U = spec.prefix, spec.upper
+    idents = dict(zip([i["name"] for i in spec.c.inputs], spec.input_idents))
+    sway = []
+    for name, expr in (("com_forward", "0.3 * std::sin(c.phase + 1.1 * time)"),
+                       ("com_left", "0.2 * std::cos(c.phase + 0.7 * time)"),
+                       ("vel_forward", "0.3 * std::cos(c.phase + 1.1 * time)"),
+                       ("vel_left", "-0.1 * std::sin(c.phase + 0.7 * time)"),
+                       ("com_height", "-0.05"),
+                       ("reach", "std::fmod(time, 4.0) < 2.0 ? 0.0 : 1.0"),
+                       ("bias", "1.0")):
+        if name in idents:
+            sway.append(f"  c.input[{U}_IN_{idents[name]}] = static_cast<real>({expr});")
+    lower = " | ".join(f"{U}_MODULE_{m}" for m in spec.module_idents[:-1])
+    mask_line = (f"    if (i % 2 == 1) c.controller.mask = {lower};  // odd characters: lower behaviours only\n"
+                 if lower else "")
+    sense = "\n".join(sway)
+    return f"""\
+// example_engine.cpp: the {P} controller in a game loop (C++17, no MuJoCo).
+//
+// Many characters through a fixed-timestep accumulator loop: the renderer's frames come at
+// a variable rate, physics steps at {U}_PHYSICS_HZ and the network runs every
+// {U}_CONTROL_EVERY physics steps ({U}_CONTROL_HZ). The physics is a stand-in (each joint a
+// unit inertia, the balance inputs a made-up sway) so that the example runs anywhere; in an
+// engine, sensors and joint state come from the engine's physics and the torques go back.
+//
+//   cmake -S . -B build && cmake --build build && ./build/example_engine [characters] [seconds]
+//   make example_engine && ./example_engine [characters] [seconds]
+
+#include "{P}.h"
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+namespace {{
+
+using real = {P}_real;
+
+struct Character {{
+  {P}_state controller;
+  std::array<real, {U}_NJOINT> theta{{}}, dtheta{{}}, tau{{}};
+  std::array<real, {U}_NINPUT> input{{}};
+  double phase = 0.0;
+}};
+
+// Stand-in sensors: what the engine would measure, scaled by {P}_input_scale.
+void sense(Character& c, double time) {{
+{sense}
+}}
+
+// Stand-in physics: each joint a unit inertia driven by its torque (semi-implicit Euler).
+void integrate(Character& c, double dt) {{
+  for (int j = 0; j < {U}_NJOINT; j++) {{
+    c.dtheta[j] += static_cast<real>(c.tau[j] * dt);
+    c.theta[j] += static_cast<real>(c.dtheta[j] * dt);
+  }}
+}}
+
+}}  // namespace
+
+int main(int argc, char** argv) {{
+  const int count = argc > 1 ? std::atoi(argv[1]) : 256;
+  const double seconds = argc > 2 ? std::atof(argv[2]) : 5.0;
+  if (count < 1 || !(seconds > 0.0)) {{
+    std::fprintf(stderr, "usage: example_engine [characters >= 1] [seconds > 0]\\n");
+    return 2;
+  }}
+  std::printf("{P}: controller %.12s, %d inputs, %d joints, %d modules, physics %g Hz, control %g Hz\\n",
+              {P}_controller_hash, {U}_NINPUT, {U}_NJOINT, {U}_NMODULE, {U}_PHYSICS_HZ, {U}_CONTROL_HZ);
+
+  std::vector<Character> characters(static_cast<size_t>(count));
+  for (int i = 0; i < count; i++) {{
+    Character& c = characters[static_cast<size_t>(i)];
+    {P}_init(&c.controller);
+{mask_line}    for (int j = 0; j < {U}_NJOINT; j++) c.theta[j] = {P}_joint_rest[j];
+    c.phase = 0.1 * i;
+  }}
+
+  const double physics_dt = 1.0 / {U}_PHYSICS_HZ;
+  double accumulator = 0.0, time = 0.0, max_torque = 0.0;
+  long physics_steps = 0, control_steps = 0, frames = 0, faults = 0, non_finite = 0;
+  while (time < seconds) {{
+    // one rendered frame of variable length (about 60 Hz)
+    accumulator += (1.0 / 60.0) * (1.0 + 0.25 * std::sin(0.37 * static_cast<double>(frames++)));
+    while (accumulator >= physics_dt) {{
+      const bool control = physics_steps % {U}_CONTROL_EVERY == 0;
+      for (Character& c : characters) {{
+        if (control) {{
+          sense(c, time);
+          if ({P}_control_step(&c.controller, c.input.data()) != {U}_OK) faults++;
+        }}
+        {P}_physics_step(&c.controller, c.theta.data(), c.dtheta.data(), c.tau.data());
+        for (real t : c.tau) {{
+          if (!std::isfinite(t)) non_finite++;
+          if (std::fabs(t) > max_torque) max_torque = std::fabs(t);
+        }}
+        integrate(c, physics_dt);
+      }}
+      control_steps += control ? 1 : 0;
+      physics_steps++;
+      accumulator -= physics_dt;
+      time += physics_dt;
+    }}
+    // render(interpolated by accumulator / physics_dt) would go here
+  }}
+
+  // A sensor fault: a NaN input gives a status naming it and zero torque, never full torque.
+  Character& c = characters[0];
+  c.input[0] = static_cast<real>(NAN);
+  const int status = {P}_control_step(&c.controller, c.input.data());
+  {P}_physics_step(&c.controller, c.theta.data(), c.dtheta.data(), c.tau.data());
+  double fault_torque = 0.0;
+  for (real t : c.tau) fault_torque += std::fabs(t);
+  std::printf("fault: status 0x%X (%s, input %s), torque sum %g\\n", status, {P}_status_string(status),
+              {P}_input_names[{U}_STATUS_INDEX(status)], fault_torque);
+
+  std::printf("%d characters, %.2f s: %ld frames, %ld physics and %ld control steps each; "
+              "max |torque| %.1f Nm, %ld non-finite, %ld faults\\n",
+              count, time, frames, physics_steps, control_steps, max_torque, non_finite, faults);
+  const bool good = non_finite == 0 && faults == 0 && max_torque <= {U}_TAU_MAX &&
+                    status == {U}_BAD_INPUT + 0 && fault_torque == 0.0;
+  std::printf("%s\\n", good ? "ok" : "FAILED");
+  return good ? 0 : 1;
+}}
+"""
