@@ -287,3 +287,35 @@ def test_cli_train_bad_spec_exits_2(tmp_path):
                        capture_output=True, text=True)
     assert r.returncode == 2 and "threshold" in r.stderr and str(bad) in r.stderr
     assert not (tmp_path / "r").exists() or not any((tmp_path / "r").iterdir())
+
+
+SMALL_POSING = '''
+name = "posing-small"
+[defaults]
+population = 24
+max_generations = 60
+duration_s = 1.0
+scales = { rest = 0.2, rest_end = 0.2 }
+[[module]]
+name = "posing"
+pose_joints = ["lumbar", "shoulder_r", "shoulder_l"]
+topology = { connect = ["bias"], outputs = ["lumbar_flexion", "lumbar_bending", "lumbar_rotation",
+  "shoulder_r_flexion", "shoulder_r_adduction", "shoulder_r_rotation",
+  "shoulder_l_flexion", "shoulder_l_adduction", "shoulder_l_rotation"] }
+weights = { rest = 3.0, rest_end = 1.0 }
+threshold = 0.95
+fail = ["pose"]
+'''
+
+
+def test_posing_trains_to_its_threshold(tmp_path):
+    """A real run on a small budget: nine DoF of the posing task, 24 genomes, at most 60
+    generations; the thresholds and the fitness are the spec's."""
+    p = tmp_path / "posing-small.toml"
+    p.write_text(SMALL_POSING)
+    ctl = train.Trainer(p, tmp_path / "run", seed=1, threads=2, progress=False).run()
+    (posing,) = ctl.modules
+    assert posing["reached"] and posing["fraction"] >= 0.95
+    assert posing["generations"] < 60
+    first = json.loads((tmp_path / "run" / "metrics.jsonl").read_text().splitlines()[0])
+    assert first["best_fraction"] < 0.5  # it really learned: a new network is far from the pose
