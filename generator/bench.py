@@ -361,3 +361,13 @@ def format_controller(r: dict) -> str:
 
 if __name__ == "__main__":  # pragma: no cover
     print(format_controller(controller()))
+
+
+def activation_rates(cases) -> list[dict]:
+    """Control steps/s of the generated C (double, float) and the interpreter for each
+    (label, Controller): the Table 5.2 column of `ontogeny report`."""
+    inputs = _inputs()
+    with tempfile.TemporaryDirectory(prefix="ontogeny-bench-") as tmp:
+        figures = _run_c(cases, inputs, Path(tmp))
+    return [{"label": label, "double": figures[(k, "double")], "float": figures[(k, "float")],
+             "interpreter": figures[(k, "interpreter")]} for k, (label, _) in enumerate(cases)]

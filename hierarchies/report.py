@@ -1,0 +1,275 @@
+"""`ontogeny report RUN... --out DIR`: the thesis's results, reproduced on this project's runs.
+
+Writes a self-contained folder: report.md with
+  - Table 5.1: generations and wall time to threshold per module, hierarchical and baseline,
+    median and range over seeds, beside the thesis's figures;
+  - Figure 5.1: best fitness (fraction of the maximum) against generation (fitness.png);
+  - Figure 5.2: the merged network, each module's nodes and links in its colour, disabled
+    links dashed, weights on the links (network.dot, and network.svg/png where Graphviz's
+    `dot` is installed; the report says so when it is not);
+  - Table 5.2: inputs, hidden nodes, outputs, links and generated-C activations per second;
+  - frames of the character, where `ontogeny render` can draw (frames/).
+A run folder is what `ontogeny train` wrote; a baseline is a run of a spec with one module.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+import shutil
+import statistics
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+
+from . import controller as ctlmod
+
+THESIS_TABLE_5_1 = {  # module: (generations, processing time)
+    "posing": ("42", "8 min 25 s"),
+    "standing": ("36", "11 min 55 s"),
+    "reaching": ("122", "35 min 16 s"),
+    "combined": ("200", "55 min 36 s"),
+    "standing (baseline)": ("803", "240 min 1 s"),
+    "reaching (baseline)": ("> 1600", "> 270 min"),
+}
+THESIS_TABLE_5_2 = {"standing": (6, 0, 27, 135, 913.9), "standing (baseline)": (6, 9, 27, 171, 473.0)}
+COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf"]
+
+
+class ReportError(ValueError):
+    pass
+
+
+@dataclass
+class Run:
+    path: Path
+    meta: dict
+    metrics: list
+    controller: ctlmod.Controller
+
+    @property
+    def spec(self) -> str:
+        return self.meta["spec"]
+
+    @property
+    def baseline(self) -> bool:
+        return len(self.controller.modules) == 1 and self.spec.endswith("baseline")
+
+    def label(self, module: str) -> str:
+        return f"{module} (baseline)" if self.baseline else module
+
+
+def load_run(path) -> Run:
+    path = Path(path)
+    if (path / "controller.json").is_file() is False:
+        raise ReportError(f"{path}: not a finished run folder (no controller.json); train it first")
+    try:
+        meta = json.loads((path / "run.json").read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ReportError(f"{path}/run.json: unreadable ({exc})") from None
+    metrics = [json.loads(line) for line in (path / "metrics.jsonl").read_text().splitlines() if line.strip()]
+    return Run(path, meta, metrics, ctlmod.load(path / "controller.json"))
+
+
+def _fmt_s(s: float) -> str:
+    m, sec = divmod(int(round(s)), 60)
+    return f"{m} min {sec} s" if m else f"{sec} s"
+
+
+def _spread(values, fmt) -> str:
+    if not values:
+        return "-"
+    if len(values) == 1:
+        return fmt(values[0])
+    return f"{fmt(statistics.median(values))} [{fmt(min(values))} – {fmt(max(values))}]"
+
+
+def table_5_1(runs) -> str:
+    rows: dict = {}
+    for run in runs:
+        mods = run.controller.modules
+        for m in mods:
+            rows.setdefault(run.label(m["name"]), []).append(m)
+        if not run.baseline and len(mods) > 1:
+            rows.setdefault("combined", []).append({
+                "generations": sum(m["generations"] for m in mods), "wall_s": sum(m["wall_s"] for m in mods),
+                "evaluations": sum(m.get("evaluations", 0) for m in mods), "reached": all(m["reached"] for m in mods)})
+    order = ["posing", "standing", "reaching", "combined", "standing (baseline)", "reaching (baseline)"]
+    keys = [k for k in order if k in rows] + sorted(k for k in rows if k not in order)
+    lines = ["| module | seeds | generations | wall time | evaluations | reached threshold | thesis generations | thesis time |",
+             "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+    for k in keys:
+        ms = rows[k]
+        reached = sum(1 for m in ms if m["reached"])
+        tg, tt = THESIS_TABLE_5_1.get(k, ("", ""))
+        lines.append(f"| {k} | {len(ms)} | {_spread([m['generations'] for m in ms], str)} | "
+                     f"{_spread([m['wall_s'] for m in ms], _fmt_s)} | {_spread([m.get('evaluations', 0) for m in ms], str)} | "
+                     f"{reached}/{len(ms)} | {tg} | {tt} |")
+    return "\n".join(lines)
+
+
+def figure_5_1(runs, out: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    hier = [r for r in runs if not r.baseline]
+    base = [r for r in runs if r.baseline]
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    ax = axes[0]
+    for r in hier:  # the hierarchy on one axis of cumulative generations, as the thesis's first graph
+        offset = 0
+        for k, m in enumerate(r.controller.module_names):
+            pts = [(d["generation"] + offset, d["best_fraction"]) for d in r.metrics if d["module"] == m]
+            if pts:
+                ax.plot(*zip(*pts), color=COLOURS[k % len(COLOURS)], label=f"{m} (seed {r.meta['seed']})" if r is hier[0] or len(hier) < 3 else None)
+                offset = pts[-1][0] + 1
+    ax.set_title("developmental hierarchy")
+    for k, module in enumerate(("standing", "reaching"), start=1):
+        ax = axes[k]
+        for r in hier:
+            pts = [(d["generation"], d["best_fraction"]) for d in r.metrics if d["module"] == module]
+            if pts:
+                ax.plot(*zip(*pts), color=COLOURS[0], label=f"hierarchical, seed {r.meta['seed']}")
+        for r in base:
+            pts = [(d["generation"], d["best_fraction"]) for d in r.metrics if d["module"] == module]
+            if pts:
+                ax.plot(*zip(*pts), color=COLOURS[1], linestyle="--", label=f"baseline, seed {r.meta['seed']}")
+        ax.set_title(f"{module}: hierarchical vs baseline")
+    for ax in axes:
+        ax.set_xlabel("generation")
+        ax.set_ylabel("best fitness / maximum")
+        ax.set_ylim(0, 1)
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = out / "fitness.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def network_dot(run: Run) -> str:
+    """Graphviz DOT of the run's modules (from the checkpoint's genomes, so disabled links show)."""
+    c = run.controller
+    names_in = [i["name"] for i in c.inputs]
+    names_out = c.output_names
+    genomes = {}
+    ck = run.path / "checkpoint.pkl"
+    if ck.is_file():
+        state = pickle.loads(ck.read_bytes())
+        genomes = {name: v["genome"] for name, v in state.get("completed", {}).items()}
+    lines = ["digraph controller {", '  rankdir=LR; node [fontname="Helvetica", fontsize=9]; edge [fontsize=7];',
+             '  subgraph cluster_in { label="inputs"; style=dashed;']
+    for k, n in enumerate(names_in):
+        lines.append(f'    in{k} [label="{n}", shape=doublecircle];')
+    lines.append("  }")
+    lines.append('  subgraph cluster_out { label="outputs (target angles)"; style=dashed;')
+    for k, n in enumerate(names_out):
+        lines.append(f'    out{k} [label="{n}", shape=doublecircle];')
+    lines.append("  }")
+
+    def node(key, module):
+        if key < 0:
+            return f"in{-key - 1}"
+        if key < len(names_out):
+            return f"out{key}"
+        return f"h{module}_{key}"
+
+    for m in sorted(c.modules, key=lambda m: m["index"]):
+        colour = COLOURS[m["index"] % len(COLOURS)]
+        g = genomes.get(m["name"])
+        if g is None:
+            continue
+        for key in g.nodes:
+            if key >= len(names_out):
+                lines.append(f'  {node(key, m["index"])} [label="{m["name"]}", shape=circle, style=filled, fillcolor="{colour}40", color="{colour}"];')
+        for (a, b), cg in g.connections.items():
+            style = "solid" if cg.enabled else "dashed"
+            lines.append(f'  {node(a, m["index"])} -> {node(b, m["index"])} [color="{colour}", style={style}, label="{cg.weight:.2f}"];')
+    legend = " | ".join(f'<font color="{COLOURS[m["index"] % len(COLOURS)]}">{m["name"]}</font>' for m in c.modules)
+    lines.append(f'  labelloc=t; label=<{legend}>;')
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
+def figure_5_2(run: Run, out: Path) -> tuple[Path, str]:
+    dot_path = out / "network.dot"
+    dot_path.write_text(network_dot(run))
+    dot = shutil.which("dot")
+    if not dot:
+        return dot_path, "Graphviz `dot` is not installed here, so only network.dot is written (render it with `dot -Tsvg network.dot`)."
+    for fmt in ("svg", "png"):
+        subprocess.run([dot, f"-T{fmt}", str(dot_path), "-o", str(out / f"network.{fmt}")], check=True, capture_output=True)
+    return out / "network.svg", "![the merged network](network.png)"
+
+
+def table_5_2(runs) -> str:
+    from generator import bench as gbench
+
+    cases, seen = [], set()
+    for r in runs:
+        key = (r.spec, r.meta["seed"])
+        if key not in seen:
+            seen.add(key)
+            cases.append((f"{r.spec} (seed {r.meta['seed']})", r.controller))
+    rates = gbench.activation_rates(cases)
+    lines = ["| controller | modules | inputs | hidden | outputs | links | generated C, act/s (double) | float | interpreter |",
+             "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+    for (label, c), rate in zip(cases, rates):
+        n = c.net
+        lines.append(f"| {label} | {len(c.modules)} | {n.ninput} | {n.nhidden} | {n.noutput} | {n.nlink} | "
+                     f"{rate['double']:,.0f} | {rate['float']:,.0f} | {rate['interpreter']:,.0f} |")
+    for k, (i, h, o, links, act) in THESIS_TABLE_5_2.items():
+        lines.append(f"| thesis: {k} | 1 | {i} | {h} | {o} | {links} | {act} | | |")
+    return "\n".join(lines)
+
+
+def frames(run: Run, out: Path) -> str:
+    """Frames of the character through `ontogeny render`, where rendering works here."""
+    try:
+        from . import harness
+    except ImportError:
+        return "No renderer available."
+    shots = []
+    names = run.controller.module_names
+    plans = [("all modules", names)]
+    if len(names) > 1:
+        plans.append((f"{names[-1]} switched off", names[:-1]))
+    for title, mods in plans:
+        folder = out / "frames" / title.replace(" ", "_")
+        try:
+            harness.render_frames(run.path, folder, modules=mods, seconds=6.0, every=1.0)
+        except Exception as exc:  # no EGL/OSMesa here: say so, keep the report
+            return f"Frames not drawn here: {exc}"
+        pngs = sorted(folder.glob("*.png"))
+        shots.append(f"**{title}**\n\n" + " ".join(f"![]({p.relative_to(out)})" for p in pngs))
+    return "\n\n".join(shots)
+
+
+def write(run_paths, out: Path, with_frames: bool = True, with_rates: bool = True) -> Path:
+    runs = [load_run(p) for p in run_paths]
+    if not runs:
+        raise ReportError("no run folders given")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    parts = ["# Ontogeny report", "",
+             "Runs: " + ", ".join(f"`{r.path}` ({r.spec}, seed {r.meta['seed']})" for r in runs), "",
+             "## Table 5.1: generations and time to threshold", "",
+             "Median [range] over seeds; wall time on this machine. The thesis: 512 genomes per "
+             "generation on a 4-core i7 920; here the population of each spec, on this project's machine.", "",
+             table_5_1(runs), "",
+             "## Figure 5.1: best fitness against generation", "", f"![fitness]({figure_5_1(runs, out).name})", ""]
+    hier = [r for r in runs if not r.baseline] or runs
+    _, note = figure_5_2(hier[0], out)
+    parts += ["## Figure 5.2: the merged network", "",
+              f"`{hier[0].path}`: each module's hidden nodes and links in its colour, disabled links dashed.", "", note, ""]
+    if with_rates:
+        parts += ["## Table 5.2: network sizes and activations per second", "", table_5_2(runs), ""]
+    if with_frames:
+        parts += ["## The character", "", frames(hier[0], out), ""]
+    path = out / "report.md"
+    ctlmod.write_atomic(path, "\n".join(parts))
+    return path
