@@ -76,10 +76,14 @@ def _fmt_s(s: float) -> str:
     return f"{m} min {sec} s" if m else f"{sec} s"
 
 
+def _num(v) -> str:
+    return f"{v:,.0f}" if float(v).is_integer() else f"{v:,.1f}"
+
+
 def _spread(values, fmt) -> str:
     if not values:
         return "-"
-    if len(values) == 1:
+    if min(values) == max(values):
         return fmt(values[0])
     return f"{fmt(statistics.median(values))} [{fmt(min(values))} – {fmt(max(values))}]"
 
@@ -102,8 +106,8 @@ def table_5_1(runs) -> str:
         ms = rows[k]
         reached = sum(1 for m in ms if m["reached"])
         tg, tt = THESIS_TABLE_5_1.get(k, ("", ""))
-        lines.append(f"| {k} | {len(ms)} | {_spread([m['generations'] for m in ms], str)} | "
-                     f"{_spread([m['wall_s'] for m in ms], _fmt_s)} | {_spread([m.get('evaluations', 0) for m in ms], str)} | "
+        lines.append(f"| {k} | {len(ms)} | {_spread([m['generations'] for m in ms], _num)} | "
+                     f"{_spread([m['wall_s'] for m in ms], _fmt_s)} | {_spread([m.get('evaluations', 0) for m in ms], _num)} | "
                      f"{reached}/{len(ms)} | {tg} | {tt} |")
     return "\n".join(lines)
 

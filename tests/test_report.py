@@ -1,0 +1,80 @@
+"""`ontogeny report` on small real runs: the tables, the figures and the network drawing."""
+
+import shutil
+
+import pytest
+
+from hierarchies import report, train
+
+HIER = '''
+name = "tiny"
+[defaults]
+population = 12
+max_generations = 3
+duration_s = 0.3
+[[module]]
+name = "posing"
+topology = { connect = ["bias"] }
+weights = { rest = 3.0, rest_end = 1.0 }
+threshold = 0.999
+fail = ["pose"]
+[[module]]
+name = "standing"
+builds_on = ["posing"]
+weights = { rest = 1.0, com = 1.0, feet = 1.0 }
+threshold = 0.999
+fail = ["com_low"]
+neat = { add_node_prob = 0.5 }
+'''
+BASE = '''
+name = "tiny-baseline"
+[defaults]
+population = 12
+max_generations = 4
+duration_s = 0.3
+baseline = true
+[[module]]
+name = "standing"
+topology = { connect = "all" }
+weights = { rest = 2.0, com = 1.0, feet = 1.0 }
+threshold = 0.999
+fail = ["com_low"]
+'''
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("runs")
+    out = []
+    for name, text in (("tiny", HIER), ("tiny-baseline", BASE)):
+        p = d / f"{name}.toml"
+        p.write_text(text)
+        for seed in (1, 2):
+            run = d / f"{name}-s{seed}"
+            train.Trainer(p, run, seed=seed, threads=2, progress=False).run()
+            out.append(run)
+    return out
+
+
+def test_report_tables_and_figures(runs, tmp_path):
+    path = report.write(runs, tmp_path / "rep", with_frames=False, with_rates=True)
+    text = path.read_text()
+    assert "| posing | 2 | 3 |" in text  # two seeds, three generations each
+    assert "| combined | 2 | 6 |" in text
+    assert "| standing (baseline) | 2 | 4 |" in text
+    assert "| 803 | 240 min 1 s |" in text  # the thesis's figures beside ours
+    assert "act/s" in text and "913.9" in text
+    assert (tmp_path / "rep" / "fitness.png").stat().st_size > 10_000
+    dot = (tmp_path / "rep" / "network.dot").read_text()
+    assert dot.startswith("digraph") and "doublecircle" in dot and "com_forward" in dot
+    assert "style=dashed" in dot  # add-node mutations disabled the links they split
+    if shutil.which("dot"):
+        assert (tmp_path / "rep" / "network.svg").is_file() and "network.png" in text
+    else:
+        assert "not installed" in text
+
+
+def test_report_refuses_unfinished_runs(tmp_path):
+    (tmp_path / "half").mkdir()
+    with pytest.raises(report.ReportError, match="not a finished run"):
+        report.write([tmp_path / "half"], tmp_path / "rep")
