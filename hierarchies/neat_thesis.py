@@ -178,9 +178,11 @@ class ThesisGenome(neat.DefaultGenome):
 
     def mutate_add_link(self, config):
         """Up to newlink_tries attempts at a new feed-forward link. Sources are inputs and
-        hidden nodes, never outputs, so merged modules stay acyclic."""
+        hidden nodes, never outputs, so merged modules stay acyclic; inputs only from the
+        module's `allowed_sources` (a module never learns to read an input that was constant
+        while it trained: such links drift unselected and wake up later)."""
         hidden = [k for k in self.nodes if k not in config.output_keys]
-        sources = list(config.input_keys) + hidden
+        sources = list(getattr(config, "allowed_sources", config.input_keys)) + hidden
         targets = list(self.nodes)
         links = list(self.connections)
         for _ in range(config.thesis.newlink_tries):

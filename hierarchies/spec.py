@@ -54,7 +54,7 @@ MODULE_KEYS = {
     "threshold": (NUMBER, None, "a fraction of the maximum fitness in (0, 1]"),
     "weights": (dict, None, f"a table of error weights over {', '.join(OBJECTIVES)}"),
     "fail": (list, [], f"a list of failure rules from {', '.join(FAIL_BITS)}"),
-    "topology": (dict, {"connect": "balance"}, "a table: connect = 'balance' | 'all' | 'none' | a list of input names; outputs = 'all' or a list of DoF names"),
+    "topology": (dict, {"connect": "balance"}, "a table: connect = 'balance' | 'all' | 'none' | a list of input names (the first links); outputs = 'all' or a list of DoF names; inputs = 'all' or the input names links may ever start from"),
     "duration_s": (NUMBER, 4.0, "the episode length in seconds"),
     "physics_hz": (NUMBER, 500.0, "the physics rate in Hz"),
     "control_hz": (NUMBER, 100.0, "the control rate in Hz, a whole divisor of physics_hz"),
@@ -91,6 +91,7 @@ class ModuleSpec:
     max_generations: int
     initial_inputs: list  # input names connected at the start
     initial_outputs: list  # DoF names connected at the start (empty list of names: all)
+    allowed_inputs: list  # input names that links may start from, ever (mutation included)
     neat: dict  # ThesisParams values
     raw: dict = field(default_factory=dict)
 
@@ -210,8 +211,8 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int) -> Mo
 
     topo = v("topology")
     for key in topo:
-        if key not in ("connect", "outputs"):
-            raise SpecError(f"{path}: unknown key '{merged['topology'][1]}.{key}'; expected connect or outputs")
+        if key not in ("connect", "outputs", "inputs"):
+            raise SpecError(f"{path}: unknown key '{merged['topology'][1]}.{key}'; expected connect, outputs or inputs")
     connect = topo.get("connect", "balance")
     if connect == "balance":
         inputs = list(contract.BALANCE_INPUTS)
@@ -223,6 +224,14 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int) -> Mo
         inputs = list(connect)
     else:
         raise SpecError(f"{path}: key '{merged['topology'][1]}.connect' should be 'balance', 'all', 'none' or a list of {', '.join(contract.INPUT_NAMES)}; got {connect!r}")
+    allowed = topo.get("inputs", "all")
+    if allowed == "all":
+        allowed = list(contract.INPUT_NAMES)
+    elif not (isinstance(allowed, list) and all(a in contract.INPUT_NAMES for a in allowed)):
+        raise SpecError(f"{path}: key '{merged['topology'][1]}.inputs' should be 'all' or a list of {', '.join(contract.INPUT_NAMES)}; got {allowed!r}")
+    missing = [i for i in inputs if i not in allowed]
+    if missing:
+        raise SpecError(f"{path}: key '{merged['topology'][1]}.connect' links from {missing[0]!r}, which 'inputs' does not allow")
     outputs = topo.get("outputs", "all")
     if outputs != "all" and not (isinstance(outputs, list) and all(isinstance(o, str) for o in outputs)):
         raise SpecError(f"{path}: key '{merged['topology'][1]}.outputs' should be 'all' or a list of DoF names")
@@ -240,6 +249,7 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int) -> Mo
     return ModuleSpec(name=name, index=index, builds_on=list(v("builds_on")), threshold=float(v("threshold")),
                       task=t, population=v("population"), max_generations=v("max_generations"),
                       initial_inputs=inputs, initial_outputs=[] if outputs == "all" else list(outputs),
+                      allowed_inputs=list(allowed),
                       neat=neat_params, raw=raw)
 
 

@@ -212,6 +212,7 @@ class Trainer:
             if name not in outputs:
                 raise TrainError(f"{self.spec.path}: module {module.name!r} topology names unknown DoF {name!r}")
         gc.initial_links = [(input_keys[i], outputs.index(o)) for i in module.initial_inputs for o in want_outputs]
+        gc.allowed_sources = [input_keys[i] for i in module.allowed_inputs]
         reporters = __import__("neat").reporting.ReporterSet()
         stagnation = config.stagnation_type(config.stagnation_config, reporters)
         repro = config.reproduction_type(config.reproduction_config, reporters, stagnation)

@@ -91,6 +91,7 @@ threshold = 0.9
     (BASE + "[[module]]\nname='posing'\nweights={rest=1.0}\nthreshold=0.5\n", "defined twice"),
     (BASE + "[[module]]\nname='b'\nbuilds_on=['posing']\nweights={rest=1.0}\nthreshold=0.5\ncontrol_hz=50\n", "share one PD loop"),
     ("name = [", "not valid TOML"),
+    (BASE + "topology = { connect = ['reach'], inputs = ['bias'] }\n", "which 'inputs' does not allow"),
 ])
 def test_bad_specs_name_file_and_key(tmp_path, text, fragment):
     path = write(tmp_path, text)

@@ -169,6 +169,22 @@ def test_links_never_leave_output_nodes(config):
     assert any(b >= train.NODE_ID_STRIDE for _, b in g.connections)  # hidden nodes were grown
 
 
+def test_links_only_from_allowed_inputs(config):
+    """posing never sees the reach input change, so it must never link from it."""
+    gc = config.genome_config
+    gc.allowed_sources = [k for k in gc.input_keys if k != -6]
+    try:
+        random.seed(4)
+        g = config.genome_type(1)
+        g.configure_new(gc)
+        for _ in range(400):
+            g.mutate_add_node(gc) if random.random() < 0.2 else g.mutate_add_link(gc)
+        sources = {a for a, _ in g.connections}
+        assert -6 not in sources and {-7, -1} <= sources
+    finally:
+        del gc.allowed_sources
+
+
 def test_module_node_ids_do_not_collide():
     s = specmod.load("reaching")
     starts = [train.NODE_ID_STRIDE * (m.index + 1) for m in s.modules]
