@@ -18,7 +18,7 @@ MJ_CFLAGS = $(shell $(PY) -m hierarchies.mujoco_build --cflags)
 MJ_LIBS   = $(shell $(PY) -m hierarchies.mujoco_build --libs)
 MODEL     := hierarchies/models/humanoid27.xml
 
-.PHONY: help setup lib demo test test-c test-py bench-rollout bench-controller clean
+.PHONY: help setup system-packages lib demo test test-c test-py bench-rollout bench-controller harness bench-harness clean
 
 help:
 	@echo "make demo   set up, then run the main job and say what it did"
@@ -27,9 +27,27 @@ help:
 	@echo "make setup  .venv with pinned dependencies (idempotent; other targets call it)"
 	@echo "make bench-rollout   C episodes vs plain mj_step vs a Python loop"
 	@echo "make bench-controller   generated C vs the interpreter vs neat-python, control steps/s"
+	@echo "make harness RUN=run-folder-or-controller.json [ARGS='--realtime --duration 5']   the C harness"
+	@echo "make bench-harness [RUN=...]   harness steps/s with the controller in the loop vs plain mj_step"
 	@echo "make clean  remove build/ (keeps .venv)"
 
-setup: $(STAMP)
+setup: $(STAMP) system-packages
+
+# Debian packages for the harness's viewer (GLFW, Xvfb for its test), headless rendering
+# (EGL or OSMesa through Mesa) and the report's network drawing (Graphviz), installed only where this can be done (root, apt-get) and only
+# what is missing; it never fails setup: the headless harness builds and runs without them.
+SYS_PKGS := libglfw3-dev xvfb xauth libgl1-mesa-dri libglx-mesa0 libegl1 libegl-mesa0 libosmesa6 graphviz
+system-packages:
+	@if command -v apt-get >/dev/null 2>&1 && command -v dpkg >/dev/null 2>&1 && [ "$$(id -u)" = 0 ]; then \
+	  missing=""; for p in $(SYS_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	  if [ -n "$$missing" ]; then \
+	    echo "setup: installing$$missing (harness viewer and headless rendering)"; \
+	    DEBIAN_FRONTEND=noninteractive apt-get install -y -q $$missing >/dev/null 2>&1 || \
+	    { apt-get update -q >/dev/null 2>&1 && \
+	      DEBIAN_FRONTEND=noninteractive apt-get install -y -q $$missing >/dev/null 2>&1; } || \
+	    echo "setup: could not install$$missing; the viewer or rendering tests will say what is missing"; \
+	  fi; \
+	fi
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -63,10 +81,8 @@ test-py: setup lib
 
 test: test-c test-py
 
-demo: setup
-	@echo "== demo: the humanoid (training, codegen and the harness land with their issues) =="
-	$(VENV)/bin/ontogeny model-info
-	@echo "demo: printed the model table above; next steps: train / codegen / harness (see README)"
+demo: setup lib
+	$(VENV)/bin/ontogeny demo
 
 bench-rollout: setup lib
 	$(VENV)/bin/ontogeny bench rollout
@@ -75,6 +91,17 @@ bench-rollout: setup lib
 # compiles its own C in a temporary folder, needs no build/ library.
 bench-controller: setup
 	$(VENV)/bin/ontogeny bench controller
+
+# The harness (sim_harness/): generates RUN's controller C, builds it against MuJoCo with
+# runtime_c's adapter and objectives into build/harness/, and runs it; ARGS go to the harness.
+RUN ?= hierarchies/trained/standing/controller.json
+harness: setup
+	$(VENV)/bin/ontogeny harness $(RUN) $(ARGS)
+
+# The harness as fast as possible against plain mj_step on the same torques (target >= 0.95);
+# without the shipped standing controller, on tests/c/gen_trained_controller.json.
+bench-harness: setup
+	$(VENV)/bin/ontogeny bench harness $(if $(wildcard $(RUN)),--controller $(RUN))
 
 clean:
 	rm -rf $(BUILD)

@@ -40,7 +40,34 @@ def _bench(args: argparse.Namespace) -> int:
         from generator import bench as codegen_bench
 
         print(codegen_bench.format_controller(codegen_bench.controller()))
+    elif args.what == "harness":
+        from . import harness
+
+        print(harness.format_bench(harness.bench(args.controller, duration=args.duration)))
     return 0
+
+
+def _harness(args: argparse.Namespace) -> int:
+    from . import harness
+
+    return harness.cli(args.run, args.options)
+
+
+def _render(args: argparse.Namespace) -> int:
+    from . import harness
+
+    options = list(args.options)  # --out, --fps and --size may come after RUN too
+    out = harness.take_option(options, "--out") or args.out
+    fps = harness.take_option(options, "--fps") or args.fps
+    size = harness.take_option(options, "--size") or args.size
+    if not out:
+        raise CliError("--out DIR is required (the folder for the frames)")
+    try:
+        fps = _positive_int(str(fps))
+    except argparse.ArgumentTypeError as exc:
+        raise CliError(f"--fps: {exc}") from None
+    b = harness.build(args.run, view=False)
+    return harness.record_frames(b, Path(out), options, size=size, fps=fps)
 
 
 def _codegen(args: argparse.Namespace) -> int:
@@ -58,7 +85,7 @@ def _train(args: argparse.Namespace) -> int:
         raise CliError("SPEC is required unless --resume continues an existing run folder")
     trainer = train.Trainer(args.spec, Path(args.out), seed=args.seed, threads=args.threads,
                             population=args.population, max_generations=args.max_generations,
-                            progress=not args.quiet, argv=["ontogeny", *sys.argv[1:]])
+                            progress=not args.quiet, argv=["ontogeny", *sys.argv[1:]], only=args.only)
     try:
         ctl = trainer.run(resume=args.resume, force=args.force)
     except (spec.SpecError, train.TrainError) as exc:
@@ -68,6 +95,33 @@ def _train(args: argparse.Namespace) -> int:
         state = "reached" if m["reached"] else "NOT reached"
         print(f"  {m['name']:<12} {m['generations']:>4} generations {m['wall_s']:>8.1f} s  "
               f"best {m['fraction']:.3f} of max, threshold {m['threshold']:.2f} {state}")
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    from . import controller, report
+
+    try:
+        path = report.write(args.runs, Path(args.out), with_frames=not args.no_frames, with_rates=not args.no_rates)
+    except (report.ReportError, controller.ControllerError) as exc:
+        raise CliError(str(exc)) from None
+    print(f"report: {path}")
+    return 0
+
+
+def _experiment(args: argparse.Namespace) -> int:
+    from . import experiment
+
+    path = experiment.run(args.seeds, Path(args.out), threads=args.threads, multiple=args.multiple,
+                          progress=not args.quiet)
+    print(f"experiment: report in {path}")
+    return 0
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from . import demo
+
+    demo.run(Path(args.out), seed=args.seed, threads=args.threads, seconds=args.seconds, frames=not args.no_frames)
     return 0
 
 
@@ -95,16 +149,66 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
     p.add_argument("--max-generations", type=_positive_int, default=None, help="override every module's budget")
     p.add_argument("--population", type=_positive_int, default=None, help="override every module's population")
+    p.add_argument("--only", nargs="+", default=None, metavar="MODULE",
+                   help="train just these modules and what they build on")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_train)
 
+    p = sub.add_parser("demo", help="train, generate C, run the harness, write the report (make demo)")
+    p.add_argument("--out", default="runs/demo", help="run folder (default runs/demo; reused when finished)")
+    p.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
+    p.add_argument("--threads", type=int, default=0, help="evaluation threads (default: one per CPU)")
+    p.add_argument("--seconds", type=float, default=5.0, help="real-time harness run length (default 5)")
+    p.add_argument("--no-frames", action="store_true", help="skip rendering the character")
+    p.set_defaults(func=_demo)
+
+    p = sub.add_parser("report", help="the thesis's tables and figures from run folders")
+    p.add_argument("runs", nargs="+", help="run folders written by `ontogeny train`")
+    p.add_argument("--out", required=True, help="report folder (report.md and pictures)")
+    p.add_argument("--no-frames", action="store_true", help="skip rendering the character")
+    p.add_argument("--no-rates", action="store_true", help="skip compiling the generated C for Table 5.2")
+    p.set_defaults(func=_report)
+
+    p = sub.add_parser("experiment", help="hierarchy vs baselines over seeds, then the report")
+    p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3], help="seeds (default 1 2 3)")
+    p.add_argument("--out", default="runs/experiment", help="folder of the runs (default runs/experiment)")
+    p.add_argument("--multiple", type=float, default=3.0,
+                   help="a baseline's budget in evaluations, as a multiple of the hierarchy's (default 3)")
+    p.add_argument("--threads", type=int, default=0, help="evaluation threads (default: one per CPU)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=_experiment)
+
     p = sub.add_parser("bench", help="benchmarks, measured side by side in one run")
-    p.add_argument("what", choices=["rollout", "controller"],
+    p.add_argument("what", choices=["rollout", "controller", "harness"],
                    help="rollout: C episodes vs plain mj_step vs a Python loop; "
-                   "controller: generated C vs the interpreter vs neat-python, control steps/s")
+                   "controller: generated C vs the interpreter vs neat-python, control steps/s; "
+                   "harness: the harness's physics steps/s with the controller in the loop vs plain mj_step")
     p.add_argument("--threads", type=_positive_int, default=2, help="threads for the batched runs (default 2)")
     p.add_argument("--episodes", type=_positive_int, default=16, help="episodes per batch (default 16)")
+    p.add_argument("--controller", type=str, default=None,
+                   help="harness: the run folder or controller.json (default: the shipped standing controller)")
+    p.add_argument("--duration", type=float, default=4.0,
+                   help="harness: simulated seconds per run (default 4; the best of 15 interleaved runs counts)")
     p.set_defaults(func=_bench)
+
+    p = sub.add_parser("harness", help="build the C harness for a controller and run it (timing, behaviour, viewer)",
+                       description="Generate the controller's C, build sim_harness against MuJoCo and run it. "
+                       "Options after RUN go to the harness binary (`ontogeny harness RUN --help` lists them): "
+                       "--duration S, --physics-hz HZ, --control-hz HZ, --realtime, --modules LIST, --without LIST, "
+                       "--push BODY:FORCE:DX,DY,DZ:START:DURATION, --model FILE, --json PATH, --stop-on-failure, "
+                       "--no-rt, --bench [N], --view [--frames N --screenshot FILE --size WxH], --quiet. "
+                       "Taken here: --rebuild, --build-dir DIR, --record DIR (PNG frames, headless), --record-size WxH.")
+    p.add_argument("run", type=str, help="a run folder or a controller.json")
+    p.add_argument("options", nargs=argparse.REMAINDER, help="harness options (see above)")
+    p.set_defaults(func=_harness)
+
+    p = sub.add_parser("render", help="run the harness headless and draw it into PNG frames (EGL or OSMesa)")
+    p.add_argument("run", type=str, help="a run folder or a controller.json")
+    p.add_argument("--out", type=str, default=None, help="folder for frame_NNNNN.png (and trajectory.npy); required")
+    p.add_argument("--fps", type=_positive_int, default=30, help="frames per simulated second (default 30)")
+    p.add_argument("--size", type=str, default="640x480", help="frame size WIDTHxHEIGHT (default 640x480)")
+    p.add_argument("options", nargs=argparse.REMAINDER, help="harness options, e.g. --duration 4 --push ...")
+    p.set_defaults(func=_render)
 
     p = sub.add_parser("codegen", help="controller.json -> allocation-free C (header, source, CMake, example)")
     p.add_argument("controller", type=str, help="a trained controller.json (RUN/controller.json)")

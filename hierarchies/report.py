@@ -231,25 +231,36 @@ def table_5_2(runs) -> str:
     return "\n".join(lines)
 
 
-def frames(run: Run, out: Path) -> str:
-    """Frames of the character through `ontogeny render`, where rendering works here."""
-    try:
-        from . import harness
-    except ImportError:
-        return "No renderer available."
-    shots = []
+def frames(run: Run, out: Path, seconds: float = 6.0, fps: int = 1) -> str:
+    """Frames of the character through the harness and `ontogeny render`, where this machine
+    can draw (EGL or OSMesa); otherwise a line saying why."""
+    import contextlib
+    import io
+
+    from . import harness
+
     names = run.controller.module_names
     plans = [("all modules", names)]
     if len(names) > 1:
         plans.append((f"{names[-1]} switched off", names[:-1]))
+    shots = []
+    try:
+        b = harness.build(run.path)
+    except Exception as exc:
+        return f"Frames not drawn: the harness did not build here ({exc})."
     for title, mods in plans:
         folder = out / "frames" / title.replace(" ", "_")
         try:
-            harness.render_frames(run.path, folder, modules=mods, seconds=6.0, every=1.0)
+            with contextlib.redirect_stdout(io.StringIO()):
+                rc = harness.record_frames(b, folder, ["--duration", str(seconds), "--modules", ",".join(mods), "--quiet"],
+                                           size="320x320", fps=fps)
         except Exception as exc:  # no EGL/OSMesa here: say so, keep the report
             return f"Frames not drawn here: {exc}"
+        if rc != 0:
+            return f"Frames not drawn: the harness exited {rc}."
+        (folder / "trajectory.npy").unlink(missing_ok=True)
         pngs = sorted(folder.glob("*.png"))
-        shots.append(f"**{title}**\n\n" + " ".join(f"![]({p.relative_to(out)})" for p in pngs))
+        shots.append(f"**{title}** (one frame a second)\n\n" + " ".join(f"![]({p.relative_to(out)})" for p in pngs))
     return "\n\n".join(shots)
 
 

@@ -57,6 +57,7 @@ def _write_pickle(path: Path, obj) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        os.chmod(tmp, 0o666 & ~controller._umask())
         with os.fdopen(fd, "wb") as f:
             pickle.dump(obj, f, protocol=pickle.HIGHEST_PROTOCOL)
             f.flush()
@@ -107,7 +108,8 @@ def genome_size(genome) -> tuple[int, int]:
 
 class Trainer:
     def __init__(self, spec_path, out: Path, seed: int = 1, threads: int = 0, population: int | None = None,
-                 max_generations: int | None = None, progress: bool = True, argv: list | None = None):
+                 max_generations: int | None = None, progress: bool = True, argv: list | None = None,
+                 only: list | None = None):
         self.spec_arg = spec_path
         self.out = Path(out)
         self.seed = seed
@@ -115,6 +117,7 @@ class Trainer:
         self.overrides = {"population": population, "max_generations": max_generations}
         self.progress = progress
         self.argv = argv or []
+        self.only = list(only) if only else None  # train just these modules (and what they build on)
 
     # --- run folder ---------------------------------------------------------------------
     def _prepare(self, resume: bool, force: bool) -> dict | None:
@@ -179,11 +182,18 @@ class Trainer:
             random.setstate(state["rng"])
             self._truncate_metrics(state["metrics_lines"])
         self.state = state
-        for module in self.spec.modules:
+        modules = self.spec.modules
+        if self.only:
+            unknown = [n for n in self.only if n not in {m.name for m in modules}]
+            if unknown:
+                raise TrainError(f"{self.spec.path}: no module named {unknown[0]!r}")
+            wanted = {m.name for n in self.only for m in self.spec.closure(n)}
+            modules = [m for m in modules if m.name in wanted]
+        for module in modules:
             if module.name in state["completed"]:
                 continue
             self._train_module(module)
-        return self._finish()
+        return self._finish(modules)
 
     def _truncate_metrics(self, lines: int) -> None:
         path = self.out / "metrics.jsonl"
@@ -304,15 +314,15 @@ class Trainer:
         if bar:
             bar.close()
 
-    def _finish(self) -> controller.Controller:
+    def _finish(self, trained) -> controller.Controller:
         st = self.state
         gc = neat_config.make_config().genome_config
-        modules = [(m.index, st["completed"][m.name]["genome"]) for m in self.spec.modules]
+        modules = [(m.index, st["completed"][m.name]["genome"]) for m in trained]
         net = network.merge(modules, gc.input_keys, gc.output_keys)
         dofs = self.info.dofs
-        first = self.spec.modules[0].task
+        first = trained[0].task
         results = []
-        for m in self.spec.modules:
+        for m in trained:
             c = st["completed"][m.name]
             hidden, links = genome_size(c["genome"])
             results.append({"name": m.name, "index": m.index, "depends_on": m.builds_on,

@@ -1,0 +1,446 @@
+"""`ontogeny harness` and `ontogeny render`: build the C harness for a controller and run it.
+
+    ontogeny harness RUN [--rebuild] [--build-dir DIR] [--record DIR] [harness options...]
+    ontogeny render RUN --out DIR [--fps N] [--size WxH] [harness options...]
+    ontogeny bench harness [--controller RUN]
+
+RUN is a run folder (RUN/controller.json) or a controller.json. The harness (sim_harness/)
+links the controller that generator.codegen writes for RUN (prefix ctl, in double) with
+runtime_c's MuJoCo adapter and objectives, and drives the humanoid through MuJoCo's C API;
+harness_config.c, written here, gives it the task the controller's top module trained on
+(from the controller's spec) so that a run reproduces that training rollout to the last bit,
+and the standing module's failure rules, which say when the character fell.
+
+The build goes to build/harness/<key>/ (key: a hash of every input, so an unchanged
+controller and unchanged sources are not rebuilt): harness (headless), harness-view (with
+the GLFW viewer, where GLFW is installed) and harness_malloc.so (the allocation counter the
+binaries preload themselves). Both binaries run on their own; `--help` lists the options.
+
+Rendering (`render`, `harness --record`) runs the headless harness with --trajectory and
+draws the recorded states with mujoco.Renderer (MUJOCO_GL=egl, else osmesa) into PNG frames.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+from . import controller as ctlmod
+from . import spec as specmod
+from . import task as taskmod
+from .paths import DEFAULT_MODEL, MODELS_DIR, REPO_DIR, build_dir
+
+HARNESS_DIR = REPO_DIR / "sim_harness"
+RUNTIME_DIR = REPO_DIR / "runtime_c"
+SOURCES = ("harness.c",)
+RUNTIME_SOURCES = ("ont_character.c", "ont_episode.c", "ont_control.c")
+PREFIX = "ctl"
+FALL_RULES = ("com_low", "foot_high", "feet_apart")  # the standing rules that mean falling
+SHIPPED = {name: REPO_DIR / "hierarchies" / "trained" / name / "controller.json" for name in ("standing", "reaching")}
+# -ffp-contract=off: no fused multiply-adds, the trainer's numbers to the last bit.
+# -ffunction-sections + --gc-sections: runtime_c's episode loop and its interpreter, which the
+# harness does not call, are left out of the binary (the generated controller replaces them).
+CFLAGS = ["-std=c99", "-O2", "-g", "-ffp-contract=off", "-ffunction-sections", "-fdata-sections",
+          "-Wall", "-Wextra", "-Werror", "-pedantic"]
+LDFLAGS = ["-Wl,--gc-sections"]
+
+
+class HarnessError(ValueError):
+    """A harness request that cannot be met; the message says what and why."""
+
+
+# --- the controller and its tasks --------------------------------------------------------
+
+def controller_path(run) -> Path:
+    """RUN as a run folder or a controller.json."""
+    p = Path(run)
+    if p.is_dir():
+        p = p / "controller.json"
+    if not p.is_file():
+        raise HarnessError(f"{p}: controller file not found (give a run folder or a controller.json)")
+    return p
+
+
+@dataclass
+class Tasks:
+    module: str  # the module whose training task the harness runs
+    task: taskmod.Task
+    fall: taskmod.Task  # what falling means: the standing module's rules
+    model: Path
+    passive_springs: bool
+    note: str = ""
+
+
+def tasks(ctl: ctlmod.Controller, path: Path) -> Tasks:
+    """The controller's training task (its last module's), from the spec it was trained on."""
+    names = ctl.module_names
+    hier = None
+    if ctl.spec and ctl.spec.get("text"):
+        try:
+            doc = tomllib.loads(ctl.spec["text"])
+            hier = specmod.from_dict(doc, Path(path).parent / "spec.toml", ctl.spec["text"])
+        except (tomllib.TOMLDecodeError, specmod.SpecError) as exc:
+            raise HarnessError(f"{path}: key 'spec.text': {exc}") from None
+    if hier is not None:
+        known = [m for m in hier.modules if m.name in names]
+        if not known:
+            raise HarnessError(f"{path}: key 'spec': none of the controller's modules ({', '.join(names)}) is in its spec")
+        top = known[-1]
+        by_name = {m.name: m for m in hier.modules}
+        standing = by_name["standing"].task if "standing" in by_name else taskmod.standing()
+        model, springs, note, main = hier.model, hier.passive_springs, "", top.task
+        module = top.name
+    else:
+        module = names[-1]
+        main = taskmod.reaching() if "reaching" in names else taskmod.standing()
+        main.physics_hz, main.control_hz = ctl.physics_hz, ctl.control_hz
+        standing = taskmod.standing()
+        file = (ctl.model or {}).get("file")
+        model = MODELS_DIR / file if file and (MODELS_DIR / file).is_file() else DEFAULT_MODEL
+        springs, note = False, "the controller has no spec: the thesis's default tasks"
+    fall = taskmod.Task(**{**standing.__dict__})
+    fall.fail = tuple(r for r in standing.fail if r in FALL_RULES) or FALL_RULES
+    fall.reach = False
+    fall.physics_hz, fall.control_hz = main.physics_hz, main.control_hz
+    return Tasks(module, main, fall, Path(model).resolve(), springs, note)
+
+
+def _c_value(value) -> str:
+    if isinstance(value, float):
+        text = repr(value)
+        return text if text not in ("inf", "-inf", "nan") else {"inf": "INFINITY", "-inf": "-INFINITY", "nan": "NAN"}[text]
+    return str(value)
+
+
+def _struct_init(ts) -> str:
+    parts = []
+    for name, _ in ts._fields_:
+        v = getattr(ts, name)
+        if hasattr(v, "__len__"):
+            parts.append(f"  .{name} = {{{', '.join(_c_value(x) for x in v)}}}")
+        else:
+            parts.append(f"  .{name} = {_c_value(v)}")
+    return ",\n".join(parts)
+
+
+def _c_string(text: str) -> str:
+    from generator.templates import c_string
+
+    return c_string(text)
+
+
+def config_source(ctl: ctlmod.Controller, t: Tasks) -> str:
+    """harness_config.c: the tasks and the model, as C data."""
+    names = ctl.output_names
+    rest = [o["rest"] for o in ctl.outputs]
+    main = t.task.to_struct(names, rest)
+    fall = t.fall.to_struct(names, rest)
+    return f"""\
+/* harness_config.c: generated by hierarchies/harness.py for controller {ctl.hash}; do not edit.
+ * The training task of module '{t.module}' and the fall rules ({', '.join(t.fall.fail)}). */
+#include <math.h>
+
+#include "harness.h"
+
+const ont_task harness_task = {{
+{_struct_init(main)}
+}};
+const char harness_task_module[] = {_c_string(t.module)};
+const double harness_reach_hold_s = {t.task.reach_hold_s!r};
+const double harness_task_duration_s = {t.task.duration_s!r};
+
+const ont_task harness_fall_task = {{
+{_struct_init(fall)}
+}};
+const char harness_model_path[] = {_c_string(str(t.model))};
+const int harness_passive_springs = {int(t.passive_springs)};
+"""
+
+
+# --- the build ---------------------------------------------------------------------------
+
+@dataclass
+class Build:
+    folder: Path
+    exe: Path
+    view_exe: Path | None
+    malloc_so: Path
+    controller: ctlmod.Controller
+    tasks: Tasks
+
+
+def _mujoco_flags() -> tuple[list, list]:
+    from . import mujoco_build
+
+    return mujoco_build.cflags().split(), mujoco_build.libs().split()
+
+
+def glfw_flags() -> tuple[list, list] | None:
+    """(cflags, libs) for GLFW 3, or None where it is not installed."""
+    if shutil.which("pkg-config"):
+        r = subprocess.run(["pkg-config", "--cflags", "--libs", "glfw3"], capture_output=True, text=True)
+        if r.returncode == 0:
+            flags = r.stdout.split()
+            return [f for f in flags if not f.startswith(("-l", "-L"))], [f for f in flags if f.startswith(("-l", "-L"))]
+    for inc in ("/usr/include", "/usr/local/include"):
+        if (Path(inc) / "GLFW" / "glfw3.h").is_file():
+            return [], ["-lglfw"]
+    return None
+
+
+def _run_all(cmds) -> None:
+    """Compile side by side (two at a time: this machine may have few, busy cores)."""
+    jobs = max(2, min(4, os.cpu_count() or 2))
+    for i in range(0, len(cmds), jobs):
+        procs = [(cmd, subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
+                 for cmd in cmds[i:i + jobs]]
+        for cmd, p in procs:
+            out, err = p.communicate()
+            if p.returncode != 0:
+                raise HarnessError(f"building the harness failed: {' '.join(cmd)}\n{out}{err}")
+
+
+def build(run, out: Path | None = None, force: bool = False, view: bool = False) -> Build:
+    """Generate and compile the harness for RUN (cached by a hash of every input). The viewer
+    (harness-view) is built where GLFW is installed; view=True makes its absence an error."""
+    from generator import codegen
+
+    path = controller_path(run)
+    ctl = ctlmod.load(path)
+    t = tasks(ctl, path)
+    files = codegen.render(ctl, prefix=PREFIX, real="double", source_name=path.name)
+    files = {k: v for k, v in files.items() if k.startswith(PREFIX + ".")}
+    files["harness_config.c"] = config_source(ctl, t)
+    cc = os.environ.get("CC", "cc")
+    mj_c, mj_l = _mujoco_flags()
+    glfw = glfw_flags()
+    if view and glfw is None:
+        raise HarnessError("--view needs GLFW 3 (Debian: libglfw3-dev; `make setup` installs it where it can); "
+                           "the headless harness works without it")
+    key = hashlib.sha256()
+    for name in sorted(files):
+        key.update(name.encode() + b"\0" + files[name].encode() + b"\0")
+    for folder in (HARNESS_DIR, RUNTIME_DIR):
+        for f in sorted(folder.glob("*.[ch]")):
+            key.update(f.name.encode() + b"\0" + f.read_bytes() + b"\0")
+    key.update(json.dumps([cc, CFLAGS, LDFLAGS, mj_c, mj_l, glfw]).encode())
+    folder = Path(out) if out else build_dir() / "harness" / f"{ctl.hash[:12]}-{key.hexdigest()[:12]}"
+    exe, view_exe, so = folder / "harness", folder / "harness-view", folder / "harness_malloc.so"
+    stamp = folder / "build.key"
+    want_view = glfw is not None
+    if not force and stamp.is_file() and stamp.read_text() == key.hexdigest() and exe.is_file() and so.is_file() \
+            and (view_exe.is_file() or not want_view):
+        return Build(folder, exe, view_exe if view_exe.is_file() else None, so, ctl, t)
+    folder.mkdir(parents=True, exist_ok=True)
+    stamp.unlink(missing_ok=True)
+    for name, text in files.items():
+        (folder / name).write_text(text)
+    inc = [f"-I{folder}", f"-I{HARNESS_DIR}", f"-I{RUNTIME_DIR}"]
+    sources = [folder / f"{PREFIX}.c", folder / "harness_config.c", *(HARNESS_DIR / s for s in SOURCES),
+               *(RUNTIME_DIR / s for s in RUNTIME_SOURCES)]
+    objs = [folder / (s.stem + ".o") for s in sources]
+    cmds = [[cc, *CFLAGS, *mj_c, *inc, "-c", str(s), "-o", str(o)] for s, o in zip(sources, objs)]
+    cmds.append([cc, "-O2", "-shared", "-fPIC", "-Wall", "-Wextra", "-Werror", str(HARNESS_DIR / "harness_malloc.c"),
+                 "-o", str(so)])
+    view_obj = folder / "viewer.o"
+    if want_view:
+        cmds.append([cc, *CFLAGS, *mj_c, *glfw[0], *inc, "-c", str(HARNESS_DIR / "viewer.c"), "-o", str(view_obj)])
+    _run_all(cmds)
+    links = [[cc, *map(str, objs), *LDFLAGS, *mj_l, "-lm", "-o", str(exe)]]
+    if want_view:
+        links.append([cc, *map(str, objs), str(view_obj), *LDFLAGS, *mj_l, *glfw[1], "-lm", "-o", str(view_exe)])
+    _run_all(links)
+    stamp.write_text(key.hexdigest())
+    return Build(folder, exe, view_exe if want_view else None, so, ctl, t)
+
+
+# --- running -----------------------------------------------------------------------------
+
+def run(b: Build, args, capture: bool = False, timeout: float | None = None, view: bool = False):
+    """Run the built harness with these options; the CompletedProcess."""
+    exe = b.view_exe if view else b.exe
+    if exe is None:
+        raise HarnessError("--view needs the harness-view build, which needs GLFW 3 (Debian: libglfw3-dev)")
+    return subprocess.run([str(exe), *map(str, args)], capture_output=capture, text=True, timeout=timeout)
+
+
+def run_json(b: Build, args, timeout: float | None = 600, view: bool = False) -> dict:
+    """Run with --json into a temporary file and return the report (raises on a failed run)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "report.json"
+        r = run(b, [*args, "--json", out, "--quiet"], capture=True, timeout=timeout, view=view)
+        if r.returncode != 0:
+            raise HarnessError(f"harness {' '.join(map(str, args))} -> exit {r.returncode}\n{r.stdout}{r.stderr}")
+        return json.loads(out.read_text())
+
+
+def take_option(args: list, name: str, has_value: bool = True):
+    """Remove --name [value] (or --name=value) from args; its value, True, or None."""
+    for i, a in enumerate(args):
+        if a == name:
+            if not has_value:
+                del args[i]
+                return True
+            if i + 1 >= len(args):
+                raise HarnessError(f"option {name} needs a value")
+            value = args[i + 1]
+            del args[i:i + 2]
+            return value
+        if has_value and a.startswith(name + "="):
+            del args[i]
+            return a.split("=", 1)[1]
+    return None
+
+
+def cli(run_arg: str, args: list) -> int:
+    """`ontogeny harness RUN ...`: build, then run; the harness's own exit status."""
+    args = list(args)
+    rebuild = bool(take_option(args, "--rebuild", has_value=False))
+    build_at = take_option(args, "--build-dir")
+    record = take_option(args, "--record")
+    size = take_option(args, "--record-size") or "640x480"
+    view = "--view" in args
+    if record and view:
+        raise HarnessError("--record renders headless; drop --view")
+    b = build(run_arg, out=Path(build_at) if build_at else None, force=rebuild, view=view)
+    if record:
+        return record_frames(b, Path(record), args, size=size)
+    sys.stdout.flush()
+    return run(b, args, view=view).returncode
+
+
+# --- rendering ---------------------------------------------------------------------------
+
+def _parse_size(size: str) -> tuple[int, int]:
+    try:
+        w, h = (int(x) for x in size.lower().split("x"))
+    except ValueError:
+        raise HarnessError(f"--size {size!r}: expected WIDTHxHEIGHT, e.g. 640x480") from None
+    if not (16 <= w <= 4096 and 16 <= h <= 4096):
+        raise HarnessError(f"--size {size!r}: width and height should be 16-4096")
+    return w, h
+
+
+def record_frames(b: Build, out: Path, args: list, size: str = "640x480", fps: int | None = None) -> int:
+    """Run the headless harness with a trajectory, then draw it into out/frame_NNNNN.png."""
+    w, h = _parse_size(size)
+    args = list(args)
+    if fps is not None:
+        args += ["--fps", str(fps)]
+    out.mkdir(parents=True, exist_ok=True)
+    traj = out / "trajectory.npy"
+    sys.stdout.flush()
+    r = run(b, [*args, "--trajectory", traj])
+    if r.returncode != 0:
+        return r.returncode
+    model = b.tasks.model
+    for i, a in enumerate(args):
+        if a == "--model" and i + 1 < len(args):
+            model = Path(args[i + 1])
+        elif a.startswith("--model="):
+            model = Path(a.split("=", 1)[1])
+    errors = []
+    for backend in ("egl", "osmesa"):
+        env = dict(os.environ, MUJOCO_GL=backend, PYOPENGL_PLATFORM=backend)
+        p = subprocess.run([sys.executable, "-m", "hierarchies.harness", "draw", str(model), str(traj), str(out),
+                            str(w), str(h)], env=env, capture_output=True, text=True)
+        if p.returncode == 0:
+            print(p.stdout.strip())
+            return 0
+        errors.append(f"MUJOCO_GL={backend}: {(p.stderr.strip().splitlines() or ['failed'])[-1]}")
+    raise HarnessError("rendering needs EGL or OSMesa (Debian: libegl1 and libgl1-mesa-dri, or libosmesa6); "
+                       + "; ".join(errors))
+
+
+def draw(model_file: str, traj_file: str, out_dir: str, width: int, height: int) -> int:
+    """Draw a harness trajectory (the child process `render` starts, with MUJOCO_GL set)."""
+    import mujoco
+    import numpy as np
+    from matplotlib import image
+
+    m = mujoco.MjModel.from_xml_path(model_file)
+    m.vis.global_.offwidth = max(m.vis.global_.offwidth, width)
+    m.vis.global_.offheight = max(m.vis.global_.offheight, height)
+    d = mujoco.MjData(m)
+    rows = np.load(traj_file)
+    renderer = mujoco.Renderer(m, height, width)
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+    cam.trackbodyid = m.body("pelvis").id
+    cam.distance, cam.azimuth, cam.elevation = 3.2, 135.0, -12.0
+    out = Path(out_dir)
+    for old in out.glob("frame_*.png"):
+        old.unlink()
+    for k, row in enumerate(rows):
+        d.qpos[:] = row[6:6 + m.nq]
+        mujoco.mj_forward(m, d)
+        renderer.update_scene(d, camera=cam)
+        scn = renderer.scene
+        if row[1] > 0.5 and scn.ngeom < scn.maxgeom:  # reaching: the goal as a green ball
+            mujoco.mjv_initGeom(scn.geoms[scn.ngeom], mujoco.mjtGeom.mjGEOM_SPHERE, np.array([0.04, 0, 0]),
+                                np.array(row[3:6]), np.eye(3).ravel(), np.array([0.2, 0.9, 0.2, 0.8], np.float32))
+            scn.ngeom += 1
+        image.imsave(out / f"frame_{k:05d}.png", renderer.render())
+    renderer.close()
+    print(f"render: {len(rows)} frames ({width}x{height}) in {out}")
+    return 0
+
+
+# --- the benchmark -----------------------------------------------------------------------
+
+def default_bench_controller() -> Path:
+    if SHIPPED["standing"].is_file():
+        return SHIPPED["standing"]
+    return REPO_DIR / "tests" / "c" / "gen_trained_controller.json"
+
+
+def bench(run_arg=None, duration: float = 4.0, repeats: int = 15) -> dict:
+    """Harness steps/s (controller in the loop) against plain mj_step on the same torques."""
+    path = controller_path(run_arg) if run_arg else default_bench_controller()
+    b = build(path, view=False)
+    rep = run_json(b, ["--bench", repeats, "--duration", duration])
+    return {"controller": str(path), "report": rep}
+
+
+def format_bench(r: dict) -> str:
+    rep = r["report"]
+    bm, t, run_ = rep["benchmark"], rep["timing"], rep["run"]
+    lines = [
+        f"harness benchmark: {r['controller']}",
+        f"  {run_['steps']} physics steps ({run_['duration_s']:g} s at {run_['physics_hz']:g} Hz, control "
+        f"{run_['control_hz']:g} Hz), best of {bm['repeats']}, one thread",
+        f"  {'harness (controller, sensors, objectives, timing), steps/s':<60}{bm['harness_steps_per_s']:>14,.0f}",
+        f"  {'plain mj_step on the same torques, steps/s':<60}{bm['mj_step_steps_per_s']:>14,.0f}",
+        f"  {'harness / mj_step, best against best (target >= 0.95)':<60}{bm['ratio']:>14.3f}",
+        f"  {'harness / mj_step, median of back-to-back pairs':<60}{bm['ratio_median_paired']:>14.3f}",
+        f"  {'same final state (replay identical)':<60}{str(bm['replay_identical']):>14}",
+        f"  {'CPU time the hypervisor stole meanwhile, ms (of ' + format(bm['wall_ms'], '.0f') + ' ms wall)':<60}"
+        f"{'unknown' if bm['steal_ms'] is None else format(bm['steal_ms'], '.0f'):>14}",
+        f"  {'physics share of a harness tick, p50 (steal-proof estimate)':<60}"
+        f"{t['physics_ns']['p50'] / t['tick_ns']['p50']:>14.3f}",
+        f"  {'controller per tick p50 / p99, ns':<60}{t['controller_ns']['p50']:>7} /{t['controller_ns']['p99']:>6}",
+        f"  {'physics per tick p50 / p99, ns':<60}{t['physics_ns']['p50']:>7} /{t['physics_ns']['p99']:>6}",
+        f"  {'allocations during the run':<60}{str(rep['allocations']):>14}",
+    ]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) == 6 and argv[0] == "draw":
+        return draw(argv[1], argv[2], argv[3], int(argv[4]), int(argv[5]))
+    print("usage: python -m hierarchies.harness draw MODEL TRAJECTORY.npy OUT_DIR WIDTH HEIGHT "
+          "(use `ontogeny harness` / `ontogeny render`)", file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,61 @@
+"""The shipped controllers (hierarchies/trained/): made by `ontogeny train`, and reproducible."""
+
+import json
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from hierarchies import controller, runtime, spec as specmod, train
+from hierarchies.paths import PACKAGE_DIR
+
+TRAINED = PACKAGE_DIR / "trained"
+
+
+def shipped(name):
+    path = TRAINED / name / "controller.json"
+    if not path.is_file():
+        pytest.fail(f"{path} is missing: train it with the command in {path.parent}/README.md")
+    return path
+
+
+@pytest.mark.parametrize("name,modules", [("reaching", ["posing", "standing", "reaching"]),
+                                          ("standing", ["posing", "standing"])])
+def test_shipped_controller_is_complete(name, modules):
+    ctl = controller.load(shipped(name))
+    meta = json.loads((TRAINED / name / "run.json").read_text())
+    assert ctl.module_names == modules
+    assert all(m["reached"] for m in ctl.modules), [(m["name"], m["fraction"]) for m in ctl.modules]
+    assert meta["state"] == "done" and meta["command"].startswith(f"ontogeny train {name} ") and "--seed" in meta["command"]
+    assert meta["spec_sha256"] == ctl.spec["sha256"]
+    assert (TRAINED / name / "README.md").read_text().count(meta["command"]) == 1
+
+
+@pytest.mark.parametrize("name", ["reaching", "standing"])
+def test_each_module_reevaluates_to_its_recorded_fitness(name, sim):
+    """Each module, with the modules it builds on, on its own training task: the very bits
+    training recorded (determinism from the file alone)."""
+    path = shipped(name)
+    ctl = controller.load(path)
+    hier = specmod.from_dict(tomllib.loads(ctl.spec["text"]), path.parent / "spec.toml", ctl.spec["text"])
+    names = ctl.output_names
+    for m in ctl.modules:
+        task = hier.module(m["name"]).task.to_struct(names, sim.rest, sim.timestep)
+        mask = ctl.mask_of([x.name for x in hier.closure(m["name"])])
+        r = sim.evaluate(task, [ctl.net], masks=[mask])
+        assert r.fitness[0] == m["fitness"], m["name"]
+
+
+def test_retraining_posing_from_the_recorded_seed_reproduces_it(tmp_path):
+    """The first generations of the shipped posing module, retrained from its seed and spec,
+    give the recorded best fitness of every generation exactly."""
+    folder = TRAINED / "reaching"
+    meta = json.loads((folder / "run.json").read_text())
+    recorded = [json.loads(line) for line in (folder / "metrics.jsonl").read_text().splitlines()]
+    gens = 4
+    t = train.Trainer(folder / "spec.toml", tmp_path / "again", seed=meta["seed"], threads=2, progress=False,
+                      max_generations=gens, only=["posing"])
+    t.run()
+    again = [json.loads(line) for line in (tmp_path / "again" / "metrics.jsonl").read_text().splitlines()]
+    want = [(d["generation"], d["best_fitness"], d["mean_fitness"]) for d in recorded if d["module"] == "posing"][:gens]
+    assert [(d["generation"], d["best_fitness"], d["mean_fitness"]) for d in again] == want
