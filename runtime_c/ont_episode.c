@@ -22,6 +22,12 @@ void ont_objectives_reset(ont_objectives* o, const ont_task* task, const double 
   o->result.min_com_height = INFINITY;
 }
 
+void ont_objectives_toggle(ont_objectives* o) {
+  o->state = !o->state;
+  o->state_frames = 0;
+  set_goal(o);
+}
+
 double ont_objectives_reach_input(const ont_objectives* o) { return o->state ? 1.0 : 0.0; }
 
 /* Squared pose error over J on this frame; the right arm is left out while reaching. */
@@ -145,7 +151,7 @@ int ont_task_check(const ont_task* t, const ont_character* c, char* error, int e
   return 0;
 }
 
-static int diverged(const mjModel* m, const mjData* d) {
+int ont_diverged(const mjModel* m, const mjData* d) {
   if (d->warning[mjWARN_BADQPOS].number || d->warning[mjWARN_BADQVEL].number ||
       d->warning[mjWARN_BADQACC].number)
     return 1;
@@ -187,7 +193,7 @@ void ont_episode_run(const ont_character* c, const mjModel* m, mjData* d, const 
       for (int j = 0; j < c->ndof; j++) ctrl_log[(long)step * c->ndof + j] = tau[j];
     ont_objectives_torque(&o, tau, c->ndof);
     mj_step2(m, d);
-    if (diverged(m, d)) {
+    if (ont_diverged(m, d)) {
       reason = ONT_END_DIVERGED;
       break;
     }

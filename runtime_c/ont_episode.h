@@ -109,11 +109,16 @@ int ont_objectives_frame(ont_objectives* o, const ont_frame* f);
 void ont_objectives_torque(ont_objectives* o, const double* tau, int n);
 /* The reach-control input for the next control frame (0 or 1). */
 double ont_objectives_reach_input(const ont_objectives* o);
+/* Toggle the reaching state by hand (the viewer's key): the goal changes, no bonus counts. */
+void ont_objectives_toggle(ont_objectives* o);
 /* Fill and return the result; reason as given (ONT_DONE for a full episode). */
 const ont_result* ont_objectives_finish(ont_objectives* o, int reason);
 
 /* Check a task against a character: 0, or -1 with a message. */
 int ont_task_check(const ont_task* t, const ont_character* c, char* error, int error_sz);
+
+/* 1 if MuJoCo warned of a bad qpos/qvel/qacc or the state is not finite: the run diverged. */
+int ont_diverged(const mjModel* m, const mjData* d);
 
 /* Run one episode. d is any mjData of m (it is reset). ctrl_log, if not NULL, receives the
  * torques of every physics step (nstep x ndof; rows past an early end are left alone). */

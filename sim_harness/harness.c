@@ -106,17 +106,6 @@ static int parse_long(const char* text, long* out) {
 
 /* --- the simulation ------------------------------------------------------------------ */
 
-static int diverged(const mjModel* m, const mjData* d) { /* as ont_episode.c */
-  if (d->warning[mjWARN_BADQPOS].number || d->warning[mjWARN_BADQVEL].number ||
-      d->warning[mjWARN_BADQACC].number)
-    return 1;
-  for (mjtSize i = 0; i < m->nq; i++)
-    if (!isfinite(d->qpos[i])) return 1;
-  for (mjtSize i = 0; i < m->nv; i++)
-    if (!isfinite(d->qvel[i])) return 1;
-  return 0;
-}
-
 void hs_reset(hs_sim* s) {
   mj_resetDataKeyframe(s->m, s->d, s->c.rest_key);
   ctl_init(&s->ctl);
@@ -203,22 +192,16 @@ int hs_step(hs_sim* s, int stop_on_failure) {
   s->t_tick = clamp_ns(t4 - t0);
   s->t_end = t4;
   s->step++;
-  if (diverged(m, d)) {
+  if (ont_diverged(m, d)) {
     s->diverged = 1;
     return ONT_END_DIVERGED;
   }
   return 0;
 }
 
-static void set_goal(ont_objectives* o) { /* as ont_episode.c's set_goal */
-  for (int k = 0; k < 3; k++) o->goal[k] = o->rest_hand[k] + (o->state ? o->task->reach_offset[k] : 0.0);
-}
-
 void hs_toggle_reach(hs_sim* s) {
   if (!s->task.reach) return;
-  s->obj.state = !s->obj.state;
-  s->obj.state_frames = 0;
-  set_goal(&s->obj);
+  ont_objectives_toggle(&s->obj);
 }
 
 void hs_goal_world(const hs_sim* s, double out[3]) {
