@@ -5,9 +5,9 @@ Measured in one run, on the same machine, for two controllers:
 
     standing   the thesis-sized standing network (Table 5.2): the 5 balance inputs fully
                connected to the 27 outputs, 135 links, no hidden nodes
-    3 modules  a larger random controller of three modules grown by neat-python's own
-               mutation operators (hidden nodes and links), the shape a trained
-               posing/standing/reaching controller has (none is trained yet)
+    trained reaching   the shipped controller (hierarchies/trained/reaching: posing,
+               standing and reaching merged); where it is absent, three random modules
+               grown by neat-python's own mutation operators
 
 and four implementations:
 
@@ -137,19 +137,27 @@ def controllers():
     standing = _build(standing_net, [{"name": "standing", "index": 0, "depends_on": []}], info)
     standing_ffn = neat.nn.FeedForwardNetwork.create(genome, config)
 
-    grow = neat_config.make_config(GROWTH)
-    ggc = grow.genome_config
-    genomes = [_random_genome(grow, s, 60) for s in (21, 22, 23)]
-    big_net = network.merge(list(enumerate(genomes)), ggc.input_keys, ggc.output_keys)
-    names = ("posing", "standing", "reaching")
-    big = _build(big_net, [{"name": n, "index": i, "depends_on": list(names[:i])} for i, n in enumerate(names)], info)
+    from hierarchies.paths import PACKAGE_DIR
+
+    shipped = PACKAGE_DIR / "trained" / "reaching" / "controller.json"
+    if shipped.is_file():  # the trained reaching controller (posing, standing, reaching)
+        big = controller_json.load(shipped)
+        big_net, label = big.net, "trained reaching"
+    else:
+        grow = neat_config.make_config(GROWTH)
+        ggc = grow.genome_config
+        genomes = [_random_genome(grow, s, 60) for s in (21, 22, 23)]
+        big_net = network.merge(list(enumerate(genomes)), ggc.input_keys, ggc.output_keys)
+        names = ("posing", "standing", "reaching")
+        big = _build(big_net, [{"name": n, "index": i, "depends_on": list(names[:i])} for i, n in enumerate(names)], info)
+        label = "3 random modules"
     # neat-python's evaluator on the merged network: the same node_evals create() would make
     evals = [(big_net.ninput + i, contract.sigmoid, sum, 0.0, 1.0,
               [(int(big_net.link_src[k]), float(big_net.link_w[k]))
                for k in range(big_net.first_link[i], big_net.first_link[i + 1])])
              for i in range(big_net.nnode - big_net.ninput)]
     big_ffn = neat.nn.FeedForwardNetwork(list(range(big_net.ninput)), big_net.output_node.tolist(), evals)
-    return [("standing", standing, standing_ffn), ("3 modules", big, big_ffn)]
+    return [("standing", standing, standing_ffn), (label, big, big_ffn)]
 
 
 def _inputs(n=64, seed=5):
