@@ -102,19 +102,6 @@ int main(void) {
 """
 
 
-def _random_genome(config, seed, mutations):
-    from neat.innovation import InnovationTracker
-
-    random.seed(seed)
-    if config.genome_config.innovation_tracker is None:
-        config.genome_config.innovation_tracker = InnovationTracker()
-    genome = config.genome_type(seed)
-    genome.configure_new(config.genome_config)
-    for _ in range(mutations):
-        genome.mutate(config.genome_config)
-    return genome
-
-
 def _build(net, modules, info):
     names = [d.name for d in info.dofs]
     lo, hi = [d.lo for d in info.dofs], [d.hi for d in info.dofs]
@@ -146,7 +133,7 @@ def controllers():
     else:
         grow = neat_config.make_config(GROWTH)
         ggc = grow.genome_config
-        genomes = [_random_genome(grow, s, 60) for s in (21, 22, 23)]
+        genomes = [neat_config.grown_genome(grow, s, 60) for s in (21, 22, 23)]
         big_net = network.merge(list(enumerate(genomes)), ggc.input_keys, ggc.output_keys)
         names = ("posing", "standing", "reaching")
         big = _build(big_net, [{"name": n, "index": i, "depends_on": list(names[:i])} for i, n in enumerate(names)], info)

@@ -140,15 +140,15 @@ def current_versions() -> dict:
     return {"ontogeny": __version__, "mujoco": mujoco.__version__, "neat_python": version("neat-python")}
 
 
-def write_atomic(path: Path, text: str) -> None:
-    """Write text to path atomically: a temporary file in the same folder, then rename."""
+def write_atomic(path: Path, data: str | bytes) -> None:
+    """Write text or bytes to path atomically: a temporary file in the same folder, then rename."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; a user's file gets the usual mode
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
+        with os.fdopen(fd, "wb" if isinstance(data, bytes) else "w") as f:
+            f.write(data)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)

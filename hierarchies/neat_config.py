@@ -111,3 +111,20 @@ def make_config(overrides: dict | None = None, genome_type=neat.DefaultGenome,
         os.unlink(path)
     config.genome_config.add_activation("steep_sigmoid", contract.sigmoid)
     return config
+
+
+def grown_genome(config: neat.Config, seed: int, mutations: int = 30):
+    """A genome grown by the config's own mutation operators from `seed` (hidden nodes, links,
+    weights): random networks for tests and benchmarks. Seeds `random`."""
+    import random
+
+    from neat.innovation import InnovationTracker
+
+    random.seed(seed)
+    if config.genome_config.innovation_tracker is None:
+        config.genome_config.innovation_tracker = InnovationTracker()
+    genome = config.genome_type(seed)
+    genome.configure_new(config.genome_config)
+    for _ in range(mutations):
+        genome.mutate(config.genome_config)
+    return genome

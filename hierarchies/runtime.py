@@ -158,6 +158,9 @@ def lib() -> ct.CDLL:
         L.ont_sim_character.argtypes = [ct.c_void_p]
         L.ont_sim_timestep.restype = ct.c_double
         L.ont_sim_timestep.argtypes = [ct.c_void_p]
+        for name in ("ont_sim_nq", "ont_sim_nv"):
+            getattr(L, name).restype = ct.c_int
+            getattr(L, name).argtypes = [ct.c_void_p]
         L.ont_sim_evaluate.restype = ct.c_int
         L.ont_sim_evaluate.argtypes = [ct.c_void_p, ct.POINTER(TaskStruct), ct.c_int, ct.POINTER(NetStruct),
                                        ct.POINTER(ct.c_uint32), ct.c_int, ct.POINTER(ResultStruct), ct.c_char_p, ct.c_int]
@@ -318,11 +321,8 @@ class Simulator:
 
     def episode_state(self, task: TaskStruct, net: FlatNet, mask: int = 0xFFFFFFFF):
         """One episode on this thread; (Results, final qpos, final qvel)."""
-        import mujoco  # only for the sizes
-
         h = NetHandle(net)
-        m = mujoco.MjModel.from_xml_path(str(self.model_path))
-        qpos, qvel = np.zeros(m.nq), np.zeros(m.nv)
+        qpos, qvel = np.zeros(lib().ont_sim_nq(self._ptr)), np.zeros(lib().ont_sim_nv(self._ptr))
         out = ResultStruct()
         err = ct.create_string_buffer(1024)
         dp = ct.POINTER(ct.c_double)

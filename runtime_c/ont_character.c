@@ -32,6 +32,17 @@ static void to_heading(const mjData* d, int body, const double* world, double ou
   out[2] = world[2] - p[2];
 }
 
+/* COM minus the midpoint of the soles, in the ground plane, along the heading (fwd, left). */
+static void com_offset(const ont_character* c, const mjData* d, const double fwd[2], const double left[2],
+                       double out[2]) {
+  const mjtNum* com = d->subtree_com + 3 * c->root_body;
+  const mjtNum* r = d->site_xpos + 3 * c->foot_site[0];
+  const mjtNum* l = d->site_xpos + 3 * c->foot_site[1];
+  double dx = com[0] - 0.5 * (r[0] + l[0]), dy = com[1] - 0.5 * (r[1] + l[1]);
+  out[0] = dx * fwd[0] + dy * fwd[1];
+  out[1] = dx * left[0] + dy * left[1];
+}
+
 int ont_character_init(ont_character* c, const mjModel* m, char* error, int error_sz) {
   memset(c, 0, sizeof(*c));
   if (error && error_sz > 0) error[0] = '\0';
@@ -85,9 +96,7 @@ void ont_character_measure(const ont_character* c, const mjModel* m, mjData* d, 
   const mjtNum* l = d->site_xpos + 3 * c->foot_site[1];
   double fwd[2], left[2];
   heading(d, c->root_body, fwd, left);
-  double dx = com[0] - 0.5 * (r[0] + l[0]), dy = com[1] - 0.5 * (r[1] + l[1]);
-  f->com_offset[0] = dx * fwd[0] + dy * fwd[1];
-  f->com_offset[1] = dx * left[0] + dy * left[1];
+  com_offset(c, d, fwd, left, f->com_offset);
   f->com_height_error = com[2] - c->standing_com_height;
   f->foot_height[0] = r[2];
   f->foot_height[1] = l[2];
@@ -102,13 +111,11 @@ void ont_character_inputs(const ont_character* c, const mjModel* m, mjData* d, d
   mj_subtreeVel(m, d);
   const mjtNum* com = d->subtree_com + 3 * c->root_body;
   const mjtNum* vel = d->subtree_linvel + 3 * c->root_body;
-  const mjtNum* r = d->site_xpos + 3 * c->foot_site[0];
-  const mjtNum* l = d->site_xpos + 3 * c->foot_site[1];
-  double fwd[2], left[2];
+  double fwd[2], left[2], off[2];
   heading(d, c->root_body, fwd, left);
-  double dx = com[0] - 0.5 * (r[0] + l[0]), dy = com[1] - 0.5 * (r[1] + l[1]);
-  in[ONT_IN_COM_FORWARD] = (dx * fwd[0] + dy * fwd[1]) / ONT_SCALE_COM;
-  in[ONT_IN_COM_LEFT] = (dx * left[0] + dy * left[1]) / ONT_SCALE_COM;
+  com_offset(c, d, fwd, left, off);
+  in[ONT_IN_COM_FORWARD] = off[0] / ONT_SCALE_COM;
+  in[ONT_IN_COM_LEFT] = off[1] / ONT_SCALE_COM;
   in[ONT_IN_VEL_FORWARD] = (vel[0] * fwd[0] + vel[1] * fwd[1]) / ONT_SCALE_VEL;
   in[ONT_IN_VEL_LEFT] = (vel[0] * left[0] + vel[1] * left[1]) / ONT_SCALE_VEL;
   in[ONT_IN_COM_HEIGHT] = (com[2] - c->standing_com_height) / ONT_SCALE_COM;

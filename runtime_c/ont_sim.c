@@ -39,6 +39,22 @@ void ont_sim_free(ont_sim* sim) {
 
 const ont_character* ont_sim_character(const ont_sim* sim) { return &sim->character; }
 double ont_sim_timestep(const ont_sim* sim) { return sim->model->opt.timestep; }
+int ont_sim_nq(const ont_sim* sim) { return (int)sim->model->nq; }
+int ont_sim_nv(const ont_sim* sim) { return (int)sim->model->nv; }
+
+/* Run func once per simulation (0..nsim-1) on a fresh batch of nthread threads. */
+static int apply_batch(const ont_sim* sim, int nsim, int nthread, mjfBatchFunc func, void* arg,
+                       char* error, int error_sz) {
+  mjBatchConfig config;
+  mjb_defaultConfig(&config);
+  config.nthread = nthread;
+  config.persistent = 0; /* one mjData per thread: every episode resets its own */
+  mjBatch* b = mjb_makeBatch(sim->model, nsim, &config, error, error_sz);
+  if (!b) return -1;
+  mjb_apply(b, NULL, nsim, func, arg, 0);
+  mjb_deleteBatch(b);
+  return 0;
+}
 
 typedef struct job_ {
   const ont_sim* sim;
@@ -58,16 +74,8 @@ int ont_sim_evaluate(ont_sim* sim, const ont_task* task, int nnet, const ont_net
                      int error_sz) {
   if (ont_task_check(task, &sim->character, error, error_sz) != 0) return -1;
   if (nnet <= 0) return 0;
-  mjBatchConfig config;
-  mjb_defaultConfig(&config);
-  config.nthread = nthread;
-  config.persistent = 0;
-  mjBatch* b = mjb_makeBatch(sim->model, nnet, &config, error, error_sz);
-  if (!b) return -1;
   job j = {sim, task, nets, masks, out};
-  mjb_apply(b, NULL, nnet, run_one, &j, 0);
-  mjb_deleteBatch(b);
-  return 0;
+  return apply_batch(sim, nnet, nthread, run_one, &j, error, error_sz);
 }
 
 int ont_sim_episode_state(ont_sim* sim, const ont_task* task, const ont_net* net, uint32_t mask,
@@ -137,14 +145,6 @@ int ont_bench_record(ont_sim* sim, const ont_task* task, const ont_net* net, dou
 
 int ont_bench_replay(ont_sim* sim, const double* ctrl_log, int nstep, int nsim, int nthread,
                      char* error, int error_sz) {
-  mjBatchConfig config;
-  mjb_defaultConfig(&config);
-  config.nthread = nthread;
-  config.persistent = 0;
-  mjBatch* b = mjb_makeBatch(sim->model, nsim, &config, error, error_sz);
-  if (!b) return -1;
   replay r = {sim, ctrl_log, nstep};
-  mjb_apply(b, NULL, nsim, replay_one, &r, 0);
-  mjb_deleteBatch(b);
-  return 0;
+  return apply_batch(sim, nsim, nthread, replay_one, &r, error, error_sz);
 }

@@ -28,6 +28,8 @@ ont_sim* ont_sim_load(const char* xml, int passive_springs, char* error, int err
 void ont_sim_free(ont_sim* sim);
 const ont_character* ont_sim_character(const ont_sim* sim);
 double ont_sim_timestep(const ont_sim* sim);
+int ont_sim_nq(const ont_sim* sim); /* sizes of qpos and qvel, for ont_sim_episode_state */
+int ont_sim_nv(const ont_sim* sim);
 
 /* Evaluate nnet networks (masks[i] for network i) on nthread threads (<= 0: one per CPU).
  * Returns 0, or -1 with a message when the task or the batch is unusable. A malformed

@@ -1,33 +1,18 @@
-import random
-
 import pytest
 
 from hierarchies import model, neat_config, network, runtime
-
 
 @pytest.fixture(scope="session")
 def sim():
     return runtime.Simulator()
 
-
 @pytest.fixture(scope="session")
 def dof_names():
     return [d.name for d in model.describe(model.load()).dofs]
 
-
 def random_genome(config, rng_seed, mutations=30):
     """A neat-python genome grown by its own mutation operators (hidden nodes, links, weights)."""
-    from neat.innovation import InnovationTracker
-
-    random.seed(rng_seed)
-    if config.genome_config.innovation_tracker is None:
-        config.genome_config.innovation_tracker = InnovationTracker()
-    genome = config.genome_type(rng_seed)
-    genome.configure_new(config.genome_config)
-    for _ in range(mutations):
-        genome.mutate(config.genome_config)
-    return genome
-
+    return neat_config.grown_genome(config, rng_seed, mutations)
 
 @pytest.fixture(scope="session")
 def growth_config():
@@ -37,11 +22,9 @@ def growth_config():
         "weight_init_stdev": 1.0, "weight_mutate_power": 0.5, "enabled_mutate_rate": 0.05,
     }})
 
-
 def merged(config, genomes):
     gc = config.genome_config
     return network.merge(list(enumerate(genomes)), gc.input_keys, gc.output_keys)
-
 
 def sample_controller(config, seeds=(11, 12, 13), names=("posing", "standing", "reaching")):
     """A controller.json-ready Controller from random module genomes (no training needed)."""
@@ -55,7 +38,6 @@ def sample_controller(config, seeds=(11, 12, 13), names=("posing", "standing", "
         net, modules, [d.name for d in info.dofs], [d.lo for d in info.dofs],
         [0.0] * len(info.dofs), [d.hi for d in info.dofs], [contract.default_kp(d.name) for d in info.dofs],
     )
-
 
 @pytest.fixture
 def sample_controller_path(tmp_path, growth_config):
