@@ -23,6 +23,16 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text}")
+    return value
+
+
 def _model_info(args: argparse.Namespace) -> int:
     from . import model
 
@@ -112,9 +122,15 @@ def _report(args: argparse.Namespace) -> int:
 def _experiment(args: argparse.Namespace) -> int:
     from . import experiment
 
-    path = experiment.run(args.seeds, Path(args.out), threads=args.threads, multiple=args.multiple,
-                          progress=not args.quiet)
-    print(f"experiment: report in {path}")
+    try:
+        result = experiment.run(args.seeds, Path(args.out), threads=args.threads, multiple=args.multiple,
+                                progress=not args.quiet, baselines=args.baselines, write_report=not args.no_report)
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    if args.no_report:
+        print("experiment: runs in " + " ".join(str(r) for r in result))
+    else:
+        print(f"experiment: report in {result}")
     return 0
 
 
@@ -172,8 +188,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("experiment", help="hierarchy vs baselines over seeds, then the report")
     p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3], help="seeds (default 1 2 3)")
     p.add_argument("--out", default="runs/experiment", help="folder of the runs (default runs/experiment)")
-    p.add_argument("--multiple", type=float, default=3.0,
+    p.add_argument("--multiple", type=_positive_float, default=3.0,
                    help="a baseline's budget in evaluations, as a multiple of the hierarchy's (default 3)")
+    p.add_argument("--baselines", nargs="+", default=["standing-baseline", "reaching-baseline"],
+                   choices=["standing-baseline", "reaching-baseline"], metavar="BASELINE",
+                   help="baselines to train (default: standing-baseline reaching-baseline)")
+    p.add_argument("--no-report", action="store_true", help="train only; write the report later with `ontogeny report`")
     p.add_argument("--threads", type=int, default=0, help="evaluation threads (default: one per CPU)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_experiment)

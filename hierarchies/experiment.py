@@ -29,21 +29,39 @@ def _train(spec_name: str, out: Path, seed: int, threads: int, max_generations=N
     return json.loads((out / "run.json").read_text())
 
 
+# Each baseline and the hierarchy's modules whose evaluations set its budget.
+BASELINES = {
+    "standing-baseline": ("posing", "standing"),
+    "reaching-baseline": ("posing", "standing", "reaching"),
+}
+
+
+def baseline_cap(baseline: str, hierarchy_run: dict, multiple: float) -> int:
+    """Generations a baseline may run: MULTIPLE x the evaluations the hierarchy spent on the
+    modules the baseline stands for, divided by the baseline's population."""
+    mods = {m["name"]: m for m in hierarchy_run["modules"]}
+    evals = sum(mods[m]["evaluations"] for m in BASELINES[baseline])
+    pop = specmod.load(baseline).modules[0].population
+    return max(1, math.ceil(multiple * evals / pop))
+
+
 def run(seeds, out: Path, threads: int = 0, multiple: float = 3.0, progress: bool = True,
-        report_dir: Path | None = None) -> Path:
+        report_dir: Path | None = None, baselines=tuple(BASELINES), write_report: bool = True):
+    """Train, per seed, the hierarchy and then each baseline under its cap; returns the report
+    folder (or the list of run folders when write_report is False)."""
+    unknown = [b for b in baselines if b not in BASELINES]
+    if unknown:
+        raise ValueError(f"experiment: unknown baseline {unknown[0]!r}; expected one of {', '.join(BASELINES)}")
     out = Path(out)
     runs = []
     for seed in seeds:
         h_dir = out / f"reaching-s{seed}"
         h = _train("reaching", h_dir, seed, threads, progress=progress)
-        mods = {m["name"]: m for m in h["modules"]}
-        for base, hier_modules in (("standing-baseline", ("posing", "standing")),
-                                   ("reaching-baseline", ("posing", "standing", "reaching"))):
-            evals = sum(mods[m]["evaluations"] for m in hier_modules)
-            pop = specmod.load(base).modules[0].population
-            cap = max(1, math.ceil(multiple * evals / pop))
+        runs.append(h_dir)
+        for base in baselines:
             b_dir = out / f"{base}-s{seed}"
-            _train(base, b_dir, seed, threads, max_generations=cap, progress=progress)
+            _train(base, b_dir, seed, threads, max_generations=baseline_cap(base, h, multiple), progress=progress)
             runs.append(b_dir)
-        runs.insert(len(runs) - 2, h_dir)
+    if not write_report:
+        return runs
     return report.write(runs, report_dir or out / "report")

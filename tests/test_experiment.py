@@ -1,0 +1,52 @@
+"""`ontogeny experiment`: baselines get a stated multiple of the hierarchy's evaluations.
+
+Training itself is covered by test_train and test_report; here the trainer call is recorded
+instead of run, so the budgeting and the order of runs are checked exactly.
+"""
+
+import math
+
+import pytest
+
+from hierarchies import cli, experiment
+
+HIER_RUN = {"modules": [
+    {"name": "posing", "evaluations": 12416},
+    {"name": "standing", "evaluations": 960},
+    {"name": "reaching", "evaluations": 1728},
+]}
+
+
+def test_baseline_cap_counts_the_modules_the_baseline_stands_for():
+    # standing-baseline stands for posing + standing; reaching-baseline for all three.
+    assert experiment.baseline_cap("standing-baseline", HIER_RUN, 2.0) == math.ceil(2 * (12416 + 960) / 128)
+    assert experiment.baseline_cap("reaching-baseline", HIER_RUN, 1.0) == math.ceil((12416 + 960 + 1728) / 128)
+    assert experiment.baseline_cap("reaching-baseline", HIER_RUN, 1e-9) == 1
+
+
+def test_experiment_trains_hierarchy_then_each_baseline_per_seed(monkeypatch, tmp_path):
+    calls = []
+
+    def fake_train(spec_name, out, seed, threads, max_generations=None, progress=True):
+        calls.append((spec_name, out.name, seed, max_generations))
+        return HIER_RUN
+
+    monkeypatch.setattr(experiment, "_train", fake_train)
+    runs = experiment.run([4, 5], tmp_path, multiple=2.0, baselines=["standing-baseline"], write_report=False)
+    cap = experiment.baseline_cap("standing-baseline", HIER_RUN, 2.0)
+    assert calls == [("reaching", "reaching-s4", 4, None), ("standing-baseline", "standing-baseline-s4", 4, cap),
+                     ("reaching", "reaching-s5", 5, None), ("standing-baseline", "standing-baseline-s5", 5, cap)]
+    assert [r.name for r in runs] == ["reaching-s4", "standing-baseline-s4", "reaching-s5", "standing-baseline-s5"]
+
+
+def test_experiment_refuses_unknown_baseline(tmp_path):
+    with pytest.raises(ValueError, match="unknown baseline 'walking-baseline'"):
+        experiment.run([1], tmp_path, baselines=["walking-baseline"])
+
+
+@pytest.mark.parametrize("bad", ["0", "-1", "inf", "x"])
+def test_cli_refuses_bad_multiple(bad, capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["experiment", "--multiple", bad, "--out", "unused"])
+    assert exc.value.code == 2
+    assert "--multiple" in capsys.readouterr().err
