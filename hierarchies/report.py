@@ -80,12 +80,24 @@ def _num(v) -> str:
     return f"{v:,.0f}" if float(v).is_integer() else f"{v:,.1f}"
 
 
-def _spread(values, fmt) -> str:
+def _spread(values, fmt, reached=None) -> str:
+    """Median [min – max] over seeds. A run that stopped at its budget without reaching its
+    threshold only bounds its figure from below: it shows as "> N" (as the thesis's "> 1600"),
+    and a median over a row holding such runs as ">= N"."""
     if not values:
         return "-"
-    if min(values) == max(values):
-        return fmt(values[0])
-    return f"{fmt(statistics.median(values))} [{fmt(min(values))} – {fmt(max(values))}]"
+    reached = list(reached) if reached is not None else [True] * len(values)
+
+    def one(v, ok):
+        return fmt(v) if ok else f"> {fmt(v)}"
+
+    if min(values) == max(values) and len(set(reached)) == 1:
+        return one(values[0], reached[0])
+    lo = min(range(len(values)), key=lambda i: (values[i], reached[i]))
+    hi = max(range(len(values)), key=lambda i: (values[i], not reached[i]))
+    med = fmt(statistics.median(values))
+    med = med if all(reached) else f"≥ {med}"
+    return f"{med} [{one(values[lo], reached[lo])} – {one(values[hi], reached[hi])}]"
 
 
 def table_5_1(runs) -> str:
@@ -106,8 +118,10 @@ def table_5_1(runs) -> str:
         ms = rows[k]
         reached = sum(1 for m in ms if m["reached"])
         tg, tt = THESIS_TABLE_5_1.get(k, ("", ""))
-        lines.append(f"| {k} | {len(ms)} | {_spread([m['generations'] for m in ms], _num)} | "
-                     f"{_spread([m['wall_s'] for m in ms], _fmt_s)} | {_spread([m.get('evaluations', 0) for m in ms], _num)} | "
+        ok = [m["reached"] for m in ms]
+        lines.append(f"| {k} | {len(ms)} | {_spread([m['generations'] for m in ms], _num, ok)} | "
+                     f"{_spread([m['wall_s'] for m in ms], _fmt_s, ok)} | "
+                     f"{_spread([m.get('evaluations', 0) for m in ms], _num, ok)} | "
                      f"{reached}/{len(ms)} | {tg} | {tt} |")
     return "\n".join(lines)
 

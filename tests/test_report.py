@@ -59,9 +59,10 @@ def runs(tmp_path_factory):
 def test_report_tables_and_figures(runs, tmp_path):
     path = report.write(runs, tmp_path / "rep", with_frames=False, with_rates=True)
     text = path.read_text()
-    assert "| posing | 2 | 3 |" in text  # two seeds, three generations each
-    assert "| combined | 2 | 6 |" in text
-    assert "| standing (baseline) | 2 | 4 |" in text
+    # two seeds, three generations each, stopped at the budget short of the 0.999 thresholds
+    assert "| posing | 2 | > 3 |" in text
+    assert "| combined | 2 | > 6 |" in text
+    assert "| standing (baseline) | 2 | > 4 |" in text
     assert "| 803 | 240 min 1 s |" in text  # the thesis's figures beside ours
     assert "act/s" in text and "913.9" in text
     assert (tmp_path / "rep" / "fitness.png").stat().st_size > 10_000
@@ -72,6 +73,13 @@ def test_report_tables_and_figures(runs, tmp_path):
         assert (tmp_path / "rep" / "network.svg").is_file() and "network.png" in text
     else:
         assert "not installed" in text
+
+
+def test_spread_marks_runs_that_stopped_short_of_their_threshold():
+    assert report._spread([97, 120, 60], report._num) == "97 [60 – 120]"
+    assert report._spread([184, 209, 150], report._num, [True, False, True]) == "≥ 184 [150 – > 209]"
+    assert report._spread([118], report._num, [False]) == "> 118"
+    assert report._spread([], report._num) == "-"
 
 
 def test_report_refuses_unfinished_runs(tmp_path):
