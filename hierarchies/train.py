@@ -103,6 +103,8 @@ class Trainer:
         self.progress = progress
         self.argv = argv or []
         self.only = list(only) if only else None  # train just these modules (and what they build on)
+        self.command = " ".join(self.argv) if self.argv else None
+        self.resumed_by: list = []  # a resumed run keeps the command that started it, and lists the resumes
 
     # --- run folder ---------------------------------------------------------------------
     def _prepare(self, resume: bool, force: bool) -> dict | None:
@@ -123,6 +125,14 @@ class Trainer:
                     raise TrainError(f"{out}: --{key.replace('_', '-')} {value} differs from the run's {state['overrides'][key]}")
             self.overrides = state["overrides"]
             self.seed = state["seed"]
+            try:
+                before = json.loads((out / "run.json").read_text())
+            except (OSError, json.JSONDecodeError):
+                before = {}
+            if before.get("command"):
+                self.resumed_by = list(before.get("resumed_by", [])) + [self.command]
+                self.command = before["command"]
+            self._write_run_json("running")
             return state
         self.spec = specmod.load(self.spec_arg)
         if out.exists() and any(out.iterdir()):
@@ -139,7 +149,7 @@ class Trainer:
 
     def _write_run_json(self, state: str, extra: dict | None = None) -> None:
         doc = {
-            "command": " ".join(self.argv) if self.argv else None,
+            "command": self.command,
             "spec": self.spec.name,
             "spec_sha256": self.spec.sha256,
             "seed": self.seed,
@@ -148,6 +158,8 @@ class Trainer:
             "versions": controller.current_versions(),
             "state": state,
         }
+        if self.resumed_by:
+            doc["resumed_by"] = self.resumed_by
         if extra:
             doc.update(extra)
         _write_json(self.out / "run.json", doc)

@@ -262,12 +262,14 @@ def test_same_seed_same_controller_and_resume_equals_uninterrupted(tiny_spec, tm
 
     monkeypatch.setattr(runtime.Simulator, "evaluate", dying)
     with pytest.raises(KeyboardInterrupt):
-        train.Trainer(tiny_spec, tmp_path / "c", seed=9, threads=2, progress=False).run()
+        train.Trainer(tiny_spec, tmp_path / "c", seed=9, threads=2, progress=False, argv=["ontogeny", "train", "first"]).run()
     monkeypatch.setattr(runtime.Simulator, "evaluate", real)
     assert not (tmp_path / "c" / "controller.json").exists()
-    c = train.Trainer(None, tmp_path / "c", threads=2, progress=False).run(resume=True)
+    c = train.Trainer(None, tmp_path / "c", threads=2, progress=False, argv=["ontogeny", "train", "again"]).run(resume=True)
     assert c.hash == a.hash
     assert fitness_column(tmp_path / "c") == fitness_column(tmp_path / "a")
+    meta = json.loads((tmp_path / "c" / "run.json").read_text())  # the command that started it, then the resume
+    assert meta["command"] == "ontogeny train first" and meta["resumed_by"] == ["ontogeny train again"]
 
 
 def test_refuses_to_overwrite_and_refuses_bad_checkpoints(tiny_spec, tmp_path):
