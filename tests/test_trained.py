@@ -20,18 +20,27 @@ def shipped(name):
 
 
 @pytest.mark.parametrize("name,modules", [("reaching", ["posing", "standing", "reaching"]),
-                                          ("standing", ["posing", "standing"])])
+                                          ("standing", ["posing", "standing"]),
+                                          ("standing-baseline", ["standing"])])
 def test_shipped_controller_is_complete(name, modules):
     ctl = controller.load(shipped(name))
     meta = json.loads((TRAINED / name / "run.json").read_text())
     assert ctl.module_names == modules
     assert all(m["reached"] for m in ctl.modules), [(m["name"], m["fraction"]) for m in ctl.modules]
-    assert meta["state"] == "done" and meta["command"].startswith(f"ontogeny train {name} ") and "--seed" in meta["command"]
+    assert meta["state"] == "done" and meta["spec"] == name and ctl.spec["name"] == name
+    # the recorded command is the one that made it; a run that was resumed records the resume
+    # (older trainers) and its README gives the starting command with the recorded seed
+    started = meta["command"] if "--resume" not in meta["command"] else None
+    if started:
+        assert started.startswith(f"ontogeny train {name} ") and "--seed" in started
+    else:
+        readme = (TRAINED / name / "README.md").read_text()
+        assert f"ontogeny train {name} " in readme and f"--seed {meta['seed']}" in readme
     assert meta["spec_sha256"] == ctl.spec["sha256"]
     assert (TRAINED / name / "README.md").read_text().count(meta["command"]) == 1
 
 
-@pytest.mark.parametrize("name", ["reaching", "standing"])
+@pytest.mark.parametrize("name", ["reaching", "standing", "standing-baseline"])
 def test_each_module_reevaluates_to_its_recorded_fitness(name, sim):
     """Each module, with the modules it builds on, on its own training task: the very bits
     training recorded (determinism from the file alone)."""
