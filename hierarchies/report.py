@@ -288,7 +288,10 @@ def write(run_paths, out: Path, with_frames: bool = True, with_rates: bool = Tru
              "Runs: " + ", ".join(f"`{r.path}` ({r.spec}, seed {r.meta['seed']})" for r in runs), "",
              "## Table 5.1: generations and time to threshold", "",
              "Median [range] over seeds; wall time on this machine. The thesis: 512 genomes per "
-             "generation on a 4-core i7 920; here the population of each spec, on this project's machine.", "",
+             "generation on a 4-core i7 920; here the population of each spec, on this project's machine. "
+             "A run that stopped at its generation budget short of its threshold counts as \"> N\" "
+             "(its true figure is larger), and a median over a row holding one as \"≥ N\"; "
+             "\"combined\" has reached its thresholds only when every module has.", "",
              table_5_1(runs), "",
              "## Figure 5.1: best fitness against generation", "", f"![fitness]({figure_5_1(runs, out).name})", ""]
     hier = [r for r in runs if not r.baseline] or runs
