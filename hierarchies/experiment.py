@@ -29,20 +29,19 @@ def _train(spec_name: str, out: Path, seed: int, threads: int, max_generations=N
     return json.loads((out / "run.json").read_text())
 
 
-# Each baseline and the hierarchy's modules whose evaluations set its budget.
-BASELINES = {
-    "standing-baseline": ("posing", "standing"),
-    "reaching-baseline": ("posing", "standing", "reaching"),
-}
+BASELINES = ("standing-baseline", "reaching-baseline")
 
 
 def baseline_cap(baseline: str, hierarchy_run: dict, multiple: float) -> int:
     """Generations a baseline may run: MULTIPLE x the evaluations the hierarchy spent on the
-    modules the baseline stands for, divided by the baseline's population."""
+    modules the baseline stands for (report.stands_for), divided by the baseline's population."""
+    module = specmod.load(baseline).modules[0]
+    names = report.stands_for(hierarchy_run["modules"], module.name)
+    if not names:
+        raise ValueError(f"experiment: {baseline}'s module {module.name!r} is not in the hierarchy")
     mods = {m["name"]: m for m in hierarchy_run["modules"]}
-    evals = sum(mods[m]["evaluations"] for m in BASELINES[baseline])
-    pop = specmod.load(baseline).modules[0].population
-    return max(1, math.ceil(multiple * evals / pop))
+    evals = sum(mods[n]["evaluations"] for n in names)
+    return max(1, math.ceil(multiple * evals / module.population))
 
 
 def run(seeds, out: Path, threads: int = 0, multiple: float = 3.0, progress: bool = True,

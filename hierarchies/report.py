@@ -126,6 +126,45 @@ def table_5_1(runs) -> str:
     return "\n".join(lines)
 
 
+def stands_for(hierarchy_modules, name: str) -> list:
+    """The hierarchy's modules a single-module baseline named NAME stands for: that module and
+    everything it builds on (standing: posing and standing; reaching: all three)."""
+    by_name = {m["name"]: m for m in hierarchy_modules}
+    if name not in by_name:
+        return []
+    out, todo = [], [name]
+    while todo:
+        n = todo.pop()
+        if n not in out:
+            out.append(n)
+            todo.extend(by_name[n].get("depends_on", []))
+    return [m["name"] for m in hierarchy_modules if m["name"] in out]
+
+
+def equal_budget(runs) -> str:
+    """Each baseline beside the hierarchy of the same seed, once the baseline has spent the
+    evaluations the hierarchy spent on the modules it stands for: how far it had got by then."""
+    hier = {r.meta["seed"]: r for r in runs if not r.baseline}
+    lines = ["| baseline | seed | hierarchy's evaluations | hierarchy's best | baseline's best then | "
+             "baseline's best at its budget | baseline reached its threshold |",
+             "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
+    rows = []
+    for b in (r for r in runs if r.baseline):
+        h = hier.get(b.meta["seed"])
+        m = b.controller.modules[0]
+        names = stands_for(h.controller.modules, m["name"]) if h else []
+        if not names:
+            continue
+        mods = {x["name"]: x for x in h.controller.modules}
+        evals = sum(mods[n]["evaluations"] for n in names)
+        best_then = max((d["best_fraction"] for d in b.metrics if d["evaluations"] <= evals), default=0.0)
+        after = f"after {m['evaluations']:,}" if m["reached"] else f"not within {m['evaluations']:,}"
+        rows.append((mods[m["name"]]["index"], b.meta["seed"],
+                     f"| {b.label(m['name'])} | {b.meta['seed']} | {evals:,} | {mods[m['name']]['fraction']:.3f} | "
+                     f"{best_then:.3f} | {m['fraction']:.3f} | {after} |"))
+    return "\n".join(lines + [r[2] for r in sorted(rows)]) if rows else ""
+
+
 def figure_5_1(runs, out: Path) -> Path:
     import matplotlib
 
@@ -292,8 +331,16 @@ def write(run_paths, out: Path, with_frames: bool = True, with_rates: bool = Tru
              "A run that stopped at its generation budget short of its threshold counts as \"> N\" "
              "(its true figure is larger), and a median over a row holding one as \"≥ N\"; "
              "\"combined\" has reached its thresholds only when every module has.", "",
-             table_5_1(runs), "",
-             "## Figure 5.1: best fitness against generation", "", f"![fitness]({figure_5_1(runs, out).name})", ""]
+             table_5_1(runs), ""]
+    budget = equal_budget(runs)
+    if budget:
+        parts += ["### Baselines at the hierarchy's budget", "",
+                  "Best fraction of the maximum (each run against its own module's maximum), the baseline "
+                  "against the hierarchy of the same seed, once the baseline has spent the evaluations the "
+                  "hierarchy spent on the modules it stands for (posing and standing for the standing "
+                  "baseline; all three for the reaching baseline).", "",
+                  budget, ""]
+    parts += ["## Figure 5.1: best fitness against generation", "", f"![fitness]({figure_5_1(runs, out).name})", ""]
     hier = [r for r in runs if not r.baseline] or runs
     _, note = figure_5_2(hier[0], out)
     parts += ["## Figure 5.2: the merged network", "",

@@ -11,9 +11,9 @@ import pytest
 from hierarchies import cli, experiment
 
 HIER_RUN = {"modules": [
-    {"name": "posing", "evaluations": 12416},
-    {"name": "standing", "evaluations": 960},
-    {"name": "reaching", "evaluations": 1728},
+    {"name": "posing", "evaluations": 12416, "depends_on": []},
+    {"name": "standing", "evaluations": 960, "depends_on": ["posing"]},
+    {"name": "reaching", "evaluations": 1728, "depends_on": ["standing"]},
 ]}
 
 
@@ -39,9 +39,12 @@ def test_experiment_trains_hierarchy_then_each_baseline_per_seed(monkeypatch, tm
     assert [r.name for r in runs] == ["reaching-s4", "standing-baseline-s4", "reaching-s5", "standing-baseline-s5"]
 
 
-def test_experiment_refuses_unknown_baseline(tmp_path):
+def test_experiment_refuses_unknown_baseline(tmp_path, capsys):
     with pytest.raises(ValueError, match="unknown baseline 'walking-baseline'"):
         experiment.run([1], tmp_path, baselines=["walking-baseline"])
+    assert cli.main(["experiment", "--baselines", "walking-baseline", "--out", str(tmp_path)]) == 2
+    assert "expected one of standing-baseline, reaching-baseline" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())  # refused before anything trained
 
 
 @pytest.mark.parametrize("bad", ["0", "-1", "inf", "x"])

@@ -64,6 +64,9 @@ def test_report_tables_and_figures(runs, tmp_path):
     assert "| combined | 2 | > 6 |" in text
     assert "| standing (baseline) | 2 | > 4 |" in text
     assert "| 803 | 240 min 1 s |" in text  # the thesis's figures beside ours
+    # each baseline beside its seed's hierarchy, at the evaluations posing + standing took (2 x 3 x 12)
+    assert "Baselines at the hierarchy's budget" in text
+    assert "| standing (baseline) | 1 | 72 |" in text and "| standing (baseline) | 2 | 72 |" in text
     assert "act/s" in text and "913.9" in text
     assert (tmp_path / "rep" / "fitness.png").stat().st_size > 10_000
     dot = (tmp_path / "rep" / "network.dot").read_text()
@@ -73,6 +76,15 @@ def test_report_tables_and_figures(runs, tmp_path):
         assert (tmp_path / "rep" / "network.svg").is_file() and "network.png" in text
     else:
         assert "not installed" in text
+
+
+def test_a_baseline_stands_for_its_module_and_what_it_builds_on():
+    mods = [{"name": "posing", "depends_on": []}, {"name": "standing", "depends_on": ["posing"]},
+            {"name": "reaching", "depends_on": ["standing"]}, {"name": "waving", "depends_on": ["posing"]}]
+    assert report.stands_for(mods, "standing") == ["posing", "standing"]
+    assert report.stands_for(mods, "reaching") == ["posing", "standing", "reaching"]
+    assert report.stands_for(mods, "waving") == ["posing", "waving"]
+    assert report.stands_for(mods, "walking") == []
 
 
 def test_spread_marks_runs_that_stopped_short_of_their_threshold():
