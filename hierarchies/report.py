@@ -165,6 +165,11 @@ def equal_budget(runs) -> str:
     return "\n".join(lines + [r[2] for r in sorted(rows)]) if rows else ""
 
 
+def _seeds(runs) -> str:
+    seeds = [str(r.meta["seed"]) for r in runs]
+    return f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {', '.join(seeds)}"
+
+
 def figure_5_1(runs, out: Path) -> Path:
     import matplotlib
 
@@ -180,7 +185,7 @@ def figure_5_1(runs, out: Path) -> Path:
         for k, m in enumerate(r.controller.module_names):
             pts = [(d["generation"] + offset, d["best_fraction"]) for d in r.metrics if d["module"] == m]
             if pts:
-                ax.plot(*zip(*pts), color=COLOURS[k % len(COLOURS)], label=f"{m} (seed {r.meta['seed']})" if r is hier[0] or len(hier) < 3 else None)
+                ax.plot(*zip(*pts), color=COLOURS[k % len(COLOURS)], label=f"{m} ({_seeds(hier)})" if r is hier[0] else None)
                 offset = pts[-1][0] + 1
     ax.set_title("developmental hierarchy")
     for k, module in enumerate(("standing", "reaching"), start=1):
@@ -188,11 +193,12 @@ def figure_5_1(runs, out: Path) -> Path:
         for r in hier:
             pts = [(d["generation"], d["best_fraction"]) for d in r.metrics if d["module"] == module]
             if pts:
-                ax.plot(*zip(*pts), color=COLOURS[0], label=f"hierarchical, seed {r.meta['seed']}")
-        for r in base:
+                ax.plot(*zip(*pts), color=COLOURS[0], label=f"hierarchical ({_seeds(hier)})" if r is hier[0] else None)
+        mine = [r for r in base if any(d["module"] == module for d in r.metrics)]
+        for r in mine:
             pts = [(d["generation"], d["best_fraction"]) for d in r.metrics if d["module"] == module]
             if pts:
-                ax.plot(*zip(*pts), color=COLOURS[1], linestyle="--", label=f"baseline, seed {r.meta['seed']}")
+                ax.plot(*zip(*pts), color=COLOURS[1], linestyle="--", label=f"baseline ({_seeds(mine)})" if r is mine[0] else None)
         ax.set_title(f"{module}: hierarchical vs baseline")
     for ax in axes:
         ax.set_xlabel("generation")
