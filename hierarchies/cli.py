@@ -190,7 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="runs/experiment", help="folder of the runs (default runs/experiment)")
     p.add_argument("--multiple", type=_positive_float, default=3.0,
                    help="a baseline's budget in evaluations, as a multiple of the hierarchy's (default 3)")
-    p.add_argument("--baselines", nargs="+", default=["standing-baseline", "reaching-baseline"], metavar="BASELINE",
+    p.add_argument("--baselines", nargs="+", default=None, metavar="BASELINE",
                    help="baselines to train (default: standing-baseline reaching-baseline)")
     p.add_argument("--no-report", action="store_true", help="train only; write the report later with `ontogeny report`")
     p.add_argument("--threads", type=int, default=0, help="evaluation threads (default: one per CPU)")

@@ -36,18 +36,17 @@ def baseline_cap(baseline: str, hierarchy_run: dict, multiple: float) -> int:
     """Generations a baseline may run: MULTIPLE x the evaluations the hierarchy spent on the
     modules the baseline stands for (report.stands_for), divided by the baseline's population."""
     module = specmod.load(baseline).modules[0]
-    names = report.stands_for(hierarchy_run["modules"], module.name)
-    if not names:
+    evals = report.evaluations_stood_for(hierarchy_run["modules"], module.name)
+    if evals is None:
         raise ValueError(f"experiment: {baseline}'s module {module.name!r} is not in the hierarchy")
-    mods = {m["name"]: m for m in hierarchy_run["modules"]}
-    evals = sum(mods[n]["evaluations"] for n in names)
     return max(1, math.ceil(multiple * evals / module.population))
 
 
 def run(seeds, out: Path, threads: int = 0, multiple: float = 3.0, progress: bool = True,
-        report_dir: Path | None = None, baselines=tuple(BASELINES), write_report: bool = True):
-    """Train, per seed, the hierarchy and then each baseline under its cap; returns the report
-    folder (or the list of run folders when write_report is False)."""
+        report_dir: Path | None = None, baselines=None, write_report: bool = True):
+    """Train, per seed, the hierarchy and then each baseline (default: all of BASELINES) under
+    its cap; returns the report folder (or the list of run folders when write_report is False)."""
+    baselines = BASELINES if baselines is None else baselines
     unknown = [b for b in baselines if b not in BASELINES]
     if unknown:
         raise ValueError(f"experiment: unknown baseline {unknown[0]!r}; expected one of {', '.join(BASELINES)}")

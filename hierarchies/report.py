@@ -141,6 +141,16 @@ def stands_for(hierarchy_modules, name: str) -> list:
     return [m["name"] for m in hierarchy_modules if m["name"] in out]
 
 
+def evaluations_stood_for(hierarchy_modules, name: str) -> int | None:
+    """The evaluations the hierarchy spent on what a baseline named NAME stands for (None when
+    the hierarchy has no such module): the baseline's budget is a multiple of this."""
+    names = stands_for(hierarchy_modules, name)
+    if not names:
+        return None
+    by_name = {m["name"]: m for m in hierarchy_modules}
+    return sum(by_name[n]["evaluations"] for n in names)
+
+
 def equal_budget(runs) -> str:
     """Each baseline beside the hierarchy of the same seed, once the baseline has spent the
     evaluations the hierarchy spent on the modules it stands for: how far it had got by then."""
@@ -152,11 +162,10 @@ def equal_budget(runs) -> str:
     for b in (r for r in runs if r.baseline):
         h = hier.get(b.meta["seed"])
         m = b.controller.modules[0]
-        names = stands_for(h.controller.modules, m["name"]) if h else []
-        if not names:
+        evals = evaluations_stood_for(h.controller.modules, m["name"]) if h else None
+        if evals is None:
             continue
         mods = {x["name"]: x for x in h.controller.modules}
-        evals = sum(mods[n]["evaluations"] for n in names)
         best_then = max((d["best_fraction"] for d in b.metrics if d["evaluations"] <= evals), default=0.0)
         after = f"after {m['evaluations']:,}" if m["reached"] else f"not within {m['evaluations']:,}"
         rows.append((mods[m["name"]]["index"], b.meta["seed"],
