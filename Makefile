@@ -14,8 +14,8 @@ WARN    := -std=c99 -Wall -Wextra -Werror -pedantic
 STAMP   := $(VENV)/.ontogeny-installed
 
 # Read lazily (=), after setup has made the venv.
-MJ_CFLAGS = $(shell $(PY) -m hierarchies.mujoco_build --cflags)
-MJ_LIBS   = $(shell $(PY) -m hierarchies.mujoco_build --libs)
+MJ_CFLAGS = $(shell $(PY) -m ontogeny.mujoco_build --cflags)
+MJ_LIBS   = $(shell $(PY) -m ontogeny.mujoco_build --libs)
 MODEL     := hierarchies/models/humanoid27.xml
 
 .PHONY: help setup system-packages lib demo test test-c test-py bench-rollout bench-controller harness bench-harness clean

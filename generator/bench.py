@@ -34,9 +34,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from hierarchies import contract, model, network, neat_config
-from hierarchies import controller as controller_json
-from hierarchies.paths import REPO_DIR
+from ontogeny import contract, model, network, neat_config
+from ontogeny import controller as controller_json
+from ontogeny.paths import REPO_DIR
 
 from . import codegen
 
@@ -114,7 +114,7 @@ def controllers():
     """(label, Controller, neat FeedForwardNetwork) for the two benchmark controllers."""
     import neat
 
-    from hierarchies import bench as hbench
+    from ontogeny import bench as hbench
 
     info = model.describe(model.load())
     config = neat_config.make_config()
@@ -124,7 +124,7 @@ def controllers():
     standing = _build(standing_net, [{"name": "standing", "index": 0, "depends_on": []}], info)
     standing_ffn = neat.nn.FeedForwardNetwork.create(genome, config)
 
-    from hierarchies.paths import PACKAGE_DIR
+    from ontogeny.paths import PACKAGE_DIR
 
     shipped = PACKAGE_DIR / "trained" / "reaching" / "controller.json"
     if shipped.is_file():  # the trained reaching controller (posing, standing, reaching)

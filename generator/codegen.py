@@ -11,10 +11,10 @@ writes into DIR:
     Makefile                 the same for plain make: lib<prefix>.a, example_engine
     example_engine.cpp       C++17: many characters in a fixed-timestep game loop
 
-The network and the PD are CasADi SX graphs (generator.casadi_graph, which explains how they
+The network and the PD are CasADi SX graphs (ontogeny.generator.casadi_graph, which explains how they
 are kept bit-identical to runtime_c's interpreter); the API around CasADi's functions and the
-tables are written here (generator.templates). Nothing is written to DIR unless every file
-was made: a malformed controller.json is refused (hierarchies.controller.ControllerError,
+tables are written here (ontogeny.generator.templates). Nothing is written to DIR unless every file
+was made: a malformed controller.json is refused (ontogeny.controller.ControllerError,
 naming file and key), and the files are staged in a temporary folder next to DIR and moved
 into place.
 """
@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hierarchies import __version__, controller
+from ontogeny import __version__, controller
 
 from . import casadi_graph, templates
 

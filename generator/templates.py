@@ -1,7 +1,7 @@
 """The text of the generated files: header, source, CMakeLists.txt, Makefile, example_engine.cpp.
 
 Everything here is plain string building from a codegen.Spec; CasADi's two function bodies
-arrive ready (generator.casadi_graph). The output is deterministic: the same controller,
+arrive ready (ontogeny.generator.casadi_graph). The output is deterministic: the same controller,
 prefix and real type give the same bytes.
 """
 

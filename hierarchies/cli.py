@@ -47,7 +47,7 @@ def _bench(args: argparse.Namespace) -> int:
     if args.what == "rollout":
         print(bench.format_rollout(bench.rollout(threads=args.threads, episodes=args.episodes)))
     elif args.what == "controller":
-        from generator import bench as codegen_bench
+        from ontogeny.generator import bench as codegen_bench
 
         print(codegen_bench.format_controller(codegen_bench.controller()))
     elif args.what == "harness":
@@ -81,7 +81,7 @@ def _render(args: argparse.Namespace) -> int:
 
 
 def _codegen(args: argparse.Namespace) -> int:
-    from generator import codegen
+    from ontogeny.generator import codegen
 
     written = codegen.generate(args.controller, args.out, prefix=args.prefix, real=args.real)
     print(f"codegen: wrote {len(written)} files into {args.out}: {', '.join(p.name for p in written)}")

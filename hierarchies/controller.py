@@ -11,12 +11,12 @@ Format (format_version 1); every key is required unless marked optional:
     rates               {physics_hz, control_hz}; control_hz divides physics_hz
     sigmoid_slope       4.924273 (Eq. 2.1)
     tau_max             200.0 (Nm)
-    inputs              [{name, scale, unit}] in input order (hierarchies.contract)
+    inputs              [{name, scale, unit}] in input order (ontogeny.contract)
     outputs             [{name, lo, rest, hi, kp, kv}] in actuator order
     modules             [{name, index, depends_on, ...results}] results: generations,
                         wall_s, fitness, fraction, threshold, evaluations (optional)
     spec                {name, sha256, text} (optional): the hierarchy spec it came from
-    network             the merged flat network (hierarchies.network.FlatNet):
+    network             the merged flat network (ontogeny.network.FlatNet):
                         ninput, noutput, first_link, link_src, link_w, link_module,
                         output_node, node_module, node_key
 

@@ -23,7 +23,7 @@ def _say(text: str) -> None:
 
 def run(out: Path = Path("runs/demo"), seed: int = 1, threads: int = 0, seconds: float = 5.0,
         frames: bool = True) -> dict:
-    from generator import codegen
+    from ontogeny.generator import codegen
 
     from . import harness
 

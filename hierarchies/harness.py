@@ -5,7 +5,7 @@
     ontogeny bench harness [--controller RUN]
 
 RUN is a run folder (RUN/controller.json) or a controller.json. The harness (sim_harness/)
-links the controller that generator.codegen writes for RUN (prefix ctl, in double) with
+links the controller that ontogeny.generator.codegen writes for RUN (prefix ctl, in double) with
 runtime_c's MuJoCo adapter and objectives, and drives the humanoid through MuJoCo's C API;
 harness_config.c, written here, gives it the task the controller's top module trained on
 (from the controller's spec) so that a run reproduces that training rollout to the last bit,
@@ -132,7 +132,7 @@ def _struct_init(ts) -> str:
 
 
 def _c_string(text: str) -> str:
-    from generator.templates import c_string
+    from ontogeny.generator.templates import c_string
 
     return c_string(text)
 
@@ -211,7 +211,7 @@ def _run_all(cmds) -> None:
 def build(run, out: Path | None = None, force: bool = False, view: bool = False) -> Build:
     """Generate and compile the harness for RUN (cached by a hash of every input). The viewer
     (harness-view) is built where GLFW is installed; view=True makes its absence an error."""
-    from generator import codegen
+    from ontogeny.generator import codegen
 
     path = controller_path(run)
     ctl = ctlmod.load(path)
@@ -350,7 +350,7 @@ def record_frames(b: Build, out: Path, args: list, size: str = "640x480", fps: i
     errors = []
     for backend in ("egl", "osmesa"):
         env = dict(os.environ, MUJOCO_GL=backend, PYOPENGL_PLATFORM=backend)
-        p = subprocess.run([sys.executable, "-m", "hierarchies.harness", "draw", str(model), str(traj), str(out),
+        p = subprocess.run([sys.executable, "-m", "ontogeny.harness", "draw", str(model), str(traj), str(out),
                             str(w), str(h)], env=env, capture_output=True, text=True)
         if p.returncode == 0:
             print(p.stdout.strip())
@@ -437,7 +437,7 @@ def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) == 6 and argv[0] == "draw":
         return draw(argv[1], argv[2], argv[3], int(argv[4]), int(argv[5]))
-    print("usage: python -m hierarchies.harness draw MODEL TRAJECTORY.npy OUT_DIR WIDTH HEIGHT "
+    print("usage: python -m ontogeny.harness draw MODEL TRAJECTORY.npy OUT_DIR WIDTH HEIGHT "
           "(use `ontogeny harness` / `ontogeny render`)", file=sys.stderr)
     return 2
 

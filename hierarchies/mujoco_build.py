@@ -5,8 +5,8 @@ libmujoco.so.<version> beside them, with no unversioned symlink, so C code links
 -l:libmujoco.so.<version> and an rpath. Nothing here is hard-coded: it is read from the
 installed package.
 
-    python -m hierarchies.mujoco_build --cflags
-    python -m hierarchies.mujoco_build --libs
+    python -m ontogeny.mujoco_build --cflags
+    python -m ontogeny.mujoco_build --libs
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ def libs() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m hierarchies.mujoco_build", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m ontogeny.mujoco_build", description=__doc__.splitlines()[0])
     group = parser.add_mutually_exclusive_group(required=True)
     group.add_argument("--cflags", action="store_true", help="print the -isystem flag for MuJoCo's headers")
     group.add_argument("--libs", action="store_true", help="print the linker flags for libmujoco")

@@ -2,7 +2,7 @@
 
 neat-python reads its configuration from an INI file; this writes one from a dict of
 parameters (DEFAULTS below, overridden per module) into a temporary file and loads it.
-The steepened sigmoid of Eq. 2.1 (hierarchies.contract.sigmoid, a module-level function
+The steepened sigmoid of Eq. 2.1 (ontogeny.contract.sigmoid, a module-level function
 so that genomes pickle) is registered as 'steep_sigmoid'. Node biases are fixed at 0 and
 responses at 1, as in the original NEAT, where the bias is an input node.
 """

@@ -279,7 +279,7 @@ def figure_5_2(run: Run, out: Path) -> tuple[Path, str]:
 
 
 def table_5_2(runs) -> str:
-    from generator import bench as gbench
+    from ontogeny.generator import bench as gbench
 
     cases, seen = [], set()
     for r in runs:

@@ -1,6 +1,6 @@
 """`ontogeny train`: evolve a hierarchy's modules one by one (thesis 3.3.2 and 4.1).
 
-Modules train in dependency order. Each evolves with NEAT (hierarchies.neat_thesis) while
+Modules train in dependency order. Each evolves with NEAT (ontogeny.neat_thesis) while
 every module it builds on is frozen but active: an individual is evaluated as the merge of
 the frozen modules' best genomes with its own genome, through runtime_c's batched episodes.
 A module stops at its fitness threshold or its generation budget; its best genome is frozen.

@@ -8,7 +8,7 @@
  * in the mask, so switching a module off equals removing its links (thesis 3.3.2).
  *
  * The arrays are the caller's; nothing here allocates. The Python twin of ont_net_eval is
- * hierarchies.network.evaluate, and the generated C must agree with both to the last bit.
+ * ontogeny.network.evaluate, and the generated C must agree with both to the last bit.
  */
 #ifndef ONT_NET_H
 #define ONT_NET_H

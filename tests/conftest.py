@@ -1,6 +1,6 @@
 import pytest
 
-from hierarchies import model, neat_config, network, runtime
+from ontogeny import model, neat_config, network, runtime
 
 @pytest.fixture(scope="session")
 def sim():
@@ -28,7 +28,7 @@ def merged(config, genomes):
 
 def sample_controller(config, seeds=(11, 12, 13), names=("posing", "standing", "reaching")):
     """A controller.json-ready Controller from random module genomes (no training needed)."""
-    from hierarchies import contract, controller, model
+    from ontogeny import contract, controller, model
 
     info = model.describe(model.load())
     genomes = [random_genome(config, s) for s in seeds]
@@ -41,7 +41,7 @@ def sample_controller(config, seeds=(11, 12, 13), names=("posing", "standing", "
 
 @pytest.fixture
 def sample_controller_path(tmp_path, growth_config):
-    from hierarchies import controller
+    from ontogeny import controller
 
     path = tmp_path / "controller.json"
     controller.save(sample_controller(growth_config), path)

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from hierarchies import controller, network
+from ontogeny import controller, network
 
 
 def test_round_trip_is_exact(sample_controller_path):

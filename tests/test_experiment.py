@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from hierarchies import cli, experiment
+from ontogeny import cli, experiment
 
 HIER_RUN = {"modules": [
     {"name": "posing", "evaluations": 12416, "depends_on": []},

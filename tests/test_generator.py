@@ -20,8 +20,8 @@ import casadi
 import pytest
 
 from conftest import sample_controller
-from generator import casadi_graph, codegen, templates
-from hierarchies import cli, controller, model, network, neat_config
+from ontogeny.generator import casadi_graph, codegen, templates
+from ontogeny import cli, controller, model, network, neat_config
 
 REPO = Path(__file__).resolve().parents[1]
 RUNTIME = REPO / "runtime_c"
@@ -80,7 +80,7 @@ def generate(c, out: Path, prefix: str, real: str = "double") -> Path:
 
 
 def standing_controller():
-    from hierarchies import bench
+    from ontogeny import bench
 
     info = model.describe(model.load())
     config = neat_config.make_config()

@@ -22,8 +22,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hierarchies import cli, harness, runtime
-from hierarchies.paths import DEFAULT_MODEL
+from ontogeny import cli, harness, runtime
+from ontogeny.paths import DEFAULT_MODEL
 
 # tests/c's controller (an early standing run that falls): for what needs no trained behaviour
 FIXTURE = Path(__file__).resolve().parent / "c" / "gen_trained_controller.json"

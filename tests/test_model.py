@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from hierarchies import model as hm
+from ontogeny import model as hm
 
 
 @pytest.fixture(scope="module")
@@ -120,7 +120,7 @@ def test_bad_model_paths_are_named(tmp_path):
 
 def test_model_info_command():
     out = subprocess.run(
-        [sys.executable, "-m", "hierarchies.cli", "model-info"], capture_output=True, text=True, check=True
+        [sys.executable, "-m", "ontogeny.cli", "model-info"], capture_output=True, text=True, check=True
     ).stdout
     assert "16 bodies, 15 joints, 27 DoF, 75.16 kg" in out
     assert "thorax" in out and "mtp_l_extension" in out
@@ -128,14 +128,14 @@ def test_model_info_command():
 
 def test_model_info_bad_model_exits_2(tmp_path):
     r = subprocess.run(
-        [sys.executable, "-m", "hierarchies.cli", "model-info", "--model", str(tmp_path / "nope.xml")],
+        [sys.executable, "-m", "ontogeny.cli", "model-info", "--model", str(tmp_path / "nope.xml")],
         capture_output=True, text=True,
     )
     assert r.returncode == 2 and "nope.xml" in r.stderr and "Traceback" not in r.stderr
 
 
 def test_mujoco_build_flags_point_at_the_wheel():
-    from hierarchies import mujoco_build
+    from ontogeny import mujoco_build
 
     lib = mujoco_build.library_path()
     assert lib.name == f"libmujoco.so.{mujoco.__version__}" and lib.is_file()

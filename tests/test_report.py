@@ -4,7 +4,7 @@ import shutil
 
 import pytest
 
-from hierarchies import report, train
+from ontogeny import report, train
 
 HIER = '''
 name = "tiny"

@@ -2,8 +2,8 @@
 
 import pytest
 
-from hierarchies import spec
-from hierarchies.paths import SPECS_DIR
+from ontogeny import spec
+from ontogeny.paths import SPECS_DIR
 
 
 @pytest.mark.parametrize("name", ["reaching", "standing", "standing-baseline", "reaching-baseline"])

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from conftest import random_genome
-from hierarchies import controller, network, neat_thesis, runtime, train
-from hierarchies import spec as specmod
+from ontogeny import controller, network, neat_thesis, runtime, train
+from ontogeny import spec as specmod
 
 
 @pytest.fixture(scope="module")
@@ -301,7 +301,7 @@ def test_cli_train_bad_spec_exits_2(tmp_path):
 
     bad = tmp_path / "bad.toml"
     bad.write_text('name = "x"\n[[module]]\nname = "p"\nweights = { rest = 1.0 }\n')
-    r = subprocess.run([sys.executable, "-m", "hierarchies.cli", "train", str(bad), "--out", str(tmp_path / "r")],
+    r = subprocess.run([sys.executable, "-m", "ontogeny.cli", "train", str(bad), "--out", str(tmp_path / "r")],
                        capture_output=True, text=True)
     assert r.returncode == 2 and "threshold" in r.stderr and str(bad) in r.stderr
     assert not (tmp_path / "r").exists() or not any((tmp_path / "r").iterdir())

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from hierarchies import controller, runtime, spec as specmod, train
-from hierarchies.paths import PACKAGE_DIR
+from ontogeny import controller, runtime, spec as specmod, train
+from ontogeny.paths import PACKAGE_DIR
 
 TRAINED = PACKAGE_DIR / "trained"
 
