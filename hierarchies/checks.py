@@ -1,0 +1,95 @@
+"""The checks every file format shares: one refusal format, numbers, integers, names.
+
+Every validation pass (controller.json, hierarchy specs, checkpoints, harness options) refuses
+bad input with one line naming the file, the key path and what was expected:
+
+    runs/x/controller.json: key 'outputs[3].kp' should be a finite number >= 0, got nan
+
+The functions here raise the caller's error class (ControllerError, SpecError, ...; all are
+ValueErrors, which the CLI prints as that one line with exit status 2) so each format keeps its
+own exception while the wording and the rules (a bool is not a number, a float is not an
+integer, NaN and infinity are not finite) are written once.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+INT32_MAX = 2**31 - 1
+# Names end up as C string literals (C99 guarantees 4095 bytes) and in tables; far below that
+# keeps generated files readable and their size proportional to the controller.
+NAME_MAX_BYTES = 255
+
+
+def show(value, limit: int = 60) -> str:
+    """A short repr of a bad value for a message (a 5 MB string stays one line)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 4] + " ..."
+
+
+def refuse(error, path, key: str, expected: str, value=None, *, got: str | None = None):
+    """Raise error('PATH: key 'KEY' should be EXPECTED, got VALUE')."""
+    tail = got if got is not None else f"got {show(value)}" if value is not None else ""
+    raise error(f"{path}: key '{key}' should be {expected}" + (f", {tail}" if tail else ""))
+
+
+def _bounds(lo, hi, lo_open: bool, hi_open: bool) -> str:
+    parts = []
+    if lo is not None:
+        parts.append(f"{'>' if lo_open else '>='} {lo:g}")
+    if hi is not None:
+        parts.append(f"{'<' if hi_open else '<='} {hi:g}")
+    return " and ".join(parts)
+
+
+def number(value, error, path, key: str, *, lo=None, hi=None, lo_open=False, hi_open=False) -> float:
+    """A finite real number (int or float, never bool or string) within [lo, hi], as float."""
+    bounds = _bounds(lo, hi, lo_open, hi_open)
+    expected = "a finite number" + (f" {bounds}" if bounds else "")
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        refuse(error, path, key, expected, value)
+    try:
+        x = float(value)
+    except OverflowError:  # an int past double's range
+        refuse(error, path, key, expected, value)
+    if not math.isfinite(x):
+        refuse(error, path, key, expected, value)
+    if lo is not None and (x < lo or (lo_open and x == lo)):
+        refuse(error, path, key, expected, value)
+    if hi is not None and (x > hi or (hi_open and x == hi)):
+        refuse(error, path, key, expected, value)
+    return x
+
+
+def integer(value, error, path, key: str, *, lo: int = -INT32_MAX - 1, hi: int = INT32_MAX) -> int:
+    """An integer (never bool, never a float such as 3.0) within [lo, hi]; the default is C's int32."""
+    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+        refuse(error, path, key, f"an integer in {lo}..{hi}", value)
+    return int(value)
+
+
+def text(value, error, path, key: str, *, max_bytes: int = NAME_MAX_BYTES, pattern: str | None = None,
+         what: str | None = None) -> str:
+    """A non-empty string of at most max_bytes UTF-8 bytes, optionally matching pattern (fullmatch)."""
+    expected = what or f"a non-empty string of at most {max_bytes} bytes"
+    if not isinstance(value, str) or not value:
+        refuse(error, path, key, expected, value)
+    try:
+        size = len(value.encode("utf-8"))
+    except UnicodeEncodeError:  # lone surrogates from JSON's \\ud800
+        refuse(error, path, key, expected + " (valid UTF-8)", value)
+    if size > max_bytes:
+        refuse(error, path, key, expected, got=f"got {size} bytes")
+    if pattern is not None and not re.fullmatch(pattern, value):
+        refuse(error, path, key, expected, value)
+    return value
+
+
+def unique(values, error, path, key: str, what: str = "unique") -> None:
+    """Refuse the first repeated value (names after every transformation, indices)."""
+    seen = {}
+    for k, v in enumerate(values):
+        if v in seen:
+            refuse(error, path, f"{key}[{k}]", what, got=f"got {show(v)} again (also at [{seen[v]}])")
+        seen[v] = k
