@@ -148,6 +148,7 @@ def build_parser() -> argparse.ArgumentParser:
         "of NEAT modules, and emit them as allocation-free C.",
     )
     parser.add_argument("--version", action="version", version=f"ontogeny {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the full traceback of an error (also after COMMAND)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
@@ -240,17 +241,67 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _crash_report(command: str, exc: BaseException) -> Path | None:
+    """Save the full traceback of an unexpected exception; the path, or None if nowhere is writable."""
+    import os
+    import tempfile
+    import time
+    import traceback
+
+    text = (f"ontogeny {__version__}, command: {' '.join(['ontogeny', *sys.argv[1:]])}\n"
+            f"python {sys.version.split()[0]} on {sys.platform}\n\n"
+            + "".join(traceback.format_exception(type(exc), exc, exc.__traceback__)))
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "ontogeny" / "crashes"
+    name = f"{command}-{time.strftime('%Y%m%d-%H%M%S')}-{os.getpid()}.txt"
+    for folder in (cache, Path(tempfile.gettempdir())):
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            path = folder / name
+            path.write_text(text)
+            return path
+        except OSError:
+            continue
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run one subcommand. Exit status: 0 done, 2 refused (one line naming file, key and what was
+    expected), 1 a bug (one line, the traceback saved to a file; --debug prints it instead)."""
+    raw = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in raw  # anywhere on the line, also after a subcommand
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args([a for a in raw if a != "--debug"])
     try:
         return args.func(args)
-    except CliError as exc:
+    except (CliError, ValueError) as exc:  # validation errors carry file, key and expectation
+        if debug:
+            raise
         print(f"ontogeny {args.command}: {exc}", file=sys.stderr)
         return 2
-    except ValueError as exc:  # validation errors carry file, key and expectation
-        print(f"ontogeny {args.command}: {exc}", file=sys.stderr)
+    except OSError as exc:  # the file system refused: a path the user gave, a full disk
+        if debug:
+            raise
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"ontogeny {args.command}: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"ontogeny {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - anything else is a bug: say so in one line
+        if debug:
+            raise
+        saved = _crash_report(args.command, exc)
+        where = f"the full traceback is in {saved}" if saved else "no file could be written for the traceback"
+        print(f"ontogeny {args.command}: internal error (a bug in Ontogeny, please report it): "
+              f"{type(exc).__name__}: {_one_line(exc)}; {where}; --debug shows it", file=sys.stderr)
+        return 1
+
+
+def _one_line(exc: BaseException) -> str:
+    """The exception's message on one line (a compiler's output stays readable but unbroken)."""
+    text = str(exc).strip() or type(exc).__name__
+    first, _, rest = text.partition("\n")
+    return first if not rest.strip() else f"{first} [{len(rest.splitlines())} more lines with --debug]"
 
 
 if __name__ == "__main__":

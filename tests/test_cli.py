@@ -1,0 +1,71 @@
+"""The CLI's error contract: refusals are one line with exit 2, bugs one line with exit 1 and a
+saved traceback, --debug shows the traceback instead."""
+
+from __future__ import annotations
+
+import pytest
+
+from ontogeny import cli
+
+
+def _raising(exc):
+    def func(args):
+        raise exc
+    return func
+
+
+@pytest.fixture
+def patched_model_info(monkeypatch):
+    """Make `ontogeny model-info` raise what the test asks for."""
+    def patch(exc):
+        original = cli.build_parser
+
+        def build():
+            parser = original()
+            parser._subparsers._group_actions[0].choices["model-info"].set_defaults(func=_raising(exc))
+            return parser
+        monkeypatch.setattr(cli, "build_parser", build)
+    return patch
+
+
+def test_a_bug_is_one_line_and_its_traceback_is_saved(patched_model_info, monkeypatch, tmp_path, capsys):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    patched_model_info(KeyError("deep inside"))
+    assert cli.main(["model-info"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    assert "internal error" in err and "KeyError" in err and "--debug" in err
+    saved = list((tmp_path / "ontogeny" / "crashes").glob("model-info-*.txt"))
+    assert len(saved) == 1 and str(saved[0]) in err
+    text = saved[0].read_text()
+    assert "Traceback" in text and "deep inside" in text and "_raising" not in err
+
+
+def test_debug_shows_the_traceback(patched_model_info):
+    patched_model_info(KeyError("deep inside"))
+    with pytest.raises(KeyError):
+        cli.main(["model-info", "--debug"])
+    with pytest.raises(KeyError):
+        cli.main(["--debug", "model-info"])
+
+
+@pytest.mark.parametrize("exc, status", [
+    (ValueError("spec.toml: key 'a.b' should be a finite number, got nan"), 2),
+    (PermissionError(13, "Permission denied", "/root/out"), 2),
+    (KeyboardInterrupt(), 130),
+])
+def test_refusals_and_interrupts(patched_model_info, capsys, exc, status):
+    patched_model_info(exc)
+    assert cli.main(["model-info"]) == status
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("ontogeny model-info: ")
+    if isinstance(exc, OSError):
+        assert "/root/out: Permission denied" in err
+    elif isinstance(exc, ValueError):
+        assert "key 'a.b'" in err
+
+
+def test_a_real_refusal_from_the_command_line(capsys, tmp_path):
+    assert cli.main(["codegen", str(tmp_path / "missing.json"), "--out", str(tmp_path / "c")]) == 2
+    err = capsys.readouterr().err
+    assert "missing.json: controller file not found" in err and not (tmp_path / "c").exists()
