@@ -201,6 +201,8 @@ def function_bodies(source: str, prefix: str, real: str = "double") -> dict[str,
         calls = set(re.findall(r"\b([A-Za-z_]\w*)\(", body)) - {f + suffix for f in _ALLOWED_CALLS}
         if calls:
             raise CasadiCodegenError(f"CasADi {CASADI_VERSION}: unexpected calls {sorted(calls)} in {name}")
+        unused = "".join(f"  (void){a}; /* a constant graph (no links) reads no {a} */\n"
+                         for a in ("arg", "res") if not re.search(rf"\b{a}\[", body))
         out[name] = (f"static void {prefix}_casadi_{name}(const {prefix}_real** arg, {prefix}_real** res) {{\n"
-                     f"{body}\n}}\n")
+                     f"{unused}{body}\n}}\n")
     return out

@@ -24,14 +24,14 @@ from __future__ import annotations
 import keyword
 import os
 import re
+import secrets
 import shutil
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ontogeny import __version__, controller
+from ontogeny import __version__, checks, controller
 
 from . import casadi_graph, templates
 
@@ -52,6 +52,13 @@ _RESERVED = {
     "setjmp", "signal", "stdalign", "stdarg", "stdatomic", "stdbool", "stddef", "stdint", "stdio", "stdlib",
     "stdnoreturn", "string", "tgmath", "threads", "time", "uchar", "wchar", "wctype",
 }
+# Target names CMake reserves (policy CMP0037) or its generators make: add_library(<prefix>)
+# would be refused. Compared case-insensitively (Visual Studio's ALL_BUILD, INSTALL, ...).
+_CMAKE_RESERVED = {
+    "all", "clean", "help", "install", "test", "package", "package_source", "edit_cache", "rebuild_cache",
+    "list_install_components", "preinstall", "depend", "all_build", "zero_check", "run_tests",
+    "experimental", "nightly", "continuous", "nightlymemorycheck",
+}
 
 
 class CodegenError(ValueError):
@@ -64,6 +71,10 @@ def check_prefix(prefix: str) -> str:
                            "underscores, starting with a letter")
     if prefix.lower() in _RESERVED or keyword.iskeyword(prefix):
         raise CodegenError(f"--prefix {prefix!r}: a C/C++ keyword or a name the output already uses")
+    if prefix.lower().startswith("casadi"):
+        raise CodegenError(f"--prefix {prefix!r}: should not start with 'casadi' (CasADi's own names)")
+    if prefix.lower() in _CMAKE_RESERVED:
+        raise CodegenError(f"--prefix {prefix!r}: a target name CMake reserves (all, clean, help, install, test, ...)")
     return prefix
 
 
@@ -74,13 +85,23 @@ def identifier(name: str) -> str:
 
 
 def unique_identifiers(names) -> list[str]:
+    """identifier() of each name, made unique: a name whose identifier an earlier one took gets
+    _<its index> appended, and more (_2, _3, ...) until the result is no other name's
+    identifier either (["q_2", "q", "q "] -> Q_2, Q, Q_2_2)."""
+    idents = [identifier(n) for n in names]
+    taken = set(idents)
     out, seen = [], set()
-    for k, name in enumerate(names):
-        ident = identifier(name)
+    for k, ident in enumerate(idents):
         if ident in seen:
-            ident = f"{ident}_{k}"
+            base, n = f"{ident}_{k}", 1
+            ident = base
+            while ident in taken:
+                n += 1
+                ident = f"{base}_{n}"
+            taken.add(ident)
         seen.add(ident)
         out.append(ident)
+    assert len(set(out)) == len(out), out
     return out
 
 
@@ -123,6 +144,12 @@ def make_spec(c: controller.Controller, prefix: str = DEFAULT_PREFIX, real: str 
         raise CodegenError(f"{source_name}: key 'outputs' is empty; a controller needs at least one joint")
     if c.net.noutput >= 0x10000 or c.net.ninput >= 0x10000:
         raise CodegenError(f"{source_name}: more than 65535 inputs or joints; the status codes cannot index them")
+    for key, names in (("inputs", [i["name"] for i in c.inputs]), ("outputs", [o["name"] for o in c.outputs]),
+                       ("modules", [m["name"] for m in c.modules])):
+        for k, name in enumerate(names):  # controller.load refuses these; a Controller made in code may not be
+            if not isinstance(name, str) or not 0 < len(name.encode("utf-8", "replace")) <= checks.NAME_MAX_BYTES:
+                raise CodegenError(f"{source_name}: key '{key}[{k}].name' should be a name of 1..{checks.NAME_MAX_BYTES} "
+                                   f"bytes (the width of the C name tables), got {checks.show(name)}")
     if real == "float":
         values = np.concatenate([c.net.link_w, [v for o in c.outputs for v in (o["lo"], o["rest"], o["hi"], o["kp"], o["kv"])],
                                  [c.tau_max]])
@@ -145,6 +172,11 @@ def make_spec(c: controller.Controller, prefix: str = DEFAULT_PREFIX, real: str 
     )
 
 
+def output_names(prefix: str) -> list[str]:
+    """The files codegen writes for a prefix, in render's order."""
+    return [f"{prefix}.h", f"{prefix}.c", "CMakeLists.txt", "Makefile", "example_engine.cpp"]
+
+
 def render(c: controller.Controller, prefix: str = DEFAULT_PREFIX, real: str = "double",
            source_name: str = "controller.json") -> dict[str, str]:
     """Every output file, name -> text, in memory (nothing is written)."""
@@ -158,39 +190,104 @@ def render(c: controller.Controller, prefix: str = DEFAULT_PREFIX, real: str = "
     }
 
 
-def write_files(files: dict[str, str], out_dir: Path) -> list[Path]:
-    """Write files into out_dir all or nothing as far as the file system allows: staged in a
-    temporary folder beside out_dir, then renamed (out_dir new: one rename of the folder;
-    out_dir already there: one atomic rename per file, other files in it left alone)."""
+def _refuse_path(out_dir: Path, what: str):
+    raise CodegenError(f"--out {out_dir}: {what}")
+
+
+def check_out(out_dir, names=()) -> list[Path]:
+    """Refuse an output folder that cannot take the files, before anything is made or replaced:
+    --out or a folder above it is a regular file, a folder to write in is not writable, or
+    one of the files to write (names) is a folder there. Returns the folders to make, top first."""
     out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise CodegenError(f"--out {out_dir}: exists and is not a folder")
-    parent = out_dir.absolute().parent
-    parent.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out_dir.name}.codegen-"))
+    missing, p = [], out_dir.absolute()
+    while not p.exists() and not p.is_symlink():
+        missing.append(p)
+        p = p.parent
+    if not p.is_dir():
+        _refuse_path(out_dir, "exists and is not a folder" if not missing else f"{p} is a file, not a folder")
+    if not os.access(p, os.W_OK | os.X_OK):
+        _refuse_path(out_dir, f"cannot write in {p} (permission denied)")
+    if not missing:
+        for name in names:
+            target = out_dir / name
+            if target.is_dir() and not target.is_symlink():
+                _refuse_path(out_dir, f"{name} there is a folder; the generator writes a file of that name")
+    return missing[::-1]
+
+
+def _stage_name(folder: Path, name: str) -> Path:
+    return folder / f".{name}.codegen-{os.getpid()}-{secrets.token_hex(4)}"
+
+
+def write_files(files: dict[str, str], out_dir: Path) -> list[Path]:
+    """Write files into out_dir all or nothing: every check first (check_out), then the files
+    staged in a hidden folder and moved into place. A new out_dir (and any missing folder
+    above it) is made with the umask's permissions, and appears complete in one rename; in
+    an existing out_dir each file is replaced by an atomic rename, the files it replaces kept
+    until all are in place and put back if any move fails. Other files in out_dir are left alone."""
+    out_dir = Path(out_dir)
+    made = []
+    try:
+        missing = check_out(out_dir, files)
+        for folder in missing[:-1]:
+            os.mkdir(folder)  # default mode 0o777: the umask decides, as for mkdir(1)
+            made.append(folder)
+        home = out_dir.absolute().parent if missing else out_dir
+        stage = _stage_name(home, out_dir.name)
+        os.mkdir(stage)
+    except OSError as exc:
+        for folder in reversed(made):
+            os.rmdir(folder)
+        raise CodegenError(f"--out {out_dir}: {exc.strerror or exc}") from None
     try:
         for name, text in files.items():
-            with open(stage / name, "w", newline="\n") as f:
+            with open(stage / name, "w", newline="\n", encoding="utf-8") as f:
                 f.write(text)
                 f.flush()
                 os.fsync(f.fileno())
-        if not out_dir.exists():
+        if missing:
             os.rename(stage, out_dir)
         else:
-            for name in files:
-                os.replace(stage / name, out_dir / name)
+            _replace_all(stage, out_dir, list(files))
+    except OSError as exc:
+        for folder in reversed(made):
+            shutil.rmtree(folder, ignore_errors=True)
+        raise CodegenError(f"--out {out_dir}: nothing was changed: {exc.strerror or exc}"
+                           + (f" ({exc.filename})" if exc.filename else "")) from None
     finally:
         if stage.exists():
             shutil.rmtree(stage, ignore_errors=True)
     return [out_dir / name for name in files]
 
 
+def _replace_all(stage: Path, out_dir: Path, names: list[str]) -> None:
+    """Move stage/NAME over out_dir/NAME for every name, or (on an error) leave out_dir as it was."""
+    old = stage / ".old"
+    os.mkdir(old)
+    kept, placed = [], []
+    try:
+        for name in names:
+            if os.path.lexists(out_dir / name):
+                os.replace(out_dir / name, old / name)
+                kept.append(name)
+        for name in names:
+            os.replace(stage / name, out_dir / name)
+            placed.append(name)
+    except OSError:
+        for name in placed:
+            os.unlink(out_dir / name)
+        for name in kept:
+            os.replace(old / name, out_dir / name)
+        raise
+
+
 def generate(controller_path, out_dir, prefix: str = DEFAULT_PREFIX, real: str = "double") -> list[Path]:
     """Load and check controller_path, make every file, then write them into out_dir."""
-    check_prefix(prefix)
+    prefix = check_prefix(prefix)
+    if real not in REALS:
+        raise CodegenError(f"--real {real!r}: should be one of {', '.join(REALS)}")
     out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise CodegenError(f"--out {out_dir}: exists and is not a folder")
+    check_out(out_dir, output_names(prefix))  # refused before the controller is even read
     c = controller.load(controller_path)
     files = render(c, prefix, real, source_name=Path(controller_path).name)
     return write_files(files, out_dir)

@@ -7,6 +7,9 @@ prefix and real type give the same bytes.
 
 from __future__ import annotations
 
+import math
+import re
+
 import numpy as np
 
 INPUT_DOC = {
@@ -35,19 +38,27 @@ def c_string(text) -> str:
 
 
 def c_comment(text) -> str:
-    """Text safe inside a /* */ comment, on one line."""
+    """Text safe inside a /* */ comment, on one line: printable ASCII only, no comment ends or
+    starts, no trigraphs (`??/` would splice lines: a '?' before a '?' gets a space)."""
     text = "".join(ch if 32 <= ord(ch) < 127 else "?" for ch in str(text))
+    text = re.sub(r"\?(?=\?)", "? ", text)
     return text.replace("*/", "* /").replace("/*", "/ *")
 
 
 def c_real(x: float, real: str) -> str:
+    """A C floating constant that reads back as x (as float for real="float"): repr for double,
+    the shortest float repr plus f for float. Refuses NaN, infinity and values beyond float's
+    range, which C can only spell through macros (a bare `nan` would name libm's nan())."""
+    value = float(x)
     if real == "float":
-        text = str(np.float32(x))
-        suffix = "f"
+        with np.errstate(over="ignore"):
+            rounded = np.float32(value)
+        text, suffix = str(rounded), "f"
     else:
-        text = repr(float(x))
-        suffix = ""
-    if "e" not in text and "." not in text and "inf" not in text and "nan" not in text:
+        rounded, text, suffix = value, repr(value), ""
+    if not math.isfinite(rounded):
+        raise ValueError(f"{x!r} is not a finite {real}; a controller constant must be (controller.load refuses it)")
+    if "e" not in text and "." not in text:
         text += ".0"
     return text + suffix
 

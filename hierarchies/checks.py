@@ -93,3 +93,65 @@ def unique(values, error, path, key: str, what: str = "unique") -> None:
         if v in seen:
             refuse(error, path, f"{key}[{k}]", what, got=f"got {show(v)} again (also at [{seen[v]}])")
         seen[v] = k
+
+
+SHA256_PATTERN = r"[0-9a-f]{64}"
+# Nesting a parsed document may have: far deeper than any Ontogeny file, far shallower than
+# Python's recursion limit (json.loads of 200,000 '[' raises RecursionError).
+MAX_DEPTH = 64
+
+
+def required(doc: dict, key: str, error, path, where: str = ""):
+    """doc[key], or a refusal naming the missing key ('PATH: missing key 'WHERE.KEY'')."""
+    if key not in doc:
+        raise error(f"{path}: missing key '{where}{key}'")
+    return doc[key]
+
+
+def mapping(value, error, path, key: str) -> dict:
+    """A JSON object (dict)."""
+    if not isinstance(value, dict):
+        refuse(error, path, key, "an object", value)
+    return value
+
+
+def array(value, error, path, key: str, *, lo: int = 0, hi: int | None = None, what: str = "a list") -> list:
+    """A JSON array (list) of lo..hi items."""
+    n = f" of {lo}..{hi} items" if hi is not None else (f" of at least {lo} items" if lo else "")
+    if not isinstance(value, list):
+        refuse(error, path, key, what + n, value)
+    if len(value) < lo or (hi is not None and len(value) > hi):
+        refuse(error, path, key, what + n, got=f"got {len(value)} items")
+    return value
+
+
+def boolean(value, error, path, key: str) -> bool:
+    """true or false (never 0, 1 or a string)."""
+    if not isinstance(value, bool):
+        refuse(error, path, key, "true or false", value)
+    return value
+
+
+def printable(value, error, path, key: str, *, max_bytes: int = NAME_MAX_BYTES, empty: bool = False) -> str:
+    """A string of printable characters (no control characters, no line breaks), at most
+    max_bytes UTF-8 bytes; empty only if allowed."""
+    what = f"a{'' if empty else ' non-empty'} string of printable characters, at most {max_bytes} bytes"
+    if empty and value == "":
+        return value
+    text(value, error, path, key, max_bytes=max_bytes, what=what)
+    if not value.isprintable():
+        refuse(error, path, key, what, value)
+    return value
+
+
+def depth(value, limit: int = MAX_DEPTH) -> int:
+    """How deeply lists and objects nest in value (iteratively: no recursion limit), up to limit + 1."""
+    deepest, stack = 0, [(value, 1)]
+    while stack:
+        v, d = stack.pop()
+        if isinstance(v, (list, dict)):
+            deepest = max(deepest, d)
+            if deepest > limit:
+                return deepest
+            stack.extend((x, d + 1) for x in (v.values() if isinstance(v, dict) else v))
+    return deepest

@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__, contract
+from . import __version__, checks, contract
 from .network import MAX_MODULES, FlatNet, NetworkError
 
 FORMAT = "ontogeny-controller"
@@ -168,112 +168,284 @@ def save(controller: Controller, path: Path) -> None:
     write_atomic(Path(path), json.dumps(controller.to_json(), indent=1) + "\n")
 
 
-def _need(doc: dict, key: str, kind, where: str, path: Path):
-    if key not in doc:
-        raise ControllerError(f"{path}: missing key '{where}{key}'")
-    value = doc[key]
-    if kind is float and isinstance(value, int) and not isinstance(value, bool):
-        value = float(value)
-    if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
-        raise ControllerError(f"{path}: key '{where}{key}' should be {getattr(kind, '__name__', kind)}, got {type(value).__name__}")
-    return value
+# Ranges every number must fall in (checks.number): far beyond what a real humanoid reaches,
+# close enough that nothing computed from them in the generated C (float build included)
+# can overflow or become a constant the compiler rejects.
+PHYSICS_HZ_MAX = 100_000.0  # a 10 us step; MuJoCo humanoids run at 100 Hz..2 kHz
+CONTROL_EVERY_MAX = 10_000  # physics steps per control step (CONTROL_EVERY, a small integer)
+TAU_MAX_MAX = 100_000.0  # Nm; a human hip or knee peaks near 300 Nm
+ANGLE_MAX = 100.0  # rad, |lo|, |rest|, |hi|: a hinge's range lies within +-2 pi; 100 keeps
+#                    hi - lo and every target lo + s (hi - lo) small and finite in float too
+KP_MAX = 1e6  # Nm/rad; the stiffest joint trained here is 1000 (DeepMimic's chest)
+KV_MAX = 1e5  # Nm s/rad; critical damping of KP_MAX is 2000
+SCALE_MIN, SCALE_MAX = 1e-6, 1e6  # physical units per unit of network input
+WEIGHT_MAX = 1e6  # |link weight|; NEAT clamps weights to +-30, the sigmoid saturates at |z| 60
+MAX_JOINTS = 1024
+MAX_NODES = 100_000
+MAX_LINKS = 1_000_000
+SPEC_TEXT_MAX_BYTES = 1 << 20
+UNIT_PATTERN = r"[A-Za-z0-9/^*. -]{0,32}"
+MODULE_RESULTS = {  # optional per-module results: key -> check
+    "generations": "count", "evaluations": "count", "hidden": "count", "links": "count",
+    "population": "count", "wall_s": "seconds", "fitness": "real", "fraction": "real",
+    "threshold": "real", "reached": "bool",
+}
 
 
-def _int_list(doc, key, path, where="network."):
-    values = _need(doc, key, list, where, path)
-    if not all(isinstance(v, int) and not isinstance(v, bool) for v in values):
-        raise ControllerError(f"{path}: key '{where}{key}' should be a list of integers")
-    return np.array(values, dtype=np.int64)
+def _model_dofs(doc_path: Path, model_doc: dict) -> list | None:
+    """The DoF names of the model controller.json names, where that model is found (beside
+    the file or among the shipped models) with the same sha256; None where it is not."""
+    from .paths import MODELS_DIR
+
+    for folder in (Path(doc_path).parent, MODELS_DIR):
+        candidate = folder / model_doc["file"]
+        try:
+            if candidate.is_file() and hashlib.sha256(candidate.read_bytes()).hexdigest() == model_doc["sha256"]:
+                if model_doc["sha256"] not in _DOF_CACHE:
+                    from . import model
+
+                    _DOF_CACHE[model_doc["sha256"]] = [d.name for d in model.describe(model.load(candidate)).dofs]
+                return _DOF_CACHE[model_doc["sha256"]]
+        except (OSError, ValueError):
+            continue
+    return None
+
+
+_DOF_CACHE: dict = {}
 
 
 def from_json(doc, path: Path = Path("<controller>")) -> Controller:
-    """Validate a parsed controller.json and return the Controller (raises ControllerError)."""
+    """Validate a parsed controller.json and return the Controller (raises ControllerError).
+
+    One pass over every key, in file order, before anything is built: types (a bool is not a
+    number, a float is not an integer), finiteness and the ranges above, integers as int32,
+    names (length, characters, unique), indices and lengths of the network arrays, the
+    model's DoF names where the model is at hand, and last the hash. Each refusal is one line
+    naming the file and the key path (ontogeny.checks)."""
+    E = ControllerError
+    if isinstance(doc, (list, dict)) and checks.depth(doc) > checks.MAX_DEPTH:
+        raise E(f"{path}: nested more than {checks.MAX_DEPTH} levels deep: not a controller file")
     if not isinstance(doc, dict):
-        raise ControllerError(f"{path}: not a JSON object")
+        raise E(f"{path}: not a JSON object")
+    need = lambda d, key, where="": checks.required(d, key, E, path, where)  # noqa: E731
     if doc.get("format") != FORMAT:
-        raise ControllerError(f"{path}: key 'format' should be {FORMAT!r}, got {doc.get('format')!r}: not an Ontogeny controller")
-    version = doc.get("format_version")
+        raise E(f"{path}: key 'format' should be {FORMAT!r}, got {checks.show(doc.get('format'))}: not an Ontogeny controller")
+    version = need(doc, "format_version")
+    if isinstance(version, bool) or not isinstance(version, int):
+        checks.refuse(E, path, "format_version", f"the integer {FORMAT_VERSION}", version)
     if version != FORMAT_VERSION:
-        raise ControllerError(f"{path}: unsupported format_version {version!r}; this Ontogeny reads {FORMAT_VERSION}")
-    rates = _need(doc, "rates", dict, "", path)
-    physics_hz = _need(rates, "physics_hz", float, "rates.", path)
-    control_hz = _need(rates, "control_hz", float, "rates.", path)
-    if physics_hz <= 0 or control_hz <= 0 or abs(physics_hz / control_hz - round(physics_hz / control_hz)) > 1e-9:
-        raise ControllerError(f"{path}: key 'rates': control_hz {control_hz} should divide physics_hz {physics_hz}")
-    slope = _need(doc, "sigmoid_slope", float, "", path)
+        raise E(f"{path}: unsupported format_version {version!r}; this Ontogeny reads {FORMAT_VERSION}")
+    stored = checks.text(need(doc, "hash"), E, path, "hash", pattern=checks.SHA256_PATTERN,
+                         what="a sha256 (64 lower-case hex digits)")
+
+    versions = checks.mapping(need(doc, "versions"), E, path, "versions")
+    for k, v in versions.items():
+        checks.printable(k, E, path, "versions", max_bytes=64)
+        checks.printable(v, E, path, f"versions.{k}", max_bytes=64)
+    model_doc = checks.mapping(need(doc, "model"), E, path, "model")
+    checks.printable(need(model_doc, "file", "model."), E, path, "model.file")
+    if "/" in model_doc["file"] or "\\" in model_doc["file"] or model_doc["file"] in (".", ".."):
+        checks.refuse(E, path, "model.file", "a file name without folders", model_doc["file"])
+    checks.text(need(model_doc, "sha256", "model."), E, path, "model.sha256", pattern=checks.SHA256_PATTERN,
+                what="a sha256 (64 lower-case hex digits)")
+
+    rates = checks.mapping(need(doc, "rates"), E, path, "rates")
+    physics_hz = checks.number(need(rates, "physics_hz", "rates."), E, path, "rates.physics_hz",
+                               lo=0, lo_open=True, hi=PHYSICS_HZ_MAX)
+    control_hz = checks.number(need(rates, "control_hz", "rates."), E, path, "rates.control_hz",
+                               lo=physics_hz / CONTROL_EVERY_MAX, hi=physics_hz)
+    every = physics_hz / control_hz
+    if abs(every - round(every)) > 1e-9 * every:
+        raise E(f"{path}: key 'rates.control_hz' should divide physics_hz {physics_hz!r} "
+                f"(at most {CONTROL_EVERY_MAX} physics steps per control step), got {control_hz!r}")
+    slope = checks.number(need(doc, "sigmoid_slope"), E, path, "sigmoid_slope")
     if slope != contract.SIGMOID_SLOPE:
-        raise ControllerError(f"{path}: key 'sigmoid_slope' is {slope}; this Ontogeny uses {contract.SIGMOID_SLOPE}")
-    tau_max = _need(doc, "tau_max", float, "", path)
-    if not (tau_max > 0 and math.isfinite(tau_max)):
-        raise ControllerError(f"{path}: key 'tau_max' should be a positive number")
-    inputs = _need(doc, "inputs", list, "", path)
-    names = [i.get("name") if isinstance(i, dict) else None for i in inputs]
-    if tuple(names) != contract.INPUT_NAMES:
-        raise ControllerError(f"{path}: key 'inputs' should name {', '.join(contract.INPUT_NAMES)} in that order")
-    outputs = _need(doc, "outputs", list, "", path)
+        raise E(f"{path}: key 'sigmoid_slope' should be {contract.SIGMOID_SLOPE} (this Ontogeny's), got {slope!r}")
+    tau_max = checks.number(need(doc, "tau_max"), E, path, "tau_max", lo=0, lo_open=True, hi=TAU_MAX_MAX)
+
+    inputs = checks.array(need(doc, "inputs"), E, path, "inputs", lo=contract.NINPUT, hi=contract.NINPUT)
+    for k, i in enumerate(inputs):
+        where = f"inputs[{k}]"
+        checks.mapping(i, E, path, where)
+        name = need(i, "name", where + ".")
+        if name != contract.INPUT_NAMES[k]:
+            checks.refuse(E, path, where + ".name", f"{contract.INPUT_NAMES[k]!r} (inputs in the order "
+                          f"{', '.join(contract.INPUT_NAMES)})", name)
+        checks.number(need(i, "scale", where + "."), E, path, where + ".scale", lo=SCALE_MIN, hi=SCALE_MAX)
+        unit = need(i, "unit", where + ".")
+        if unit != "":
+            checks.text(unit, E, path, where + ".unit", pattern=UNIT_PATTERN,
+                        what="a unit: at most 32 letters, digits, spaces and / ^ * . - (or empty)")
+
+    outputs = checks.array(need(doc, "outputs"), E, path, "outputs", lo=1, hi=MAX_JOINTS)
     for k, o in enumerate(outputs):
-        if not isinstance(o, dict):
-            raise ControllerError(f"{path}: key 'outputs[{k}]' should be an object")
-        _need(o, "name", str, f"outputs[{k}].", path)
-        for key in ("lo", "rest", "hi", "kp", "kv"):
-            v = _need(o, key, float, f"outputs[{k}].", path)
-            if not math.isfinite(v):
-                raise ControllerError(f"{path}: key 'outputs[{k}].{key}' should be finite")
-            o[key] = v
-        if not o["lo"] <= o["rest"] <= o["hi"] or o["kp"] < 0 or o["kv"] < 0:
-            raise ControllerError(f"{path}: key 'outputs[{k}]' needs lo <= rest <= hi and kp, kv >= 0")
-    modules = _need(doc, "modules", list, "", path)
-    seen = set()
+        where = f"outputs[{k}]"
+        checks.mapping(o, E, path, where)
+        checks.printable(need(o, "name", where + "."), E, path, where + ".name")
+        for key in ("lo", "rest", "hi"):
+            o[key] = checks.number(need(o, key, where + "."), E, path, f"{where}.{key}", lo=-ANGLE_MAX, hi=ANGLE_MAX)
+        o["kp"] = checks.number(need(o, "kp", where + "."), E, path, where + ".kp", lo=0, hi=KP_MAX)
+        o["kv"] = checks.number(need(o, "kv", where + "."), E, path, where + ".kv", lo=0, hi=KV_MAX)
+        if not o["lo"] <= o["hi"]:
+            checks.refuse(E, path, where + ".hi", f"a number >= lo ({o['lo']!r})", o["hi"])
+        if not o["lo"] <= o["rest"] <= o["hi"]:
+            checks.refuse(E, path, where + ".rest", f"a number in lo..hi ({o['lo']!r}..{o['hi']!r})", o["rest"])
+    checks.unique([o["name"] for o in outputs], E, path, "outputs", "a unique joint name (outputs[].name)")
+
+    modules = checks.array(need(doc, "modules"), E, path, "modules", lo=1, hi=MAX_MODULES)
     for k, m in enumerate(modules):
-        if not isinstance(m, dict):
-            raise ControllerError(f"{path}: key 'modules[{k}]' should be an object")
-        _need(m, "name", str, f"modules[{k}].", path)
-        idx = _need(m, "index", int, f"modules[{k}].", path)
-        if not 0 <= idx < MAX_MODULES or idx in seen:
-            raise ControllerError(f"{path}: key 'modules[{k}].index' should be a unique integer in 0..{MAX_MODULES - 1}")
-        seen.add(idx)
-        _need(m, "depends_on", list, f"modules[{k}].", path)
-    nj = _need(doc, "network", dict, "", path)
-    net = FlatNet(
-        ninput=_need(nj, "ninput", int, "network.", path),
-        noutput=_need(nj, "noutput", int, "network.", path),
-        first_link=_int_list(nj, "first_link", path).astype(np.int32),
-        link_src=_int_list(nj, "link_src", path).astype(np.int32),
-        link_w=np.array(_need(nj, "link_w", list, "network.", path), dtype=np.float64),
-        link_module=_int_list(nj, "link_module", path).astype(np.int32),
-        output_node=_int_list(nj, "output_node", path).astype(np.int32),
-        node_module=_int_list(nj, "node_module", path).astype(np.int32),
-        node_key=list(_need(nj, "node_key", list, "network.", path)),
-    )
-    if len(net.first_link) == 0:
-        raise ControllerError(f"{path}: key 'network.first_link' is empty")
-    if net.ninput != len(inputs) or net.noutput != len(outputs):
-        raise ControllerError(f"{path}: key 'network': {net.ninput} inputs and {net.noutput} outputs, but 'inputs' has {len(inputs)} and 'outputs' {len(outputs)}")
-    try:
-        net.check()
-    except NetworkError as exc:
-        raise ControllerError(f"{path}: key 'network': {exc}") from None
-    unknown = set(net.link_module.tolist()) - seen
-    if unknown:
-        raise ControllerError(f"{path}: key 'network.link_module' names module {sorted(unknown)[0]}, which 'modules' lacks")
+        where = f"modules[{k}]"
+        checks.mapping(m, E, path, where)
+        name = checks.text(need(m, "name", where + "."), E, path, where + ".name",
+                           what="a module name (letters, digits, _; not starting with a digit), at most "
+                                f"{checks.NAME_MAX_BYTES} bytes")
+        if not name.isidentifier():
+            checks.refuse(E, path, where + ".name", "a module name (letters, digits, _; not starting with a digit)", name)
+        checks.integer(need(m, "index", where + "."), E, path, where + ".index", lo=0, hi=MAX_MODULES - 1)
+        for key, kind in MODULE_RESULTS.items():
+            if key not in m:
+                continue
+            if kind == "bool":
+                checks.boolean(m[key], E, path, f"{where}.{key}")
+            elif kind == "count":
+                checks.integer(m[key], E, path, f"{where}.{key}", lo=0)
+            else:
+                checks.number(m[key], E, path, f"{where}.{key}", lo=0 if kind == "seconds" else None)
+    checks.unique([m["name"] for m in modules], E, path, "modules", "a unique module name (modules[].name)")
+    checks.unique([m["index"] for m in modules], E, path, "modules", "a unique module index (modules[].index)")
+    names = {m["name"] for m in modules}
+    for k, m in enumerate(modules):
+        where = f"modules[{k}].depends_on"
+        deps = checks.array(need(m, "depends_on", f"modules[{k}]."), E, path, where, hi=MAX_MODULES)
+        for d, dep in enumerate(deps):
+            if not isinstance(dep, str) or dep not in names or dep == m["name"]:
+                checks.refuse(E, path, f"{where}[{d}]", "the name of another module of this controller", dep)
+        checks.unique(deps, E, path, where)
+    _check_acyclic(modules, path)
+
+    spec = doc.get("spec")
+    if "spec" in doc:
+        checks.mapping(spec, E, path, "spec")
+        checks.printable(need(spec, "name", "spec."), E, path, "spec.name")
+        checks.text(need(spec, "sha256", "spec."), E, path, "spec.sha256", pattern=checks.SHA256_PATTERN,
+                    what="a sha256 (64 lower-case hex digits)")
+        checks.text(need(spec, "text", "spec."), E, path, "spec.text", max_bytes=SPEC_TEXT_MAX_BYTES)
+
+    net = _network(checks.mapping(need(doc, "network"), E, path, "network"), inputs, outputs, modules, path)
+
+    dofs = _model_dofs(path, model_doc)
+    if dofs is not None:
+        names = [o["name"] for o in outputs]
+        if len(names) != len(dofs):
+            checks.refuse(E, path, "outputs", f"{len(dofs)} joints, the DoF of {model_doc['file']} (same sha256)",
+                          got=f"got {len(names)}")
+        for k, (name, dof) in enumerate(zip(names, dofs)):
+            if name != dof:
+                checks.refuse(E, path, f"outputs[{k}].name", f"{dof!r}, DoF {k} of {model_doc['file']} (same sha256)", name)
+
     c = Controller(net=net, inputs=inputs, outputs=outputs, modules=modules, physics_hz=physics_hz,
                    control_hz=control_hz, tau_max=tau_max, sigmoid_slope=slope,
-                   versions=doc.get("versions", {}), model=doc.get("model", {}), spec=doc.get("spec"))
-    stored = _need(doc, "hash", str, "", path)
+                   versions=versions, model=model_doc, spec=spec)
     c.hash = c.compute_hash()
     if stored != c.hash:
-        raise ControllerError(f"{path}: key 'hash' does not match the contents (edited or corrupt file)")
+        raise E(f"{path}: key 'hash' does not match the contents (edited or corrupt file)")
     return c
 
 
+def _check_acyclic(modules: list, path) -> None:
+    """depends_on makes no cycle (the hierarchy is trained bottom up)."""
+    left = {m["name"]: set(m["depends_on"]) for m in modules}
+    while left:
+        ready = [n for n, deps in left.items() if not deps & left.keys()]
+        if not ready:
+            k = next(k for k, m in enumerate(modules) if m["name"] in left)
+            checks.refuse(ControllerError, path, f"modules[{k}].depends_on",
+                          "names of modules that do not, in turn, depend on this one", modules[k]["depends_on"])
+        for n in ready:
+            del left[n]
+
+
+def _network(nj: dict, inputs: list, outputs: list, modules: list, path) -> FlatNet:
+    """network: sizes, int32 indices in range, finite weights, acyclic (evaluation order)."""
+    E = ControllerError
+    need = lambda key: checks.required(nj, key, E, path, "network.")  # noqa: E731
+    ninput = checks.integer(need("ninput"), E, path, "network.ninput", lo=len(inputs), hi=len(inputs))
+    noutput = checks.integer(need("noutput"), E, path, "network.noutput", lo=len(outputs), hi=len(outputs))
+    first = checks.array(need("first_link"), E, path, "network.first_link", lo=noutput + 1,
+                         hi=MAX_NODES - ninput + 1, what="a list (one more item than evaluated nodes)")
+    neval = len(first) - 1
+    nnode = ninput + neval
+    src = checks.array(need("link_src"), E, path, "network.link_src", hi=MAX_LINKS)
+    nlink = len(src)
+    w = checks.array(need("link_w"), E, path, "network.link_w", lo=nlink, hi=nlink,
+                     what="a list as long as link_src")
+    mod = checks.array(need("link_module"), E, path, "network.link_module", lo=nlink, hi=nlink,
+                       what="a list as long as link_src")
+    out = checks.array(need("output_node"), E, path, "network.output_node", lo=noutput, hi=noutput,
+                       what="a list with one node per output")
+    node_module = checks.array(need("node_module"), E, path, "network.node_module", lo=nnode, hi=nnode,
+                               what="a list with one item per node")
+    node_key = checks.array(need("node_key"), E, path, "network.node_key", lo=nnode, hi=nnode,
+                            what="a list with one item per node")
+    previous = 0
+    for i, f in enumerate(first):
+        lo, hi = (0, 0) if i == 0 else ((nlink, nlink) if i == neval else (previous, nlink))
+        previous = checks.integer(f, E, path, f"network.first_link[{i}]", lo=lo, hi=hi)
+    for i in range(neval):
+        for link in range(first[i], first[i + 1]):
+            v = src[link]
+            if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v < ninput + i:
+                checks.refuse(E, path, f"network.link_src[{link}]", f"a node before node {ninput + i}, its "
+                              f"destination, in 0..{ninput + i - 1} (else a cycle or a bad index)", v)
+    indices = {m["index"] for m in modules}
+    for link in range(nlink):
+        checks.number(w[link], E, path, f"network.link_w[{link}]", lo=-WEIGHT_MAX, hi=WEIGHT_MAX)
+        if checks.integer(mod[link], E, path, f"network.link_module[{link}]", lo=0, hi=MAX_MODULES - 1) not in indices:
+            checks.refuse(E, path, f"network.link_module[{link}]", "the index of one of 'modules'", mod[link])
+    for o, k in enumerate(out):
+        checks.integer(k, E, path, f"network.output_node[{o}]", lo=ninput, hi=nnode - 1)
+    checks.unique(out, E, path, "network.output_node", "a node that is no other output's")
+    for k, m in enumerate(node_module):
+        if checks.integer(m, E, path, f"network.node_module[{k}]", lo=-1, hi=MAX_MODULES - 1) != -1 and m not in indices:
+            checks.refuse(E, path, f"network.node_module[{k}]", "-1 or the index of one of 'modules'", m)
+    for k, key in enumerate(node_key):
+        if isinstance(key, str):
+            checks.printable(key, E, path, f"network.node_key[{k}]")
+        else:
+            checks.integer(key, E, path, f"network.node_key[{k}]")
+    net = FlatNet(
+        ninput=ninput, noutput=noutput, first_link=np.array(first, dtype=np.int32),
+        link_src=np.array(src, dtype=np.int32), link_w=np.array(w, dtype=np.float64),
+        link_module=np.array(mod, dtype=np.int32), output_node=np.array(out, dtype=np.int32),
+        node_module=np.array(node_module, dtype=np.int32), node_key=list(node_key),
+    )
+    try:
+        net.check()  # the checks above cover these rules; kept as the network's own guard
+    except NetworkError as exc:
+        raise E(f"{path}: key 'network': {exc}") from None
+    return net
+
+
 def load(path) -> Controller:
+    """Read and validate a controller.json (raises ControllerError naming file and key)."""
     path = Path(path)
     if not path.is_file():
         raise ControllerError(f"{path}: controller file not found")
     try:
-        doc = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ControllerError(f"{path}: cannot be read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ControllerError(f"{path}: not valid JSON: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
         raise ControllerError(f"{path}: not valid JSON: {exc}") from None
+    except RecursionError:
+        raise ControllerError(f"{path}: not valid JSON: nested too deeply "
+                              f"(a controller file nests {checks.MAX_DEPTH} levels at most)") from None
+    except ValueError as exc:  # an integer of more than 4300 digits
+        raise ControllerError(f"{path}: not valid JSON: {checks.show(str(exc), 120)}") from None
     return from_json(doc, path)
 
 
