@@ -28,9 +28,12 @@ def show(value, limit: int = 60) -> str:
     return text if len(text) <= limit else text[: limit - 4] + " ..."
 
 
-def refuse(error, path, key: str, expected: str, value=None, *, got: str | None = None):
+_NO_VALUE = object()
+
+
+def refuse(error, path, key: str, expected: str, value=_NO_VALUE, *, got: str | None = None):
     """Raise error('PATH: key 'KEY' should be EXPECTED, got VALUE')."""
-    tail = got if got is not None else f"got {show(value)}" if value is not None else ""
+    tail = got if got is not None else f"got {show(value)}" if value is not _NO_VALUE else ""
     raise error(f"{path}: key '{key}' should be {expected}" + (f", {tail}" if tail else ""))
 
 
@@ -117,7 +120,8 @@ def mapping(value, error, path, key: str) -> dict:
 
 def array(value, error, path, key: str, *, lo: int = 0, hi: int | None = None, what: str = "a list") -> list:
     """A JSON array (list) of lo..hi items."""
-    n = f" of {lo}..{hi} items" if hi is not None else (f" of at least {lo} items" if lo else "")
+    n = (f" ({lo} items)" if lo == hi else f" of {lo}..{hi} items" if hi is not None
+         else f" of at least {lo} items" if lo else "")
     if not isinstance(value, list):
         refuse(error, path, key, what + n, value)
     if len(value) < lo or (hi is not None and len(value) > hi):
@@ -155,3 +159,10 @@ def depth(value, limit: int = MAX_DEPTH) -> int:
                 return deepest
             stack.extend((x, d + 1) for x in (v.values() if isinstance(v, dict) else v))
     return deepest
+
+
+def known_keys(doc: dict, allowed, error, path, where: str = "") -> None:
+    """Refuse the first key of doc that is not in allowed (a typo is not silently ignored)."""
+    for key in doc:
+        if key not in allowed:
+            refuse(error, path, f"{where}{key}", f"absent: not a key here (known: {', '.join(sorted(allowed))})")

@@ -185,7 +185,13 @@ MAX_NODES = 100_000
 MAX_LINKS = 1_000_000
 SPEC_TEXT_MAX_BYTES = 1 << 20
 UNIT_PATTERN = r"[A-Za-z0-9/^*. -]{0,32}"
-MODULE_RESULTS = {  # optional per-module results: key -> check
+TOP_KEYS = {"format", "format_version", "hash", "versions", "model", "rates", "sigmoid_slope", "tau_max", "inputs",
+            "outputs", "modules", "spec", "network"}
+NETWORK_KEYS = {"ninput", "noutput", "first_link", "link_src", "link_w", "link_module", "output_node", "node_module",
+                "node_key"}
+# Optional per-module results, key -> check; modules may carry others (the trainer adds them,
+# nothing here reads them). Every other object refuses a key it does not know.
+MODULE_RESULTS = {
     "generations": "count", "evaluations": "count", "hidden": "count", "links": "count",
     "population": "count", "wall_s": "seconds", "fitness": "real", "fraction": "real",
     "threshold": "real", "reached": "bool",
@@ -214,14 +220,15 @@ def _model_dofs(doc_path: Path, model_doc: dict) -> list | None:
 _DOF_CACHE: dict = {}
 
 
-def from_json(doc, path: Path = Path("<controller>")) -> Controller:
+def from_json(doc, path: Path = Path("<controller>"), *, verify_hash: bool = True) -> Controller:
     """Validate a parsed controller.json and return the Controller (raises ControllerError).
 
     One pass over every key, in file order, before anything is built: types (a bool is not a
     number, a float is not an integer), finiteness and the ranges above, integers as int32,
     names (length, characters, unique), indices and lengths of the network arrays, the
     model's DoF names where the model is at hand, and last the hash. Each refusal is one line
-    naming the file and the key path (ontogeny.checks)."""
+    naming the file and the key path (ontogeny.checks). verify_hash=False skips only the last
+    check (tests re-hash edited documents with it)."""
     E = ControllerError
     if isinstance(doc, (list, dict)) and checks.depth(doc) > checks.MAX_DEPTH:
         raise E(f"{path}: nested more than {checks.MAX_DEPTH} levels deep: not a controller file")
@@ -234,7 +241,9 @@ def from_json(doc, path: Path = Path("<controller>")) -> Controller:
     if isinstance(version, bool) or not isinstance(version, int):
         checks.refuse(E, path, "format_version", f"the integer {FORMAT_VERSION}", version)
     if version != FORMAT_VERSION:
-        raise E(f"{path}: unsupported format_version {version!r}; this Ontogeny reads {FORMAT_VERSION}")
+        raise E(f"{path}: key 'format_version' should be {FORMAT_VERSION}, got {checks.show(version)}: "
+                "unsupported, written by another Ontogeny")
+    checks.known_keys(doc, TOP_KEYS, E, path)
     stored = checks.text(need(doc, "hash"), E, path, "hash", pattern=checks.SHA256_PATTERN,
                          what="a sha256 (64 lower-case hex digits)")
 
@@ -243,6 +252,7 @@ def from_json(doc, path: Path = Path("<controller>")) -> Controller:
         checks.printable(k, E, path, "versions", max_bytes=64)
         checks.printable(v, E, path, f"versions.{k}", max_bytes=64)
     model_doc = checks.mapping(need(doc, "model"), E, path, "model")
+    checks.known_keys(model_doc, {"file", "sha256"}, E, path, "model.")
     checks.printable(need(model_doc, "file", "model."), E, path, "model.file")
     if "/" in model_doc["file"] or "\\" in model_doc["file"] or model_doc["file"] in (".", ".."):
         checks.refuse(E, path, "model.file", "a file name without folders", model_doc["file"])
@@ -250,6 +260,7 @@ def from_json(doc, path: Path = Path("<controller>")) -> Controller:
                 what="a sha256 (64 lower-case hex digits)")
 
     rates = checks.mapping(need(doc, "rates"), E, path, "rates")
+    checks.known_keys(rates, {"physics_hz", "control_hz"}, E, path, "rates.")
     physics_hz = checks.number(need(rates, "physics_hz", "rates."), E, path, "rates.physics_hz",
                                lo=0, lo_open=True, hi=PHYSICS_HZ_MAX)
     control_hz = checks.number(need(rates, "control_hz", "rates."), E, path, "rates.control_hz",
@@ -267,6 +278,7 @@ def from_json(doc, path: Path = Path("<controller>")) -> Controller:
     for k, i in enumerate(inputs):
         where = f"inputs[{k}]"
         checks.mapping(i, E, path, where)
+        checks.known_keys(i, {"name", "scale", "unit"}, E, path, where + ".")
         name = need(i, "name", where + ".")
         if name != contract.INPUT_NAMES[k]:
             checks.refuse(E, path, where + ".name", f"{contract.INPUT_NAMES[k]!r} (inputs in the order "
@@ -281,6 +293,7 @@ def from_json(doc, path: Path = Path("<controller>")) -> Controller:
     for k, o in enumerate(outputs):
         where = f"outputs[{k}]"
         checks.mapping(o, E, path, where)
+        checks.known_keys(o, {"name", "lo", "rest", "hi", "kp", "kv"}, E, path, where + ".")
         checks.printable(need(o, "name", where + "."), E, path, where + ".name")
         for key in ("lo", "rest", "hi"):
             o[key] = checks.number(need(o, key, where + "."), E, path, f"{where}.{key}", lo=-ANGLE_MAX, hi=ANGLE_MAX)
@@ -326,6 +339,7 @@ def from_json(doc, path: Path = Path("<controller>")) -> Controller:
     spec = doc.get("spec")
     if "spec" in doc:
         checks.mapping(spec, E, path, "spec")
+        checks.known_keys(spec, {"name", "sha256", "text"}, E, path, "spec.")
         checks.printable(need(spec, "name", "spec."), E, path, "spec.name")
         checks.text(need(spec, "sha256", "spec."), E, path, "spec.sha256", pattern=checks.SHA256_PATTERN,
                     what="a sha256 (64 lower-case hex digits)")
@@ -347,7 +361,7 @@ def from_json(doc, path: Path = Path("<controller>")) -> Controller:
                    control_hz=control_hz, tau_max=tau_max, sigmoid_slope=slope,
                    versions=versions, model=model_doc, spec=spec)
     c.hash = c.compute_hash()
-    if stored != c.hash:
+    if verify_hash and stored != c.hash:
         raise E(f"{path}: key 'hash' does not match the contents (edited or corrupt file)")
     return c
 
@@ -369,6 +383,7 @@ def _network(nj: dict, inputs: list, outputs: list, modules: list, path) -> Flat
     """network: sizes, int32 indices in range, finite weights, acyclic (evaluation order)."""
     E = ControllerError
     need = lambda key: checks.required(nj, key, E, path, "network.")  # noqa: E731
+    checks.known_keys(nj, NETWORK_KEYS, E, path, "network.")
     ninput = checks.integer(need("ninput"), E, path, "network.ninput", lo=len(inputs), hi=len(inputs))
     noutput = checks.integer(need("noutput"), E, path, "network.noutput", lo=len(outputs), hi=len(outputs))
     first = checks.array(need("first_link"), E, path, "network.first_link", lo=noutput + 1,

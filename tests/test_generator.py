@@ -17,6 +17,7 @@ import subprocess
 from pathlib import Path
 
 import casadi
+import numpy as np
 import pytest
 
 from conftest import sample_controller
@@ -335,8 +336,25 @@ def test_casadi_pitfalls_are_avoided(controllers):
 def test_templates_escape_names():
     assert templates.c_string('a"b\\c?\u00e9') == '"a\\"b\\\\c\\077\\303\\251"'
     assert templates.c_comment("x */ y") == "x * / y"
+    assert "??" not in templates.c_comment("1.0??/") and "??" not in templates.c_comment("???=")
+    assert templates.c_comment("\u00e9\u00e9/") == "? ?/"  # two replaced characters make no trigraph
     assert codegen.identifier("hip-r flexion") == "HIP_R_FLEXION"
     assert codegen.unique_identifiers(["a b", "a-b", "9x"]) == ["A_B", "A_B_1", "N9X"]
+    # made unique, then checked again: the suffixed name may be another name's identifier
+    assert codegen.unique_identifiers(["q_2", "q", "q"]) == ["Q_2", "Q", "Q_2_2"]
+    assert codegen.unique_identifiers(["x", "x", "x_1", "x"]) == ["X", "X_1_2", "X_1", "X_3"]
+
+
+@pytest.mark.parametrize("value,real", [(float("nan"), "double"), (float("inf"), "double"), (-float("inf"), "float"),
+                                        (1e39, "float"), (-3.5e38, "float")])
+def test_c_real_never_writes_a_non_finite_constant(value, real):
+    with pytest.raises(ValueError, match="not a finite"):
+        templates.c_real(value, real)
+
+
+def test_c_real_round_trips():
+    assert templates.c_real(1e38, "float") == "1e+38f" and templates.c_real(5e-324, "double") == "5e-324"
+    assert templates.c_real(2.0, "double") == "2.0" and templates.c_real(-0.0, "float") == "-0.0f"
 
 
 # --- refusals ---------------------------------------------------------------------------
@@ -356,7 +374,7 @@ def _cycle(doc):
 
 @pytest.mark.parametrize("edit,fragment", [
     (lambda d: d.update(format="something-else"), "not an Ontogeny controller"),
-    (lambda d: d.update(format_version=2), "unsupported format_version 2"),
+    (lambda d: d.update(format_version=2), "format_version. should be 1, got 2: unsupported"),
     (lambda d: d["network"].pop("link_w"), "missing key 'network.link_w'"),
     (lambda d: d.pop("tau_max"), "missing key 'tau_max'"),
     (_cycle, "cycle"),
@@ -377,7 +395,8 @@ def test_bad_controller_is_refused_and_nothing_is_written(tmp_path, sample_contr
     assert [p.name for p in out.iterdir()] == ["keep.txt"]
 
 
-@pytest.mark.parametrize("prefix", ["1abc", "my-ctl", "int", "stdio", "a__b", "x" * 41, ""])
+@pytest.mark.parametrize("prefix", ["1abc", "my-ctl", "int", "stdio", "a__b", "x" * 41, "", "casadi_x", "CasADi2",
+                                    "all", "help", "clean", "install", "test", "ALL_BUILD", "zero_check"])
 def test_bad_prefix_is_refused(tmp_path, sample_controller_path, capsys, prefix):
     assert cli.main(["codegen", str(sample_controller_path), "--out", str(tmp_path / "g"), "--prefix", prefix]) == 2
     assert "--prefix" in capsys.readouterr().err and not (tmp_path / "g").exists()
@@ -397,3 +416,137 @@ def test_out_that_is_a_file_is_refused(tmp_path, sample_controller_path, capsys)
     (tmp_path / "f").write_text("x")
     assert cli.main(["codegen", str(sample_controller_path), "--out", str(tmp_path / "f")]) == 2
     assert "not a folder" in capsys.readouterr().err and (tmp_path / "f").read_text() == "x"
+
+
+# --- issue 11: hostile but valid controllers compile strictly; output folders all or nothing ---
+
+def _strict_build(d: Path, prefix: str):
+    """The strict compiles of one generated folder: C99 -pedantic -Wtrigraphs, C++17, example."""
+    sh_all([[CC, *STRICT_C, "-Wtrigraphs", *FP, "-O1", "-c", d / f"{prefix}.c", "-o", d / "c.o"],
+            [CXX, *CXX17, "-x", "c++", "-O1", "-c", d / f"{prefix}.c", "-o", d / "cxx.o"],
+            [CXX, *CXX17, "-pedantic", "-fsyntax-only", d / "example_engine.cpp"]])
+
+
+def _hostile(c):
+    """Names that collide only after the C transformation, names full of comment and trigraph
+    characters, a name of the full 255 bytes, versions ending in '??/'; the model forgotten so
+    that joint names are free."""
+    names = ["q_2", "q", "Q", "\u00e9" * 127 + "q", 'a??/ */ /* "\\\\ ?', "MASK_ALL", "9lives", "-"]
+    for o, name in zip(c.outputs, names):
+        o["name"] = name
+    for m, name in zip(sorted(c.modules, key=lambda m: m["index"]), ["x_2", "x", "X"]):
+        m["name"] = name
+    for m in c.modules:
+        m["depends_on"] = []
+    c.versions = {"ontogeny": "0.1.0??/", "mujoco": "*/ ??= x", "neat_python": "??/"}
+    c.model = {"file": "elsewhere.xml", "sha256": "0" * 64}
+    return c
+
+
+@pytest.mark.parametrize("real", ["double", "float"])
+def test_hostile_names_compile_strictly_and_agree(tmp_path, sample_controller_path, real):
+    path = tmp_path / "hostile.json"
+    controller.save(_hostile(controller.load(sample_controller_path)), path)
+    c = controller.load(path)
+    assert cli.main(["codegen", str(path), "--out", str(tmp_path / "g"), "--prefix", "ctl", "--real", real]) == 0
+    header = (tmp_path / "g" / "ctl.h").read_text()
+    for macro in ("CTL_JOINT_Q_2 = 0", "CTL_JOINT_Q = 1", "CTL_JOINT_Q_2_2 = 2", "CTL_MODULE_X_2 0x1u",
+                  "CTL_MODULE_X 0x2u", "CTL_MODULE_X_2_2 0x4u", "CTL_NAME_MAX = 256"):
+        assert macro in header, macro
+    _strict_build(tmp_path / "g", "ctl")
+    if real == "double":
+        exe = build_equiv(tmp_path, {"hostile": c}, ["-O1", *STRICT_C, "-Wtrigraphs"])
+        assert "failures 0" in sh([exe, 50, 50])
+
+
+def test_a_network_without_links_compiles_strictly_and_agrees(tmp_path, sample_controller_path):
+    c = controller.load(sample_controller_path)
+    n = c.net
+    c.net = network.FlatNet(ninput=n.ninput, noutput=n.noutput, first_link=np.zeros(n.noutput + 1, dtype=np.int32),
+                            link_src=np.zeros(0, dtype=np.int32), link_w=np.zeros(0), link_module=np.zeros(0, dtype=np.int32),
+                            output_node=np.arange(n.ninput, n.ninput + n.noutput, dtype=np.int32),
+                            node_module=np.full(n.ninput + n.noutput, -1, dtype=np.int32),
+                            node_key=list(range(n.ninput + n.noutput)))
+    path = tmp_path / "nolinks.json"
+    controller.save(c, path)
+    c = controller.load(path)
+    assert cli.main(["codegen", str(path), "--out", str(tmp_path / "g"), "--prefix", "ctl"]) == 0
+    assert "(void)arg;" in (tmp_path / "g" / "ctl.c").read_text()
+    _strict_build(tmp_path / "g", "ctl")
+    exe = build_equiv(tmp_path, {"nolinks": c}, ["-O1", *STRICT_C])
+    assert "failures 0" in sh([exe, 20, 20])
+
+
+def test_out_below_a_file_or_unwritable_is_refused_before_anything(tmp_path, sample_controller_path, capsys, monkeypatch):
+    (tmp_path / "f").write_text("x")
+    assert cli.main(["codegen", str(sample_controller_path), "--out", str(tmp_path / "f" / "a" / "b")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "is a file, not a folder" in err and str(tmp_path / "f") in err, err
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    real_access = os.access
+    monkeypatch.setattr(codegen.os, "access", lambda p, mode: False if Path(p) == locked else real_access(p, mode))
+    assert cli.main(["codegen", str(sample_controller_path), "--out", str(locked / "new" / "gen")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "cannot write in" in err and str(locked) in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["controller.json", "f", "locked"]
+    assert not list(locked.iterdir())
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes anywhere")
+def test_out_under_a_read_only_folder_is_refused(tmp_path, sample_controller_path, capsys):
+    locked = tmp_path / "locked"
+    locked.mkdir(mode=0o555)
+    try:
+        assert cli.main(["codegen", str(sample_controller_path), "--out", str(locked / "gen")]) == 2
+        assert "cannot write in" in capsys.readouterr().err
+    finally:
+        locked.chmod(0o755)
+
+
+def test_a_folder_in_the_way_leaves_every_old_file(tmp_path, sample_controller_path, capsys):
+    out = tmp_path / "gen"
+    out.mkdir()
+    old = {"ctl.h": "old h", "ctl.c": "old c", "CMakeLists.txt": "old cmake"}
+    for name, text in old.items():
+        (out / name).write_text(text)
+    (out / "Makefile").mkdir()
+    assert cli.main(["codegen", str(sample_controller_path), "--out", str(out), "--prefix", "ctl"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Makefile" in err and "folder" in err, err
+    assert {p.name: p.read_text() for p in out.iterdir() if p.is_file()} == old
+    assert sorted(p.name for p in out.iterdir()) == sorted([*old, "Makefile"])  # no staging left
+
+
+def test_a_failed_move_puts_the_old_files_back(tmp_path, sample_controller_path, capsys, monkeypatch):
+    out = tmp_path / "gen"
+    out.mkdir()
+    (out / "ctl.h").write_text("old h")
+    (out / "Makefile").write_text("old make")
+    real_replace, calls = os.replace, []
+
+    def flaky(src, dst):
+        calls.append(dst)
+        if Path(dst) == out / "Makefile" and Path(src).parent.name != ".old" and Path(src).parent != out:
+            raise OSError(28, "No space left on device")
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(codegen.os, "replace", flaky)
+    assert cli.main(["codegen", str(sample_controller_path), "--out", str(out), "--prefix", "ctl"]) == 2
+    assert "nothing was changed" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == ["Makefile", "ctl.h"]
+    assert (out / "ctl.h").read_text() == "old h" and (out / "Makefile").read_text() == "old make"
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o077, 0o002])
+def test_new_folders_and_files_follow_the_umask(tmp_path, sample_controller_path, umask):
+    old = os.umask(umask)
+    try:
+        out = tmp_path / "a" / "b" / "gen"
+        assert cli.main(["codegen", str(sample_controller_path), "--out", str(out), "--prefix", "ctl"]) == 0
+    finally:
+        os.umask(old)
+    for folder in (tmp_path / "a", tmp_path / "a" / "b", out):
+        assert folder.stat().st_mode & 0o777 == 0o777 & ~umask, folder
+    for f in out.iterdir():
+        assert f.stat().st_mode & 0o777 == 0o666 & ~umask, f
