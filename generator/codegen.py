@@ -14,9 +14,9 @@ writes into DIR:
 The network and the PD are CasADi SX graphs (ontogeny.generator.casadi_graph, which explains how they
 are kept bit-identical to runtime_c's interpreter); the API around CasADi's functions and the
 tables are written here (ontogeny.generator.templates). Nothing is written to DIR unless every file
-was made: a malformed controller.json is refused (ontogeny.controller.ControllerError,
-naming file and key), and the files are staged in a temporary folder next to DIR and moved
-into place.
+was made: the prefix and DIR are checked first (check_prefix, check_out), a malformed
+controller.json is refused (ontogeny.controller.ControllerError, naming file and key), and
+the files are staged in a hidden folder and moved into place, all or nothing (write_files).
 """
 
 from __future__ import annotations

@@ -1,24 +1,38 @@
 """controller.json: a trained controller, the file the generator reads and a user archives.
 
-Format (format_version 1); every key is required unless marked optional:
+Format (format_version 1); every key is required unless marked optional, and a key not
+listed is refused (except in modules, which may carry further results):
 
     format              "ontogeny-controller"
     format_version      1
     hash                sha256 of the canonical JSON of {inputs, outputs, tau_max,
                         sigmoid_slope, rates, modules[].name, network}: what the C depends on
-    versions            {ontogeny, mujoco, neat_python}
-    model               {file, sha256}: the MJCF the controller was trained on
-    rates               {physics_hz, control_hz}; control_hz divides physics_hz
+    versions            {name: version} strings, e.g. {ontogeny, mujoco, neat_python}
+    model               {file, sha256}: the MJCF the controller was trained on; where a file
+                        of that name with that sha256 lies beside controller.json or among the
+                        shipped models, outputs[].name must be its DoF, in actuator order
+    rates               {physics_hz, control_hz}: 0 < physics_hz <= 100 kHz, and control_hz
+                        divides it into at most 10,000 physics steps per control step
     sigmoid_slope       4.924273 (Eq. 2.1)
-    tau_max             200.0 (Nm)
-    inputs              [{name, scale, unit}] in input order (ontogeny.contract)
-    outputs             [{name, lo, rest, hi, kp, kv}] in actuator order
-    modules             [{name, index, depends_on, ...results}] results: generations,
-                        wall_s, fitness, fraction, threshold, evaluations (optional)
+    tau_max             200.0 (Nm), in (0, 1e5]
+    inputs              [{name, scale, unit}] in input order (ontogeny.contract); scale in
+                        [1e-6, 1e6], unit at most 32 of [A-Za-z0-9/^*. -] or ""
+    outputs             [{name, lo, rest, hi, kp, kv}] in actuator order, 1..1024 joints;
+                        -100 <= lo <= rest <= hi <= 100 (rad), kp in [0, 1e6], kv in [0, 1e5]
+    modules             [{name, index, depends_on, ...results}], 1..32; index 0..31 unique;
+                        depends_on names other modules, no cycle; results (optional):
+                        generations, evaluations, population, hidden, links (integers >= 0),
+                        wall_s (>= 0), fitness, fraction, threshold (numbers), reached (bool)
     spec                {name, sha256, text} (optional): the hierarchy spec it came from
     network             the merged flat network (ontogeny.network.FlatNet):
                         ninput, noutput, first_link, link_src, link_w, link_module,
-                        output_node, node_module, node_key
+                        output_node, node_module, node_key; |link_w| <= 1e6, indices int32
+
+Names (joints, module names, versions, spec name) are printable, 1..255 UTF-8 bytes
+(ontogeny.checks.NAME_MAX_BYTES), unique where they name things; module names are
+identifiers. Numbers are never bools or strings and always finite; the ranges (constants
+below) lie far beyond any real humanoid's and keep every value the generated C computes from
+them finite, in float too. Documents nested deeper than 64 levels are refused.
 
 Floats are written with Python's repr, which round-trips exactly, so a loaded network
 computes the same bits as the one that was trained.
@@ -28,7 +42,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import os
 import tempfile
 from dataclasses import dataclass, field
