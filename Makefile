@@ -23,13 +23,13 @@ MODEL     := hierarchies/models/humanoid27.xml
 help:
 	@echo "make demo   set up, then run the main job and say what it did"
 	@echo "make test   every test: the C tests, then pytest"
-	@echo "make lib    build/libontogeny.so, the C runtime the trainer calls"
+	@echo "make lib    hierarchies/libontogeny.so, the C runtime the trainer calls (make setup builds it too)"
 	@echo "make setup  .venv with pinned dependencies (idempotent; other targets call it)"
 	@echo "make bench-rollout   C episodes vs plain mj_step vs a Python loop"
 	@echo "make bench-controller   generated C vs the interpreter vs neat-python, control steps/s"
 	@echo "make harness RUN=run-folder-or-controller.json [ARGS='--realtime --duration 5']   the C harness"
 	@echo "make bench-harness [RUN=...]   harness steps/s with the controller in the loop vs plain mj_step"
-	@echo "make clean  remove build/ (keeps .venv)"
+	@echo "make clean  remove build/ and the runtime library (keeps .venv)"
 
 setup: $(STAMP) system-packages
 
@@ -49,23 +49,24 @@ system-packages:
 	  fi; \
 	fi
 
-$(STAMP): pyproject.toml
+# pip install -e builds the C runtime in place (setup.py), so setup alone leaves the trainer working.
+$(STAMP): pyproject.toml setup.py
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check --upgrade "pip>=23"
 	$(PY) -m pip install --quiet --disable-pip-version-check -e ".[dev]"
 	@touch $@
 	@echo "setup: .venv ready ($$($(PY) -c 'import mujoco,casadi,neat;print("mujoco",mujoco.__version__,"casadi",casadi.__version__)'))"
 
-# The C runtime, as the shared library the Python binding loads (no compile at import time).
+# The C runtime, as the shared library the Python binding loads (no compile at import time),
+# beside the package's sources, where `pip install -e .` (make setup) also builds it. One recipe
+# with its flags (-ffp-contract=off: C and Python agree to the last bit) for make, setup and
+# pip: hierarchies/mujoco_build.py's build_runtime. Rebuilt when a runtime_c source changes.
 RT_SRC  := $(wildcard runtime_c/*.c)
 RT_HDR  := $(wildcard runtime_c/*.h)
-RT_LIB  := $(BUILD)/libontogeny.so
-# -ffp-contract=off: no fused multiply-adds, so C and Python agree to the last bit.
-RT_FLAGS = $(WARN) $(CFLAGS) -ffp-contract=off -fPIC $(MJ_CFLAGS)
+RT_LIB  := hierarchies/libontogeny.so
 
-$(RT_LIB): $(RT_SRC) $(RT_HDR) $(STAMP)
-	@mkdir -p $(dir $@)
-	$(CC) $(RT_FLAGS) -shared $(RT_SRC) -o $@ $(MJ_LIBS) -lm
+$(RT_LIB): $(RT_SRC) $(RT_HDR) hierarchies/mujoco_build.py | $(STAMP)
+	CC="$(CC)" CFLAGS="$(CFLAGS)" $(PY) -m ontogeny.mujoco_build --runtime runtime_c $@
 
 lib: $(RT_LIB)
 
@@ -104,4 +105,4 @@ bench-harness: setup
 	$(VENV)/bin/ontogeny bench harness $(if $(wildcard $(RUN)),--controller $(RUN))
 
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) $(RT_LIB)

@@ -36,7 +36,7 @@ from pathlib import Path
 
 from ontogeny import contract, model, network, neat_config
 from ontogeny import controller as controller_json
-from ontogeny.paths import REPO_DIR
+from ontogeny.paths import RUNTIME_C_DIR, TRAINED_DIR
 
 from . import codegen
 
@@ -124,9 +124,7 @@ def controllers():
     standing = _build(standing_net, [{"name": "standing", "index": 0, "depends_on": []}], info)
     standing_ffn = neat.nn.FeedForwardNetwork.create(genome, config)
 
-    from ontogeny.paths import PACKAGE_DIR
-
-    shipped = PACKAGE_DIR / "trained" / "reaching" / "controller.json"
+    shipped = TRAINED_DIR / "reaching" / "controller.json"
     if shipped.is_file():  # the trained reaching controller (posing, standing, reaching)
         big = controller_json.load(shipped)
         big_net, label = big.net, "trained reaching"
@@ -244,7 +242,7 @@ def _run_c(cases, inputs, workdir: Path) -> dict:
     data, body = _bench_data(cases, inputs)
     (workdir / "bench_data.h").write_text(data)
     (workdir / "bench.c").write_text(DRIVER.replace("BENCH_FUNCTIONS", body))
-    runtime = REPO_DIR / "runtime_c"
+    runtime = RUNTIME_C_DIR
     sources = [str(workdir / "bench.c"), str(runtime / "ont_net.c")] + sorted(str(p) for p in workdir.glob("c*.c"))
     exe = workdir / "bench"
     cc = os.environ.get("CC", "cc")

@@ -11,7 +11,8 @@ harness_config.c, written here, gives it the task the controller's top module tr
 (from the controller's spec) so that a run reproduces that training rollout to the last bit,
 and the standing module's failure rules, which say when the character fell.
 
-The build goes to build/harness/<key>/ (key: a hash of every input, so an unchanged
+The build goes to build/harness/<key>/ in a checkout, ~/.cache/ontogeny/harness/<key>/ when
+installed (paths.build_dir; ONTOGENY_BUILD_DIR overrides both) (key: a hash of every input, so an unchanged
 controller and unchanged sources are not rebuilt): harness (headless), harness-view (with
 the GLFW viewer, where GLFW is installed) and harness_malloc.so (the allocation counter the
 binaries preload themselves). Both binaries run on their own; `--help` lists the options.
@@ -36,15 +37,15 @@ from pathlib import Path
 from . import controller as ctlmod
 from . import spec as specmod
 from . import task as taskmod
-from .paths import DEFAULT_MODEL, MODELS_DIR, REPO_DIR, build_dir
+from .paths import DEFAULT_MODEL, HARNESS_C_DIR, IN_CHECKOUT, MODELS_DIR, REPO_DIR, RUNTIME_C_DIR, TRAINED_DIR, build_dir
 
-HARNESS_DIR = REPO_DIR / "sim_harness"
-RUNTIME_DIR = REPO_DIR / "runtime_c"
+HARNESS_DIR = HARNESS_C_DIR
+RUNTIME_DIR = RUNTIME_C_DIR
 SOURCES = ("harness.c",)
 RUNTIME_SOURCES = ("ont_character.c", "ont_episode.c", "ont_control.c")
 PREFIX = "ctl"
 FALL_RULES = ("com_low", "foot_high", "feet_apart")  # the standing rules that mean falling
-SHIPPED = {name: REPO_DIR / "hierarchies" / "trained" / name / "controller.json" for name in ("standing", "reaching")}
+SHIPPED = {name: TRAINED_DIR / name / "controller.json" for name in ("standing", "reaching")}
 # -ffp-contract=off: no fused multiply-adds, the trainer's numbers to the last bit.
 # -ffunction-sections + --gc-sections: runtime_c's episode loop and its interpreter, which the
 # harness does not call, are left out of the binary (the generated controller replaces them).
@@ -397,7 +398,8 @@ def draw(model_file: str, traj_file: str, out_dir: str, width: int, height: int)
 # --- the benchmark -----------------------------------------------------------------------
 
 def default_bench_controller() -> Path:
-    if SHIPPED["standing"].is_file():
+    """The shipped standing controller (package data); a checkout without it falls back on tests/c's."""
+    if SHIPPED["standing"].is_file() or not IN_CHECKOUT:
         return SHIPPED["standing"]
     return REPO_DIR / "tests" / "c" / "gen_trained_controller.json"
 

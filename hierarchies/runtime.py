@@ -1,20 +1,22 @@
-"""ctypes binding to runtime_c (build/libontogeny.so): batched episodes from Python.
+"""ctypes binding to runtime_c (libontogeny.so, beside this file): batched episodes from Python.
 
-The library is built by `make lib` (and by `make setup`'s callers); nothing compiles at
-import time. Structures here mirror runtime_c/ont_episode.h and ont_net.h field for field;
+The library is built by `make setup` and `make lib` in a checkout (hierarchies/libontogeny.so)
+and by `pip install` in an installed package (ontogeny/libontogeny.so), with the one recipe in
+mujoco_build.build_runtime; nothing compiles at import time. Structures here mirror runtime_c/ont_episode.h and ont_net.h field for field;
 tests/test_runtime.py checks the sizes against the C side.
 """
 
 from __future__ import annotations
 
 import ctypes as ct
+import errno
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .network import FlatNet
-from .paths import DEFAULT_MODEL, build_dir
+from .paths import DEFAULT_MODEL, IN_CHECKOUT, RUNTIME_LIBRARY
 
 MAX_DOF = 64
 NOBJ = 6
@@ -140,16 +142,19 @@ _lib = None
 
 
 def library_path() -> Path:
-    return build_dir() / "libontogeny.so"
+    return RUNTIME_LIBRARY
 
 
 def lib() -> ct.CDLL:
-    """Load build/libontogeny.so once; a clear message if it has not been built."""
+    """Load libontogeny.so once; if it is missing, a FileNotFoundError that says what to run."""
     global _lib
     if _lib is None:
         path = library_path()
         if not path.is_file():
-            raise FileNotFoundError(f"{path}: the C runtime is not built; run `make lib`")
+            fix = "run `make lib`" if IN_CHECKOUT else "reinstall Ontogeny (pip install), which builds it"
+            raise FileNotFoundError(errno.ENOENT, f"the C runtime is not built; {fix}", str(path))
+        import mujoco  # noqa: F401 - loads libmujoco.so.<version> under its soname: the library's dependency
+
         L = ct.CDLL(str(path))
         L.ont_sim_load.restype = ct.c_void_p
         L.ont_sim_load.argtypes = [ct.c_char_p, ct.c_int, ct.c_char_p, ct.c_int]
