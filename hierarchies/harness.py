@@ -12,10 +12,11 @@ harness_config.c, written here, gives it the task the controller's top module tr
 and the standing module's failure rules, which say when the character fell.
 
 The build goes to build/harness/<key>/ in a checkout, ~/.cache/ontogeny/harness/<key>/ when
-installed (paths.build_dir; ONTOGENY_BUILD_DIR overrides both) (key: a hash of every input, so an unchanged
-controller and unchanged sources are not rebuilt): harness (headless), harness-view (with
-the GLFW viewer, where GLFW is installed) and harness_malloc.so (the allocation counter the
-binaries preload themselves). Both binaries run on their own; `--help` lists the options.
+installed (paths.build_dir; ONTOGENY_BUILD_DIR overrides both), key: a hash of every input, so
+an unchanged controller and unchanged sources are not rebuilt. It holds harness (headless),
+harness-view (with the GLFW viewer, where GLFW is installed) and harness_malloc.so (the
+allocation counter the binaries preload themselves). Both binaries run on their own; `--help`
+lists the options.
 
 Rendering (`render`, `harness --record`) runs the headless harness with --trajectory and
 draws the recorded states with mujoco.Renderer (MUJOCO_GL=egl, else osmesa) into PNG frames.

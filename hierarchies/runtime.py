@@ -2,8 +2,9 @@
 
 The library is built by `make setup` and `make lib` in a checkout (hierarchies/libontogeny.so)
 and by `pip install` in an installed package (ontogeny/libontogeny.so), with the one recipe in
-mujoco_build.build_runtime; nothing compiles at import time. Structures here mirror runtime_c/ont_episode.h and ont_net.h field for field;
-tests/test_runtime.py checks the sizes against the C side.
+mujoco_build.build_runtime; nothing compiles at import time. Structures here mirror
+runtime_c/ont_episode.h and ont_net.h field for field; tests/test_runtime.py checks the sizes
+against the C side.
 """
 
 from __future__ import annotations
