@@ -101,7 +101,6 @@ def unique_identifiers(names) -> list[str]:
             taken.add(ident)
         seen.add(ident)
         out.append(ident)
-    assert len(set(out)) == len(out), out
     return out
 
 
@@ -273,7 +272,7 @@ def _replace_all(stage: Path, out_dir: Path, names: list[str]) -> None:
         for name in names:
             os.replace(stage / name, out_dir / name)
             placed.append(name)
-    except OSError:
+    except BaseException:  # an OSError, or Ctrl-C between two moves
         for name in placed:
             os.unlink(out_dir / name)
         for name in kept:
