@@ -178,7 +178,13 @@ def _umask() -> int:
 
 
 def save(controller: Controller, path: Path) -> None:
-    write_atomic(Path(path), json.dumps(controller.to_json(), indent=1) + "\n")
+    """Write controller.json; what load would refuse is refused here, and nothing is written."""
+    try:
+        text = json.dumps(controller.to_json(), indent=1, allow_nan=False)
+    except ValueError:
+        raise ControllerError(f"{path}: the controller holds a NaN or infinite number; not written") from None
+    from_json(json.loads(text), Path(path))
+    write_atomic(Path(path), text + "\n")
 
 
 # Ranges every number must fall in (checks.number): far beyond what a real humanoid reaches,

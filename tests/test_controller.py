@@ -257,3 +257,17 @@ def test_unknown_keys_are_refused_not_ignored(shipped_copy, edit, key):
 def test_modules_may_carry_other_results(shipped_copy):
     c = controller.load(_edit(shipped_copy, _set("modules", 0, "notes", {"any": ["thing"]})))
     assert c.modules[0]["notes"] == {"any": ["thing"]}
+
+
+@pytest.mark.parametrize("change", [
+    lambda c: c.outputs[0].update(kp=float("nan")),
+    lambda c: c.outputs[0].update(hi=1e308),
+    lambda c: setattr(c, "physics_hz", 1e30),
+])
+def test_save_refuses_what_load_would_refuse(sample_controller_path, change):
+    c = controller.load(sample_controller_path)
+    change(c)
+    target = sample_controller_path.with_name("bad.json")
+    with pytest.raises(controller.ControllerError, match="bad.json"):
+        controller.save(c, target)
+    assert not target.exists()
