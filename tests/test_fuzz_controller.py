@@ -1,6 +1,7 @@
 """Fuzz `ontogeny codegen` with mutations of a shipped controller.json (Hypothesis, derandomized).
 
-Each example takes hierarchies/trained/standing/controller.json and applies one to three
+Each example takes hierarchies/trained/standing/controller.json (one in four: reaching's, three
+modules in a chain) and applies one to three
 mutations: a value replaced by an odd one (null, a bool, a string, NaN, +-infinity, 1e39,
 2^32, 10^30, a long or non-ASCII string, [] or {}), a number nudged within or past its range,
 a key deleted, a list truncated or extended, a name renamed or duplicated (with the model
@@ -40,8 +41,10 @@ from test_generator import C99, CXX, CXX17, build_equiv, sh, sh_all
 
 REPO = Path(__file__).resolve().parents[1]
 SHIPPED = REPO / "hierarchies" / "trained" / "standing" / "controller.json"
+SHIPPED_3 = REPO / "hierarchies" / "trained" / "reaching" / "controller.json"  # three modules, a chain
 EXAMPLES = int(os.environ.get("FUZZ_EXAMPLES", 300))  # FUZZ_EXAMPLES=2000 for a longer run
 BASE = json.loads(SHIPPED.read_text())
+BASE_3 = json.loads(SHIPPED_3.read_text())
 STRICT = [*C99, "-Wtrigraphs"]
 
 
@@ -207,7 +210,7 @@ def test_mutated_controllers_are_refused_in_one_line_or_compile_and_agree(tmp_pa
               suppress_health_check=list(HealthCheck))
     @given(st.data())
     def one(data):
-        doc = copy.deepcopy(BASE)
+        doc = copy.deepcopy(BASE if data.draw(st.integers(0, 3)) else BASE_3)  # paths: BASE_3 has them all
         what = []
         for _ in range(data.draw(st.integers(1, 3))):
             what.append(mutate(data, doc))
