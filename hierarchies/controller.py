@@ -267,6 +267,8 @@ def from_json(doc, path: Path = Path("<controller>"), *, verify_hash: bool = Tru
                          what="a sha256 (64 lower-case hex digits)")
 
     versions = checks.mapping(need(doc, "versions"), E, path, "versions")
+    if len(versions) > 32:  # they are written into the generated header's first comment
+        checks.refuse(E, path, "versions", "an object of at most 32 names", got=f"got {len(versions)}")
     for k, v in versions.items():
         checks.printable(k, E, path, "versions", max_bytes=64)
         checks.printable(v, E, path, f"versions.{k}", max_bytes=64)

@@ -96,6 +96,7 @@ BAD = [
     (_set("versions", None), "versions"),
     (_set("versions", {"ontogeny": 1}), "versions.ontogeny"),
     (_set("versions", {"ontogeny": "0.1\n"}), "versions.ontogeny"),
+    (_set("versions", {f"v{k}": "1" for k in range(33)}), "versions"),
     (_delete("model"), "model"),
     (_set("model", "humanoid27.xml"), "model"),
     (_set("model", "file", "../x.xml"), "model.file"),
