@@ -4,6 +4,7 @@ Every validation pass (controller.json, hierarchy specs, checkpoints, harness op
 bad input with one line naming the file, the key path and what was expected:
 
     runs/x/controller.json: key 'outputs[3].kp' should be a finite number >= 0, got nan
+    option --duration should be a finite number > 0, got 'inf'     (path None: a command-line option)
 
 The functions here raise the caller's error class (ControllerError, SpecError, ...; all are
 ValueErrors, which the CLI prints as that one line with exit status 2) so each format keeps its
@@ -29,9 +30,11 @@ def show(value, limit: int = 60) -> str:
 
 
 def refuse(error, path, key: str, expected: str, value=None, *, got: str | None = None):
-    """Raise error('PATH: key 'KEY' should be EXPECTED, got VALUE')."""
+    """Raise error('PATH: key 'KEY' should be EXPECTED, got VALUE'); with path None, KEY is a
+    command-line option: error('option --seed should be EXPECTED, got VALUE')."""
     tail = got if got is not None else f"got {show(value)}" if value is not None else ""
-    raise error(f"{path}: key '{key}' should be {expected}" + (f", {tail}" if tail else ""))
+    where = f"option {key}" if path is None else f"{path}: key '{key}'"
+    raise error(f"{where} should be {expected}" + (f", {tail}" if tail else ""))
 
 
 def _bounds(lo, hi, lo_open: bool, hi_open: bool) -> str:

@@ -77,6 +77,20 @@ THESIS_PARAMS = {  # Table A.3, experimental column, with the documented retunin
     "elitism": 1,
 }
 BASELINE_OVERRIDES = {"add_node_prob": 0.003, "add_link_prob": 0.005, "dropoff_age": 64, "normalize": False}
+# The range each parameter may take in a spec (type: THESIS_PARAMS's); probabilities in [0, 1].
+# Upper bounds keep every product finite (weights, distances, the adapted threshold).
+PARAM_RANGES = {
+    "weight_init_stdev": (0.0, 1e3), "weight_mutate_power": (0.0, 1e3), "weight_max": (1e-6, 1e6),
+    "mutate_link_weights_prob": (0.0, 1.0), "weight_mutate_rate": (0.0, 1.0), "weight_mutate_decades": (0.0, 100.0),
+    "add_node_prob": (0.0, 1.0), "add_link_prob": (0.0, 1.0), "newlink_tries": (0, 10_000),
+    "toggle_enable_prob": (0.0, 1.0), "reenable_prob": (0.0, 1.0), "mutate_only_prob": (0.0, 1.0),
+    "mate_only_prob": (0.0, 1.0), "interspecies_mate_rate": (0.0, 1.0), "mate_multipoint_prob": (0.0, 1.0),
+    "mate_multipoint_avg_prob": (0.0, 1.0), "disable_on_crossover": (0.0, 1.0),
+    "compat_disjoint": (0.0, 1e6), "compat_excess": (0.0, 1e6), "compat_weight": (0.0, 1e6), "normalize": None,
+    "compat_threshold": (1e-3, 1e6), "target_species": (1, 100_000), "compat_step": (0.0, 1.0),
+    "survival_threshold": (0.0, 1.0), "dropoff_age": (0, 2**31 - 1), "elitism": (0, 100_000),
+}
+assert PARAM_RANGES.keys() == THESIS_PARAMS.keys()
 
 
 class ThesisParams:

@@ -23,23 +23,29 @@ train in dependency order, each merged with everything it builds on, directly or
     builds_on = ["posing"]
     ...
 
-Every key, its type and its default is in MODULE_KEYS below; `load` refuses unknown keys,
-missing fields, wrong types, unknown dependencies and cycles before anything trains, with
-a message naming the file, the key and what was expected.
+Every key, its type and its default is in MODULE_KEYS below, and every number's range in
+NUMBERS, INTEGERS and neat_thesis.PARAM_RANGES. `load` is one validation pass over the whole
+file before anything trains or is written: types, finiteness and ranges of every number,
+integers as int32, names' length and charset, joint, DoF and input names against the model the
+`model` key names, uniqueness (module names also as the C identifiers the generator makes of
+them), unknown keys, dependencies and cycles, and each module's episode task built as the C
+runtime receives it. A refusal is a SpecError of one line naming the file, the key path and
+what was expected (the CLI prints it and exits with status 2).
 """
 
 from __future__ import annotations
 
 import hashlib
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import contract, task
-from .neat_thesis import BASELINE_OVERRIDES, THESIS_PARAMS
+from . import checks, contract, task
+from .neat_thesis import BASELINE_OVERRIDES, PARAM_RANGES, THESIS_PARAMS
 from .paths import MODELS_DIR, SPECS_DIR
-from .runtime import FAIL_BITS, OBJECTIVES
+from .runtime import FAIL_BITS, MAX_DOF, OBJECTIVES
 
 
 class SpecError(ValueError):
@@ -56,7 +62,7 @@ MODULE_KEYS = {
     "fail": (list, [], f"a list of failure rules from {', '.join(FAIL_BITS)}"),
     "topology": (dict, {"connect": "balance"}, "a table: connect = 'balance' | 'all' | 'none' | a list of input names (the first links); outputs = 'all' or a list of DoF names; inputs = 'all' or the input names links may ever start from"),
     "duration_s": (NUMBER, 4.0, "the episode length in seconds"),
-    "physics_hz": (NUMBER, 500.0, "the physics rate in Hz"),
+    "physics_hz": (NUMBER, 500.0, "the physics rate in Hz (the model's timestep)"),
     "control_hz": (NUMBER, 100.0, "the control rate in Hz, a whole divisor of physics_hz"),
     "population": (int, 512, "the population size (Table A.3: 512)"),
     "max_generations": (int, 200, "the generation budget"),
@@ -79,6 +85,35 @@ MODULE_KEYS = {
 DEFAULTABLE = set(MODULE_KEYS) - {"name", "builds_on"}
 TOP_KEYS = {"name", "description", "model", "passive_springs", "defaults", "module"}
 
+# The range of every number (lo, hi, lo open): finite, and far enough inside double's range
+# that every product the fitness forms stays finite; distances in m, times in s.
+NUMBERS = {
+    "threshold": (0.0, 1.0, True),
+    "duration_s": (0.0, 3600.0, True),
+    "physics_hz": (0.0, 100_000.0, True),
+    "control_hz": (0.0, 100_000.0, True),
+    "reach_tol": (0.0, 10.0, True),
+    "reach_hold_s": (0.0, 3600.0, True),
+    "bonus": (0.0, 1e6, False),
+    "pose_limit": (0.0, 1e9, True),
+    "com_drop": (0.0, 10.0, True),
+    "foot_high": (0.0, 10.0, True),
+    "feet_apart": (0.0, 10.0, True),
+    "arm_penetration": (0.0, 10.0, True),
+}
+INTEGERS = {"population": (2, 100_000), "max_generations": (1, 1_000_000)}
+WEIGHT_MAX = 1e6  # error weights in [0, WEIGHT_MAX]
+SCALE_RANGE = (1e-6, 1e6)  # error units: squared, still a normal double
+KP_MAX = 1e6  # Nm/rad; torques are clamped to tau_max anyway
+REACH_OFFSET_MAX = 10.0  # m, each component
+MAX_MODULES = 32  # bits of the module mask
+DESCRIPTION_MAX_BYTES = 4096
+# Module names become C macros (PREFIX_MODULE_<NAME upper-cased>) and --modules list items.
+MODULE_NAME = r"[A-Za-z][A-Za-z0-9_]{0,63}"
+SPEC_NAME = r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}"
+RESERVED_MODULE_NAMES = {"all"}  # `ontogeny harness --modules all`
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]{1,64}")
+
 
 @dataclass
 class ModuleSpec:
@@ -94,6 +129,7 @@ class ModuleSpec:
     allowed_inputs: list  # input names that links may start from, ever (mutation included)
     neat: dict  # ThesisParams values
     raw: dict = field(default_factory=dict)
+    where: str = ""  # its key path in the file: module[2]
 
 
 @dataclass
@@ -105,6 +141,7 @@ class HierarchySpec:
     model: Path
     passive_springs: bool
     modules: list  # ModuleSpec, in training (dependency) order
+    dof_names: list = field(default_factory=list)  # the model's, in actuator order
 
     @property
     def sha256(self) -> str:
@@ -133,13 +170,80 @@ def _type_name(t) -> str:
     return {str: "a string", list: "a list", dict: "a table", bool: "true or false", int: "an integer"}[t]
 
 
+def key_part(name) -> str:
+    """A table key as it appears in a key path: bare, or quoted and escaped (one line, short)."""
+    name = str(name)
+    return name if _BARE_KEY.fullmatch(name) else checks.show(name, 40)
+
+
 def _check_type(value, t, where, path):
     ok = isinstance(value, t) and not (t in (int, NUMBER) and isinstance(value, bool))
     if not ok:
-        raise SpecError(f"{path}: key '{where}' should be {_type_name(t)}, got {type(value).__name__} {value!r}")
+        checks.refuse(SpecError, path, where, _type_name(t), got=f"got {type(value).__name__} {checks.show(value)}")
 
 
-def _module(raw: dict, defaults: dict, where: str, path: Path, index: int) -> ModuleSpec:
+def _names(values, path, at: str, allowed, what: str) -> list:
+    """A list of unique names, each one of allowed."""
+    _check_type(values, list, at, path)
+    known = list(allowed)
+    for k, v in enumerate(values):
+        if not isinstance(v, str) or v not in known:
+            shown = ", ".join(known) if len(known) <= 30 else ", ".join(known[:30]) + ", ..."
+            checks.refuse(SpecError, path, f"{at}[{k}]", f"{what} ({shown})", v)
+    checks.unique(values, SpecError, path, at)
+    return list(values)
+
+
+@dataclass(frozen=True)
+class ModelFacts:
+    """What a spec is checked against: the model's names, timestep and rest angles."""
+
+    dof_names: tuple  # actuator order
+    joints: tuple  # anatomical joints (hip_r), in order
+    groups: tuple  # joint groups as kp names them (hip)
+    bodies: tuple
+    timestep: float
+    rest: tuple  # rest keyframe angle per DoF
+
+
+_FACTS: dict = {}
+
+
+def model_facts(model_path: Path, path: Path) -> ModelFacts:
+    """The model's facts, loaded once per file version; a refusal names the spec's 'model' key."""
+    from . import model as modelmod
+
+    st = model_path.stat()
+    cache_key = (str(model_path.resolve()), st.st_mtime_ns, st.st_size)
+    if cache_key in _FACTS:
+        return _FACTS[cache_key]
+    try:
+        m = modelmod.load(model_path)
+        info = modelmod.describe(m)
+    except (ValueError, IndexError, KeyError) as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise SpecError(f"{path}: key 'model' should name a humanoid MJCF file Ontogeny can drive; {model_path}: {checks.show(msg, 200)}") from None
+    if not 1 <= len(info.dofs) <= MAX_DOF:
+        raise SpecError(f"{path}: key 'model' should name a model with 1..{MAX_DOF} actuated hinges, {model_path} has {len(info.dofs)}")
+    import mujoco
+
+    key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "rest")
+    rest = tuple(float(m.key_qpos[key][d.qpos]) for d in info.dofs)
+    groups = []
+    for d in info.dofs:
+        g = d.name.split("_")[0]
+        if g not in groups:
+            groups.append(g)
+    facts = ModelFacts(tuple(d.name for d in info.dofs), tuple(info.joints), tuple(groups),
+                       tuple(b for b, _ in info.bodies), float(m.opt.timestep), rest)
+    _FACTS[cache_key] = facts
+    return facts
+
+
+def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts: ModelFacts) -> ModuleSpec:
+    for key in raw:
+        if key not in MODULE_KEYS:
+            raise SpecError(f"{path}: unknown key '{where}.{key_part(key)}'; expected one of {', '.join(MODULE_KEYS)}")
     merged = {}
     for key, (t, default, what) in MODULE_KEYS.items():
         if key in raw:
@@ -153,104 +257,132 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int) -> Mo
         if at:
             _check_type(value, t, at, path)
         merged[key] = (value, at or f"{where}.{key}")
-    for key in raw:
-        if key not in MODULE_KEYS:
-            raise SpecError(f"{path}: unknown key '{where}.{key}'; expected one of {', '.join(MODULE_KEYS)}")
 
     def v(key):
         return merged[key][0]
 
-    def bad(key, what):
-        raise SpecError(f"{path}: key '{merged[key][1]}' {what}")
+    def at(key):
+        return merged[key][1]
 
-    name = v("name")
-    if not name.isidentifier():
-        bad("name", f"should be an identifier (letters, digits, _), got {name!r}")
-    for dep in v("builds_on"):
-        if not isinstance(dep, str):
-            bad("builds_on", "should list module names (strings)")
-    if not 0.0 < v("threshold") <= 1.0:
-        bad("threshold", f"should be in (0, 1], got {v('threshold')}")
+    def bad(key, what):
+        raise SpecError(f"{path}: key '{at(key)}' {what}")
+
+    name = checks.text(v("name"), SpecError, path, at("name"), pattern=MODULE_NAME,
+                       what="a module name: a letter, then up to 63 letters, digits or _")
+    if name.lower() in RESERVED_MODULE_NAMES:
+        checks.refuse(SpecError, path, at("name"), f"a module name other than {', '.join(sorted(RESERVED_MODULE_NAMES))} (the harness's word for every module)", name)
+    builds_on = v("builds_on")
+    for k, dep in enumerate(builds_on):
+        checks.text(dep, SpecError, path, f"{at('builds_on')}[{k}]", pattern=MODULE_NAME, what="a module name")
+    checks.unique(builds_on, SpecError, path, at("builds_on"))
+    numbers = {}
+    for key, (lo, hi, lo_open) in NUMBERS.items():
+        numbers[key] = checks.number(v(key), SpecError, path, at(key), lo=lo, hi=hi, lo_open=lo_open)
+    integers = {key: checks.integer(v(key), SpecError, path, at(key), lo=lo, hi=hi) for key, (lo, hi) in INTEGERS.items()}
+    tables = {}
     for key in ("weights", "scales"):
+        tables[key] = {}
         for obj, w in v(key).items():
             if obj not in OBJECTIVES:
-                raise SpecError(f"{path}: unknown key '{merged[key][1]}.{obj}'; expected one of {', '.join(OBJECTIVES)}")
-            if isinstance(w, bool) or not isinstance(w, NUMBER) or not math.isfinite(w) or w < 0 or (key == "scales" and w == 0):
-                raise SpecError(f"{path}: key '{merged[key][1]}.{obj}' should be a {'positive' if key == 'scales' else 'non-negative'} number, got {w!r}")
-    if not any(w > 0 for w in v("weights").values()):
-        bad("weights", "needs at least one positive weight")
-    for rule in v("fail"):
+                raise SpecError(f"{path}: unknown key '{at(key)}.{key_part(obj)}'; expected one of {', '.join(OBJECTIVES)}")
+            if key == "weights":
+                tables[key][obj] = checks.number(w, SpecError, path, f"{at(key)}.{obj}", lo=0.0, hi=WEIGHT_MAX)
+            else:
+                tables[key][obj] = checks.number(w, SpecError, path, f"{at(key)}.{obj}", lo=SCALE_RANGE[0], hi=SCALE_RANGE[1])
+    if not any(w > 0 for w in tables["weights"].values()):
+        bad("weights", "should have at least one positive weight")
+    for k, rule in enumerate(v("fail")):
         if rule not in FAIL_BITS:
-            bad("fail", f"names unknown rule {rule!r}; expected some of {', '.join(FAIL_BITS)}")
-    for key in ("duration_s", "physics_hz", "control_hz", "reach_tol", "reach_hold_s", "com_drop", "foot_high", "feet_apart", "arm_penetration", "pose_limit"):
-        if not v(key) > 0:
-            bad(key, f"should be > 0, got {v(key)}")
-    ratio = v("physics_hz") / v("control_hz")
-    if abs(ratio - round(ratio)) > 1e-9:
-        bad("control_hz", f"should divide physics_hz {v('physics_hz')}, got {v('control_hz')}")
-    if v("population") < 2:
-        bad("population", f"should be at least 2, got {v('population')}")
-    if v("max_generations") < 1:
-        bad("max_generations", f"should be at least 1, got {v('max_generations')}")
+            checks.refuse(SpecError, path, f"{at('fail')}[{k}]", f"a failure rule ({', '.join(FAIL_BITS)})", rule)
+    checks.unique(v("fail"), SpecError, path, at("fail"))
+
+    # rates: the model's timestep fixes the physics rate; control divides it
+    physics_hz, control_hz = numbers["physics_hz"], numbers["control_hz"]
+    if abs(facts.timestep * physics_hz - 1.0) > 1e-9:
+        checks.refuse(SpecError, path, at("physics_hz"), f"{1.0 / facts.timestep:g} Hz, the model's timestep ({facts.timestep:g} s)", v("physics_hz"))
+    ratio = physics_hz / control_hz
+    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        checks.refuse(SpecError, path, at("control_hz"), f"a whole divisor of physics_hz {physics_hz:g}", v("control_hz"))
+    if round(numbers["duration_s"] * physics_hz) < 1:
+        checks.refuse(SpecError, path, at("duration_s"), f"at least one physics step (>= {0.5 / physics_hz:g} s)", v("duration_s"))
+
     offset = v("reach_offset")
-    if len(offset) != 3 or not all(isinstance(x, NUMBER) and not isinstance(x, bool) for x in offset):
-        bad("reach_offset", f"should be three numbers, got {offset!r}")
-    for joint, kp in v("kp").items():
-        if isinstance(kp, bool) or not isinstance(kp, NUMBER) or kp < 0:
-            raise SpecError(f"{path}: key '{merged['kp'][1]}.{joint}' should be a non-negative number, got {kp!r}")
+    if len(offset) != 3:
+        checks.refuse(SpecError, path, at("reach_offset"), "three numbers", offset)
+    offset = [checks.number(x, SpecError, path, f"{at('reach_offset')}[{k}]", lo=-REACH_OFFSET_MAX, hi=REACH_OFFSET_MAX)
+              for k, x in enumerate(offset)]
+    pose_joints = _names(v("pose_joints"), path, at("pose_joints"), facts.joints, "an anatomical joint of the model")
+    kp_names = list(facts.groups) + list(facts.joints) + list(facts.dof_names)
+    kp = {}
+    for joint, gain in v("kp").items():
+        if joint not in kp_names:
+            raise SpecError(f"{path}: unknown key '{at('kp')}.{key_part(joint)}'; expected a joint group ({', '.join(facts.groups)}), an anatomical joint (e.g. {facts.joints[0]}) or a DoF (e.g. {facts.dof_names[0]}) of the model")
+        kp[joint] = checks.number(gain, SpecError, path, f"{at('kp')}.{joint}", lo=0.0, hi=KP_MAX)
+
     neat_params = dict(BASELINE_OVERRIDES) if v("baseline") else {}
     for key, value in v("neat").items():
         if key not in THESIS_PARAMS:
-            raise SpecError(f"{path}: unknown key '{merged['neat'][1]}.{key}'; expected one of {', '.join(THESIS_PARAMS)}")
-        want = type(THESIS_PARAMS[key])
-        if want is float and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
-        if not isinstance(value, want) or (want is not bool and isinstance(value, bool)):
-            raise SpecError(f"{path}: key '{merged['neat'][1]}.{key}' should be {_type_name(want if want is not float else NUMBER)}, got {value!r}")
+            raise SpecError(f"{path}: unknown key '{at('neat')}.{key_part(key)}'; expected one of {', '.join(THESIS_PARAMS)}")
+        want, where_k = type(THESIS_PARAMS[key]), f"{at('neat')}.{key}"
+        if want is bool:
+            _check_type(value, bool, where_k, path)
+        elif want is int:
+            lo, hi = PARAM_RANGES[key]
+            value = checks.integer(value, SpecError, path, where_k, lo=lo, hi=hi)
+        else:
+            lo, hi = PARAM_RANGES[key]
+            value = checks.number(value, SpecError, path, where_k, lo=lo, hi=hi)
         neat_params[key] = value
 
     topo = v("topology")
     for key in topo:
         if key not in ("connect", "outputs", "inputs"):
-            raise SpecError(f"{path}: unknown key '{merged['topology'][1]}.{key}'; expected connect, outputs or inputs")
+            raise SpecError(f"{path}: unknown key '{at('topology')}.{key_part(key)}'; expected connect, outputs or inputs")
     connect = topo.get("connect", "balance")
+    inputs_what = "an input name"
     if connect == "balance":
         inputs = list(contract.BALANCE_INPUTS)
     elif connect == "all":
         inputs = list(contract.INPUT_NAMES)
     elif connect == "none":
         inputs = []
-    elif isinstance(connect, list) and all(c in contract.INPUT_NAMES for c in connect):
-        inputs = list(connect)
+    elif isinstance(connect, list):
+        inputs = _names(connect, path, f"{at('topology')}.connect", contract.INPUT_NAMES, inputs_what)
     else:
-        raise SpecError(f"{path}: key '{merged['topology'][1]}.connect' should be 'balance', 'all', 'none' or a list of {', '.join(contract.INPUT_NAMES)}; got {connect!r}")
+        checks.refuse(SpecError, path, f"{at('topology')}.connect",
+                      f"'balance', 'all', 'none' or a list of {', '.join(contract.INPUT_NAMES)}", connect)
     allowed = topo.get("inputs", "all")
     if allowed == "all":
         allowed = list(contract.INPUT_NAMES)
-    elif not (isinstance(allowed, list) and all(a in contract.INPUT_NAMES for a in allowed)):
-        raise SpecError(f"{path}: key '{merged['topology'][1]}.inputs' should be 'all' or a list of {', '.join(contract.INPUT_NAMES)}; got {allowed!r}")
+    elif isinstance(allowed, list):
+        allowed = _names(allowed, path, f"{at('topology')}.inputs", contract.INPUT_NAMES, inputs_what)
+    else:
+        checks.refuse(SpecError, path, f"{at('topology')}.inputs", f"'all' or a list of {', '.join(contract.INPUT_NAMES)}", allowed)
     missing = [i for i in inputs if i not in allowed]
     if missing:
-        raise SpecError(f"{path}: key '{merged['topology'][1]}.connect' links from {missing[0]!r}, which 'inputs' does not allow")
+        raise SpecError(f"{path}: key '{at('topology')}.connect' links from {missing[0]!r}, which 'inputs' does not allow")
     outputs = topo.get("outputs", "all")
-    if outputs != "all" and not (isinstance(outputs, list) and all(isinstance(o, str) for o in outputs)):
-        raise SpecError(f"{path}: key '{merged['topology'][1]}.outputs' should be 'all' or a list of DoF names")
+    if outputs != "all":
+        if not isinstance(outputs, list) or not outputs:
+            checks.refuse(SpecError, path, f"{at('topology')}.outputs", "'all' or a non-empty list of DoF names of the model", outputs)
+        outputs = _names(outputs, path, f"{at('topology')}.outputs", facts.dof_names, "a DoF of the model")
 
     t = task.Task(
-        duration_s=float(v("duration_s")), physics_hz=float(v("physics_hz")), control_hz=float(v("control_hz")),
-        weights={k: float(x) for k, x in v("weights").items()},
-        scales={**task.DEFAULT_SCALES, **{k: float(x) for k, x in v("scales").items()}},
-        fail=tuple(v("fail")), pose_limit=float(v("pose_limit")), com_drop=float(v("com_drop")),
-        foot_high=float(v("foot_high")), feet_apart=float(v("feet_apart")), arm_penetration=float(v("arm_penetration")),
-        pose_joints=tuple(v("pose_joints")), reach=v("reach"), reach_offset=tuple(float(x) for x in offset),
-        reach_tol=float(v("reach_tol")), reach_hold_s=float(v("reach_hold_s")), bonus=float(v("bonus")),
-        kp={k: float(x) for k, x in v("kp").items()},
+        duration_s=numbers["duration_s"], physics_hz=physics_hz, control_hz=control_hz,
+        weights=tables["weights"], scales={**task.DEFAULT_SCALES, **tables["scales"]},
+        fail=tuple(v("fail")), pose_limit=numbers["pose_limit"], com_drop=numbers["com_drop"],
+        foot_high=numbers["foot_high"], feet_apart=numbers["feet_apart"], arm_penetration=numbers["arm_penetration"],
+        pose_joints=tuple(pose_joints), reach=v("reach"), reach_offset=tuple(offset),
+        reach_tol=numbers["reach_tol"], reach_hold_s=numbers["reach_hold_s"], bonus=numbers["bonus"], kp=kp,
     )
-    return ModuleSpec(name=name, index=index, builds_on=list(v("builds_on")), threshold=float(v("threshold")),
-                      task=t, population=v("population"), max_generations=v("max_generations"),
+    try:  # the ont_task the C runtime will get: whatever it would refuse, refused here
+        t.to_struct(list(facts.dof_names), list(facts.rest), facts.timestep)
+    except ValueError as exc:
+        raise SpecError(f"{path}: key '{where}': its episode task is refused: {checks.show(str(exc), 200)}") from None
+    return ModuleSpec(name=name, index=index, builds_on=list(builds_on), threshold=numbers["threshold"],
+                      task=t, population=integers["population"], max_generations=integers["max_generations"],
                       initial_inputs=inputs, initial_outputs=[] if outputs == "all" else list(outputs),
-                      allowed_inputs=list(allowed),
-                      neat=neat_params, raw=raw)
+                      allowed_inputs=list(allowed), neat=neat_params, raw=raw, where=where)
 
 
 def find(name_or_path: str | Path) -> Path:
@@ -258,54 +390,92 @@ def find(name_or_path: str | Path) -> Path:
     p = Path(name_or_path)
     if p.is_file():
         return p
+    if p.exists():
+        raise SpecError(f"{name_or_path}: not a spec file (a TOML file)")
     candidate = SPECS_DIR / f"{name_or_path}.toml"
-    if candidate.is_file():
+    if re.fullmatch(SPEC_NAME, str(name_or_path)) and candidate.is_file():
         return candidate
     known = ", ".join(sorted(q.stem for q in SPECS_DIR.glob("*.toml")))
-    raise SpecError(f"{name_or_path}: no such spec file, and no shipped spec of that name (shipped: {known})")
+    raise SpecError(f"{checks.show(str(name_or_path), 200)}: no such spec file, and no shipped spec of that name (shipped: {known})")
 
 
 def load(name_or_path: str | Path) -> HierarchySpec:
     path = find(name_or_path)
-    text = path.read_text()
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise SpecError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    except OSError as exc:
+        raise SpecError(f"{path}: cannot be read: {exc.strerror}") from None
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise SpecError(f"{path}: not valid TOML: {exc}") from None
+        raise SpecError(f"{path}: not valid TOML: {checks.show(str(exc), 200)}") from None
     return from_dict(doc, path, text)
+
+
+def _model_path(doc: dict, path: Path) -> Path:
+    model_name = doc.get("model", "humanoid27.xml")
+    checks.text(model_name, SpecError, path, "model", max_bytes=4096, what="a model file name or path")
+    if "\0" in model_name:
+        checks.refuse(SpecError, path, "model", "a model file name or path", model_name)
+    model_path = Path(model_name)
+    if not model_path.is_absolute():
+        local = Path(path).parent / model_path
+        model_path = local if local.is_file() else MODELS_DIR / model_path
+    if not model_path.is_file():
+        raise SpecError(f"{path}: key 'model': no model file {checks.show(model_name)} beside the spec or in {MODELS_DIR}")
+    return model_path
 
 
 def from_dict(doc: dict, path: Path, text: str = "") -> HierarchySpec:
     for key in doc:
         if key not in TOP_KEYS:
-            raise SpecError(f"{path}: unknown key '{key}'; expected one of {', '.join(sorted(TOP_KEYS))}")
+            raise SpecError(f"{path}: unknown key '{key_part(key)}'; expected one of {', '.join(sorted(TOP_KEYS))}")
     if "name" not in doc:
         raise SpecError(f"{path}: key 'name' is missing; expected the hierarchy's name")
-    _check_type(doc["name"], str, "name", path)
-    _check_type(doc.get("description", ""), str, "description", path)
+    checks.text(doc["name"], SpecError, path, "name", pattern=SPEC_NAME,
+                what="a hierarchy name: a letter or digit, then up to 63 letters, digits, _, . or -")
+    description = doc.get("description", "")
+    _check_type(description, str, "description", path)
+    if len(description.encode("utf-8", "replace")) > DESCRIPTION_MAX_BYTES:
+        checks.refuse(SpecError, path, "description", f"at most {DESCRIPTION_MAX_BYTES} bytes",
+                      got=f"got {len(description.encode('utf-8', 'replace'))}")
     _check_type(doc.get("passive_springs", False), bool, "passive_springs", path)
     defaults = doc.get("defaults", {})
     _check_type(defaults, dict, "defaults", path)
     for key in defaults:
         if key not in DEFAULTABLE:
-            raise SpecError(f"{path}: unknown key 'defaults.{key}'; expected one of {', '.join(sorted(DEFAULTABLE))}")
+            raise SpecError(f"{path}: unknown key 'defaults.{key_part(key)}'; expected one of {', '.join(sorted(DEFAULTABLE))}")
     raw_modules = doc.get("module")
-    if not raw_modules:
+    if raw_modules is None or raw_modules == []:
         raise SpecError(f"{path}: key 'module' is missing; expected at least one [[module]] table")
     _check_type(raw_modules, list, "module", path)
+    if len(raw_modules) > MAX_MODULES:
+        checks.refuse(SpecError, path, "module", f"at most {MAX_MODULES} modules (the bits of the module mask)",
+                      got=f"got {len(raw_modules)}")
+    model_path = _model_path(doc, path)
+    facts = model_facts(model_path, path)
     modules = []
     for i, raw in enumerate(raw_modules):
         _check_type(raw, dict, f"module[{i}]", path)
-        modules.append(_module(raw, defaults, f"module[{i}]", path, i))
+        modules.append(_module(raw, defaults, f"module[{i}]", path, i, facts))
+    # [defaults] on its own, also the keys every module sets itself: nothing in the file goes unchecked
+    probe = {"name": "defaults", "threshold": 0.5, "weights": {"rest": 1.0}}
+    _module({k: v for k, v in probe.items() if k not in defaults}, defaults, "defaults", path, 0, facts)
     names = [m.name for m in modules]
+    # unique as written and as the C identifiers the generator makes of them (upper case)
     for i, m in enumerate(modules):
-        if names.count(m.name) > 1:
-            raise SpecError(f"{path}: key 'module[{i}].name': module {m.name!r} is defined twice")
-        for dep in m.builds_on:
-            if dep not in names:
-                raise SpecError(f"{path}: key 'module[{i}].builds_on' names unknown module {dep!r}; modules are {', '.join(names)}")
+        for j in range(i):
+            if names[j].upper() == m.name.upper():
+                same = "is defined twice" if names[j] == m.name else f"is {names[j]!r} (module[{j}]) as a C name"
+                raise SpecError(f"{path}: key 'module[{i}].name' should be unique: module {m.name!r} {same}")
+    for i, m in enumerate(modules):
+        for k, dep in enumerate(m.builds_on):
             if dep == m.name:
-                raise SpecError(f"{path}: key 'module[{i}].builds_on': module {m.name!r} builds on itself")
+                raise SpecError(f"{path}: key '{m.where}.builds_on[{k}]': module {m.name!r} builds on itself")
+            if dep not in names:
+                raise SpecError(f"{path}: key '{m.where}.builds_on[{k}]' names unknown module {dep!r}; modules are {', '.join(names)}")
     # dependency order (stable: spec order where free), refusing cycles
     ordered, done = [], set()
     pending = list(modules)
@@ -320,20 +490,14 @@ def from_dict(doc: dict, path: Path, text: str = "") -> HierarchySpec:
         pending.remove(m)
     for index, m in enumerate(ordered):
         m.index = index
-    if len(ordered) > 32:
-        raise SpecError(f"{path}: key 'module': at most 32 modules, got {len(ordered)}")
     first = ordered[0]
     for m in ordered[1:]:  # one controller, one PD loop: every module shares rates and gains
         for attr in ("physics_hz", "control_hz", "kp"):
-            if getattr(m.task, attr) != getattr(first.task, attr):
-                raise SpecError(f"{path}: key 'module[{modules.index(m)}].{attr}' differs from module {first.name!r}; all modules share one PD loop and its rates")
-    model_name = doc.get("model", "humanoid27.xml")
-    _check_type(model_name, str, "model", path)
-    model_path = Path(model_name)
-    if not model_path.is_absolute():
-        local = Path(path).parent / model_path
-        model_path = local if local.is_file() else MODELS_DIR / model_path
-    if not model_path.is_file():
-        raise SpecError(f"{path}: key 'model': no model file {model_name!r} beside the spec or in {MODELS_DIR}")
-    return HierarchySpec(name=doc["name"], description=doc.get("description", ""), path=Path(path), text=text,
-                         model=model_path, passive_springs=doc.get("passive_springs", False), modules=ordered)
+            mine, theirs = getattr(m.task, attr), getattr(first.task, attr)
+            if attr == "kp":
+                mine, theirs = ([t.kp_of(d) for d in facts.dof_names] for t in (m.task, first.task))
+            if mine != theirs:
+                raise SpecError(f"{path}: key '{m.where}.{attr}' differs from module {first.name!r}; all modules share one PD loop and its rates")
+    return HierarchySpec(name=doc["name"], description=description, path=Path(path), text=text,
+                         model=model_path, passive_springs=doc.get("passive_springs", False), modules=ordered,
+                         dof_names=list(facts.dof_names))

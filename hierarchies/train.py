@@ -21,16 +21,19 @@ checkpointing re-seeds the RNG and advances the id counters when it pickles the 
 from __future__ import annotations
 
 import json
+import math
+import os
 import pickle
 import random
 import shutil
 import statistics
 import sys
+import tempfile
 import time
 from itertools import count
 from pathlib import Path
 
-from . import __version__, controller, model, network, neat_config, runtime
+from . import __version__, checks, controller, model, network, neat_config, runtime
 from . import spec as specmod
 from .neat_thesis import ThesisGenome, ThesisParams, ThesisReproduction, ThesisSpeciesSet, indexer_next
 
@@ -46,6 +49,12 @@ class TrainError(ValueError):
     """A run that cannot start or continue; the message names the file and the problem."""
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def _write_json(path: Path, doc: dict) -> None:
     controller.write_atomic(path, json.dumps(doc, indent=1) + "\n")
 
@@ -54,20 +63,195 @@ def _write_pickle(path: Path, obj) -> None:
     controller.write_atomic(path, pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
 
 
+class _CheckpointUnpickler(pickle.Unpickler):
+    """Unpickles only what a checkpoint holds (neat-python's and the thesis's classes, plain
+    containers): a foreign pickle is refused before any of its code could run."""
+
+    BUILTINS = {"float", "int", "bool", "complex", "set", "frozenset", "dict", "list", "tuple", "object", "str", "bytes"}
+
+    def find_class(self, module, name):
+        if (module == "neat" or module.startswith("neat.") or module == "ontogeny.neat_thesis"
+                or (module == "builtins" and name in self.BUILTINS) or (module, name) in
+                {("itertools", "count"), ("copyreg", "_reconstructor"), ("collections", "OrderedDict")}):
+            return super().find_class(module, name)
+        raise pickle.UnpicklingError(f"it names {module}.{name}, which no checkpoint holds")
+
+
 def load_checkpoint(path: Path) -> dict:
-    """Read and check a checkpoint; refuse corrupt or foreign files with a clear message."""
+    """Read a checkpoint and check its envelope; refuse corrupt or foreign files with one line.
+    check_checkpoint checks its contents against the spec."""
     try:
         with open(path, "rb") as f:
-            state = pickle.load(f)
+            state = _CheckpointUnpickler(f).load()
     except FileNotFoundError:
         raise TrainError(f"{path}: no checkpoint to resume from") from None
-    except Exception as exc:  # truncated or not a pickle at all
-        raise TrainError(f"{path}: corrupt checkpoint ({type(exc).__name__}: {exc}); nothing was changed") from None
+    except Exception as exc:  # noqa: BLE001 - truncated, not a pickle, foreign classes, ...
+        msg = checks.show(str(exc).splitlines()[0] if str(exc) else "", 160)
+        raise TrainError(f"{path}: corrupt checkpoint ({type(exc).__name__}: {msg}); nothing was changed") from None
     if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
-        raise TrainError(f"{path}: not an Ontogeny checkpoint; nothing was changed")
+        raise TrainError(f"{path}: not an Ontogeny checkpoint (key 'format' should be {CHECKPOINT_FORMAT!r}); nothing was changed")
     if state.get("version") != CHECKPOINT_VERSION:
-        raise TrainError(f"{path}: checkpoint version {state.get('version')!r}, this Ontogeny reads {CHECKPOINT_VERSION}")
+        raise TrainError(f"{path}: key 'version' should be {CHECKPOINT_VERSION} (what this Ontogeny reads), got {checks.show(state.get('version'))}; nothing was changed")
     return state
+
+
+CHECKPOINT_KEYS = {"format", "version", "spec_sha256", "seed", "overrides", "completed", "current", "metrics_lines", "rng"}
+COMPLETED_KEYS = {"genome", "generations", "wall_s", "fitness", "fraction", "threshold", "reached", "evaluations",
+                  "best_generation", "population"}
+CURRENT_KEYS = {"module", "generation", "population", "species", "best", "wall_s", "evaluations", "node_next",
+                "genome_next", "tracker", "compat"}
+BEST_KEYS = {"genome", "fitness", "fraction", "generation", "reason", "frames"}
+
+
+def _check_genome(g, ndof: int, path, key: str) -> None:
+    """A module genome the merge can use: output nodes 0..ndof-1, links between known nodes, finite weights."""
+    from .neat_thesis import ThesisGenome
+
+    err = TrainError
+    if not isinstance(g, ThesisGenome) or not isinstance(getattr(g, "nodes", None), dict) \
+            or not isinstance(getattr(g, "connections", None), dict):
+        checks.refuse(err, path, key, "a ThesisGenome", got=f"got {type(g).__name__}")
+    for node in g.nodes:
+        if isinstance(node, bool) or not isinstance(node, int) or not 0 <= node <= checks.INT32_MAX:
+            checks.refuse(err, path, f"{key}.nodes", "node ids in 0..2147483647", node)
+    missing = [o for o in range(ndof) if o not in g.nodes]
+    if missing:
+        checks.refuse(err, path, f"{key}.nodes", f"the {ndof} output nodes 0..{ndof - 1}", got=f"output {missing[0]} is missing")
+    for ck, cg in g.connections.items():
+        if not (isinstance(ck, tuple) and len(ck) == 2 and all(isinstance(x, int) and not isinstance(x, bool) for x in ck)
+                and (-neat_config.DEFAULTS["DefaultGenome"]["num_inputs"] <= ck[0] < 0 or ck[0] in g.nodes) and ck[1] in g.nodes
+                and ck[1] >= 0 and getattr(cg, "key", None) == ck):
+            checks.refuse(err, path, f"{key}.connections", "links between the genome's inputs and nodes", ck)
+        checks.number(getattr(cg, "weight", None), err, path, f"{key}.connections[{ck}].weight")
+        if not isinstance(getattr(cg, "enabled", None), bool):
+            checks.refuse(err, path, f"{key}.connections[{ck}].enabled", "true or false", getattr(cg, "enabled", None))
+
+
+def _check_keys(doc, keys: set, path, key: str) -> None:
+    if not isinstance(doc, dict):
+        checks.refuse(TrainError, path, key, "a table", got=f"got {type(doc).__name__}")
+    missing, extra = keys - set(doc), set(doc) - keys
+    if missing or extra:
+        what = f"'{sorted(missing)[0]}' is missing" if missing else f"unknown key {checks.show(sorted(map(str, extra))[0])}"
+        checks.refuse(TrainError, path, key, f"a table of {', '.join(sorted(keys))}", got=what)
+
+
+def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metrics_lines: int) -> None:
+    """Every key of a checkpoint against the run's spec: types, ranges, module names, genomes."""
+    from neat.innovation import InnovationTracker
+
+    from .neat_thesis import ThesisSpeciesSet
+
+    err, ndof = TrainError, len(spec.dof_names)
+    _check_keys(state, CHECKPOINT_KEYS, path, "(top level)")
+    sha = state["spec_sha256"]
+    if not isinstance(sha, str) or len(sha) != 64:
+        checks.refuse(err, path, "spec_sha256", "a SHA-256 in hex", sha)
+    checks.integer(state["seed"], err, path, "seed")
+    _check_keys(state["overrides"], {"population", "max_generations"}, path, "overrides")
+    for key, (lo, hi) in specmod.INTEGERS.items():
+        if state["overrides"][key] is not None:
+            checks.integer(state["overrides"][key], err, path, f"overrides.{key}", lo=lo, hi=hi)
+    checks.integer(state["metrics_lines"], err, path, "metrics_lines", lo=0, hi=metrics_lines)
+    try:
+        random.Random().setstate(state["rng"])
+    except Exception:  # noqa: BLE001 - any malformed state
+        checks.refuse(err, path, "rng", "a state of Python's random module", got=f"got {type(state['rng']).__name__}")
+    names = [m.name for m in spec.modules]
+    completed = state["completed"]
+    if not isinstance(completed, dict):
+        checks.refuse(err, path, "completed", "a table of module results", got=f"got {type(completed).__name__}")
+    for name, c in completed.items():
+        key = f"completed.{specmod.key_part(name)}"
+        if name not in names:
+            checks.refuse(err, path, key, f"a module of the spec ({', '.join(names)})", name)
+        missing = [d for d in spec.module(name).builds_on if d not in completed]
+        if missing:
+            checks.refuse(err, path, key, f"a module whose dependencies are done", got=f"{missing[0]!r} is not")
+        _check_keys(c, COMPLETED_KEYS, path, key)
+        _check_genome(c["genome"], ndof, path, f"{key}.genome")
+        for k in ("generations", "evaluations", "best_generation", "population"):
+            checks.integer(c[k], err, path, f"{key}.{k}", lo=0)
+        for k in ("wall_s", "fitness", "fraction", "threshold"):
+            checks.number(c[k], err, path, f"{key}.{k}", lo=0.0)
+        if not isinstance(c["reached"], bool):
+            checks.refuse(err, path, f"{key}.reached", "true or false", c["reached"])
+    cur = state["current"]
+    if cur is None:
+        return
+    _check_keys(cur, CURRENT_KEYS, path, "current")
+    name = cur["module"]
+    if name not in names or name in completed:
+        checks.refuse(err, path, "current.module", f"a module of the spec not yet done ({', '.join(n for n in names if n not in completed)})", name)
+    missing = [d for d in spec.module(name).builds_on if d not in completed]
+    if missing:
+        checks.refuse(err, path, "current.module", "a module whose dependencies are done", got=f"{missing[0]!r} is not")
+    for k in ("generation", "evaluations", "node_next", "genome_next"):
+        checks.integer(cur[k], err, path, f"current.{k}", lo=0)
+    checks.number(cur["wall_s"], err, path, "current.wall_s", lo=0.0)
+    checks.number(cur["compat"], err, path, "current.compat", lo=0.0, lo_open=True)
+    pop = cur["population"]
+    if not isinstance(pop, dict) or not pop:
+        checks.refuse(err, path, "current.population", "a non-empty table of genomes", got=f"got {type(pop).__name__}")
+    for gid, g in pop.items():
+        checks.integer(gid, err, path, "current.population (genome id)", lo=0)
+        _check_genome(g, ndof, path, f"current.population[{gid}]")
+    if not isinstance(cur["species"], ThesisSpeciesSet) or not isinstance(getattr(cur["species"], "species", None), dict):
+        checks.refuse(err, path, "current.species", "a ThesisSpeciesSet", got=f"got {type(cur['species']).__name__}")
+    if not isinstance(cur["tracker"], InnovationTracker):
+        checks.refuse(err, path, "current.tracker", "an InnovationTracker", got=f"got {type(cur['tracker']).__name__}")
+    best = cur["best"]
+    if best is not None:
+        _check_keys(best, BEST_KEYS, path, "current.best")
+        _check_genome(best["genome"], ndof, path, "current.best.genome")
+        checks.number(best["fitness"], err, path, "current.best.fitness", lo=0.0)
+        checks.number(best["fraction"], err, path, "current.best.fraction", lo=0.0)
+        checks.integer(best["generation"], err, path, "current.best.generation", lo=0)
+        checks.integer(best["frames"], err, path, "current.best.frames", lo=0)
+        if best["reason"] not in runtime.REASONS:
+            checks.refuse(err, path, "current.best.reason", f"one of {', '.join(runtime.REASONS)}", best["reason"])
+
+
+def read_run_json(path: Path) -> dict:
+    """run.json of an existing run: a JSON object whose command and resumes are strings."""
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise TrainError(f"{path}: missing; not a run folder that --resume can continue") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise TrainError(f"{path}: not valid JSON ({checks.show(str(exc), 120)}); nothing was changed") from None
+    if not isinstance(doc, dict):
+        checks.refuse(TrainError, path, "(top level)", "a JSON object", got=f"got {type(doc).__name__}")
+    if doc.get("command") is not None and not isinstance(doc["command"], str):
+        checks.refuse(TrainError, path, "command", "a string", doc["command"])
+    resumed = doc.get("resumed_by", [])
+    if not isinstance(resumed, list) or not all(isinstance(c, str) or c is None for c in resumed):
+        checks.refuse(TrainError, path, "resumed_by", "a list of commands (strings)", resumed)
+    return doc
+
+
+def read_metrics(path: Path, spec: specmod.HierarchySpec) -> int:
+    """metrics.jsonl of an existing run: the number of lines, each before the last a JSON object of
+    METRIC_KEYS (the last may be cut short by a kill; resuming truncates to the checkpoint's count)."""
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except FileNotFoundError:
+        raise TrainError(f"{path}: missing; not a run folder that --resume can continue") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise TrainError(f"{path}: cannot be read as text ({checks.show(str(exc), 120)}); nothing was changed") from None
+    names = {m.name for m in spec.modules}
+    good = 0
+    for k, line in enumerate(lines):
+        try:
+            doc = json.loads(line)
+        except json.JSONDecodeError:
+            doc = None
+        if not isinstance(doc, dict) or not set(METRIC_KEYS) <= set(doc) or doc.get("module") not in names:
+            if k == len(lines) - 1:
+                break
+            raise TrainError(f"{path}: line {k + 1} should be a JSON object of {', '.join(METRIC_KEYS)} for a module of the spec; nothing was changed")
+        good += 1
+    return good
 
 
 def module_config(module: specmod.ModuleSpec, population: int, threshold: float | None = None):
@@ -91,10 +275,27 @@ def genome_size(genome) -> tuple[int, int]:
     return hidden, sum(1 for cg in genome.connections.values() if cg.enabled)
 
 
+THREADS_MAX = 1024
+
+
+def check_options(seed, threads, population, max_generations, only) -> None:
+    """The training command's own numbers and names, as the spec's: one line naming the option."""
+    err = TrainError
+    checks.integer(seed, err, None, "--seed")
+    checks.integer(threads, err, None, "--threads", lo=0, hi=THREADS_MAX)
+    for option, value, key in (("--population", population, "population"), ("--max-generations", max_generations, "max_generations")):
+        if value is not None:
+            lo, hi = specmod.INTEGERS[key]
+            checks.integer(value, err, None, option, lo=lo, hi=hi)
+    for k, name in enumerate(only or []):
+        checks.text(name, err, None, f"--only[{k}]", pattern=specmod.MODULE_NAME, what="a module name")
+
+
 class Trainer:
     def __init__(self, spec_path, out: Path, seed: int = 1, threads: int = 0, population: int | None = None,
                  max_generations: int | None = None, progress: bool = True, argv: list | None = None,
                  only: list | None = None):
+        check_options(seed, threads, population, max_generations, only)
         self.spec_arg = spec_path
         self.out = Path(out)
         self.seed = seed
@@ -105,6 +306,46 @@ class Trainer:
         self.only = list(only) if only else None  # train just these modules (and what they build on)
         self.command = " ".join(self.argv) if self.argv else None
         self.resumed_by: list = []  # a resumed run keeps the command that started it, and lists the resumes
+
+    # --- validation: everything that could fail later, before anything is written -------
+    def validate(self) -> None:
+        """Build what training needs for every module it will train (the C runtime's character
+        and tasks, each module's NEAT config and initial links) from self.spec and the
+        overrides; refuse with one line naming the file and key. Writes nothing."""
+        spec = self.spec
+        modules = spec.modules
+        if self.only:
+            names = [m.name for m in modules]
+            for k, n in enumerate(self.only):
+                if n not in names:
+                    checks.refuse(TrainError, None, f"--only[{k}]", f"a module of {spec.path} ({', '.join(names)})", n)
+            wanted = {m.name for n in self.only for m in spec.closure(n)}
+            modules = [m for m in modules if m.name in wanted]
+        self.modules = modules
+        try:
+            self.sim = runtime.Simulator(spec.model, passive_springs=spec.passive_springs)
+        except (ValueError, OSError) as exc:
+            raise specmod.SpecError(f"{spec.path}: key 'model': the C runtime cannot drive {spec.model}: {checks.show(str(exc), 200)}") from None
+        outputs = list(spec.dof_names)
+        if self.sim.ndof != len(outputs):
+            raise specmod.SpecError(f"{spec.path}: key 'model': the C runtime finds {self.sim.ndof} DoF in {spec.model}, MuJoCo {len(outputs)}")
+        self.outputs = outputs
+        self.task_structs, self.links = {}, {}
+        for m in modules:
+            try:
+                ts = m.task.to_struct(outputs, self.sim.rest, self.sim.timestep)
+                self.sim.evaluate(ts, [])  # no episode: ont_task_check alone
+            except (ValueError, runtime.RuntimeError_) as exc:
+                raise specmod.SpecError(f"{spec.path}: key '{m.where}': the C runtime refuses its task: {checks.show(str(exc), 200)}") from None
+            pop, _ = self._budget(m)
+            try:
+                config, input_keys = module_config(m, pop)
+            except Exception as exc:  # noqa: BLE001 - neat-python's own config checks
+                raise specmod.SpecError(f"{spec.path}: key '{m.where}.neat': neat-python refuses the config: {checks.show(str(exc), 200)}") from None
+            want = m.initial_outputs or outputs
+            self.task_structs[m.name] = ts
+            self.links[m.name] = ([(input_keys[i], outputs.index(o)) for i in m.initial_inputs for o in want],
+                                  [input_keys[i] for i in m.allowed_inputs])
 
     # --- run folder ---------------------------------------------------------------------
     def _prepare(self, resume: bool, force: bool) -> dict | None:
@@ -118,36 +359,63 @@ class Trainer:
                 given = specmod.load(self.spec_arg)
                 if given.sha256 != self.spec.sha256:
                     raise TrainError(f"{out}: the run was trained from another spec than {given.path}; resume without SPEC or use a new folder")
-            if state["spec_sha256"] != self.spec.sha256:
+            if state.get("spec_sha256") != self.spec.sha256:
                 raise TrainError(f"{out}/spec.toml: does not match the checkpoint (edited after the run started)")
+            before = read_run_json(out / "run.json")
+            lines = read_metrics(out / "metrics.jsonl", self.spec)
+            check_checkpoint(state, out / "checkpoint.pkl", self.spec, lines)
             for key, value in self.overrides.items():
                 if value is not None and value != state["overrides"][key]:
                     raise TrainError(f"{out}: --{key.replace('_', '-')} {value} differs from the run's {state['overrides'][key]}")
             self.overrides = state["overrides"]
             self.seed = state["seed"]
-            try:
-                before = json.loads((out / "run.json").read_text())
-            except (OSError, json.JSONDecodeError):
-                before = {}
+            self.validate()
             if before.get("command"):
                 self.resumed_by = list(before.get("resumed_by", [])) + [self.command]
                 self.command = before["command"]
             self._write_run_json("running")
             return state
         self.spec = specmod.load(self.spec_arg)
+        if out.exists() and not out.is_dir():
+            raise TrainError(f"{out}: exists and is not a folder; nothing was changed")
         if out.exists() and any(out.iterdir()):
             if not force:
                 raise TrainError(f"{out}: folder exists and is not empty; use --resume to continue it or --force to overwrite")
             if not (out / "run.json").is_file():
                 raise TrainError(f"{out}: --force only overwrites a run folder (one with run.json); this one is not, so nothing was removed")
-            shutil.rmtree(out)
-        out.mkdir(parents=True, exist_ok=True)
-        controller.write_atomic(out / "spec.toml", self.spec.text)
-        (out / "metrics.jsonl").write_text("")
-        self._write_run_json("running")
+        self.validate()
+        self._create_folder()
         return None
 
-    def _write_run_json(self, state: str, extra: dict | None = None) -> None:
+    def _create_folder(self) -> None:
+        """The new run folder, all or nothing: made beside --out under a temporary name with
+        spec.toml, metrics.jsonl and run.json, then renamed into place (an old run that --force
+        replaces is renamed away first and removed last). Modes follow the umask."""
+        out = self.out
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".new", dir=out.parent))
+        old = None
+        try:
+            os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes 0700
+            controller.write_atomic(tmp / "spec.toml", self.spec.text)
+            controller.write_atomic(tmp / "metrics.jsonl", "")
+            self._write_run_json("running", folder=tmp)
+            if out.is_dir() and any(out.iterdir()):  # --force, checked to hold a run
+                old = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=out.parent))
+                os.rename(out, old / "run")
+            elif out.is_dir():
+                out.rmdir()
+            os.rename(tmp, out)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            if old is not None and (old / "run").exists() and not out.exists():
+                os.rename(old / "run", out)
+                old.rmdir()
+            raise
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+
+    def _write_run_json(self, state: str, extra: dict | None = None, folder: Path | None = None) -> None:
         doc = {
             "command": self.command,
             "spec": self.spec.name,
@@ -162,14 +430,11 @@ class Trainer:
             doc["resumed_by"] = self.resumed_by
         if extra:
             doc.update(extra)
-        _write_json(self.out / "run.json", doc)
+        _write_json((folder or self.out) / "run.json", doc)
 
     # --- the loop -----------------------------------------------------------------------
     def run(self, resume: bool = False, force: bool = False) -> controller.Controller:
         state = self._prepare(resume, force)
-        m = model.load(self.spec.model, passive_springs=self.spec.passive_springs)
-        self.info = model.describe(m)
-        self.sim = runtime.Simulator(self.spec.model, passive_springs=self.spec.passive_springs)
         if state is None:
             random.seed(self.seed)
             state = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "spec_sha256": self.spec.sha256,
@@ -179,13 +444,7 @@ class Trainer:
             random.setstate(state["rng"])
             self._truncate_metrics(state["metrics_lines"])
         self.state = state
-        modules = self.spec.modules
-        if self.only:
-            unknown = [n for n in self.only if n not in {m.name for m in modules}]
-            if unknown:
-                raise TrainError(f"{self.spec.path}: no module named {unknown[0]!r}")
-            wanted = {m.name for n in self.only for m in self.spec.closure(n)}
-            modules = [m for m in modules if m.name in wanted]
+        modules = self.modules
         for module in modules:
             if module.name in state["completed"]:
                 continue
@@ -213,18 +472,12 @@ class Trainer:
         threshold = cur["compat"] if cur else None
         config, input_keys = module_config(module, pop_size, threshold)
         gc = config.genome_config
-        outputs = [d.name for d in self.info.dofs]
-        want_outputs = module.initial_outputs or outputs
-        for name in want_outputs:
-            if name not in outputs:
-                raise TrainError(f"{self.spec.path}: module {module.name!r} topology names unknown DoF {name!r}")
-        gc.initial_links = [(input_keys[i], outputs.index(o)) for i in module.initial_inputs for o in want_outputs]
-        gc.allowed_sources = [input_keys[i] for i in module.allowed_inputs]
+        gc.initial_links, gc.allowed_sources = self.links[module.name]
         reporters = __import__("neat").reporting.ReporterSet()
         stagnation = config.stagnation_type(config.stagnation_config, reporters)
         repro = config.reproduction_type(config.reproduction_config, reporters, stagnation)
         frozen = [(m.index, st["completed"][m.name]["genome"]) for m in self.spec.closure(module.name) if m.name != module.name]
-        task_struct = module.task.to_struct(outputs, self.sim.rest, self.sim.timestep)
+        task_struct = self.task_structs[module.name]
 
         if cur is None:  # a fresh module
             gc.node_indexer = count(NODE_ID_STRIDE * (module.index + 1))
@@ -316,7 +569,7 @@ class Trainer:
         gc = neat_config.make_config().genome_config
         modules = [(m.index, st["completed"][m.name]["genome"]) for m in trained]
         net = network.merge(modules, gc.input_keys, gc.output_keys)
-        dofs = self.info.dofs
+        dofs = model.describe(model.load(self.spec.model, passive_springs=self.spec.passive_springs)).dofs
         first = trained[0].task
         results = []
         for m in trained:
