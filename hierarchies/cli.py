@@ -76,6 +76,9 @@ def _render(args: argparse.Namespace) -> int:
         fps = _positive_int(str(fps))
     except argparse.ArgumentTypeError as exc:
         raise CliError(f"--fps: {exc}") from None
+    harness.check_output_folder(str(out), "--out")
+    harness.parse_size(size)
+    harness.check_run(args.run, options)
     b = harness.build(args.run, view=False)
     return harness.record_frames(b, Path(out), options, size=size, fps=fps)
 
@@ -175,7 +178,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="runs/demo", help="run folder (default runs/demo; reused when finished)")
     p.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
     p.add_argument("--threads", type=int, default=0, help="evaluation threads (default: one per CPU)")
-    p.add_argument("--seconds", type=float, default=5.0, help="real-time harness run length (default 5)")
+    p.add_argument("--seconds", type=_positive_float, default=5.0, help="real-time harness run length (default 5)")
     p.add_argument("--no-frames", action="store_true", help="skip rendering the character")
     p.set_defaults(func=_demo)
 
@@ -207,7 +210,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--episodes", type=_positive_int, default=16, help="episodes per batch (default 16)")
     p.add_argument("--controller", type=str, default=None,
                    help="harness: the run folder or controller.json (default: the shipped standing controller)")
-    p.add_argument("--duration", type=float, default=4.0,
+    p.add_argument("--duration", type=_positive_float, default=4.0,
                    help="harness: simulated seconds per run (default 4; the best of 15 interleaved runs counts)")
     p.set_defaults(func=_bench)
 

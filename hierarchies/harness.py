@@ -25,6 +25,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -33,6 +34,7 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+from . import checks
 from . import controller as ctlmod
 from . import spec as specmod
 from . import task as taskmod
@@ -310,6 +312,10 @@ def cli(run_arg: str, args: list) -> int:
     view = "--view" in args
     if record and view:
         raise HarnessError("--record renders headless; drop --view")
+    if record:
+        check_output_folder(record, "--record")
+        parse_size(size)
+    check_run(run_arg, args)
     b = build(run_arg, out=Path(build_at) if build_at else None, force=rebuild, view=view)
     if record:
         return record_frames(b, Path(record), args, size=size)
@@ -317,9 +323,188 @@ def cli(run_arg: str, args: list) -> int:
     return run(b, args, view=view).returncode
 
 
+# --- the harness binary's options, checked before anything is built --------------------
+
+# sim_harness/harness.c's parser, option by option: what takes a value, what is a flag.
+VALUE_OPTIONS = ("--duration", "--physics-hz", "--control-hz", "--modules", "--without", "--push", "--model",
+                 "--json", "--trajectory", "--fps", "--frames", "--screenshot", "--size")
+FLAG_OPTIONS = ("--realtime", "--no-rt", "--stop-on-failure", "--quiet", "--view", "--help")
+DURATION_MAX_S = 86_400.0
+STEPS_MAX = 50_000_000  # the harness keeps 16 bytes of timings per physics step
+RATE_MAX_HZ = 100_000.0
+PUSH_MAX = 32  # HS_MAX_PUSH
+PUSH_FORCE_MAX_N = 1e6
+_DECIMAL = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+
+
+def _option_number(text: str, option: str, lo=None, hi=None, lo_open=False) -> float:
+    """A decimal number as the harness's strtod reads it, finite and in range."""
+    value = float(text) if _DECIMAL.fullmatch(text) else text
+    return checks.number(value, HarnessError, None, option, lo=lo, hi=hi, lo_open=lo_open)
+
+
+def _option_int(text: str, option: str, lo: int, hi: int) -> int:
+    value = int(text) if re.fullmatch(r"[+-]?\d{1,12}", text) else text
+    return checks.integer(value, HarnessError, None, option, lo=lo, hi=hi)
+
+
+def _option_path(text: str, option: str) -> None:
+    """A file the harness will write: not a folder, in a folder that exists and is writable."""
+    p = Path(text)
+    if not text or "\0" in text or p.is_dir():
+        checks.refuse(HarnessError, None, option, "a file path (not a folder)", text)
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        checks.refuse(HarnessError, None, option, "a file in a folder that exists and is writable", text)
+
+
+def _option_modules(text: str, option: str, names: list) -> None:
+    if text == "all":
+        return
+    items = text.split(",")
+    expected = f"'all' or comma-separated modules of the controller ({', '.join(names)})"
+    for k, item in enumerate(items):
+        if item not in names:
+            checks.refuse(HarnessError, None, option, expected, got=f"got {checks.show(item)} in {checks.show(text)}")
+    checks.unique(items, HarnessError, None, option)
+
+
+def split_options(args) -> list:
+    """[(option, value or None)] as the harness parses them (--name value, --name=value; --bench's
+    repeat count is optional); an argument that is not an option is refused."""
+    out, i, args = [], 0, [str(a) for a in args]
+    while i < len(args):
+        arg = args[i]
+        name, eq, value = arg.partition("=")
+        value = value if eq else None
+        if not arg.startswith("--") or len(arg) >= 64:
+            checks.refuse(HarnessError, None, checks.show(arg, 40), "an option (see `ontogeny harness RUN --help`)", got="it is not one")
+        if name in VALUE_OPTIONS:
+            if value is None:
+                if i + 1 >= len(args):
+                    checks.refuse(HarnessError, None, name, "followed by a value", got="got none")
+                i += 1
+                value = args[i]
+        elif name == "--bench":
+            if value is None and i + 1 < len(args) and re.fullmatch(r"[+-]?\d+", args[i + 1]):
+                i += 1
+                value = args[i]
+        elif name in FLAG_OPTIONS:
+            if value is not None:
+                checks.refuse(HarnessError, None, name, "a flag without a value", value)
+        else:
+            checks.refuse(HarnessError, None, checks.show(name, 40), f"one of the harness's options ({', '.join(VALUE_OPTIONS + FLAG_OPTIONS)}, --bench)", got="it is unknown")
+        out.append((name, value))
+        i += 1
+    return out
+
+
+def check_options(args, ctl: ctlmod.Controller, t: Tasks) -> None:
+    """Every option the harness binary gets, checked here first (numbers finite and in range,
+    rates dividing, module names in the controller, push bodies in the model, writable outputs):
+    a HarnessError of one line naming the option. --help is passed through unchecked."""
+    if "--help" in map(str, args):
+        return
+    opts = split_options(args)
+    given = {name for name, _ in opts}
+    last = {name: value for name, value in opts}
+    physics_hz = _option_number(last["--physics-hz"], "--physics-hz", lo=0.0, hi=RATE_MAX_HZ, lo_open=True) \
+        if "--physics-hz" in last else ctl.physics_hz
+    control_hz = _option_number(last["--control-hz"], "--control-hz", lo=0.0, hi=RATE_MAX_HZ, lo_open=True) \
+        if "--control-hz" in last else ctl.control_hz
+    ratio = physics_hz / control_hz
+    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        checks.refuse(HarnessError, None, "--control-hz", f"a whole divisor of the physics rate {physics_hz:g} Hz", control_hz)
+    duration = 10.0
+    if "--duration" in last:
+        duration = _option_number(last["--duration"], "--duration", lo=0.0, hi=DURATION_MAX_S, lo_open=True)
+    if duration * physics_hz > STEPS_MAX:
+        checks.refuse(HarnessError, None, "--duration", f"at most {STEPS_MAX} physics steps at {physics_hz:g} Hz "
+                      f"({STEPS_MAX / physics_hz:g} s; the harness keeps every step's timings)", duration)
+    model_path, bodies = t.model, None
+    if "--model" in last:
+        from . import model as modelmod
+
+        model_path = Path(last["--model"])
+        try:
+            info = modelmod.describe(modelmod.load(model_path))
+        except (ValueError, OSError) as exc:
+            checks.refuse(HarnessError, None, "--model", "an MJCF file of a humanoid MuJoCo loads",
+                          got=f"{checks.show(str(model_path))}: {checks.show(str(exc).splitlines()[0] if str(exc) else '', 160)}")
+        names = [d.name for d in info.dofs]
+        if names != ctl.output_names:
+            diff = next((k for k, (a, b) in enumerate(zip(names, ctl.output_names)) if a != b), min(len(names), len(ctl.output_names)))
+            checks.refuse(HarnessError, None, "--model", f"a model whose actuated joints are the controller's ({len(ctl.output_names)}, "
+                          f"in its order)", got=f"{model_path} differs at joint {diff}")
+        bodies = [b for b, _ in info.bodies]
+    pushes = [v for n, v in opts if n == "--push"]
+    if len(pushes) > PUSH_MAX:
+        checks.refuse(HarnessError, None, "--push", f"given at most {PUSH_MAX} times", got=f"got {len(pushes)}")
+    if pushes and bodies is None:
+        from . import model as modelmod
+
+        bodies = [b for b, _ in modelmod.describe(modelmod.load(model_path)).bodies]
+    for value in pushes:
+        fields = value.split(":")
+        form = "BODY:FORCE:DX,DY,DZ:START:DURATION, e.g. thorax:150:1,0,0:2:0.2"
+        if len(fields) != 5 or len(fields[2].split(",")) != 3:
+            checks.refuse(HarnessError, None, "--push", form, value)
+        body, force, direction, start, length = fields
+        if body not in bodies:
+            checks.refuse(HarnessError, None, "--push", f"a body of the model ({', '.join(bodies)})", body)
+        _option_number(force, "--push (FORCE, N)", lo=0.0, hi=PUSH_FORCE_MAX_N)
+        comps = [_option_number(c, "--push (DX,DY,DZ)", lo=-1e6, hi=1e6) for c in direction.split(",")]
+        if not sum(c * c for c in comps) > 0:
+            checks.refuse(HarnessError, None, "--push (DX,DY,DZ)", "a non-zero direction", direction)
+        _option_number(start, "--push (START, s)", lo=0.0, hi=DURATION_MAX_S)
+        _option_number(length, "--push (DURATION, s)", lo=0.0, hi=DURATION_MAX_S, lo_open=True)
+    for name, value in opts:
+        if name in ("--modules", "--without"):
+            _option_modules(value, name, ctl.module_names)
+        elif name in ("--json", "--trajectory", "--screenshot"):
+            _option_path(value, name)
+        elif name == "--fps":
+            _option_int(value, name, 1, 10_000)
+        elif name == "--frames":
+            _option_int(value, name, 1, checks.INT32_MAX)
+        elif name == "--bench" and value is not None:
+            _option_int(value, name, 1, 1000)
+        elif name == "--size":
+            m = re.fullmatch(r"(\d{1,5})x(\d{1,5})", value)
+            if not m or not all(16 <= int(x) <= 8192 for x in m.groups()):
+                checks.refuse(HarnessError, None, name, "WIDTHxHEIGHT, each 16..8192, e.g. 1280x800", value)
+    for a, b, why in (("--view", "--realtime", "--view runs against the wall clock already"),
+                      ("--view", "--bench", "--bench times the headless loop"),
+                      ("--bench", "--realtime", "--bench runs as fast as possible")):
+        if a in given and b in given:
+            checks.refuse(HarnessError, None, b, f"left out with {a} ({why})", got="got both")
+    for name in ("--frames", "--screenshot"):
+        if name in given and "--view" not in given:
+            checks.refuse(HarnessError, None, name, "given with --view", got="got it without")
+    if "--screenshot" in given and "--frames" not in given:
+        checks.refuse(HarnessError, None, "--screenshot", "given with --frames N (the frame to save)", got="got it without")
+
+
+def check_output_folder(text: str, option: str) -> None:
+    """A folder to write frames into: an existing folder, or one whose nearest existing parent is writable."""
+    p = Path(text)
+    if not text or "\0" in text or (p.exists() and not p.is_dir()):
+        checks.refuse(HarnessError, None, option, "a folder (made if missing)", text)
+    q = p if p.exists() else next((a for a in p.absolute().parents if a.exists()), Path("/"))
+    if not q.is_dir() or not os.access(q, os.W_OK | os.X_OK):
+        checks.refuse(HarnessError, None, option, "a folder that can be written", text)
+
+
+def check_run(run_arg, args) -> None:
+    """check_options for RUN's controller: loads it (and its spec) without building anything."""
+    path = controller_path(run_arg)
+    ctl = ctlmod.load(path)
+    check_options(args, ctl, tasks(ctl, path))
+
+
 # --- rendering ---------------------------------------------------------------------------
 
-def _parse_size(size: str) -> tuple[int, int]:
+def parse_size(size: str) -> tuple[int, int]:
     try:
         w, h = (int(x) for x in size.lower().split("x"))
     except ValueError:
@@ -331,7 +516,7 @@ def _parse_size(size: str) -> tuple[int, int]:
 
 def record_frames(b: Build, out: Path, args: list, size: str = "640x480", fps: int | None = None) -> int:
     """Run the headless harness with a trajectory, then draw it into out/frame_NNNNN.png."""
-    w, h = _parse_size(size)
+    w, h = parse_size(size)
     args = list(args)
     if fps is not None:
         args += ["--fps", str(fps)]
@@ -405,6 +590,7 @@ def default_bench_controller() -> Path:
 def bench(run_arg=None, duration: float = 4.0, repeats: int = 15) -> dict:
     """Harness steps/s (controller in the loop) against plain mj_step on the same torques."""
     path = controller_path(run_arg) if run_arg else default_bench_controller()
+    checks.number(duration, HarnessError, None, "--duration", lo=0.0, hi=3600.0, lo_open=True)
     b = build(path, view=False)
     rep = run_json(b, ["--bench", repeats, "--duration", duration])
     return {"controller": str(path), "report": rep}
