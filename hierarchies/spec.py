@@ -36,6 +36,7 @@ what was expected (the CLI prints it and exits with status 2).
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 import re
 import tomllib
@@ -173,7 +174,11 @@ def _type_name(t) -> str:
 def key_part(name) -> str:
     """A table key as it appears in a key path: bare, or quoted and escaped (one line, short)."""
     name = str(name)
-    return name if _BARE_KEY.fullmatch(name) else checks.show(name, 40)
+    if _BARE_KEY.fullmatch(name):
+        return name
+    quoted = json.dumps(name)  # as TOML writes a quoted key: "a b", "line\nbreak"
+    return quoted if len(quoted) <= 40 else quoted[:36] + ' ..."'
+
 
 
 def _check_type(value, t, where, path):
