@@ -310,3 +310,74 @@ def test_cli_harness_runs(tmp_path):
     out = tmp_path / "r.json"
     assert cli.main(["harness", str(FIXTURE), "--duration", "0.5", "--quiet", "--json", str(out)]) == 0
     assert json.loads(out.read_text())["run"]["steps"] == 250
+
+
+# --- the options, checked in Python before anything is built -------------------------------
+
+BAD_OPTIONS = [
+    (["--duration", "inf"], "option --duration should be a finite number > 0"),
+    (["--duration", "nan"], "option --duration should be a finite number > 0"),
+    (["--duration", "0"], "option --duration should be a finite number > 0"),
+    (["--duration=1e9"], "option --duration should be a finite number > 0 and <= 86400"),
+    (["--physics-hz", "1000", "--duration", "80000"], "option --duration should be at most 50000000 physics steps"),
+    (["--duration", "1_0"], "option --duration should be a finite number"),
+    (["--physics-hz", "inf"], "option --physics-hz should be a finite number > 0"),
+    (["--physics-hz", "-500"], "option --physics-hz should be a finite number > 0"),
+    (["--control-hz", "70"], "option --control-hz should be a whole divisor of the physics rate 500 Hz"),
+    (["--physics-hz", "1000", "--control-hz", "300"], "option --control-hz should be a whole divisor of the physics rate 1000 Hz"),
+    (["--modules", "posing,flying"], "option --modules should be 'all' or comma-separated modules of the controller"),
+    (["--modules", "posing,,standing"], "option --modules should be 'all' or comma-separated modules"),
+    (["--modules", "posing,posing"], "option --modules[1] should be unique"),
+    (["--without", "tail"], "option --without should be 'all' or comma-separated modules"),
+    (["--push", "tail:100:1,0,0:1:0.1"], "option --push should be a body of the model (pelvis, thorax"),
+    (["--push", "thorax:100"], "option --push should be BODY:FORCE:DX,DY,DZ:START:DURATION"),
+    (["--push", "thorax:inf:1,0,0:1:0.1"], "option --push (FORCE, N) should be a finite number >= 0"),
+    (["--push", "thorax:100:nan,0,0:1:0.1"], "option --push (DX,DY,DZ) should be a finite number"),
+    (["--push", "thorax:100:0,0,0:1:0.1"], "option --push (DX,DY,DZ) should be a non-zero direction"),
+    (["--push", "thorax:100:1,0,0:-1:0.1"], "option --push (START, s) should be a finite number >= 0"),
+    (["--push", "thorax:100:1,0,0:1:0"], "option --push (DURATION, s) should be a finite number > 0"),
+    (["--push", "thorax:1:1,0,0:1:1"] * 33, "option --push should be given at most 32 times"),
+    (["--json", "/nonexistent-folder/r.json"], "option --json should be a file in a folder that exists and is writable"),
+    (["--json", "."], "option --json should be a file path (not a folder)"),
+    (["--trajectory", "/nonexistent-folder/t.npy"], "option --trajectory should be a file in a folder"),
+    (["--fps", "0"], "option --fps should be an integer in 1..10000"),
+    (["--fps", "2.5"], "option --fps should be an integer in 1..10000"),
+    (["--bench", "5000"], "option --bench should be an integer in 1..1000"),
+    (["--size", "10x10", "--view"], "option --size should be WIDTHxHEIGHT"),
+    (["--view", "--realtime"], "option --realtime should be left out with --view"),
+    (["--bench", "--realtime"], "option --realtime should be left out with --bench"),
+    (["--frames", "3"], "option --frames should be given with --view"),
+    (["--quiet=yes"], "option --quiet should be a flag without a value"),
+    (["--bogus"], "option '--bogus' should be one of the harness's options"),
+    (["stray"], "option 'stray' should be an option"),
+    (["--duration"], "option --duration should be followed by a value"),
+    (["--model", "/nonexistent.xml"], "option --model should be an MJCF file"),
+]
+
+
+@pytest.mark.parametrize("args,fragment", BAD_OPTIONS, ids=[" ".join(a)[:40] for a, _ in BAD_OPTIONS])
+def test_bad_options_refused_before_building(tmp_path, monkeypatch, capsys, args, fragment):
+    """`ontogeny harness RUN OPTIONS`: exit 2 and one line naming the option, before any build."""
+    def no_build(*a, **kw):
+        raise AssertionError("built the harness for options that should have been refused")
+
+    monkeypatch.setattr(harness, "build", no_build)
+    assert cli.main(["harness", str(FIXTURE), *args]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and fragment in err, err
+
+
+def test_model_with_other_joints_refused_before_building(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(harness, "build", lambda *a, **kw: pytest.fail("built"))
+    model = tmp_path / "renamed.xml"
+    model.write_text(DEFAULT_MODEL.read_text().replace('"knee_r_flexion"', '"knee_r_bend"'))
+    assert cli.main(["harness", str(FIXTURE), "--model", str(model)]) == 2
+    err = capsys.readouterr().err
+    assert "option --model should be a model whose actuated joints are the controller's" in err and str(model) in err
+
+
+def test_good_options_pass_the_checks(tmp_path):
+    harness.check_run(FIXTURE, ["--duration", "2.5", "--physics-hz=500", "--control-hz", "50", "--modules", "all",
+                                "--without", "standing", "--push", "thorax:150:1,0,0:2:0.2", "--json",
+                                str(tmp_path / "r.json"), "--bench", "3", "--quiet", "--stop-on-failure"])
+    harness.check_run(FIXTURE, ["--help", "--bogus"])  # --help: the harness prints its usage

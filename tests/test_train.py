@@ -337,3 +337,152 @@ def test_posing_trains_to_its_threshold(tmp_path):
     assert posing["generations"] < 60
     first = json.loads((tmp_path / "run" / "metrics.jsonl").read_text().splitlines()[0])
     assert first["best_fraction"] < 0.5  # it really learned: a new network is far from the pose
+
+
+# --- hostile run folders and command lines: refused in one line, nothing changed ------------
+
+def _killed_run(tiny_spec, run, monkeypatch, at_call=6):
+    """A run killed in the middle of its second module (a checkpoint with a current module)."""
+    calls = {"n": 0}
+    real = runtime.Simulator.evaluate
+
+    def dying(self, task, nets, *args, **kw):
+        if nets:
+            calls["n"] += 1
+            if calls["n"] == at_call:
+                raise KeyboardInterrupt
+        return real(self, task, nets, *args, **kw)
+
+    monkeypatch.setattr(runtime.Simulator, "evaluate", dying)
+    with pytest.raises(KeyboardInterrupt):
+        train.Trainer(tiny_spec, run, seed=3, threads=1, progress=False).run()
+    monkeypatch.setattr(runtime.Simulator, "evaluate", real)
+
+
+def _state(run):
+    import pickle
+
+    return pickle.loads((run / "checkpoint.pkl").read_bytes())
+
+
+class _Evil:
+    def __reduce__(self):
+        import os
+
+        return (os.system, ("echo pwned > /dev/null",))
+
+
+def _edit_state(fn):
+    def edit(run):
+        import pickle
+
+        st = _state(run)
+        res = fn(st)  # a new state, or None / anything else after an edit in place
+        st = res if isinstance(res, dict) and "format" in res else st
+        (run / "checkpoint.pkl").write_bytes(pickle.dumps(st))
+    return edit
+
+
+def _genome_weight_nan(st):
+    g = st["completed"]["posing"]["genome"]
+    next(iter(g.connections.values())).weight = float("nan")
+
+
+def _write(name, text):
+    def edit(run):
+        (run / name).write_text(text)
+    return edit
+
+
+BAD_RESUMES = [
+    (_write("checkpoint.pkl", "not a pickle"), "checkpoint.pkl", "corrupt checkpoint"),
+    (lambda run: (run / "checkpoint.pkl").write_bytes(__import__("pickle").dumps(_Evil())), "checkpoint.pkl",
+     "which no checkpoint holds"),
+    (_edit_state(lambda st: {**st, "version": 99}), "checkpoint.pkl", "key 'version' should be 1"),
+    (_edit_state(lambda st: {**st, "seed": 2**40}), "checkpoint.pkl", "key 'seed'"),
+    (_edit_state(lambda st: {**st, "rng": (3, (1, 2), None)}), "checkpoint.pkl", "key 'rng'"),
+    (_edit_state(lambda st: {**st, "metrics_lines": 10**6}), "checkpoint.pkl", "key 'metrics_lines'"),
+    (_edit_state(lambda st: {**st, "overrides": {"population": 1, "max_generations": None}}), "checkpoint.pkl",
+     "key 'overrides.population'"),
+    (_edit_state(lambda st: st["current"].update(module="flying")), "checkpoint.pkl", "key 'current.module'"),
+    (_edit_state(lambda st: st["current"].update(generation=-1)), "checkpoint.pkl", "key 'current.generation'"),
+    (_edit_state(lambda st: st["current"].update(population={})), "checkpoint.pkl", "key 'current.population'"),
+    (_edit_state(lambda st: st["current"].pop("tracker")), "checkpoint.pkl", "key 'current'"),
+    (_edit_state(lambda st: {**st, "completed": {"flying": st["completed"]["posing"]}}), "checkpoint.pkl",
+     "key 'completed.flying'"),
+    (_edit_state(_genome_weight_nan), "checkpoint.pkl", "key 'completed.posing.genome.connections"),
+    (_write("run.json", "{ half"), "run.json", "not valid JSON"),
+    (_write("run.json", '{"command": 5}'), "run.json", "key 'command'"),
+    (_write("metrics.jsonl", "garbage\n{}\n"), "metrics.jsonl", "line 1"),
+    (lambda run: (run / "metrics.jsonl").unlink(), "metrics.jsonl", "missing"),
+    (_write("spec.toml", "name = 'tiny'\n"), "spec.toml", "key 'module' is missing"),
+]
+
+
+@pytest.mark.parametrize("edit,file,fragment", BAD_RESUMES, ids=[f"{c[1]}-{c[2]}" for c in BAD_RESUMES])
+def test_resume_refuses_a_damaged_run_folder(tiny_spec, tmp_path, monkeypatch, capsys, edit, file, fragment):
+    from ontogeny import cli
+
+    run = tmp_path / "run"
+    _killed_run(tiny_spec, run, monkeypatch)
+    edit(run)
+    before = {p.name: p.read_bytes() for p in run.iterdir()}
+    assert cli.main(["train", "--resume", "--out", str(run), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(run / file) in err and fragment in err, err
+    assert {p.name: p.read_bytes() for p in run.iterdir()} == before  # nothing changed
+
+
+def test_a_killed_run_resumes_after_the_checks(tiny_spec, tmp_path, monkeypatch):
+    run = tmp_path / "run"
+    _killed_run(tiny_spec, run, monkeypatch)
+    (run / "metrics.jsonl").write_text((run / "metrics.jsonl").read_text() + '{"module": "stand')  # cut by the kill
+    ctl = train.Trainer(None, run, threads=1, progress=False).run(resume=True)
+    assert ctl.module_names == ["posing", "standing"]
+    whole = train.Trainer(tiny_spec, tmp_path / "whole", seed=3, threads=1, progress=False).run()
+    assert ctl.hash == whole.hash
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["--seed", str(2**31)], "option --seed should be an integer in -2147483648..2147483647"),
+    (["--threads", "-1"], "option --threads should be an integer in 0..1024"),
+    (["--population", "1"], "option --population should be an integer in 2..100000"),
+    (["--population", str(2**40)], "option --population should be an integer in 2..100000"),
+    (["--max-generations", str(2**31)], "option --max-generations should be an integer in 1..1000000"),
+    (["--only", "flying"], "option --only[0] should be a module of"),
+    (["--only", "bad name"], "option --only[0] should be a module name"),
+])
+def test_training_options_refused_before_anything_is_written(tiny_spec, tmp_path, capsys, args, fragment):
+    from ontogeny import cli
+
+    out = tmp_path / "run"
+    assert cli.main(["train", str(tiny_spec), "--out", str(out), "--quiet", *args]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and fragment in err, err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o077, 0o002])
+def test_run_folder_modes_follow_the_umask(tiny_spec, tmp_path, umask):
+    import os
+    import stat
+
+    old = os.umask(umask)
+    try:
+        run = tmp_path / "deep" / "run"
+        train.Trainer(tiny_spec, run, seed=1, threads=1, population=4, max_generations=1, progress=False).run()
+    finally:
+        os.umask(old)
+    for p in [run.parent, run, *run.iterdir()]:
+        want = (0o777 if p.is_dir() else 0o666) & ~umask
+        assert stat.S_IMODE(p.stat().st_mode) == want, (p, oct(p.stat().st_mode))
+    assert sorted(p.name for p in run.parent.iterdir()) == ["run"]  # no staging folder left
+
+
+def test_force_replaces_a_run_all_or_nothing(tiny_spec, tmp_path):
+    run = tmp_path / "run"
+    train.Trainer(tiny_spec, run, seed=1, threads=1, population=4, max_generations=1, progress=False).run()
+    first = json.loads((run / "run.json").read_text())
+    train.Trainer(tiny_spec, run, seed=2, threads=1, population=4, max_generations=1, progress=False).run(force=True)
+    assert json.loads((run / "run.json").read_text())["seed"] == 2 and first["seed"] == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run", "tiny.toml"]
