@@ -276,7 +276,9 @@ class ThesisReproduction(neat.DefaultReproduction):
             s.adjusted_fitness = af
 
         sizes = [len(s.members) for s in all_species]
-        minimum = max(1, p.elitism)
+        # each species keeps its elite, but never more than the population can hold for all species
+        # (neat-python refuses a population smaller than species x minimum)
+        minimum = max(1, min(p.elitism, pop_size // max(1, len(all_species))))
         spawn = self.compute_spawn([s.adjusted_fitness for s in all_species], sizes, pop_size, minimum)
         spawn = self._adjust_spawn_exact(spawn, pop_size, minimum)
 

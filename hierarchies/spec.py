@@ -297,7 +297,7 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
     if not any(w > 0 for w in tables["weights"].values()):
         bad("weights", "should have at least one positive weight")
     for k, rule in enumerate(v("fail")):
-        if rule not in FAIL_BITS:
+        if not isinstance(rule, str) or rule not in FAIL_BITS:
             checks.refuse(SpecError, path, f"{at('fail')}[{k}]", f"a failure rule ({', '.join(FAIL_BITS)})", rule)
     checks.unique(v("fail"), SpecError, path, at("fail"))
 

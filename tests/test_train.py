@@ -486,3 +486,26 @@ def test_force_replaces_a_run_all_or_nothing(tiny_spec, tmp_path):
     train.Trainer(tiny_spec, run, seed=2, threads=1, population=4, max_generations=1, progress=False).run(force=True)
     assert json.loads((run / "run.json").read_text())["seed"] == 2 and first["seed"] == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run", "tiny.toml"]
+
+
+@pytest.mark.parametrize("end", [0, 1], ids=["lower-bounds", "upper-bounds"])
+def test_every_neat_parameter_at_its_range_edge_trains(tmp_path, end):
+    """What the spec accepts, the trainer runs: every NEAT parameter at the low (or high) end of
+    its range at once, through evaluation and three reproductions (elitism 100000 with a
+    population of 6 once made neat-python refuse the spawn sizes)."""
+    import tomllib
+
+    from toml_writer import dumps
+    from ontogeny.neat_thesis import PARAM_RANGES
+    from ontogeny.paths import SPECS_DIR
+
+    doc = tomllib.loads((SPECS_DIR / "standing.toml").read_text())
+    neat = {k: v[end] for k, v in PARAM_RANGES.items() if v is not None}
+    neat["normalize"] = bool(end)
+    for m in doc["module"]:
+        m.update(neat=neat, duration_s=0.2)
+    doc["defaults"]["population"] = specmod.INTEGERS["population"][end]
+    path = tmp_path / "edges.toml"
+    path.write_text(dumps(doc))
+    ctl = train.Trainer(path, tmp_path / "run", threads=1, population=6, max_generations=4, progress=False).run()
+    assert [(m["name"], m["generations"]) for m in ctl.modules] == [("posing", 4), ("standing", 4)]
