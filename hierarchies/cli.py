@@ -78,7 +78,7 @@ def _render(args: argparse.Namespace) -> int:
         raise CliError(f"--fps: {exc}") from None
     harness.check_output_folder(str(out), "--out")
     harness.parse_size(size)
-    harness.check_run(args.run, options)
+    harness.check_run(args.run, [*options, "--fps", str(fps)])
     b = harness.build(args.run, view=False)
     return harness.record_frames(b, Path(out), options, size=size, fps=fps)
 

@@ -12,6 +12,11 @@ The run folder:
     checkpoint.pkl   the whole evolutionary state, written atomically every generation
     controller.json  at the end: the merged network and the per-module results
 
+Nothing is written before everything is checked: the spec (ontogeny.spec's validation pass),
+the command's options, and what training builds from them (the C runtime's character and each
+module's task, NEAT configs); a new run folder then appears at once (staged beside --out and
+renamed), and --resume checks checkpoint.pkl, run.json and metrics.jsonl against the spec first.
+
 A killed run continues with --resume and reaches the same controller as an uninterrupted
 run with the same seed: all randomness comes from the `random` module, whose state is in
 the checkpoint, and the checkpoint stores counters as integers (neat-python's own
@@ -21,7 +26,6 @@ checkpointing re-seeds the RNG and advances the id counters when it pickles the 
 from __future__ import annotations
 
 import json
-import math
 import os
 import pickle
 import random
@@ -167,7 +171,7 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
             checks.refuse(err, path, key, f"a module of the spec ({', '.join(names)})", name)
         missing = [d for d in spec.module(name).builds_on if d not in completed]
         if missing:
-            checks.refuse(err, path, key, f"a module whose dependencies are done", got=f"{missing[0]!r} is not")
+            checks.refuse(err, path, key, "a module whose dependencies are done", got=f"{missing[0]!r} is not")
         _check_keys(c, COMPLETED_KEYS, path, key)
         _check_genome(c["genome"], ndof, path, f"{key}.genome")
         for k in ("generations", "evaluations", "best_generation", "population"):
