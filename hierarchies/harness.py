@@ -409,17 +409,17 @@ def check_options(args, ctl: ctlmod.Controller, t: Tasks) -> None:
         return
     opts = split_options(args)
     given = {name for name, _ in opts}
+    # as the harness parses them: each given value checked, the last one counts
+    value_of = {"--physics-hz": ctl.physics_hz, "--control-hz": ctl.control_hz, "--duration": 10.0}
+    for name, value in opts:
+        if name in value_of:
+            hi = DURATION_MAX_S if name == "--duration" else RATE_MAX_HZ
+            value_of[name] = _option_number(value, name, lo=0.0, hi=hi, lo_open=True)
+    physics_hz, control_hz, duration = value_of["--physics-hz"], value_of["--control-hz"], value_of["--duration"]
     last = {name: value for name, value in opts}
-    physics_hz = _option_number(last["--physics-hz"], "--physics-hz", lo=0.0, hi=RATE_MAX_HZ, lo_open=True) \
-        if "--physics-hz" in last else ctl.physics_hz
-    control_hz = _option_number(last["--control-hz"], "--control-hz", lo=0.0, hi=RATE_MAX_HZ, lo_open=True) \
-        if "--control-hz" in last else ctl.control_hz
     ratio = physics_hz / control_hz
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
         checks.refuse(HarnessError, None, "--control-hz", f"a whole divisor of the physics rate {physics_hz:g} Hz", control_hz)
-    duration = 10.0
-    if "--duration" in last:
-        duration = _option_number(last["--duration"], "--duration", lo=0.0, hi=DURATION_MAX_S, lo_open=True)
     if duration * physics_hz > STEPS_MAX:
         checks.refuse(HarnessError, None, "--duration", f"at most {STEPS_MAX} physics steps at {physics_hz:g} Hz "
                       f"({STEPS_MAX / physics_hz:g} s; the harness keeps every step's timings)", duration)
