@@ -11,8 +11,8 @@ one of two things must happen:
   task check, every module's NEAT config and initial links) passes, one short batch of
   episodes per module through the C runtime gives finite fitness within the maximum, and for
   a sample of the examples a real `Trainer` run (population 2, 2 generations: evaluation and
-  reproduction) writes a controller.json that controller.load reads back and the harness can
-  make its tasks from.
+  reproduction) writes a controller.json that controller.load reads back, the harness can
+  make its tasks from and the generator turns into C with one macro per module.
 
 Deterministic (derandomize=True, no example database): the same examples on every run.
 """
@@ -34,6 +34,7 @@ from hypothesis import strategies as st
 
 from toml_writer import dumps
 from ontogeny import controller, harness, network, spec, train
+from ontogeny.generator import codegen
 from ontogeny.neat_thesis import PARAM_RANGES, THESIS_PARAMS
 from ontogeny.paths import SPECS_DIR
 from ontogeny.runtime import FAIL_BITS, OBJECTIVES
@@ -177,6 +178,8 @@ def usable(hier: spec.HierarchySpec, path: Path, full_run: bool, tmp: Path) -> s
     assert again.hash == ctl.hash and again.module_names == [m.name for m in hier.modules]
     tasks = harness.tasks(again, tmp / "run" / "controller.json")
     assert "harness_task" in harness.config_source(again, tasks)
+    header = codegen.render(again, prefix="ctl", real="double", source_name="controller.json")["ctl.h"]
+    assert all(f"CTL_MODULE_{m.name.upper()} " in header for m in hier.modules)
     return "accepted and trained"
 
 
