@@ -143,6 +143,7 @@ def _check_keys(doc, keys: set, path, key: str) -> None:
 def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metrics_lines: int) -> None:
     """Every key of a checkpoint against the run's spec: types, ranges, module names, genomes."""
     from neat.innovation import InnovationTracker
+    from neat.species import Species
 
     from .neat_thesis import ThesisSpeciesSet
 
@@ -200,8 +201,26 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
     for gid, g in pop.items():
         checks.integer(gid, err, path, "current.population (genome id)", lo=0)
         _check_genome(g, ndof, path, f"current.population[{gid}]")
-    if not isinstance(cur["species"], ThesisSpeciesSet) or not isinstance(getattr(cur["species"], "species", None), dict):
-        checks.refuse(err, path, "current.species", "a ThesisSpeciesSet", got=f"got {type(cur['species']).__name__}")
+    # the counters go on from here: no new node or genome may reuse an id the population holds
+    module = spec.module(name)
+    first_node = NODE_ID_STRIDE * (module.index + 1)
+    highest = max((k for g in pop.values() for k in g.nodes), default=0)
+    checks.integer(cur["node_next"], err, path, "current.node_next", lo=max(first_node, highest + 1))
+    checks.integer(cur["genome_next"], err, path, "current.genome_next", lo=max(pop) + 1)
+    species = cur["species"]
+    if not isinstance(species, ThesisSpeciesSet) or not isinstance(getattr(species, "species", None), dict) \
+            or not isinstance(getattr(species, "genome_to_species", None), dict):
+        checks.refuse(err, path, "current.species", "a ThesisSpeciesSet", got=f"got {type(species).__name__}")
+    members = set()
+    for sid, s in species.species.items():
+        if not isinstance(s, Species) or not isinstance(getattr(s, "members", None), dict) \
+                or not set(s.members) <= set(pop) or any(pop[g] is not s.members[g] for g in s.members):
+            checks.refuse(err, path, f"current.species.species[{checks.show(sid)}]", "a species of genomes in current.population",
+                          got=f"got {type(s).__name__}")
+        members |= set(s.members)
+    if members != set(pop) or set(species.genome_to_species) != set(pop):
+        checks.refuse(err, path, "current.species", "the species of exactly the genomes in current.population",
+                      got=f"{len(members)} genomes in species, {len(pop)} in the population")
     if not isinstance(cur["tracker"], InnovationTracker):
         checks.refuse(err, path, "current.tracker", "an InnovationTracker", got=f"got {type(cur['tracker']).__name__}")
     best = cur["best"]
@@ -364,7 +383,9 @@ class Trainer:
                 if given.sha256 != self.spec.sha256:
                     raise TrainError(f"{out}: the run was trained from another spec than {given.path}; resume without SPEC or use a new folder")
             if state.get("spec_sha256") != self.spec.sha256:
-                raise TrainError(f"{out}/spec.toml: does not match the checkpoint (edited after the run started)")
+                checks.refuse(TrainError, out / "checkpoint.pkl", "spec_sha256", f"the SHA-256 of {out / 'spec.toml'} "
+                              "(spec.toml was edited after the run started, or the checkpoint is another run's)",
+                              state.get("spec_sha256"))
             before = read_run_json(out / "run.json")
             lines = read_metrics(out / "metrics.jsonl", self.spec)
             check_checkpoint(state, out / "checkpoint.pkl", self.spec, lines)

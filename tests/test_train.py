@@ -408,6 +408,7 @@ BAD_RESUMES = [
     (_edit_state(lambda st: st["current"].update(generation=-1)), "checkpoint.pkl", "key 'current.generation'"),
     (_edit_state(lambda st: st["current"].update(population={})), "checkpoint.pkl", "key 'current.population'"),
     (_edit_state(lambda st: st["current"].pop("tracker")), "checkpoint.pkl", "key 'current'"),
+    (_edit_state(lambda st: st["current"]["population"].popitem()), "checkpoint.pkl", "key 'current.species"),
     (_edit_state(lambda st: {**st, "completed": {"flying": st["completed"]["posing"]}}), "checkpoint.pkl",
      "key 'completed.flying'"),
     (_edit_state(_genome_weight_nan), "checkpoint.pkl", "key 'completed.posing.genome.connections"),
