@@ -309,7 +309,7 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
         checks.refuse(SpecError, path, at("control_hz"), f"a whole divisor of physics_hz {physics_hz:g}", v("control_hz"))
     if round(numbers["duration_s"] * physics_hz) < 1:
-        checks.refuse(SpecError, path, at("duration_s"), f"at least one physics step (>= {0.5 / physics_hz:g} s)", v("duration_s"))
+        checks.refuse(SpecError, path, at("duration_s"), f"at least one physics step (> {0.5 / physics_hz:g} s)", v("duration_s"))
 
     offset = v("reach_offset")
     if len(offset) != 3:

@@ -365,6 +365,9 @@ class Trainer:
                 config, input_keys = module_config(m, pop)
             except Exception as exc:  # noqa: BLE001 - neat-python's own config checks
                 raise specmod.SpecError(f"{spec.path}: key '{m.where}.neat': neat-python refuses the config: {checks.show(str(exc), 200)}") from None
+            if config.genome_config.num_outputs != len(outputs):
+                raise specmod.SpecError(f"{spec.path}: key 'model' should name a model with {config.genome_config.num_outputs} "
+                                        f"actuated hinges (the networks' outputs), {spec.model} has {len(outputs)}")
             want = m.initial_outputs or outputs
             self.task_structs[m.name] = ts
             self.links[m.name] = ([(input_keys[i], outputs.index(o)) for i in m.initial_inputs for o in want],

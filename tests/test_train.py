@@ -510,3 +510,17 @@ def test_every_neat_parameter_at_its_range_edge_trains(tmp_path, end):
     path.write_text(dumps(doc))
     ctl = train.Trainer(path, tmp_path / "run", threads=1, population=6, max_generations=4, progress=False).run()
     assert [(m["name"], m["generations"]) for m in ctl.modules] == [("posing", 4), ("standing", 4)]
+
+
+def test_a_model_with_other_dof_than_the_networks_is_refused_before_training(tmp_path, capsys):
+    from ontogeny import cli
+    from ontogeny.paths import DEFAULT_MODEL, SPECS_DIR
+
+    (tmp_path / "h26.xml").write_text("".join(line for line in DEFAULT_MODEL.read_text().splitlines(keepends=True)
+                                              if 'motor name="wrist_l_deviation"' not in line))
+    bad = tmp_path / "s.toml"
+    bad.write_text('model = "h26.xml"\n' + (SPECS_DIR / "standing.toml").read_text())
+    assert cli.main(["train", str(bad), "--out", str(tmp_path / "run"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert f"{bad}: key 'model' should name a model with 27 actuated hinges" in err and "has 26" in err
+    assert not (tmp_path / "run").exists()
