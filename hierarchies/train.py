@@ -109,8 +109,6 @@ BEST_KEYS = {"genome", "fitness", "fraction", "generation", "reason", "frames"}
 
 def _check_genome(g, ndof: int, path, key: str) -> None:
     """A module genome the merge can use: output nodes 0..ndof-1, links between known nodes, finite weights."""
-    from .neat_thesis import ThesisGenome
-
     err = TrainError
     if not isinstance(g, ThesisGenome) or not isinstance(getattr(g, "nodes", None), dict) \
             or not isinstance(getattr(g, "connections", None), dict):
@@ -144,8 +142,6 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
     """Every key of a checkpoint against the run's spec: types, ranges, module names, genomes."""
     from neat.innovation import InnovationTracker
     from neat.species import Species
-
-    from .neat_thesis import ThesisSpeciesSet
 
     err, ndof = TrainError, len(spec.dof_names)
     _check_keys(state, CHECKPOINT_KEYS, path, "(top level)")
