@@ -488,7 +488,8 @@ def from_dict(doc: dict, path: Path, text: str = "") -> HierarchySpec:
         ready = [m for m in pending if set(m.builds_on) <= done]
         if not ready:
             cycle = ", ".join(m.name for m in pending)
-            raise SpecError(f"{path}: key 'module[].builds_on': the modules {cycle} depend on each other in a cycle")
+            raise SpecError(f"{path}: key '{pending[0].where}.builds_on' should not close a cycle; the modules {cycle} "
+                            "depend on each other")
         m = ready[0]
         ordered.append(m)
         done.add(m.name)
