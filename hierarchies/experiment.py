@@ -13,7 +13,7 @@ import json
 import math
 from pathlib import Path
 
-from . import report, spec as specmod, train
+from . import checks, report, spec as specmod, train
 
 
 def _train(spec_name: str, out: Path, seed: int, threads: int, max_generations=None, progress=True):
@@ -30,6 +30,7 @@ def _train(spec_name: str, out: Path, seed: int, threads: int, max_generations=N
 
 
 BASELINES = ("standing-baseline", "reaching-baseline")
+MULTIPLE_MAX = 1000.0  # a baseline's budget stays within the spec's generation range
 
 
 def baseline_cap(baseline: str, hierarchy_run: dict, multiple: float) -> int:
@@ -39,7 +40,7 @@ def baseline_cap(baseline: str, hierarchy_run: dict, multiple: float) -> int:
     evals = report.evaluations_stood_for(hierarchy_run["modules"], module.name)
     if evals is None:
         raise ValueError(f"experiment: {baseline}'s module {module.name!r} is not in the hierarchy")
-    return max(1, math.ceil(multiple * evals / module.population))
+    return min(specmod.INTEGERS["max_generations"][1], max(1, math.ceil(multiple * evals / module.population)))
 
 
 def run(seeds, out: Path, threads: int = 0, multiple: float = 3.0, progress: bool = True,
@@ -50,6 +51,12 @@ def run(seeds, out: Path, threads: int = 0, multiple: float = 3.0, progress: boo
     unknown = [b for b in baselines if b not in BASELINES]
     if unknown:
         raise ValueError(f"experiment: unknown baseline {unknown[0]!r}; expected one of {', '.join(BASELINES)}")
+    # every number checked before the first run trains (a bad second seed used to fail hours in)
+    for k, seed in enumerate(seeds):
+        checks.integer(seed, ValueError, None, f"--seeds[{k}]")
+    checks.unique(list(seeds), ValueError, None, "--seeds")
+    train.check_options(seeds[0] if seeds else 1, threads, None, None, None)
+    checks.number(multiple, ValueError, None, "--multiple", lo=0.0, hi=MULTIPLE_MAX, lo_open=True)
     out = Path(out)
     runs = []
     for seed in seeds:

@@ -53,3 +53,19 @@ def test_cli_refuses_bad_multiple(bad, capsys):
         cli.main(["experiment", "--multiple", bad, "--out", "unused"])
     assert exc.value.code == 2
     assert "--multiple" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["--seeds", "1", str(2**31)], "option --seeds[1] should be an integer in -2147483648..2147483647"),
+    (["--seeds", "1", "1"], "option --seeds[1] should be unique"),
+    (["--threads", "-3"], "option --threads should be an integer in 0..1024"),
+    (["--multiple", "1e300"], "option --multiple should be a finite number > 0 and <= 1000"),
+])
+def test_experiment_checks_its_numbers_before_training(monkeypatch, tmp_path, capsys, args, fragment):
+    from ontogeny import cli, train
+
+    monkeypatch.setattr(train.Trainer, "run", lambda *a, **kw: pytest.fail("trained before refusing"))
+    assert cli.main(["experiment", "--out", str(tmp_path / "x"), "--quiet", *args]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and fragment in err, err
+    assert not (tmp_path / "x").exists()
