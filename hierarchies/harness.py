@@ -41,7 +41,7 @@ from .paths import DEFAULT_MODEL, MODELS_DIR, REPO_DIR, build_dir
 HARNESS_DIR = REPO_DIR / "sim_harness"
 RUNTIME_DIR = REPO_DIR / "runtime_c"
 SOURCES = ("harness.c",)
-RUNTIME_SOURCES = ("ont_character.c", "ont_episode.c", "ont_control.c")
+RUNTIME_SOURCES = ("ont_character.c", "ont_episode.c", "ont_control.c", "ont_sense.c")
 PREFIX = "ctl"
 FALL_RULES = ("com_low", "foot_high", "feet_apart")  # the standing rules that mean falling
 SHIPPED = {name: REPO_DIR / "hierarchies" / "trained" / name / "controller.json" for name in ("standing", "reaching")}

@@ -10,37 +10,26 @@ static int find(const mjModel* m, int type, const char* name, const char* what, 
   return id;
 }
 
-/* Unit forward and left vectors of the pelvis heading (its x axis projected on the floor). */
-static void heading(const mjData* d, int body, double fwd[2], double left[2]) {
-  const mjtNum* R = d->xmat + 9 * body;
-  double fx = R[0], fy = R[3];
-  double n = sqrt(fx * fx + fy * fy);
-  if (n < 1e-9) {
-    fx = 1.0, fy = 0.0, n = 1.0;
+/* The body's world-frame points (ont_sense) from d: positions and, for com_vel, mj_subtreeVel's
+ * velocities (as computed; call mj_subtreeVel first where the velocity is used). */
+void ont_character_body(const ont_character* c, const mjData* d, ont_body* b) {
+  int k;
+  for (k = 0; k < 3; k++) {
+    b->com[k] = d->subtree_com[3 * c->root_body + k];
+    b->com_vel[k] = d->subtree_linvel[3 * c->root_body + k];
+    b->pelvis_pos[k] = d->xpos[3 * c->root_body + k];
+    b->pelvis_x[k] = d->xmat[9 * c->root_body + 3 * k];
+    b->sole_r[k] = d->site_xpos[3 * c->foot_site[0] + k];
+    b->sole_l[k] = d->site_xpos[3 * c->foot_site[1] + k];
+    b->hand_r[k] = d->site_xpos[3 * c->hand_site + k];
   }
-  fwd[0] = fx / n, fwd[1] = fy / n;
-  left[0] = -fwd[1], left[1] = fwd[0];
 }
 
-static void to_heading(const mjData* d, int body, const double* world, double out[3]) {
+/* The right hand in the heading frame, relative to the pelvis. */
+static void hand_in_heading(const ont_body* b, double out[3]) {
   double fwd[2], left[2];
-  heading(d, body, fwd, left);
-  const mjtNum* p = d->xpos + 3 * body;
-  double dx = world[0] - p[0], dy = world[1] - p[1];
-  out[0] = dx * fwd[0] + dy * fwd[1];
-  out[1] = dx * left[0] + dy * left[1];
-  out[2] = world[2] - p[2];
-}
-
-/* COM minus the midpoint of the soles, in the ground plane, along the heading (fwd, left). */
-static void com_offset(const ont_character* c, const mjData* d, const double fwd[2], const double left[2],
-                       double out[2]) {
-  const mjtNum* com = d->subtree_com + 3 * c->root_body;
-  const mjtNum* r = d->site_xpos + 3 * c->foot_site[0];
-  const mjtNum* l = d->site_xpos + 3 * c->foot_site[1];
-  double dx = com[0] - 0.5 * (r[0] + l[0]), dy = com[1] - 0.5 * (r[1] + l[1]);
-  out[0] = dx * fwd[0] + dy * fwd[1];
-  out[1] = dx * left[0] + dy * left[1];
+  ont_sense_heading(b->pelvis_x, fwd, left);
+  ont_sense_to_heading(b->pelvis_pos, fwd, left, b->hand_r, out);
 }
 
 int ont_character_init(ont_character* c, const mjModel* m, char* error, int error_sz) {
@@ -84,41 +73,35 @@ int ont_character_init(ont_character* c, const mjModel* m, char* error, int erro
   double sole_l = d->site_xpos[3 * c->foot_site[1] + 2];
   if (sole_l < sole) sole = sole_l;
   c->standing_com_height = d->subtree_com[3 * c->root_body + 2] - sole;
-  to_heading(d, c->root_body, d->site_xpos + 3 * c->hand_site, c->rest_hand);
+  ont_body b;
+  ont_character_body(c, d, &b);
+  hand_in_heading(&b, c->rest_hand);
   mj_deleteData(d);
   return 0;
 }
 
 void ont_character_measure(const ont_character* c, const mjModel* m, mjData* d, ont_frame* f) {
   for (int a = 0; a < c->ndof; a++) f->theta[a] = d->qpos[c->qpos[a]];
-  const mjtNum* com = d->subtree_com + 3 * c->root_body;
-  const mjtNum* r = d->site_xpos + 3 * c->foot_site[0];
-  const mjtNum* l = d->site_xpos + 3 * c->foot_site[1];
+  ont_body b;
+  ont_character_body(c, d, &b);
   double fwd[2], left[2];
-  heading(d, c->root_body, fwd, left);
-  com_offset(c, d, fwd, left, f->com_offset);
-  f->com_height_error = com[2] - c->standing_com_height;
-  f->foot_height[0] = r[2];
-  f->foot_height[1] = l[2];
-  f->feet_apart = sqrt((r[0] - l[0]) * (r[0] - l[0]) + (r[1] - l[1]) * (r[1] - l[1]));
-  to_heading(d, c->root_body, d->site_xpos + 3 * c->hand_site, f->hand);
+  ont_sense_heading(b.pelvis_x, fwd, left);
+  ont_sense_com_offset(b.com, b.sole_r, b.sole_l, fwd, left, f->com_offset);
+  f->com_height_error = b.com[2] - c->standing_com_height;
+  f->foot_height[0] = b.sole_r[2];
+  f->foot_height[1] = b.sole_l[2];
+  f->feet_apart = ont_sense_feet_apart(b.sole_r, b.sole_l);
+  hand_in_heading(&b, f->hand);
   mjtNum dist = mj_geomDistance(m, d, c->humerus_geom, c->thorax_geom, 0.05, NULL);
   f->arm_penetration = dist < 0 ? -dist : 0.0;
 }
 
+const double ont_sense_scale[5] = {ONT_SCALE_COM, ONT_SCALE_COM, ONT_SCALE_VEL, ONT_SCALE_VEL, ONT_SCALE_COM};
+
 void ont_character_inputs(const ont_character* c, const mjModel* m, mjData* d, double reach,
                           double in[ONT_NINPUT]) {
   mj_subtreeVel(m, d);
-  const mjtNum* com = d->subtree_com + 3 * c->root_body;
-  const mjtNum* vel = d->subtree_linvel + 3 * c->root_body;
-  double fwd[2], left[2], off[2];
-  heading(d, c->root_body, fwd, left);
-  com_offset(c, d, fwd, left, off);
-  in[ONT_IN_COM_FORWARD] = off[0] / ONT_SCALE_COM;
-  in[ONT_IN_COM_LEFT] = off[1] / ONT_SCALE_COM;
-  in[ONT_IN_VEL_FORWARD] = (vel[0] * fwd[0] + vel[1] * fwd[1]) / ONT_SCALE_VEL;
-  in[ONT_IN_VEL_LEFT] = (vel[0] * left[0] + vel[1] * left[1]) / ONT_SCALE_VEL;
-  in[ONT_IN_COM_HEIGHT] = (com[2] - c->standing_com_height) / ONT_SCALE_COM;
-  in[ONT_IN_REACH] = reach;
-  in[ONT_IN_BIAS] = 1.0;
+  ont_body b;
+  ont_character_body(c, d, &b);
+  ont_sense_inputs(&b, c->standing_com_height, ont_sense_scale, reach, in);
 }

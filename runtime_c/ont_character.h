@@ -11,6 +11,7 @@
 #include <mujoco/mujoco.h>
 
 #include "ont_control.h"
+#include "ont_sense.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -52,7 +53,14 @@ int ont_character_init(ont_character* c, const mjModel* m, char* error, int erro
 /* Measure a frame. d must have positions computed (mj_step1 or mj_forward). */
 void ont_character_measure(const ont_character* c, const mjModel* m, mjData* d, ont_frame* f);
 
-/* Fill the input vector. d must have positions and velocities computed; calls mj_subtreeVel. */
+/* The world-frame points ont_sense works on (subtree_com and subtree_linvel of the pelvis, its
+ * xpos and x axis, sites foot_r, foot_l, hand_r), copied from d as they are. */
+void ont_character_body(const ont_character* c, const mjData* d, ont_body* b);
+
+/* Scales of the five balance inputs, in input order (ONT_SCALE_COM, ONT_SCALE_VEL). */
+extern const double ont_sense_scale[5];
+
+/* Fill the input vector (ont_sense_inputs). d must have positions and velocities computed; calls mj_subtreeVel. */
 void ont_character_inputs(const ont_character* c, const mjModel* m, mjData* d, double reach,
                           double in[ONT_NINPUT]);
 

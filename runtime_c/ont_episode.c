@@ -4,15 +4,9 @@
 #include <stdio.h>
 #include <string.h>
 
-static double dist3(const double a[3], const double b[3]) {
-  double x = a[0] - b[0], y = a[1] - b[1], z = a[2] - b[2];
-  return sqrt(x * x + y * y + z * z);
-}
+#define dist3 ont_sense_dist3
 
-static void set_goal(ont_objectives* o) {
-  for (int k = 0; k < 3; k++)
-    o->goal[k] = o->rest_hand[k] + (o->state ? o->task->reach_offset[k] : 0.0);
-}
+static void set_goal(ont_objectives* o) { ont_reach_goal(o->state, o->rest_hand, o->task->reach_offset, o->goal); }
 
 void ont_objectives_reset(ont_objectives* o, const ont_task* task, const double rest_hand[3]) {
   memset(o, 0, sizeof(*o));
@@ -60,15 +54,11 @@ int ont_objectives_frame(ont_objectives* o, const ont_frame* f) {
     if (f->foot_height[s] > r->max_foot_height) r->max_foot_height = f->foot_height[s];
   if (f->feet_apart > r->max_feet_apart) r->max_feet_apart = f->feet_apart;
 
-  if (t->reach) { /* the state machine: toggle once a goal is held for long enough */
-    o->state_frames++;
-    if (o->state_frames >= t->reach_hold_frames && dist3(f->hand, o->goal) <= t->reach_tol) {
-      if (o->state) r->reaches++;
-      else if (r->reaches > 0) r->returns++;
-      o->state = !o->state;
-      o->state_frames = 0;
-      set_goal(o);
-    }
+  if (t->reach) { /* the state machine (ont_sense): toggle once a goal is held for long enough */
+    int reached = ont_reach_frame(&o->state, &o->state_frames, o->goal, o->rest_hand, t->reach_offset,
+                                  t->reach_tol, t->reach_hold_frames, f->hand);
+    if (reached == 1) r->reaches++;
+    else if (reached == 2 && r->reaches > 0) r->returns++;
   }
 
   if ((t->fail & ONT_FAIL_POSE) && o->rest_sum > t->pose_limit) return ONT_END_POSE;

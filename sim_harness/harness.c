@@ -205,15 +205,11 @@ void hs_toggle_reach(hs_sim* s) {
 }
 
 void hs_goal_world(const hs_sim* s, double out[3]) {
-  const mjtNum* R = s->d->xmat + 9 * s->c.root_body;
-  const mjtNum* p = s->d->xpos + 3 * s->c.root_body;
-  double fx = R[0], fy = R[3], nrm = sqrt(fx * fx + fy * fy);
-  if (nrm < 1e-9) fx = 1.0, fy = 0.0, nrm = 1.0;
-  fx /= nrm, fy /= nrm;
-  const double* g = s->obj.goal;
-  out[0] = p[0] + g[0] * fx - g[1] * fy;
-  out[1] = p[1] + g[0] * fy + g[1] * fx;
-  out[2] = p[2] + g[2];
+  ont_body b;
+  double fwd[2], left[2];
+  ont_character_body(&s->c, s->d, &b);
+  ont_sense_heading(b.pelvis_x, fwd, left);
+  ont_sense_from_heading(b.pelvis_pos, fwd, left, s->obj.goal, out);
 }
 
 /* --- options ------------------------------------------------------------------------- */
