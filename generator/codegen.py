@@ -5,11 +5,19 @@
 writes into DIR:
 
     <prefix>.h, <prefix>.c   the controller: network step (control rate), PD step (physics
-                             rate), name tables and constants; C99, also compiles as C++
-    CMakeLists.txt           a static library target <prefix> (add_subdirectory) and,
-                             built on its own, example_engine
-    Makefile                 the same for plain make: lib<prefix>.a, example_engine
-    example_engine.cpp       C++17: many characters in a fixed-timestep game loop
+                             rate), sensing, the reach state machine, the model check, name
+                             tables and the contract's constants; C99, also compiles as C++
+    <prefix>_mujoco.h        header-only MuJoCo adapter (optional): one call per physics tick
+    example_mujoco.c         one character in MuJoCo, one JSON line (the harness's trajectory)
+    example_mujoco_many.cpp  C++17: many characters in MuJoCo in a fixed-timestep game loop
+    CMakeLists.txt           a static library target <prefix> (add_subdirectory), <prefix>_mujoco
+                             where MuJoCo is found (MUJOCO_DIR) and, built on its own, the examples
+    Makefile                 the same for plain make: lib<prefix>.a, `make examples MUJOCO_DIR=...`
+
+The contract's constants (standing COM height, rest hand, reach task, fall rules, model
+hashes and mass) come from the spec and model the controller was trained on
+(ontogeny.generator.model_contract); the sensing and reach C from
+ontogeny.generator.templates_sensing, the text runtime_c/ont_sense.c is rendered from.
 
 The network and the PD are CasADi SX graphs (ontogeny.generator.casadi_graph, which explains how they
 are kept bit-identical to runtime_c's interpreter); the API around CasADi's functions and the
@@ -33,7 +41,7 @@ import numpy as np
 
 from ontogeny import __version__, controller
 
-from . import casadi_graph, templates
+from . import casadi_graph, model_contract, templates, templates_mujoco
 
 REALS = ("double", "float")
 DEFAULT_PREFIX = "ontogeny"
@@ -46,7 +54,8 @@ _RESERVED = {
     "short", "signed", "sizeof", "static", "struct", "switch", "typedef", "union", "unsigned", "void",
     "volatile", "while", "bool", "class", "delete", "new", "namespace", "operator", "private", "public",
     "protected", "template", "this", "throw", "try", "catch", "virtual", "using", "friend", "typename",
-    "casadi", "example_engine", "main", "m", "std",
+    "casadi", "example_engine", "example_mujoco", "main", "m", "std",
+    "mj", "mju", "mjv", "mjr", "mjui", "mjs", "mjc",  # MuJoCo's name spaces: <prefix>_mujoco.h includes mujoco.h
     # standard header names: <prefix>.h must not shadow one
     "assert", "complex", "ctype", "errno", "fenv", "float", "inttypes", "iso646", "limits", "locale", "math",
     "setjmp", "signal", "stdalign", "stdarg", "stdatomic", "stdbool", "stddef", "stdint", "stdio", "stdlib",
@@ -101,6 +110,7 @@ class Spec:
     pd_body: str
     source_name: str
     hash: str
+    contract: object = None  # model_contract.ModelContract: the model, sensing and reach constants
     casadi_version: str = casadi_graph.CASADI_VERSION
     ontogeny_version: str = __version__
 
@@ -113,7 +123,7 @@ class Spec:
 
 
 def make_spec(c: controller.Controller, prefix: str = DEFAULT_PREFIX, real: str = "double",
-              source_name: str = "controller.json") -> Spec:
+              source_name: str = "controller.json", controller_path=None) -> Spec:
     prefix = check_prefix(prefix)
     if real not in REALS:
         raise CodegenError(f"--real {real!r}: should be one of {', '.join(REALS)}")
@@ -142,19 +152,29 @@ def make_spec(c: controller.Controller, prefix: str = DEFAULT_PREFIX, real: str 
         joint_idents=unique_identifiers(o["name"] for o in c.outputs),
         network_body=bodies["network"], pd_body=bodies["pd"], source_name=source_name,
         hash=c.compute_hash(),  # what controller.json's 'hash' holds (load checks they agree)
+        contract=_contract(c, source_name, controller_path),
     )
 
 
+def _contract(c, source_name, controller_path):
+    try:
+        return model_contract.for_controller(c, controller_path)
+    except Exception as exc:  # noqa: BLE001 - the spec or the model: say which file
+        raise CodegenError(f"{source_name}: the model or spec it was trained on: {exc}") from None
+
+
 def render(c: controller.Controller, prefix: str = DEFAULT_PREFIX, real: str = "double",
-           source_name: str = "controller.json") -> dict[str, str]:
+           source_name: str = "controller.json", controller_path=None) -> dict[str, str]:
     """Every output file, name -> text, in memory (nothing is written)."""
-    spec = make_spec(c, prefix, real, source_name)
+    spec = make_spec(c, prefix, real, source_name, controller_path)
     return {
         f"{spec.prefix}.h": templates.header(spec),
         f"{spec.prefix}.c": templates.source(spec),
-        "CMakeLists.txt": templates.cmake(spec),
-        "Makefile": templates.makefile(spec),
-        "example_engine.cpp": templates.example(spec),
+        "CMakeLists.txt": templates_mujoco.cmake(spec),
+        "Makefile": templates_mujoco.makefile(spec),
+        f"{spec.prefix}_mujoco.h": templates_mujoco.adapter(spec),
+        "example_mujoco.c": templates_mujoco.example_one(spec),
+        "example_mujoco_many.cpp": templates_mujoco.example_many(spec),
     }
 
 
@@ -192,5 +212,5 @@ def generate(controller_path, out_dir, prefix: str = DEFAULT_PREFIX, real: str =
     if out_dir.exists() and not out_dir.is_dir():
         raise CodegenError(f"--out {out_dir}: exists and is not a folder")
     c = controller.load(controller_path)
-    files = render(c, prefix, real, source_name=Path(controller_path).name)
+    files = render(c, prefix, real, source_name=Path(controller_path).name, controller_path=controller_path)
     return write_files(files, out_dir)

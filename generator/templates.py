@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import templates_contract
+
 INPUT_DOC = {
     "com_forward": "COM minus the midpoint of the feet, forward (pelvis heading frame)",
     "com_left": "COM minus the midpoint of the feet, to the left",
@@ -154,7 +156,7 @@ def header(spec) -> str:
         (f"{P}_real target[{U}_NJOINT];", "joint target angles (rad), from the last control step"),
         ("uint32_t mask;", f"modules on ({U}_MODULE_* bits); {U}_MASK_ALL after {P}_init"),
         ("int status;", f"the last control step's status; not {U}_OK: torques are 0"),
-    ], "  ")
+    ] + templates_contract.state_fields(spec), "  ")
     data = _aligned([
         (f"extern const char {P}_controller_hash[65];", "sha256 of the controller.json contents"),
         (f"extern const char {P}_ontogeny_version[];", "the generator's version"),
@@ -203,14 +205,20 @@ def header(spec) -> str:
  *     ctl.mask = {mask_example};  // behaviours on and off at run time
  *
  * Arrays are in the orders of {P}_input_names and {P}_joint_names ({U}_IN_*, {U}_JOINT_*);
- * outputs must not overlap inputs. example_engine.cpp runs many characters in a game loop.
+ * outputs must not overlap inputs. Or let the controller sense: fill a {P}_body (the COM, the
+ * pelvis, the soles and the hand in world coordinates; "Sensing" below) and call
+ * {P}_control_step_body(&ctl, &body) instead of {P}_control_step: it runs the reach state
+ * machine too. {P}_mujoco.h does all of it for MuJoCo; example_mujoco.c runs one character,
+ * example_mujoco_many.cpp many in a game loop. The contract (the model, its joints, rates,
+ * springs) is at the end of this header.
  *
  * Build: compile {P}.c with any C99 or C++ compiler and link libm; or add_subdirectory()
  * this folder (CMake target {P}); or `make` here (lib{P}.a). Compile {P}.c with
  * -ffp-contract=off (the build files do) to reproduce the trainer's numbers to the last bit.
  *
  * No allocation, no global or static mutable state, no stdio, no locks: every function is
- * reentrant, and thread-safe on distinct states. libm only (exp, fabs, fmin, fmax{', as float' if r == 'float' else ''}).
+ * reentrant, and thread-safe on distinct states. libm only (exp, fabs, fmin, fmax{', as float' if r == 'float' else ''}; sqrt, fabs in
+ * the double sensing).
  * A NaN or infinite argument never becomes a full-torque command: the step returns a status
  * naming it, and the torque is 0 (see {U}_OK below).
 {accuracy}
@@ -294,7 +302,7 @@ const char* {P}_status_string(int status);
 
 /* The controller's data */
 {data}
-
+{templates_contract.header(spec)}
 #ifdef __cplusplus
 }}
 #endif
@@ -385,6 +393,7 @@ void {P}_init({P}_state* s) {{
   {P}_rest_targets(s->target);
   s->mask = {U}_MASK_ALL;
   s->status = {U}_OK;
+  {P}_reach_reset(s);
 }}
 
 int {P}_network(const {P}_real input[{U}_NINPUT], uint32_t mask, {P}_real target[{U}_NJOINT]) {{
@@ -473,6 +482,7 @@ const char* {P}_status_string(int status) {{
   return "unknown status";
 }}
 
+{templates_contract.source(spec)}
 /* ---- CasADi {spec.casadi_version}: network(input, module_on) -> target ---------------------------- */
 
 {spec.network_body}

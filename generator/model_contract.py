@@ -1,0 +1,128 @@
+"""What a generated controller needs to know about the character it was trained on.
+
+The numbers the generated sensing, reach state machine and model check carry as constants:
+the standing COM height and the rest hand position (as runtime_c's ont_character_init
+computes them: the 'rest' keyframe's pelvis-subtree COM height minus the lower sole, and the
+hand site in the pelvis heading frame), the total mass, the reach task and the fall rules of
+the spec the controller was trained on (ontogeny.harness.tasks: the same choice the harness
+makes), passive springs, and the model's file and hashes.
+
+They are computed here with MuJoCo's Python bindings (the same libmujoco the runtime links)
+in ont_character_init's operation order, so they equal the C's to the bit;
+tests/test_contract.py checks them against ontogeny.runtime.Simulator.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from ontogeny import controller as ctlmod
+
+SITE_SOLES = ("foot_r", "foot_l")
+SITE_HAND = "hand_r"
+ROOT_BODY = "pelvis"
+REST_KEY = "rest"
+MASS_TOLERANCE = 0.01  # relative: an engine's character within 1 % of the trained mass passes
+
+
+@dataclass
+class ModelContract:
+    module: str                 # the module whose training task this is (the controller's top one)
+    model_file: str             # the MJCF's file name
+    model_sha256: str           # sha256 of the MJCF file's bytes
+    mjb_sha256: str             # sha256 of the compiled model (mj_saveModel), this MuJoCo version
+    mujoco_version: str
+    passive_springs: bool
+    spring_stiffness: float     # Nm/rad on every hinge when passive_springs
+    standing_com_height: float  # m
+    rest_hand: tuple            # m, heading frame relative to the pelvis
+    total_mass: float           # kg
+    nbody: int
+    reach: bool
+    reach_offset: tuple
+    reach_tol: float
+    reach_hold_s: float
+    reach_hold_frames: int
+    com_drop: float             # fall rules (the standing module's)
+    foot_high: float
+    feet_apart: float
+    fall_rules: tuple
+    scales: tuple               # the five balance inputs' scales, input order
+    note: str = ""
+
+
+def _heading(x0: float, x1: float):
+    """ont_sense_heading, operation for operation."""
+    fx, fy = x0, x1
+    n = math.sqrt(fx * fx + fy * fy)
+    if n < 1e-9:
+        fx, fy, n = 1.0, 0.0, 1.0
+    fwd = (fx / n, fy / n)
+    return fwd, (-fwd[1], fwd[0])
+
+
+def _to_heading(pelvis, fwd, left, world):
+    """ont_sense_to_heading, operation for operation."""
+    dx, dy = world[0] - pelvis[0], world[1] - pelvis[1]
+    return (dx * fwd[0] + dy * fwd[1], dx * left[0] + dy * left[1], world[2] - pelvis[2])
+
+
+def model_constants(model_path: Path) -> dict:
+    """Standing COM height, rest hand, mass and hashes of an MJCF (ont_character_init's rules)."""
+    import mujoco
+    import numpy as np
+
+    m = mujoco.MjModel.from_xml_path(str(model_path))
+    size = mujoco.mj_sizeModel(m)
+    buf = np.zeros(size, np.uint8)
+    mujoco.mj_saveModel(m, None, buf)
+    d = mujoco.MjData(m)
+    key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, REST_KEY)
+    root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, ROOT_BODY)
+    sites = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, n) for n in (*SITE_SOLES, SITE_HAND)]
+    if key < 0 or root < 0 or min(sites) < 0:
+        raise ValueError(f"{model_path}: needs a keyframe '{REST_KEY}', a body '{ROOT_BODY}' and sites "
+                         f"{', '.join((*SITE_SOLES, SITE_HAND))}")
+    mujoco.mj_resetDataKeyframe(m, d, key)
+    mujoco.mj_forward(m, d)
+    sole = float(d.site_xpos[sites[0]][2])
+    sole_l = float(d.site_xpos[sites[1]][2])
+    if sole_l < sole:
+        sole = sole_l
+    standing = float(d.subtree_com[root][2]) - sole
+    x = d.xmat[root]
+    fwd, left = _heading(float(x[0]), float(x[3]))
+    hand = _to_heading([float(v) for v in d.xpos[root]], fwd, left, [float(v) for v in d.site_xpos[sites[2]]])
+    return {
+        "standing_com_height": standing, "rest_hand": tuple(hand),
+        "total_mass": float(m.body_subtreemass[root]), "nbody": int(m.nbody),
+        "model_sha256": hashlib.sha256(Path(model_path).read_bytes()).hexdigest(),
+        "mjb_sha256": hashlib.sha256(buf.tobytes()).hexdigest(), "mujoco_version": mujoco.__version__,
+    }
+
+
+def for_controller(c: ctlmod.Controller, controller_path: Path | None = None) -> ModelContract:
+    """The contract of a controller: its training task (from its spec, as the harness reads it)
+    and the constants of the model that task names."""
+    from ontogeny import harness, model as modelmod
+
+    path = Path(controller_path) if controller_path else Path("controller.json")
+    t = harness.tasks(c, path)
+    k = model_constants(t.model)
+    main, fall = t.task, t.fall
+    scale = {i["name"]: float(i.get("scale", 1.0)) for i in c.inputs}
+    return ModelContract(
+        module=t.module, model_file=Path(t.model).name, model_sha256=k["model_sha256"], mjb_sha256=k["mjb_sha256"],
+        mujoco_version=k["mujoco_version"], passive_springs=bool(t.passive_springs),
+        spring_stiffness=float(modelmod.PASSIVE_SPRING_NM_PER_RAD), standing_com_height=k["standing_com_height"],
+        rest_hand=k["rest_hand"], total_mass=k["total_mass"], nbody=k["nbody"], reach=bool(main.reach),
+        reach_offset=tuple(float(v) for v in main.reach_offset), reach_tol=float(main.reach_tol),
+        reach_hold_s=float(main.reach_hold_s), reach_hold_frames=max(1, int(round(main.reach_hold_s * main.control_hz))),
+        com_drop=float(fall.com_drop), foot_high=float(fall.foot_high), feet_apart=float(fall.feet_apart),
+        fall_rules=tuple(fall.fail),
+        scales=tuple(scale[n] for n in ("com_forward", "com_left", "vel_forward", "vel_left", "com_height")),
+        note=t.note,
+    )

@@ -1,0 +1,287 @@
+"""The generated controller's contract: the model it was trained on, sensing, the reach state
+machine, falling and the start-up model check (sections of <prefix>.h and <prefix>.c).
+
+The C of the sensing and of the reach state machine is ontogeny.generator.templates_sensing's
+CORE, the text runtime_c/ont_sense.c is rendered from; this module wraps it in the public
+functions and emits the constants (ontogeny.generator.model_contract) they use.
+"""
+
+from __future__ import annotations
+
+from . import templates_sensing
+
+FELL_BITS = (("com_low", "COM_LOW", 1), ("foot_high", "FOOT_HIGH", 2), ("feet_apart", "FEET_APART", 4))
+
+
+def _r(x: float) -> str:
+    text = repr(float(x))
+    return text if ("." in text or "e" in text) else text + ".0"
+
+
+def state_fields(spec) -> list:
+    """Rows (code, comment) added to <prefix>_state: the reach state machine."""
+    P = spec.prefix
+    return [
+        ("int reach_state;", "the reach state machine: 0 rest, 1 reach (the next reach input)"),
+        ("int reach_frames;", "control frames in that state"),
+        ("int reaches, returns;", "goals reached since init: reach goals, rest goals after a reach"),
+        ("double reach_goal[3];", f"the current goal, heading frame from the pelvis, m ({P}_reach_goal_world)"),
+    ]
+
+
+def header(spec) -> str:
+    P, U, c, k = spec.prefix, spec.upper, spec.c, spec.contract
+    every = int(round(c.physics_hz / c.control_hz))
+    springs = (f"ON: {_r(k.spring_stiffness)} Nm/rad on every hinge of the character, about its reference angle "
+               f"(no damping){'' if k.passive_springs else ''}") if k.passive_springs else \
+        "OFF: the hinges have the MJCF's own stiffness (none in the shipped humanoid)"
+    rules = ", ".join(k.fall_rules)
+    if k.reach:
+        reach_doc = f"""\
+ * Trained with reaching (module '{k.module}'): on every control tick, {P}_control_step_body first
+ * advances the state machine with the right hand's position, then gives its state as the reach
+ * input. The goal is the rest hand position ({U}_REST_HAND_*), plus {U}_REACH_OFFSET_* while
+ * reaching, in the heading frame relative to the pelvis. After at least {U}_REACH_HOLD_FRAMES
+ * control frames ({_r(k.reach_hold_s)} s) in a state, the first frame with the hand within
+ * {U}_REACH_TOLERANCE of the goal toggles the state (reach -> rest counts in reaches, rest ->
+ * reach after a first reach in returns). {P}_reach_toggle toggles by hand (no count). The reach
+ * input only moves the arm while the reaching module's bit is in the mask; with the bit off the
+ * state machine still runs (the hand stays at rest, so the machine waits in state 1)."""
+    else:
+        reach_doc = f"""\
+ * Not trained with reaching (module '{k.module}'): the state machine is off, the reach input
+ * is always 0 and {P}_reach_toggle does nothing; the constants below are the thesis's defaults."""
+    return f"""
+/* ==== The contract: what the controller was trained on ======================================
+ *
+ * Model: {k.model_file} (file sha256 {k.model_sha256};
+ *   compiled by MuJoCo {k.mujoco_version}: mj_saveModel sha256 {k.mjb_sha256}),
+ *   {k.nbody} bodies, {_r(k.total_mass)} kg.
+ * Passive springs: {springs}.
+ *   {U}_PASSIVE_SPRINGS says which; {P}_mujoco.h's {P}_mj_prepare_model applies it.
+ * Joints: {U}_JOINT_* / {P}_joint_names are the model's hinge joints of those names (the order of
+ *   its motors). theta is the hinge angle in rad, 0 at the joint's reference (the pose the MJCF
+ *   is written in; MuJoCo's qpos), positive by the right-hand rule about the joint axis as the
+ *   MJCF gives it; dtheta its rate (rad/s); tau the torque about the same axis (Nm; MuJoCo: a
+ *   motor of gear 1), |tau| <= {U}_TAU_MAX. Targets span {P}_joint_lo..{P}_joint_hi, the
+ *   model's joint ranges.
+ * Rates: {P}_physics_step on every physics step of 1/{U}_PHYSICS_HZ s; {P}_control_step (or
+ *   {P}_control_step_body) on the first physics step after a reset and every {U}_CONTROL_EVERY
+ *   ({every}) steps after, before that step's {P}_physics_step; both from the state at the
+ *   start of the step. Other rates change the behaviour the gains were trained for.
+ * {P}_check_model checks an engine's character at start-up: the joint count, each joint range
+ *   (within 1e-5 rad) and the total mass (within {U}_MODEL_MASS_TOLERANCE of {U}_MODEL_MASS).
+ */
+#define {U}_MODEL_FILE {_c(k.model_file)}
+#define {U}_MODEL_SHA256 {_c(k.model_sha256)}
+#define {U}_MODEL_MJB_SHA256 {_c(k.mjb_sha256)}
+#define {U}_MODEL_MASS {_r(k.total_mass)}  /* kg: the character's total mass */
+#define {U}_MODEL_MASS_TOLERANCE {_r(0.01)}  /* relative */
+#define {U}_PASSIVE_SPRINGS {int(k.passive_springs)}  /* 1: trained with passive springs on every hinge */
+#define {U}_PASSIVE_SPRING_STIFFNESS {_r(k.spring_stiffness)}  /* Nm/rad, when {U}_PASSIVE_SPRINGS */
+
+/* {P}_check_model's answers: {U}_MODEL_OK, or what differs first. */
+enum {{
+  {U}_MODEL_OK = 0,
+  {U}_MODEL_NJOINT = 0x70000,        /* the joint count is not {U}_NJOINT */
+  {U}_MODEL_RANGE = 0x80000,         /* + j: joint j's range is not {P}_joint_lo[j]..{P}_joint_hi[j] */
+  {U}_MODEL_MASS_DIFFERS = 0x90000   /* the total mass is not {U}_MODEL_MASS within the tolerance */
+}};
+
+/* Does an engine's character match? njoint joints in {U}_JOINT_* order with ranges lo..hi (rad)
+ * and total_mass (kg). NaN never matches. */
+int {P}_check_model(int njoint, const double lo[], const double hi[], double total_mass);
+const char* {P}_model_status_string(int status);
+
+/* ==== Sensing: the body -> the network inputs ============================================
+ *
+ * Fill a {P}_body from the engine's physics, world coordinates, z up, metres, every control
+ * tick, from the current state: positions and velocities of the same instant (in MuJoCo after
+ * mj_step1 or mj_forward plus mj_subtreeVel, not the state mj_step leaves behind).
+ *   com, com_vel  the whole character's centre of mass and its linear velocity (MuJoCo: the
+ *                 pelvis subtree's subtree_com and subtree_linvel; elsewhere: sum of body mass
+ *                 times body COM over the total mass, likewise for velocity)
+ *   pelvis_pos    the pelvis body's frame origin (MuJoCo xpos)
+ *   pelvis_x      the pelvis's local x axis in world coordinates: the first column of its
+ *                 body-to-world rotation (MuJoCo xmat[0], xmat[3], xmat[6])
+ *   sole_r/l      the sole centres: the model's sites foot_r and foot_l (not the talus/foot body
+ *                 origins, which sit above and behind them)
+ *   hand_r        the right hand: site hand_r
+ * Frames: the heading is pelvis_x projected on the floor (forward), left = z x forward; if the
+ * pelvis x axis is within 1e-9 of vertical, forward is world +x.
+ * Inputs ({P}_sense), divided by their scales ({P}_input_scale) in this order:
+ *   com_forward, com_left  COM minus the midpoint of sole_r and sole_l, ground plane, heading frame
+ *   vel_forward, vel_left  com_vel in the ground plane, heading frame
+ *   com_height             com z minus {U}_STANDING_COM_HEIGHT
+ *   reach                  the reach state (below); bias 1
+ * {U}_STANDING_COM_HEIGHT is the COM height of the model's 'rest' keyframe minus its lower sole
+ * (the keyframe starts the soles above the floor: do not use the keyframe's COM height).
+ * Not finite: a NaN or infinite body value makes the inputs that use it NaN or infinite;
+ * {P}_control_step then returns {U}_BAD_INPUT + i and the torques are 0 (never full torque),
+ * and the reach state machine does not toggle.
+ */
+typedef struct {P}_body {{
+  double com[3];        /* whole-body centre of mass, m */
+  double com_vel[3];    /* its linear velocity, m/s */
+  double pelvis_pos[3]; /* pelvis frame origin, m */
+  double pelvis_x[3];   /* pelvis local x axis, world */
+  double sole_r[3];     /* site foot_r, m */
+  double sole_l[3];     /* site foot_l, m */
+  double hand_r[3];     /* site hand_r, m */
+}} {P}_body;
+
+#define {U}_STANDING_COM_HEIGHT {_r(k.standing_com_height)}  /* m */
+
+/* The inputs for body b with this reach input (0 or 1). */
+void {P}_sense(const {P}_body* b, {P}_real reach, {P}_real input[{U}_NINPUT]);
+
+/* ==== The reach state machine, in {P}_state ===============================================
+ *
+{reach_doc}
+ */
+#define {U}_REACH {int(k.reach)}  /* 1: {P}_control_step_body runs the state machine */
+#define {U}_REACH_OFFSET_FORWARD {_r(k.reach_offset[0])}  /* m, heading frame */
+#define {U}_REACH_OFFSET_LEFT {_r(k.reach_offset[1])}
+#define {U}_REACH_OFFSET_UP {_r(k.reach_offset[2])}
+#define {U}_REACH_TOLERANCE {_r(k.reach_tol)}  /* m */
+#define {U}_REACH_HOLD_S {_r(k.reach_hold_s)}
+#define {U}_REACH_HOLD_FRAMES {k.reach_hold_frames}  /* control frames */
+#define {U}_REST_HAND_FORWARD {_r(k.rest_hand[0])}  /* m: hand_r in the rest keyframe, heading frame from the pelvis */
+#define {U}_REST_HAND_LEFT {_r(k.rest_hand[1])}
+#define {U}_REST_HAND_UP {_r(k.rest_hand[2])}
+
+/* State 0, the rest goal, no goals counted ({P}_init does this). */
+void {P}_reach_reset({P}_state* s);
+/* Toggle now: the goal switches, nothing is counted (nothing when {U}_REACH is 0). */
+void {P}_reach_toggle({P}_state* s);
+/* The current goal in world coordinates, for the body's current pelvis (for drawing). */
+void {P}_reach_goal_world(const {P}_state* s, const {P}_body* b, double out[3]);
+
+/* ==== One control tick from the body ======================================================
+ * The reach state machine ({U}_REACH), {P}_sense with its state, {P}_control_step. */
+int {P}_control_step_body({P}_state* s, const {P}_body* b);
+
+/* ==== Falling: the standing module's failure rules ({c_comment(rules)}) =================
+ * Bits of {P}_fallen, checked on control ticks as training did. */
+#define {U}_FELL_COM_LOW 0x1u     /* com z below {U}_STANDING_COM_HEIGHT - {U}_FALL_COM_DROP */
+#define {U}_FELL_FOOT_HIGH 0x2u   /* a sole higher than {U}_FALL_FOOT_HIGH */
+#define {U}_FELL_FEET_APART 0x4u  /* soles further apart than {U}_FALL_FEET_APART, horizontally */
+#define {U}_FALL_COM_DROP {_r(k.com_drop)}  /* m */
+#define {U}_FALL_FOOT_HIGH {_r(k.foot_high)}  /* m */
+#define {U}_FALL_FEET_APART {_r(k.feet_apart)}  /* m */
+unsigned {P}_fallen(const {P}_body* b);
+"""
+
+
+def _c(text) -> str:
+    from .templates import c_string
+
+    return c_string(text)
+
+
+def c_comment(text) -> str:
+    from .templates import c_comment as cc
+
+    return cc(text)
+
+
+def source(spec) -> str:
+    P, U, k = spec.prefix, spec.upper, spec.contract
+    scales = ", ".join(_r(s) for s in k.scales)
+    fell = []
+    for rule, ident, _ in FELL_BITS:
+        if rule not in k.fall_rules:
+            continue
+        if rule == "com_low":
+            fell.append(f"  if (b->com[2] - {U}_STANDING_COM_HEIGHT < -{U}_FALL_COM_DROP) bits |= {U}_FELL_COM_LOW;")
+        elif rule == "foot_high":
+            fell.append(f"  if (b->sole_r[2] > {U}_FALL_FOOT_HIGH || b->sole_l[2] > {U}_FALL_FOOT_HIGH) bits |= {U}_FELL_FOOT_HIGH;")
+        else:
+            fell.append(f"  if ({P}_sense_feet_apart(b->sole_r, b->sole_l) > {U}_FALL_FEET_APART) bits |= {U}_FELL_FEET_APART;")
+    if "feet_apart" not in k.fall_rules:
+        fell.append(f"  (void){P}_sense_feet_apart;")
+    fell_body = "\n".join(fell)
+    core = templates_sensing.core(P, static=True)
+    return f"""
+/* ---- the contract: sensing, the reach state machine, falling, the model check ------------- */
+
+static const double {P}_sense_scale[5] = {{{scales}}};  /* the balance inputs' scales, in double */
+static const double {P}_rest_hand[3] = {{{U}_REST_HAND_FORWARD, {U}_REST_HAND_LEFT, {U}_REST_HAND_UP}};
+static const double {P}_reach_offset[3] = {{{U}_REACH_OFFSET_FORWARD, {U}_REACH_OFFSET_LEFT, {U}_REACH_OFFSET_UP}};
+
+/* -- generator/templates_sensing.py's CORE: the text of runtime_c/ont_sense.c -- */
+
+{core}
+/* -- the public functions -- */
+
+void {P}_sense(const {P}_body* b, {P}_real reach, {P}_real input[{U}_NINPUT]) {{
+  double in[7];
+  int i;
+  {P}_sense_inputs(b, {U}_STANDING_COM_HEIGHT, {P}_sense_scale, (double)reach, in);
+  for (i = 0; i < {U}_NINPUT; i++) input[i] = ({P}_real)in[i];
+}}
+
+void {P}_reach_reset({P}_state* s) {{
+  s->reach_state = 0;
+  s->reach_frames = 0;
+  s->reaches = 0;
+  s->returns = 0;
+  {P}_reach_goal(0, {P}_rest_hand, {P}_reach_offset, s->reach_goal);
+}}
+
+void {P}_reach_toggle({P}_state* s) {{
+  if (!{U}_REACH) return;
+  s->reach_state = !s->reach_state;
+  s->reach_frames = 0;
+  {P}_reach_goal(s->reach_state, {P}_rest_hand, {P}_reach_offset, s->reach_goal);
+}}
+
+void {P}_reach_goal_world(const {P}_state* s, const {P}_body* b, double out[3]) {{
+  double fwd[2], left[2];
+  {P}_sense_heading(b->pelvis_x, fwd, left);
+  {P}_sense_from_heading(b->pelvis_pos, fwd, left, s->reach_goal, out);
+}}
+
+int {P}_control_step_body({P}_state* s, const {P}_body* b) {{
+  {P}_real input[{U}_NINPUT];
+  if ({U}_REACH) {{ /* ont_objectives_frame's order: the state machine, then the inputs */
+    double fwd[2], left[2], hand[3];
+    int reached;
+    {P}_sense_heading(b->pelvis_x, fwd, left);
+    {P}_sense_to_heading(b->pelvis_pos, fwd, left, b->hand_r, hand);
+    reached = {P}_reach_frame(&s->reach_state, &s->reach_frames, s->reach_goal, {P}_rest_hand, {P}_reach_offset,
+                              {U}_REACH_TOLERANCE, {U}_REACH_HOLD_FRAMES, hand);
+    if (reached == 1) s->reaches++;
+    else if (reached == 2 && s->reaches > 0) s->returns++;
+  }}
+  {P}_sense(b, s->reach_state ? ({P}_real)1 : ({P}_real)0, input);
+  return {P}_control_step(s, input);
+}}
+
+unsigned {P}_fallen(const {P}_body* b) {{
+  unsigned bits = 0;
+{fell_body}
+  return bits;
+}}
+
+int {P}_check_model(int njoint, const double lo[], const double hi[], double total_mass) {{
+  int j;
+  if (njoint != {U}_NJOINT) return {U}_MODEL_NJOINT;
+  for (j = 0; j < {U}_NJOINT; j++)
+    if (!(fabs(lo[j] - (double){P}_joint_lo[j]) <= 1e-5) || !(fabs(hi[j] - (double){P}_joint_hi[j]) <= 1e-5))
+      return {U}_MODEL_RANGE + j;
+  if (!(fabs(total_mass - {U}_MODEL_MASS) <= {U}_MODEL_MASS_TOLERANCE * {U}_MODEL_MASS)) return {U}_MODEL_MASS_DIFFERS;
+  return {U}_MODEL_OK;
+}}
+
+const char* {P}_model_status_string(int status) {{
+  if (status == {U}_MODEL_OK) return "the model matches";
+  switch ({U}_STATUS_KIND(status)) {{
+    case {U}_MODEL_NJOINT: return "the joint count differs";
+    case {U}_MODEL_RANGE: return "a joint range differs";
+    case {U}_MODEL_MASS_DIFFERS: return "the total mass differs";
+    default: break;
+  }}
+  return "unknown model status";
+}}
+"""
