@@ -188,6 +188,10 @@ def c_comment(text) -> str:
 def source(spec) -> str:
     P, U, k = spec.prefix, spec.upper, spec.contract
     scales = ", ".join(_r(s) for s in k.scales)
+    from .templates import _table
+
+    lo = _table([_r(o["lo"]) for o in spec.c.outputs], 6)
+    hi = _table([_r(o["hi"]) for o in spec.c.outputs], 6)
     fell = []
     for rule, ident, _ in FELL_BITS:
         if rule not in k.fall_rules:
@@ -208,6 +212,13 @@ def source(spec) -> str:
 static const double {P}_sense_scale[5] = {{{scales}}};  /* the balance inputs' scales, in double */
 static const double {P}_rest_hand[3] = {{{U}_REST_HAND_FORWARD, {U}_REST_HAND_LEFT, {U}_REST_HAND_UP}};
 static const double {P}_reach_offset[3] = {{{U}_REACH_OFFSET_FORWARD, {U}_REACH_OFFSET_LEFT, {U}_REACH_OFFSET_UP}};
+/* the joint ranges, in double ({P}_check_model) */
+static const double {P}_range_lo[{U}_NJOINT] = {{
+{lo}
+}};
+static const double {P}_range_hi[{U}_NJOINT] = {{
+{hi}
+}};
 
 /* -- generator/templates_sensing.py's CORE: the text of runtime_c/ont_sense.c -- */
 
@@ -268,7 +279,7 @@ int {P}_check_model(int njoint, const double lo[], const double hi[], double tot
   int j;
   if (njoint != {U}_NJOINT) return {U}_MODEL_NJOINT;
   for (j = 0; j < {U}_NJOINT; j++)
-    if (!(fabs(lo[j] - (double){P}_joint_lo[j]) <= 1e-5) || !(fabs(hi[j] - (double){P}_joint_hi[j]) <= 1e-5))
+    if (!(fabs(lo[j] - {P}_range_lo[j]) <= 1e-5) || !(fabs(hi[j] - {P}_range_hi[j]) <= 1e-5))
       return {U}_MODEL_RANGE + j;
   if (!(fabs(total_mass - {U}_MODEL_MASS) <= {U}_MODEL_MASS_TOLERANCE * {U}_MODEL_MASS)) return {U}_MODEL_MASS_DIFFERS;
   return {U}_MODEL_OK;

@@ -47,7 +47,7 @@ def run(out: Path = Path("runs/demo"), seed: int = 1, threads: int = 0, seconds:
     # 2. generate C
     c_dir = out / "c"
     codegen.generate(out / "controller.json", c_dir, prefix="ontogeny")
-    _say(f"generated C in {c_dir}/ (ontogeny.h, ontogeny.c, CMakeLists.txt, Makefile, example_engine.cpp)")
+    _say(f"generated C in {c_dir}/ (ontogeny.h, ontogeny.c, ontogeny_mujoco.h, example_mujoco.c, example_mujoco_many.cpp, CMakeLists.txt, Makefile)")
 
     # 3. the harness, real time, with and without the top module
     b = harness.build(out)

@@ -3,7 +3,7 @@
 Equivalence with runtime_c's interpreter (bit for bit in double, within FLOAT_TOL in
 float), every module mask, adversarial inputs, sanitizers, symbols and sections, two
 prefixes in one program, the state API, zero allocations over a million steps, the
-example engine through CMake and make, and refusal of bad controller files with nothing
+MuJoCo examples through CMake and make, and refusal of bad controller files with nothing
 written. C drivers: tests/c/gen_*.c.
 """
 
@@ -33,7 +33,16 @@ C99 = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 CXX17 = ["-std=c++17", "-Wall", "-Wextra", "-Werror"]
 STRICT_C = C99 + ["-Wshadow", "-Wstrict-prototypes", "-Wmissing-prototypes", "-Wcast-qual", "-Wundef"]
 FP = ["-ffp-contract=off"]
-LIBM = {"exp", "expf", "fabs", "fabsf", "fmin", "fminf", "fmax", "fmaxf"}
+
+
+def _mujoco_cflags():
+    from ontogeny import mujoco_build
+
+    return mujoco_build.cflags().split()
+
+
+MUJOCO_CFLAGS = _mujoco_cflags()
+LIBM = {"exp", "expf", "fabs", "fabsf", "fmin", "fminf", "fmax", "fmaxf", "sqrt"}  # sqrt: the sensing
 
 # Float builds against the double interpreter on the same inputs (documented in README and
 # the generated header): targets within 1e-4 of their joint's range (hi - lo), torques within
@@ -199,7 +208,9 @@ def test_compiles_warning_free_as_c99_and_cxx17(tmp_path, controllers, real):
     extra = ["-Wdouble-promotion", "-Wfloat-conversion"] if real == "float" else []
     sh_all([[CC, *STRICT_C, *extra, "-O2", "-c", d / "ctl.c", "-o", d / "c.o"],
             [CXX, *CXX17, *extra, "-x", "c++", "-O2", "-c", d / "ctl.c", "-o", d / "cxx.o"],
-            [CXX, *CXX17, "-pedantic", "-O1", "-c", d / "example_engine.cpp", "-o", d / "ex.o"]])
+            [CXX, *CXX17, "-pedantic", "-O1", *MUJOCO_CFLAGS, "-c", d / "example_mujoco_many.cpp", "-o", d / "ex.o"],
+            [CC, *STRICT_C, "-O1", *MUJOCO_CFLAGS, "-c", d / "example_mujoco.c", "-o", d / "ex1.o"],
+            [CXX, *CXX17, "-pedantic", "-O1", *MUJOCO_CFLAGS, "-x", "c++", "-c", d / "example_mujoco.c", "-o", d / "ex2.o"]])
     header = (d / "ctl.h").read_text()
     assert header.startswith("/* ctl.h: ") and "Usage" in header.split("*/")[0] and '#include "ctl.h"' in header.split("*/")[0]
     assert 'extern "C"' in header and f"typedef {real} ctl_real;" in header
@@ -270,18 +281,32 @@ def test_state_api_faults_and_no_allocation_in_a_million_steps(tmp_path, control
     assert during == 0 and steps == 1_000_000
 
 
-def test_example_engine_builds_with_cmake_and_make_and_runs(tmp_path, controllers):
+def test_examples_build_with_cmake_and_make_and_run(tmp_path, controllers):
+    from ontogeny import mujoco_build
+
     d = generate(controllers["standing"], tmp_path / "ctl", "standing")
+    mujoco_dir = mujoco_build.include_dir().parent
+    from ontogeny.paths import DEFAULT_MODEL as xml
     if shutil.which("cmake"):
         build = tmp_path / "build"
-        sh(["cmake", "-S", d, "-B", build, "-DCMAKE_BUILD_TYPE=Release"])
+        sh(["cmake", "-S", d, "-B", build, "-DCMAKE_BUILD_TYPE=Release", f"-DMUJOCO_DIR={mujoco_dir}"])
         sh(["cmake", "--build", build])
-        out = sh([build / "example_engine", 64, 1.5])
-        assert out.strip().endswith("ok") and "64 characters" in out and "faults" in out, out
+        out = sh([build / "example_mujoco_many", xml, 4, 0.2])
+        assert out.strip().endswith("ok") and "4 characters" in out and "faults" in out, out
+        assert json.loads(sh([build / "example_mujoco", xml, 0.1]))["steps"] == 50
         assert (build / "libstanding.a").is_file()
-    sh(["make", "-s", "-C", d, "example_engine", "CXXFLAGS=-O1 -Wall -Wextra -Werror"])
-    out = sh([d / "example_engine", 8, 0.5])
-    assert out.strip().endswith("ok") and "status 0x10000" in out, out
+        bare = tmp_path / "bare"  # without MuJoCo: the library alone
+        out = sh(["cmake", "-S", d, "-B", bare, "-DMUJOCO_DIR=/nonexistent"], env=dict(os.environ, MUJOCO_DIR=""))
+        assert "MuJoCo not found" in out, out
+        sh(["cmake", "--build", bare])
+        assert (bare / "libstanding.a").is_file()
+    sh(["make", "-s", "-C", d, "examples", f"MUJOCO_DIR={mujoco_dir}", "CFLAGS=-O1 -Wall -Wextra -Werror",
+        "CXXFLAGS=-O1 -Wall -Wextra -Werror"])
+    out = sh([d / "example_mujoco_many", xml, 2, 0.1])
+    assert out.strip().endswith("ok"), out
+    sh(["make", "-s", "-C", d, "clean"])
+    sh(["make", "-s", "-C", d])  # the library needs no MuJoCo
+    assert (d / "libstanding.a").is_file()
 
 
 # --- the command and its files ----------------------------------------------------------
@@ -289,9 +314,10 @@ def test_example_engine_builds_with_cmake_and_make_and_runs(tmp_path, controller
 def test_cli_writes_the_files_deterministically(tmp_path, sample_controller_path, capsys):
     out = tmp_path / "gen"
     assert cli.main(["codegen", str(sample_controller_path), "--out", str(out), "--prefix", "hero"]) == 0
-    assert "wrote 5 files" in capsys.readouterr().out
+    assert "wrote 7 files" in capsys.readouterr().out
     names = sorted(p.name for p in out.iterdir())
-    assert names == sorted(["hero.h", "hero.c", "CMakeLists.txt", "Makefile", "example_engine.cpp"])
+    assert names == sorted(["hero.h", "hero.c", "CMakeLists.txt", "Makefile", "hero_mujoco.h", "example_mujoco.c",
+                            "example_mujoco_many.cpp"])
     first = {p.name: p.read_bytes() for p in out.iterdir()}
     (out / "notes.txt").write_text("mine")
     assert cli.main(["codegen", str(sample_controller_path), "--out", str(out), "--prefix", "hero"]) == 0
@@ -387,7 +413,9 @@ def test_failure_while_generating_writes_nothing(tmp_path, sample_controller_pat
     def broken(spec):
         raise RuntimeError("template failed")
 
-    monkeypatch.setattr(templates, "example", broken)
+    from ontogeny.generator import templates_mujoco
+
+    monkeypatch.setattr(templates_mujoco, "example_many", broken)  # the last file made
     with pytest.raises(RuntimeError, match="template failed"):
         codegen.generate(sample_controller_path, tmp_path / "gen")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["controller.json"]

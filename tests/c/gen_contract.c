@@ -1,0 +1,129 @@
+/* gen_contract: the generated controller's sensing and reach state machine (prefix g, double)
+ * against runtime_c's ont_sense, bit for bit, on random and adversarial bodies; NaN bodies;
+ * the model check. Prints "failures N".
+ *
+ *   gen_contract CASES STANDING_COM_HEIGHT   (the runtime's standing COM height, %.17g) */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "g.h"
+#include "ont_sense.h"
+
+static uint64_t rng = 0x9E3779B97F4A7C15ull;
+static double uniform(double lo, double hi) {
+  rng ^= rng << 13, rng ^= rng >> 7, rng ^= rng << 17;
+  return lo + (hi - lo) * (double)(rng >> 11) / 9007199254740992.0;
+}
+
+static int failures = 0;
+static void check(int ok, const char* what, long k) {
+  if (!ok && failures++ < 20) printf("FAIL %s (case %ld)\n", what, k);
+}
+
+static void random_body(g_body* b, long k) {
+  double* v = &b->com[0];
+  int i, n = (int)(sizeof(*b) / sizeof(double));
+  double span = k % 7 == 0 ? 1e6 : 2.0;
+  for (i = 0; i < n; i++) v[i] = uniform(-span, span);
+  if (k % 11 == 0) b->pelvis_x[0] = b->pelvis_x[1] = uniform(-1e-10, 1e-10); /* vertical pelvis */
+  if (k % 13 == 0) v[(int)uniform(0, n - 0.001)] = (k % 2) ? NAN : INFINITY;
+}
+
+int main(int argc, char** argv) {
+  long cases = argc > 1 ? atol(argv[1]) : 10000, k;
+  double standing = argc > 2 ? atof(argv[2]) : G_STANDING_COM_HEIGHT;
+  const double scale[5] = {0.1, 0.1, 0.5, 0.5, 0.1};
+  const double rest_hand[3] = {G_REST_HAND_FORWARD, G_REST_HAND_LEFT, G_REST_HAND_UP};
+  const double offset[3] = {G_REACH_OFFSET_FORWARD, G_REACH_OFFSET_LEFT, G_REACH_OFFSET_UP};
+  check(standing == G_STANDING_COM_HEIGHT, "standing COM height constant", -1);
+  for (k = 0; k < cases; k++) {
+    g_body b;
+    ont_body o;
+    double want[7], reach = (double)(k % 2);
+    g_real got[G_NINPUT];
+    double gw[3], ow[3], fwd[2], left[2];
+    random_body(&b, k);
+    memcpy(&o, &b, sizeof(o));
+    ont_sense_inputs(&o, standing, scale, reach, want);
+    g_sense(&b, reach, got);
+    check(memcmp(want, got, sizeof(want)) == 0, "g_sense == ont_sense_inputs", k);
+    {
+      g_state s;
+      g_init(&s);
+      s.reach_goal[0] = uniform(-1, 1), s.reach_goal[1] = uniform(-1, 1), s.reach_goal[2] = uniform(-1, 1);
+      g_reach_goal_world(&s, &b, gw);
+      ont_sense_heading(o.pelvis_x, fwd, left);
+      ont_sense_from_heading(o.pelvis_pos, fwd, left, s.reach_goal, ow);
+      check(memcmp(gw, ow, sizeof(gw)) == 0, "g_reach_goal_world", k);
+    }
+  }
+  /* the reach state machine over random hand paths, with the control steps in between */
+  for (k = 0; k < 200; k++) {
+    g_state s;
+    int state = 0, frames = 0, reaches = 0, returns = 0, f;
+    double goal[3];
+    g_init(&s);
+    ont_reach_goal(0, rest_hand, offset, goal);
+    for (f = 0; f < 1000; f++) {
+      g_body b;
+      double fw[2], lf[2], hand[3];
+      int r;
+      memset(&b, 0, sizeof(b));
+      b.com[2] = standing;
+      b.pelvis_x[0] = cos(0.01 * f), b.pelvis_x[1] = sin(0.01 * f);
+      b.pelvis_pos[2] = 1.0;
+      /* the hand near the current goal most of the time */
+      ont_sense_heading(b.pelvis_x, fw, lf);
+      {
+        double near_[3] = {goal[0] + uniform(-0.12, 0.12), goal[1] + uniform(-0.12, 0.12), goal[2] + uniform(-0.12, 0.12)};
+        ont_sense_from_heading(b.pelvis_pos, fw, lf, near_, b.hand_r);
+      }
+      ont_sense_to_heading(b.pelvis_pos, fw, lf, b.hand_r, hand);
+      if (G_REACH) {
+        r = ont_reach_frame(&state, &frames, goal, rest_hand, offset, G_REACH_TOLERANCE, G_REACH_HOLD_FRAMES, hand);
+        if (r == 1) reaches++;
+        else if (r == 2 && reaches > 0) returns++;
+      }
+      g_control_step_body(&s, &b);
+      check(s.reach_state == state && s.reach_frames == frames && s.reaches == reaches && s.returns == returns &&
+                memcmp(s.reach_goal, goal, sizeof(goal)) == 0, "reach state machine", k * 1000 + f);
+    }
+    if (G_REACH) check(reaches > 0, "the state machine reaches", k);
+  }
+  /* NaN in: BAD_INPUT, zero torque, no toggle */
+  {
+    g_state s;
+    g_body b;
+    g_real theta[G_NJOINT], dtheta[G_NJOINT], tau[G_NJOINT];
+    int j, st;
+    double sum = 0;
+    g_init(&s);
+    memset(&b, 0, sizeof(b));
+    b.pelvis_x[0] = 1.0;
+    b.com_vel[1] = NAN;
+    b.hand_r[0] = NAN;
+    st = g_control_step_body(&s, &b);
+    check(G_STATUS_KIND(st) == G_BAD_INPUT, "NaN body: BAD_INPUT", st);
+    for (j = 0; j < G_NJOINT; j++) theta[j] = 0.3, dtheta[j] = 1.0;
+    g_physics_step(&s, theta, dtheta, tau);
+    for (j = 0; j < G_NJOINT; j++) sum += fabs(tau[j]);
+    check(sum == 0.0 && s.reach_state == 0, "NaN body: zero torque, no toggle", -1);
+  }
+  /* the model check */
+  {
+    double lo[G_NJOINT], hi[G_NJOINT];
+    int j;
+    for (j = 0; j < G_NJOINT; j++) lo[j] = g_joint_lo[j], hi[j] = g_joint_hi[j];
+    check(g_check_model(G_NJOINT, lo, hi, G_MODEL_MASS) == G_MODEL_OK, "model ok", -1);
+    check(g_check_model(G_NJOINT - 1, lo, hi, G_MODEL_MASS) == G_MODEL_NJOINT, "joint count", -1);
+    check(g_check_model(G_NJOINT, lo, hi, G_MODEL_MASS * 1.02) == G_MODEL_MASS_DIFFERS, "mass", -1);
+    check(g_check_model(G_NJOINT, lo, hi, NAN) == G_MODEL_MASS_DIFFERS, "NaN mass", -1);
+    hi[3] += 0.1;
+    check(g_check_model(G_NJOINT, lo, hi, G_MODEL_MASS) == G_MODEL_RANGE + 3, "range", -1);
+  }
+  printf("cases %ld failures %d\n", cases, failures);
+  return failures != 0;
+}

@@ -1,0 +1,139 @@
+"""The generated folder carries the whole contract (issue 12): sensing, the reach state machine,
+the model and its check, and a MuJoCo adapter whose example reproduces the harness.
+
+- runtime_c/ont_sense.c is generator/templates_sensing.py's rendering, and every generated
+  <prefix>.c carries the same text: one definition of the sensing;
+- the constants the generator computes from the model (standing COM height, rest hand) equal
+  runtime_c's ont_character_init's to the bit;
+- the generated sensing and reach state machine equal runtime_c's ont_sense to the bit on
+  random and adversarial bodies (tests/c/gen_contract.c); NaN bodies give zero torque;
+- example_mujoco.c, compiled with only the generated folder and MuJoCo, reproduces
+  `ontogeny harness RUN --duration 10` to the last bit for the shipped standing and reaching
+  controllers (final qpos and qvel, reaches, returns, fell);
+- the adapter refuses a model that differs, saying what differs.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ontogeny import controller, harness, mujoco_build, runtime
+from ontogeny.generator import codegen, model_contract, templates_sensing
+from ontogeny.paths import DEFAULT_MODEL
+
+REPO = Path(__file__).resolve().parents[1]
+TESTS_C = REPO / "tests" / "c"
+CC = os.environ.get("CC", "cc")
+C99 = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-ffp-contract=off", "-O2"]
+SHIPPED = {"standing": harness.SHIPPED["standing"], "reaching": harness.SHIPPED["reaching"]}
+
+
+def sh(cmd, **kw):
+    r = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, timeout=600, **kw)
+    if r.returncode != 0:
+        raise AssertionError(f"{' '.join(map(str, cmd))} -> {r.returncode}\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}")
+    return r.stdout
+
+
+def shipped(name: str) -> Path:
+    path = SHIPPED[name]
+    if not path.is_file():
+        pytest.fail(f"{path}: the shipped {name} controller is missing")
+    return path
+
+
+def generate(path: Path, out: Path, prefix: str) -> Path:
+    codegen.generate(path, out, prefix=prefix)
+    return out
+
+
+def test_runtime_sense_is_the_template_rendering(tmp_path):
+    assert (REPO / "runtime_c" / "ont_sense.c").read_text() == templates_sensing.runtime_source(), \
+        "runtime_c/ont_sense.c is stale: python -m ontogeny.generator.templates_sensing --write"
+    d = generate(shipped("reaching"), tmp_path / "g", "g")
+    assert templates_sensing.core("g", static=True) in (d / "g.c").read_text()
+
+
+@pytest.mark.parametrize("name", ["standing", "reaching"])
+def test_model_constants_equal_the_runtime_to_the_bit(name):
+    path = shipped(name)
+    k = model_contract.for_controller(controller.load(path), path)
+    t = harness.tasks(controller.load(path), path)
+    sim = runtime.Simulator(t.model, passive_springs=t.passive_springs)
+    assert k.standing_com_height == sim.standing_com_height
+    assert k.rest_hand == tuple(sim.rest_hand.tolist())
+    assert k.reach == (name == "reaching")
+
+
+@pytest.mark.parametrize("name", ["standing", "reaching"])
+def test_generated_sensing_and_reach_equal_runtime_c_to_the_bit(tmp_path, name):
+    d = generate(shipped(name), tmp_path / "g", "g")
+    exe = tmp_path / "gen_contract"
+    sh([CC, *C99, f"-I{d}", f"-I{REPO / 'runtime_c'}", TESTS_C / "gen_contract.c", d / "g.c",
+        REPO / "runtime_c" / "ont_sense.c", "-lm", "-o", exe])
+    sim = runtime.Simulator()
+    out = sh([exe, 20000, repr(sim.standing_com_height)])
+    assert "failures 0" in out, out
+
+
+def _example(tmp_path: Path, name: str, prefix: str) -> Path:
+    """example_mujoco built from the generated folder and MuJoCo alone."""
+    d = generate(shipped(name), tmp_path / prefix, prefix)
+    exe = d / "example_mujoco"
+    lib = mujoco_build.library_path()
+    sh([CC, *C99, f"-I{d}", "-isystem", mujoco_build.include_dir(), d / "example_mujoco.c", d / f"{prefix}.c",
+        lib, f"-Wl,-rpath,{lib.parent}", "-lm", "-o", exe])
+    return exe
+
+
+@pytest.mark.parametrize("name,prefix", [("standing", "stand"), ("reaching", "reach")])
+def test_example_mujoco_reproduces_the_harness_bit_for_bit(tmp_path, name, prefix):
+    exe = _example(tmp_path, name, prefix)
+    ours = json.loads(sh([exe, DEFAULT_MODEL, 10]))
+    b = harness.build(shipped(name))
+    rep = harness.run_json(b, ["--duration", 10])
+    fs, beh = rep["final_state"], rep["behaviour"]
+    assert ours["steps"] == rep["run"]["steps"] == 5000
+    np.testing.assert_array_equal(np.array(ours["qpos"]), np.array(fs["qpos"]), err_msg="final qpos differs")
+    np.testing.assert_array_equal(np.array(ours["qvel"]), np.array(fs["qvel"]), err_msg="final qvel differs")
+    assert (ours["reaches"], ours["returns"], ours["fell"]) == (beh["reaches"], beh["returns"], beh["fell"])
+    assert ours["faults"] == 0 and not ours["fell"]
+    if name == "reaching":
+        assert ours["reaches"] >= 1 and ours["returns"] >= 1
+
+
+def test_the_adapter_says_what_differs(tmp_path):
+    exe = _example(tmp_path, "standing", "stand")
+    xml = DEFAULT_MODEL.read_text()
+    cases = {
+        "range": (xml.replace('name="lumbar_flexion" axis="0 1 0" range="-0.5 0.9"',
+                              'name="lumbar_flexion" axis="0 1 0" range="-0.5 1.1"', 1), "joint 'lumbar_flexion' has range"),
+        "mass": (xml.replace('size="0.08" mass="11.7367"', 'size="0.08" mass="15"', 1), "the total mass differs"),
+        "joint": (xml.replace('"lumbar_flexion"', '"lumbar_flex"'), "no joint named 'lumbar_flexion'"),
+    }
+    for key, (text, message) in cases.items():
+        assert text != xml, key
+        model = tmp_path / f"{key}.xml"  # the model names no other file
+        model.write_text(text)
+        r = subprocess.run([str(exe), str(model), "0.1"], capture_output=True, text=True, timeout=60)
+        assert r.returncode == 1 and message in r.stderr, (key, r.stderr)
+
+
+def test_header_states_the_contract(tmp_path):
+    d = generate(shipped("reaching"), tmp_path / "g", "hero")
+    h = (d / "hero.h").read_text()
+    k = model_contract.for_controller(controller.load(shipped("reaching")), shipped("reaching"))
+    assert f"#define HERO_STANDING_COM_HEIGHT {k.standing_com_height!r}" in h
+    for text in ('#define HERO_MODEL_FILE "humanoid27.xml"', f'#define HERO_MODEL_SHA256 "{k.model_sha256}"',
+                 "#define HERO_PASSIVE_SPRINGS 0", "#define HERO_REACH 1", "#define HERO_REACH_OFFSET_FORWARD 0.45",
+                 "#define HERO_REACH_OFFSET_UP 0.19", "#define HERO_REACH_TOLERANCE 0.1", "#define HERO_REACH_HOLD_FRAMES 100",
+                 "foot_r", "subtree_com", "mj_step1", "hero_check_model", "right-hand rule"):
+        assert text in h, text
+    assert re.search(r"hero_control_step_body\(hero_state\* s, const hero_body\* b\);", h)
