@@ -51,6 +51,8 @@ class ModelContract:
     feet_apart: float
     fall_rules: tuple
     scales: tuple               # the five balance inputs' scales, input order
+    rest_root: tuple = ()       # the 'rest' keyframe's pelvis free joint: x, y, z, qw, qx, qy, qz
+    rest_angles: tuple = ()     # its angle of each controller joint (0 where the model lacks one)
     note: str = ""
 
 
@@ -70,7 +72,7 @@ def _to_heading(pelvis, fwd, left, world):
     return (dx * fwd[0] + dy * fwd[1], dx * left[0] + dy * left[1], world[2] - pelvis[2])
 
 
-def model_constants(model_path: Path) -> dict:
+def model_constants(model_path: Path, joint_names=()) -> dict:
     """Standing COM height, rest hand, mass and hashes of an MJCF (ont_character_init's rules)."""
     import mujoco
     import numpy as np
@@ -96,7 +98,17 @@ def model_constants(model_path: Path) -> dict:
     x = d.xmat[root]
     fwd, left = _heading(float(x[0]), float(x[3]))
     hand = _to_heading([float(v) for v in d.xpos[root]], fwd, left, [float(v) for v in d.site_xpos[sites[2]]])
+    root_jnt = int(m.body_jntadr[root])
+    rest_root = ()
+    if root_jnt >= 0 and m.jnt_type[root_jnt] == mujoco.mjtJoint.mjJNT_FREE:
+        a = int(m.jnt_qposadr[root_jnt])
+        rest_root = tuple(float(v) for v in d.qpos[a:a + 7])
+    angles = []
+    for name in joint_names:
+        j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
+        angles.append(float(d.qpos[m.jnt_qposadr[j]]) if j >= 0 else 0.0)
     return {
+        "rest_root": rest_root, "rest_angles": tuple(angles),
         "standing_com_height": standing, "rest_hand": tuple(hand),
         "total_mass": float(m.body_subtreemass[root]), "nbody": int(m.nbody),
         "model_sha256": hashlib.sha256(Path(model_path).read_bytes()).hexdigest(),
@@ -111,7 +123,7 @@ def for_controller(c: ctlmod.Controller, controller_path: Path | None = None) ->
 
     path = Path(controller_path) if controller_path else Path("controller.json")
     t = harness.tasks(c, path)
-    k = model_constants(t.model)
+    k = model_constants(t.model, [o["name"] for o in c.outputs])
     main, fall = t.task, t.fall
     scale = {i["name"]: float(i.get("scale", 1.0)) for i in c.inputs}
     return ModelContract(
@@ -124,5 +136,5 @@ def for_controller(c: ctlmod.Controller, controller_path: Path | None = None) ->
         com_drop=float(fall.com_drop), foot_high=float(fall.foot_high), feet_apart=float(fall.feet_apart),
         fall_rules=tuple(fall.fail),
         scales=tuple(scale[n] for n in ("com_forward", "com_left", "vel_forward", "vel_left", "com_height")),
-        note=t.note,
+        rest_root=k["rest_root"], rest_angles=k["rest_angles"], note=t.note,
     )

@@ -137,3 +137,31 @@ def test_header_states_the_contract(tmp_path):
                  "foot_r", "subtree_com", "mj_step1", "hero_check_model", "right-hand rule"):
         assert text in h, text
     assert re.search(r"hero_control_step_body\(hero_state\* s, const hero_body\* b\);", h)
+
+
+def test_several_humanoids_in_one_scene(tmp_path):
+    """Three reaching humanoids in one mjData (names prefixed by MjSpec.attach): each found by
+    its prefix, put in its rest pose, all stepped with one g_mj_control_all; all stand and reach."""
+    import mujoco
+
+    parent = mujoco.MjSpec.from_file(str(DEFAULT_MODEL))
+    for key in list(parent.keys):
+        parent.delete(key)
+    for prefix in ("b_", "c_"):
+        child = mujoco.MjSpec.from_file(str(DEFAULT_MODEL))
+        for key in list(child.keys):
+            child.delete(key)
+        parent.worldbody.add_frame().attach_body(child.body("pelvis"), prefix, "")
+    scene = tmp_path / "three.xml"
+    scene.write_text(parent.to_xml())
+    d = generate(shipped("reaching"), tmp_path / "g", "g")
+    exe = tmp_path / "gen_scene"
+    lib = mujoco_build.library_path()
+    sh([CC, *C99, f"-I{d}", "-isystem", mujoco_build.include_dir(), TESTS_C / "gen_scene.c", d / "g.c", lib,
+        f"-Wl,-rpath,{lib.parent}", "-lm", "-o", exe])
+    lines = sh([exe, scene, 8, 1.5, "-", "b_", "c_"]).split("\n")
+    rows = [line.split() for line in lines if line]
+    assert [r[0] for r in rows] == ["-", "b_", "c_"], lines
+    for r in rows:
+        fields = dict(zip(r[1::2], map(int, r[2::2])))
+        assert fields["fell"] == 0 and fields["faults"] == 0 and fields["reaches"] >= 1, lines
