@@ -13,12 +13,12 @@ import numpy as np
 from . import templates_contract
 
 INPUT_DOC = {
-    "com_forward": "COM minus the midpoint of the feet, forward (pelvis heading frame)",
-    "com_left": "COM minus the midpoint of the feet, to the left",
+    "com_forward": "COM minus the midpoint of the soles (sites foot_r, foot_l), forward (pelvis heading frame)",
+    "com_left": "COM minus the midpoint of the soles, to the left",
     "vel_forward": "COM velocity, forward",
     "vel_left": "COM velocity, to the left",
-    "com_height": "COM height minus its standing height",
-    "reach": "the reaching state: 0 rest, 1 reach",
+    "com_height": "COM height minus the standing COM height (see Sensing)",
+    "reach": "the reach state machine's state: 0 rest, 1 reach",
     "bias": "always 1",
 }
 

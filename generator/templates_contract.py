@@ -32,8 +32,8 @@ def state_fields(spec) -> list:
 def header(spec) -> str:
     P, U, c, k = spec.prefix, spec.upper, spec.c, spec.contract
     every = int(round(c.physics_hz / c.control_hz))
-    springs = (f"ON: {_r(k.spring_stiffness)} Nm/rad on every hinge of the character, about its reference angle "
-               f"(no damping){'' if k.passive_springs else ''}") if k.passive_springs else \
+    springs = (f"ON: {_r(k.spring_stiffness)} Nm/rad on every hinge of the character, about its reference "
+               "angle") if k.passive_springs else \
         "OFF: the hinges have the MJCF's own stiffness (none in the shipped humanoid)"
     rules = ", ".join(k.fall_rules)
     if k.reach:
@@ -43,8 +43,9 @@ def header(spec) -> str:
  * input. The goal is the rest hand position ({U}_REST_HAND_*), plus {U}_REACH_OFFSET_* while
  * reaching, in the heading frame relative to the pelvis. After at least {U}_REACH_HOLD_FRAMES
  * control frames ({_r(k.reach_hold_s)} s) in a state, the first frame with the hand within
- * {U}_REACH_TOLERANCE of the goal toggles the state (reach -> rest counts in reaches, rest ->
- * reach after a first reach in returns). {P}_reach_toggle toggles by hand (no count). The reach
+ * {U}_REACH_TOLERANCE of the goal toggles the state. s->reaches counts the reach goals reached,
+ * s->returns the rest goals reached after a first reach. {P}_reach_toggle toggles by hand (no
+ * count). The reach
  * input only moves the arm while the reaching module's bit is in the mask; with the bit off the
  * state machine still runs (the hand stays at rest, so the machine waits in state 1)."""
     else:
@@ -104,8 +105,8 @@ const char* {P}_model_status_string(int status);
  *   pelvis_pos    the pelvis body's frame origin (MuJoCo xpos)
  *   pelvis_x      the pelvis's local x axis in world coordinates: the first column of its
  *                 body-to-world rotation (MuJoCo xmat[0], xmat[3], xmat[6])
- *   sole_r/l      the sole centres: the model's sites foot_r and foot_l (not the talus/foot body
- *                 origins, which sit above and behind them)
+ *   sole_r/l      the sole centres: the model's sites foot_r and foot_l (not the origins of the
+ *                 talus bodies, the ankles)
  *   hand_r        the right hand: site hand_r
  * Frames: the heading is pelvis_x projected on the floor (forward), left = z x forward; if the
  * pelvis x axis is within 1e-9 of vertical, forward is world +x.

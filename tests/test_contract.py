@@ -165,3 +165,27 @@ def test_several_humanoids_in_one_scene(tmp_path):
     for r in rows:
         fields = dict(zip(r[1::2], map(int, r[2::2])))
         assert fields["fell"] == 0 and fields["faults"] == 0 and fields["reaches"] >= 1, lines
+
+
+def test_passive_springs_travel_with_the_controller(tmp_path):
+    """A spec with passive_springs: the header says so, the adapter applies the springs, and
+    example_mujoco still reproduces the harness (which applies them too) to the last bit."""
+    c = controller.load(shipped("standing"))
+    text = c.spec["text"]
+    c.spec = {**c.spec, "text": text.replace("\n[defaults]", "\npassive_springs = true\n\n[defaults]", 1)}
+    assert c.spec["text"] != text
+    path = tmp_path / "springs" / "controller.json"
+    path.parent.mkdir()
+    controller.save(c, path)
+    d = generate(path, tmp_path / "sp", "sp")
+    assert "#define SP_PASSIVE_SPRINGS 1" in (d / "sp.h").read_text()
+    exe = d / "example_mujoco"
+    lib = mujoco_build.library_path()
+    sh([CC, *C99, f"-I{d}", "-isystem", mujoco_build.include_dir(), d / "example_mujoco.c", d / "sp.c",
+        lib, f"-Wl,-rpath,{lib.parent}", "-lm", "-o", exe])
+    ours = json.loads(sh([exe, DEFAULT_MODEL, 2]))
+    rep = harness.run_json(harness.build(path), ["--duration", 2])
+    assert rep["model"]["passive_springs"] is True
+    np.testing.assert_array_equal(np.array(ours["qpos"]), np.array(rep["final_state"]["qpos"]))
+    unsprung = json.loads(sh([_example(tmp_path, "standing", "stand"), DEFAULT_MODEL, 2]))
+    assert unsprung["qpos"] != ours["qpos"]  # the springs made a difference
