@@ -115,7 +115,10 @@ LINKint PFX_reach_frame(int* state, int* state_frames, double goal[3], const dou
 }
 """
 
-RUNTIME_FILE = Path(__file__).resolve().parents[1] / "runtime_c" / "ont_sense.c"
+def runtime_file() -> Path:
+    from ontogeny.paths import RUNTIME_C_DIR
+
+    return RUNTIME_C_DIR / "ont_sense.c"
 
 
 def core(prefix: str, static: bool) -> str:
@@ -137,13 +140,14 @@ def runtime_source() -> str:
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     text = runtime_source()
+    path = runtime_file()
     if argv == ["--write"]:
-        RUNTIME_FILE.write_text(text)
-        print(f"wrote {RUNTIME_FILE}")
+        path.write_text(text)
+        print(f"wrote {path}")
         return 0
     if argv == ["--check"]:
-        ok = RUNTIME_FILE.is_file() and RUNTIME_FILE.read_text() == text
-        print(f"{RUNTIME_FILE}: {'current' if ok else 'stale: run with --write'}")
+        ok = path.is_file() and path.read_text() == text
+        print(f"{path}: {'current' if ok else 'stale: run with --write'}")
         return 0 if ok else 1
     print("usage: python -m ontogeny.generator.templates_sensing --write | --check", file=sys.stderr)
     return 2
