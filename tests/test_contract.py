@@ -72,11 +72,14 @@ def test_model_constants_equal_the_runtime_to_the_bit(name):
     assert k.reach == (name == "reaching")
 
 
-@pytest.mark.parametrize("name", ["standing", "reaching"])
-def test_generated_sensing_and_reach_equal_runtime_c_to_the_bit(tmp_path, name):
+SANITIZE = ["-O1", "-g", "-fsanitize=address,undefined,float-divide-by-zero", "-fno-sanitize-recover=all"]
+
+
+@pytest.mark.parametrize("name,flags", [("standing", []), ("reaching", []), ("reaching", SANITIZE)])
+def test_generated_sensing_and_reach_equal_runtime_c_to_the_bit(tmp_path, name, flags):
     d = generate(shipped(name), tmp_path / "g", "g")
     exe = tmp_path / "gen_contract"
-    sh([CC, *C99, f"-I{d}", f"-I{REPO / 'runtime_c'}", TESTS_C / "gen_contract.c", d / "g.c",
+    sh([CC, *C99, *flags, f"-I{d}", f"-I{REPO / 'runtime_c'}", TESTS_C / "gen_contract.c", d / "g.c",
         REPO / "runtime_c" / "ont_sense.c", "-lm", "-o", exe])
     sim = runtime.Simulator()
     out = sh([exe, 20000, repr(sim.standing_com_height)])
@@ -141,7 +144,8 @@ def test_header_states_the_contract(tmp_path):
 
 def test_several_humanoids_in_one_scene(tmp_path):
     """Three reaching humanoids in one mjData (names prefixed by MjSpec.attach): each found by
-    its prefix, put in its rest pose, all stepped with one g_mj_control_all; all stand and reach."""
+    its prefix, put in its rest pose, all stepped with one g_mj_control_all; all stand and reach,
+    and the adapter's ticks allocate nothing."""
     import mujoco
 
     parent = mujoco.MjSpec.from_file(str(DEFAULT_MODEL))
@@ -159,8 +163,11 @@ def test_several_humanoids_in_one_scene(tmp_path):
     lib = mujoco_build.library_path()
     sh([CC, *C99, f"-I{d}", "-isystem", mujoco_build.include_dir(), TESTS_C / "gen_scene.c", d / "g.c", lib,
         f"-Wl,-rpath,{lib.parent}", "-lm", "-o", exe])
-    lines = sh([exe, scene, 8, 1.5, "-", "b_", "c_"]).split("\n")
-    rows = [line.split() for line in lines if line]
+    so = tmp_path / "gen_malloc_count.so"
+    sh([CC, "-O2", "-shared", "-fPIC", TESTS_C / "gen_malloc_count.c", "-o", so])
+    lines = sh([exe, scene, 8, 1.5, "-", "b_", "c_"], env=dict(os.environ, LD_PRELOAD=str(so))).split("\n")
+    assert "allocations 0" in lines, lines  # 4000 ticks of three characters, nothing allocated
+    rows = [line.split() for line in lines if line and not line.startswith("allocations")]
     assert [r[0] for r in rows] == ["-", "b_", "c_"], lines
     for r in rows:
         fields = dict(zip(r[1::2], map(int, r[2::2])))

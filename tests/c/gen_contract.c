@@ -1,5 +1,6 @@
 /* gen_contract: the generated controller's sensing and reach state machine (prefix g, double)
- * against runtime_c's ont_sense, bit for bit, on random and adversarial bodies; NaN bodies;
+ * against runtime_c's ont_sense, bit for bit (a NaN matches any NaN), on random and adversarial
+ * bodies, also under ASan/UBSan; NaN bodies;
  * the model check. Prints "failures N".
  *
  *   gen_contract CASES STANDING_COM_HEIGHT   (the runtime's standing COM height, %.17g) */
@@ -21,6 +22,14 @@ static double uniform(double lo, double hi) {
 static int failures = 0;
 static void check(int ok, const char* what, long k) {
   if (!ok && failures++ < 20) printf("FAIL %s (case %ld)\n", what, k);
+}
+
+/* The same bits, or both NaN (a NaN's sign and payload depend on instruction selection). */
+static int same(const double* a, const double* b, int n) {
+  int i;
+  for (i = 0; i < n; i++)
+    if (!(isnan(a[i]) && isnan(b[i])) && memcmp(&a[i], &b[i], sizeof(double)) != 0) return 0;
+  return 1;
 }
 
 static void random_body(g_body* b, long k) {
@@ -49,7 +58,7 @@ int main(int argc, char** argv) {
     memcpy(&o, &b, sizeof(o));
     ont_sense_inputs(&o, standing, scale, reach, want);
     g_sense(&b, reach, got);
-    check(memcmp(want, got, sizeof(want)) == 0, "g_sense == ont_sense_inputs", k);
+    check(same(want, got, 7), "g_sense == ont_sense_inputs", k);
     {
       g_state s;
       g_init(&s);
@@ -57,7 +66,7 @@ int main(int argc, char** argv) {
       g_reach_goal_world(&s, &b, gw);
       ont_sense_heading(o.pelvis_x, fwd, left);
       ont_sense_from_heading(o.pelvis_pos, fwd, left, s.reach_goal, ow);
-      check(memcmp(gw, ow, sizeof(gw)) == 0, "g_reach_goal_world", k);
+      check(same(gw, ow, 3), "g_reach_goal_world", k);
     }
   }
   /* the reach state machine over random hand paths, with the control steps in between */
