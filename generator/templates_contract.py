@@ -133,6 +133,12 @@ typedef struct {P}_body {{
 
 #define {U}_STANDING_COM_HEIGHT {_r(k.standing_com_height)}  /* m */
 
+/* For engines without a whole-body COM: b->com and b->com_vel from n bodies' masses (kg),
+ * centres of mass pos[3 i..3 i+2] (m) and their velocities vel[3 i..] (m/s; NULL: com_vel
+ * left alone), mass-weighted. A total mass not > 0 gives NaN (and so {U}_BAD_INPUT). MuJoCo's
+ * subtree_com sums in its own order: with MuJoCo use it ({P}_mujoco.h does). */
+void {P}_body_set_com({P}_body* b, int n, const double mass[], const double pos[], const double vel[]);
+
 /* The inputs for body b with this reach input (0 or 1). */
 void {P}_sense(const {P}_body* b, {P}_real reach, {P}_real input[{U}_NINPUT]);
 
@@ -231,6 +237,22 @@ void {P}_sense(const {P}_body* b, {P}_real reach, {P}_real input[{U}_NINPUT]) {{
   int i;
   {P}_sense_inputs(b, {U}_STANDING_COM_HEIGHT, {P}_sense_scale, (double)reach, in);
   for (i = 0; i < {U}_NINPUT; i++) input[i] = ({P}_real)in[i];
+}}
+
+void {P}_body_set_com({P}_body* b, int n, const double mass[], const double pos[], const double vel[]) {{
+  double total = 0.0, p[3] = {{0.0, 0.0, 0.0}}, v[3] = {{0.0, 0.0, 0.0}};
+  int i, k;
+  for (i = 0; i < n; i++) {{
+    total += mass[i];
+    for (k = 0; k < 3; k++) {{
+      p[k] += mass[i] * pos[3 * i + k];
+      if (vel) v[k] += mass[i] * vel[3 * i + k];
+    }}
+  }}
+  for (k = 0; k < 3; k++) {{
+    b->com[k] = total > 0.0 ? p[k] / total : (double)NAN;
+    if (vel) b->com_vel[k] = total > 0.0 ? v[k] / total : (double)NAN;
+  }}
 }}
 
 void {P}_reach_reset({P}_state* s) {{

@@ -121,6 +121,17 @@ int main(int argc, char** argv) {
     for (j = 0; j < G_NJOINT; j++) sum += fabs(tau[j]);
     check(sum == 0.0 && s.reach_state == 0, "NaN body: zero torque, no toggle", -1);
   }
+  /* the whole-body COM from parts */
+  {
+    g_body b;
+    const double mass[2] = {1.0, 3.0}, pos[6] = {0, 0, 0, 4, 8, -4}, vel[6] = {1, 0, 0, 1, 4, 0};
+    memset(&b, 0, sizeof(b));
+    g_body_set_com(&b, 2, mass, pos, vel);
+    check(b.com[0] == 3.0 && b.com[1] == 6.0 && b.com[2] == -3.0 && b.com_vel[0] == 1.0 && b.com_vel[1] == 3.0 &&
+              b.com_vel[2] == 0.0, "g_body_set_com", -1);
+    g_body_set_com(&b, 0, mass, pos, NULL);
+    check(isnan(b.com[0]) && b.com_vel[1] == 3.0, "g_body_set_com, no mass", -1);
+  }
   /* the model check */
   {
     double lo[G_NJOINT], hi[G_NJOINT];
