@@ -134,8 +134,8 @@ static inline int {P}_mj_init({P}_mj* c, const mjModel* m, const char* prefix, c
     }}
     c->qpos[j] = (int)m->jnt_qposadr[jnt];
     c->dof[j] = (int)m->jnt_dofadr[jnt];
-    lo[j] = m->jnt_limited[jnt] ? m->jnt_range[2 * jnt] : -INFINITY;
-    hi[j] = m->jnt_limited[jnt] ? m->jnt_range[2 * jnt + 1] : INFINITY;
+    lo[j] = m->jnt_limited[jnt] ? m->jnt_range[2 * jnt] : -(double)INFINITY;
+    hi[j] = m->jnt_limited[jnt] ? m->jnt_range[2 * jnt + 1] : (double)INFINITY;
     c->actuator[j] = -1;
     for (a = 0; a < (int)m->nu; a++)
       if (m->actuator_trntype[a] == mjTRN_JOINT && m->actuator_trnid[2 * a] == jnt) c->actuator[j] = a;

@@ -196,3 +196,15 @@ def test_passive_springs_travel_with_the_controller(tmp_path):
     np.testing.assert_array_equal(np.array(ours["qpos"]), np.array(rep["final_state"]["qpos"]))
     unsprung = json.loads(sh([_example(tmp_path, "standing", "stand"), DEFAULT_MODEL, 2]))
     assert unsprung["qpos"] != ours["qpos"]  # the springs made a difference
+
+
+def test_float_build_through_the_adapter(tmp_path):
+    """--real float: the adapter and example compile warning-free with float checks, and stand."""
+    d = tmp_path / "fl"
+    codegen.generate(shipped("reaching"), d, prefix="fl", real="float")
+    lib = mujoco_build.library_path()
+    exe = d / "example_mujoco"
+    sh([CC, *C99, "-Wdouble-promotion", "-Wfloat-conversion", f"-I{d}", "-isystem", mujoco_build.include_dir(),
+        d / "example_mujoco.c", d / "fl.c", lib, f"-Wl,-rpath,{lib.parent}", "-lm", "-o", exe])
+    out = json.loads(sh([exe, DEFAULT_MODEL, 3]))
+    assert not out["fell"] and out["faults"] == 0
