@@ -30,28 +30,17 @@ def state_fields(spec) -> list:
 
 
 def header(spec) -> str:
+    """The contract's sections of <prefix>.h, after the controller's data."""
+    return "".join(f(spec) for f in (_model_section, _sensing_section, _reach_section, _fall_section))
+
+
+def _model_section(spec) -> str:
+    """The model, springs, joints, rates and the start-up model check."""
     P, U, c, k = spec.prefix, spec.upper, spec.c, spec.contract
     every = int(round(c.physics_hz / c.control_hz))
     springs = (f"ON: {_r(k.spring_stiffness)} Nm/rad on every hinge of the character, about its reference "
                "angle") if k.passive_springs else \
         "OFF: the hinges have the MJCF's own stiffness (none in the shipped humanoid)"
-    rules = ", ".join(k.fall_rules)
-    if k.reach:
-        reach_doc = f"""\
- * Trained with reaching (module '{k.module}'): on every control tick, {P}_control_step_body first
- * advances the state machine with the right hand's position, then gives its state as the reach
- * input. The goal is the rest hand position ({U}_REST_HAND_*), plus {U}_REACH_OFFSET_* while
- * reaching, in the heading frame relative to the pelvis. After at least {U}_REACH_HOLD_FRAMES
- * control frames ({_r(k.reach_hold_s)} s) in a state, the first frame with the hand within
- * {U}_REACH_TOLERANCE of the goal toggles the state. s->reaches counts the reach goals reached,
- * s->returns the rest goals reached after a first reach. {P}_reach_toggle toggles by hand (no
- * count). The reach
- * input only moves the arm while the reaching module's bit is in the mask; with the bit off the
- * state machine still runs (the hand stays at rest, so the machine waits in state 1)."""
-    else:
-        reach_doc = f"""\
- * Not trained with reaching (module '{k.module}'): the state machine is off, the reach input
- * is always 0 and {P}_reach_toggle does nothing; the constants below are the thesis's defaults."""
     return f"""
 /* ==== The contract: what the controller was trained on ======================================
  *
@@ -94,7 +83,13 @@ enum {{
 int {P}_check_model(int njoint, const double lo[], const double hi[], double total_mass);
 const char* {P}_model_status_string(int status);
 
-/* ==== Sensing: the body -> the network inputs ============================================
+"""
+
+
+def _sensing_section(spec) -> str:
+    """The body struct and the sensing."""
+    P, U, c, k = spec.prefix, spec.upper, spec.c, spec.contract
+    return f"""/* ==== Sensing: the body -> the network inputs ============================================
  *
  * Fill a {P}_body from the engine's physics, world coordinates, z up, metres, every control
  * tick, from the current state: positions and velocities of the same instant (in MuJoCo after
@@ -142,7 +137,29 @@ void {P}_body_set_com({P}_body* b, int n, const double mass[], const double pos[
 /* The inputs for body b with this reach input (0 or 1). */
 void {P}_sense(const {P}_body* b, {P}_real reach, {P}_real input[{U}_NINPUT]);
 
-/* ==== The reach state machine, in {P}_state ===============================================
+"""
+
+
+def _reach_section(spec) -> str:
+    """The reach state machine and the control step from the body."""
+    P, U, c, k = spec.prefix, spec.upper, spec.c, spec.contract
+    if k.reach:
+        reach_doc = f"""\
+ * Trained with reaching (module '{k.module}'): on every control tick, {P}_control_step_body first
+ * advances the state machine with the right hand's position, then gives its state as the reach
+ * input. The goal is the rest hand position ({U}_REST_HAND_*), plus {U}_REACH_OFFSET_* while
+ * reaching, in the heading frame relative to the pelvis. After at least {U}_REACH_HOLD_FRAMES
+ * control frames ({_r(k.reach_hold_s)} s) in a state, the first frame with the hand within
+ * {U}_REACH_TOLERANCE of the goal toggles the state. s->reaches counts the reach goals reached,
+ * s->returns the rest goals reached after a first reach. {P}_reach_toggle toggles by hand (no
+ * count). The reach
+ * input only moves the arm while the reaching module's bit is in the mask; with the bit off the
+ * state machine still runs (the hand stays at rest, so the machine waits in state 1)."""
+    else:
+        reach_doc = f"""\
+ * Not trained with reaching (module '{k.module}'): the state machine is off, the reach input
+ * is always 0 and {P}_reach_toggle does nothing; the constants below are the thesis's defaults."""
+    return f"""/* ==== The reach state machine, in {P}_state ===============================================
  *
 {reach_doc}
  */
@@ -168,7 +185,14 @@ void {P}_reach_goal_world(const {P}_state* s, const {P}_body* b, double out[3]);
  * The reach state machine ({U}_REACH), {P}_sense with its state, {P}_control_step. */
 int {P}_control_step_body({P}_state* s, const {P}_body* b);
 
-/* ==== Falling: the standing module's failure rules ({c_comment(rules)}) =================
+"""
+
+
+def _fall_section(spec) -> str:
+    """The fall rules."""
+    P, U, c, k = spec.prefix, spec.upper, spec.c, spec.contract
+    rules = ", ".join(k.fall_rules)
+    return f"""/* ==== Falling: the standing module's failure rules ({c_comment(rules)}) =================
  * Bits of {P}_fallen, checked on control ticks as training did. */
 #define {U}_FELL_COM_LOW 0x1u     /* com z below {U}_STANDING_COM_HEIGHT - {U}_FALL_COM_DROP */
 #define {U}_FELL_FOOT_HIGH 0x2u   /* a sole higher than {U}_FALL_FOOT_HIGH */
