@@ -10,6 +10,7 @@ writes into DIR:
     <prefix>_mujoco.h        header-only MuJoCo adapter (optional): one call per physics tick
     example_mujoco.c         one character in MuJoCo, one JSON line (the harness's trajectory)
     example_mujoco_many.cpp  C++17: many characters in MuJoCo in a fixed-timestep game loop
+    <model>.xml              the MJCF it was trained on (when it names no other file)
     CMakeLists.txt           a static library target <prefix> (add_subdirectory), <prefix>_mujoco
                              where MuJoCo is found (MUJOCO_DIR) and, built on its own, the examples
     Makefile                 the same for plain make: lib<prefix>.a, `make examples MUJOCO_DIR=...`
@@ -175,7 +176,18 @@ def render(c: controller.Controller, prefix: str = DEFAULT_PREFIX, real: str = "
         f"{spec.prefix}_mujoco.h": templates_mujoco.adapter(spec),
         "example_mujoco.c": templates_mujoco.example_one(spec),
         "example_mujoco_many.cpp": templates_mujoco.example_many(spec),
+        **_model_copy(spec),
     }
+
+
+def _model_copy(spec) -> dict:
+    """The MJCF the controller was trained on, beside the code, when it stands alone."""
+    k = spec.contract
+    reserved = {f"{spec.prefix}.h", f"{spec.prefix}.c", f"{spec.prefix}_mujoco.h", "CMakeLists.txt", "Makefile",
+                "example_mujoco.c", "example_mujoco_many.cpp"}
+    if k.model_text is None or k.model_file in reserved or not re.fullmatch(r"[\w.-]+\.xml", k.model_file):
+        return {}
+    return {k.model_file: k.model_text}
 
 
 def write_files(files: dict[str, str], out_dir: Path) -> list[Path]:

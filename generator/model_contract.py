@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -53,6 +54,7 @@ class ModelContract:
     scales: tuple               # the five balance inputs' scales, input order
     rest_root: tuple = ()       # the 'rest' keyframe's pelvis free joint: x, y, z, qw, qx, qy, qz
     rest_angles: tuple = ()     # its angle of each controller joint (0 where the model lacks one)
+    model_text: str | None = None  # the MJCF, when it names no other file (copied beside the code)
     note: str = ""
 
 
@@ -116,6 +118,15 @@ def model_constants(model_path: Path, joint_names=()) -> dict:
     }
 
 
+def _standalone_text(path: Path) -> str | None:
+    """The MJCF's text if it stands alone (no include, mesh, texture or other file)."""
+    try:
+        text = Path(path).read_text()
+    except (OSError, UnicodeDecodeError):
+        return None
+    return None if re.search(r"\bfile\s*=|<include\b", text) else text
+
+
 def for_controller(c: ctlmod.Controller, controller_path: Path | None = None) -> ModelContract:
     """The contract of a controller: its training task (from its spec, as the harness reads it)
     and the constants of the model that task names."""
@@ -136,5 +147,5 @@ def for_controller(c: ctlmod.Controller, controller_path: Path | None = None) ->
         com_drop=float(fall.com_drop), foot_high=float(fall.foot_high), feet_apart=float(fall.feet_apart),
         fall_rules=tuple(fall.fail),
         scales=tuple(scale[n] for n in ("com_forward", "com_left", "vel_forward", "vel_left", "com_height")),
-        rest_root=k["rest_root"], rest_angles=k["rest_angles"], note=t.note,
+        rest_root=k["rest_root"], rest_angles=k["rest_angles"], model_text=_standalone_text(t.model), note=t.note,
     )

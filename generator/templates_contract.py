@@ -44,7 +44,7 @@ def _model_section(spec) -> str:
     return f"""
 /* ==== The contract: what the controller was trained on ======================================
  *
- * Model: {k.model_file} (file sha256 {k.model_sha256};
+ * Model: {k.model_file}{' (a copy is beside this header)' if k.model_text is not None else ''} (file sha256 {k.model_sha256};
  *   compiled by MuJoCo {k.mujoco_version}: mj_saveModel sha256 {k.mjb_sha256}),
  *   {k.nbody} bodies, {_r(k.total_mass)} kg.
  * Passive springs: {springs}.

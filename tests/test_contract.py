@@ -99,7 +99,9 @@ def _example(tmp_path: Path, name: str, prefix: str) -> Path:
 @pytest.mark.parametrize("name,prefix", [("standing", "stand"), ("reaching", "reach")])
 def test_example_mujoco_reproduces_the_harness_bit_for_bit(tmp_path, name, prefix):
     exe = _example(tmp_path, name, prefix)
-    ours = json.loads(sh([exe, DEFAULT_MODEL, 10]))
+    model = exe.parent / "humanoid27.xml"  # the generated folder's copy of the trained model
+    assert model.read_bytes() == DEFAULT_MODEL.read_bytes()
+    ours = json.loads(sh([exe, model, 10]))
     b = harness.build(shipped(name))
     rep = harness.run_json(b, ["--duration", 10])
     fs, beh = rep["final_state"], rep["behaviour"]

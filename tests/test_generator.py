@@ -314,10 +314,10 @@ def test_examples_build_with_cmake_and_make_and_run(tmp_path, controllers):
 def test_cli_writes_the_files_deterministically(tmp_path, sample_controller_path, capsys):
     out = tmp_path / "gen"
     assert cli.main(["codegen", str(sample_controller_path), "--out", str(out), "--prefix", "hero"]) == 0
-    assert "wrote 7 files" in capsys.readouterr().out
+    assert "wrote 8 files" in capsys.readouterr().out
     names = sorted(p.name for p in out.iterdir())
     assert names == sorted(["hero.h", "hero.c", "CMakeLists.txt", "Makefile", "hero_mujoco.h", "example_mujoco.c",
-                            "example_mujoco_many.cpp"])
+                            "example_mujoco_many.cpp", "humanoid27.xml"])
     first = {p.name: p.read_bytes() for p in out.iterdir()}
     (out / "notes.txt").write_text("mine")
     assert cli.main(["codegen", str(sample_controller_path), "--out", str(out), "--prefix", "hero"]) == 0
