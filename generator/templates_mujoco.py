@@ -115,7 +115,7 @@ static inline int {P}_mj_find(const mjModel* m, int type, const char* prefix, co
  * timestep and passive springs. 0, or -1 with a message saying what differs. */
 static inline int {P}_mj_init({P}_mj* c, const mjModel* m, const char* prefix, char* error, int error_sz) {{
   double lo[{U}_NJOINT], hi[{U}_NJOINT];
-  int j, a, status;
+  int j, a, status, nhinge;
   memset(c, 0, sizeof(*c));
   {P}_init(&c->ctl);
   c->fell_step = -1;
@@ -153,13 +153,19 @@ static inline int {P}_mj_init({P}_mj* c, const mjModel* m, const char* prefix, c
       return -1;
     }}
   }}
-  status = {P}_check_model({U}_NJOINT, lo, hi, m->body_subtreemass[c->pelvis]);
+  nhinge = 0; /* the character's hinges: those in the tree of its pelvis */
+  for (a = 0; a < (int)m->njnt; a++)
+    if (m->jnt_type[a] == mjJNT_HINGE && m->body_rootid[m->jnt_bodyid[a]] == m->body_rootid[c->pelvis]) nhinge++;
+  status = {P}_check_model(nhinge, lo, hi, m->body_subtreemass[c->pelvis]);
   if (status != {U}_MODEL_OK) {{
     if (!error) return -1;
     if ({U}_STATUS_KIND(status) == {U}_MODEL_RANGE) {{
       j = {U}_STATUS_INDEX(status);
       snprintf(error, (size_t)error_sz, "joint '%s%s' has range %g..%g, trained with %g..%g", prefix,
                {P}_joint_names[j], lo[j], hi[j], (double){P}_joint_lo[j], (double){P}_joint_hi[j]);
+    }} else if (status == {U}_MODEL_NJOINT) {{
+      snprintf(error, (size_t)error_sz, "the character under %spelvis has %d hinge joints, trained with %d "
+               "({P}_joint_names)", prefix, nhinge, {U}_NJOINT);
     }} else {{
       snprintf(error, (size_t)error_sz, "%s: %g kg under %spelvis, trained with %g kg ({U}_MODEL_MASS)",
                {P}_model_status_string(status), m->body_subtreemass[c->pelvis], prefix, {U}_MODEL_MASS);

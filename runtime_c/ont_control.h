@@ -9,6 +9,8 @@
  *   com_height              COM height minus its standing height, / 0.1 m
  *   reach                   the reaching state machine: 0 rest, 1 reach
  *   bias                    always 1.0
+ * Which points, which frame and when to sample: ont_sense.h (the sensing itself, which the
+ * generated controllers carry too).
  * Outputs: one target angle per actuated DoF. A network output s in [0,1] maps linearly onto
  * the joint's range, lo at 0 and hi at 1. A new network with small weights sits in the middle
  * of the sigmoid, so it starts at mid-range: holding the rest pose (from the bias input) is

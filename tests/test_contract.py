@@ -122,6 +122,8 @@ def test_the_adapter_says_what_differs(tmp_path):
                               'name="lumbar_flexion" axis="0 1 0" range="-0.5 1.1"', 1), "joint 'lumbar_flexion' has range"),
         "mass": (xml.replace('size="0.08" mass="11.7367"', 'size="0.08" mass="15"', 1), "the total mass differs"),
         "joint": (xml.replace('"lumbar_flexion"', '"lumbar_flex"'), "no joint named 'lumbar_flexion'"),
+        "extra joint": (xml.replace('<joint name="lumbar_flexion"', '<joint name="extra" axis="1 0 0" range="-0.1 0.1"/>\n'
+                                    '        <joint name="lumbar_flexion"', 1), "has 28 hinge joints, trained with 27"),
     }
     for key, (text, message) in cases.items():
         assert text != xml, key
