@@ -243,6 +243,7 @@ def source(spec) -> str:
 static const double {P}_sense_scale[5] = {{{scales}}};  /* the balance inputs' scales, in double */
 static const double {P}_rest_hand[3] = {{{U}_REST_HAND_FORWARD, {U}_REST_HAND_LEFT, {U}_REST_HAND_UP}};
 static const double {P}_reach_offset[3] = {{{U}_REACH_OFFSET_FORWARD, {U}_REACH_OFFSET_LEFT, {U}_REACH_OFFSET_UP}};
+
 /* the joint ranges, in double ({P}_check_model) */
 static const double {P}_range_lo[{U}_NJOINT] = {{
 {lo}

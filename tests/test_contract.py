@@ -70,6 +70,10 @@ def test_model_constants_equal_the_runtime_to_the_bit(name):
     assert k.standing_com_height == sim.standing_com_height
     assert k.rest_hand == tuple(sim.rest_hand.tolist())
     assert k.reach == (name == "reaching")
+    import ctypes
+
+    scale = (ctypes.c_double * 5).in_dll(runtime.lib(), "ont_sense_scale")  # what training divided by
+    assert k.scales == tuple(scale)
 
 
 SANITIZE = ["-O1", "-g", "-fsanitize=address,undefined,float-divide-by-zero", "-fno-sanitize-recover=all"]
