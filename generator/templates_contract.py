@@ -96,10 +96,11 @@ def _sensing_section(spec) -> str:
  * mj_step1 or mj_forward plus mj_subtreeVel, not the state mj_step leaves behind).
  *   com, com_vel  the whole character's centre of mass and its linear velocity (MuJoCo: the
  *                 pelvis subtree's subtree_com and subtree_linvel; elsewhere: sum of body mass
- *                 times body COM over the total mass, likewise for velocity)
+ *                 times body COM over the total mass, likewise for velocity: {P}_body_set_com)
  *   pelvis_pos    the pelvis body's frame origin (MuJoCo xpos)
  *   pelvis_x      the pelvis's local x axis in world coordinates: the first column of its
- *                 body-to-world rotation (MuJoCo xmat[0], xmat[3], xmat[6])
+ *                 body-to-world rotation (MuJoCo xmat[0], xmat[3], xmat[6]; from a quaternion:
+ *                 {P}_body_set_pelvis_quat)
  *   sole_r/l      the sole centres: the model's sites foot_r and foot_l (not the origins of the
  *                 talus bodies, the ankles)
  *   hand_r        the right hand: site hand_r
@@ -133,6 +134,10 @@ typedef struct {P}_body {{
  * left alone), mass-weighted. A total mass not > 0 gives NaN (and so {U}_BAD_INPUT). MuJoCo's
  * subtree_com sums in its own order: with MuJoCo use it ({P}_mujoco.h does). */
 void {P}_body_set_com({P}_body* b, int n, const double mass[], const double pos[], const double vel[]);
+
+/* For engines that give the pelvis orientation as a unit quaternion (w, x, y, z; body to
+ * world): b->pelvis_x, the rotated x axis (1 - 2(y^2 + z^2), 2(xy + wz), 2(xz - wy)). */
+void {P}_body_set_pelvis_quat({P}_body* b, double w, double x, double y, double z);
 
 /* The inputs for body b with this reach input (0 or 1). */
 void {P}_sense(const {P}_body* b, {P}_real reach, {P}_real input[{U}_NINPUT]);
@@ -278,6 +283,12 @@ void {P}_body_set_com({P}_body* b, int n, const double mass[], const double pos[
     b->com[k] = total > 0.0 ? p[k] / total : (double)NAN;
     if (vel) b->com_vel[k] = total > 0.0 ? v[k] / total : (double)NAN;
   }}
+}}
+
+void {P}_body_set_pelvis_quat({P}_body* b, double w, double x, double y, double z) {{
+  b->pelvis_x[0] = 1.0 - 2.0 * (y * y + z * z);
+  b->pelvis_x[1] = 2.0 * (x * y + w * z);
+  b->pelvis_x[2] = 2.0 * (x * z - w * y);
 }}
 
 void {P}_reach_reset({P}_state* s) {{

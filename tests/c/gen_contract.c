@@ -132,6 +132,16 @@ int main(int argc, char** argv) {
     g_body_set_com(&b, 0, mass, pos, NULL);
     check(isnan(b.com[0]) && b.com_vel[1] == 3.0, "g_body_set_com, no mass", -1);
   }
+  /* the pelvis x axis from a quaternion: a yaw of 0.7 rad, then a pitch */
+  {
+    g_body b;
+    memset(&b, 0, sizeof(b));
+    g_body_set_pelvis_quat(&b, cos(0.35), 0.0, 0.0, sin(0.35));
+    check(fabs(b.pelvis_x[0] - cos(0.7)) < 1e-15 && fabs(b.pelvis_x[1] - sin(0.7)) < 1e-15 && b.pelvis_x[2] == 0.0,
+          "g_body_set_pelvis_quat, yaw", -1);
+    g_body_set_pelvis_quat(&b, cos(0.2), 0.0, sin(0.2), 0.0); /* pitch 0.4 about y: x axis tips down */
+    check(fabs(b.pelvis_x[0] - cos(0.4)) < 1e-15 && fabs(b.pelvis_x[2] + sin(0.4)) < 1e-15, "pitch", -1);
+  }
   /* the model check */
   {
     double lo[G_NJOINT], hi[G_NJOINT];
