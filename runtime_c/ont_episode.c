@@ -4,8 +4,6 @@
 #include <stdio.h>
 #include <string.h>
 
-#define dist3 ont_sense_dist3
-
 static void set_goal(ont_objectives* o) { ont_reach_goal(o->state, o->rest_hand, o->task->reach_offset, o->goal); }
 
 void ont_objectives_reset(ont_objectives* o, const ont_task* task, const double rest_hand[3]) {
@@ -46,7 +44,7 @@ int ont_objectives_frame(ont_objectives* o, const ont_frame* f) {
   double pose = pose_error(o, f, &n);
   o->rest_sum += pose;
   if (n > 0) o->rest_norm_sum += pose / n / (t->scale[ONT_OBJ_REST] * t->scale[ONT_OBJ_REST]);
-  o->reach_sum += dist3(f->hand, o->goal) / t->scale[ONT_OBJ_REACH];
+  o->reach_sum += ont_sense_dist3(f->hand, o->goal) / t->scale[ONT_OBJ_REACH];
   o->frames++;
   o->last = *f;
   if (f->com_height_error < r->min_com_height) r->min_com_height = f->com_height_error;
@@ -99,7 +97,7 @@ const ont_result* ont_objectives_finish(ont_objectives* o, int reason) {
   x[ONT_OBJ_TORQUE] = o->torque_count ? o->torque_sum / (double)o->torque_count /
                                             (t->scale[ONT_OBJ_TORQUE] * t->scale[ONT_OBJ_TORQUE])
                                       : 0.0;
-  r->hand_error = o->frames ? dist3(f->hand, o->goal) : 0.0;
+  r->hand_error = o->frames ? ont_sense_dist3(f->hand, o->goal) : 0.0;
   if (o->frames == 0) r->min_com_height = 0.0;
 
   double prod = 1.0, prod_max = 1.0;

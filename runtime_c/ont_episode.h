@@ -86,7 +86,8 @@ typedef struct ont_result_ {
   double hand_error;       /* m: hand to its current goal on the last frame */
 } ont_result;
 
-/* Objective accumulator and reaching state machine, usable on hand-made frames (tests). */
+/* Objective accumulator and reaching state machine (ont_sense.h: ont_reach_frame, the same text
+ * the generated controllers carry), usable on hand-made frames (tests). */
 typedef struct ont_objectives_ {
   const ont_task* task;
   int frames;              /* frames seen */
