@@ -111,7 +111,7 @@ class Spec:
     pd_body: str
     source_name: str
     hash: str
-    contract: object = None  # model_contract.ModelContract: the model, sensing and reach constants
+    contract: "model_contract.ModelContract | None" = None  # the model, sensing and reach constants
     casadi_version: str = casadi_graph.CASADI_VERSION
     ontogeny_version: str = __version__
 
