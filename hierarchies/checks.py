@@ -4,6 +4,7 @@ Every validation pass (controller.json, hierarchy specs, checkpoints, harness op
 bad input with one line naming the file, the key path and what was expected:
 
     runs/x/controller.json: key 'outputs[3].kp' should be a finite number >= 0, got nan
+    option --duration should be a finite number > 0, got 'inf'     (path None: a command-line option)
 
 The functions here raise the caller's error class (ControllerError, SpecError, ...; all are
 ValueErrors, which the CLI prints as that one line with exit status 2) so each format keeps its
@@ -28,13 +29,12 @@ def show(value, limit: int = 60) -> str:
     return text if len(text) <= limit else text[: limit - 4] + " ..."
 
 
-_NO_VALUE = object()
-
-
-def refuse(error, path, key: str, expected: str, value=_NO_VALUE, *, got: str | None = None):
-    """Raise error('PATH: key 'KEY' should be EXPECTED, got VALUE')."""
-    tail = got if got is not None else f"got {show(value)}" if value is not _NO_VALUE else ""
-    raise error(f"{path}: key '{key}' should be {expected}" + (f", {tail}" if tail else ""))
+def refuse(error, path, key: str, expected: str, value=None, *, got: str | None = None):
+    """Raise error('PATH: key 'KEY' should be EXPECTED, got VALUE'); with path None, KEY is a
+    command-line option: error('option --seed should be EXPECTED, got VALUE')."""
+    tail = got if got is not None else f"got {show(value)}" if value is not None else ""
+    where = f"option {key}" if path is None else f"{path}: key '{key}'"
+    raise error(f"{where} should be {expected}" + (f", {tail}" if tail else ""))
 
 
 def _bounds(lo, hi, lo_open: bool, hi_open: bool) -> str:
@@ -114,7 +114,7 @@ def required(doc: dict, key: str, error, path, where: str = ""):
 def mapping(value, error, path, key: str) -> dict:
     """A JSON object (dict)."""
     if not isinstance(value, dict):
-        refuse(error, path, key, "an object", value)
+        refuse(error, path, key, "an object", got=f"got {show(value)}")
     return value
 
 
@@ -123,7 +123,7 @@ def array(value, error, path, key: str, *, lo: int = 0, hi: int | None = None, w
     n = (f" ({lo} items)" if lo == hi else f" of {lo}..{hi} items" if hi is not None
          else f" of at least {lo} items" if lo else "")
     if not isinstance(value, list):
-        refuse(error, path, key, what + n, value)
+        refuse(error, path, key, what + n, got=f"got {show(value)}")
     if len(value) < lo or (hi is not None and len(value) > hi):
         refuse(error, path, key, what + n, got=f"got {len(value)} items")
     return value
@@ -132,7 +132,7 @@ def array(value, error, path, key: str, *, lo: int = 0, hi: int | None = None, w
 def boolean(value, error, path, key: str) -> bool:
     """true or false (never 0, 1 or a string)."""
     if not isinstance(value, bool):
-        refuse(error, path, key, "true or false", value)
+        refuse(error, path, key, "true or false", got=f"got {show(value)}")
     return value
 
 

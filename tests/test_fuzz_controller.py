@@ -10,7 +10,7 @@ document is then re-hashed so that the checks behind the hash are reached. Then,
 
     refused: exit status 2, one line naming the file and the key path, nothing written; or
     accepted: the generated C compiles with C99 -pedantic -Wtrigraphs and as C++17, both with
-        -Werror (example_engine.cpp too), and gen_equiv (tests/c) finds the double build
+        -Werror (the MuJoCo examples too), and gen_equiv (tests/c) finds the double build
         bit-identical to runtime_c's interpreter, and the float build within its
         guarantees, on a few random and adversarial inputs under every module mask.
 
@@ -37,7 +37,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ontogeny import cli, controller
-from test_generator import C99, CXX, CXX17, build_equiv, sh, sh_all
+from test_generator import C99, CC, CXX, CXX17, MUJOCO_CFLAGS, build_equiv, sh, sh_all
 
 REPO = Path(__file__).resolve().parents[1]
 SHIPPED = REPO / "hierarchies" / "trained" / "standing" / "controller.json"
@@ -196,8 +196,8 @@ def check_accepted(work: Path, out: Path, prefix: str, real: str, path: Path, wh
     cases.mkdir()
     exe = build_equiv(cases, {"fuzz": c}, ["-O0", *STRICT])  # c0d.c, c0f.c, gen_equiv.c, ont_net.c
     sh_all([[CXX, *CXX17, "-x", "c++", "-fsyntax-only", cases / "c0d.c", cases / "c0f.c"],
-            [CXX, *CXX17, "-pedantic", "-fsyntax-only", out / "example_engine.cpp"],
-            ["cc", *STRICT, "-fsyntax-only", out / f"{prefix}.c"]])
+            [CXX, *CXX17, "-pedantic", *MUJOCO_CFLAGS, "-fsyntax-only", out / "example_mujoco_many.cpp"],
+            [CC, *STRICT, *MUJOCO_CFLAGS, "-fsyntax-only", out / f"{prefix}.c", out / "example_mujoco.c"]])
     result = sh([exe, 12, 12])
     assert "failures 0" in result, (what, result)
 
