@@ -124,7 +124,8 @@ def _check_genome(g, ndof: int, path, key: str) -> None:
                 and (-neat_config.DEFAULTS["DefaultGenome"]["num_inputs"] <= ck[0] < 0 or ck[0] in g.nodes) and ck[1] in g.nodes
                 and ck[1] >= 0 and getattr(cg, "key", None) == ck):
             checks.refuse(err, path, f"{key}.connections", "links between the genome's inputs and nodes", ck)
-        checks.number(getattr(cg, "weight", None), err, path, f"{key}.connections[{ck}].weight")
+        checks.number(getattr(cg, "weight", None), err, path, f"{key}.connections[{ck}].weight",
+                      lo=-controller.WEIGHT_MAX, hi=controller.WEIGHT_MAX)  # what controller.json admits
         if not isinstance(getattr(cg, "enabled", None), bool):
             checks.refuse(err, path, f"{key}.connections[{ck}].enabled", "true or false", getattr(cg, "enabled", None))
 
