@@ -80,6 +80,18 @@ def _render(args: argparse.Namespace) -> int:
     return harness.record_frames(b, Path(out), options, size=size, fps=fps)
 
 
+def _robustness(args: argparse.Namespace) -> int:
+    from . import robustness
+
+    s = robustness.settings_from(threads=args.threads, directions=args.directions, durations=args.durations,
+                                 variants=args.variants, body=args.body, push_at=args.push_at, window=args.window,
+                                 tolerance=args.tolerance, max_force=args.max_force)
+    for result, where in robustness.run_all(args.runs, Path(args.out) if args.out else None, s,
+                                            json_file=args.json, progress=not args.quiet):
+        print(robustness.summary(result, where))
+    return 0
+
+
 def _codegen(args: argparse.Namespace) -> int:
     from ontogeny.generator import codegen
 
@@ -229,6 +241,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=str, default="640x480", help="frame size WIDTHxHEIGHT (default 640x480)")
     p.add_argument("options", nargs=argparse.REMAINDER, help="harness options, e.g. --duration 4 --push ...")
     p.set_defaults(func=_render)
+
+    p = sub.add_parser("robustness", help="the largest push each direction survives, through the C harness",
+                       description="Bisect the force of a horizontal push on the thorax (at 2 s, for 0.1 and 0.2 s) "
+                       "in 8 directions until the harness's fall rules fire, on the controller's model and on "
+                       "perturbed copies (mass, friction): a table, a polar plot and every step as JSON.")
+    p.add_argument("runs", nargs="+", metavar="RUN", help="run folders or controller.json files")
+    p.add_argument("--out", default=None, help="output folder (default RUN/robustness; OUT/NAME/ for each of several)")
+    p.add_argument("--json", default=None, metavar="FILE", help="also write the result as JSON into FILE")
+    p.add_argument("--threads", default=None, help="harness processes at a time (default: one per CPU)")
+    p.add_argument("--directions", default=None, metavar="LIST",
+                   help="all (default) or names: forward,forward-left,left,back-left,back,back-right,right,forward-right")
+    p.add_argument("--durations", default=None, metavar="LIST", help="push durations in s (default 0.1,0.2)")
+    p.add_argument("--variants", default=None, metavar="LIST",
+                   help="models: nominal, mass-K, friction-MU (default nominal,mass-0.9,mass-1.1,friction-0.4,friction-1.2)")
+    p.add_argument("--body", default=None, help="the body pushed (default thorax)")
+    p.add_argument("--push-at", default=None, metavar="S", help="when the push starts, s (default 2)")
+    p.add_argument("--window", default=None, metavar="S", help="how long the run goes on after the push starts, s (default 6)")
+    p.add_argument("--tolerance", default=None, metavar="N", help="bisection width at the end, N (default 2)")
+    p.add_argument("--max-force", default=None, metavar="N", help="largest force tried, N (default 2000)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_robustness)
 
     p = sub.add_parser("codegen", help="controller.json -> allocation-free C (header, source, CMake, example)")
     p.add_argument("controller", type=str, help="a trained controller.json (RUN/controller.json)")
