@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import controller as ctlmod
+from . import robustness
 
 THESIS_TABLE_5_1 = {  # module: (generations, processing time)
     "posing": ("42", "8 min 25 s"),
@@ -364,6 +365,10 @@ def write(run_paths, out: Path, with_frames: bool = True, with_rates: bool = Tru
         parts += ["## Table 5.2: network sizes and activations per second", "", table_5_2(runs), ""]
     if with_frames:
         parts += ["## The character", "", frames(hier[0], out), ""]
+    pushes = [line for r in runs for line in robustness.report_section(r.path, out)]  # RUN/robustness/, if measured
+    if pushes:
+        parts += ["## Robustness: pushes", "", "From `ontogeny robustness RUN` (RUN/robustness/robustness.json).", "",
+                  *pushes]
     path = out / "report.md"
     ctlmod.write_atomic(path, "\n".join(parts))
     return path

@@ -61,6 +61,10 @@ SHORT = {"forward": "fwd", "forward-left": "fwd-L", "left": "left", "back-left":
 DEFAULT_VARIANTS = ("nominal", "mass-0.9", "mass-1.1", "friction-0.4", "friction-1.2")
 DEFAULT_DURATIONS = (0.1, 0.2)
 RESULT_FILE = "robustness.json"
+# After a bisection, pushes of these fractions of the largest survived force are run too: the
+# bisection assumes that a smaller push never fells the character where a larger one did not;
+# these say where that does not hold (fell_below_N in the JSON, * in the table).
+MONOTONE_PROBES = (0.25, 0.5, 0.75)
 
 
 class RobustnessError(ValueError):
@@ -86,8 +90,9 @@ class Settings:
         return self.push_at + self.window
 
     def max_steps(self) -> int:
-        """Harness runs one bisection takes at most: the probe at max_force, then the halvings."""
-        return 1 + max(0, math.ceil(math.log2(self.max_force / self.tolerance)))
+        """Harness runs one bisection takes at most: the probe at max_force, the halvings, the
+        monotonicity probes below the result."""
+        return 1 + max(0, math.ceil(math.log2(self.max_force / self.tolerance))) + len(MONOTONE_PROBES)
 
 
 def _number(option: str, text, low: float | None = 0.0, strict: bool = True) -> float:
@@ -299,11 +304,12 @@ def trial(b: harness.Build, s: Settings, model: Path | None, force: float = 0.0,
 
 
 def bisect(run_force, s: Settings, tick=lambda: None) -> dict:
-    """The largest force run_force(F) survives, to s.tolerance, from [0, s.max_force]."""
+    """The largest force run_force(F) survives, to s.tolerance, from [0, s.max_force]; then the
+    monotonicity probes below it. Every run is a step (probe: bisection or monotone)."""
     steps = []
 
-    def probe(f):
-        r = run_force(f)
+    def probe(f, kind="bisection"):
+        r = {**run_force(f), "probe": kind}
         steps.append(r)
         tick()
         return r
@@ -311,7 +317,7 @@ def bisect(run_force, s: Settings, tick=lambda: None) -> dict:
     top = probe(s.max_force)
     if not top["fell"]:
         return {"max_survived_N": s.max_force, "capped": True, "min_fell_N": None, "after_push_s": None,
-                "fall_rule": None, "steps": steps}
+                "fall_rule": None, "fell_below_N": [], "steps": steps}
     lo, hi, fell = 0.0, s.max_force, top
     while hi - lo > s.tolerance:
         mid = (lo + hi) / 2
@@ -320,8 +326,10 @@ def bisect(run_force, s: Settings, tick=lambda: None) -> dict:
             hi, fell = mid, r
         else:
             lo = mid
+    done = {st["force_N"] for st in steps}  # every force below lo that was run survived
+    below = [probe(lo * k, "monotone") for k in MONOTONE_PROBES if lo * k > 0 and lo * k not in done]
     return {"max_survived_N": lo, "capped": False, "min_fell_N": hi, "after_push_s": fell["after_push_s"],
-            "fall_rule": fell["fall_rule"], "steps": steps}
+            "fall_rule": fell["fall_rule"], "fell_below_N": [r["force_N"] for r in below if r["fell"]], "steps": steps}
 
 
 # --- the capture-point bound -------------------------------------------------------------
@@ -426,13 +434,13 @@ def measure(run, out: Path, s: Settings, progress: bool = True) -> dict:
     t0 = time.perf_counter()
     path = harness.controller_path(run)
     b = harness.build(path)
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     import mujoco
 
     m = mujoco.MjModel.from_xml_path(str(b.tasks.model))
     if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, s.body) < 0:
         raise RobustnessError(f"--body {s.body!r}: the model {b.tasks.model} has no such body")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     models = write_models(b.tasks.model, s.variants, out / "models")
     cells = [(v, dur, name) for v in s.variants for dur in s.durations for name in s.directions]
     bar = tqdm(total=5 + len(s.variants) + len(cells) * s.max_steps(), unit="run", disable=not progress,
@@ -480,7 +488,7 @@ def measure(run, out: Path, s: Settings, progress: bool = True) -> dict:
             row = {"direction": name, "angle_deg": DIRECTIONS[name], "duration_s": dur}
             if res is None:
                 row.update(max_survived_N=None, capped=False, min_fell_N=None, after_push_s=None, fall_rule=None,
-                           steps=[])
+                           fell_below_N=[], steps=[])
             else:
                 row.update(res)
             row["max_survived_Ns"] = None if row["max_survived_N"] is None else row["max_survived_N"] * dur
@@ -508,7 +516,8 @@ def _fmt_cell(row) -> str:
     if row["max_survived_N"] is None:
         return "falls unpushed"
     j, f = row["max_survived_Ns"], row["max_survived_N"]
-    return f"≥ {j:.1f} ({f:.0f})" if row["capped"] else f"{j:.1f} ({f:.0f})"
+    star = "*" if row["fell_below_N"] else ""
+    return f"≥ {j:.1f} ({f:.0f})" if row["capped"] else f"{j:.1f} ({f:.0f}){star}"
 
 
 def tables(result: dict) -> str:
@@ -528,7 +537,10 @@ def tables(result: dict) -> str:
     bound = result.get("capture_point", {}).get("bound_Ns")
     if bound:
         imp.append("| capture point | bound |" + "".join(f" {bound[d]:.1f} |" for d in dirs))
-    return ("Largest survived impulse, N·s (force, N):\n\n" + "\n".join(imp)
+    starred = sum(bool(r["fell_below_N"]) for v in result["variants"] for r in v["cells"])
+    note = (f"\n\n\\* {starred} of them not monotone: a push of 1/4, 1/2 or 3/4 of that force fell "
+            f"(fell_below_N in the JSON)." if starred else "")
+    return ("Largest survived impulse, N·s (force, N):\n\n" + "\n".join(imp) + note
             + "\n\nSeconds from the push's start to the fall, at the smallest force that fell:\n\n" + "\n".join(fall))
 
 
@@ -596,9 +608,10 @@ def plot(results: list, path: Path) -> Path:
             ax.set_xticklabels([SHORT[d] for d in DIRECTIONS], fontsize=8)
             ax.tick_params(axis="y", labelsize=7)
             ax.set_title(f"{r['name']}, {dur:g} s push: survived N·s", fontsize=10)
-            if i == 0 and j == len(durations) - 1:
-                ax.legend(loc="upper left", bbox_to_anchor=(1.05, 1.0), fontsize=8)
-    fig.tight_layout()
+            ax.set_rlabel_position(157.5)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(6, len(labels)), fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.5 / (4.4 * len(results)), 1, 1))
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
