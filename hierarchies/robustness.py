@@ -544,6 +544,46 @@ def tables(result: dict) -> str:
             + "\n\nSeconds from the push's start to the fall, at the smallest force that fell:\n\n" + "\n".join(fall))
 
 
+def overview(results: list) -> str:
+    """Several controllers side by side: the nominal model's table, then each variant's mean and
+    smallest survived impulse over the directions (deterministic: no timings)."""
+    dirs = [d for d in DIRECTIONS if all(d in r["settings"]["directions"] for r in results)]
+    lines = ["Nominal model, largest survived impulse, N·s:", "",
+             "| controller | push |" + "".join(f" {SHORT[d]} |" for d in dirs), "| --- | ---: |" + " ---: |" * len(dirs)]
+    for r in results:
+        nominal = [v for v in r["variants"] if v["name"] == "nominal"]
+        for v in nominal:
+            for dur in r["settings"]["durations"]:
+                rows = {c["direction"]: c for c in v["cells"] if c["duration_s"] == dur}
+                lines.append(f"| {r['name']} | {dur:g} s |" + "".join(
+                    f" {_fmt_cell(rows[d]).split(' (')[0]}{'*' if rows[d]['fell_below_N'] else ''} |" for d in dirs))
+        bound = r.get("capture_point", {}).get("bound_Ns")
+        if bound:
+            lines.append(f"| {r['name']} | capture point |" + "".join(f" {bound[d]:.1f} |" for d in dirs))
+    names = list(dict.fromkeys(v["name"] for r in results for v in r["variants"]))
+    durations = sorted({d for r in results for d in r["settings"]["durations"]})
+    lines += ["", "Every model variant: mean (smallest) largest survived impulse over the directions, N·s:", "",
+              "| controller | push |" + "".join(f" {n} |" for n in names), "| --- | ---: |" + " ---: |" * len(names)]
+    for r in results:
+        by = {v["name"]: v for v in r["variants"]}
+        for dur in durations:
+            cells = []
+            for n in names:
+                js = [c["max_survived_Ns"] for c in by[n]["cells"] if c["duration_s"] == dur] if n in by else []
+                if not js:
+                    cells.append("-")
+                elif any(j is None for j in js):
+                    cells.append("falls unpushed")
+                else:
+                    cells.append(f"{sum(js) / len(js):.1f} ({min(js):.1f})")
+            lines.append(f"| {r['name']} | {dur:g} s |" + "".join(f" {c} |" for c in cells))
+    after = [c["after_push_s"] for r in results for v in r["variants"] for c in v["cells"] if c["after_push_s"] is not None]
+    if after:
+        lines += ["", f"Falls came {min(after):.2f}-{max(after):.2f} s after the push began (at the smallest force "
+                  f"that fell, every controller, variant, duration and direction)."]
+    return "\n".join(lines)
+
+
 def markdown(result: dict, plot: str | None = None) -> str:
     s = result["settings"]
     lines = [f"## Robustness: pushes, `{result['name']}`", "",
@@ -645,8 +685,9 @@ def run_all(runs, out: Path | None, s: Settings, json_file: Path | None = None, 
         results.append((measure(r, where, s, progress=progress), where))
     if out and len(runs) > 1:
         png = plot([r for r, _ in results], out / "robustness.png")
-        write_atomic(out / "robustness.md", "\n".join(markdown(r, f"{w.name}/robustness.png") for r, w in results)
-                     + f"\n![robustness, all]({png.name})\n")
+        write_atomic(out / "robustness.md", "# Robustness: pushes\n\n" + overview([r for r, _ in results])
+                     + f"\n\n![robustness, all]({png.name})\n\n"
+                     + "\n".join(markdown(r, f"{w.name}/robustness.png") for r, w in results))
     if json_file:
         doc = results[0][0] if len(results) == 1 else {"format": FORMAT + "-set", "format_version": FORMAT_VERSION,
                                                        "runs": [r for r, _ in results]}
@@ -655,8 +696,11 @@ def run_all(runs, out: Path | None, s: Settings, json_file: Path | None = None, 
 
 
 def summary(result: dict, where: Path) -> str:
+    warn = "" if result["nominal_check"]["equal"] else (
+        "\nWARNING: the unchanged copy of the model (models/nominal.xml) behaves differently from the "
+        "controller's own model, so the variants' figures are not comparable (nominal_check in the JSON)")
     return (f"robustness {result['name']}: {result['runs']} harness runs in {result['wall_s']:.0f} s -> "
-            f"{where / 'robustness.md'}\n{tables(result)}")
+            f"{where / 'robustness.md'}{warn}\n{tables(result)}")
 
 
 # --- the report's section ----------------------------------------------------------------

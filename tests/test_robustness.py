@@ -134,3 +134,19 @@ def test_missing_run(tmp_path, capsys):
     assert cli.main(["robustness", str(tmp_path / "nothing")]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "nothing" in err
+
+
+def test_cli_several_runs(tmp_path, capsys):
+    """Two controllers through the command: OUT/NAME/ each, the combined table and plot, --json."""
+    reaching = Path(os.environ.get("ONTOGENY_TEST_REACHING", harness.SHIPPED["reaching"]))
+    args = ["--directions", "back", "--durations", "0.2", "--variants", "nominal", "--push-at", "1", "--window", "1.5",
+            "--tolerance", "80", "--max-force", "640", "--quiet"]
+    assert cli.main(["robustness", str(STANDING), str(reaching), "--out", str(tmp_path / "out"),
+                     "--json", str(tmp_path / "all.json"), *args]) == 0
+    assert "robustness standing:" in capsys.readouterr().out
+    doc = json.loads((tmp_path / "all.json").read_text())
+    assert [r["name"] for r in doc["runs"]] == ["standing", "reaching"]
+    for name in ("standing/robustness.json", "reaching/robustness.png", "robustness.png", "robustness.md"):
+        assert (tmp_path / "out" / name).is_file(), name
+    text = (tmp_path / "out" / "robustness.md").read_text()
+    assert "| reaching | 0.2 s |" in text and "| standing | capture point |" in text
