@@ -684,15 +684,22 @@ def run_all(runs, out: Path | None, s: Settings, json_file: Path | None = None, 
         where = (out / name if len(runs) > 1 else out) if out else default_out(r)
         results.append((measure(r, where, s, progress=progress), where))
     if out and len(runs) > 1:
-        png = plot([r for r, _ in results], out / "robustness.png")
-        write_atomic(out / "robustness.md", "# Robustness: pushes\n\n" + overview([r for r, _ in results])
-                     + f"\n\n![robustness, all]({png.name})\n\n"
-                     + "\n".join(markdown(r, f"{w.name}/robustness.png") for r, w in results))
+        combine(results, out)
     if json_file:
         doc = results[0][0] if len(results) == 1 else {"format": FORMAT + "-set", "format_version": FORMAT_VERSION,
                                                        "runs": [r for r, _ in results]}
         write_atomic(Path(json_file), json.dumps(doc, indent=1) + "\n")
     return results
+
+
+def combine(results: list, out: Path) -> None:
+    """OUT/robustness.{md,png} for several (result, folder) pairs: the overview, then each one."""
+    from .controller import write_atomic
+
+    png = plot([r for r, _ in results], out / "robustness.png")
+    write_atomic(out / "robustness.md", "# Robustness: pushes\n\n" + overview([r for r, _ in results])
+                 + f"\n\n![robustness, all]({png.name})\n\n"
+                 + "\n".join(markdown(r, f"{w.name}/robustness.png") for r, w in results))
 
 
 def summary(result: dict, where: Path) -> str:
