@@ -454,26 +454,39 @@ def measure(run, out: Path, s: Settings, progress: bool = True) -> dict:
     def model_of(v):
         return None if v == "nominal" else models[v]
 
-    with ThreadPoolExecutor(max_workers=s.threads) as pool:
+    stop = threading.Event()  # set when one run fails or on Ctrl-C: the queued runs are dropped
+
+    def run_one(model, force=0.0, angle=0.0, dur=s.durations[0]):
+        if stop.is_set():
+            raise RobustnessError("stopped")
+        return trial(b, s, model, force, angle, dur)
+
+    def cell(c):
+        v, dur, name = c
+        if unpushed[v]["fell"]:
+            tick(s.max_steps())
+            return None
+        res = bisect(lambda f: run_one(model_of(v), f, DIRECTIONS[name], dur), s, tick)
+        tick(s.max_steps() - len(res["steps"]))
+        return res
+
+    pool = ThreadPoolExecutor(max_workers=s.threads)
+    try:
         # the nominal copy against the controller's own model: unpushed and one mid push
         mid = min(s.max_force, 100.0)
         check_args = [(None, 0.0), (models["nominal"], 0.0), (None, mid), (models["nominal"], mid)]
-        checks = list(pool.map(lambda a: trial(b, s, a[0], a[1], 0.0, s.durations[0]), check_args))
-        unpushed = dict(zip(s.variants, pool.map(lambda v: trial(b, s, model_of(v)), s.variants)))
+        checks = list(pool.map(lambda a: run_one(*a), check_args))
+        unpushed = dict(zip(s.variants, pool.map(lambda v: run_one(model_of(v)), s.variants)))
         tick(4 + len(s.variants))
-
-        def cell(c):
-            v, dur, name = c
-            if unpushed[v]["fell"]:
-                tick(s.max_steps())
-                return None
-            res = bisect(lambda f: trial(b, s, model_of(v), f, DIRECTIONS[name], dur), s, tick)
-            tick(s.max_steps() - len(res["steps"]))
-            return res
-
         results = list(pool.map(cell, cells))
         bound = capture_bound(b, s, out)
         tick()
+    except BaseException:
+        stop.set()
+        pool.shutdown(wait=False, cancel_futures=True)
+        bar.close()
+        raise
+    pool.shutdown()
     bar.close()
     nominal_check = {"equal": _behaviour_equal(checks[0], checks[1]) and _behaviour_equal(checks[2], checks[3]),
                      "default_model": [checks[0], checks[2]], "nominal_copy": [checks[1], checks[3]],
@@ -676,6 +689,12 @@ def run_all(runs, out: Path | None, s: Settings, json_file: Path | None = None, 
     from .controller import write_atomic
 
     paths = [harness.controller_path(r) for r in runs]
+    if out is not None and out.exists() and not out.is_dir():
+        raise RobustnessError(f"--out {out}: expected a folder, it is a file")
+    if json_file is not None:
+        jf = Path(json_file)
+        if jf.is_dir() or not jf.parent.is_dir() or not os.access(jf.parent, os.W_OK):
+            raise RobustnessError(f"--json {jf}: expected a file in a folder that exists and is writable")
     names = [_name(p) for p in paths]
     if len(set(names)) != len(names):
         raise RobustnessError("RUN: two runs have the same name; measure them one at a time with --out")

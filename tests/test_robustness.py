@@ -123,6 +123,8 @@ def test_report_section(small, tmp_path):
     (["--tolerance", "5", "--max-force", "4"], "--max-force"),
     (["--durations", "3", "--window", "2"], "--durations"),
     (["--body", "tail"], "--body"),
+    (["--json", "/nonexistent-folder/r.json"], "--json"),
+    (["--out", __file__], "--out"),
 ])
 def test_refusals(args, option, capsys):
     assert cli.main(["robustness", str(STANDING), "--quiet", *args]) == 2
