@@ -250,7 +250,8 @@ def build_parser() -> argparse.ArgumentParser:
                        "in 8 directions until the harness's fall rules fire, on the controller's model and on "
                        "perturbed copies (mass, friction): a table, a polar plot and every step as JSON.")
     p.add_argument("runs", nargs="+", metavar="RUN", help="run folders or controller.json files")
-    p.add_argument("--out", default=None, help="output folder (default RUN/robustness; OUT/NAME/ for each of several)")
+    p.add_argument("--out", default=None, help="output folder (default RUN/robustness, runs/robustness/NAME for a shipped controller; "
+                   "OUT/NAME/ for each of several)")
     p.add_argument("--json", default=None, metavar="FILE", help="also write the result as JSON into FILE")
     p.add_argument("--threads", default=None, help="harness processes at a time (default: one per CPU)")
     p.add_argument("--directions", default=None, metavar="LIST",

@@ -51,6 +51,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from . import harness
+from .paths import TRAINED_DIR
 
 FORMAT = "ontogeny-robustness"
 FORMAT_VERSION = 1
@@ -65,6 +66,8 @@ RESULT_FILE = "robustness.json"
 # bisection assumes that a smaller push never fells the character where a larger one did not;
 # these say where that does not hold (fell_below_N in the JSON, * in the table).
 MONOTONE_PROBES = (0.25, 0.5, 0.75)
+MAX_FORCE_N = harness.PUSH_FORCE_MAX_N  # what the harness takes
+MAX_RUN_S = 86_400.0
 
 
 class RobustnessError(ValueError):
@@ -166,6 +169,10 @@ def settings_from(threads=None, directions=None, durations=None, variants=None, 
         s.tolerance = _number("--tolerance", tolerance)
     if max_force is not None:
         s.max_force = _number("--max-force", max_force)
+        if s.max_force > MAX_FORCE_N:
+            raise RobustnessError(f"--max-force {max_force}: expected at most {MAX_FORCE_N:g} N")
+    if s.push_at + s.window > MAX_RUN_S:
+        raise RobustnessError(f"--window {s.window:g}: --push-at + --window should be at most {MAX_RUN_S:g} s")
     if s.max_force <= s.tolerance:
         raise RobustnessError(f"--max-force {s.max_force:g}: expected more than --tolerance ({s.tolerance:g} N)")
     for d in s.durations:
@@ -679,8 +686,13 @@ def write(result: dict, out: Path) -> None:
 
 
 def default_out(run) -> Path:
+    """RUN/robustness (beside the controller.json); for a shipped controller, which lives in the
+    package, runs/robustness/NAME under the current folder."""
     p = Path(run)
-    return (p if p.is_dir() else p.parent) / "robustness"
+    folder = p if p.is_dir() else p.parent
+    if folder.resolve().is_relative_to(TRAINED_DIR.resolve()):
+        return Path("runs") / "robustness" / _name(harness.controller_path(run))
+    return folder / "robustness"
 
 
 def run_all(runs, out: Path | None, s: Settings, json_file: Path | None = None, progress: bool = True) -> list:

@@ -124,12 +124,22 @@ def test_report_section(small, tmp_path):
     (["--durations", "3", "--window", "2"], "--durations"),
     (["--body", "tail"], "--body"),
     (["--json", "/nonexistent-folder/r.json"], "--json"),
+    (["--max-force", "1e9"], "--max-force"),
+    (["--window", "1e6"], "--window"),
     (["--out", __file__], "--out"),
 ])
 def test_refusals(args, option, capsys):
     assert cli.main(["robustness", str(STANDING), "--quiet", *args]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.startswith("ontogeny robustness: ") and option in err, err
+
+
+def test_default_out(tmp_path):
+    assert robustness.default_out(TRAINED_DIR / "standing") == Path("runs/robustness/standing")  # not the package
+    run = tmp_path / "mine"
+    run.mkdir()
+    (run / "controller.json").write_text("{}")
+    assert robustness.default_out(run) == run / "robustness" == robustness.default_out(run / "controller.json")
 
 
 def test_missing_run(tmp_path, capsys):
