@@ -10,9 +10,11 @@ character survived when the harness's own fall rules did not fire in the whole r
 its --json report: the standing module's com_low, foot_high and feet_apart, the same rules
 `ontogeny harness` reports). For every (model variant, push duration, direction) a bisection on
 F: first F = --max-force (a push that never fells the character is reported as ">= F"), then
-halving [largest survived, smallest fallen] from [0, max] until it is --tolerance wide. Reported:
-the largest survived force and its impulse F * D, the smallest force that fell, and how long
-after the push began that push's fall came. Every step is in the JSON.
+halving [largest survived, smallest fallen] from [0, max] until it is --tolerance wide, then
+1/4, 1/2 and 3/4 of the result (MONOTONE_PROBES: does a smaller push fall?). Reported: the
+largest survived force and its impulse F * D, the smallest force that fell, how long after the
+push began that push's fall came, and any smaller force that fell. Every step is in the JSON.
+Output: OUT/robustness.md (tables), robustness.json, robustness.png (polar plot), models/.
 
 Directions are the eight compass points of the character's stance, angles from +x (forward,
 where the toes point) towards +y (its left): forward 0, forward-left 45, left 90, ... right 270.
@@ -514,16 +516,25 @@ def measure(run, out: Path, s: Settings, progress: bool = True) -> dict:
             row["max_survived_Ns"] = None if row["max_survived_N"] is None else row["max_survived_N"] * dur
             rows.append(row)
         variants.append({"name": v, "kind": kind, "value": value,
-                         "model": None if v == "nominal" else str(models[v]), "unpushed": unpushed[v], "cells": rows})
+                         "model": None if v == "nominal" else _show(models[v]), "unpushed": unpushed[v], "cells": rows})
     wall = time.perf_counter() - t0
     result = {"format": FORMAT, "format_version": FORMAT_VERSION, "controller": str(path),
-              "controller_hash": b.controller.hash, "name": _name(path), "model": str(b.tasks.model),
-              "harness": str(b.exe), "settings": asdict(s), "fall_rules": list(b.tasks.fall.fail),
+              "controller_hash": b.controller.hash, "name": _name(path), "model": _show(b.tasks.model),
+              "harness": _show(b.exe), "settings": asdict(s), "fall_rules": list(b.tasks.fall.fail),
               "capture_point": bound, "nominal_check": nominal_check, "variants": variants,
               "runs": sum(len(r["steps"]) for v in variants for r in v["cells"]) + 4 + len(s.variants) + 1,
               "host": {"cpu": _cpu(), "cpus": os.cpu_count(), "threads": s.threads}, "wall_s": wall}
     write(result, out)
     return result
+
+
+def _show(path) -> str:
+    """A path as given relative to the current folder where it is inside it (results travel)."""
+    p = Path(path)
+    try:
+        return str(p.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(p)
 
 
 def _name(path: Path) -> str:
