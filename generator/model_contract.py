@@ -5,7 +5,8 @@ the standing COM height and the rest hand position (as runtime_c's ont_character
 computes them: the 'rest' keyframe's pelvis-subtree COM height minus the lower sole, and the
 hand site in the pelvis heading frame), the total mass, the reach task and the fall rules of
 the spec the controller was trained on (ontogeny.harness.tasks: the same choice the harness
-makes), passive springs, and the model's file and hashes.
+makes), passive springs, the model's file and hashes, and what the MuJoCo adapter checks at
+start-up: each body's mass, each joint's axis, armature and stiffness, the integrator, gravity.
 
 They are computed here with MuJoCo's Python bindings (the same libmujoco the runtime links)
 in ont_character_init's operation order, so they equal the C's to the bit;
@@ -27,6 +28,8 @@ SITE_HAND = "hand_r"
 ROOT_BODY = "pelvis"
 REST_KEY = "rest"
 MASS_TOLERANCE = 0.01  # relative: an engine's character within 1 % of the trained mass passes
+BODY_MASS_TOLERANCE = 0.01  # each body's mass within 1 % of the trained total mass
+COM_HEIGHT_TOLERANCE = 0.002  # m: the standing COM height an adapter recomputes from the engine's model
 
 
 @dataclass
@@ -54,6 +57,14 @@ class ModelContract:
     scales: tuple               # the five balance inputs' scales, input order
     rest_root: tuple = ()       # the 'rest' keyframe's pelvis free joint: x, y, z, qw, qx, qy, qz
     rest_angles: tuple = ()     # its angle of each controller joint (0 where the model lacks one)
+    body_names: tuple = ()      # the bodies of the pelvis's tree (the character), model order, pelvis first
+    body_masses: tuple = ()     # kg, each
+    joint_axes: tuple = ()      # each controller joint's unit axis (x, y, z), in its body's frame (MJCF jnt_axis)
+    joint_armature: tuple = ()  # kg m^2, each controller joint's dof_armature
+    joint_damping: tuple = ()   # Nm s/rad, dof_damping (for reference: not part of the contract)
+    joint_stiffness: tuple = () # Nm/rad, jnt_stiffness as trained (passive springs applied)
+    integrator: str = "mjINT_EULER"  # the model's mjtIntegrator, by name
+    gravity: tuple = (0.0, 0.0, -9.81)
     model_text: str | None = None  # the MJCF, when it names no other file (copied beside the code)
     note: str = ""
 
@@ -105,12 +116,23 @@ def model_constants(model_path: Path, joint_names=()) -> dict:
     if root_jnt >= 0 and m.jnt_type[root_jnt] == mujoco.mjtJoint.mjJNT_FREE:
         a = int(m.jnt_qposadr[root_jnt])
         rest_root = tuple(float(v) for v in d.qpos[a:a + 7])
-    angles = []
+    angles, axes, armature, damping, stiffness = [], [], [], [], []
     for name in joint_names:
         j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
         angles.append(float(d.qpos[m.jnt_qposadr[j]]) if j >= 0 else 0.0)
+        axes.append(tuple(float(v) for v in m.jnt_axis[j]) if j >= 0 else (0.0, 0.0, 0.0))
+        dof = int(m.jnt_dofadr[j]) if j >= 0 else -1
+        armature.append(float(m.dof_armature[dof]) if j >= 0 else 0.0)
+        damping.append(float(m.dof_damping[dof]) if j >= 0 else 0.0)
+        stiffness.append(float(m.jnt_stiffness[j]) if j >= 0 else 0.0)
+    bodies = [b for b in range(m.nbody) if m.body_rootid[b] == m.body_rootid[root]]
     return {
-        "rest_root": rest_root, "rest_angles": tuple(angles),
+        "rest_root": rest_root, "rest_angles": tuple(angles), "joint_axes": tuple(axes),
+        "joint_armature": tuple(armature), "joint_damping": tuple(damping), "joint_stiffness": tuple(stiffness),
+        "body_names": tuple(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in bodies),
+        "body_masses": tuple(float(m.body_mass[b]) for b in bodies),
+        "integrator": "mjINT_" + mujoco.mjtIntegrator(int(m.opt.integrator)).name.removeprefix("mjINT_"),
+        "gravity": tuple(float(v) for v in m.opt.gravity),
         "standing_com_height": standing, "rest_hand": tuple(hand),
         "total_mass": float(m.body_subtreemass[root]), "nbody": int(m.nbody),
         "model_sha256": hashlib.sha256(Path(model_path).read_bytes()).hexdigest(),
@@ -147,5 +169,10 @@ def for_controller(c: ctlmod.Controller, controller_path: Path | None = None) ->
         com_drop=float(fall.com_drop), foot_high=float(fall.foot_high), feet_apart=float(fall.feet_apart),
         fall_rules=tuple(fall.fail),
         scales=tuple(scale[n] for n in ("com_forward", "com_left", "vel_forward", "vel_left", "com_height")),
-        rest_root=k["rest_root"], rest_angles=k["rest_angles"], model_text=_standalone_text(t.model), note=t.note,
+        rest_root=k["rest_root"], rest_angles=k["rest_angles"], body_names=k["body_names"],
+        body_masses=k["body_masses"], joint_axes=k["joint_axes"], joint_armature=k["joint_armature"],
+        joint_damping=k["joint_damping"],
+        joint_stiffness=tuple(float(modelmod.PASSIVE_SPRING_NM_PER_RAD) if t.passive_springs else v
+                              for v in k["joint_stiffness"]),
+        integrator=k["integrator"], gravity=k["gravity"], model_text=_standalone_text(t.model), note=t.note,
     )

@@ -8,7 +8,7 @@ functions and emits the constants (ontogeny.generator.model_contract) they use.
 
 from __future__ import annotations
 
-from . import templates_sensing
+from . import model_contract, templates_sensing
 
 FELL_BITS = (("com_low", "COM_LOW", 1), ("foot_high", "FOOT_HIGH", 2), ("feet_apart", "FEET_APART", 4))
 
@@ -59,8 +59,19 @@ def _model_section(spec) -> str:
  *   {P}_control_step_body) on the first physics step after a reset and every {U}_CONTROL_EVERY
  *   ({every}) steps after, before that step's {P}_physics_step; both from the state at the
  *   start of the step. Other rates change the behaviour the gains were trained for.
- * {P}_check_model checks an engine's character at start-up: the joint count, each joint range
- *   (within 1e-5 rad) and the total mass (within {U}_MODEL_MASS_TOLERANCE of {U}_MODEL_MASS).
+ * Start-up checks for any engine (each returns {U}_MODEL_OK or what differs first, with its index):
+ *   {P}_check_model        the joint count, each joint range (within 1e-5 rad) and the total mass
+ *                          (within {U}_MODEL_MASS_TOLERANCE of {U}_MODEL_MASS, relative);
+ *   {P}_check_joint_axes   each joint's axis direction (sign included: a flipped axis turns every
+ *                          torque around), in its body's frame as the MJCF writes it ({P}_joint_axis;
+ *                          the trained model's bodies are not rotated at rest, so this is also the
+ *                          world axis in the rest pose, facing +x);
+ *   {P}_check_body_masses  the character's {U}_NBODY bodies ({P}_body_names) and each one's mass
+ *                          (within {U}_BODY_MASS_TOLERANCE of the total: the same total with mass
+ *                          moved between bodies moves the COM the inputs are measured from).
+ * {P}_mujoco.h's {P}_mj_init runs all three and checks what MuJoCo knows besides: each joint's
+ * armature and stiffness, the motors, the timestep, the integrator, gravity, and the standing COM
+ * height recomputed from the engine's model. Joint damping is not part of the contract.
  */
 #define {U}_MODEL_FILE {_c(k.model_file)}
 #define {U}_MODEL_SHA256 {_c(k.model_sha256)}
@@ -69,18 +80,31 @@ def _model_section(spec) -> str:
 #define {U}_MODEL_MASS_TOLERANCE {_r(0.01)}  /* relative */
 #define {U}_PASSIVE_SPRINGS {int(k.passive_springs)}  /* 1: trained with passive springs on every hinge */
 #define {U}_PASSIVE_SPRING_STIFFNESS {_r(k.spring_stiffness)}  /* Nm/rad, when {U}_PASSIVE_SPRINGS */
+#define {U}_NBODY {len(k.body_names)}  /* the character's bodies: the pelvis and the bodies below it */
+#define {U}_BODY_NAME_MAX {max(len(n) for n in k.body_names) + 1}  /* bytes per {P}_body_names entry, NUL included */
+#define {U}_BODY_MASS_TOLERANCE {_r(model_contract.BODY_MASS_TOLERANCE)}  /* of {U}_MODEL_MASS: each body's mass within this */
+extern const char {P}_body_names[{U}_NBODY][{U}_BODY_NAME_MAX];  /* model order, pelvis first */
+extern const double {P}_body_mass[{U}_NBODY];                    /* kg */
+extern const double {P}_joint_axis[{U}_NJOINT][3];               /* unit axis, the joint's body frame */
 
-/* {P}_check_model's answers: {U}_MODEL_OK, or what differs first. */
+/* The start-up checks' answers: {U}_MODEL_OK, or what differs first. */
 enum {{
   {U}_MODEL_OK = 0,
   {U}_MODEL_NJOINT = 0x70000,        /* the joint count is not {U}_NJOINT */
   {U}_MODEL_RANGE = 0x80000,         /* + j: joint j's range is not {P}_joint_lo[j]..{P}_joint_hi[j] */
-  {U}_MODEL_MASS_DIFFERS = 0x90000   /* the total mass is not {U}_MODEL_MASS within the tolerance */
+  {U}_MODEL_MASS_DIFFERS = 0x90000,  /* the total mass is not {U}_MODEL_MASS within the tolerance */
+  {U}_MODEL_AXIS = 0xA0000,          /* + j: joint j's axis is not {P}_joint_axis[j] (within 1e-6) */
+  {U}_MODEL_NBODY = 0xB0000,         /* the body count is not {U}_NBODY */
+  {U}_MODEL_BODY_MASS = 0xC0000      /* + i: body i's mass is not {P}_body_mass[i] within the tolerance */
 }};
 
 /* Does an engine's character match? njoint joints in {U}_JOINT_* order with ranges lo..hi (rad)
  * and total_mass (kg). NaN never matches. */
 int {P}_check_model(int njoint, const double lo[], const double hi[], double total_mass);
+/* axis[3 j..3 j+2]: joint j's axis, any length > 0, in its body's frame (the direction is compared). */
+int {P}_check_joint_axes(const double axis[3 * {U}_NJOINT]);
+/* nbody bodies' masses (kg) in {P}_body_names order. */
+int {P}_check_body_masses(int nbody, const double mass[]);
 const char* {P}_model_status_string(int status);
 
 """
@@ -198,10 +222,12 @@ def _fall_section(spec) -> str:
     P, U, c, k = spec.prefix, spec.upper, spec.c, spec.contract
     rules = ", ".join(k.fall_rules)
     return f"""/* ==== Falling: the standing module's failure rules ({c_comment(rules)}) =================
- * Bits of {P}_fallen, checked on control ticks as training did. */
+ * Bits of {P}_fallen, checked on control ticks as training did; 0: standing. A body holding a NaN
+ * or an infinity is never standing: {U}_FELL_NOT_FINITE, whatever the rules. */
 #define {U}_FELL_COM_LOW 0x1u     /* com z below {U}_STANDING_COM_HEIGHT - {U}_FALL_COM_DROP */
 #define {U}_FELL_FOOT_HIGH 0x2u   /* a sole higher than {U}_FALL_FOOT_HIGH */
 #define {U}_FELL_FEET_APART 0x4u  /* soles further apart than {U}_FALL_FEET_APART, horizontally */
+#define {U}_FELL_NOT_FINITE 0x8u  /* a body value is NaN or infinite: the physics broke; counted as fallen */
 #define {U}_FALL_COM_DROP {_r(k.com_drop)}  /* m */
 #define {U}_FALL_FOOT_HIGH {_r(k.foot_high)}  /* m */
 #define {U}_FALL_FEET_APART {_r(k.feet_apart)}  /* m */
@@ -228,6 +254,9 @@ def source(spec) -> str:
 
     lo = _table([_r(o["lo"]) for o in spec.c.outputs], 6)
     hi = _table([_r(o["hi"]) for o in spec.c.outputs], 6)
+    body_names = _table([_c(n) for n in k.body_names], 6)
+    body_mass = _table([_r(v) for v in k.body_masses], 6)
+    axes = _table(["{" + ", ".join(_r(v) for v in a) + "}" for a in k.joint_axes], 4)
     fell = []
     for rule, ident, _ in FELL_BITS:
         if rule not in k.fall_rules:
@@ -255,6 +284,17 @@ static const double {P}_range_lo[{U}_NJOINT] = {{
 }};
 static const double {P}_range_hi[{U}_NJOINT] = {{
 {hi}
+}};
+
+/* the character's bodies and the joint axes ({P}_check_body_masses, {P}_check_joint_axes) */
+const char {P}_body_names[{U}_NBODY][{U}_BODY_NAME_MAX] = {{
+{body_names}
+}};
+const double {P}_body_mass[{U}_NBODY] = {{
+{body_mass}
+}};
+const double {P}_joint_axis[{U}_NJOINT][3] = {{
+{axes}
 }};
 
 /* -- generator/templates_sensing.py's CORE: the text of runtime_c/ont_sense.c -- */
@@ -330,6 +370,11 @@ int {P}_control_step_body({P}_state* s, const {P}_body* b) {{
 
 unsigned {P}_fallen(const {P}_body* b) {{
   unsigned bits = 0;
+  int k;
+  for (k = 0; k < 3; k++)
+    if (!isfinite(b->com[k]) || !isfinite(b->com_vel[k]) || !isfinite(b->pelvis_pos[k]) || !isfinite(b->pelvis_x[k]) ||
+        !isfinite(b->sole_r[k]) || !isfinite(b->sole_l[k]) || !isfinite(b->hand_r[k]))
+      bits = {U}_FELL_NOT_FINITE;
 {fell_body}
   return bits;
 }}
@@ -344,12 +389,34 @@ int {P}_check_model(int njoint, const double lo[], const double hi[], double tot
   return {U}_MODEL_OK;
 }}
 
+int {P}_check_joint_axes(const double axis[3 * {U}_NJOINT]) {{
+  int j, k;
+  for (j = 0; j < {U}_NJOINT; j++) {{
+    const double* a = axis + 3 * j;
+    double n = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    for (k = 0; k < 3; k++)
+      if (!(n > 0.0) || !(fabs(a[k] / n - {P}_joint_axis[j][k]) <= 1e-6)) return {U}_MODEL_AXIS + j;
+  }}
+  return {U}_MODEL_OK;
+}}
+
+int {P}_check_body_masses(int nbody, const double mass[]) {{
+  int i;
+  if (nbody != {U}_NBODY) return {U}_MODEL_NBODY;
+  for (i = 0; i < {U}_NBODY; i++)
+    if (!(fabs(mass[i] - {P}_body_mass[i]) <= {U}_BODY_MASS_TOLERANCE * {U}_MODEL_MASS)) return {U}_MODEL_BODY_MASS + i;
+  return {U}_MODEL_OK;
+}}
+
 const char* {P}_model_status_string(int status) {{
   if (status == {U}_MODEL_OK) return "the model matches";
   switch ({U}_STATUS_KIND(status)) {{
     case {U}_MODEL_NJOINT: return "the joint count differs";
     case {U}_MODEL_RANGE: return "a joint range differs";
     case {U}_MODEL_MASS_DIFFERS: return "the total mass differs";
+    case {U}_MODEL_AXIS: return "a joint axis differs";
+    case {U}_MODEL_NBODY: return "the body count differs";
+    case {U}_MODEL_BODY_MASS: return "a body's mass differs";
     default: break;
   }}
   return "unknown model status";
