@@ -755,7 +755,11 @@ def cmake(spec) -> str:
 #                             ./build/example_mujoco MODEL.xml 10
 # MUJOCO_DIR: a folder with include/mujoco/mujoco.h and libmujoco (a MuJoCo release, or the
 # mujoco Python wheel's site-packages/mujoco, whose libmujoco.so.<version> has no unversioned
-# link). Without MuJoCo only the library {P} is built.
+# link), as -DMUJOCO_DIR=..., the environment's MUJOCO_DIR, or a parent project's
+# set(MUJOCO_DIR ...) before add_subdirectory; without one, find_package(mujoco) (mujoco::mujoco)
+# where MuJoCo is installed. {P}_mujoco requires C++17 of C++ consumers (MuJoCo's headers do).
+# Without MuJoCo only the library {P} is built, and a target that links {P}_mujoco stops at
+# compiling {P}_mujoco.h with an #error saying MuJoCo was not found.
 cmake_minimum_required(VERSION 3.10)
 project({P} LANGUAGES C)
 
@@ -774,21 +778,40 @@ if({V}_LIBM)
 endif()
 
 # MuJoCo, optional: the adapter target {P}_mujoco and the examples.
-set(MUJOCO_DIR "$ENV{{MUJOCO_DIR}}" CACHE PATH "MuJoCo: include/mujoco/mujoco.h and libmujoco in here")
-find_path({V}_MUJOCO_INCLUDE mujoco/mujoco.h HINTS "${{MUJOCO_DIR}}/include" "${{MUJOCO_DIR}}")
-find_library({V}_MUJOCO_LIBRARY NAMES mujoco HINTS "${{MUJOCO_DIR}}/lib" "${{MUJOCO_DIR}}")
-if(NOT {V}_MUJOCO_LIBRARY AND MUJOCO_DIR)
-  file(GLOB {V}_MUJOCO_VERSIONED "${{MUJOCO_DIR}}/libmujoco.so.*" "${{MUJOCO_DIR}}/lib/libmujoco.so.*")
-  if({V}_MUJOCO_VERSIONED)
-    list(GET {V}_MUJOCO_VERSIONED 0 {V}_MUJOCO_FOUND_LIB)
-    set({V}_MUJOCO_LIBRARY "${{{V}_MUJOCO_FOUND_LIB}}" CACHE FILEPATH "libmujoco" FORCE)
+if(NOT DEFINED MUJOCO_DIR)  # a parent's normal variable wins (a cache set would hide it: CMP0126)
+  set(MUJOCO_DIR "$ENV{{MUJOCO_DIR}}" CACHE PATH "MuJoCo: include/mujoco/mujoco.h and libmujoco in here")
+endif()
+add_library({P}_mujoco INTERFACE)
+add_library(ontogeny::{P}_mujoco ALIAS {P}_mujoco)
+target_link_libraries({P}_mujoco INTERFACE {P})
+target_compile_features({P}_mujoco INTERFACE cxx_std_17)
+set({V}_MUJOCO_TARGET "")
+if(NOT MUJOCO_DIR AND NOT TARGET mujoco::mujoco)
+  find_package(mujoco CONFIG QUIET)
+  if(TARGET mujoco::mujoco AND NOT CMAKE_VERSION VERSION_LESS 3.11)
+    set_target_properties(mujoco::mujoco PROPERTIES IMPORTED_GLOBAL TRUE)  # seen by the parent's targets
+  endif()
+endif()
+if(NOT MUJOCO_DIR AND TARGET mujoco::mujoco)
+  set({V}_MUJOCO_TARGET mujoco::mujoco)
+else()
+  find_path({V}_MUJOCO_INCLUDE mujoco/mujoco.h HINTS "${{MUJOCO_DIR}}/include" "${{MUJOCO_DIR}}")
+  find_library({V}_MUJOCO_LIBRARY NAMES mujoco HINTS "${{MUJOCO_DIR}}/lib" "${{MUJOCO_DIR}}")
+  if(NOT {V}_MUJOCO_LIBRARY AND MUJOCO_DIR)
+    file(GLOB {V}_MUJOCO_VERSIONED "${{MUJOCO_DIR}}/libmujoco.so.*" "${{MUJOCO_DIR}}/lib/libmujoco.so.*")
+    if({V}_MUJOCO_VERSIONED)
+      list(GET {V}_MUJOCO_VERSIONED 0 {V}_MUJOCO_FOUND_LIB)
+      set({V}_MUJOCO_LIBRARY "${{{V}_MUJOCO_FOUND_LIB}}" CACHE FILEPATH "libmujoco" FORCE)
+    endif()
+  endif()
+  if({V}_MUJOCO_INCLUDE AND {V}_MUJOCO_LIBRARY)
+    set({V}_MUJOCO_TARGET "${{{V}_MUJOCO_LIBRARY}}")
+    target_include_directories({P}_mujoco SYSTEM INTERFACE ${{{V}_MUJOCO_INCLUDE}})
   endif()
 endif()
 
-if({V}_MUJOCO_INCLUDE AND {V}_MUJOCO_LIBRARY)
-  add_library({P}_mujoco INTERFACE)
-  target_include_directories({P}_mujoco SYSTEM INTERFACE ${{{V}_MUJOCO_INCLUDE}})
-  target_link_libraries({P}_mujoco INTERFACE {P} ${{{V}_MUJOCO_LIBRARY}})
+if({V}_MUJOCO_TARGET)
+  target_link_libraries({P}_mujoco INTERFACE ${{{V}_MUJOCO_TARGET}})
   if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
     enable_language(CXX)
     add_executable(example_mujoco example_mujoco.c)
@@ -799,7 +822,9 @@ if({V}_MUJOCO_INCLUDE AND {V}_MUJOCO_LIBRARY)
     target_link_libraries(example_mujoco_many PRIVATE {P}_mujoco)
   endif()
 else()
-  message(STATUS "{P}: MuJoCo not found (set MUJOCO_DIR): building the library only")
+  target_compile_definitions({P}_mujoco INTERFACE {V}_MUJOCO_NOT_FOUND)
+  message(STATUS "{P}: MuJoCo not found (MUJOCO_DIR '${{MUJOCO_DIR}}'): building the library only; "
+                 "a target linking {P}_mujoco will stop at {P}_mujoco.h's #error")
 endif()
 """
 
@@ -835,14 +860,15 @@ lib{P}.a: {P}.o
 
 examples: example_mujoco example_mujoco_many
 
+# order-only above (after |): the check runs every time, relinking only what changed
 mujoco-check:
 \t@test -n "$(MUJOCO_LIB)" -a -f "$(MUJOCO_INC)/mujoco/mujoco.h" || {{ \\
 \t  echo "MuJoCo not found: make examples MUJOCO_DIR=DIR (DIR/include/mujoco/mujoco.h, DIR/libmujoco.so*)"; exit 1; }}
 
-example_mujoco: example_mujoco.c {P}_mujoco.h {P}.h lib{P}.a mujoco-check
+example_mujoco: example_mujoco.c {P}_mujoco.h {P}.h lib{P}.a | mujoco-check
 \t$(CC) -std=c99 $(CFLAGS) -isystem $(MUJOCO_INC) example_mujoco.c lib{P}.a $(MUJOCO_LIBS) -lm -o $@
 
-example_mujoco_many: example_mujoco_many.cpp {P}_mujoco.h {P}.h lib{P}.a mujoco-check
+example_mujoco_many: example_mujoco_many.cpp {P}_mujoco.h {P}.h lib{P}.a | mujoco-check
 \t$(CXX) -std=c++17 $(CXXFLAGS) -isystem $(MUJOCO_INC) example_mujoco_many.cpp lib{P}.a $(MUJOCO_LIBS) -lm -o $@
 
 clean:
