@@ -119,9 +119,24 @@ def test_example_mujoco_reproduces_the_harness_bit_for_bit(tmp_path, name, prefi
 
 
 def test_the_adapter_says_what_differs(tmp_path):
+    """Each model variant that makes the character fall (or changes what it was trained on) is
+    refused at start-up with a message naming it; what prepare_model fixes runs, with a note."""
     exe = _example(tmp_path, "standing", "stand")
     xml = DEFAULT_MODEL.read_text()
+    thorax = 'size="0.13" mass="21.65898"'
     cases = {
+        "armature 0": (xml.replace('armature="0.05" damping="0"', 'armature="0" damping="0"', 1),
+                       "joint 'lumbar_flexion' has armature 0 kg m^2, trained with 0.05"),
+        "mass moved": (xml.replace(thorax, 'size="0.13" mass="16.65898"', 1)
+                       .replace('size="0.06" mass="9.32917"', 'size="0.06" mass="11.82917"'),
+                       "body 'thorax' has mass 21.859 kg, trained with 26.859 kg"),
+        "axis flipped": (xml.replace('name="knee_r_flexion" axis="0 1 0"', 'name="knee_r_flexion" axis="0 -1 0"', 1),
+                         "joint 'knee_r_flexion' has axis (0 -1 0), trained with (0 1 0)"),
+        "integrator": (xml.replace('integrator="Euler"', 'integrator="RK4"', 1), "the integrator is RK4, trained with Euler"),
+        "gravity": (xml.replace('integrator="Euler"', 'integrator="Euler" gravity="0 0 -9.7"', 1),
+                    "gravity is (0 0 -9.7) m/s^2, trained with (0 0 -9.81)"),
+        "COM higher": (xml.replace('fromto="0 0 0.03 0 0 0.40" ' + thorax, 'fromto="0 0 0.13 0 0 0.50" ' + thorax, 1),
+                       "the standing COM height is"),
         "range": (xml.replace('name="lumbar_flexion" axis="0 1 0" range="-0.5 0.9"',
                               'name="lumbar_flexion" axis="0 1 0" range="-0.5 1.1"', 1), "joint 'lumbar_flexion' has range"),
         "mass": (xml.replace('size="0.08" mass="11.7367"', 'size="0.08" mass="15"', 1), "the total mass differs"),
@@ -135,6 +150,85 @@ def test_the_adapter_says_what_differs(tmp_path):
         model.write_text(text)
         r = subprocess.run([str(exe), str(model), "0.1"], capture_output=True, text=True, timeout=60)
         assert r.returncode == 1 and message in r.stderr, (key, r.stderr)
+    fixed = {  # what prepare_model sets, saying so; the run then stands
+        "springs": (xml.replace('armature="0.05" damping="0"', 'armature="0.05" damping="0" stiffness="30"', 1),
+                    "set the joints' stiffness to the trained values"),
+        "timestep": (xml.replace('timestep="0.002"', 'timestep="0.001"', 1), "set the timestep from 0.001 s to the trained 0.002 s"),
+        "no rest key": (xml.replace('<key name="rest"', '<key name="start"', 1), "no 'rest' keyframe: started from qpos0"),
+        "damping": (xml.replace('armature="0.05" damping="0"', 'armature="0.05" damping="5"', 1), None),
+    }
+    for key, (text, message) in fixed.items():
+        assert text != xml, key
+        model = tmp_path / f"{key}.xml"
+        model.write_text(text)
+        r = subprocess.run([str(exe), str(model), "1"], capture_output=True, text=True, timeout=60)
+        assert r.returncode == 0 and (message in r.stderr if message else r.stderr == ""), (key, r.stderr)
+        out = json.loads(r.stdout)
+        assert not out["fell"] and out["faults"] == 0 and out["engine_resets"] == 0, (key, out)
+    r = subprocess.run([str(exe), str(DEFAULT_MODEL), "0.1"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and r.stderr == "", r.stderr  # the trained model: nothing to say
+
+
+def test_the_adapter_reports_misuse_at_run_time(tmp_path):
+    """A timestep changed after init is refused every tick; MuJoCo's silent auto-reset (a NaN
+    qvel) and a data reset without the controller's are reported once; control before any
+    kinematics, or after mj_step, computes what it reads; a NaN body is fallen."""
+    d = generate(shipped("reaching"), tmp_path / "g", "g")
+    exe = tmp_path / "gen_adapter_misuse"
+    lib = mujoco_build.library_path()
+    sh([CC, *C99, f"-I{d}", "-isystem", mujoco_build.include_dir(), TESTS_C / "gen_adapter_misuse.c", d / "g.c", lib,
+        f"-Wl,-rpath,{lib.parent}", "-lm", "-o", exe])
+    rows = {}
+    for line in sh([exe, d / "humanoid27.xml"]).splitlines():
+        words = line.split()
+        if words and words[0].islower() and len(words) > 2:
+            rows[words[0]] = dict(zip(words[1::2], words[2::2]))
+    p = rows["prepare"]
+    assert (p["as_loaded"], p["spring"], p["timestep"], p["stiffness"], p["restored"]) == ("0", "2", "1", "0", "1"), p
+    r = rows["dt_after"]
+    assert (r["before"], r["refused"], r["status"], r["time_kept"]) == ("0", "10", "0x100000", "1"), r
+    r = rows["nan_qvel"]
+    assert (r["reported"], r["other"], r["engine_resets"]) == ("1", "0", "1"), r
+    assert rows["user_reset"] == {"reported": "1", "engine_resets": "1"}, rows
+    assert rows["user_reset_right"] == {"reported": "0", "engine_resets": "0"}, rows
+    r = rows["no_kinematics"]
+    assert float(r["com_z0"]) > 0.9 and (r["fell0"], r["fell"], r["faults"]) == ("0", "0", "0") and int(r["reaches"]) >= 1, r
+    r = rows["mjstep_only"]
+    assert (r["fell"], r["faults"]) == ("0", "0") and int(r["reaches"]) >= 1, r
+    assert rows["fallen_nan"] == {"standing": "0", "nan": "0x8", "not_finite": "0x8"}, rows
+
+
+def test_generated_build_files(tmp_path):
+    """CMake: a parent project's set(MUJOCO_DIR ...) before add_subdirectory finds MuJoCo on the
+    first configure and a C++ target links <prefix>_mujoco; without MuJoCo that target stops at
+    the header's #error saying so. Make: a second `make examples` relinks nothing."""
+    import shutil
+
+    d = generate(shipped("standing"), tmp_path / "stand", "stand")
+    lib = mujoco_build.library_path()
+    if shutil.which("make"):
+        sh(["make", "-C", d, "examples", f"MUJOCO_DIR={lib.parent}", "CFLAGS=-O0", "CXXFLAGS=-O0"])
+        before = (d / "example_mujoco").stat().st_mtime_ns
+        out = sh(["make", "-C", d, "examples", f"MUJOCO_DIR={lib.parent}", "CFLAGS=-O0", "CXXFLAGS=-O0"])
+        assert (d / "example_mujoco").stat().st_mtime_ns == before and "example_mujoco.c" not in out, out
+    if not shutil.which("cmake"):
+        pytest.skip("no cmake")
+    parent = tmp_path / "game"
+    parent.mkdir()
+    (parent / "game.cpp").write_text('#include "stand_mujoco.h"\nint main() { stand_mj c; (void)c; return 0; }\n')
+    (parent / "CMakeLists.txt").write_text(f"""cmake_minimum_required(VERSION 3.16)
+project(game LANGUAGES C CXX)
+set(MUJOCO_DIR "${{MJ}}")
+add_subdirectory("{d}" stand)
+add_executable(game game.cpp)
+target_link_libraries(game PRIVATE stand_mujoco)
+""")
+    sh(["cmake", "-S", parent, "-B", tmp_path / "b", f"-DMJ={lib.parent}", "-DCMAKE_BUILD_TYPE=Debug"])
+    sh(["cmake", "--build", tmp_path / "b", "--target", "game"])
+    sh(["cmake", "-S", parent, "-B", tmp_path / "nomj", f"-DMJ={tmp_path / 'nowhere'}"])
+    r = subprocess.run(["cmake", "--build", str(tmp_path / "nomj"), "--target", "game"], capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode != 0 and "MuJoCo was not found" in r.stdout + r.stderr, r.stdout[-2000:]
 
 
 def test_header_states_the_contract(tmp_path):

@@ -154,6 +154,34 @@ int main(int argc, char** argv) {
     hi[3] += 0.1;
     check(g_check_model(G_NJOINT, lo, hi, G_MODEL_MASS) == G_MODEL_RANGE + 3, "range", -1);
   }
+  { /* axes (direction, sign included) and body masses */
+    double axis[3 * G_NJOINT], mass[G_NBODY];
+    int j;
+    for (j = 0; j < G_NJOINT; j++)
+      axis[3 * j] = 2 * g_joint_axis[j][0], axis[3 * j + 1] = 2 * g_joint_axis[j][1], axis[3 * j + 2] = 2 * g_joint_axis[j][2];
+    for (j = 0; j < G_NBODY; j++) mass[j] = g_body_mass[j];
+    check(g_check_joint_axes(axis) == G_MODEL_OK, "axes ok (any length)", -1);
+    check(g_check_body_masses(G_NBODY, mass) == G_MODEL_OK, "masses ok", -1);
+    check(g_check_body_masses(G_NBODY - 1, mass) == G_MODEL_NBODY, "body count", -1);
+    mass[1] -= 0.02 * G_MODEL_MASS, mass[8] += 0.02 * G_MODEL_MASS; /* the same total */
+    check(g_check_body_masses(G_NBODY, mass) == G_MODEL_BODY_MASS + 1, "mass moved", -1);
+    axis[3 * G_JOINT_KNEE_R_FLEXION + 1] = -axis[3 * G_JOINT_KNEE_R_FLEXION + 1];
+    check(g_check_joint_axes(axis) == G_MODEL_AXIS + G_JOINT_KNEE_R_FLEXION, "axis flipped", -1);
+    axis[3 * G_JOINT_KNEE_R_FLEXION + 1] = NAN;
+    check(g_check_joint_axes(axis) == G_MODEL_AXIS + G_JOINT_KNEE_R_FLEXION, "NaN axis", -1);
+    check(!strcmp(g_body_names[0], "pelvis") && !strcmp(g_model_status_string(G_MODEL_BODY_MASS + 1), "a body's mass differs"),
+          "body names, strings", -1);
+  }
+  { /* NaN anywhere in the body: fallen, whatever the rules */
+    g_body b;
+    memset(&b, 0, sizeof(b));
+    b.com[2] = standing;
+    check(g_fallen(&b) == 0, "standing", -1);
+    b.com[2] = NAN;
+    check(g_fallen(&b) & G_FELL_NOT_FINITE, "NaN COM is fallen", -1);
+    b.com[2] = standing, b.hand_r[1] = INFINITY;
+    check(g_fallen(&b) == G_FELL_NOT_FINITE, "infinite hand is fallen", -1);
+  }
   printf("cases %ld failures %d\n", cases, failures);
   return failures != 0;
 }
