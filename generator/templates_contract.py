@@ -48,7 +48,8 @@ def _model_section(spec) -> str:
  *   compiled by MuJoCo {k.mujoco_version}: mj_saveModel sha256 {k.mjb_sha256}),
  *   {k.nbody} bodies, {_r(k.total_mass)} kg.
  * Passive springs: {springs}.
- *   {U}_PASSIVE_SPRINGS says which; {P}_mujoco.h's {P}_mj_prepare_model applies it.
+ *   {U}_PASSIVE_SPRINGS says which; {P}_mujoco.h's {P}_mj_prepare_model sets the trained stiffness
+ *   either way (stiffness alone: the springs add no damping; joint damping is not in the contract).
  * Joints: {U}_JOINT_* / {P}_joint_names are the model's hinge joints of those names (the order of
  *   its motors). theta is the hinge angle in rad, 0 at the joint's reference (the pose the MJCF
  *   is written in; MuJoCo's qpos), positive by the right-hand rule about the joint axis as the

@@ -74,10 +74,11 @@ def _adapter_doc(spec) -> str:
  *
  * Several characters: one mjData each (example_mujoco_many.cpp), or several humanoids in one
  * scene whose names carry a prefix ("a_pelvis", "a_foot_r", "a_lumbar_flexion", ...). MJCF
- * builds such a scene with <attach>, one per character:
+ * builds such a scene with <attach>, one per character (the floor is the scene's: give it the
+ * trained model's friction, contacts are not checked):
  *     <asset> <model name="hero" file="{k.model_file}"/> </asset>
- *     <worldbody> <attach model="hero" body="pelvis" prefix="a_"/>
- *                 <frame pos="0 1.5 0"> <attach model="hero" body="pelvis" prefix="b_"/> </frame> </worldbody>
+ *     <worldbody> <geom name="floor" type="plane" size="20 20 0.1" friction="0.5 0.005 0.0001"/>
+ *                 <attach model="hero" body="pelvis" prefix="a_"/> <attach model="hero" body="pelvis" prefix="b_"/>
  * (MjSpec's attach does the same from code). Then:
  *     {P}_mj_prepare_model(m, "a_"); {P}_mj_init(&ch[0], m, "a_", err, sizeof(err));  // and "b_", ...
  *     every tick: mj_step1(m, d); {P}_mj_control_all(ch, n, m, d); mj_step2(m, d);

@@ -310,3 +310,35 @@ def test_float_build_through_the_adapter(tmp_path):
         d / "example_mujoco.c", d / "fl.c", lib, f"-Wl,-rpath,{lib.parent}", "-lm", "-o", exe])
     out = json.loads(sh([exe, DEFAULT_MODEL, 3]))
     assert not out["fell"] and out["faults"] == 0
+
+
+def test_two_controller_types_in_one_attach_scene(tmp_path):
+    """The adapter header's recipe for a prefixed scene (MJCF <attach>) and for mixing types:
+    a standing and a reaching humanoid, each type's control_all between one mj_step1 and
+    mj_step2, compiled together as C++17 with -Werror (-Wuseless-cast included); both stand."""
+    st = generate(shipped("standing"), tmp_path / "st", "st")
+    g = generate(shipped("reaching"), tmp_path / "g", "g")
+    assert "<attach model=" in (g / "g_mujoco.h").read_text()
+    scene = tmp_path / "scene.xml"
+    scene.write_text(f"""<mujoco>
+  <asset> <model name="hero" file="{g / 'humanoid27.xml'}"/> </asset>
+  <worldbody>
+    <geom name="floor" type="plane" size="20 20 0.1" friction="0.5 0.005 0.0001"/>
+    <attach model="hero" body="pelvis" prefix="a_"/>
+    <attach model="hero" body="pelvis" prefix="b_"/>
+  </worldbody>
+</mujoco>
+""")
+    exe = tmp_path / "gen_two_types"
+    lib = mujoco_build.library_path()
+    objs = []
+    for d, p in ((st, "st"), (g, "g")):
+        sh([CC, *C99, "-c", d / f"{p}.c", "-o", tmp_path / f"{p}.o"])
+        objs.append(tmp_path / f"{p}.o")
+    cxx = os.environ.get("CXX", "c++")
+    sh([cxx, "-std=c++17", "-Wall", "-Wextra", "-Werror", "-Wpedantic", "-Wuseless-cast", "-O1", f"-I{st}", f"-I{g}",
+        "-isystem", mujoco_build.include_dir(), TESTS_C / "gen_two_types.cpp", *objs, lib, f"-Wl,-rpath,{lib.parent}",
+        "-lm", "-o", exe])
+    rows = {r.split()[0]: dict(zip(r.split()[1::2], map(int, r.split()[2::2]))) for r in sh([exe, scene, 3]).splitlines()}
+    assert rows["a"] == {"fell": 0, "faults": 0, "resets": 0}, rows
+    assert rows["b"]["fell"] == 0 and rows["b"]["faults"] == 0 and rows["b"]["reaches"] >= 1, rows
