@@ -287,7 +287,8 @@ static const double {P}_range_hi[{U}_NJOINT] = {{
 {hi}
 }};
 
-/* the character's bodies and the joint axes ({P}_check_body_masses, {P}_check_joint_axes) */
+/* the character's bodies and the joint axes: the public tables, and the copies the checks read
+ * ({P}_check_body_masses, {P}_check_joint_axes; internal, so -fPIC code reads no GOT) */
 const char {P}_body_names[{U}_NBODY][{U}_BODY_NAME_MAX] = {{
 {body_names}
 }};
@@ -295,6 +296,12 @@ const double {P}_body_mass[{U}_NBODY] = {{
 {body_mass}
 }};
 const double {P}_joint_axis[{U}_NJOINT][3] = {{
+{axes}
+}};
+static const double {P}_check_mass[{U}_NBODY] = {{
+{body_mass}
+}};
+static const double {P}_check_axis[{U}_NJOINT][3] = {{
 {axes}
 }};
 
@@ -396,7 +403,7 @@ int {P}_check_joint_axes(const double axis[3 * {U}_NJOINT]) {{
     const double* a = axis + 3 * j;
     double n = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
     for (k = 0; k < 3; k++)
-      if (!(n > 0.0) || !(fabs(a[k] / n - {P}_joint_axis[j][k]) <= 1e-6)) return {U}_MODEL_AXIS + j;
+      if (!(n > 0.0) || !(fabs(a[k] / n - {P}_check_axis[j][k]) <= 1e-6)) return {U}_MODEL_AXIS + j;
   }}
   return {U}_MODEL_OK;
 }}
@@ -405,7 +412,7 @@ int {P}_check_body_masses(int nbody, const double mass[]) {{
   int i;
   if (nbody != {U}_NBODY) return {U}_MODEL_NBODY;
   for (i = 0; i < {U}_NBODY; i++)
-    if (!(fabs(mass[i] - {P}_body_mass[i]) <= {U}_BODY_MASS_TOLERANCE * {U}_MODEL_MASS)) return {U}_MODEL_BODY_MASS + i;
+    if (!(fabs(mass[i] - {P}_check_mass[i]) <= {U}_BODY_MASS_TOLERANCE * {U}_MODEL_MASS)) return {U}_MODEL_BODY_MASS + i;
   return {U}_MODEL_OK;
 }}
 
