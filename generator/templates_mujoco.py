@@ -262,27 +262,36 @@ static inline int {P}_mj_reset_data(const mjModel* m, mjData* d) {{
  * qw, qx, qy, qz. */
 static const double {P}_mj_rest_root[7] = {{{root}}};
 
-/* The character alone in its rest pose (the trained model's 'rest' keyframe), at rest: its free
- * joint at {P}_mj_rest_root moved by (dx, dy) m on the floor, its joints at their rest angles,
- * every velocity 0. For scenes of several characters, whose keyframes do not hold each one's
- * rest pose; then mj_forward (or step on) and {P}_mj_reset. A floor elsewhere than z 0, a
- * heading: change d->qpos[c->root_qpos + 2..6] after. The root needs a free joint. */
-static inline void {P}_mj_set_rest_pose(const {P}_mj* c, const mjModel* m, mjData* d, double dx, double dy) {{
+/* The character alone in its rest pose with its root at root[7] (x, y, z in m, then a unit
+ * quaternion qw, qx, qy, qz; a heading a: cos(a/2), 0, 0, sin(a/2)), at rest: its joints at
+ * their rest angles, every velocity 0. For scenes of several characters, whose keyframes do not
+ * hold each one's rest pose; then mj_forward (or step on) and {P}_mj_reset. The root needs a
+ * free joint (without one only the joints are set). */
+static inline void {P}_mj_set_rest_pose_at(const {P}_mj* c, const mjModel* m, mjData* d, const double root[7]) {{
   static const double angle[{U}_NJOINT] = {{
 {_table_r(k.rest_angles)}
   }};
   int j;
   if (c->root_qpos >= 0) {{
     int v = m->jnt_dofadr[m->body_jntadr[c->pelvis]];
-    for (j = 0; j < 7; j++) d->qpos[c->root_qpos + j] = {P}_mj_rest_root[j];
-    d->qpos[c->root_qpos] += dx;
-    d->qpos[c->root_qpos + 1] += dy;
+    for (j = 0; j < 7; j++) d->qpos[c->root_qpos + j] = root[j];
     for (j = 0; j < 6; j++) d->qvel[v + j] = 0.0;
   }}
   for (j = 0; j < {U}_NJOINT; j++) {{
     d->qpos[c->qpos[j]] = angle[j];
     d->qvel[c->dof[j]] = 0.0;
   }}
+}}
+
+/* The same at the trained 'rest' keyframe's root ({P}_mj_rest_root) moved by (dx, dy) m on the
+ * floor. A floor elsewhere than z 0 or another heading: {P}_mj_set_rest_pose_at. */
+static inline void {P}_mj_set_rest_pose(const {P}_mj* c, const mjModel* m, mjData* d, double dx, double dy) {{
+  double root[7];
+  int j;
+  for (j = 0; j < 7; j++) root[j] = {P}_mj_rest_root[j];
+  root[0] += dx;
+  root[1] += dy;
+  {P}_mj_set_rest_pose_at(c, m, d, root);
 }}
 
 /* The controller after the character was reset to its rest pose: rest targets, the reach

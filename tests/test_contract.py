@@ -229,6 +229,16 @@ target_link_libraries(game PRIVATE stand_mujoco)
     r = subprocess.run(["cmake", "--build", str(tmp_path / "nomj"), "--target", "game"], capture_output=True, text=True,
                        timeout=600)
     assert r.returncode != 0 and "MuJoCo was not found" in r.stdout + r.stderr, r.stdout[-2000:]
+    config = tmp_path / "mujoco-config"  # an installed MuJoCo's package config: the imported target mujoco::mujoco
+    config.mkdir()
+    (config / "mujocoConfig.cmake").write_text(f"""add_library(mujoco::mujoco SHARED IMPORTED)
+set_target_properties(mujoco::mujoco PROPERTIES IMPORTED_LOCATION "{lib}"
+                      INTERFACE_INCLUDE_DIRECTORIES "{mujoco_build.include_dir()}")
+""")
+    (parent / "CMakeLists.txt").write_text((parent / "CMakeLists.txt").read_text().replace('set(MUJOCO_DIR "${MJ}")\n', ""))
+    sh(["cmake", "-S", parent, "-B", tmp_path / "pkg", f"-Dmujoco_DIR={config}"], env=dict(os.environ, MUJOCO_DIR=""))
+    sh(["cmake", "--build", tmp_path / "pkg", "--target", "game"])
+    sh([tmp_path / "pkg" / "game"])
 
 
 def test_header_states_the_contract(tmp_path):

@@ -1,7 +1,8 @@
 // gen_two_types: two generated controller types in one MuJoCo scene, the way their adapters'
 // comments say (C++17): humanoids a_ (st, the standing controller) and b_ (g, the reaching one)
-// in a scene built with MJCF <attach>; each type's prepare and init by prefix, rest poses,
-// mj_forward, resets; every tick mj_step1, each type's *_mj_control_all, mj_step2. Prints
+// in a scene built with MJCF <attach>; each type's prepare and init by prefix, rest poses (b_
+// turned by 1.2 rad), mj_forward, resets; every tick mj_step1, each type's *_mj_control_all,
+// mj_step2. Prints
 // "a fell F faults K resets R" and "b fell F faults K resets R reaches N".
 //
 //   gen_two_types SCENE.xml SECONDS
@@ -33,7 +34,8 @@ int main(int argc, char** argv) {
   mjData* d = mj_makeData(m);
   mj_resetData(m, d);
   st_mj_set_rest_pose(&a, m, d, 0.0, 1.5);
-  g_mj_set_rest_pose(&b, m, d, 0.0, -1.5);
+  const double turned[7] = {0.0, -1.5, g_mj_rest_root[2], std::cos(0.6), 0.0, 0.0, std::sin(0.6)};  // heading 1.2 rad
+  g_mj_set_rest_pose_at(&b, m, d, turned);
   mj_forward(m, d);
   st_mj_reset(&a);
   g_mj_reset(&b);
