@@ -6,6 +6,12 @@ The adapter is hs_step's loop body (sim_harness/harness.c) with the generated co
 own sensing and reach state machine: mj_step1, on control ticks mj_subtreeVel, the body,
 <prefix>_control_step_body, the PD every tick into ctrl, mj_step2. example_mujoco therefore
 reproduces `ontogeny harness RUN`'s trajectory to the last bit (tests/test_contract.py).
+
+Around it, what an engine gets wrong without noticing: <prefix>_mj_init checks the model against
+the trained one (model_contract's tables: armature, axes, body masses, stiffness, the standing COM
+height recomputed, integrator, gravity) and names what differs; every tick checks the timestep
+and notices MuJoCo's silent reset of mjData; the control call computes the kinematics it reads
+where they are stale (tests/test_contract.py's misuse and variant tables).
 """
 
 from __future__ import annotations
@@ -97,9 +103,9 @@ def _adapter_doc(spec) -> str:
  * value): the parts by name, each joint a hinge with a plain motor (gear 1), the hinge count,
  * each joint's range, axis (sign included), armature and stiffness, each body's mass and the
  * total, the standing COM height recomputed from this model's rest pose, the timestep, the
- * integrator and gravity. Not checked: joint damping (passive damping only takes energy out;
- * trained with {_r_list(k.joint_damping)} Nm s/rad), friction, contacts, geometry other than
- * through the COM height.
+ * integrator and gravity. Not checked: joint damping beyond being >= 0 (passive damping only
+ * takes energy out; trained with {_r_list(k.joint_damping)} Nm s/rad), friction, contacts,
+ * geometry other than through the COM height.
  *
  * Status (ch.status, and what {P}_mj_step / {P}_mj_control return): {U}_OK, a controller status
  * ({U}_BAD_*, {P}_status_string), or one of the adapter's below. While running, the adapter checks
@@ -373,6 +379,11 @@ static inline int {P}_mj_init({P}_mj* c, const mjModel* m, const char* prefix, c
       if (error_sz) snprintf(error, (size_t)error_sz, "joint '%s%s' has armature %g kg m^2, trained with %g "
                              "(the explicit PD at 1/{U}_PHYSICS_HZ s needs it)", prefix, {P}_joint_names[j],
                              m->dof_armature[dof], armature[j]);
+      return -1;
+    }}
+    if (!(m->dof_damping[dof] >= 0.0 && m->dof_damping[dof] < (double)INFINITY)) {{
+      if (error_sz) snprintf(error, (size_t)error_sz, "joint '%s%s' has damping %g Nm s/rad: negative or not finite "
+                             "(any damping >= 0 passes)", prefix, {P}_joint_names[j], m->dof_damping[dof]);
       return -1;
     }}
     if (m->jnt_stiffness[jnt] != stiffness[j]) {{
