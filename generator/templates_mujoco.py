@@ -97,7 +97,8 @@ def _adapter_doc(spec) -> str:
  * control ticks, and mj_fwdPosition and mj_fwdVelocity first where d's positions are not the
  * current state's (no mj_step1 or mj_forward since qpos changed: tick 0 straight after a reset,
  * or after mj_step). Calling it after mj_step instead of between mj_step1 and mj_step2 still
- * works, one tick late against the harness.
+ * works, recomputing the positions on control ticks (the first mj_step then runs without
+ * torques; the rest is the harness's order).
  *
  * Start-up checks ({P}_mj_init; 0, or -1 and a message naming what differs and the trained
  * value): the parts by name, each joint a hinge with a plain motor (gear 1), the hinge count,
