@@ -65,6 +65,7 @@ class ModelContract:
     joint_stiffness: tuple = () # Nm/rad, jnt_stiffness as trained (passive springs applied)
     integrator: str = "mjINT_EULER"  # the model's mjtIntegrator, by name
     gravity: tuple = (0.0, 0.0, -9.81)
+    option_flags: tuple = ()    # (name, 1 disable / 0 enable bit, bit value, trained on) of the flags that change the dynamics
     model_text: str | None = None  # the MJCF, when it names no other file (copied beside the code)
     note: str = ""
 
@@ -132,12 +133,33 @@ def model_constants(model_path: Path, joint_names=()) -> dict:
         "body_names": tuple(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in bodies),
         "body_masses": tuple(float(m.body_mass[b]) for b in bodies),
         "integrator": "mjINT_" + mujoco.mjtIntegrator(int(m.opt.integrator)).name.removeprefix("mjINT_"),
-        "gravity": tuple(float(v) for v in m.opt.gravity),
+        "gravity": tuple(float(v) for v in m.opt.gravity), "option_flags": _option_flags(m),
         "standing_com_height": standing, "rest_hand": tuple(hand),
         "total_mass": float(m.body_subtreemass[root]), "nbody": int(m.nbody),
         "model_sha256": hashlib.sha256(Path(model_path).read_bytes()).hexdigest(),
         "mjb_sha256": hashlib.sha256(buf.tobytes()).hexdigest(), "mujoco_version": mujoco.__version__,
     }
+
+
+# the mjOption flags the adapter checks: those that switch a force or a constraint off or on
+DYNAMICS_FLAGS = (("mjDSBL_CONSTRAINT", 1), ("mjDSBL_EQUALITY", 1), ("mjDSBL_FRICTIONLOSS", 1), ("mjDSBL_LIMIT", 1),
+                  ("mjDSBL_CONTACT", 1), ("mjDSBL_SPRING", 1), ("mjDSBL_DAMPER", 1), ("mjDSBL_GRAVITY", 1),
+                  ("mjDSBL_ACTUATION", 1), ("mjENBL_OVERRIDE", 0), ("mjENBL_SLEEP", 0))
+
+
+def _option_flags(m) -> tuple:
+    """(name, disable?, bit, trained on) for each of DYNAMICS_FLAGS this MuJoCo has."""
+    import mujoco
+
+    rows = []
+    for name, disable in DYNAMICS_FLAGS:
+        enum = mujoco.mjtDisableBit if disable else mujoco.mjtEnableBit
+        bit = getattr(enum, name, None)
+        if bit is None:
+            continue
+        flags = int(m.opt.disableflags if disable else m.opt.enableflags)
+        rows.append((name, disable, int(bit), bool(flags & int(bit))))
+    return tuple(rows)
 
 
 def _standalone_text(path: Path) -> str | None:
@@ -174,5 +196,5 @@ def for_controller(c: ctlmod.Controller, controller_path: Path | None = None) ->
         joint_damping=k["joint_damping"],
         joint_stiffness=tuple(float(modelmod.PASSIVE_SPRING_NM_PER_RAD) if t.passive_springs else v
                               for v in k["joint_stiffness"]),
-        integrator=k["integrator"], gravity=k["gravity"], model_text=_standalone_text(t.model), note=t.note,
+        integrator=k["integrator"], gravity=k["gravity"], option_flags=k["option_flags"], model_text=_standalone_text(t.model), note=t.note,
     )

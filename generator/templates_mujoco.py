@@ -104,7 +104,8 @@ def _adapter_doc(spec) -> str:
  * value): the parts by name, each joint a hinge with a plain motor (gear 1), the hinge count,
  * each joint's range, axis (sign included), armature and stiffness, each body's mass and the
  * total, the standing COM height recomputed from this model's rest pose, the timestep, the
- * integrator and gravity. Not checked: joint damping beyond being >= 0 (passive damping only
+ * integrator, gravity and the option flags that switch forces or constraints (contact, limits,
+ * gravity, springs, ...; not mjDSBL_AUTORESET). Not checked: joint damping beyond being >= 0 (passive damping only
  * takes energy out; trained with {_r_list(k.joint_damping)} Nm s/rad), friction, contacts,
  * geometry other than through the COM height.
  *
@@ -325,6 +326,7 @@ def _adapter_check(spec) -> str:
     P, U, k = spec.prefix, spec.upper, spec.contract
     integrators = ("mjINT_EULER", "mjINT_RK4", "mjINT_IMPLICIT", "mjINT_IMPLICITFAST")
     g = ", ".join(_r_one(v) for v in k.gravity)
+    flags = "\n".join(f'    {{{d}, 0x{bit:x}, {int(on)}, "{name}"}},' for name, d, bit, on in k.option_flags) or '    {0, 0, 0, ""},'
     return f"""/* Find the character's parts by name (each name with prefix in front; "" for the model as
  * trained) and check the model against the contract (the list at the top of this file).
  * 0, or -1 with a message in error saying what differs and what was trained. Allocates (one
@@ -338,6 +340,9 @@ static inline int {P}_mj_init({P}_mj* c, const mjModel* m, const char* prefix, c
   }};
   static const char* const integrator[4] = {{"Euler", "RK4", "implicit", "implicitfast"}};
   static const double gravity[3] = {{{g}}};
+  static const struct {{ int disable, bit, trained; const char* name; }} flag[] = {{ /* mjOption flags that change the dynamics */
+{flags}
+  }};
   double lo[{U}_NJOINT], hi[{U}_NJOINT], axis[3 * {U}_NJOINT], mass[{U}_NBODY], height, sole;
   int j, a, status, nhinge, nbody, dof, jnt;
   mjData* t;
@@ -446,6 +451,12 @@ static inline int {P}_mj_init({P}_mj* c, const mjModel* m, const char* prefix, c
     if (!(fabs(m->opt.gravity[a] - gravity[a]) <= 1e-9)) {{
       if (error_sz) snprintf(error, (size_t)error_sz, "gravity is (%g %g %g) m/s^2, trained with (%g %g %g)",
                              m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2], gravity[0], gravity[1], gravity[2]);
+      return -1;
+    }}
+  for (a = 0; a < (int)(sizeof(flag) / sizeof(flag[0])); a++)
+    if ((((flag[a].disable ? m->opt.disableflags : m->opt.enableflags) & flag[a].bit) != 0) != flag[a].trained) {{
+      if (error_sz) snprintf(error, (size_t)error_sz, "the option flag %s is %s, trained %s", flag[a].name,
+                             flag[a].trained ? "off" : "on", flag[a].trained ? "on" : "off");
       return -1;
     }}
   /* the standing COM height of this model's rest pose, as {U}_STANDING_COM_HEIGHT was computed */

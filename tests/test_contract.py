@@ -135,6 +135,8 @@ def test_the_adapter_says_what_differs(tmp_path):
         "integrator": (xml.replace('integrator="Euler"', 'integrator="RK4"', 1), "the integrator is RK4, trained with Euler"),
         "gravity": (xml.replace('integrator="Euler"', 'integrator="Euler" gravity="0 0 -9.7"', 1),
                     "gravity is (0 0 -9.7) m/s^2, trained with (0 0 -9.81)"),
+        "contacts off": (xml.replace('integrator="Euler"/>', 'integrator="Euler"><flag contact="disable"/></option>', 1),
+                         "the option flag mjDSBL_CONTACT is on, trained off"),
         "negative damping": (xml.replace('armature="0.05" damping="0"', 'armature="0.05" damping="-1"', 1),
                              "joint 'lumbar_flexion' has damping -1 Nm s/rad: negative"),
         "COM higher": (xml.replace('fromto="0 0 0.03 0 0 0.40" ' + thorax, 'fromto="0 0 0.13 0 0 0.50" ' + thorax, 1),
