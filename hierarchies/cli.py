@@ -13,6 +13,22 @@ class CliError(Exception):
     """A user error: printed as one line, exit status 2."""
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its refusals on one line, like every other refusal (exit status 2)."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
+# What a file-system refusal means for the path the user gave.
+_OS_EXPECTED = {
+    FileExistsError: "is a file where a folder should be made (expected a folder or a new path)",
+    NotADirectoryError: "a part of this path is a file (expected folders)",
+    IsADirectoryError: "is a folder (expected a file)",
+    PermissionError: "permission denied (expected a path this user may write)",
+}
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -157,7 +173,7 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="ontogeny",
         description="Train physics-based character controllers as developmental hierarchies "
         "of NEAT modules, and emit them as allocation-free C.",
@@ -319,7 +335,8 @@ def main(argv: list[str] | None = None) -> int:
         if debug:
             raise
         where = f"{exc.filename}: " if exc.filename else ""
-        print(f"ontogeny {args.command}: {where}{exc.strerror or exc}", file=sys.stderr)
+        reason = next((text for kind, text in _OS_EXPECTED.items() if isinstance(exc, kind)), exc.strerror or str(exc))
+        print(f"ontogeny {args.command}: {where}{reason}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"ontogeny {args.command}: interrupted", file=sys.stderr)

@@ -200,8 +200,13 @@ KV_MAX = 1e5  # Nm s/rad; critical damping of KP_MAX is 2000
 SCALE_MIN, SCALE_MAX = 1e-6, 1e6  # physical units per unit of network input
 WEIGHT_MAX = 1e6  # |link weight|; NEAT clamps weights to +-30, the sigmoid saturates at |z| 60
 MAX_JOINTS = 1024
-MAX_NODES = 100_000
-MAX_LINKS = 1_000_000
+# Trained networks hold a few hundred links; the generated C is straight-line code whose compile
+# time grows with the link count (100,000 links: a 5 MB source that gcc had not compiled after
+# 5 minutes), so the format stops well before a controller becomes unbuildable.
+MAX_NODES = 20_000
+MAX_LINKS = 20_000
+PHYSICS_HZ_MIN = 1.0  # a 1 s step; 1/physics_hz is the step every C side computes
+TAU_MIN = 1e-3  # Nm; below this no joint of a character can move
 SPEC_TEXT_MAX_BYTES = 1 << 20
 UNIT_PATTERN = r"[A-Za-z0-9/^*. -]{0,32}"
 TOP_KEYS = {"format", "format_version", "hash", "versions", "model", "rates", "sigmoid_slope", "tau_max", "inputs",
@@ -275,15 +280,15 @@ def from_json(doc, path: Path = Path("<controller>"), *, verify_hash: bool = Tru
     model_doc = checks.mapping(need(doc, "model"), E, path, "model")
     checks.known_keys(model_doc, {"file", "sha256"}, E, path, "model.")
     checks.printable(need(model_doc, "file", "model."), E, path, "model.file")
-    if "/" in model_doc["file"] or "\\" in model_doc["file"] or model_doc["file"] in (".", ".."):
-        checks.refuse(E, path, "model.file", "a file name without folders", model_doc["file"])
+    if "/" in model_doc["file"] or "\\" in model_doc["file"] or not model_doc["file"].endswith(".xml"):
+        checks.refuse(E, path, "model.file", "an MJCF file name (NAME.xml, without folders)", model_doc["file"])
     checks.text(need(model_doc, "sha256", "model."), E, path, "model.sha256", pattern=checks.SHA256_PATTERN,
                 what="a sha256 (64 lower-case hex digits)")
 
     rates = checks.mapping(need(doc, "rates"), E, path, "rates")
     checks.known_keys(rates, {"physics_hz", "control_hz"}, E, path, "rates.")
     physics_hz = checks.number(need(rates, "physics_hz", "rates."), E, path, "rates.physics_hz",
-                               lo=0, lo_open=True, hi=PHYSICS_HZ_MAX)
+                               lo=PHYSICS_HZ_MIN, hi=PHYSICS_HZ_MAX)
     control_hz = checks.number(need(rates, "control_hz", "rates."), E, path, "rates.control_hz",
                                lo=physics_hz / CONTROL_EVERY_MAX, hi=physics_hz)
     every = physics_hz / control_hz
@@ -293,7 +298,7 @@ def from_json(doc, path: Path = Path("<controller>"), *, verify_hash: bool = Tru
     slope = checks.number(need(doc, "sigmoid_slope"), E, path, "sigmoid_slope")
     if slope != contract.SIGMOID_SLOPE:
         raise E(f"{path}: key 'sigmoid_slope' should be {contract.SIGMOID_SLOPE} (this Ontogeny's), got {slope!r}")
-    tau_max = checks.number(need(doc, "tau_max"), E, path, "tau_max", lo=0, lo_open=True, hi=TAU_MAX_MAX)
+    tau_max = checks.number(need(doc, "tau_max"), E, path, "tau_max", lo=TAU_MIN, hi=TAU_MAX_MAX)
 
     inputs = checks.array(need(doc, "inputs"), E, path, "inputs", lo=contract.NINPUT, hi=contract.NINPUT)
     for k, i in enumerate(inputs):
@@ -365,6 +370,8 @@ def from_json(doc, path: Path = Path("<controller>"), *, verify_hash: bool = Tru
         checks.text(need(spec, "sha256", "spec."), E, path, "spec.sha256", pattern=checks.SHA256_PATTERN,
                     what="a sha256 (64 lower-case hex digits)")
         checks.text(need(spec, "text", "spec."), E, path, "spec.text", max_bytes=SPEC_TEXT_MAX_BYTES)
+        if hashlib.sha256(spec["text"].encode("utf-8")).hexdigest() != spec["sha256"]:
+            checks.refuse(E, path, "spec.sha256", "the sha256 of spec.text", got="got another (edited or corrupt file)")
 
     net = _network(checks.mapping(need(doc, "network"), E, path, "network"), inputs, outputs, modules, path)
 
@@ -465,8 +472,10 @@ def _network(nj: dict, inputs: list, outputs: list, modules: list, path) -> Flat
 def load(path) -> Controller:
     """Read and validate a controller.json (raises ControllerError naming file and key)."""
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise ControllerError(f"{path}: controller file not found")
+    if not path.is_file():
+        raise ControllerError(f"{path}: should be a controller.json file, got a folder or a device")
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:

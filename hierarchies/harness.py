@@ -93,6 +93,8 @@ def tasks(ctl: ctlmod.Controller, path: Path) -> Tasks:
             hier = specmod.from_dict(doc, Path(path).parent / "spec.toml", ctl.spec["text"])
         except (tomllib.TOMLDecodeError, specmod.SpecError) as exc:
             raise HarnessError(f"{path}: key 'spec.text': {exc}") from None
+        except RecursionError:
+            raise HarnessError(f"{path}: key 'spec.text': not valid TOML: nested too deeply") from None
     if hier is not None:
         known = [m for m in hier.modules if m.name in names]
         if not known:
@@ -114,7 +116,22 @@ def tasks(ctl: ctlmod.Controller, path: Path) -> Tasks:
     fall.fail = tuple(r for r in standing.fail if r in FALL_RULES) or FALL_RULES
     fall.reach = False
     fall.physics_hz, fall.control_hz = main.physics_hz, main.control_hz
+    _check_joints(ctl, path, Path(model))
     return Tasks(module, main, fall, Path(model).resolve(), springs, note)
+
+
+def _check_joints(ctl: ctlmod.Controller, path: Path, model_file: Path) -> None:
+    """The controller's outputs must be the model's DoF, in actuator order, before anything is built."""
+    from . import model as modelmod
+
+    dofs = [d.name for d in modelmod.describe(modelmod.load(model_file)).dofs]
+    names = ctl.output_names
+    if len(names) != len(dofs):
+        checks.refuse(HarnessError, path, "outputs", f"{len(dofs)} joints, the DoF of {model_file.name}",
+                      got=f"got {len(names)}")
+    for k, (name, dof) in enumerate(zip(names, dofs)):
+        if name != dof:
+            checks.refuse(HarnessError, path, f"outputs[{k}].name", f"{dof!r}, the model's DoF {k} ({model_file.name})", name)
 
 
 def _c_value(value) -> str:

@@ -416,6 +416,8 @@ def load(name_or_path: str | Path) -> HierarchySpec:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SpecError(f"{path}: not valid TOML: {checks.show(str(exc), 200)}") from None
+    except RecursionError:
+        raise SpecError(f"{path}: not valid TOML: nested too deeply (a spec nests a few levels)") from None
     return from_dict(doc, path, text)
 
 

@@ -60,7 +60,7 @@ def test_refusals_and_interrupts(patched_model_info, capsys, exc, status):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("ontogeny model-info: ")
     if isinstance(exc, OSError):
-        assert "/root/out: Permission denied" in err
+        assert "/root/out: permission denied" in err
     elif isinstance(exc, ValueError):
         assert "key 'a.b'" in err
 
@@ -69,3 +69,33 @@ def test_a_real_refusal_from_the_command_line(capsys, tmp_path):
     assert cli.main(["codegen", str(tmp_path / "missing.json"), "--out", str(tmp_path / "c")]) == 2
     err = capsys.readouterr().err
     assert "missing.json: controller file not found" in err and not (tmp_path / "c").exists()
+
+
+def test_argument_errors_are_one_line(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["codegen", "x.json", "--out", "o", "--prefix"])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--prefix" in err and "ontogeny codegen --help" in err
+
+
+def test_a_file_in_the_way_says_what_was_expected(capsys, tmp_path):
+    (tmp_path / "afile").write_text("")
+    status = cli.main(["report", "hierarchies/trained/standing", "--out", str(tmp_path / "afile"),
+                       "--no-frames", "--no-rates"])
+    err = capsys.readouterr().err
+    assert status == 2 and err.count("\n") == 1
+    assert "afile: is a file where a folder should be made" in err
+
+
+def test_a_device_is_not_a_controller_file(capsys, tmp_path):
+    assert cli.main(["codegen", "/dev/zero", "--out", str(tmp_path / "c")]) == 2
+    assert "/dev/zero: should be a controller.json file" in capsys.readouterr().err
+
+
+def test_a_deeply_nested_spec_is_refused(capsys, tmp_path):
+    deep = tmp_path / "deep.toml"
+    deep.write_text("a = " + "[" * 100_000 + "]" * 100_000 + "\n")
+    assert cli.main(["train", str(deep), "--out", str(tmp_path / "r"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "deep.toml: not valid TOML: nested too deeply" in err and not (tmp_path / "r").exists()

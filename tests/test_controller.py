@@ -108,6 +108,10 @@ BAD = [
     (_set("rates", "physics_hz", 1e30), "rates.physics_hz"),
     (_set("rates", "physics_hz", "500"), "rates.physics_hz"),
     (_set("rates", "physics_hz", -500.0), "rates.physics_hz"),
+    (_set("rates", {"physics_hz": 5e-324, "control_hz": 5e-324}), "rates.physics_hz"),  # 1/hz is inf
+    (_set("tau_max", 5e-324), "tau_max"),
+    (_set("spec", "sha256", "0" * 64), "spec.sha256"),  # not the text's
+    (_set("model", "file", "CMakeLists.txt"), "model.file"),
     (_set("rates", "control_hz", 0), "rates.control_hz"),
     (_set("rates", "control_hz", 1e-6), "rates.control_hz"),
     (_set("rates", "control_hz", 300.0), "rates.control_hz"),

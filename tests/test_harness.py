@@ -381,3 +381,24 @@ def test_good_options_pass_the_checks(tmp_path):
                                 "--without", "standing", "--push", "thorax:150:1,0,0:2:0.2", "--json",
                                 str(tmp_path / "r.json"), "--bench", "3", "--quiet", "--stop-on-failure"])
     harness.check_run(FIXTURE, ["--help", "--bogus"])  # --help: the harness prints its usage
+
+
+def test_joints_the_model_lacks_are_refused_before_building(tmp_path, capsys):
+    """A controller whose joints are not the model's DoF (its model hash names no shipped model, so
+    controller.json's own check cannot compare) is refused by the harness, naming the key."""
+    import json
+
+    from ontogeny import controller as ctlmod
+    from ontogeny.paths import TRAINED_DIR
+
+    doc = json.loads((TRAINED_DIR / "standing" / "controller.json").read_text())
+    doc["outputs"][3]["name"] = "tail_wag"
+    doc["model"]["sha256"] = "0" * 64
+    doc["hash"] = ctlmod.from_json(json.loads(json.dumps(doc)), Path("x"), verify_hash=False).hash
+    path = tmp_path / "controller.json"
+    path.write_text(json.dumps(doc))
+    build = tmp_path / "build"
+    assert cli.main(["harness", str(path), "--build-dir", str(build), "--duration", "0.5"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "key 'outputs[3].name'" in err and "'tail_wag'" in err, err
+    assert not build.exists()
