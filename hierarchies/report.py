@@ -14,14 +14,17 @@ A run folder is what `ontogeny train` wrote; a baseline is a run of a spec with 
 
 from __future__ import annotations
 
+import contextlib
 import json
-import pickle
+import os
 import shutil
 import statistics
 import subprocess
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from . import checks
 from . import controller as ctlmod
 from . import robustness
 
@@ -60,16 +63,60 @@ class Run:
         return f"{module} (baseline)" if self.baseline else module
 
 
+# What the report reads of each file, checked before anything is written.
+_RESULT_KEYS = {"generations": "int", "evaluations": "int", "wall_s": "number", "fraction": "number", "reached": "bool"}
+_METRIC_KEYS = {"generation": "int", "evaluations": "int", "best_fraction": "number"}
+
+
+def _check_value(value, kind, path, key):
+    if kind == "int":
+        checks.integer(value, ReportError, path, key, lo=0)
+    elif kind == "number":
+        checks.number(value, ReportError, path, key)
+    elif not isinstance(value, bool):
+        checks.refuse(ReportError, path, key, "true or false", value)
+
+
 def load_run(path) -> Run:
+    """A finished run folder, checked for everything the report reads (one-line refusals naming file and key)."""
+    from . import train
+
     path = Path(path)
     if (path / "controller.json").is_file() is False:
         raise ReportError(f"{path}: not a finished run folder (no controller.json); train it first")
+    c = ctlmod.load(path / "controller.json")
+    for k, m in enumerate(c.modules):
+        for key, kind in _RESULT_KEYS.items():
+            if key not in m:
+                checks.refuse(ReportError, path / "controller.json", f"modules[{k}].{key}", "a trained module's result",
+                              got="it is missing (not written by ontogeny train)")
+            _check_value(m[key], kind, path / "controller.json", f"modules[{k}].{key}")
+    meta = train.read_run_json(path / "run.json")
+    checks.printable(meta.get("spec"), ReportError, path / "run.json", "spec")
+    checks.integer(meta.get("seed"), ReportError, path / "run.json", "seed")
+    file = path / "metrics.jsonl"
     try:
-        meta = json.loads((path / "run.json").read_text())
-    except (OSError, json.JSONDecodeError) as exc:
-        raise ReportError(f"{path}/run.json: unreadable ({exc})") from None
-    metrics = [json.loads(line) for line in (path / "metrics.jsonl").read_text().splitlines() if line.strip()]
-    return Run(path, meta, metrics, ctlmod.load(path / "controller.json"))
+        lines = [line for line in file.read_text(encoding="utf-8").splitlines() if line.strip()]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ReportError(f"{file}: cannot be read as text ({checks.show(str(exc), 120)})") from None
+    names, metrics = set(c.module_names), []
+    for k, line in enumerate(lines):
+        try:
+            doc = json.loads(line)
+        except (json.JSONDecodeError, RecursionError):
+            doc = None
+        if doc is None and k == len(lines) - 1:
+            break  # the last line of a killed run may be cut short
+        where = f"line {k + 1}"
+        if not isinstance(doc, dict):
+            checks.refuse(ReportError, file, where, "a JSON object (one generation's metrics)", got="got something else")
+        if doc.get("module") not in names:
+            checks.refuse(ReportError, file, f"{where}.module", f"a module of the controller ({', '.join(sorted(names))})",
+                          doc.get("module"))
+        for key, kind in _METRIC_KEYS.items():
+            _check_value(doc.get(key), kind, file, f"{where}.{key}")
+        metrics.append(doc)
+    return Run(path, meta, metrics, c)
 
 
 def _fmt_s(s: float) -> str:
@@ -232,8 +279,7 @@ def network_dot(run: Run) -> str:
     genomes = {}
     ck = run.path / "checkpoint.pkl"
     if ck.is_file():
-        state = pickle.loads(ck.read_bytes())
-        genomes = {name: v["genome"] for name, v in state.get("completed", {}).items()}
+        genomes = _checkpoint_genomes(ck)
     lines = ["digraph controller {", '  rankdir=LR; node [fontname="Helvetica", fontsize=9]; edge [fontsize=7];',
              '  subgraph cluster_in { label="inputs"; style=dashed;']
     for k, n in enumerate(names_in):
@@ -266,6 +312,24 @@ def network_dot(run: Run) -> str:
     lines.append(f'  labelloc=t; label=<{legend}>;')
     lines.append("}")
     return "\n".join(lines) + "\n"
+
+
+def _checkpoint_genomes(path: Path) -> dict:
+    """The finished modules' genomes from a checkpoint, through the trainer's restricted unpickler
+    (a run folder from elsewhere must not run code); {} where it holds none the drawing can use."""
+    from . import train
+
+    try:
+        with open(path, "rb") as f:
+            state = train._CheckpointUnpickler(f).load()
+    except Exception:  # noqa: BLE001 - corrupt or foreign: draw without disabled links
+        return {}
+    completed = state.get("completed") if isinstance(state, dict) else None
+    if not isinstance(completed, dict):
+        return {}
+    genomes = {name: v.get("genome") for name, v in completed.items() if isinstance(v, dict)}
+    return {name: g for name, g in genomes.items()
+            if isinstance(getattr(g, "nodes", None), dict) and isinstance(getattr(g, "connections", None), dict)}
 
 
 def figure_5_2(run: Run, out: Path) -> tuple[Path, str]:
@@ -338,7 +402,40 @@ def write(run_paths, out: Path, with_frames: bool = True, with_rates: bool = Tru
     if not runs:
         raise ReportError("no run folders given")
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    with staged_folder(out) as stage:
+        _write(runs, stage, with_frames, with_rates)
+    return out / "report.md"
+
+
+@contextlib.contextmanager
+def staged_folder(out: Path):
+    """Write a folder all or nothing: into a staging folder beside OUT, then moved into place (a new
+    OUT in one rename, with the umask's mode; an existing OUT gets the new files, others kept)."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ReportError(f"{out}: is a file (expected a folder for the report)")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        yield stage
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(stage, 0o777 & ~mask)
+        if not out.exists():
+            os.rename(stage, out)
+            return
+        for item in sorted(stage.iterdir()):
+            target = out / item.name
+            if target.is_dir() and not item.is_dir():
+                raise ReportError(f"{target}: is a folder (expected a file the report writes)")
+            if target.is_dir():
+                shutil.rmtree(target)
+            os.replace(item, target)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+def _write(runs, out: Path, with_frames: bool, with_rates: bool) -> None:
     parts = ["# Ontogeny report", "",
              "Runs: " + ", ".join(f"`{r.path}` ({r.spec}, seed {r.meta['seed']})" for r in runs), "",
              "## Table 5.1: generations and time to threshold", "",
@@ -369,6 +466,4 @@ def write(run_paths, out: Path, with_frames: bool = True, with_rates: bool = Tru
     if pushes:
         parts += ["## Robustness: pushes", "", "From `ontogeny robustness RUN` (RUN/robustness/robustness.json).", "",
                   *pushes]
-    path = out / "report.md"
-    ctlmod.write_atomic(path, "\n".join(parts))
-    return path
+    ctlmod.write_atomic(out / "report.md", "\n".join(parts))

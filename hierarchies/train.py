@@ -74,6 +74,8 @@ class _CheckpointUnpickler(pickle.Unpickler):
     BUILTINS = {"float", "int", "bool", "complex", "set", "frozenset", "dict", "list", "tuple", "object", "str", "bytes"}
 
     def find_class(self, module, name):
+        if module.startswith("hierarchies."):  # checkpoints pickled before the package was named ontogeny
+            module = "ontogeny." + module[len("hierarchies."):]
         if (module == "neat" or module.startswith("neat.") or module == "ontogeny.neat_thesis"
                 or (module == "builtins" and name in self.BUILTINS) or (module, name) in
                 {("itertools", "count"), ("copyreg", "_reconstructor"), ("collections", "OrderedDict")}):

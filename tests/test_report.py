@@ -1,5 +1,6 @@
 """`ontogeny report` on small real runs: the tables, the figures and the network drawing."""
 
+import os
 import shutil
 
 import pytest
@@ -98,3 +99,69 @@ def test_report_refuses_unfinished_runs(tmp_path):
     (tmp_path / "half").mkdir()
     with pytest.raises(report.ReportError, match="not a finished run"):
         report.write([tmp_path / "half"], tmp_path / "rep")
+
+
+def _shipped_copy(tmp_path, name="standing"):
+    from ontogeny.paths import TRAINED_DIR
+
+    run = tmp_path / name
+    shutil.copytree(TRAINED_DIR / name, run)
+    return run
+
+
+def test_shipped_runs_report_with_their_checkpoints(tmp_path):
+    """The shipped checkpoints were pickled when the package was called `hierarchies`: the
+    restricted unpickler maps the old name, so the drawing still shows every module's genome."""
+    run = _shipped_copy(tmp_path)
+    assert report._checkpoint_genomes(run / "checkpoint.pkl").keys() == {"posing", "standing"}
+    dot = report.network_dot(report.load_run(run))
+    assert "->" in dot and "style=dashed" in dot
+
+
+@pytest.mark.parametrize("damage,fragment", [
+    (lambda r: (r / "run.json").write_text("[1, 2]"), "run.json: key '(top level)'"),
+    (lambda r: (r / "run.json").write_text("{}"), "run.json: key 'spec'"),
+    (lambda r: (r / "metrics.jsonl").write_text("{garbage\n{}\n"), "metrics.jsonl: key 'line 1'"),
+    (lambda r: (r / "metrics.jsonl").write_bytes((r / "metrics.jsonl").read_bytes() + b"\xa2\xff\n"), "metrics.jsonl: cannot be read"),
+    (lambda r: (r / "metrics.jsonl").write_text('{"module": "posing", "generation": NaN, "evaluations": 1, "best_fraction": 0.5}\n{}\n'),
+     "metrics.jsonl: key 'line 1.generation'"),
+])
+def test_damaged_run_folders_are_refused_before_anything_is_written(tmp_path, capsys, damage, fragment):
+    from ontogeny import cli
+
+    run = _shipped_copy(tmp_path)
+    damage(run)
+    out = tmp_path / "rep"
+    assert cli.main(["report", str(run), "--out", str(out), "--no-frames", "--no-rates"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and fragment in err, err
+    assert not out.exists() and not list(tmp_path.glob(".rep.*"))
+
+
+def test_a_malicious_checkpoint_runs_no_code(tmp_path):
+    import os
+    import pickle
+
+    class Evil:
+        def __reduce__(self):
+            return (os.system, (f"touch {tmp_path / 'PWNED'}",))
+
+    run = _shipped_copy(tmp_path)
+    (run / "checkpoint.pkl").write_bytes(pickle.dumps({"completed": Evil()}))
+    report.network_dot(report.load_run(run))
+    assert not (tmp_path / "PWNED").exists()
+
+
+def test_a_report_into_an_existing_folder_keeps_other_files_and_follows_the_umask(tmp_path):
+    run = _shipped_copy(tmp_path)
+    out = tmp_path / "rep"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    report.write([run], out, with_frames=False, with_rates=False)
+    assert (out / "notes.txt").read_text() == "mine" and (out / "report.md").is_file()
+    old = os.umask(0o027)
+    try:
+        report.write([run], tmp_path / "new", with_frames=False, with_rates=False)
+    finally:
+        os.umask(old)
+    assert (tmp_path / "new").stat().st_mode & 0o777 == 0o750
