@@ -116,11 +116,10 @@ def tasks(ctl: ctlmod.Controller, path: Path) -> Tasks:
     fall.fail = tuple(r for r in standing.fail if r in FALL_RULES) or FALL_RULES
     fall.reach = False
     fall.physics_hz, fall.control_hz = main.physics_hz, main.control_hz
-    _check_joints(ctl, path, Path(model))
     return Tasks(module, main, fall, Path(model).resolve(), springs, note)
 
 
-def _check_joints(ctl: ctlmod.Controller, path: Path, model_file: Path) -> None:
+def check_joints(ctl: ctlmod.Controller, path: Path, model_file: Path) -> None:
     """The controller's outputs must be the model's DoF, in actuator order, before anything is built."""
     from . import model as modelmod
 
@@ -237,6 +236,7 @@ def build(run, out: Path | None = None, force: bool = False, view: bool = False)
     path = controller_path(run)
     ctl = ctlmod.load(path)
     t = tasks(ctl, path)
+    check_joints(ctl, path, t.model)
     files = codegen.render(ctl, prefix=PREFIX, real="double", source_name=path.name)
     files = {k: v for k, v in files.items() if k.startswith(PREFIX + ".")}
     files["harness_config.c"] = config_source(ctl, t)
@@ -518,7 +518,9 @@ def check_run(run_arg, args) -> None:
     """check_options for RUN's controller: loads it (and its spec) without building anything."""
     path = controller_path(run_arg)
     ctl = ctlmod.load(path)
-    check_options(args, ctl, tasks(ctl, path))
+    t = tasks(ctl, path)
+    check_joints(ctl, path, t.model)
+    check_options(args, ctl, t)
 
 
 # --- rendering ---------------------------------------------------------------------------

@@ -85,7 +85,7 @@ def test_a_file_in_the_way_says_what_was_expected(capsys, tmp_path):
                        "--no-frames", "--no-rates"])
     err = capsys.readouterr().err
     assert status == 2 and err.count("\n") == 1
-    assert "afile: is a file where a folder should be made" in err
+    assert "afile: is a file (expected a folder" in err
 
 
 def test_a_device_is_not_a_controller_file(capsys, tmp_path):

@@ -15,6 +15,7 @@ the model and its check, and a MuJoCo adapter whose example reproduces the harne
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import re
@@ -296,6 +297,7 @@ def test_passive_springs_travel_with_the_controller(tmp_path):
     c = controller.load(shipped("standing"))
     text = c.spec["text"]
     c.spec = {**c.spec, "text": text.replace("\n[defaults]", "\npassive_springs = true\n\n[defaults]", 1)}
+    c.spec["sha256"] = hashlib.sha256(c.spec["text"].encode("utf-8")).hexdigest()  # as the trainer records it
     assert c.spec["text"] != text
     path = tmp_path / "springs" / "controller.json"
     path.parent.mkdir()
