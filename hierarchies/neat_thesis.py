@@ -46,6 +46,7 @@ import neat
 from neat.graphs import creates_cycle
 from neat.config import ConfigParameter, DefaultClassConfig
 from neat.math_util import mean
+from neat.species import Species
 
 THESIS_PARAMS = {  # Table A.3, experimental column, with the documented retuning
     "weight_init_stdev": 0.05,
@@ -72,6 +73,8 @@ THESIS_PARAMS = {  # Table A.3, experimental column, with the documented retunin
     "compat_threshold": 3.0,
     "target_species": 8,
     "compat_step": 0.3,
+    "compat_threshold_min": 1e-4,
+    "compat_threshold_max": 100.0,
     "survival_threshold": 0.2,
     "dropoff_age": 32,
     "elitism": 1,
@@ -98,15 +101,18 @@ class ThesisGenome(neat.DefaultGenome):
     """A module's genome: NEAT's operators as the thesis used them.
 
     The config carries `thesis` (ThesisParams) and `initial_links`, the (input, output) key
-    pairs a new genome starts with (the module's initial topology).
+    pairs a new genome starts with (the module's initial topology), and optionally
+    `start_weights`, an analytic start genome's weights that new links are drawn around.
     """
 
     def configure_new(self, config):
         for key in config.output_keys:
             self.nodes[key] = self.create_node(config, key)
+        start = getattr(config, "start_weights", None) or {}  # an analytic start genome (ontogeny.seeds)
         for i, o in getattr(config, "initial_links", ()):
             innovation = config.innovation_tracker.get_innovation_number(i, o, "initial_connection")
-            self.add_connection(config, i, o, random.gauss(0.0, config.thesis.weight_init_stdev), True, innovation)
+            w = start.get((i, o), 0.0) + random.gauss(0.0, config.thesis.weight_init_stdev)
+            self.add_connection(config, i, o, w, True, innovation)
 
     # --- crossover ------------------------------------------------------------------------
     def configure_crossover(self, genome1, genome2, config, average: bool = False):
@@ -214,27 +220,87 @@ class ThesisGenome(neat.DefaultGenome):
 
 
 class ThesisSpeciesSet(neat.DefaultSpeciesSet):
-    """neat-python's speciation, with the threshold steered toward a target species count."""
+    """Speciation as C++ NEAT does it: each genome joins the first species, oldest first, whose
+    representative (last generation's champion) is within the threshold, or founds a new one;
+    a species left without members ends. The threshold is steered toward `target_species`.
+
+    neat-python's own speciation gives every existing species its nearest genome whatever the
+    distance, so no species could end or merge and the count froze where it overshot (the
+    threshold then grew 30 % a generation without bound). Here raising the threshold lets older
+    species absorb younger ones, lowering it lets genomes that moved apart found new ones.
+    """
 
     @classmethod
     def parse_config(cls, param_dict):
         return DefaultClassConfig(param_dict, [ConfigParameter("compatibility_threshold", float)], "DefaultSpeciesSet")
 
     def speciate(self, config, population, generation):
-        super().speciate(config, population, generation)
         p = config.genome_config.thesis
-        n = len(self.species)
         t = self.species_set_config.compatibility_threshold
-        # multiplicative steps: the useful threshold spans orders of magnitude as genomes grow
-        if n < p.target_species:
-            t = max(1e-3, t / (1.0 + p.compat_step))
-        elif n > p.target_species:
-            t = t * (1.0 + p.compat_step)
-        self.species_set_config.compatibility_threshold = t
+        gc = config.genome_config
+        reps = [(sid, self.species[sid].representative) for sid in sorted(self.species)]
+        members: dict = {sid: [] for sid, _ in reps}
+        farthest = 0.0
+        for gid in sorted(population):
+            g = population[gid]
+            for sid, rep in reps:
+                d = g.distance(rep, gc) if rep is not g else 0.0
+                farthest = max(farthest, d)
+                if d < t:
+                    members[sid].append(gid)
+                    break
+            else:  # no species close enough: found one, this genome its representative
+                sid = next(self.indexer)
+                reps.append((sid, g))
+                members[sid] = [gid]
+        self.genome_to_species = {}
+        kept = {}
+        for sid, rep in reps:
+            if not members[sid]:
+                continue  # every genome went elsewhere: the species ends
+            s = self.species.get(sid) or Species(sid, generation)
+            s.update(rep, {gid: population[gid] for gid in members[sid]})
+            kept[sid] = s
+            for gid in members[sid]:
+                self.genome_to_species[gid] = sid
+        self.species = kept
+        self.species_set_config.compatibility_threshold = steer_threshold(t, len(kept), farthest, p)
+
+
+def steer_threshold(t: float, n: int, farthest: float, p) -> float:
+    """One step of the threshold toward `target_species`: multiplicative (the useful threshold
+    spans orders of magnitude as genomes grow), never above what separates anything (the
+    largest distance this speciation measured, one step up) and within
+    [compat_threshold_min, compat_threshold_max]."""
+    if n < p.target_species:
+        t = t / (1.0 + p.compat_step)
+    elif n > p.target_species:
+        t = t * (1.0 + p.compat_step)
+    t = min(t, max(farthest, p.compat_threshold_min) * (1.0 + p.compat_step))
+    return min(p.compat_threshold_max, max(p.compat_threshold_min, t))
+
+
+def spawn_counts(shares: list, pop_size: int, keep: int | None = None) -> list:
+    """Offspring per species in proportion to its share, rounded to whole genomes that add up
+    to pop_size (largest remainders first). A species whose share rounds to zero gets none and
+    ends; species `keep` (the one holding the population's champion) gets at least one."""
+    total = sum(shares)
+    if total <= 0:
+        shares, total = [1.0] * len(shares), float(len(shares))
+    exact = [pop_size * a / total for a in shares]
+    counts = [int(math.floor(e)) for e in exact]
+    order = sorted(range(len(exact)), key=lambda i: (-(exact[i] - counts[i]), i))
+    for i in order[: pop_size - sum(counts)]:
+        counts[i] += 1
+    if keep is not None and counts[keep] == 0:
+        counts[keep] = 1
+        counts[max(range(len(counts)), key=lambda i: (counts[i], -i))] -= 1
+    return counts
 
 
 class ThesisReproduction(neat.DefaultReproduction):
-    """Offspring as C++ NEAT makes them: dropoff-age penalty, mutate-only and mate-only
+    """Offspring as C++ NEAT makes them: offspring shares by species mean fitness, a species
+    whose share rounds to zero ends, the dropoff-age penalty, mutate-only and mate-only
     offspring, interspecies mating, multipoint and multipoint-average crossover."""
 
     def __init__(self, config, reporters, stagnation):
@@ -255,16 +321,14 @@ class ThesisReproduction(neat.DefaultReproduction):
         fits = [m.fitness for s in all_species for m in s.members.values()]
         lo, hi = min(fits), max(fits)
         span = max(1e-12, hi - lo)
-        for s in all_species:
+        champion = max(range(len(all_species)), key=lambda i: (all_species[i].fitness, -all_species[i].key))
+        for i, s in enumerate(all_species):
             af = (mean([m.fitness for m in s.members.values()]) - lo) / span
-            if generation - s.last_improved > p.dropoff_age:
-                af *= 0.01  # C++ NEAT's dropoff: the species fades instead of being removed
+            if generation - s.last_improved > p.dropoff_age and i != champion:
+                af *= 0.01  # C++ NEAT's dropoff: a stagnant species' share shrinks until it rounds to none
             s.adjusted_fitness = af
 
-        sizes = [len(s.members) for s in all_species]
-        minimum = max(1, p.elitism)
-        spawn = self.compute_spawn([s.adjusted_fitness for s in all_species], sizes, pop_size, minimum)
-        spawn = self._adjust_spawn_exact(spawn, pop_size, minimum)
+        spawn = spawn_counts([s.adjusted_fitness for s in all_species], pop_size, keep=champion)
 
         ranked = {}
         for s in all_species:
@@ -275,8 +339,11 @@ class ThesisReproduction(neat.DefaultReproduction):
         new_population = {}
         species.species = {}
         for n, s in zip(spawn, all_species):
+            if n == 0:
+                continue  # its share rounded to nothing: the species ends
             members = sorted(s.members.items(), key=lambda kv: (kv[1].fitness, kv[0]), reverse=True)
             s.members = {}
+            s.representative = members[0][1]  # C++ NEAT compares new genomes with the champion
             species.species[s.key] = s
             for gid, g in members[: min(p.elitism, n)]:
                 new_population[gid] = g
