@@ -36,7 +36,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import contract, task
+from . import checks, contract, task
 from .neat_thesis import BASELINE_OVERRIDES, THESIS_PARAMS
 from .paths import MODELS_DIR, SPECS_DIR
 from .runtime import FAIL_BITS, OBJECTIVES
@@ -75,7 +75,13 @@ MODULE_KEYS = {
     "kp": (dict, {}, "a table of proportional gains by anatomical joint or DoF name"),
     "neat": (dict, {}, f"a table of NEAT parameters over {', '.join(THESIS_PARAMS)}"),
     "baseline": (bool, False, "true for Table A.3's baseline column (fewer structural mutations)"),
+    "optimizer": (str, "neat", "'neat' (the thesis's) or 'cma' (CMA-ES on the weights of the initial topology)"),
+    "cma": (dict, {}, "a table of CMA-ES options: sigma0 (> 0, default 0.05), population (>= 2, default 4 + 3 ln n)"),
+    "start": (str, "random", "'random' (NEAT's small random weights) or 'rest_pose' (bias weights that put every target at its rest angle)"),
 }
+OPTIMIZERS = ("neat", "cma")
+STARTS = ("random", "rest_pose")
+CMA_KEYS = {"sigma0": "a finite number > 0", "population": "an integer >= 2"}
 DEFAULTABLE = set(MODULE_KEYS) - {"name", "builds_on"}
 TOP_KEYS = {"name", "description", "model", "passive_springs", "defaults", "module"}
 
@@ -94,6 +100,9 @@ class ModuleSpec:
     allowed_inputs: list  # input names that links may start from, ever (mutation included)
     neat: dict  # ThesisParams values
     raw: dict = field(default_factory=dict)
+    optimizer: str = "neat"  # OPTIMIZERS
+    cma: dict = field(default_factory=dict)  # sigma0, population (None: CMA-ES's default)
+    start: str = "random"  # STARTS: the module's initial genome
 
 
 @dataclass
@@ -209,6 +218,22 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int) -> Mo
             raise SpecError(f"{path}: key '{merged['neat'][1]}.{key}' should be {_type_name(want if want is not float else NUMBER)}, got {value!r}")
         neat_params[key] = value
 
+    if v("optimizer") not in OPTIMIZERS:
+        bad("optimizer", f"should be one of {', '.join(OPTIMIZERS)}, got {v('optimizer')!r}")
+    if v("start") not in STARTS:
+        bad("start", f"should be one of {', '.join(STARTS)}, got {v('start')!r}")
+    cma_opts = {"sigma0": 0.05, "population": None}
+    for key, value in v("cma").items():
+        at = f"{merged['cma'][1]}.{key}"
+        if key not in CMA_KEYS:
+            raise SpecError(f"{path}: unknown key '{at}'; expected one of {', '.join(CMA_KEYS)}")
+        if key == "sigma0":
+            cma_opts[key] = checks.number(value, SpecError, path, at, lo=0.0, lo_open=True, hi=1e3)
+        else:
+            cma_opts[key] = checks.integer(value, SpecError, path, at, lo=2, hi=100_000)
+    if "cma" in raw and v("optimizer") != "cma":
+        bad("cma", "is set but the module's optimizer is not 'cma'")
+
     topo = v("topology")
     for key in topo:
         if key not in ("connect", "outputs", "inputs"):
@@ -232,6 +257,13 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int) -> Mo
     missing = [i for i in inputs if i not in allowed]
     if missing:
         raise SpecError(f"{path}: key '{merged['topology'][1]}.connect' links from {missing[0]!r}, which 'inputs' does not allow")
+    if v("start") == "rest_pose":
+        if "bias" not in inputs:
+            bad("start", "'rest_pose' sets bias links, but the module's topology.connect has no 'bias'")
+        if v("builds_on"):
+            bad("start", "'rest_pose' is for a module that builds on nothing (the modules below already pose)")
+    if v("optimizer") == "cma" and not inputs:
+        bad("optimizer", "'cma' evolves the initial topology's weights, but topology.connect is 'none'")
     outputs = topo.get("outputs", "all")
     if outputs != "all" and not (isinstance(outputs, list) and all(isinstance(o, str) for o in outputs)):
         raise SpecError(f"{path}: key '{merged['topology'][1]}.outputs' should be 'all' or a list of DoF names")
@@ -250,7 +282,7 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int) -> Mo
                       task=t, population=v("population"), max_generations=v("max_generations"),
                       initial_inputs=inputs, initial_outputs=[] if outputs == "all" else list(outputs),
                       allowed_inputs=list(allowed),
-                      neat=neat_params, raw=raw)
+                      neat=neat_params, raw=raw, optimizer=v("optimizer"), cma=cma_opts, start=v("start"))
 
 
 def find(name_or_path: str | Path) -> Path:

@@ -30,16 +30,17 @@ import time
 from itertools import count
 from pathlib import Path
 
-from . import __version__, controller, model, network, neat_config, runtime
+from . import __version__, controller, model, network, neat_config, optimizers, runtime, seeds
 from . import spec as specmod
-from .neat_thesis import ThesisGenome, ThesisParams, ThesisReproduction, ThesisSpeciesSet, indexer_next
+from .optimizers import NODE_ID_STRIDE, genome_size, module_config  # noqa: F401 (the trainer's names)
 
 CHECKPOINT_FORMAT = "ontogeny-checkpoint"
-CHECKPOINT_VERSION = 1
-NODE_ID_STRIDE = 100_000  # module k's hidden nodes are numbered from NODE_ID_STRIDE * (k + 1)
+CHECKPOINT_VERSION = 2  # 2: speciation mended, optimizer snapshots, NumPy's generator state
 METRIC_KEYS = ("module", "generation", "best_fitness", "best_fraction", "mean_fitness", "median_fitness",
                "species", "compat_threshold", "best_nodes", "best_links", "eval_s", "reproduce_s",
-               "module_wall_s", "evaluations", "time")
+               "module_wall_s", "evaluations", "time", "optimizer", "sigma")
+# species and compat_threshold are NEAT's; a CMA-ES module records species 1, compat_threshold
+# null and its step size in sigma (null for NEAT)
 
 
 class TrainError(ValueError):
@@ -68,27 +69,6 @@ def load_checkpoint(path: Path) -> dict:
     if state.get("version") != CHECKPOINT_VERSION:
         raise TrainError(f"{path}: checkpoint version {state.get('version')!r}, this Ontogeny reads {CHECKPOINT_VERSION}")
     return state
-
-
-def module_config(module: specmod.ModuleSpec, population: int, threshold: float | None = None):
-    """neat-python config for one module: the thesis's operators and its initial topology."""
-    from . import contract
-
-    config = neat_config.make_config(
-        {"NEAT": {"pop_size": population},
-         "DefaultSpeciesSet": {"compatibility_threshold": threshold if threshold is not None else ThesisParams(module.neat).compat_threshold}},
-        genome_type=ThesisGenome, reproduction_type=ThesisReproduction, species_set_type=ThesisSpeciesSet,
-    )
-    gc = config.genome_config
-    gc.thesis = ThesisParams(module.neat)
-    inputs = {name: key for name, key in zip(contract.INPUT_NAMES, gc.input_keys)}
-    return config, inputs
-
-
-def genome_size(genome) -> tuple[int, int]:
-    """(hidden nodes, enabled links) of a module genome."""
-    hidden = sum(1 for k in genome.nodes if k >= NODE_ID_STRIDE)
-    return hidden, sum(1 for cg in genome.connections.values() if cg.enabled)
 
 
 class Trainer:
@@ -174,9 +154,10 @@ class Trainer:
             random.seed(self.seed)
             state = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "spec_sha256": self.spec.sha256,
                      "seed": self.seed, "overrides": self.overrides, "completed": {}, "current": None,
-                     "metrics_lines": 0, "rng": None}
+                     "metrics_lines": 0, "rng": None, "numpy_rng": None}
         else:
             random.setstate(state["rng"])
+            optimizers.set_numpy_state(state["numpy_rng"])
             self._truncate_metrics(state["metrics_lines"])
         self.state = state
         modules = self.spec.modules
@@ -204,47 +185,39 @@ class Trainer:
 
     def _checkpoint(self) -> None:
         self.state["rng"] = random.getstate()
+        self.state["numpy_rng"] = optimizers.numpy_state()
         _write_pickle(self.out / "checkpoint.pkl", self.state)
 
     def _train_module(self, module: specmod.ModuleSpec) -> None:
         pop_size, max_gens = self._budget(module)
+        if module.optimizer == "cma":  # its own population option; --population still overrides
+            pop_size = self.overrides["population"] or module.cma["population"]
         st = self.state
         cur = st["current"]
-        threshold = cur["compat"] if cur else None
-        config, input_keys = module_config(module, pop_size, threshold)
-        gc = config.genome_config
+        _, input_keys = module_config(module, 2)
+        gc = neat_config.make_config().genome_config
         outputs = [d.name for d in self.info.dofs]
         want_outputs = module.initial_outputs or outputs
         for name in want_outputs:
             if name not in outputs:
                 raise TrainError(f"{self.spec.path}: module {module.name!r} topology names unknown DoF {name!r}")
-        gc.initial_links = [(input_keys[i], outputs.index(o)) for i in module.initial_inputs for o in want_outputs]
-        gc.allowed_sources = [input_keys[i] for i in module.allowed_inputs]
-        reporters = __import__("neat").reporting.ReporterSet()
-        stagnation = config.stagnation_type(config.stagnation_config, reporters)
-        repro = config.reproduction_type(config.reproduction_config, reporters, stagnation)
+        links = [(input_keys[i], outputs.index(o)) for i in module.initial_inputs for o in want_outputs]
+        allowed = [input_keys[i] for i in module.allowed_inputs]
+        dofs = self.info.dofs
+        start = seeds.start_weights(module.start, links, input_keys["bias"], [d.lo for d in dofs], list(self.sim.rest),
+                                    [d.hi for d in dofs])
         frozen = [(m.index, st["completed"][m.name]["genome"]) for m in self.spec.closure(module.name) if m.name != module.name]
         task_struct = module.task.to_struct(outputs, self.sim.rest, self.sim.timestep)
 
         if cur is None:  # a fresh module
-            gc.node_indexer = count(NODE_ID_STRIDE * (module.index + 1))
-            population = repro.create_new(config.genome_type, gc, pop_size)
-            species = config.species_set_type(config.species_set_config, reporters)
-            species.speciate(config, population, 0)
-            cur = {"module": module.name, "generation": 0, "population": population, "species": species,
-                   "best": None, "wall_s": 0.0, "evaluations": 0}
+            search = optimizers.make(module, pop_size, links, allowed, start)
+            cur = {"module": module.name, "optimizer": module.optimizer, "generation": 0, "best": None,
+                   "wall_s": 0.0, "evaluations": 0}
             st["current"] = cur
         else:
-            if cur["module"] != module.name:
+            if cur["module"] != module.name or cur.get("optimizer") != module.optimizer:
                 raise TrainError(f"{self.out}/checkpoint.pkl: checkpoint is inside module {cur['module']!r}, expected {module.name!r}")
-            gc.node_indexer = count(cur["node_next"])
-            repro.genome_indexer = count(cur["genome_next"])
-            repro.innovation_tracker = cur["tracker"]
-            gc.innovation_tracker = cur["tracker"]
-            population, species = cur["population"], cur["species"]
-            species.species_set_config = config.species_set_config
-            species.species_set_config.compatibility_threshold = cur["compat"]
-            species.reporters = reporters
+            search = optimizers.make(module, pop_size, links, allowed, start, snapshot=cur["search"])
 
         bar = None
         if self.progress:
@@ -252,20 +225,20 @@ class Trainer:
 
             bar = tqdm(total=max_gens, initial=cur["generation"], desc=f"{module.name:>10}", unit="gen",
                        file=sys.stderr, dynamic_ncols=True, leave=True)
-        start = time.perf_counter() - cur["wall_s"]
+        start_t = time.perf_counter() - cur["wall_s"]
         done = False
         while not done:
             gen = cur["generation"]
             t0 = time.perf_counter()
-            ids = list(population)
-            nets = [network.merge(frozen + [(module.index, population[g])], gc.input_keys, gc.output_keys) for g in ids]
+            members = search.genomes()
+            ids = [g for g, _ in members]
+            nets = [network.merge(frozen + [(module.index, genome)], gc.input_keys, gc.output_keys) for _, genome in members]
             res = self.sim.evaluate(task_struct, nets, threads=self.threads)
-            for g, f in zip(ids, res.fitness):
-                population[g].fitness = float(f)
             cur["evaluations"] += len(ids)
             eval_s = time.perf_counter() - t0
             k = max(range(len(ids)), key=lambda i: (res.fitness[i], -ids[i]))
-            best_now = population[ids[k]]
+            best_now = members[k][1]
+            best_now.fitness = float(res.fitness[k])
             best_fraction = float(res.fraction[k])
             if cur["best"] is None or res.fitness[k] > cur["best"]["fitness"]:
                 cur["best"] = {"genome": best_now, "fitness": float(res.fitness[k]), "fraction": best_fraction,
@@ -273,38 +246,39 @@ class Trainer:
             done = cur["best"]["fraction"] >= module.threshold or gen + 1 >= max_gens
             t1 = time.perf_counter()
             if not done:
-                population = repro.reproduce(config, species, pop_size, gen)
-                species.speciate(config, population, gen + 1)
+                search.tell(res.fitness.tolist(), gen)
+            else:
+                for (_, genome), f in zip(members, res.fitness):
+                    genome.fitness = float(f)
             repro_s = time.perf_counter() - t1
-            hidden, links = genome_size(best_now)
+            hidden, nlinks = genome_size(best_now)
+            sm = search.metrics()
             line = {
                 "module": module.name, "generation": gen, "best_fitness": float(res.fitness[k]),
                 "best_fraction": best_fraction, "mean_fitness": float(res.fitness.mean()),
-                "median_fitness": float(statistics.median(res.fitness.tolist())), "species": len(species.species),
-                "compat_threshold": species.species_set_config.compatibility_threshold, "best_nodes": hidden,
-                "best_links": links, "eval_s": eval_s, "reproduce_s": repro_s,
-                "module_wall_s": time.perf_counter() - start, "evaluations": cur["evaluations"], "time": time.time(),
+                "median_fitness": float(statistics.median(res.fitness.tolist())), "species": sm["species"],
+                "compat_threshold": sm["compat_threshold"], "best_nodes": hidden,
+                "best_links": nlinks, "eval_s": eval_s, "reproduce_s": repro_s,
+                "module_wall_s": time.perf_counter() - start_t, "evaluations": cur["evaluations"], "time": time.time(),
+                "optimizer": module.optimizer, "sigma": sm.get("sigma"),
             }
             with open(self.out / "metrics.jsonl", "a") as f:
                 f.write(json.dumps(line) + "\n")
             st["metrics_lines"] += 1
             if bar:
-                bar.set_postfix_str(f"best {best_fraction:.3f} of max (target {module.threshold:.2f}), {len(species.species)} species")
+                what = f"{sm['species']} species" if module.optimizer == "neat" else f"sigma {sm['sigma']:.3g}"
+                bar.set_postfix_str(f"best {best_fraction:.3f} of max (target {module.threshold:.2f}), {what}")
                 bar.update(1)
             cur["generation"] = gen + 1
-            cur["population"] = population
-            cur["wall_s"] = time.perf_counter() - start
-            cur["node_next"], gc.node_indexer = indexer_next(gc.node_indexer)
-            cur["genome_next"], repro.genome_indexer = indexer_next(repro.genome_indexer)
-            cur["tracker"] = repro.innovation_tracker
-            cur["compat"] = species.species_set_config.compatibility_threshold
+            cur["wall_s"] = time.perf_counter() - start_t
+            cur["search"] = search.snapshot()
             if done:
                 best = cur["best"]
                 st["completed"][module.name] = {
                     "genome": best["genome"], "generations": gen + 1, "wall_s": cur["wall_s"],
                     "fitness": best["fitness"], "fraction": best["fraction"], "threshold": module.threshold,
                     "reached": best["fraction"] >= module.threshold, "evaluations": cur["evaluations"],
-                    "best_generation": best["generation"], "population": pop_size,
+                    "best_generation": best["generation"], "population": len(ids), "optimizer": module.optimizer,
                 }
                 st["current"] = None
             self._checkpoint()
@@ -326,6 +300,7 @@ class Trainer:
                             "generations": c["generations"], "wall_s": round(c["wall_s"], 3),
                             "fitness": c["fitness"], "fraction": c["fraction"], "threshold": c["threshold"],
                             "reached": c["reached"], "evaluations": c["evaluations"], "population": c["population"],
+                            "optimizer": c.get("optimizer", "neat"),
                             "hidden": hidden, "links": links})
         ctl = controller.build(
             net, results, [d.name for d in dofs], [d.lo for d in dofs], self.sim.rest, [d.hi for d in dofs],

@@ -323,6 +323,7 @@ topology = { connect = ["bias"], outputs = ["lumbar_flexion", "lumbar_bending", 
 weights = { rest = 3.0, rest_end = 1.0 }
 threshold = 0.95
 fail = ["pose"]
+neat = { target_species = 1 }   # 24 genomes: one species (Table A.3: 8 in 512)
 '''
 
 
@@ -337,3 +338,35 @@ def test_posing_trains_to_its_threshold(tmp_path):
     assert posing["generations"] < 60
     first = json.loads((tmp_path / "run" / "metrics.jsonl").read_text().splitlines()[0])
     assert first["best_fraction"] < 0.5  # it really learned: a new network is far from the pose
+
+
+SPECIATION_POSING = '''
+name = "posing-speciation"
+[defaults]
+population = 128
+max_generations = 30
+duration_s = 0.3
+scales = { rest = 0.2, rest_end = 0.2 }
+[[module]]
+name = "posing"
+topology = { connect = ["bias"], inputs = ["bias", "com_forward", "com_left", "vel_forward", "vel_left", "com_height"] }
+weights = { rest = 3.0, rest_end = 1.0 }
+threshold = 0.999
+fail = ["pose"]
+'''
+
+
+def test_speciation_holds_the_species_count_near_its_target(tmp_path):
+    """A real posing run (128 genomes, 30 generations, short episodes): species end, merge and
+    form, so after the first 15 generations the count stays within 3 of Table A.3's 8 in at
+    least 80 % of generations, and the threshold stays bounded (it grew without bound when no
+    species could end)."""
+    p = tmp_path / "speciation.toml"
+    p.write_text(SPECIATION_POSING)
+    train.Trainer(p, tmp_path / "run", seed=1, threads=2, progress=False).run()
+    lines = [json.loads(x) for x in (tmp_path / "run" / "metrics.jsonl").read_text().splitlines()]
+    assert len(lines) == 30
+    later = [d["species"] for d in lines[15:]]
+    assert sum(abs(n - 8) <= 3 for n in later) >= 0.8 * len(later), later
+    assert max(d["compat_threshold"] for d in lines) <= 100.0
+    assert len({d["species"] for d in lines}) > 2  # the count moves: species end and form
