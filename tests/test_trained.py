@@ -55,16 +55,21 @@ def test_each_module_reevaluates_to_its_recorded_fitness(name, sim):
         assert r.fitness[0] == m["fitness"], m["name"]
 
 
-def test_retraining_posing_from_the_recorded_seed_reproduces_it(tmp_path):
-    """The first generations of the shipped posing module, retrained from its seed and spec,
-    give the recorded best fitness of every generation exactly."""
+def test_retraining_posing_from_the_recorded_seed_starts_as_it_did(tmp_path):
+    """The shipped controllers are artifacts of the trainer before speciation was mended (issue
+    14): retrained from its seed and spec, the shipped posing module's first two generations
+    (the initial population, then one reproduction of its single species) give the recorded
+    fitness exactly; from the third on the mended speciation makes other offspring, so a retrain
+    no longer equals the shipped controller (hierarchies/trained/*/README.md says so)."""
     folder = TRAINED / "reaching"
     meta = json.loads((folder / "run.json").read_text())
     recorded = [json.loads(line) for line in (folder / "metrics.jsonl").read_text().splitlines()]
-    gens = 4
+    gens = 3
     t = train.Trainer(folder / "spec.toml", tmp_path / "again", seed=meta["seed"], threads=2, progress=False,
                       max_generations=gens, only=["posing"])
     t.run()
     again = [json.loads(line) for line in (tmp_path / "again" / "metrics.jsonl").read_text().splitlines()]
     want = [(d["generation"], d["best_fitness"], d["mean_fitness"]) for d in recorded if d["module"] == "posing"][:gens]
-    assert [(d["generation"], d["best_fitness"], d["mean_fitness"]) for d in again] == want
+    got = [(d["generation"], d["best_fitness"], d["mean_fitness"]) for d in again]
+    assert got[:2] == want[:2]
+    assert got[2] != want[2]
