@@ -21,9 +21,10 @@ C++ NEAT that the thesis used. Mapping of Table A.3:
 | disjoint / excess coeff       | 1.0 / 1.0              | `compat_disjoint`, `compat_excess`: NEAT's own distance by innovation number |
 | mutdiff coeff                 | 0.4                    | `compat_weight`: mean weight difference of matching genes |
 | normalize                     | 1 / 0                  | `normalize`: divide gene counts by the larger genome's size |
-| compat thresh                 | 3.0                    | `compat_threshold`, the start; adjusted each generation toward `target_species` (neat-python's distance has another scale, and a fixed 3.0 gives one species) |
+| compat thresh                 | 3.0                    | `compat_threshold`, the start; steered each generation toward `target_species` by a factor 1 + `compat_step` (neat-python's distance has another scale, and a fixed 3.0 gives one species), never above the largest distance measured, within [`compat_threshold_min`, `compat_threshold_max`] |
 | survival thresh               | 0.20                   | `survival_threshold`                            |
-| dropoff age                   | 32 / 64                | `dropoff_age`: a species not improved for that long has its fitness multiplied by 0.01 (C++ NEAT), not removed (neat-python's stagnation removes it) |
+| (speciation, offspring)       | C++ NEAT               | `ThesisSpeciesSet`: a genome joins the first species, oldest first, whose representative (last generation's champion) is within the threshold, else founds one; a species left without members ends. `spawn_counts`: offspring in proportion to species' mean fitness (shifted and scaled to the population's range), rounded to whole genomes; a species whose share rounds to zero ends; the champion's species keeps at least one, and every species with offspring keeps its best (`elitism`) |
+| dropoff age                   | 32 / 64                | `dropoff_age`: a species not improved for that long has its share multiplied by 0.01 (C++ NEAT) unless it holds the population's best genome; its share then rounds to no offspring and it ends |
 | age significance              | 1.0                    | no youth bonus                                  |
 | pop size                      | 512                    | `population` in the spec                        |
 | recur prob, traits            | 0                      | feed-forward only; no traits                    |

@@ -370,3 +370,65 @@ def test_speciation_holds_the_species_count_near_its_target(tmp_path):
     assert sum(abs(n - 8) <= 3 for n in later) >= 0.8 * len(later), later
     assert max(d["compat_threshold"] for d in lines) <= 100.0
     assert len({d["species"] for d in lines}) > 2  # the count moves: species end and form
+
+
+def test_offspring_shares_round_to_whole_genomes_and_a_zero_share_ends_its_species():
+    assert neat_thesis.spawn_counts([10.0, 10.0, 0.01], 20) == [10, 10, 0]
+    assert neat_thesis.spawn_counts([10.0, 10.0, 0.01], 20, keep=2) == [9, 10, 1]  # the champion's species
+    assert sum(neat_thesis.spawn_counts([0.3, 0.3, 0.4], 7)) == 7
+    assert neat_thesis.spawn_counts([0.0, 0.0], 6) == [3, 3]
+
+
+def test_species_end_merge_and_form(config):
+    """A raised threshold lets the oldest species absorb the others (they end); a lowered one
+    lets genomes found new species; the threshold stays below what separates anything."""
+    from neat.reporting import ReporterSet
+
+    pop = population(config, 40, seed=3)
+    species = config.species_set_type(config.species_set_config, ReporterSet())
+    config.species_set_config.compatibility_threshold = 1e-9  # every genome its own species
+    species.speciate(config, pop, 0)
+    assert len(species.species) == 40
+    t = species.species_set_config.compatibility_threshold
+    assert t < 100
+    config.species_set_config.compatibility_threshold = 1e9
+    species.speciate(config, pop, 1)
+    assert list(species.species) == [min(species.species)] == [1]  # all merged into the oldest
+    assert species.species_set_config.compatibility_threshold < 1.0  # bounded by the distances
+
+
+def test_stagnant_species_dies_out_unless_it_holds_the_best(config):
+    from neat.reporting import ReporterSet
+
+    gc = config.genome_config
+    pop = population(config, 32, seed=4)
+    species = config.species_set_type(config.species_set_config, ReporterSet())
+    config.species_set_config.compatibility_threshold = 1e9
+    species.speciate(config, pop, 0)
+    # split into two species by hand: 0 stagnant for 40 generations, 1 the champion's
+    (s,) = species.species.values()
+    from neat.species import Species
+
+    ids = sorted(pop)
+    other = Species(2, 0)
+    other.update(pop[ids[16]], {g: pop[g] for g in ids[16:]})
+    s.update(pop[ids[0]], {g: pop[g] for g in ids[:16]})
+    species.species[2] = other
+    for g in ids:
+        pop[g].fitness = 50.0 + (1.0 if g in other.members else 0.0) + g * 1e-3
+    s.fitness_history, s.last_improved = [1e9], 0  # never improves on its record
+    repro = config.reproduction_type(config.reproduction_config, ReporterSet(),
+                                     config.stagnation_type(config.stagnation_config, ReporterSet()))
+    repro.innovation_tracker = gc.innovation_tracker
+    repro.genome_indexer = __import__("itertools").count(1000)
+    random.seed(0)
+    new = repro.reproduce(config, species, 32, 40)
+    assert len(new) == 32 and set(species.species) == {2}  # stagnant: its share rounded to none
+    # the same stagnant species holding the best genome survives
+    pop = population(config, 32, seed=4)
+    species = config.species_set_type(config.species_set_config, ReporterSet())
+    species.speciate(config, pop, 0)
+    (s,) = species.species.values()
+    s.fitness_history, s.last_improved = [1e9], 0
+    new = repro.reproduce(config, species, 32, 40)
+    assert len(new) == 32 and set(species.species) == {s.key}
