@@ -1,6 +1,7 @@
 """`ontogeny experiment`: the thesis's comparison, hierarchy against baselines, over seeds.
 
-For each seed: train the `reaching` hierarchy (posing -> standing -> reaching); then the
+For each seed: train the `reaching-thesis` hierarchy (posing -> standing -> reaching, posing
+evolved from scratch as in the thesis; run folders reaching-sN); then the
 `standing-baseline` with a budget of MULTIPLE times the evaluations the hierarchy spent on
 posing and standing, and the `reaching-baseline` with MULTIPLE times the hierarchy's total;
 then write the report. Every run is an ordinary run folder: a finished one is kept, a killed
@@ -29,6 +30,7 @@ def _train(spec_name: str, out: Path, seed: int, threads: int, max_generations=N
     return json.loads((out / "run.json").read_text())
 
 
+HIERARCHY = "reaching-thesis"  # not the default `reaching`, whose posing starts from its closed-form answer
 BASELINES = ("standing-baseline", "reaching-baseline")
 
 
@@ -54,7 +56,7 @@ def run(seeds, out: Path, threads: int = 0, multiple: float = 3.0, progress: boo
     runs = []
     for seed in seeds:
         h_dir = out / f"reaching-s{seed}"
-        h = _train("reaching", h_dir, seed, threads, progress=progress)
+        h = _train(HIERARCHY, h_dir, seed, threads, progress=progress)
         runs.append(h_dir)
         for base in baselines:
             b_dir = out / f"{base}-s{seed}"

@@ -34,8 +34,8 @@ def test_experiment_trains_hierarchy_then_each_baseline_per_seed(monkeypatch, tm
     monkeypatch.setattr(experiment, "_train", fake_train)
     runs = experiment.run([4, 5], tmp_path, multiple=2.0, baselines=["standing-baseline"], write_report=False)
     cap = experiment.baseline_cap("standing-baseline", HIER_RUN, 2.0)
-    assert calls == [("reaching", "reaching-s4", 4, None), ("standing-baseline", "standing-baseline-s4", 4, cap),
-                     ("reaching", "reaching-s5", 5, None), ("standing-baseline", "standing-baseline-s5", 5, cap)]
+    assert calls == [("reaching-thesis", "reaching-s4", 4, None), ("standing-baseline", "standing-baseline-s4", 4, cap),
+                     ("reaching-thesis", "reaching-s5", 5, None), ("standing-baseline", "standing-baseline-s5", 5, cap)]
     assert [r.name for r in runs] == ["reaching-s4", "standing-baseline-s4", "reaching-s5", "standing-baseline-s5"]
 
 
