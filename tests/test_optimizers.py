@@ -175,3 +175,11 @@ def test_cma_posing_under_neat_standing_merges_and_resumes_bit_identically(tmp_p
     np.random.seed(12345)  # another process's NumPy state: the checkpoint's must win
     d = train.Trainer(None, tmp_path / "d", threads=2, progress=False).run(resume=True)
     assert d.hash == a.hash and lines(tmp_path / "d") == lines(tmp_path / "a")
+
+
+def test_default_reaching_starts_posing_from_rest_pose_and_the_thesis_spec_from_scratch():
+    seeded, thesis = specmod.load("reaching"), specmod.load("reaching-thesis")
+    assert [m.start for m in seeded.modules] == ["rest_pose", "random", "random"]
+    assert [m.start for m in thesis.modules] == ["random"] * 3
+    for a, b in zip(seeded.modules, thesis.modules):  # otherwise the same hierarchy
+        assert (a.name, a.task, a.threshold, a.population, a.neat) == (b.name, b.task, b.threshold, b.population, b.neat)
