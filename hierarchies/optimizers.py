@@ -3,9 +3,9 @@
 The trainer's loop (ontogeny.train) is the same for every optimizer: it asks for the genomes
 of the current generation, evaluates them merged with the frozen modules through runtime_c's
 batched episodes, and tells the optimizer their fitness, which makes the next generation. An
-optimizer's whole state is `snapshot()`, a picklable dict that the checkpoint holds; built
-again from it (and with the `random` and NumPy generator states restored, which the checkpoint
-also holds) it continues bit for bit.
+optimizer's whole state is `snapshot()`, the keys it adds to the checkpoint's `current`; built
+again from it (with the `random` state restored, which the checkpoint also holds) it continues
+bit for bit.
 
     NeatSearch   NEAT as the thesis ran it (ontogeny.neat_thesis): topology and weights, speciated
     CmaSearch    CMA-ES (the `cma` package, thesis 6.2) on the weights of the module's initial
@@ -110,8 +110,10 @@ class NeatSearch:
 
 class CmaSearch:
     """CMA-ES on the weights of the module's initial links: one genome per sample, no hidden
-    nodes, the topology fixed. Seeded from the run's `random` stream; CMA-ES draws from NumPy's
-    global generator, whose state the trainer checkpoints beside `random`'s."""
+    nodes, the topology fixed. Its Gaussian draws come from its own NumPy generator, seeded from
+    the run's `random` stream, so nothing else's NumPy use can change it. The snapshot is plain
+    data (that seed and every generation's fitness): built from it, CMA-ES replays its generations
+    (no episodes, only its own arithmetic) and stands where it stood, bit for bit."""
 
     name = "cma"
 
@@ -122,19 +124,19 @@ class CmaSearch:
         config, _ = module_config(module, 2)
         self.gc = config.genome_config
         self.links = list(links)
-        if snapshot is None:
-            x0 = [float((start_weights or {}).get(key, 0.0)) for key in self.links]
-            seed = random.randrange(1, 2**31 - 1)
-            opts = {"seed": seed, "verbose": -10, "verb_log": 0, "verb_disp": 0, "tolfun": 0.0, "tolflatfitness": 10**9,
-                    "tolx": 0.0, "tolstagnation": 10**9, "maxiter": 10**9}
-            if pop_size is not None:
-                opts["popsize"] = pop_size
-            self.es = cma.CMAEvolutionStrategy(x0, module.cma["sigma0"], opts)
-            self.next_id = 1
-            self.samples = self.es.ask()
-        else:
-            self.es, self.next_id, self.samples = snapshot["es"], snapshot["next_id"], snapshot["samples"]
-        self._genomes = [(self.next_id + k, self._genome(self.next_id + k, x)) for k, x in enumerate(self.samples)]
+        x0 = [float((start_weights or {}).get(key, 0.0)) for key in self.links]
+        self.seed = snapshot["cma_seed"] if snapshot else random.randrange(1, 2**31 - 1)
+        self.rng = np.random.RandomState(self.seed)
+        opts = {"randn": self.rng.randn, "seed": float("nan"), "verbose": -10, "verb_log": 0, "verb_disp": 0,
+                "tolfun": 0.0, "tolflatfitness": 10**9, "tolx": 0.0, "tolstagnation": 10**9, "maxiter": 10**9}
+        if pop_size is not None:
+            opts["popsize"] = pop_size
+        self.es = cma.CMAEvolutionStrategy(x0, module.cma["sigma0"], opts)
+        self.history: list = []  # every told generation's fitness
+        self.samples = self.es.ask()
+        for fitness in (snapshot["cma_fitness"] if snapshot else []):
+            self._tell(fitness)
+        self._genomes = self._make_genomes()
 
     @property
     def pop_size(self) -> int:
@@ -154,20 +156,28 @@ class CmaSearch:
             g.connections[(i, o)] = link
         return g
 
+    def _make_genomes(self) -> list:
+        first = 1 + len(self.history) * len(self.samples)  # genome ids count on across generations
+        return [(first + k, self._genome(first + k, x)) for k, x in enumerate(self.samples)]
+
+    def _tell(self, fitness: list) -> None:
+        fitness = [float(f) for f in fitness]
+        self.es.tell(self.samples, [-f for f in fitness])  # CMA-ES minimises
+        self.history.append(fitness)
+        self.samples = self.es.ask()
+
     def genomes(self) -> list:
         return self._genomes
 
     def tell(self, fitness: list, generation: int) -> None:
-        self.es.tell(self.samples, [-float(f) for f in fitness])  # CMA-ES minimises
-        self.next_id += len(self.samples)
-        self.samples = self.es.ask()
-        self._genomes = [(self.next_id + k, self._genome(self.next_id + k, x)) for k, x in enumerate(self.samples)]
+        self._tell(fitness)
+        self._genomes = self._make_genomes()
 
     def metrics(self) -> dict:
         return {"species": 1, "compat_threshold": None, "sigma": float(self.es.sigma)}  # one search distribution
 
     def snapshot(self) -> dict:
-        return {"es": self.es, "next_id": self.next_id, "samples": self.samples}
+        return {"cma_seed": self.seed, "cma_fitness": [list(f) for f in self.history]}
 
 
 OPTIMIZERS = {"neat": NeatSearch, "cma": CmaSearch}
@@ -177,10 +187,3 @@ def make(module, pop_size, links, allowed_sources, start_weights=None, snapshot=
     """The module's optimizer (spec key `optimizer`), new or from its checkpointed snapshot."""
     return OPTIMIZERS[module.optimizer](module, pop_size, links, allowed_sources, start_weights, snapshot)
 
-
-def numpy_state():
-    return np.random.get_state()
-
-
-def set_numpy_state(state) -> None:
-    np.random.set_state(state)

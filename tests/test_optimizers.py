@@ -162,11 +162,11 @@ def test_cma_posing_under_neat_standing_merges_and_resumes_bit_identically(tmp_p
     calls = {"n": 0}
     real = runtime.Simulator.evaluate
 
-    def dying(self, *args, **kw):
-        calls["n"] += 1
+    def dying(self, task, nets, *args, **kw):
+        calls["n"] += bool(nets)  # generations, not the trainer's task checks (no episodes)
         if calls["n"] == 3:  # killed inside the CMA-ES module
             raise KeyboardInterrupt
-        return real(self, *args, **kw)
+        return real(self, task, nets, *args, **kw)
 
     monkeypatch.setattr(runtime.Simulator, "evaluate", dying)
     with pytest.raises(KeyboardInterrupt):
