@@ -6,7 +6,7 @@ from ontogeny import spec
 from ontogeny.paths import SPECS_DIR
 
 
-@pytest.mark.parametrize("name", ["reaching", "reaching-thesis", "standing", "standing-baseline", "reaching-baseline"])
+@pytest.mark.parametrize("name", ["reaching", "reaching-thesis", "reaching-cma", "standing", "standing-baseline", "reaching-baseline"])
 def test_shipped_specs_load(name):
     s = spec.load(name)
     assert s.name == name and s.modules
