@@ -75,6 +75,8 @@ class _CheckpointUnpickler(pickle.Unpickler):
     BUILTINS = {"float", "int", "bool", "complex", "set", "frozenset", "dict", "list", "tuple", "object", "str", "bytes"}
 
     def find_class(self, module, name):
+        if module.startswith("hierarchies."):  # checkpoints pickled before the package was named ontogeny
+            module = "ontogeny." + module[len("hierarchies."):]
         if (module == "neat" or module.startswith("neat.") or module == "ontogeny.neat_thesis"
                 or (module == "builtins" and name in self.BUILTINS) or (module, name) in
                 {("itertools", "count"), ("copyreg", "_reconstructor"), ("collections", "OrderedDict")}):
@@ -126,7 +128,8 @@ def _check_genome(g, ndof: int, path, key: str) -> None:
                 and (-neat_config.DEFAULTS["DefaultGenome"]["num_inputs"] <= ck[0] < 0 or ck[0] in g.nodes) and ck[1] in g.nodes
                 and ck[1] >= 0 and getattr(cg, "key", None) == ck):
             checks.refuse(err, path, f"{key}.connections", "links between the genome's inputs and nodes", ck)
-        checks.number(getattr(cg, "weight", None), err, path, f"{key}.connections[{ck}].weight")
+        checks.number(getattr(cg, "weight", None), err, path, f"{key}.connections[{ck}].weight",
+                      lo=-controller.WEIGHT_MAX, hi=controller.WEIGHT_MAX)  # what controller.json admits
         if not isinstance(getattr(cg, "enabled", None), bool):
             checks.refuse(err, path, f"{key}.connections[{ck}].enabled", "true or false", getattr(cg, "enabled", None))
 
