@@ -44,7 +44,7 @@ from .paths import DEFAULT_MODEL, HARNESS_C_DIR, IN_CHECKOUT, MODELS_DIR, REPO_D
 
 HARNESS_DIR = HARNESS_C_DIR
 RUNTIME_DIR = RUNTIME_C_DIR
-SOURCES = ("harness.c",)
+SOURCES = ("harness.c", "harness_mujoco.c")
 RUNTIME_SOURCES = ("ont_character.c", "ont_episode.c", "ont_control.c", "ont_sense.c")
 PREFIX = "ctl"
 FALL_RULES = ("com_low", "foot_high", "feet_apart")  # the standing rules that mean falling

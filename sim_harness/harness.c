@@ -46,6 +46,8 @@ static const char usage[] =
     "  --without LIST        modules off (after --modules)\n"
     "  --push SPEC           BODY:FORCE:DX,DY,DZ:START:DURATION, e.g. thorax:150:1,0,0:2:0.2 (N, world\n"
     "                        direction, s, s) on the body's centre of mass; repeatable\n"
+    "  --engine NAME         mujoco (default) or bullet (Bullet's btMultiBody; the harness-bullet build)\n"
+    "  --conventions FILE    check the engine's conventions against MuJoCo's (JSON into FILE), then exit\n"
     "  --model FILE          MJCF file (default: the model the controller was trained on)\n"
     "  --json PATH           write the report as JSON (keys: README \"Harness\")\n"
     "  --stop-on-failure     end at the first failure rule of the training task, as training does\n"
@@ -108,6 +110,7 @@ static int parse_long(const char* text, long* out) {
 
 void hs_reset(hs_sim* s) {
   mj_resetDataKeyframe(s->m, s->d, s->c.rest_key);
+  s->engine->reset(s->eng, s->m, s->d);
   ctl_init(&s->ctl);
   s->ctl.mask = s->mask;
   ont_objectives_reset(&s->obj, &s->task, s->c.rest_hand);
@@ -144,7 +147,7 @@ int hs_step(hs_sim* s, int stop_on_failure) {
   const int n = s->c.ndof;
   if (s->npush) apply_pushes(s);
   int64_t t0 = hs_now();
-  mj_step1(m, d);
+  s->engine->sense(s->eng, m, d);
   int64_t t1 = hs_now(), t2 = t1;
   s->control_tick = 0;
   s->t_sensors = s->t_network = 0;
@@ -180,11 +183,11 @@ int hs_step(hs_sim* s, int stop_on_failure) {
   }
   ctl_physics_step(&s->ctl, s->theta, s->dtheta, s->tau);
   int64_t t3 = hs_now();
-  for (int j = 0; j < n; j++) d->ctrl[j] = s->tau[j];
+  s->engine->apply_torques(s->eng, m, d, s->tau);
   if (s->ctrl_log && s->step < s->ctrl_log_steps)
     for (int j = 0; j < n; j++) s->ctrl_log[s->step * n + j] = s->tau[j];
   ont_objectives_torque(&s->obj, s->tau, n);
-  mj_step2(m, d);
+  s->engine->step(s->eng, m, d);
   int64_t t4 = hs_now();
   s->t_pd = clamp_ns(t3 - t2);
   s->t_controller = s->t_network + s->t_pd;
@@ -224,7 +227,7 @@ typedef struct opts_ {
   int duration_set;
   int realtime, no_rt, stop_on_failure, quiet, view, bench;
   long frames, fps;
-  const char *modules, *without, *model, *json, *trajectory, *screenshot;
+  const char *modules, *without, *model, *json, *trajectory, *screenshot, *engine, *conventions;
   int width, height;
   int npush;
   push_text push[HS_MAX_PUSH];
@@ -271,6 +274,7 @@ static int parse_args(int argc, char** argv, opts* o) {
   o->fps = 30;
   o->width = 1280, o->height = 800;
   o->model = harness_model_path;
+  o->engine = "mujoco";
   for (int i = 1; i < argc; i++) {
     char name[64];
     const char* arg = argv[i];
@@ -336,6 +340,14 @@ static int parse_args(int argc, char** argv, opts* o) {
     } else if (FLAG("--without")) {
       NEED();
       o->without = value;
+    } else if (FLAG("--engine")) {
+      NEED();
+      if (strcmp(value, "mujoco") != 0 && strcmp(value, "bullet") != 0)
+        return fail("--engine %s: expected mujoco or bullet%s", value, "");
+      o->engine = value;
+    } else if (FLAG("--conventions")) {
+      NEED();
+      o->conventions = value;
     } else if (FLAG("--model")) {
       NEED();
       o->model = value;
@@ -382,6 +394,9 @@ static int parse_args(int argc, char** argv, opts* o) {
   }
   if (o->view && o->realtime) return fail("--view runs against the wall clock already; drop --realtime%s%s", "", "");
   if (o->view && o->bench) return fail("--bench times the headless loop; drop --view%s%s", "", "");
+  if (o->bench && strcmp(o->engine, "mujoco") != 0)
+    return fail("--bench replays the torques through plain mj_step; it is for --engine mujoco (the report's "
+                "physics_ns times any engine)%s%s", "", "");
   if (o->bench && o->realtime) return fail("--bench runs as fast as possible; drop --realtime%s%s", "", "");
   if ((o->screenshot || o->frames) && !o->view) return fail("--frames and --screenshot need --view%s%s", "", "");
   if (o->screenshot && !o->frames) return fail("--screenshot needs --frames N (the frame to save)%s%s", "", "");
@@ -456,6 +471,20 @@ static int setup(hs_sim* s, const opts* o, char* notes[], int* nnotes) {
   if (!s->d) {
     fprintf(stderr, "harness: could not allocate mjData\n");
     return 1;
+  }
+  s->engine = &hs_engine_mujoco;
+  if (strcmp(o->engine, "bullet") == 0) {
+    if (!&hs_engine_bullet) {
+      fprintf(stderr, "harness: --engine bullet: this binary was built without Bullet; `ontogeny harness RUN "
+              "--engine bullet` builds harness-bullet (Debian: libbullet-dev)\n");
+      return 2;
+    }
+    s->engine = &hs_engine_bullet;
+  }
+  s->eng = s->engine->create(m, err, sizeof(err));
+  if (!s->eng) {
+    fprintf(stderr, "harness: --engine %s: %s\n", s->engine->name, err);
+    return 2;
   }
   s->dt = m->opt.timestep;
   s->every = (int)floor(o->physics_hz / o->control_hz + 0.5);
@@ -774,6 +803,7 @@ static int write_json(const char* path, const report* r, const hs_sim* s) {
   json_string(f, o->model);
   fprintf(f, ", \"timestep\": %.17g, \"nq\": %ld, \"nv\": %ld, \"passive_springs\": %s},\n", s->m->opt.timestep,
           (long)s->m->nq, (long)s->m->nv, harness_passive_springs ? "true" : "false");
+  fprintf(f, " \"engine\": \"%s\",\n", s->engine->name);
   fprintf(f, " \"run\": {\"mode\": \"%s\", \"physics_hz\": %.17g, \"control_hz\": %.17g, \"control_every\": %d, "
           "\"duration_s\": %.17g, \"steps\": %ld, \"steps_planned\": %ld, \"sim_time_s\": %.17g, "
           "\"wall_time_s\": %.9f, \"real_time_factor\": ", r->mode, o->physics_hz, o->control_hz, s->every,
@@ -899,13 +929,14 @@ static void print_table(const report* r, const hs_sim* s) {
   }
   if (first) printf("none");
   printf(" (of %d)\n", CTL_NMODULE);
-  printf("  %s, physics %g Hz, control %g Hz, %.3f s simulated (%ld steps), %s, ended: %s\n", o->model,
+  printf("  engine %s, ", s->engine->name);
+  printf("%s, physics %g Hz, control %g Hz, %.3f s simulated (%ld steps), %s, ended: %s\n", o->model,
          o->physics_hz, o->control_hz, r->sim_s, r->steps, r->mode, r->end);
   printf("  %-22s %10s %10s %10s %10s %10s\n", "per tick, ns", "p50", "p99", "p99.9", "max", "mean");
   print_stats("controller (generated)", &r->controller);
   print_stats("  network (control)", &r->network);
   print_stats("sensors+objectives", &r->sensors);
-  print_stats("physics (mj_step1+2)", &r->physics);
+  print_stats(strcmp(s->engine->name, "mujoco") == 0 ? "physics (mj_step1+2)" : "physics (bullet+mirror)", &r->physics);
   print_stats("whole tick", &r->tick);
   if (r->have_wake) print_stats("wake latency", &r->wake);
   printf("  real-time factor %.2f (%.3f s wall", r->wall_s > 0 ? r->sim_s / r->wall_s : 0.0, r->wall_s);
@@ -1056,6 +1087,21 @@ int main(int argc, char** argv) {
   char* notes[HS_MAX_NOTES];
   int nnotes = 0;
   if ((rc = setup(s, &o, notes, &nnotes)) != 0) return rc;
+  if (o.conventions) {
+    if (!s->engine->conventions) {
+      fprintf(stderr, "harness: --conventions: engine %s has no convention checks (they compare an engine with "
+              "MuJoCo)\n", s->engine->name);
+      return 2;
+    }
+    FILE* f = fopen(o.conventions, "w");
+    if (!f) {
+      fprintf(stderr, "harness: --conventions %s: %s\n", o.conventions, strerror(errno));
+      return 1;
+    }
+    int bad = s->engine->conventions(s->m, f);
+    fclose(f);
+    return bad ? 1 : 0;
+  }
   if (o.view && !harness_view) {
     fprintf(stderr, "harness: this binary was built without the viewer (no GLFW when it was built); "
             "install libglfw3-dev (make setup does where it can) and run `ontogeny harness RUN --view`, "

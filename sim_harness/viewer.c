@@ -404,6 +404,7 @@ int harness_view(hs_sim* s, const hs_view_opts* o, hs_record* rec, char* error, 
     }
     mjrRect rect = {0, 0, 0, 0};
     glfwGetFramebufferSize(w, &rect.width, &rect.height);
+    s->engine->state_for_render(s->eng, s->m, s->d);
     mjv_updateScene(s->m, s->d, &v.opt, NULL, &v.cam, mjCAT_ALL, &v.scn);
     add_goal(&v);
     add_push_arrows(&v);
