@@ -55,6 +55,11 @@ SHIPPED = {name: TRAINED_DIR / name / "controller.json" for name in ("standing",
 CFLAGS = ["-std=c99", "-O2", "-g", "-ffp-contract=off", "-ffunction-sections", "-fdata-sections",
           "-Wall", "-Wextra", "-Werror", "-pedantic"]
 LDFLAGS = ["-Wl,--gc-sections"]
+ENGINES = ("mujoco", "bullet")
+BULLET_SOURCE = "harness_bullet.cpp"  # built only for --engine bullet
+CXXFLAGS = ["-std=c++17", "-O2", "-g", "-ffp-contract=off", "-Wall", "-Wextra", "-Werror"]
+BULLET_MISSING = ("--engine bullet needs Bullet 3 in double precision (Debian: libbullet-dev, pkg-config "
+                  "bullet-float64; `make setup` installs it where it can)")
 
 
 class HarnessError(ValueError):
@@ -200,6 +205,34 @@ def glfw_flags() -> tuple[list, list] | None:
     return None
 
 
+def bullet_flags() -> tuple[list, list] | None:
+    """(cflags, libs) for Bullet in double precision (pkg-config bullet-float64), or None where
+    it is not installed. Its headers are -isystem: their warnings are not ours."""
+    if shutil.which("pkg-config"):
+        r = subprocess.run(["pkg-config", "--cflags", "--libs", "bullet-float64"], capture_output=True, text=True)
+        if r.returncode == 0:
+            flags = r.stdout.split()
+            cflags = [("-isystem" + f[2:]) if f.startswith("-I") else f for f in flags if not f.startswith(("-l", "-L"))]
+            libs = [f for f in flags if f.startswith(("-l", "-L")) and "SoftBody" not in f]
+            return cflags, libs
+    if (Path("/usr/include/bullet") / "btBulletDynamicsCommon.h").is_file() and any(
+            Path(d, "libBulletDynamics-float64.so").is_file() for d in ("/usr/lib/x86_64-linux-gnu", "/usr/lib/aarch64-linux-gnu", "/usr/lib")):
+        return (["-DBT_USE_DOUBLE_PRECISION", "-isystem/usr/include/bullet"],
+                ["-lBulletDynamics-float64", "-lBulletCollision-float64", "-lLinearMath-float64"])
+    return None
+
+
+def engine_of(args) -> str:
+    """The --engine the harness binary will get (the last one given; mujoco by default)."""
+    engine, args = "mujoco", [str(a) for a in args]
+    for i, a in enumerate(args):
+        if a == "--engine" and i + 1 < len(args):
+            engine = args[i + 1]
+        elif a.startswith("--engine="):
+            engine = a.split("=", 1)[1]
+    return engine
+
+
 def _run_all(cmds) -> None:
     """Compile side by side (two at a time: this machine may have few, busy cores)."""
     jobs = max(2, min(4, os.cpu_count() or 2))
@@ -212,9 +245,11 @@ def _run_all(cmds) -> None:
                 raise HarnessError(f"building the harness failed: {' '.join(cmd)}\n{out}{err}")
 
 
-def build(run, out: Path | None = None, force: bool = False, view: bool = False) -> Build:
+def build(run, out: Path | None = None, force: bool = False, view: bool = False, engine: str = "mujoco") -> Build:
     """Generate and compile the harness for RUN (cached by a hash of every input). The viewer
-    (harness-view) is built where GLFW is installed; view=True makes its absence an error."""
+    (harness-view) is built where GLFW is installed; view=True makes its absence an error.
+    engine="bullet" builds the variant with Bullet's backend linked in (a folder of its own;
+    it runs --engine mujoco too); it needs Bullet installed."""
     from ontogeny.generator import codegen
 
     path = controller_path(run)
@@ -226,6 +261,12 @@ def build(run, out: Path | None = None, force: bool = False, view: bool = False)
     cc = os.environ.get("CC", "cc")
     mj_c, mj_l = _mujoco_flags()
     glfw = glfw_flags()
+    if engine not in ENGINES:
+        raise HarnessError(f"--engine {engine!r}: expected one of {', '.join(ENGINES)}")
+    bullet = bullet_flags() if engine == "bullet" else None
+    if engine == "bullet" and bullet is None:
+        raise HarnessError(BULLET_MISSING)
+    cxx = os.environ.get("CXX", "c++")
     if view and glfw is None:
         raise HarnessError("--view needs GLFW 3 (Debian: libglfw3-dev; `make setup` installs it where it can); "
                            "the headless harness works without it")
@@ -233,10 +274,10 @@ def build(run, out: Path | None = None, force: bool = False, view: bool = False)
     for name in sorted(files):
         key.update(name.encode() + b"\0" + files[name].encode() + b"\0")
     for folder in (HARNESS_DIR, RUNTIME_DIR):
-        for f in sorted(folder.glob("*.[ch]")):
+        for f in sorted([*folder.glob("*.[ch]"), *folder.glob("*.cpp")]):
             key.update(f.name.encode() + b"\0" + f.read_bytes() + b"\0")
-    key.update(json.dumps([cc, CFLAGS, LDFLAGS, mj_c, mj_l, glfw]).encode())
-    folder = Path(out) if out else build_dir() / "harness" / f"{ctl.hash[:12]}-{key.hexdigest()[:12]}"
+    key.update(json.dumps([cc, CFLAGS, LDFLAGS, mj_c, mj_l, glfw] + ([cxx, CXXFLAGS, bullet] if bullet else [])).encode())
+    folder = Path(out) if out else build_dir() / "harness" / f"{ctl.hash[:12]}-{key.hexdigest()[:12]}{'-bullet' if bullet else ''}"
     exe, view_exe, so = folder / "harness", folder / "harness-view", folder / "harness_malloc.so"
     stamp = folder / "build.key"
     want_view = glfw is not None
@@ -252,15 +293,22 @@ def build(run, out: Path | None = None, force: bool = False, view: bool = False)
                *(RUNTIME_DIR / s for s in RUNTIME_SOURCES)]
     objs = [folder / (s.stem + ".o") for s in sources]
     cmds = [[cc, *CFLAGS, *mj_c, *inc, "-c", str(s), "-o", str(o)] for s, o in zip(sources, objs)]
+    link_cc, extra_libs = cc, []
+    if bullet:
+        bobj = folder / "harness_bullet.o"
+        cmds.append([cxx, *CXXFLAGS, *mj_c, *bullet[0], *inc, "-c", str(HARNESS_DIR / BULLET_SOURCE), "-o", str(bobj)])
+        objs.append(bobj)
+        link_cc, extra_libs = cxx, bullet[1]
     cmds.append([cc, "-O2", "-shared", "-fPIC", "-Wall", "-Wextra", "-Werror", str(HARNESS_DIR / "harness_malloc.c"),
                  "-o", str(so)])
     view_obj = folder / "viewer.o"
     if want_view:
         cmds.append([cc, *CFLAGS, *mj_c, *glfw[0], *inc, "-c", str(HARNESS_DIR / "viewer.c"), "-o", str(view_obj)])
     _run_all(cmds)
-    links = [[cc, *map(str, objs), *LDFLAGS, *mj_l, "-lm", "-o", str(exe)]]
+    links = [[link_cc, *map(str, objs), *LDFLAGS, *mj_l, *extra_libs, "-lm", "-o", str(exe)]]
     if want_view:
-        links.append([cc, *map(str, objs), str(view_obj), *LDFLAGS, *mj_l, *glfw[1], "-lm", "-o", str(view_exe)])
+        links.append([link_cc, *map(str, objs), str(view_obj), *LDFLAGS, *mj_l, *extra_libs, *glfw[1], "-lm", "-o",
+                      str(view_exe)])
     _run_all(links)
     stamp.write_text(key.hexdigest())
     return Build(folder, exe, view_exe if want_view else None, so, ctl, t)
@@ -318,7 +366,7 @@ def cli(run_arg: str, args: list) -> int:
         check_output_folder(record, "--record")
         parse_size(size)
     check_run(run_arg, args)
-    b = build(run_arg, out=Path(build_at) if build_at else None, force=rebuild, view=view)
+    b = build(run_arg, out=Path(build_at) if build_at else None, force=rebuild, view=view, engine=engine_of(args))
     if record:
         return record_frames(b, Path(record), args, size=size)
     sys.stdout.flush()
@@ -329,7 +377,7 @@ def cli(run_arg: str, args: list) -> int:
 
 # sim_harness/harness.c's parser, option by option: what takes a value, what is a flag.
 VALUE_OPTIONS = ("--duration", "--physics-hz", "--control-hz", "--modules", "--without", "--push", "--model",
-                 "--json", "--trajectory", "--fps", "--frames", "--screenshot", "--size")
+                 "--json", "--trajectory", "--fps", "--frames", "--screenshot", "--size", "--engine", "--conventions")
 FLAG_OPTIONS = ("--realtime", "--no-rt", "--stop-on-failure", "--quiet", "--view", "--help")
 DURATION_MAX_S = 86_400.0
 STEPS_MAX = 50_000_000  # the harness keeps 16 bytes of timings per physics step
@@ -463,7 +511,9 @@ def check_options(args, ctl: ctlmod.Controller, t: Tasks) -> None:
     for name, value in opts:
         if name in ("--modules", "--without"):
             _option_modules(value, name, ctl.module_names)
-        elif name in ("--json", "--trajectory", "--screenshot"):
+        elif name == "--engine" and value not in ENGINES:
+            checks.refuse(HarnessError, None, name, f"one of {', '.join(ENGINES)}", value)
+        elif name in ("--json", "--trajectory", "--screenshot", "--conventions"):
             _option_path(value, name)
         elif name == "--fps":
             _option_int(value, name, 1, 10_000)
@@ -475,6 +525,9 @@ def check_options(args, ctl: ctlmod.Controller, t: Tasks) -> None:
             m = re.fullmatch(r"(\d{1,5})x(\d{1,5})", value)
             if not m or not all(16 <= int(x) <= 8192 for x in m.groups()):
                 checks.refuse(HarnessError, None, name, "WIDTHxHEIGHT, each 16..8192, e.g. 1280x800", value)
+    if "--bench" in given and last.get("--engine", "mujoco") != "mujoco":
+        checks.refuse(HarnessError, None, "--bench", "left out with --engine bullet (it replays the torques through "
+                      "plain mj_step; the report's physics_ns times any engine)", got="got both")
     for a, b, why in (("--view", "--realtime", "--view runs against the wall clock already"),
                       ("--view", "--bench", "--bench times the headless loop"),
                       ("--bench", "--realtime", "--bench runs as fast as possible")):
