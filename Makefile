@@ -34,14 +34,15 @@ help:
 setup: $(STAMP) system-packages
 
 # Debian packages for the harness's viewer (GLFW, Xvfb for its test), headless rendering
-# (EGL or OSMesa through Mesa) and the report's network drawing (Graphviz), installed only where this can be done (root, apt-get) and only
+# (EGL or OSMesa through Mesa), the report's network drawing (Graphviz) and the harness's second
+# engine (Bullet: libbullet-dev, double precision included), installed only where this can be done (root, apt-get) and only
 # what is missing; it never fails setup: the headless harness builds and runs without them.
-SYS_PKGS := libglfw3-dev xvfb xauth libgl1-mesa-dri libglx-mesa0 libegl1 libegl-mesa0 libosmesa6 graphviz
+SYS_PKGS := libglfw3-dev xvfb xauth libgl1-mesa-dri libglx-mesa0 libegl1 libegl-mesa0 libosmesa6 graphviz libbullet-dev pkg-config
 system-packages:
 	@if command -v apt-get >/dev/null 2>&1 && command -v dpkg >/dev/null 2>&1 && [ "$$(id -u)" = 0 ]; then \
 	  missing=""; for p in $(SYS_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
 	  if [ -n "$$missing" ]; then \
-	    echo "setup: installing$$missing (harness viewer and headless rendering)"; \
+	    echo "setup: installing$$missing (harness viewer, headless rendering, Bullet)"; \
 	    DEBIAN_FRONTEND=noninteractive apt-get install -y -q $$missing >/dev/null 2>&1 || \
 	    { apt-get update -q >/dev/null 2>&1 && \
 	      DEBIAN_FRONTEND=noninteractive apt-get install -y -q $$missing >/dev/null 2>&1; } || \

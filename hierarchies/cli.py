@@ -88,7 +88,7 @@ def _robustness(args: argparse.Namespace) -> int:
 
     s = robustness.settings_from(threads=args.threads, directions=args.directions, durations=args.durations,
                                  variants=args.variants, body=args.body, push_at=args.push_at, window=args.window,
-                                 tolerance=args.tolerance, max_force=args.max_force)
+                                 tolerance=args.tolerance, max_force=args.max_force, engine=args.engine)
     for result, where in robustness.run_all(args.runs, Path(args.out) if args.out else None, s,
                                             json_file=args.json, progress=not args.quiet):
         print(robustness.summary(result, where))
@@ -264,6 +264,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--window", default=None, metavar="S", help="how long the run goes on after the push starts, s (default 6)")
     p.add_argument("--tolerance", default=None, metavar="N", help="bisection width at the end, N (default 2)")
     p.add_argument("--max-force", default=None, metavar="N", help="largest force tried, N (default 2000)")
+    p.add_argument("--engine", default=None, help="the harness's physics: mujoco (default) or bullet")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_robustness)
 

@@ -89,6 +89,7 @@ class Settings:
     tolerance: float = 2.0  # N: the bisection stops when [survived, fell] is this narrow
     max_force: float = 2000.0  # N: the first probe; a cell that survives it is ">= max_force"
     threads: int = field(default_factory=lambda: os.cpu_count() or 1)
+    engine: str = "mujoco"  # the harness's physics (--engine): mujoco or bullet
 
     @property
     def run_s(self) -> float:
@@ -136,7 +137,7 @@ def parse_variant(name: str) -> tuple[str, float | None]:
 
 
 def settings_from(threads=None, directions=None, durations=None, variants=None, body=None, push_at=None,
-                  window=None, tolerance=None, max_force=None) -> Settings:
+                  window=None, tolerance=None, max_force=None, engine=None) -> Settings:
     """Settings from the command line's strings (None: the default); RobustnessError names the option."""
     s = Settings()
     if threads is not None:
@@ -173,6 +174,10 @@ def settings_from(threads=None, directions=None, durations=None, variants=None, 
         s.max_force = _number("--max-force", max_force)
         if s.max_force > MAX_FORCE_N:
             raise RobustnessError(f"--max-force {max_force}: expected at most {MAX_FORCE_N:g} N")
+    if engine is not None:
+        if engine not in harness.ENGINES:
+            raise RobustnessError(f"--engine {engine!r}: expected one of {', '.join(harness.ENGINES)}")
+        s.engine = engine
     if s.push_at + s.window > MAX_RUN_S:
         raise RobustnessError(f"--window {s.window:g}: --push-at + --window should be at most {MAX_RUN_S:g} s")
     if s.max_force <= s.tolerance:
@@ -299,7 +304,7 @@ def push_option(s: Settings, force: float, angle_deg: float, duration: float) ->
 def trial(b: harness.Build, s: Settings, model: Path | None, force: float = 0.0, angle_deg: float = 0.0,
           duration: float = 0.1) -> dict:
     """One harness run; the behaviour that decides (force 0: no push)."""
-    args = ["--duration", repr(s.run_s)]
+    args = ["--duration", repr(s.run_s), "--engine", s.engine]
     if model is not None:
         args += ["--model", model]
     if force > 0:
@@ -385,7 +390,7 @@ def capture_bound(b: harness.Build, s: Settings, folder: Path) -> dict:
     import numpy as np
 
     traj = folder / "stance.npy"
-    r = harness.run(b, ["--duration", repr(s.push_at), "--trajectory", traj, "--fps", "50", "--quiet"], capture=True)
+    r = harness.run(b, ["--engine", s.engine, "--duration", repr(s.push_at), "--trajectory", traj, "--fps", "50", "--quiet"], capture=True)
     if r.returncode != 0:
         raise RobustnessError(f"the harness failed on the unpushed stance run:\n{r.stdout}{r.stderr}")
     rows = np.load(traj)
@@ -442,7 +447,7 @@ def measure(run, out: Path, s: Settings, progress: bool = True) -> dict:
 
     t0 = time.perf_counter()
     path = harness.controller_path(run)
-    b = harness.build(path)
+    b = harness.build(path, engine=s.engine)
     import mujoco
 
     m = mujoco.MjModel.from_xml_path(str(b.tasks.model))

@@ -1,0 +1,146 @@
+"""The harness's Bullet backend (sim_harness/harness_bullet.cpp, `ontogeny harness RUN --engine bullet`).
+
+Bullet's btMultiBody is built from the mjModel the harness loads; these tests hold it to
+MuJoCo's conventions on that one model: the same joint angles give the same bodies (1e-9 m), the
+same joint torque from rest in zero gravity accelerates the same way (to the rotors' 1/N
+coupling, README "A second engine: Bullet"), joint order, signs and zero angles match; and the
+harness runs the generated controller in Bullet with the same report, its engine named.
+
+Bullet comes from Debian's libbullet-dev (double precision, pkg-config bullet-float64; `make
+setup` installs it where it can): without it every test here skips, saying so.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from ontogeny import cli, harness
+
+from test_harness import FIXTURE, REACHING, REPORT_KEYS, STANDING, need, start_xvfb
+
+pytestmark = pytest.mark.skipif(harness.bullet_flags() is None,
+                                reason="Bullet is not installed (Debian: libbullet-dev; `make setup` installs it where it can)")
+
+POSITION_TOL_M = 1e-9
+TORQUE_RESPONSE_TOL = 0.05  # the rotors' coupling is 1/N of the armature's (N = 30: 2.9 %)
+
+
+@pytest.fixture(scope="module")
+def fixture_bullet():
+    return harness.build(FIXTURE, engine="bullet")
+
+
+@pytest.fixture(scope="module")
+def standing_bullet():
+    return harness.build(need(STANDING, "standing"), engine="bullet")
+
+
+@pytest.fixture(scope="module")
+def conventions(fixture_bullet, tmp_path_factory):
+    out = tmp_path_factory.mktemp("conventions") / "conventions.json"
+    r = subprocess.run([str(fixture_bullet.exe), "--engine", "bullet", "--conventions", str(out)], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    return json.loads(out.read_text())
+
+
+def test_same_angles_same_bodies(conventions):
+    """Zero angles and 19 random poses (angles within the ranges, a random root): every body's COM
+    and orientation in Bullet equal MuJoCo's xipos and ximat; Bullet's state mirrors back to qpos."""
+    assert conventions["zero_angles_body_pos_err_m"] < POSITION_TOL_M
+    assert conventions["body_pos_err_m"] < POSITION_TOL_M
+    assert conventions["body_rot_err"] < 1e-9
+    assert conventions["mirror_qpos_err"] < 1e-12
+
+
+def test_same_torque_same_acceleration(conventions):
+    """A unit torque at each joint in turn, from rest in zero gravity, 3 m above the floor: the
+    velocities after one step (acceleration x dt), every dof, the free root included."""
+    rows = conventions["torque_response"]
+    assert len(rows) == 27
+    for row in rows:
+        assert row["mujoco"] > 0 and row["bullet"] > 0, row  # the same sign: the same joint direction
+        assert row["rel_err_all"] < TORQUE_RESPONSE_TOL, row
+    assert conventions["torque_response_rel_err_all"] < TORQUE_RESPONSE_TOL
+
+
+def test_joint_order_is_the_controllers(conventions, fixture_bullet):
+    names = [j["joint"] for j in conventions["joints"]]
+    assert names == fixture_bullet.controller.output_names
+    links = [j["link"] for j in conventions["joints"]] + [j["rotor"] for j in conventions["joints"]]
+    assert len(set(links)) == len(links) == conventions["links"]
+
+
+def test_standing_stands_in_bullet_with_the_same_report(standing_bullet, tmp_path):
+    rep = harness.run_json(standing_bullet, ["--engine", "bullet", "--duration", 10])
+    assert REPORT_KEYS <= set(rep) and rep["engine"] == "bullet"
+    mj = harness.run_json(standing_bullet, ["--duration", 0.1])
+    assert mj["engine"] == "mujoco" and set(mj) == set(rep)
+    for key in ("run", "behaviour", "timing", "episode"):
+        assert set(mj[key]) == set(rep[key]), key
+    b = rep["behaviour"]
+    assert not b["fell"] and not b["diverged"], b
+    assert rep["allocations"] in (None, 0) or rep["allocations"] >= 0
+    assert rep["final_state"]["time"] == pytest.approx(10.0)
+
+
+def test_push_acts_in_bullet(standing_bullet):
+    """A hard push on the thorax: the character falls in Bullet too, and the run goes on."""
+    rep = harness.run_json(standing_bullet, ["--engine", "bullet", "--duration", 3, "--push", "thorax:1500:1,0,0:1.0:0.3"])
+    b = rep["behaviour"]
+    assert b["fell"] and 1.0 < b["fall_time_s"] < 3.0 and rep["run"]["steps"] == 1500
+
+
+def test_reaching_reaches_in_bullet():
+    b = harness.build(need(REACHING, "reaching"), engine="bullet")
+    rep = harness.run_json(b, ["--engine", "bullet", "--duration", 10])
+    assert not rep["behaviour"]["fell"]
+    assert rep["behaviour"]["reach_cycles"] >= 3
+
+
+def test_a_build_without_bullet_says_so(tmp_path):
+    b = harness.build(FIXTURE)  # the plain build: MuJoCo only
+    r = harness.run(b, ["--engine", "bullet", "--duration", 0.1], capture=True, timeout=60)
+    assert r.returncode == 2 and "built without Bullet" in r.stderr and "libbullet-dev" in r.stderr
+
+
+def test_bench_and_bad_engine_refused(tmp_path, capsys):
+    assert cli.main(["harness", str(FIXTURE), "--engine", "bullet", "--bench"]) == 2
+    assert "--bench" in capsys.readouterr().err
+    assert cli.main(["harness", str(FIXTURE), "--engine", "ode"]) == 2
+    assert "--engine" in capsys.readouterr().err
+
+
+def test_cli_engine_bullet(tmp_path):
+    out = tmp_path / "r.json"
+    assert cli.main(["harness", str(FIXTURE), "--engine", "bullet", "--duration", "0.2", "--quiet", "--json", str(out)]) == 0
+    rep = json.loads(out.read_text())
+    assert rep["engine"] == "bullet" and rep["run"]["steps"] == 100
+
+
+def test_viewer_draws_bullets_state(fixture_bullet, tmp_path):
+    if fixture_bullet.view_exe is None:
+        pytest.skip("no GLFW 3 at build time (Debian: libglfw3-dev; `make setup` installs it where it can)")
+    proc, display = start_xvfb()
+    try:
+        shot = tmp_path / "frame.png"
+        env = dict(os.environ, DISPLAY=display)
+        env.pop("WAYLAND_DISPLAY", None)
+        out = tmp_path / "view.json"
+        cmd = [fixture_bullet.view_exe, "--engine", "bullet", "--view", "--frames", 6, "--screenshot", shot, "--size",
+               "320x240", "--json", out, "--quiet"]
+        r = subprocess.run([str(c) for c in cmd], env=env, capture_output=True, text=True, timeout=120)
+        if r.returncode != 0 and ("OpenGL" in r.stderr or "GLX" in r.stderr):
+            pytest.skip(f"no OpenGL under Xvfb (Debian: libgl1-mesa-dri, libglx-mesa0): {r.stderr.strip()}")
+        assert r.returncode == 0, r.stderr
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+    rep = json.loads(out.read_text())
+    assert rep["engine"] == "bullet" and rep["run"]["mode"] == "view" and rep["run"]["view_frames"] == 6
+    assert Path(shot).stat().st_size > 1000
