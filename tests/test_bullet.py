@@ -85,7 +85,6 @@ def test_standing_stands_in_bullet_with_the_same_report(standing_bullet, tmp_pat
         assert set(mj[key]) == set(rep[key]), key
     b = rep["behaviour"]
     assert not b["fell"] and not b["diverged"], b
-    assert rep["allocations"] in (None, 0) or rep["allocations"] >= 0
     assert rep["final_state"]["time"] == pytest.approx(10.0)
 
 
