@@ -6,6 +6,11 @@
  *           [--without LIST] [--push BODY:FORCE:DX,DY,DZ:START:DURATION] [--model FILE]
  *           [--json PATH] [--stop-on-failure] [--no-rt] [--trajectory FILE] [--fps N]
  *           [--bench [REPEATS]] [--view [--frames N] [--screenshot FILE]] [--quiet]
+ *           [--engine mujoco|bullet] [--conventions FILE]
+ *
+ * The physics sits behind harness_engine.h (MuJoCo: harness_mujoco.c; Bullet, in the
+ * harness-bullet build only: harness_bullet.cpp); everything here reads mjData, which every
+ * engine keeps current.
  */
 #define _GNU_SOURCE /* clock_nanosleep, mlockall, sched_setscheduler, prctl */
 
@@ -35,7 +40,7 @@ static const char* const reason_names[] = {"done", "pose", "com_low", "foot_high
 static const char* const objective_names[ONT_NOBJ] = {"rest", "rest_end", "com", "feet", "reach", "torque"};
 
 static const char usage[] =
-    "usage: harness [options]   (the generated controller against MuJoCo, see README \"Harness\")\n"
+    "usage: harness [options]   (the generated controller against MuJoCo or Bullet, see README \"Harness\")\n"
     "  --duration S          simulated seconds (default 10; with --view: until the window closes)\n"
     "  --physics-hz HZ       physics rate (default: the controller's)\n"
     "  --control-hz HZ       control rate, a whole divisor of the physics rate (default: the controller's)\n"
