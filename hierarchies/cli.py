@@ -79,7 +79,7 @@ def _render(args: argparse.Namespace) -> int:
     harness.check_output_folder(str(out), "--out")
     harness.parse_size(size)
     harness.check_run(args.run, [*options, "--fps", str(fps)])
-    b = harness.build(args.run, view=False)
+    b = harness.build(args.run, view=False, engine=harness.engine_of(options))
     return harness.record_frames(b, Path(out), options, size=size, fps=fps)
 
 
