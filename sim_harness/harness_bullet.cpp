@@ -528,7 +528,7 @@ int bullet_conventions(const mjModel* m0, FILE* f) {
   fprintf(f, "],\n");
   /* 1. poses: zero angles, then random angles within the ranges and a random root */
   unsigned seed = 12345;
-  double pos_err = 0, rot_err = 0, zero_pos_err = 0, mirror_err = 0;
+  double pos_err = 0, rot_err = 0, zero_pos_err = 0, mirror_err = 0, sense_err = 0;
   for (int trial = 0; trial < 20; trial++) {
     mj_resetData(m, d);
     if (trial > 0) {
@@ -557,14 +557,40 @@ int bullet_conventions(const mjModel* m0, FILE* f) {
       }
     }
     if (trial == 0) zero_pos_err = worst;
-    pos_err = fmax(pos_err, worst);
-    /* the mirror gives MuJoCo's qpos back */
+    /* the sensing's world-frame points (ont_body) read off Bullet's links, against MuJoCo's
+     * kinematics on the mirrored state: COM (of MuJoCo's bodies: the 1 g links and rotors left
+     * out), the pelvis's origin and x axis, every site */
     mj_copyData(db, m, d);
     mirror(e, m, db);
+    btVector3 com(0, 0, 0);
+    double mass = 0;
+    for (int b = 1; b < m->nbody; b++) {
+      btVector3 p;
+      btMatrix3x3 r;
+      bullet_body(e, b, &p, &r);
+      com += p * m->body_mass[b];
+      mass += m->body_mass[b];
+      /* the body frame from the link's COM frame */
+      btMatrix3x3 rb = r * btMatrix3x3(quat(m->body_iquat + 4 * b)).transpose();
+      btVector3 ob = p - rb * vec(m->body_ipos + 3 * b);
+      if (b == e->root)
+        for (int i = 0; i < 3; i++)
+          sense_err = fmax(sense_err, fmax(fabs(ob[i] - db->xpos[3 * b + i]), fabs(rb[i][0] - db->xmat[9 * b + 3 * i])));
+      for (int k = 0; k < m->nsite; k++) {
+        if (m->site_bodyid[k] != b) continue;
+        btVector3 sp = ob + rb * vec(m->site_pos + 3 * k);
+        for (int i = 0; i < 3; i++) sense_err = fmax(sense_err, fabs(sp[i] - db->site_xpos[3 * k + i]));
+      }
+    }
+    com /= mass;
+    for (int i = 0; i < 3; i++) sense_err = fmax(sense_err, fabs(com[i] - db->subtree_com[3 * e->root + i]));
+    pos_err = fmax(pos_err, worst);
+    /* the mirror gives MuJoCo's qpos back */
     for (int i = 0; i < m->nq; i++) mirror_err = fmax(mirror_err, fabs(db->qpos[i] - d->qpos[i]) * (i >= 3 && i < 7 && db->qpos[3] * d->qpos[3] < 0 ? 0 : 1));
   }
   fprintf(f, " \"zero_angles_body_pos_err_m\": %.3g, \"body_pos_err_m\": %.3g, \"body_rot_err\": %.3g, "
-          "\"mirror_qpos_err\": %.3g,\n", zero_pos_err, pos_err, rot_err, mirror_err);
+          "\"mirror_qpos_err\": %.3g, \"sensed_points_err_m\": %.3g,\n", zero_pos_err, pos_err, rot_err, mirror_err,
+          sense_err);
   /* 2. the same joint torque from rest in zero gravity, high above the floor: one step each */
   destroy(e);
   m->opt.gravity[0] = m->opt.gravity[1] = m->opt.gravity[2] = 0;

@@ -56,6 +56,9 @@ def test_same_angles_same_bodies(conventions):
     assert conventions["body_pos_err_m"] < POSITION_TOL_M
     assert conventions["body_rot_err"] < 1e-9
     assert conventions["mirror_qpos_err"] < 1e-12
+    # what the sensing reads (COM, pelvis origin and x axis, sites foot_r, foot_l, hand_r), off
+    # Bullet's links, against MuJoCo's kinematics on the mirrored state
+    assert conventions["sensed_points_err_m"] < POSITION_TOL_M
 
 
 def test_same_torque_same_acceleration(conventions):
