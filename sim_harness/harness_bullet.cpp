@@ -195,6 +195,59 @@ int add_colliders(Bullet* e, int b, int link, const Frame& f, char* error, int e
   return 0;
 }
 
+/* a gear constraint per rotor (after finalizeMultiDof: they need the dof offsets) */
+void add_gears(Bullet* e) {
+  const mjModel* m = e->m;
+  btMultiBody* mb = e->mb;
+  for (int j = 0; j < m->njnt; j++) {
+    if (e->jnt_rotor[(size_t)j] < 0) continue;
+    auto* gear = new btMultiBodyGearConstraint(mb, e->jnt_rotor[(size_t)j], mb, e->jnt_link[(size_t)j], btVector3(0, 0, 0),
+                                               btVector3(0, 0, 0), btMatrix3x3::getIdentity(), btMatrix3x3::getIdentity());
+    /* the row is q̇_rotor + ratio·q̇_hinge = 0: ratio N turns the rotor at -N times the hinge */
+    gear->setGearRatio(kRotorGear);
+    gear->setMaxAppliedImpulse(1e6);
+    e->constraints.push_back(gear);
+  }
+  for (btMultiBodyConstraint* c : e->constraints) e->world->addMultiBodyConstraint(c);
+}
+
+/* every link without a collider gets one that collides with nothing: Bullet's solver leaves out
+ * a gear constraint on a link without a collider (found by the torque response check) */
+void add_placeholder_colliders(Bullet* e) {
+  btMultiBody* mb = e->mb;
+  btSphereShape* dot = new btSphereShape(1e-3);
+  e->shapes.push_back(dot);
+  for (int l = 0; l < mb->getNumLinks(); l++) {
+    if (mb->getLink(l).m_collider) continue;
+    btMultiBodyLinkCollider* col = new btMultiBodyLinkCollider(mb, l);
+    col->setCollisionShape(dot);
+    col->setUserIndex(-1);
+    e->objects.push_back(col);
+    e->world->addCollisionObject(col, 0, 0); /* group and mask 0 */
+    mb->getLink(l).m_collider = col;
+  }
+}
+
+/* the world body's geoms, static; 0 or -1 with a message */
+int add_world_geoms(Bullet* e, char* error, int error_sz) {
+  const mjModel* m = e->m;
+  for (int g = 0; g < m->ngeom; g++) {
+    if (m->geom_bodyid[g] != 0) continue;
+    btCollisionShape* s = geom_shape(m, g, error, error_sz);
+    if (!s) return -1;
+    e->shapes.push_back(s);
+    btCollisionObject* o = new btCollisionObject();
+    o->setCollisionShape(s);
+    o->setWorldTransform(btTransform(quat(m->geom_quat + 4 * g), vec(m->geom_pos + 3 * g)));
+    o->setFriction(m->geom_friction[3 * g]);
+    o->setRestitution(0);
+    o->setUserIndex(0);
+    e->objects.push_back(o);
+    e->world->addCollisionObject(o, m->geom_contype[g], m->geom_conaffinity[g]);
+  }
+  return 0;
+}
+
 /* d's root and hinges -> the multibody */
 void set_state(Bullet* e, const mjModel* m, const mjData* d) {
   btMultiBody* mb = e->mb;
@@ -359,17 +412,7 @@ void* bullet_create(const mjModel* m, char* error, int error_sz) {
   }
   mb->finalizeMultiDof();
   e->world->addMultiBody(mb);
-  /* gear constraints need the multibody's dof offsets: after finalizeMultiDof */
-  for (int j = 0; j < m->njnt; j++) {
-    if (e->jnt_rotor[(size_t)j] < 0) continue;
-    auto* gear = new btMultiBodyGearConstraint(mb, e->jnt_rotor[(size_t)j], mb, e->jnt_link[(size_t)j], btVector3(0, 0, 0),
-                                               btVector3(0, 0, 0), btMatrix3x3::getIdentity(), btMatrix3x3::getIdentity());
-    /* the row is q̇_rotor + ratio·q̇_hinge = 0: ratio N turns the rotor at -N times the hinge */
-    gear->setGearRatio(kRotorGear);
-    gear->setMaxAppliedImpulse(1e6);
-    e->constraints.push_back(gear);
-  }
-  for (btMultiBodyConstraint* c : e->constraints) e->world->addMultiBodyConstraint(c);
+  add_gears(e);
   /* colliders: the root on the base, every body on its mass link */
   for (int b = 1; b < m->nbody; b++) {
     int l = e->body_link[(size_t)b];
@@ -380,38 +423,10 @@ void* bullet_create(const mjModel* m, char* error, int error_sz) {
       return nullptr;
     }
   }
-  /* links without a collider get one that collides with nothing: Bullet's solver leaves a gear
-   * constraint on a link without a collider out (found by the torque response check) */
-  {
-    btSphereShape* dummy = new btSphereShape(1e-3);
-    e->shapes.push_back(dummy);
-    for (int l = 0; l < mb->getNumLinks(); l++) {
-      if (mb->getLink(l).m_collider) continue;
-      btMultiBodyLinkCollider* col = new btMultiBodyLinkCollider(mb, l);
-      col->setCollisionShape(dummy);
-      col->setUserIndex(-1);
-      e->objects.push_back(col);
-      e->world->addCollisionObject(col, 0, 0);
-      mb->getLink(l).m_collider = col;
-    }
-  }
-  /* the world's geoms: static */
-  for (int g = 0; g < m->ngeom; g++) {
-    if (m->geom_bodyid[g] != 0) continue;
-    btCollisionShape* s = geom_shape(m, g, error, error_sz);
-    if (!s) {
-      destroy(e);
-      return nullptr;
-    }
-    e->shapes.push_back(s);
-    btCollisionObject* o = new btCollisionObject();
-    o->setCollisionShape(s);
-    o->setWorldTransform(btTransform(quat(m->geom_quat + 4 * g), vec(m->geom_pos + 3 * g)));
-    o->setFriction(m->geom_friction[3 * g]);
-    o->setRestitution(0);
-    o->setUserIndex(0);
-    e->objects.push_back(o);
-    e->world->addCollisionObject(o, m->geom_contype[g], m->geom_conaffinity[g]);
+  add_placeholder_colliders(e);
+  if (add_world_geoms(e, error, error_sz)) {
+    destroy(e);
+    return nullptr;
   }
   e->scratch_q.resize(nlink + 1);
   e->scratch_m.resize(nlink + 1);
