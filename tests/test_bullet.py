@@ -7,7 +7,8 @@ coupling, README "A second engine: Bullet"), joint order, signs and zero angles 
 harness runs the generated controller in Bullet with the same report, its engine named.
 
 Bullet comes from Debian's libbullet-dev (double precision, pkg-config bullet-float64; `make
-setup` installs it where it can): without it every test here skips, saying so.
+setup` installs it where it can): without it every test here skips, saying so, but the one that
+checks the refusal where Bullet is missing.
 """
 
 from __future__ import annotations
@@ -23,8 +24,8 @@ from ontogeny import cli, harness
 
 from test_harness import FIXTURE, REACHING, REPORT_KEYS, STANDING, need, start_xvfb
 
-pytestmark = pytest.mark.skipif(harness.bullet_flags() is None,
-                                reason="Bullet is not installed (Debian: libbullet-dev; `make setup` installs it where it can)")
+needs_bullet = pytest.mark.skipif(harness.bullet_flags() is None,
+                                  reason="Bullet is not installed (Debian: libbullet-dev; `make setup` installs it where it can)")
 
 POSITION_TOL_M = 1e-9
 TORQUE_RESPONSE_TOL = 0.05  # the rotors' coupling is 1/N of the armature's (N = 30: 2.9 %)
@@ -49,6 +50,7 @@ def conventions(fixture_bullet, tmp_path_factory):
     return json.loads(out.read_text())
 
 
+@needs_bullet
 def test_same_angles_same_bodies(conventions):
     """Zero angles and 19 random poses (angles within the ranges, a random root): every body's COM
     and orientation in Bullet equal MuJoCo's xipos and ximat; Bullet's state mirrors back to qpos."""
@@ -61,6 +63,7 @@ def test_same_angles_same_bodies(conventions):
     assert conventions["sensed_points_err_m"] < POSITION_TOL_M
 
 
+@needs_bullet
 def test_same_torque_same_acceleration(conventions):
     """A unit torque at each joint in turn, from rest in zero gravity, 3 m above the floor: the
     velocities after one step (acceleration x dt), every dof, the free root included."""
@@ -72,6 +75,7 @@ def test_same_torque_same_acceleration(conventions):
     assert conventions["torque_response_rel_err_all"] < TORQUE_RESPONSE_TOL
 
 
+@needs_bullet
 def test_joint_order_is_the_controllers(conventions, fixture_bullet):
     names = [j["joint"] for j in conventions["joints"]]
     assert names == fixture_bullet.controller.output_names
@@ -79,6 +83,7 @@ def test_joint_order_is_the_controllers(conventions, fixture_bullet):
     assert len(set(links)) == len(links) == conventions["links"]
 
 
+@needs_bullet
 def test_standing_stands_in_bullet_with_the_same_report(standing_bullet, tmp_path):
     rep = harness.run_json(standing_bullet, ["--engine", "bullet", "--duration", 10])
     assert REPORT_KEYS <= set(rep) and rep["engine"] == "bullet"
@@ -91,6 +96,7 @@ def test_standing_stands_in_bullet_with_the_same_report(standing_bullet, tmp_pat
     assert rep["final_state"]["time"] == pytest.approx(10.0)
 
 
+@needs_bullet
 def test_push_acts_in_bullet(standing_bullet):
     """A hard push on the thorax: the character falls in Bullet too, and the run goes on."""
     rep = harness.run_json(standing_bullet, ["--engine", "bullet", "--duration", 3, "--push", "thorax:1500:1,0,0:1.0:0.3"])
@@ -98,6 +104,7 @@ def test_push_acts_in_bullet(standing_bullet):
     assert b["fell"] and 1.0 < b["fall_time_s"] < 3.0 and rep["run"]["steps"] == 1500
 
 
+@needs_bullet
 def test_reaching_reaches_in_bullet():
     b = harness.build(need(REACHING, "reaching"), engine="bullet")
     rep = harness.run_json(b, ["--engine", "bullet", "--duration", 10])
@@ -111,6 +118,7 @@ def test_a_build_without_bullet_says_so(tmp_path):
     assert r.returncode == 2 and "built without Bullet" in r.stderr and "libbullet-dev" in r.stderr
 
 
+@needs_bullet
 def test_bench_and_bad_engine_refused(tmp_path, capsys):
     assert cli.main(["harness", str(FIXTURE), "--engine", "bullet", "--bench"]) == 2
     assert "--bench" in capsys.readouterr().err
@@ -118,6 +126,7 @@ def test_bench_and_bad_engine_refused(tmp_path, capsys):
     assert "--engine" in capsys.readouterr().err
 
 
+@needs_bullet
 def test_cli_engine_bullet(tmp_path):
     out = tmp_path / "r.json"
     assert cli.main(["harness", str(FIXTURE), "--engine", "bullet", "--duration", "0.2", "--quiet", "--json", str(out)]) == 0
@@ -125,6 +134,7 @@ def test_cli_engine_bullet(tmp_path):
     assert rep["engine"] == "bullet" and rep["run"]["steps"] == 100
 
 
+@needs_bullet
 def test_viewer_draws_bullets_state(fixture_bullet, tmp_path):
     if fixture_bullet.view_exe is None:
         pytest.skip("no GLFW 3 at build time (Debian: libglfw3-dev; `make setup` installs it where it can)")
@@ -146,3 +156,11 @@ def test_viewer_draws_bullets_state(fixture_bullet, tmp_path):
     rep = json.loads(out.read_text())
     assert rep["engine"] == "bullet" and rep["run"]["mode"] == "view" and rep["run"]["view_frames"] == 6
     assert Path(shot).stat().st_size > 1000
+
+
+def test_without_bullet_one_line_says_what_to_install(monkeypatch, capsys):
+    """Where Bullet is missing, --engine bullet is refused before anything is built."""
+    monkeypatch.setattr(harness, "bullet_flags", lambda: None)
+    assert cli.main(["harness", str(FIXTURE), "--engine", "bullet", "--duration", "0.1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "libbullet-dev" in err
