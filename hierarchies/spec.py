@@ -82,7 +82,13 @@ MODULE_KEYS = {
     "kp": (dict, {}, "a table of proportional gains by anatomical joint or DoF name"),
     "neat": (dict, {}, f"a table of NEAT parameters over {', '.join(THESIS_PARAMS)}"),
     "baseline": (bool, False, "true for Table A.3's baseline column (fewer structural mutations)"),
+    "optimizer": (str, "neat", "'neat' (the thesis's) or 'cma' (CMA-ES on the weights of the initial topology)"),
+    "cma": (dict, {}, "a table of CMA-ES options: sigma0 (> 0, default 0.05), population (>= 2, default 4 + 3 ln n)"),
+    "start": (str, "random", "'random' (NEAT's small random weights) or 'rest_pose' (bias weights that put every target at its rest angle)"),
 }
+OPTIMIZERS = ("neat", "cma")
+STARTS = ("random", "rest_pose")
+CMA_KEYS = {"sigma0": "a finite number > 0", "population": "an integer >= 2"}
 DEFAULTABLE = set(MODULE_KEYS) - {"name", "builds_on"}
 TOP_KEYS = {"name", "description", "model", "passive_springs", "defaults", "module"}
 
@@ -131,6 +137,9 @@ class ModuleSpec:
     neat: dict  # ThesisParams values
     raw: dict = field(default_factory=dict)
     where: str = ""  # its key path in the file: module[2]
+    optimizer: str = "neat"  # OPTIMIZERS
+    cma: dict = field(default_factory=dict)  # sigma0, population (None: CMA-ES's default)
+    start: str = "random"  # STARTS: the module's initial genome
 
 
 @dataclass
@@ -339,6 +348,25 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
             value = checks.number(value, SpecError, path, where_k, lo=lo, hi=hi)
         neat_params[key] = value
 
+    if v("optimizer") not in OPTIMIZERS:
+        checks.refuse(SpecError, path, at("optimizer"), f"one of {', '.join(OPTIMIZERS)}", v("optimizer"))
+    if v("start") not in STARTS:
+        checks.refuse(SpecError, path, at("start"), f"one of {', '.join(STARTS)}", v("start"))
+    if neat_params.get("compat_threshold_min", THESIS_PARAMS["compat_threshold_min"]) > neat_params.get(
+            "compat_threshold_max", THESIS_PARAMS["compat_threshold_max"]):
+        bad("neat", "should have compat_threshold_min <= compat_threshold_max")
+    cma_opts = {"sigma0": 0.05, "population": None}
+    for key, value in v("cma").items():
+        where_c = f"{at('cma')}.{key_part(key)}"
+        if key not in CMA_KEYS:
+            raise SpecError(f"{path}: unknown key '{where_c}'; expected one of {', '.join(CMA_KEYS)}")
+        if key == "sigma0":
+            cma_opts[key] = checks.number(value, SpecError, path, where_c, lo=0.0, lo_open=True, hi=1e3)
+        else:
+            cma_opts[key] = checks.integer(value, SpecError, path, where_c, lo=2, hi=100_000)
+    if "cma" in raw and v("optimizer") != "cma":
+        bad("cma", "is set but the module's optimizer is not 'cma'")
+
     topo = v("topology")
     for key in topo:
         if key not in ("connect", "outputs", "inputs"):
@@ -366,6 +394,13 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
     missing = [i for i in inputs if i not in allowed]
     if missing:
         raise SpecError(f"{path}: key '{at('topology')}.connect' links from {missing[0]!r}, which 'inputs' does not allow")
+    if v("start") == "rest_pose":
+        if "bias" not in inputs:
+            bad("start", "'rest_pose' sets bias links, but the module's topology.connect has no 'bias'")
+        if v("builds_on"):
+            bad("start", "'rest_pose' is for a module that builds on nothing (the modules below already pose)")
+    if v("optimizer") == "cma" and not inputs:
+        bad("optimizer", "'cma' evolves the initial topology's weights, but topology.connect is 'none'")
     outputs = topo.get("outputs", "all")
     if outputs != "all":
         if not isinstance(outputs, list) or not outputs:
@@ -387,7 +422,8 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
     return ModuleSpec(name=name, index=index, builds_on=list(builds_on), threshold=numbers["threshold"],
                       task=t, population=integers["population"], max_generations=integers["max_generations"],
                       initial_inputs=inputs, initial_outputs=[] if outputs == "all" else list(outputs),
-                      allowed_inputs=list(allowed), neat=neat_params, raw=raw, where=where)
+                      allowed_inputs=list(allowed), neat=neat_params, raw=raw, where=where,
+                      optimizer=v("optimizer"), cma=cma_opts, start=v("start"))
 
 
 def find(name_or_path: str | Path) -> Path:

@@ -34,19 +34,20 @@ import statistics
 import sys
 import tempfile
 import time
-from itertools import count
 from pathlib import Path
 
-from . import __version__, checks, controller, model, network, neat_config, runtime
+from . import __version__, checks, controller, model, network, neat_config, optimizers, runtime, seeds
 from . import spec as specmod
-from .neat_thesis import ThesisGenome, ThesisParams, ThesisReproduction, ThesisSpeciesSet, indexer_next
+from .neat_thesis import ThesisGenome, ThesisSpeciesSet
+from .optimizers import NODE_ID_STRIDE, genome_size, module_config  # noqa: F401 (the trainer's names)
 
 CHECKPOINT_FORMAT = "ontogeny-checkpoint"
-CHECKPOINT_VERSION = 1
-NODE_ID_STRIDE = 100_000  # module k's hidden nodes are numbered from NODE_ID_STRIDE * (k + 1)
+CHECKPOINT_VERSION = 2  # 2: speciation mended (issue 14), optimizer snapshots
 METRIC_KEYS = ("module", "generation", "best_fitness", "best_fraction", "mean_fitness", "median_fitness",
                "species", "compat_threshold", "best_nodes", "best_links", "eval_s", "reproduce_s",
-               "module_wall_s", "evaluations", "time")
+               "module_wall_s", "evaluations", "time", "optimizer", "sigma")
+# species and compat_threshold are NEAT's; a CMA-ES module records species 1, compat_threshold
+# null and its step size in sigma (null for NEAT)
 
 
 class TrainError(ValueError):
@@ -105,7 +106,8 @@ CHECKPOINT_KEYS = {"format", "version", "spec_sha256", "seed", "overrides", "com
 COMPLETED_KEYS = {"genome", "generations", "wall_s", "fitness", "fraction", "threshold", "reached", "evaluations",
                   "best_generation", "population"}
 CURRENT_KEYS = {"module", "generation", "population", "species", "best", "wall_s", "evaluations", "node_next",
-                "genome_next", "tracker", "compat"}
+                "genome_next", "tracker", "compat"}  # a NEAT module's (optimizers.NeatSearch.snapshot)
+CMA_CURRENT_KEYS = {"module", "generation", "best", "wall_s", "evaluations", "cma_seed", "cma_fitness"}  # CmaSearch's
 BEST_KEYS = {"genome", "fitness", "fraction", "generation", "reason", "frames"}
 
 
@@ -143,9 +145,6 @@ def _check_keys(doc, keys: set, path, key: str) -> None:
 
 def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metrics_lines: int) -> None:
     """Every key of a checkpoint against the run's spec: types, ranges, module names, genomes."""
-    from neat.innovation import InnovationTracker
-    from neat.species import Species
-
     err, ndof = TrainError, len(spec.dof_names)
     _check_keys(state, CHECKPOINT_KEYS, path, "(top level)")
     sha = state["spec_sha256"]
@@ -183,16 +182,41 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
     cur = state["current"]
     if cur is None:
         return
-    _check_keys(cur, CURRENT_KEYS, path, "current")
+    is_cma = isinstance(cur, dict) and cur.get("module") in names and spec.module(cur["module"]).optimizer == "cma"
+    _check_keys(cur, CMA_CURRENT_KEYS if is_cma else CURRENT_KEYS, path, "current")
     name = cur["module"]
     if name not in names or name in completed:
         checks.refuse(err, path, "current.module", f"a module of the spec not yet done ({', '.join(n for n in names if n not in completed)})", name)
     missing = [d for d in spec.module(name).builds_on if d not in completed]
     if missing:
         checks.refuse(err, path, "current.module", "a module whose dependencies are done", got=f"{missing[0]!r} is not")
-    for k in ("generation", "evaluations", "node_next", "genome_next"):
+    for k in ("generation", "evaluations"):
         checks.integer(cur[k], err, path, f"current.{k}", lo=0)
     checks.number(cur["wall_s"], err, path, "current.wall_s", lo=0.0)
+    if is_cma:
+        _check_cma(cur, path)
+    else:
+        _check_neat(cur, path, spec, ndof)
+    best = cur["best"]
+    if best is not None:
+        _check_keys(best, BEST_KEYS, path, "current.best")
+        _check_genome(best["genome"], ndof, path, "current.best.genome")
+        checks.number(best["fitness"], err, path, "current.best.fitness", lo=0.0)
+        checks.number(best["fraction"], err, path, "current.best.fraction", lo=0.0)
+        checks.integer(best["generation"], err, path, "current.best.generation", lo=0)
+        checks.integer(best["frames"], err, path, "current.best.frames", lo=0)
+        if best["reason"] not in runtime.REASONS:
+            checks.refuse(err, path, "current.best.reason", f"one of {', '.join(runtime.REASONS)}", best["reason"])
+
+
+def _check_neat(cur: dict, path, spec: specmod.HierarchySpec, ndof: int) -> None:
+    """A NEAT module's state: population, species, counters, innovation tracker."""
+    from neat.innovation import InnovationTracker
+    from neat.species import Species
+
+    err, name = TrainError, cur["module"]
+    for k in ("node_next", "genome_next"):
+        checks.integer(cur[k], err, path, f"current.{k}", lo=0)
     checks.number(cur["compat"], err, path, "current.compat", lo=0.0, lo_open=True)
     pop = cur["population"]
     if not isinstance(pop, dict) or not pop:
@@ -222,16 +246,23 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
                       got=f"{len(members)} genomes in species, {len(pop)} in the population")
     if not isinstance(cur["tracker"], InnovationTracker):
         checks.refuse(err, path, "current.tracker", "an InnovationTracker", got=f"got {type(cur['tracker']).__name__}")
-    best = cur["best"]
-    if best is not None:
-        _check_keys(best, BEST_KEYS, path, "current.best")
-        _check_genome(best["genome"], ndof, path, "current.best.genome")
-        checks.number(best["fitness"], err, path, "current.best.fitness", lo=0.0)
-        checks.number(best["fraction"], err, path, "current.best.fraction", lo=0.0)
-        checks.integer(best["generation"], err, path, "current.best.generation", lo=0)
-        checks.integer(best["frames"], err, path, "current.best.frames", lo=0)
-        if best["reason"] not in runtime.REASONS:
-            checks.refuse(err, path, "current.best.reason", f"one of {', '.join(runtime.REASONS)}", best["reason"])
+
+
+def _check_cma(cur: dict, path) -> None:
+    """A CMA-ES module's state: its generator's seed and one list of finite fitness per generation
+    it was told (as many as it ran, each as long as its population)."""
+    err = TrainError
+    checks.integer(cur["cma_seed"], err, path, "current.cma_seed", lo=1, hi=2**31 - 2)
+    hist = cur["cma_fitness"]
+    if not isinstance(hist, list) or len(hist) != cur["generation"]:
+        checks.refuse(err, path, "current.cma_fitness", f"a list of {cur['generation']} generations' fitness (current.generation)",
+                      got=f"got {type(hist).__name__} of {len(hist) if isinstance(hist, list) else '?'}")
+    for g, row in enumerate(hist):
+        if not isinstance(row, list) or len(row) < 2 or len(row) != len(hist[0]):
+            checks.refuse(err, path, f"current.cma_fitness[{g}]", "a list of the population's fitness (all generations alike)",
+                          got=f"got {type(row).__name__}")
+        for k, f in enumerate(row):
+            checks.number(f, err, path, f"current.cma_fitness[{g}][{k}]")
 
 
 def read_run_json(path: Path) -> dict:
@@ -274,27 +305,6 @@ def read_metrics(path: Path, spec: specmod.HierarchySpec) -> int:
             raise TrainError(f"{path}: line {k + 1} should be a JSON object of {', '.join(METRIC_KEYS)} for a module of the spec; nothing was changed")
         good += 1
     return good
-
-
-def module_config(module: specmod.ModuleSpec, population: int, threshold: float | None = None):
-    """neat-python config for one module: the thesis's operators and its initial topology."""
-    from . import contract
-
-    config = neat_config.make_config(
-        {"NEAT": {"pop_size": population},
-         "DefaultSpeciesSet": {"compatibility_threshold": threshold if threshold is not None else ThesisParams(module.neat).compat_threshold}},
-        genome_type=ThesisGenome, reproduction_type=ThesisReproduction, species_set_type=ThesisSpeciesSet,
-    )
-    gc = config.genome_config
-    gc.thesis = ThesisParams(module.neat)
-    inputs = {name: key for name, key in zip(contract.INPUT_NAMES, gc.input_keys)}
-    return config, inputs
-
-
-def genome_size(genome) -> tuple[int, int]:
-    """(hidden nodes, enabled links) of a module genome."""
-    hidden = sum(1 for k in genome.nodes if k >= NODE_ID_STRIDE)
-    return hidden, sum(1 for cg in genome.connections.values() if cg.enabled)
 
 
 THREADS_MAX = 1024
@@ -494,37 +504,29 @@ class Trainer:
 
     def _train_module(self, module: specmod.ModuleSpec) -> None:
         pop_size, max_gens = self._budget(module)
+        if module.optimizer == "cma":  # its own population option; --population still overrides
+            pop_size = self.overrides["population"] or module.cma["population"]
         st = self.state
         cur = st["current"]
-        threshold = cur["compat"] if cur else None
-        config, input_keys = module_config(module, pop_size, threshold)
-        gc = config.genome_config
-        gc.initial_links, gc.allowed_sources = self.links[module.name]
-        reporters = __import__("neat").reporting.ReporterSet()
-        stagnation = config.stagnation_type(config.stagnation_config, reporters)
-        repro = config.reproduction_type(config.reproduction_config, reporters, stagnation)
+        gc = neat_config.make_config().genome_config
+        links, allowed = self.links[module.name]
+        start = None  # the module's analytic start genome (spec key start), if any
+        if module.start != "random":
+            _, input_keys = module_config(module, 2)
+            dofs = model.describe(model.load(self.spec.model, passive_springs=self.spec.passive_springs)).dofs
+            start = seeds.start_weights(module.start, links, input_keys["bias"], [d.lo for d in dofs],
+                                        list(self.sim.rest), [d.hi for d in dofs])
         frozen = [(m.index, st["completed"][m.name]["genome"]) for m in self.spec.closure(module.name) if m.name != module.name]
         task_struct = self.task_structs[module.name]
 
         if cur is None:  # a fresh module
-            gc.node_indexer = count(NODE_ID_STRIDE * (module.index + 1))
-            population = repro.create_new(config.genome_type, gc, pop_size)
-            species = config.species_set_type(config.species_set_config, reporters)
-            species.speciate(config, population, 0)
-            cur = {"module": module.name, "generation": 0, "population": population, "species": species,
-                   "best": None, "wall_s": 0.0, "evaluations": 0}
+            search = optimizers.make(module, pop_size, links, allowed, start)
+            cur = {"module": module.name, "generation": 0, "best": None, "wall_s": 0.0, "evaluations": 0}
             st["current"] = cur
         else:
             if cur["module"] != module.name:
                 raise TrainError(f"{self.out}/checkpoint.pkl: checkpoint is inside module {cur['module']!r}, expected {module.name!r}")
-            gc.node_indexer = count(cur["node_next"])
-            repro.genome_indexer = count(cur["genome_next"])
-            repro.innovation_tracker = cur["tracker"]
-            gc.innovation_tracker = cur["tracker"]
-            population, species = cur["population"], cur["species"]
-            species.species_set_config = config.species_set_config
-            species.species_set_config.compatibility_threshold = cur["compat"]
-            species.reporters = reporters
+            search = optimizers.make(module, pop_size, links, allowed, start, snapshot=cur)
 
         bar = None
         if self.progress:
@@ -532,20 +534,20 @@ class Trainer:
 
             bar = tqdm(total=max_gens, initial=cur["generation"], desc=f"{module.name:>10}", unit="gen",
                        file=sys.stderr, dynamic_ncols=True, leave=True)
-        start = time.perf_counter() - cur["wall_s"]
+        start_t = time.perf_counter() - cur["wall_s"]
         done = False
         while not done:
             gen = cur["generation"]
             t0 = time.perf_counter()
-            ids = list(population)
-            nets = [network.merge(frozen + [(module.index, population[g])], gc.input_keys, gc.output_keys) for g in ids]
+            members = search.genomes()
+            ids = [g for g, _ in members]
+            nets = [network.merge(frozen + [(module.index, genome)], gc.input_keys, gc.output_keys) for _, genome in members]
             res = self.sim.evaluate(task_struct, nets, threads=self.threads)
-            for g, f in zip(ids, res.fitness):
-                population[g].fitness = float(f)
             cur["evaluations"] += len(ids)
             eval_s = time.perf_counter() - t0
             k = max(range(len(ids)), key=lambda i: (res.fitness[i], -ids[i]))
-            best_now = population[ids[k]]
+            best_now = members[k][1]
+            best_now.fitness = float(res.fitness[k])
             best_fraction = float(res.fraction[k])
             if cur["best"] is None or res.fitness[k] > cur["best"]["fitness"]:
                 cur["best"] = {"genome": best_now, "fitness": float(res.fitness[k]), "fraction": best_fraction,
@@ -553,38 +555,39 @@ class Trainer:
             done = cur["best"]["fraction"] >= module.threshold or gen + 1 >= max_gens
             t1 = time.perf_counter()
             if not done:
-                population = repro.reproduce(config, species, pop_size, gen)
-                species.speciate(config, population, gen + 1)
+                search.tell(res.fitness.tolist(), gen)
+            else:
+                for (_, genome), f in zip(members, res.fitness):
+                    genome.fitness = float(f)
             repro_s = time.perf_counter() - t1
-            hidden, links = genome_size(best_now)
+            hidden, nlinks = genome_size(best_now)
+            sm = search.metrics()
             line = {
                 "module": module.name, "generation": gen, "best_fitness": float(res.fitness[k]),
                 "best_fraction": best_fraction, "mean_fitness": float(res.fitness.mean()),
-                "median_fitness": float(statistics.median(res.fitness.tolist())), "species": len(species.species),
-                "compat_threshold": species.species_set_config.compatibility_threshold, "best_nodes": hidden,
-                "best_links": links, "eval_s": eval_s, "reproduce_s": repro_s,
-                "module_wall_s": time.perf_counter() - start, "evaluations": cur["evaluations"], "time": time.time(),
+                "median_fitness": float(statistics.median(res.fitness.tolist())), "species": sm["species"],
+                "compat_threshold": sm["compat_threshold"], "best_nodes": hidden,
+                "best_links": nlinks, "eval_s": eval_s, "reproduce_s": repro_s,
+                "module_wall_s": time.perf_counter() - start_t, "evaluations": cur["evaluations"], "time": time.time(),
+                "optimizer": module.optimizer, "sigma": sm.get("sigma"),
             }
             with open(self.out / "metrics.jsonl", "a") as f:
                 f.write(json.dumps(line) + "\n")
             st["metrics_lines"] += 1
             if bar:
-                bar.set_postfix_str(f"best {best_fraction:.3f} of max (target {module.threshold:.2f}), {len(species.species)} species")
+                what = f"{sm['species']} species" if module.optimizer == "neat" else f"sigma {sm['sigma']:.3g}"
+                bar.set_postfix_str(f"best {best_fraction:.3f} of max (target {module.threshold:.2f}), {what}")
                 bar.update(1)
             cur["generation"] = gen + 1
-            cur["population"] = population
-            cur["wall_s"] = time.perf_counter() - start
-            cur["node_next"], gc.node_indexer = indexer_next(gc.node_indexer)
-            cur["genome_next"], repro.genome_indexer = indexer_next(repro.genome_indexer)
-            cur["tracker"] = repro.innovation_tracker
-            cur["compat"] = species.species_set_config.compatibility_threshold
+            cur["wall_s"] = time.perf_counter() - start_t
+            cur.update(search.snapshot())
             if done:
                 best = cur["best"]
                 st["completed"][module.name] = {
                     "genome": best["genome"], "generations": gen + 1, "wall_s": cur["wall_s"],
                     "fitness": best["fitness"], "fraction": best["fraction"], "threshold": module.threshold,
                     "reached": best["fraction"] >= module.threshold, "evaluations": cur["evaluations"],
-                    "best_generation": best["generation"], "population": pop_size,
+                    "best_generation": best["generation"], "population": len(ids),
                 }
                 st["current"] = None
             self._checkpoint()
@@ -606,6 +609,7 @@ class Trainer:
                             "generations": c["generations"], "wall_s": round(c["wall_s"], 3),
                             "fitness": c["fitness"], "fraction": c["fraction"], "threshold": c["threshold"],
                             "reached": c["reached"], "evaluations": c["evaluations"], "population": c["population"],
+                            "optimizer": m.optimizer,
                             "hidden": hidden, "links": links})
         ctl = controller.build(
             net, results, [d.name for d in dofs], [d.lo for d in dofs], self.sim.rest, [d.hi for d in dofs],

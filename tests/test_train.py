@@ -323,6 +323,7 @@ topology = { connect = ["bias"], outputs = ["lumbar_flexion", "lumbar_bending", 
 weights = { rest = 3.0, rest_end = 1.0 }
 threshold = 0.95
 fail = ["pose"]
+neat = { target_species = 1 }   # 24 genomes: one species (Table A.3: 8 in 512)
 '''
 
 
@@ -337,6 +338,100 @@ def test_posing_trains_to_its_threshold(tmp_path):
     assert posing["generations"] < 60
     first = json.loads((tmp_path / "run" / "metrics.jsonl").read_text().splitlines()[0])
     assert first["best_fraction"] < 0.5  # it really learned: a new network is far from the pose
+
+
+SPECIATION_POSING = '''
+name = "posing-speciation"
+[defaults]
+population = 128
+max_generations = 30
+duration_s = 0.3
+scales = { rest = 0.2, rest_end = 0.2 }
+[[module]]
+name = "posing"
+topology = { connect = ["bias"], inputs = ["bias", "com_forward", "com_left", "vel_forward", "vel_left", "com_height"] }
+weights = { rest = 3.0, rest_end = 1.0 }
+threshold = 0.999
+fail = ["pose"]
+'''
+
+
+def test_speciation_holds_the_species_count_near_its_target(tmp_path):
+    """A real posing run (128 genomes, 30 generations, short episodes): species end, merge and
+    form, so after the first 15 generations the count stays within 3 of Table A.3's 8 in at
+    least 80 % of generations, and the threshold stays bounded (it grew without bound when no
+    species could end)."""
+    p = tmp_path / "speciation.toml"
+    p.write_text(SPECIATION_POSING)
+    train.Trainer(p, tmp_path / "run", seed=1, threads=2, progress=False).run()
+    lines = [json.loads(x) for x in (tmp_path / "run" / "metrics.jsonl").read_text().splitlines()]
+    assert len(lines) == 30
+    later = [d["species"] for d in lines[15:]]
+    assert sum(abs(n - 8) <= 3 for n in later) >= 0.8 * len(later), later
+    assert max(d["compat_threshold"] for d in lines) <= 100.0
+    assert len({d["species"] for d in lines}) > 2  # the count moves: species end and form
+
+
+def test_offspring_shares_round_to_whole_genomes_and_a_zero_share_ends_its_species():
+    assert neat_thesis.spawn_counts([10.0, 10.0, 0.01], 20) == [10, 10, 0]
+    assert neat_thesis.spawn_counts([10.0, 10.0, 0.01], 20, keep=2) == [9, 10, 1]  # the champion's species
+    assert sum(neat_thesis.spawn_counts([0.3, 0.3, 0.4], 7)) == 7
+    assert neat_thesis.spawn_counts([0.0, 0.0], 6) == [3, 3]
+
+
+def test_species_end_merge_and_form(config):
+    """A raised threshold lets the oldest species absorb the others (they end); a lowered one
+    lets genomes found new species; the threshold stays below what separates anything."""
+    from neat.reporting import ReporterSet
+
+    pop = population(config, 40, seed=3)
+    species = config.species_set_type(config.species_set_config, ReporterSet())
+    config.species_set_config.compatibility_threshold = 1e-9  # every genome its own species
+    species.speciate(config, pop, 0)
+    assert len(species.species) == 40
+    t = species.species_set_config.compatibility_threshold
+    assert t < 100
+    config.species_set_config.compatibility_threshold = 1e9
+    species.speciate(config, pop, 1)
+    assert list(species.species) == [min(species.species)] == [1]  # all merged into the oldest
+    assert species.species_set_config.compatibility_threshold < 1.0  # bounded by the distances
+
+
+def test_stagnant_species_dies_out_unless_it_holds_the_best(config):
+    from neat.reporting import ReporterSet
+
+    gc = config.genome_config
+    pop = population(config, 32, seed=4)
+    species = config.species_set_type(config.species_set_config, ReporterSet())
+    config.species_set_config.compatibility_threshold = 1e9
+    species.speciate(config, pop, 0)
+    # split into two species by hand: 0 stagnant for 40 generations, 1 the champion's
+    (s,) = species.species.values()
+    from neat.species import Species
+
+    ids = sorted(pop)
+    other = Species(2, 0)
+    other.update(pop[ids[16]], {g: pop[g] for g in ids[16:]})
+    s.update(pop[ids[0]], {g: pop[g] for g in ids[:16]})
+    species.species[2] = other
+    for g in ids:
+        pop[g].fitness = 50.0 + (1.0 if g in other.members else 0.0) + g * 1e-3
+    s.fitness_history, s.last_improved = [1e9], 0  # never improves on its record
+    repro = config.reproduction_type(config.reproduction_config, ReporterSet(),
+                                     config.stagnation_type(config.stagnation_config, ReporterSet()))
+    repro.innovation_tracker = gc.innovation_tracker
+    repro.genome_indexer = __import__("itertools").count(1000)
+    random.seed(0)
+    new = repro.reproduce(config, species, 32, 40)
+    assert len(new) == 32 and set(species.species) == {2}  # stagnant: its share rounded to none
+    # the same stagnant species holding the best genome survives
+    pop = population(config, 32, seed=4)
+    species = config.species_set_type(config.species_set_config, ReporterSet())
+    species.speciate(config, pop, 0)
+    (s,) = species.species.values()
+    s.fitness_history, s.last_improved = [1e9], 0
+    new = repro.reproduce(config, species, 32, 40)
+    assert len(new) == 32 and set(species.species) == {s.key}
 
 
 # --- hostile run folders and command lines: refused in one line, nothing changed ------------
@@ -398,7 +493,7 @@ BAD_RESUMES = [
     (_write("checkpoint.pkl", "not a pickle"), "checkpoint.pkl", "corrupt checkpoint"),
     (lambda run: (run / "checkpoint.pkl").write_bytes(__import__("pickle").dumps(_Evil())), "checkpoint.pkl",
      "which no checkpoint holds"),
-    (_edit_state(lambda st: {**st, "version": 99}), "checkpoint.pkl", "key 'version' should be 1"),
+    (_edit_state(lambda st: {**st, "version": 99}), "checkpoint.pkl", "key 'version' should be 2"),
     (_edit_state(lambda st: {**st, "seed": 2**40}), "checkpoint.pkl", "key 'seed'"),
     (_edit_state(lambda st: {**st, "rng": (3, (1, 2), None)}), "checkpoint.pkl", "key 'rng'"),
     (_edit_state(lambda st: {**st, "metrics_lines": 10**6}), "checkpoint.pkl", "key 'metrics_lines'"),
