@@ -284,7 +284,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_robustness)
 
-    p = sub.add_parser("codegen", help="controller.json -> allocation-free C (header, source, CMake, example)")
+    p = sub.add_parser("codegen", help="controller.json -> allocation-free C (header, source, MuJoCo adapter, examples, CMake, Makefile)")
     p.add_argument("controller", type=str, help="a trained controller.json (RUN/controller.json)")
     p.add_argument("--out", type=str, required=True, help="output folder (made if missing; other files in it are kept)")
     p.add_argument("--prefix", type=str, default="ontogeny",
