@@ -89,6 +89,16 @@ def text(value, error, path, key: str, *, max_bytes: int = NAME_MAX_BYTES, patte
     return value
 
 
+def read_text(path, error) -> str:
+    """A file's text as UTF-8, or one line saying why it cannot be read."""
+    try:
+        return open(path, encoding="utf-8").read()
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: cannot be read: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    except OSError as exc:
+        raise error(f"{path}: cannot be read: {exc.strerror or exc}") from None
+
+
 def unique(values, error, path, key: str, what: str = "unique") -> None:
     """Refuse the first repeated value (names after every transformation, indices)."""
     seen = {}

@@ -377,13 +377,7 @@ def from_json(doc, path: Path = Path("<controller>"), *, verify_hash: bool = Tru
 
     dofs = _model_dofs(path, model_doc)
     if dofs is not None:
-        names = [o["name"] for o in outputs]
-        if len(names) != len(dofs):
-            checks.refuse(E, path, "outputs", f"{len(dofs)} joints, the DoF of {model_doc['file']} (same sha256)",
-                          got=f"got {len(names)}")
-        for k, (name, dof) in enumerate(zip(names, dofs)):
-            if name != dof:
-                checks.refuse(E, path, f"outputs[{k}].name", f"{dof!r}, DoF {k} of {model_doc['file']} (same sha256)", name)
+        check_joint_names([o["name"] for o in outputs], dofs, E, path, f"{model_doc['file']} (same sha256)")
 
     c = Controller(net=net, inputs=inputs, outputs=outputs, modules=modules, physics_hz=physics_hz,
                    control_hz=control_hz, tau_max=tau_max, sigmoid_slope=slope,
@@ -469,6 +463,15 @@ def _network(nj: dict, inputs: list, outputs: list, modules: list, path) -> Flat
     return net
 
 
+def check_joint_names(names, dofs, error, path, model_name: str) -> None:
+    """The controller's outputs must be the model's DoF, in actuator order."""
+    if len(names) != len(dofs):
+        checks.refuse(error, path, "outputs", f"{len(dofs)} joints, the DoF of {model_name}", got=f"got {len(names)}")
+    for k, (name, dof) in enumerate(zip(names, dofs)):
+        if name != dof:
+            checks.refuse(error, path, f"outputs[{k}].name", f"{dof!r}, DoF {k} of {model_name}", name)
+
+
 def load(path) -> Controller:
     """Read and validate a controller.json (raises ControllerError naming file and key)."""
     path = Path(path)
@@ -476,12 +479,7 @@ def load(path) -> Controller:
         raise ControllerError(f"{path}: controller file not found")
     if not path.is_file():
         raise ControllerError(f"{path}: should be a controller.json file, got a folder or a device")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ControllerError(f"{path}: cannot be read: {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise ControllerError(f"{path}: not valid JSON: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    text = checks.read_text(path, ControllerError)
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:

@@ -129,13 +129,7 @@ def check_joints(ctl: ctlmod.Controller, path: Path, model_file: Path) -> None:
     from . import model as modelmod
 
     dofs = [d.name for d in modelmod.describe(modelmod.load(model_file)).dofs]
-    names = ctl.output_names
-    if len(names) != len(dofs):
-        checks.refuse(HarnessError, path, "outputs", f"{len(dofs)} joints, the DoF of {model_file.name}",
-                      got=f"got {len(names)}")
-    for k, (name, dof) in enumerate(zip(names, dofs)):
-        if name != dof:
-            checks.refuse(HarnessError, path, f"outputs[{k}].name", f"{dof!r}, the model's DoF {k} ({model_file.name})", name)
+    ctlmod.check_joint_names(ctl.output_names, dofs, HarnessError, path, model_file.name)
 
 
 def _c_value(value) -> str:

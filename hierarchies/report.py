@@ -95,10 +95,7 @@ def load_run(path) -> Run:
     checks.printable(meta.get("spec"), ReportError, path / "run.json", "spec")
     checks.integer(meta.get("seed"), ReportError, path / "run.json", "seed")
     file = path / "metrics.jsonl"
-    try:
-        lines = [line for line in file.read_text(encoding="utf-8").splitlines() if line.strip()]
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ReportError(f"{file}: cannot be read as text ({checks.show(str(exc), 120)})") from None
+    lines = [line for line in checks.read_text(file, ReportError).splitlines() if line.strip()]
     names, metrics = set(c.module_names), []
     for k, line in enumerate(lines):
         try:

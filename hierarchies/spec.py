@@ -44,6 +44,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import checks, contract, task
+from .controller import CONTROL_EVERY_MAX
 from .neat_thesis import BASELINE_OVERRIDES, PARAM_RANGES, THESIS_PARAMS
 from .paths import MODELS_DIR, SPECS_DIR
 from .runtime import FAIL_BITS, MAX_DOF, OBJECTIVES
@@ -97,7 +98,7 @@ TOP_KEYS = {"name", "description", "model", "passive_springs", "defaults", "modu
 NUMBERS = {
     "threshold": (0.0, 1.0, True),
     "duration_s": (0.0, 3600.0, True),
-    "physics_hz": (0.0, 100_000.0, True),
+    "physics_hz": (1.0, 100_000.0, False),  # what controller.json admits (controller.PHYSICS_HZ_MIN)
     "control_hz": (0.0, 100_000.0, True),
     "reach_tol": (0.0, 10.0, True),
     "reach_hold_s": (0.0, 3600.0, True),
@@ -315,8 +316,9 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
     if abs(facts.timestep * physics_hz - 1.0) > 1e-9:
         checks.refuse(SpecError, path, at("physics_hz"), f"{1.0 / facts.timestep:g} Hz, the model's timestep ({facts.timestep:g} s)", v("physics_hz"))
     ratio = physics_hz / control_hz
-    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-        checks.refuse(SpecError, path, at("control_hz"), f"a whole divisor of physics_hz {physics_hz:g}", v("control_hz"))
+    if abs(ratio - round(ratio)) > 1e-9 or not 1 <= round(ratio) <= CONTROL_EVERY_MAX:
+        checks.refuse(SpecError, path, at("control_hz"), f"a whole divisor of physics_hz {physics_hz:g} "
+                      f"(at most {CONTROL_EVERY_MAX} physics steps per control step)", v("control_hz"))
     if round(numbers["duration_s"] * physics_hz) < 1:
         checks.refuse(SpecError, path, at("duration_s"), f"at least one physics step (> {0.5 / physics_hz:g} s)", v("duration_s"))
 
@@ -442,12 +444,7 @@ def find(name_or_path: str | Path) -> Path:
 
 def load(name_or_path: str | Path) -> HierarchySpec:
     path = find(name_or_path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise SpecError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    except OSError as exc:
-        raise SpecError(f"{path}: cannot be read: {exc.strerror}") from None
+    text = checks.read_text(path, SpecError)
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
