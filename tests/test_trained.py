@@ -55,21 +55,26 @@ def test_each_module_reevaluates_to_its_recorded_fitness(name, sim):
         assert r.fitness[0] == m["fitness"], m["name"]
 
 
-def test_retraining_posing_from_the_recorded_seed_starts_as_it_did(tmp_path):
-    """The shipped controllers are artifacts of the trainer before speciation was mended (issue
-    14): retrained from its seed and spec, the shipped posing module's first two generations
-    (the initial population, then one reproduction of its single species) give the recorded
-    fitness exactly; from the third on the mended speciation makes other offspring, so a retrain
-    no longer equals the shipped controller (hierarchies/trained/*/README.md says so)."""
-    folder = TRAINED / "reaching"
+def _without_times(folder: Path) -> tuple:
+    """controller.json and metrics.jsonl with the wall times (which differ run to run) left out."""
+    ctl = json.loads((folder / "controller.json").read_text())
+    for m in ctl["modules"]:
+        m.pop("wall_s", None)
+    metrics = [json.loads(line) for line in (folder / "metrics.jsonl").read_text().splitlines()]
+    for d in metrics:
+        for k in ("eval_s", "reproduce_s", "module_wall_s", "time"):
+            d.pop(k, None)
+    return ctl, metrics
+
+
+def test_retraining_standing_from_its_recorded_command_gives_the_same_controller(tmp_path):
+    """The shipped `standing` is what its recorded command makes: retrained from the seed and
+    spec in run.json, every genome, fitness and metric comes out the same (wall times aside)."""
+    folder = TRAINED / "standing"
     meta = json.loads((folder / "run.json").read_text())
-    recorded = [json.loads(line) for line in (folder / "metrics.jsonl").read_text().splitlines()]
-    gens = 3
-    t = train.Trainer(folder / "spec.toml", tmp_path / "again", seed=meta["seed"], threads=2, progress=False,
-                      max_generations=gens, only=["posing"])
+    assert meta["command"].startswith("ontogeny train standing ")
+    t = train.Trainer(folder / "spec.toml", tmp_path / "again", seed=meta["seed"], threads=2, progress=False)
     t.run()
-    again = [json.loads(line) for line in (tmp_path / "again" / "metrics.jsonl").read_text().splitlines()]
-    want = [(d["generation"], d["best_fitness"], d["mean_fitness"]) for d in recorded if d["module"] == "posing"][:gens]
-    got = [(d["generation"], d["best_fitness"], d["mean_fitness"]) for d in again]
-    assert got[:2] == want[:2]
-    assert got[2] != want[2]
+    got, want = _without_times(tmp_path / "again"), _without_times(folder)
+    assert got[0]["network"] == want[0]["network"]
+    assert got == want
