@@ -21,6 +21,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from ontogeny import contract
 from ontogeny import controller as ctlmod
 
 SITE_SOLES = ("foot_r", "foot_l")
@@ -54,7 +55,7 @@ class ModelContract:
     foot_high: float
     feet_apart: float
     fall_rules: tuple
-    scales: tuple               # the five balance inputs' scales, input order
+    scales: tuple               # every input's scale, input order (contract.INPUT_NAMES)
     rest_root: tuple = ()       # the 'rest' keyframe's pelvis free joint: x, y, z, qw, qx, qy, qz
     rest_angles: tuple = ()     # its angle of each controller joint (0 where the model lacks one)
     body_names: tuple = ()      # the bodies of the pelvis's tree (the character), model order, pelvis first
@@ -190,7 +191,7 @@ def for_controller(c: ctlmod.Controller, controller_path: Path | None = None) ->
         reach_hold_s=float(main.reach_hold_s), reach_hold_frames=max(1, int(round(main.reach_hold_s * main.control_hz))),
         com_drop=float(fall.com_drop), foot_high=float(fall.foot_high), feet_apart=float(fall.feet_apart),
         fall_rules=tuple(fall.fail),
-        scales=tuple(scale[n] for n in ("com_forward", "com_left", "vel_forward", "vel_left", "com_height")),
+        scales=tuple(scale.get(n, contract.INPUT_UNITS[n][1]) for n in contract.INPUT_NAMES),
         rest_root=k["rest_root"], rest_angles=k["rest_angles"], body_names=k["body_names"],
         body_masses=k["body_masses"], joint_axes=k["joint_axes"], joint_armature=k["joint_armature"],
         joint_damping=k["joint_damping"],

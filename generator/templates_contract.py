@@ -129,6 +129,12 @@ def _sensing_section(spec) -> str:
  *   sole_r/l      the sole centres: the model's sites foot_r and foot_l (not the origins of the
  *                 talus bodies, the ankles)
  *   hand_r        the right hand: site hand_r
+ *   pelvis_z      the pelvis's local z axis in world coordinates: the third column of its
+ *                 rotation (MuJoCo xmat[2], xmat[5], xmat[8]; {P}_body_set_pelvis_quat sets it)
+ *   pelvis_angvel the pelvis's angular velocity, world frame, rad/s (MuJoCo: cvel[0..2] of the
+ *                 pelvis, which mj_step1 computes)
+ *   (pelvis_z and pelvis_angvel feed only the recovery inputs: a controller of {U}_NINPUT = 7
+ *   never reads them)
  * Frames: the heading is pelvis_x projected on the floor (forward), left = z x forward; if the
  * pelvis x axis is within 1e-9 of vertical, forward is world +x.
  * Inputs ({P}_sense), divided by their scales ({P}_input_scale) in this order:
@@ -136,6 +142,11 @@ def _sensing_section(spec) -> str:
  *   vel_forward, vel_left  com_vel in the ground plane, heading frame
  *   com_height             com z minus {U}_STANDING_COM_HEIGHT
  *   reach                  the reach state (below); bias 1
+ * and, where {U}_NINPUT is 15, the recovery inputs:
+ *   tilt_forward, tilt_left   pelvis_z along forward and left (the sine of the pelvis's lean)
+ *   spin_forward, spin_left   pelvis_angvel about the forward and the left axis
+ *   feet_forward, feet_left   sole_r minus sole_l, ground plane, heading frame
+ *   sole_r_height, sole_l_height  the soles' z (foot contact: near 0)
  * {U}_STANDING_COM_HEIGHT is the COM height of the model's 'rest' keyframe minus its lower sole
  * (the keyframe starts the soles above the floor: do not use the keyframe's COM height).
  * Not finite: a NaN or infinite body value makes the inputs that use it NaN or infinite;
@@ -150,6 +161,8 @@ typedef struct {P}_body {{
   double sole_r[3];     /* site foot_r, m */
   double sole_l[3];     /* site foot_l, m */
   double hand_r[3];     /* site hand_r, m */
+  double pelvis_z[3];   /* pelvis local z axis, world */
+  double pelvis_angvel[3]; /* pelvis angular velocity, world, rad/s */
 }} {P}_body;
 
 #define {U}_STANDING_COM_HEIGHT {_r(k.standing_com_height)}  /* m */
@@ -161,7 +174,8 @@ typedef struct {P}_body {{
 void {P}_body_set_com({P}_body* b, int n, const double mass[], const double pos[], const double vel[]);
 
 /* For engines that give the pelvis orientation as a unit quaternion (w, x, y, z; body to
- * world): b->pelvis_x, the rotated x axis (1 - 2(y^2 + z^2), 2(xy + wz), 2(xz - wy)). */
+ * world): b->pelvis_x, the rotated x axis (1 - 2(y^2 + z^2), 2(xy + wz), 2(xz - wy)), and
+ * b->pelvis_z, the rotated z axis (2(xz + wy), 2(yz - wx), 1 - 2(x^2 + y^2)). */
 void {P}_body_set_pelvis_quat({P}_body* b, double w, double x, double y, double z);
 
 /* The inputs for body b with this reach input (0 or 1). */
@@ -275,7 +289,7 @@ def source(spec) -> str:
     return f"""
 /* ---- the contract: sensing, the reach state machine, falling, the model check ------------- */
 
-static const double {P}_sense_scale[5] = {{{scales}}};  /* the balance inputs' scales, in double */
+static const double {P}_sense_scale[15] = {{{scales}}};  /* every input's scale, in double */
 static const double {P}_rest_hand[3] = {{{U}_REST_HAND_FORWARD, {U}_REST_HAND_LEFT, {U}_REST_HAND_UP}};
 static const double {P}_reach_offset[3] = {{{U}_REACH_OFFSET_FORWARD, {U}_REACH_OFFSET_LEFT, {U}_REACH_OFFSET_UP}};
 
@@ -311,7 +325,7 @@ static const double {P}_check_axis[{U}_NJOINT][3] = {{
 /* -- the public functions -- */
 
 void {P}_sense(const {P}_body* b, {P}_real reach, {P}_real input[{U}_NINPUT]) {{
-  double in[7];
+  double in[15];
   int i;
   {P}_sense_inputs(b, {U}_STANDING_COM_HEIGHT, {P}_sense_scale, (double)reach, in);
   for (i = 0; i < {U}_NINPUT; i++) input[i] = ({P}_real)in[i];
@@ -337,6 +351,9 @@ void {P}_body_set_pelvis_quat({P}_body* b, double w, double x, double y, double 
   b->pelvis_x[0] = 1.0 - 2.0 * (y * y + z * z);
   b->pelvis_x[1] = 2.0 * (x * y + w * z);
   b->pelvis_x[2] = 2.0 * (x * z - w * y);
+  b->pelvis_z[0] = 2.0 * (x * z + w * y);
+  b->pelvis_z[1] = 2.0 * (y * z - w * x);
+  b->pelvis_z[2] = 1.0 - 2.0 * (x * x + y * y);
 }}
 
 void {P}_reach_reset({P}_state* s) {{

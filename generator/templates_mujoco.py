@@ -503,6 +503,8 @@ static inline void {P}_mj_sense(const {P}_mj* c, const mjData* d, {P}_body* b) {
     b->sole_r[k] = d->site_xpos[3 * c->sole_site[0] + k];
     b->sole_l[k] = d->site_xpos[3 * c->sole_site[1] + k];
     b->hand_r[k] = d->site_xpos[3 * c->hand_site + k];
+    b->pelvis_z[k] = d->xmat[9 * c->pelvis + 3 * k + 2];
+    b->pelvis_angvel[k] = d->cvel[6 * c->pelvis + k];
   }}
 }}
 

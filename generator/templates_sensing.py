@@ -74,9 +74,11 @@ LINKdouble PFX_sense_feet_apart(const double sole_r[3], const double sole_l[3]) 
 }
 
 /* The network inputs, in the contract's order (com_forward, com_left, vel_forward, vel_left,
- * com_height, reach, bias): offsets divided by scale[0..4] (m, m, m/s, m/s, m per unit). */
-LINKvoid PFX_sense_inputs(const PFX_body* b, double standing_com_height, const double scale[5], double reach,
-                      double in[7]) {
+ * com_height, reach, bias, then the recovery inputs tilt_forward, tilt_left, spin_forward,
+ * spin_left, feet_forward, feet_left, sole_r_height, sole_l_height): each divided by its
+ * scale[i] (scale[5], scale[6] unused). A controller reads the first 7 or all 15. */
+LINKvoid PFX_sense_inputs(const PFX_body* b, double standing_com_height, const double scale[15], double reach,
+                      double in[15]) {
   double fwd[2], left[2], off[2];
   PFX_sense_heading(b->pelvis_x, fwd, left);
   PFX_sense_com_offset(b->com, b->sole_r, b->sole_l, fwd, left, off);
@@ -87,6 +89,14 @@ LINKvoid PFX_sense_inputs(const PFX_body* b, double standing_com_height, const d
   in[4] = (b->com[2] - standing_com_height) / scale[4];
   in[5] = reach;
   in[6] = 1.0;
+  in[7] = (b->pelvis_z[0] * fwd[0] + b->pelvis_z[1] * fwd[1]) / scale[7];
+  in[8] = (b->pelvis_z[0] * left[0] + b->pelvis_z[1] * left[1]) / scale[8];
+  in[9] = (b->pelvis_angvel[0] * fwd[0] + b->pelvis_angvel[1] * fwd[1]) / scale[9];
+  in[10] = (b->pelvis_angvel[0] * left[0] + b->pelvis_angvel[1] * left[1]) / scale[10];
+  in[11] = ((b->sole_r[0] - b->sole_l[0]) * fwd[0] + (b->sole_r[1] - b->sole_l[1]) * fwd[1]) / scale[11];
+  in[12] = ((b->sole_r[0] - b->sole_l[0]) * left[0] + (b->sole_r[1] - b->sole_l[1]) * left[1]) / scale[12];
+  in[13] = b->sole_r[2] / scale[13];
+  in[14] = b->sole_l[2] / scale[14];
 }
 
 /* The reach goal of a state (0 rest, 1 reach): the rest hand position, plus the offset while

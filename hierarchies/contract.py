@@ -8,9 +8,29 @@ from __future__ import annotations
 
 import math
 
-INPUT_NAMES = ("com_forward", "com_left", "vel_forward", "vel_left", "com_height", "reach", "bias")
+# Figure 4.3's seven, then the recovery inputs (issue 15; ont_control.h says what each is). A
+# network reads the first NINPUT_THESIS or all NINPUT: a spec whose modules name none of the
+# recovery inputs trains a network of the seven, as before they existed.
+INPUT_NAMES = ("com_forward", "com_left", "vel_forward", "vel_left", "com_height", "reach", "bias",
+               "tilt_forward", "tilt_left", "spin_forward", "spin_left", "feet_forward", "feet_left",
+               "sole_r_height", "sole_l_height")
 BALANCE_INPUTS = INPUT_NAMES[:5]
+NINPUT_THESIS = 7
+THESIS_INPUTS = INPUT_NAMES[:NINPUT_THESIS]
+RECOVERY_INPUTS = INPUT_NAMES[NINPUT_THESIS:]
 NINPUT = len(INPUT_NAMES)
+INPUT_COUNTS = (NINPUT_THESIS, NINPUT)  # the input counts a network may have
+# (unit, physical units per unit of input) of every input: ont_sense_scale in runtime_c
+INPUT_UNITS = {"com_forward": ("m", 0.1), "com_left": ("m", 0.1), "vel_forward": ("m/s", 0.5),
+               "vel_left": ("m/s", 0.5), "com_height": ("m", 0.1), "reach": ("", 1.0), "bias": ("", 1.0),
+               "tilt_forward": ("", 0.1), "tilt_left": ("", 0.1), "spin_forward": ("rad/s", 1.0),
+               "spin_left": ("rad/s", 1.0), "feet_forward": ("m", 0.1), "feet_left": ("m", 0.1),
+               "sole_r_height": ("m", 0.05), "sole_l_height": ("m", 0.05)}
+
+
+def input_count(names) -> int:
+    """The network's input count for modules that read these inputs: the seven, or all."""
+    return NINPUT if any(n in RECOVERY_INPUTS for n in names) else NINPUT_THESIS
 SIGMOID_SLOPE = 4.924273  # Eq. 2.1
 TAU_MAX = 200.0  # Nm, section 3.3.3
 

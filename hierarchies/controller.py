@@ -140,10 +140,10 @@ class Controller:
         return doc
 
 
-def default_inputs() -> list:
-    units = {"com_forward": ("m", 0.1), "com_left": ("m", 0.1), "vel_forward": ("m/s", 0.5),
-             "vel_left": ("m/s", 0.5), "com_height": ("m", 0.1), "reach": ("", 1.0), "bias": ("", 1.0)}
-    return [{"name": n, "scale": units[n][1], "unit": units[n][0]} for n in contract.INPUT_NAMES]
+def default_inputs(n: int = contract.NINPUT_THESIS) -> list:
+    """The first n inputs of the contract, with their scales and units."""
+    units = contract.INPUT_UNITS
+    return [{"name": name, "scale": units[name][1], "unit": units[name][0]} for name in contract.INPUT_NAMES[:n]]
 
 
 def current_versions() -> dict:
@@ -300,7 +300,10 @@ def from_json(doc, path: Path = Path("<controller>"), *, verify_hash: bool = Tru
         raise E(f"{path}: key 'sigmoid_slope' should be {contract.SIGMOID_SLOPE} (this Ontogeny's), got {slope!r}")
     tau_max = checks.number(need(doc, "tau_max"), E, path, "tau_max", lo=TAU_MIN, hi=TAU_MAX_MAX)
 
-    inputs = checks.array(need(doc, "inputs"), E, path, "inputs", lo=contract.NINPUT, hi=contract.NINPUT)
+    inputs = checks.array(need(doc, "inputs"), E, path, "inputs", lo=contract.NINPUT_THESIS, hi=contract.NINPUT)
+    if len(inputs) not in contract.INPUT_COUNTS:
+        checks.refuse(E, path, "inputs", f"a list of {contract.NINPUT_THESIS} inputs (Figure 4.3's) or "
+                      f"{contract.NINPUT} (with the recovery inputs)", got=f"got {len(inputs)}")
     for k, i in enumerate(inputs):
         where = f"inputs[{k}]"
         checks.mapping(i, E, path, where)
@@ -501,7 +504,7 @@ def build(net: FlatNet, modules: list, dof_names, lo, rest, hi, kp, physics_hz=5
     outputs = [{"name": n, "lo": float(a), "rest": float(r), "hi": float(b), "kp": float(k),
                 "kv": contract.critical_kv(float(k))} for n, a, r, b, k in zip(dof_names, lo, rest, hi, kp)]
     return Controller(
-        net=net, inputs=default_inputs(), outputs=outputs, modules=modules, physics_hz=float(physics_hz),
+        net=net, inputs=default_inputs(net.ninput), outputs=outputs, modules=modules, physics_hz=float(physics_hz),
         control_hz=float(control_hz), versions=current_versions(),
         model={"file": model_file.name, "sha256": hashlib.sha256(model_file.read_bytes()).hexdigest()}, spec=spec,
     )

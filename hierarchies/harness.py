@@ -388,6 +388,7 @@ def cli(run_arg: str, args: list) -> int:
 
 # sim_harness/harness.c's parser, option by option: what takes a value, what is a flag.
 VALUE_OPTIONS = ("--duration", "--physics-hz", "--control-hz", "--modules", "--without", "--push", "--model",
+                 "--mass-scale", "--friction-scale",
                  "--json", "--trajectory", "--fps", "--frames", "--screenshot", "--size", "--engine", "--conventions")
 FLAG_OPTIONS = ("--realtime", "--no-rt", "--stop-on-failure", "--quiet", "--view", "--help")
 DURATION_MAX_S = 86_400.0
@@ -498,6 +499,9 @@ def check_options(args, ctl: ctlmod.Controller, t: Tasks) -> None:
             checks.refuse(HarnessError, None, "--model", f"a model whose actuated joints are the controller's ({len(ctl.output_names)}, "
                           f"in its order)", got=f"{model_path} differs at joint {diff}")
         bodies = [b for b, _ in info.bodies]
+    for name, value in opts:  # training's randomize ranges (ontogeny.perturb.SCALE_RANGE)
+        if name in ("--mass-scale", "--friction-scale"):
+            _option_number(value, name, lo=1e-3, hi=1e3)
     pushes = [v for n, v in opts if n == "--push"]
     if len(pushes) > PUSH_MAX:
         checks.refuse(HarnessError, None, "--push", f"given at most {PUSH_MAX} times", got=f"got {len(pushes)}")

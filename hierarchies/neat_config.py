@@ -60,7 +60,7 @@ DEFAULTS = {
         "node_add_prob": 0.03,
         "node_delete_prob": 0.0,
         "num_hidden": 0,
-        "num_inputs": contract.NINPUT,
+        "num_inputs": contract.NINPUT_THESIS,  # a hierarchy reading the recovery inputs overrides it
         "num_outputs": 27,
         "single_structural_mutation": False,
         "structural_mutation_surer": "default",

@@ -33,7 +33,7 @@ NODE_ID_STRIDE = 100_000  # module k's hidden nodes are numbered from NODE_ID_ST
 def module_config(module, population: int, threshold: float | None = None):
     """neat-python config for one module: the thesis's operators and its initial topology."""
     config = neat_config.make_config(
-        {"NEAT": {"pop_size": population},
+        {"NEAT": {"pop_size": population}, "DefaultGenome": {"num_inputs": module.ninput},
          "DefaultSpeciesSet": {"compatibility_threshold": threshold if threshold is not None else ThesisParams(module.neat).compat_threshold}},
         genome_type=ThesisGenome, reproduction_type=ThesisReproduction, species_set_type=ThesisSpeciesSet,
     )

@@ -137,7 +137,30 @@ class ObjectivesStruct(ct.Structure):
     ]
 
 
-STRUCTS = (NetStruct, TaskStruct, ResultStruct, FrameStruct, CharacterStruct, ObjectivesStruct)
+MAX_PUSH = 8
+
+
+class PushStruct(ct.Structure):
+    _fields_ = [
+        ("body", ct.c_int),
+        ("force", ct.c_double * 3),
+        ("start", ct.c_double),
+        ("end", ct.c_double),
+    ]
+
+
+class PerturbStruct(ct.Structure):
+    """ont_perturb: one episode's pushes and model parameters (see ontogeny.perturb)."""
+
+    _fields_ = [
+        ("npush", ct.c_int),
+        ("push", PushStruct * MAX_PUSH),
+        ("mass_scale", ct.c_double),
+        ("friction_scale", ct.c_double),
+    ]
+
+
+STRUCTS = (NetStruct, TaskStruct, ResultStruct, FrameStruct, CharacterStruct, ObjectivesStruct, PerturbStruct)
 
 _lib = None
 
@@ -167,13 +190,19 @@ def lib() -> ct.CDLL:
         for name in ("ont_sim_nq", "ont_sim_nv"):
             getattr(L, name).restype = ct.c_int
             getattr(L, name).argtypes = [ct.c_void_p]
+        L.ont_sim_body_id.restype = ct.c_int
+        L.ont_sim_body_id.argtypes = [ct.c_void_p, ct.c_char_p]
         L.ont_sim_evaluate.restype = ct.c_int
         L.ont_sim_evaluate.argtypes = [ct.c_void_p, ct.POINTER(TaskStruct), ct.c_int, ct.POINTER(NetStruct),
                                        ct.POINTER(ct.c_uint32), ct.c_int, ct.POINTER(ResultStruct), ct.c_char_p, ct.c_int]
+        L.ont_sim_evaluate_perturbed.restype = ct.c_int
+        L.ont_sim_evaluate_perturbed.argtypes = [ct.c_void_p, ct.POINTER(TaskStruct), ct.c_int, ct.POINTER(NetStruct),
+                                                 ct.POINTER(ct.c_uint32), ct.POINTER(PerturbStruct), ct.c_int,
+                                                 ct.POINTER(ResultStruct), ct.c_char_p, ct.c_int]
         L.ont_sim_episode_state.restype = ct.c_int
         L.ont_sim_episode_state.argtypes = [ct.c_void_p, ct.POINTER(TaskStruct), ct.POINTER(NetStruct), ct.c_uint32,
-                                            ct.POINTER(ResultStruct), ct.POINTER(ct.c_double), ct.POINTER(ct.c_double),
-                                            ct.c_char_p, ct.c_int]
+                                            ct.POINTER(PerturbStruct), ct.POINTER(ResultStruct), ct.POINTER(ct.c_double),
+                                            ct.POINTER(ct.c_double), ct.c_char_p, ct.c_int]
         L.ont_net_check.restype = ct.c_int
         L.ont_net_check.argtypes = [ct.POINTER(NetStruct), ct.POINTER(ct.c_int)]
         L.ont_net_error_str.restype = ct.c_char_p
@@ -311,7 +340,15 @@ class Simulator:
 
     __del__ = close
 
-    def evaluate(self, task: TaskStruct, nets: list[FlatNet], masks=None, threads: int = 0) -> Results:
+    def body_id(self, name: str) -> int:
+        i = lib().ont_sim_body_id(self._ptr, name.encode())
+        if i < 0:
+            raise ValueError(f"{self.model_path}: no body named {name!r}")
+        return i
+
+    def evaluate(self, task: TaskStruct, nets: list[FlatNet], masks=None, threads: int = 0,
+                 perturbs: list | None = None) -> Results:
+        """One episode per network; perturbs[i] (a PerturbStruct, or None for all) perturbs network i's."""
         n = len(nets)
         handles = [NetHandle(net) for net in nets]
         c_nets = (NetStruct * n)(*[h.struct for h in handles])
@@ -321,18 +358,27 @@ class Simulator:
         c_masks = (ct.c_uint32 * n)(*masks)
         out = (ResultStruct * n)()
         err = ct.create_string_buffer(1024)
-        if lib().ont_sim_evaluate(self._ptr, ct.byref(task), n, c_nets, c_masks, threads, out, err, len(err)) != 0:
+        if perturbs is None:
+            rc = lib().ont_sim_evaluate(self._ptr, ct.byref(task), n, c_nets, c_masks, threads, out, err, len(err))
+        else:
+            if len(perturbs) != n:
+                raise ValueError(f"{len(perturbs)} perturbations for {n} networks")
+            c_perturbs = (PerturbStruct * n)(*perturbs)
+            rc = lib().ont_sim_evaluate_perturbed(self._ptr, ct.byref(task), n, c_nets, c_masks, c_perturbs, threads,
+                                                  out, err, len(err))
+        if rc != 0:
             raise RuntimeError_(err.value.decode())
         return Results.from_structs(out)
 
-    def episode_state(self, task: TaskStruct, net: FlatNet, mask: int = 0xFFFFFFFF):
-        """One episode on this thread; (Results, final qpos, final qvel)."""
+    def episode_state(self, task: TaskStruct, net: FlatNet, mask: int = 0xFFFFFFFF, perturb=None):
+        """One episode on this thread (perturb: a PerturbStruct or None); (Results, final qpos, final qvel)."""
         h = NetHandle(net)
         qpos, qvel = np.zeros(lib().ont_sim_nq(self._ptr)), np.zeros(lib().ont_sim_nv(self._ptr))
         out = ResultStruct()
         err = ct.create_string_buffer(1024)
         dp = ct.POINTER(ct.c_double)
-        rc = lib().ont_sim_episode_state(self._ptr, ct.byref(task), ct.byref(h.struct), mask, ct.byref(out),
+        rc = lib().ont_sim_episode_state(self._ptr, ct.byref(task), ct.byref(h.struct), mask,
+                                         ct.byref(perturb) if perturb is not None else None, ct.byref(out),
                                          qpos.ctypes.data_as(dp), qvel.ctypes.data_as(dp), err, len(err))
         if rc != 0:
             raise RuntimeError_(err.value.decode())

@@ -43,7 +43,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import checks, contract, task
+from . import checks, contract, perturb, task
 from .controller import CONTROL_EVERY_MAX
 from .neat_thesis import BASELINE_OVERRIDES, PARAM_RANGES, THESIS_PARAMS
 from .paths import MODELS_DIR, SPECS_DIR
@@ -86,6 +86,9 @@ MODULE_KEYS = {
     "optimizer": (str, "neat", "'neat' (the thesis's) or 'cma' (CMA-ES on the weights of the initial topology)"),
     "cma": (dict, {}, "a table of CMA-ES options: sigma0 (> 0, default 0.05), population (>= 2, default 4 + 3 ln n)"),
     "start": (str, "random", "'random' (NEAT's small random weights) or 'rest_pose' (bias weights that put every target at its rest angle)"),
+    "episodes": (int, 1, "episodes per evaluation, each with its own pushes and model parameters; the fitness is their mean"),
+    "pushes": (dict, {}, "a table of pushes during episodes: force = [lo, hi] N, body, directions (degrees) or direction_range, ramp_generations, duration_s, start_s = [lo, hi], count, interval_s"),
+    "randomize": (dict, {}, "a table of model parameters drawn per episode: mass_scale, friction_scale = [lo, hi]"),
 }
 OPTIMIZERS = ("neat", "cma")
 STARTS = ("random", "rest_pose")
@@ -109,7 +112,7 @@ NUMBERS = {
     "feet_apart": (0.0, 10.0, True),
     "arm_penetration": (0.0, 10.0, True),
 }
-INTEGERS = {"population": (2, 100_000), "max_generations": (1, 1_000_000)}
+INTEGERS = {"population": (2, 100_000), "max_generations": (1, 1_000_000), "episodes": (1, perturb.EPISODES_MAX)}
 WEIGHT_MAX = 1e6  # error weights in [0, WEIGHT_MAX]
 SCALE_RANGE = (1e-6, 1e6)  # error units: squared, still a normal double
 KP_MAX = 1e6  # Nm/rad; torques are clamped to tau_max anyway
@@ -141,6 +144,9 @@ class ModuleSpec:
     optimizer: str = "neat"  # OPTIMIZERS
     cma: dict = field(default_factory=dict)  # sigma0, population (None: CMA-ES's default)
     start: str = "random"  # STARTS: the module's initial genome
+    episodes: int = 1  # episodes per evaluation
+    perturb: perturb.Perturbations = perturb.NONE  # pushes and model parameters per episode
+    ninput: int = contract.NINPUT_THESIS  # the hierarchy's network inputs (set by from_dict)
 
 
 @dataclass
@@ -153,6 +159,11 @@ class HierarchySpec:
     passive_springs: bool
     modules: list  # ModuleSpec, in training (dependency) order
     dof_names: list = field(default_factory=list)  # the model's, in actuator order
+
+    @property
+    def ninput(self) -> int:
+        """The network's inputs: Figure 4.3's seven, or all when a module reads a recovery input."""
+        return contract.input_count([i for m in self.modules for i in m.allowed_inputs + m.initial_inputs])
 
     @property
     def sha256(self) -> str:
@@ -377,8 +388,8 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
     inputs_what = "an input name"
     if connect == "balance":
         inputs = list(contract.BALANCE_INPUTS)
-    elif connect == "all":
-        inputs = list(contract.INPUT_NAMES)
+    elif connect == "all":  # Figure 4.3's seven: a recovery input is read only where it is named
+        inputs = list(contract.THESIS_INPUTS)
     elif connect == "none":
         inputs = []
     elif isinstance(connect, list):
@@ -388,7 +399,7 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
                       f"'balance', 'all', 'none' or a list of {', '.join(contract.INPUT_NAMES)}", connect)
     allowed = topo.get("inputs", "all")
     if allowed == "all":
-        allowed = list(contract.INPUT_NAMES)
+        allowed = list(contract.THESIS_INPUTS)
     elif isinstance(allowed, list):
         allowed = _names(allowed, path, f"{at('topology')}.inputs", contract.INPUT_NAMES, inputs_what)
     else:
@@ -421,11 +432,14 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
         t.to_struct(list(facts.dof_names), list(facts.rest), facts.timestep)
     except ValueError as exc:
         raise SpecError(f"{path}: key '{where}': its episode task is refused: {checks.show(str(exc), 200)}") from None
+    perturbations = perturb.parse(v("pushes"), v("randomize"), SpecError, path, at("pushes"), at("randomize"),
+                                  list(facts.bodies))
     return ModuleSpec(name=name, index=index, builds_on=list(builds_on), threshold=numbers["threshold"],
                       task=t, population=integers["population"], max_generations=integers["max_generations"],
                       initial_inputs=inputs, initial_outputs=[] if outputs == "all" else list(outputs),
                       allowed_inputs=list(allowed), neat=neat_params, raw=raw, where=where,
-                      optimizer=v("optimizer"), cma=cma_opts, start=v("start"))
+                      optimizer=v("optimizer"), cma=cma_opts, start=v("start"), episodes=integers["episodes"],
+                      perturb=perturbations)
 
 
 def find(name_or_path: str | Path) -> Path:
@@ -529,8 +543,10 @@ def from_dict(doc: dict, path: Path, text: str = "") -> HierarchySpec:
         ordered.append(m)
         done.add(m.name)
         pending.remove(m)
+    ninput = contract.input_count([i for m in ordered for i in m.allowed_inputs + m.initial_inputs])
     for index, m in enumerate(ordered):
         m.index = index
+        m.ninput = ninput
     first = ordered[0]
     for m in ordered[1:]:  # one controller, one PD loop: every module shares rates and gains
         for attr in ("physics_hz", "control_hz", "kp"):

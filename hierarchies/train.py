@@ -36,7 +36,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from . import __version__, checks, controller, model, network, neat_config, optimizers, runtime, seeds
+from . import __version__, checks, contract, controller, model, network, neat_config, optimizers, perturb, runtime, seeds
 from . import spec as specmod
 from .neat_thesis import ThesisGenome, ThesisSpeciesSet
 from .optimizers import NODE_ID_STRIDE, genome_size, module_config  # noqa: F401 (the trainer's names)
@@ -125,7 +125,7 @@ def _check_genome(g, ndof: int, path, key: str) -> None:
         checks.refuse(err, path, f"{key}.nodes", f"the {ndof} output nodes 0..{ndof - 1}", got=f"output {missing[0]} is missing")
     for ck, cg in g.connections.items():
         if not (isinstance(ck, tuple) and len(ck) == 2 and all(isinstance(x, int) and not isinstance(x, bool) for x in ck)
-                and (-neat_config.DEFAULTS["DefaultGenome"]["num_inputs"] <= ck[0] < 0 or ck[0] in g.nodes) and ck[1] in g.nodes
+                and (-contract.NINPUT <= ck[0] < 0 or ck[0] in g.nodes) and ck[1] in g.nodes
                 and ck[1] >= 0 and getattr(cg, "key", None) == ck):
             checks.refuse(err, path, f"{key}.connections", "links between the genome's inputs and nodes", ck)
         checks.number(getattr(cg, "weight", None), err, path, f"{key}.connections[{ck}].weight",
@@ -152,7 +152,8 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
         checks.refuse(err, path, "spec_sha256", "a SHA-256 in hex", sha)
     checks.integer(state["seed"], err, path, "seed")
     _check_keys(state["overrides"], {"population", "max_generations"}, path, "overrides")
-    for key, (lo, hi) in specmod.INTEGERS.items():
+    for key in ("population", "max_generations"):
+        lo, hi = specmod.INTEGERS[key]
         if state["overrides"][key] is not None:
             checks.integer(state["overrides"][key], err, path, f"overrides.{key}", lo=lo, hi=hi)
     checks.integer(state["metrics_lines"], err, path, "metrics_lines", lo=0, hi=metrics_lines)
@@ -508,7 +509,7 @@ class Trainer:
             pop_size = self.overrides["population"] or module.cma["population"]
         st = self.state
         cur = st["current"]
-        gc = neat_config.make_config().genome_config
+        gc = neat_config.make_config({"DefaultGenome": {"num_inputs": self.spec.ninput}}).genome_config
         links, allowed = self.links[module.name]
         start = None  # the module's analytic start genome (spec key start), if any
         if module.start != "random":
@@ -542,8 +543,9 @@ class Trainer:
             members = search.genomes()
             ids = [g for g, _ in members]
             nets = [network.merge(frozen + [(module.index, genome)], gc.input_keys, gc.output_keys) for _, genome in members]
-            res = self.sim.evaluate(task_struct, nets, threads=self.threads)
-            cur["evaluations"] += len(ids)
+            res = perturb.evaluate(self.sim, task_struct, nets, None, module.perturb, module.episodes, self.seed,
+                                   module.index, gen, threads=self.threads)
+            cur["evaluations"] += len(ids) * module.episodes
             eval_s = time.perf_counter() - t0
             k = max(range(len(ids)), key=lambda i: (res.fitness[i], -ids[i]))
             best_now = members[k][1]
@@ -596,7 +598,7 @@ class Trainer:
 
     def _finish(self, trained) -> controller.Controller:
         st = self.state
-        gc = neat_config.make_config().genome_config
+        gc = neat_config.make_config({"DefaultGenome": {"num_inputs": self.spec.ninput}}).genome_config
         modules = [(m.index, st["completed"][m.name]["genome"]) for m in trained]
         net = network.merge(modules, gc.input_keys, gc.output_keys)
         dofs = model.describe(model.load(self.spec.model, passive_springs=self.spec.passive_springs)).dofs

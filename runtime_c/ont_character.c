@@ -22,6 +22,8 @@ void ont_character_body(const ont_character* c, const mjData* d, ont_body* b) {
     b->sole_r[k] = d->site_xpos[3 * c->foot_site[0] + k];
     b->sole_l[k] = d->site_xpos[3 * c->foot_site[1] + k];
     b->hand_r[k] = d->site_xpos[3 * c->hand_site + k];
+    b->pelvis_z[k] = d->xmat[9 * c->root_body + 3 * k + 2];
+    b->pelvis_angvel[k] = d->cvel[6 * c->root_body + k];
   }
 }
 
@@ -96,7 +98,10 @@ void ont_character_measure(const ont_character* c, const mjModel* m, mjData* d, 
   f->arm_penetration = dist < 0 ? -dist : 0.0;
 }
 
-const double ont_sense_scale[5] = {ONT_SCALE_COM, ONT_SCALE_COM, ONT_SCALE_VEL, ONT_SCALE_VEL, ONT_SCALE_COM};
+const double ont_sense_scale[ONT_NINPUT] = {ONT_SCALE_COM,  ONT_SCALE_COM,  ONT_SCALE_VEL,  ONT_SCALE_VEL,
+                                           ONT_SCALE_COM,  1.0,            1.0,            ONT_SCALE_TILT,
+                                           ONT_SCALE_TILT, ONT_SCALE_SPIN, ONT_SCALE_SPIN, ONT_SCALE_FEET,
+                                           ONT_SCALE_FEET, ONT_SCALE_SOLE, ONT_SCALE_SOLE};
 
 void ont_character_inputs(const ont_character* c, const mjModel* m, mjData* d, double reach,
                           double in[ONT_NINPUT]) {

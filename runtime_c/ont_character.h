@@ -54,11 +54,12 @@ int ont_character_init(ont_character* c, const mjModel* m, char* error, int erro
 void ont_character_measure(const ont_character* c, const mjModel* m, mjData* d, ont_frame* f);
 
 /* The world-frame points ont_sense works on (subtree_com and subtree_linvel of the pelvis, its
- * xpos and x axis, sites foot_r, foot_l, hand_r), copied from d as they are. */
+ * xpos and x axis, sites foot_r, foot_l, hand_r, the pelvis's z axis and its angular velocity cvel), copied from d as
+ * they are. */
 void ont_character_body(const ont_character* c, const mjData* d, ont_body* b);
 
-/* Scales of the five balance inputs, in input order (ONT_SCALE_COM, ONT_SCALE_VEL). */
-extern const double ont_sense_scale[5];
+/* Scale of every input, in input order (ONT_SCALE_*; 1 for reach and bias, which are not divided). */
+extern const double ont_sense_scale[ONT_NINPUT];
 
 /* Fill the input vector (ont_sense_inputs). d must have positions and velocities computed; calls mj_subtreeVel. */
 void ont_character_inputs(const ont_character* c, const mjModel* m, mjData* d, double reach,

@@ -150,11 +150,55 @@ int ont_diverged(const mjModel* m, const mjData* d) {
   return 0;
 }
 
+void ont_perturb_none(ont_perturb* p) {
+  memset(p, 0, sizeof(*p));
+  p->mass_scale = p->friction_scale = 1.0;
+}
+
+int ont_perturb_changes_model(const ont_perturb* p) { return p->mass_scale != 1.0 || p->friction_scale != 1.0; }
+
+int ont_perturb_check(const ont_perturb* p, const mjModel* m, char* error, int error_sz) {
+  if (p->npush < 0 || p->npush > ONT_MAX_PUSH) return fail_msg(error, error_sz, "npush must be in 0..ONT_MAX_PUSH");
+  for (int k = 0; k < p->npush; k++) {
+    const ont_push* q = &p->push[k];
+    if (q->body < 0 || q->body >= m->nbody) return fail_msg(error, error_sz, "a push names no body of the model");
+    if (!isfinite(q->force[0]) || !isfinite(q->force[1]) || !isfinite(q->force[2]) || !isfinite(q->start) ||
+        !isfinite(q->end))
+      return fail_msg(error, error_sz, "push forces and times must be finite");
+  }
+  if (!(p->mass_scale > 0.0) || !isfinite(p->mass_scale) || !(p->friction_scale > 0.0) || !isfinite(p->friction_scale))
+    return fail_msg(error, error_sz, "mass_scale and friction_scale must be finite and > 0");
+  return 0;
+}
+
+void ont_perturb_model(const ont_perturb* p, const mjModel* base, mjModel* m, mjData* d) {
+  for (mjtSize b = 0; b < m->nbody; b++) {
+    m->body_mass[b] = base->body_mass[b] * p->mass_scale;
+    for (int k = 0; k < 3; k++) m->body_inertia[3 * b + k] = base->body_inertia[3 * b + k] * p->mass_scale;
+  }
+  for (mjtSize g = 0; g < m->ngeom; g++) m->geom_friction[3 * g] = base->geom_friction[3 * g] * p->friction_scale;
+  mj_setConst(m, d);
+}
+
+int ont_push_apply(const ont_push* push, int npush, double t, mjData* d) {
+  int any = 0;
+  for (int k = 0; k < npush; k++) /* clear, then add every active push */
+    for (int i = 0; i < 6; i++) d->xfrc_applied[6 * push[k].body + i] = 0.0;
+  for (int k = 0; k < npush; k++) {
+    if (t < push[k].start || t >= push[k].end) continue;
+    for (int i = 0; i < 3; i++) d->xfrc_applied[6 * push[k].body + i] += push[k].force[i];
+    any = 1;
+  }
+  return any;
+}
+
 void ont_episode_run(const ont_character* c, const mjModel* m, mjData* d, const ont_net* net,
-                     uint32_t mask, const ont_task* task, ont_result* out, double* ctrl_log) {
+                     uint32_t mask, const ont_task* task, const ont_perturb* perturb, ont_result* out,
+                     double* ctrl_log) {
   ont_objectives o;
   ont_objectives_reset(&o, task, c->rest_hand);
-  if (ont_net_check(net, NULL) != ONT_NET_OK || net->ninput != ONT_NINPUT || net->noutput != c->ndof) {
+  if (ont_net_check(net, NULL) != ONT_NET_OK || net->ninput < ONT_NINPUT_THESIS || net->ninput > ONT_NINPUT ||
+      net->noutput != c->ndof) {
     *out = *ont_objectives_finish(&o, ONT_END_BAD_NETWORK);
     return;
   }
@@ -164,7 +208,9 @@ void ont_episode_run(const ont_character* c, const mjModel* m, mjData* d, const 
   double in[ONT_NINPUT], s[ONT_MAX_DOF], target[ONT_MAX_DOF], tau[ONT_MAX_DOF];
   ont_frame f;
   int reason = ONT_DONE;
+  const int npush = perturb ? perturb->npush : 0;
   for (int step = 0; step < task->nstep; step++) {
+    if (npush) ont_push_apply(perturb->push, npush, (double)step * m->opt.timestep, d);
     mj_step1(m, d);
     if (step % task->control_every == 0) {
       ont_character_measure(c, m, d, &f);

@@ -86,6 +86,38 @@ typedef struct ont_result_ {
   double hand_error;       /* m: hand to its current goal on the last frame */
 } ont_result;
 
+/* Perturbations of one episode (issue 15): pushes during it and model parameters for it. The
+ * same draws reach training (ont_sim_evaluate_perturbed, one per episode), the harness (--push,
+ * --mass-scale, --friction-scale) and the generated controller's examples through these calls. */
+#define ONT_MAX_PUSH 8
+
+typedef struct ont_push_ {
+  int body;          /* body id */
+  double force[3];   /* N, world frame, at the body's centre of mass (xfrc_applied) */
+  double start, end; /* s: acts in the physics steps whose time step * timestep is in [start, end) */
+} ont_push;
+
+typedef struct ont_perturb_ {
+  int npush;
+  ont_push push[ONT_MAX_PUSH];
+  double mass_scale;     /* every body's mass and inertia times this; 1: the model's */
+  double friction_scale; /* every geom's sliding friction times this; 1: the model's */
+} ont_perturb;
+
+/* No pushes, the model as it is. */
+void ont_perturb_none(ont_perturb* p);
+/* 1 if p changes model parameters (a scale other than 1). */
+int ont_perturb_changes_model(const ont_perturb* p);
+/* 0, or -1 with a message: npush in 0..ONT_MAX_PUSH, bodies of m, finite forces and times,
+ * scales finite and > 0. */
+int ont_perturb_check(const ont_perturb* p, const mjModel* m, char* error, int error_sz);
+/* Write p's model parameters into m, a copy of base (mj_copyModel: the same sizes): the scaled
+ * arrays from base's, then mj_setConst (d any mjData of m; it is left reset) for what the
+ * compiler derives from masses (subtree masses, inverse weights). */
+void ont_perturb_model(const ont_perturb* p, const mjModel* base, mjModel* m, mjData* d);
+/* Zero xfrc_applied of every push's body, then add each push active at time t (s); 1 if one is. */
+int ont_push_apply(const ont_push* push, int npush, double t, mjData* d);
+
 /* Objective accumulator and reaching state machine (ont_sense.h: ont_reach_frame, the same text
  * the generated controllers carry), usable on hand-made frames (tests). */
 typedef struct ont_objectives_ {
@@ -121,10 +153,12 @@ int ont_task_check(const ont_task* t, const ont_character* c, char* error, int e
 /* 1 if MuJoCo warned of a bad qpos/qvel/qacc or the state is not finite: the run diverged. */
 int ont_diverged(const mjModel* m, const mjData* d);
 
-/* Run one episode. d is any mjData of m (it is reset). ctrl_log, if not NULL, receives the
- * torques of every physics step (nstep x ndof; rows past an early end are left alone). */
+/* Run one episode. d is any mjData of m (it is reset). perturb, if not NULL, pushes during it
+ * (m already carries its model parameters: ont_perturb_model). ctrl_log, if not NULL, receives
+ * the torques of every physics step (nstep x ndof; rows past an early end are left alone). */
 void ont_episode_run(const ont_character* c, const mjModel* m, mjData* d, const ont_net* net,
-                     uint32_t mask, const ont_task* task, ont_result* out, double* ctrl_log);
+                     uint32_t mask, const ont_task* task, const ont_perturb* perturb, ont_result* out,
+                     double* ctrl_log);
 
 #ifdef __cplusplus
 }

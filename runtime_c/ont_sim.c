@@ -41,6 +41,7 @@ const ont_character* ont_sim_character(const ont_sim* sim) { return &sim->charac
 double ont_sim_timestep(const ont_sim* sim) { return sim->model->opt.timestep; }
 int ont_sim_nq(const ont_sim* sim) { return (int)sim->model->nq; }
 int ont_sim_nv(const ont_sim* sim) { return (int)sim->model->nv; }
+int ont_sim_body_id(const ont_sim* sim, const char* name) { return mj_name2id(sim->model, mjOBJ_BODY, name); }
 
 /* Run func once per simulation (0..nsim-1) on a fresh batch of nthread threads. */
 static int apply_batch(const ont_sim* sim, int nsim, int nthread, mjfBatchFunc func, void* arg,
@@ -61,32 +62,66 @@ typedef struct job_ {
   const ont_task* task;
   const ont_net* nets;
   const uint32_t* masks;
+  const ont_perturb* perturbs;
   ont_result* out;
 } job;
 
+/* One episode; with model parameters of its own on a private copy of the model (the batch's
+ * model is shared by every thread): a copy per episode costs one mj_copyModel and mj_setConst,
+ * measured at well under 1 % of a 1 s episode (README), and needs no per-thread bookkeeping. */
 static void run_one(const mjModel* m, mjData* d, int i, void* arg) {
   const job* j = (const job*)arg;
-  ont_episode_run(&j->sim->character, m, d, &j->nets[i], j->masks[i], j->task, &j->out[i], NULL);
+  const ont_perturb* p = j->perturbs ? &j->perturbs[i] : NULL;
+  if (p && ont_perturb_changes_model(p)) {
+    mjModel* own = mj_copyModel(NULL, m);
+    if (!own) { /* no memory: the episode cannot run as asked; it counts as diverged */
+      ont_objectives o;
+      ont_objectives_reset(&o, j->task, j->sim->character.rest_hand);
+      j->out[i] = *ont_objectives_finish(&o, ONT_END_DIVERGED);
+      return;
+    }
+    ont_perturb_model(p, m, own, d);
+    ont_episode_run(&j->sim->character, own, d, &j->nets[i], j->masks[i], j->task, p, &j->out[i], NULL);
+    mj_deleteModel(own);
+    return;
+  }
+  ont_episode_run(&j->sim->character, m, d, &j->nets[i], j->masks[i], j->task, p, &j->out[i], NULL);
+}
+
+int ont_sim_evaluate_perturbed(ont_sim* sim, const ont_task* task, int nnet, const ont_net* nets,
+                               const uint32_t* masks, const ont_perturb* perturbs, int nthread,
+                               ont_result* out, char* error, int error_sz) {
+  if (ont_task_check(task, &sim->character, error, error_sz) != 0) return -1;
+  if (perturbs)
+    for (int i = 0; i < nnet; i++)
+      if (ont_perturb_check(&perturbs[i], sim->model, error, error_sz) != 0) return -1;
+  if (nnet <= 0) return 0;
+  job j = {sim, task, nets, masks, perturbs, out};
+  return apply_batch(sim, nnet, nthread, run_one, &j, error, error_sz);
 }
 
 int ont_sim_evaluate(ont_sim* sim, const ont_task* task, int nnet, const ont_net* nets,
                      const uint32_t* masks, int nthread, ont_result* out, char* error,
                      int error_sz) {
-  if (ont_task_check(task, &sim->character, error, error_sz) != 0) return -1;
-  if (nnet <= 0) return 0;
-  job j = {sim, task, nets, masks, out};
-  return apply_batch(sim, nnet, nthread, run_one, &j, error, error_sz);
+  return ont_sim_evaluate_perturbed(sim, task, nnet, nets, masks, NULL, nthread, out, error, error_sz);
 }
 
 int ont_sim_episode_state(ont_sim* sim, const ont_task* task, const ont_net* net, uint32_t mask,
-                          ont_result* out, double* qpos, double* qvel, char* error, int error_sz) {
+                          const ont_perturb* perturb, ont_result* out, double* qpos, double* qvel,
+                          char* error, int error_sz) {
   if (ont_task_check(task, &sim->character, error, error_sz) != 0) return -1;
+  if (perturb && ont_perturb_check(perturb, sim->model, error, error_sz) != 0) return -1;
   mjData* d = mj_makeData(sim->model);
-  if (!d) {
-    if (error) snprintf(error, (size_t)error_sz, "could not allocate mjData");
+  mjModel* own = perturb && ont_perturb_changes_model(perturb) ? mj_copyModel(NULL, sim->model) : NULL;
+  if (!d || (perturb && ont_perturb_changes_model(perturb) && !own)) {
+    if (error) snprintf(error, (size_t)error_sz, "could not allocate mjData or the model's copy");
+    mj_deleteData(d);
+    mj_deleteModel(own);
     return -1;
   }
-  ont_episode_run(&sim->character, sim->model, d, net, mask, task, out, NULL);
+  if (own) ont_perturb_model(perturb, sim->model, own, d);
+  ont_episode_run(&sim->character, own ? own : sim->model, d, net, mask, task, perturb, out, NULL);
+  mj_deleteModel(own);
   for (mjtSize i = 0; i < sim->model->nq; i++) qpos[i] = d->qpos[i];
   for (mjtSize i = 0; i < sim->model->nv; i++) qvel[i] = d->qvel[i];
   mj_deleteData(d);
@@ -110,6 +145,7 @@ int ont_api_sizeof(int which) {
     case 3: return (int)sizeof(ont_frame);
     case 4: return (int)sizeof(ont_character);
     case 5: return (int)sizeof(ont_objectives);
+    case 6: return (int)sizeof(ont_perturb);
   }
   return -1;
 }
@@ -138,7 +174,7 @@ int ont_bench_record(ont_sim* sim, const ont_task* task, const ont_net* net, dou
   if (ont_task_check(task, &sim->character, error, error_sz) != 0) return -1;
   mjData* d = mj_makeData(sim->model);
   if (!d) return -1;
-  ont_episode_run(&sim->character, sim->model, d, net, 0xFFFFFFFFu, task, out, ctrl_log);
+  ont_episode_run(&sim->character, sim->model, d, net, 0xFFFFFFFFu, task, NULL, out, ctrl_log);
   mj_deleteData(d);
   return 0;
 }

@@ -30,6 +30,7 @@ const ont_character* ont_sim_character(const ont_sim* sim);
 double ont_sim_timestep(const ont_sim* sim);
 int ont_sim_nq(const ont_sim* sim); /* sizes of qpos and qvel, for ont_sim_episode_state */
 int ont_sim_nv(const ont_sim* sim);
+int ont_sim_body_id(const ont_sim* sim, const char* name); /* -1: no such body */
 
 /* Evaluate nnet networks (masks[i] for network i) on nthread threads (<= 0: one per CPU).
  * Returns 0, or -1 with a message when the task or the batch is unusable. A malformed
@@ -38,9 +39,17 @@ int ont_sim_evaluate(ont_sim* sim, const ont_task* task, int nnet, const ont_net
                      const uint32_t* masks, int nthread, ont_result* out, char* error,
                      int error_sz);
 
-/* Run one episode on the calling thread and copy the final qpos (nq) and qvel (nv) out. */
+/* The same with perturbations[i] for network i (NULL: none): pushes and model parameters per
+ * episode (ont_perturb). Refuses a perturbation that ont_perturb_check refuses. */
+int ont_sim_evaluate_perturbed(ont_sim* sim, const ont_task* task, int nnet, const ont_net* nets,
+                               const uint32_t* masks, const ont_perturb* perturbs, int nthread,
+                               ont_result* out, char* error, int error_sz);
+
+/* Run one episode on the calling thread (perturb may be NULL) and copy the final qpos (nq) and
+ * qvel (nv) out. */
 int ont_sim_episode_state(ont_sim* sim, const ont_task* task, const ont_net* net, uint32_t mask,
-                          ont_result* out, double* qpos, double* qvel, char* error, int error_sz);
+                          const ont_perturb* perturb, ont_result* out, double* qpos, double* qvel,
+                          char* error, int error_sz);
 
 /* Benchmark helpers: record one episode's torques (task->nstep x ndof), then replay them
  * open loop with plain mj_step on nsim simulations: the same physics, no controller. */
@@ -55,7 +64,7 @@ double ont_api_output_to_angle(double s, double lo, double hi);
 const char* ont_api_input_name(int i);
 int ont_api_ninput(void);
 /* sizeof of the structs a binding mirrors: 0 ont_net, 1 ont_task, 2 ont_result, 3 ont_frame,
- * 4 ont_character, 5 ont_objectives; -1 for another index. */
+ * 4 ont_character, 5 ont_objectives, 6 ont_perturb; -1 for another index. */
 int ont_api_sizeof(int which);
 
 #ifdef __cplusplus

@@ -54,6 +54,8 @@ static const char usage[] =
     "  --engine NAME         mujoco (default) or bullet (Bullet's btMultiBody; the harness-bullet build)\n"
     "  --conventions FILE    check the engine's conventions against MuJoCo's (JSON into FILE), then exit\n"
     "  --model FILE          MJCF file (default: the model the controller was trained on)\n"
+    "  --mass-scale K        every body's mass and inertia times K (training's randomize.mass_scale)\n"
+    "  --friction-scale K    every geom's sliding friction times K (training's randomize.friction_scale)\n"
     "  --json PATH           write the report as JSON (keys: README \"Harness\")\n"
     "  --stop-on-failure     end at the first failure rule of the training task, as training does\n"
     "  --no-rt               --realtime without SCHED_FIFO, mlockall and timer slack\n"
@@ -130,20 +132,7 @@ void hs_reset(hs_sim* s) {
 }
 
 static void apply_pushes(hs_sim* s) {
-  double t = (double)s->step * s->dt;
-  int any = 0;
-  for (int k = 0; k < s->npush; k++) { /* clear, then add every active push */
-    double* f = s->d->xfrc_applied + 6 * s->push[k].body;
-    for (int i = 0; i < 6; i++) f[i] = 0.0;
-  }
-  for (int k = 0; k < s->npush; k++) {
-    const hs_push* p = &s->push[k];
-    if (t < p->start || t >= p->end) continue;
-    double* f = s->d->xfrc_applied + 6 * p->body;
-    for (int i = 0; i < 3; i++) f[i] += p->force[i];
-    any = 1;
-  }
-  s->pushing = any;
+  s->pushing = ont_push_apply(s->push, s->npush, (double)s->step * s->dt, s->d);
 }
 
 int hs_step(hs_sim* s, int stop_on_failure) {
@@ -228,7 +217,7 @@ typedef struct push_text_ {
 } push_text;
 
 typedef struct opts_ {
-  double duration, physics_hz, control_hz;
+  double duration, physics_hz, control_hz, mass_scale, friction_scale;
   int duration_set;
   int realtime, no_rt, stop_on_failure, quiet, view, bench;
   long frames, fps;
@@ -280,6 +269,7 @@ static int parse_args(int argc, char** argv, opts* o) {
   o->width = 1280, o->height = 800;
   o->model = harness_model_path;
   o->engine = "mujoco";
+  o->mass_scale = o->friction_scale = 1.0;
   for (int i = 1; i < argc; i++) {
     char name[64];
     const char* arg = argv[i];
@@ -314,6 +304,12 @@ static int parse_args(int argc, char** argv, opts* o) {
       NEED();
       if (parse_double(value, &o->physics_hz) || !(o->physics_hz > 0))
         return fail("--physics-hz %s: expected a rate in Hz > 0%s", value, "");
+    } else if (FLAG("--mass-scale") || FLAG("--friction-scale")) {
+      int mass = FLAG("--mass-scale");
+      NEED();
+      double* v = mass ? &o->mass_scale : &o->friction_scale;
+      if (parse_double(value, v) || !(*v > 0))
+        return fail("%s %s: expected a scale > 0", mass ? "--mass-scale" : "--friction-scale", value);
     } else if (FLAG("--control-hz")) {
       NEED();
       if (parse_double(value, &o->control_hz) || !(o->control_hz > 0))
@@ -476,6 +472,13 @@ static int setup(hs_sim* s, const opts* o, char* notes[], int* nnotes) {
   if (!s->d) {
     fprintf(stderr, "harness: could not allocate mjData\n");
     return 1;
+  }
+  if (o->mass_scale != 1.0 || o->friction_scale != 1.0) { /* as training randomises (ont_perturb) */
+    ont_perturb p;
+    ont_perturb_none(&p);
+    p.mass_scale = o->mass_scale;
+    p.friction_scale = o->friction_scale;
+    ont_perturb_model(&p, m, m, s->d); /* the character (standing height, rest) stays the model's, as in training */
   }
   s->engine = &hs_engine_mujoco;
   if (strcmp(o->engine, "bullet") == 0) {

@@ -36,11 +36,7 @@ extern const char harness_model_path[];      /* the MJCF it was trained on */
 extern const int harness_passive_springs;    /* the spec's passive_springs */
 
 /* --- a scheduled push: a force on a body's centre of mass over [start, end) ------------- */
-typedef struct hs_push {
-  int body;
-  double force[3]; /* N, world frame */
-  double start, end;
-} hs_push;
+typedef ont_push hs_push; /* runtime_c's, applied by ont_push_apply as training applies it */
 
 /* --- the simulation: one character, its controller and its objectives ------------------ */
 typedef struct hs_sim {

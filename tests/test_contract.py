@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ontogeny import controller, harness, mujoco_build, runtime
+from ontogeny import contract, controller, harness, mujoco_build, runtime
 from ontogeny.generator import codegen, model_contract, templates_sensing
 from ontogeny.paths import DEFAULT_MODEL
 
@@ -73,7 +73,7 @@ def test_model_constants_equal_the_runtime_to_the_bit(name):
     assert k.reach == (name == "reaching")
     import ctypes
 
-    scale = (ctypes.c_double * 5).in_dll(runtime.lib(), "ont_sense_scale")  # what training divided by
+    scale = (ctypes.c_double * contract.NINPUT).in_dll(runtime.lib(), "ont_sense_scale")  # what training divided by
     assert k.scales == tuple(scale)
 
 

@@ -1,6 +1,7 @@
 """Property-based fuzzing of hierarchy specs (Hypothesis, pinned in the dev extra).
 
-Each example takes a shipped spec (standing.toml or reaching.toml) as parsed by tomllib, applies
+Each example takes a shipped spec (standing.toml, reaching.toml or recovery.toml, whose pushes,
+randomize and episodes keys and recovery inputs get mutated too) as parsed by tomllib, applies
 one to three mutations (a value replaced by a hostile one, a key added or removed, a number
 nudged, a module copied), writes it back as TOML (tests/toml_writer.py) and loads it. Exactly
 one of two things must happen:
@@ -33,25 +34,27 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from toml_writer import dumps
-from ontogeny import controller, harness, network, spec, train
+from ontogeny import controller, harness, network, perturb, spec, train
 from ontogeny.generator import codegen
 from ontogeny.neat_thesis import PARAM_RANGES, THESIS_PARAMS
 from ontogeny.paths import SPECS_DIR
 from ontogeny.runtime import FAIL_BITS, OBJECTIVES
 
 EXAMPLES = 500
-SHIPPED = {n: tomllib.loads((SPECS_DIR / f"{n}.toml").read_text()) for n in ("standing", "reaching")}
+SHIPPED = {n: tomllib.loads((SPECS_DIR / f"{n}.toml").read_text()) for n in ("standing", "reaching", "recovery")}
 DOFS = ["hip_r_flexion", "elbow_r_flexion", "lumbar_rotation", "mtp_l_flexion"]
 JOINTS = ["hip_r", "elbow_r", "lumbar", "wrist_l", "shoulder_r"]
 NAMES = ["posing", "standing", "reaching", "tail", "all", "POSING", "tail_wag", "bias", "reach", "com_height",
-         "pose", "com_low", "arm", "hip", *DOFS, *JOINTS]
+         "pose", "com_low", "arm", "hip", "thorax", "tilt_forward", "sole_l_height", *DOFS, *JOINTS]
 KEYS = [*spec.MODULE_KEYS, *OBJECTIVES, *THESIS_PARAMS, *FAIL_BITS, "connect", "inputs", "outputs", "hip", "knee",
-        *JOINTS, *DOFS, "tail", "model", "description", "passive_springs", "colour", "a b", "x\ny"]
+        *JOINTS, *DOFS, *perturb.PUSH_KEYS, *perturb.RANDOMIZE_KEYS, "tail", "model", "description", "passive_springs",
+        "colour", "a b", "x\ny"]
 
 HOSTILE = st.one_of(
     st.sampled_from([math.nan, math.inf, -math.inf, 0, -1, 1, 2, 0.5, 1.5, 2**31, 2**31 - 1, -2**31 - 1, 2**63,
                      1e-300, 1e300, -0.0, True, False, "", "tail", "all", "balance", "none", "p" * 300, [], {},
-                     [math.nan, 0, 0], [0.3, 0.0, 0.2], ["tail"], {"tail": 1}, {"hip": math.nan}, {"rest": 1.0}]),
+                     [math.nan, 0, 0], [0.3, 0.0, 0.2], ["tail"], {"tail": 1}, {"hip": math.nan}, {"rest": 1.0},
+                     [0.5, 2.0], [2.0, 0.5], [0, 1e6], {"force": [10.0, 20.0]}, {"mass_scale": [0.9, 1.1]}]),
     st.floats(allow_nan=True, allow_infinity=True),
     st.floats(min_value=-10, max_value=1000),
     st.integers(min_value=-2**64, max_value=2**64),
@@ -166,7 +169,7 @@ def usable(hier: spec.HierarchySpec, path: Path, full_run: bool, tmp: Path) -> s
         ts = t.task_structs[m.name]
         short = type(ts).from_buffer_copy(ts)
         short.nstep = min(ts.nstep, 100)
-        res = t.sim.evaluate(short, nets, threads=1)
+        res = perturb.evaluate(t.sim, short, nets, None, m.perturb, m.episodes, 7, m.index, 0, threads=1)
         assert np.isfinite(res.fitness).all() and (res.fitness >= 0).all(), res.fitness
         assert (res.fraction <= 1 + 1e-12).all(), res.fraction
         frozen.append((m.index, genomes[0]))

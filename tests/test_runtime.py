@@ -34,7 +34,7 @@ def test_interpreter_equals_neat_python(growth_config, seed):
     assert net.nhidden > 0 or seed % 3  # most of these grow hidden nodes
     rng = np.random.default_rng(seed)
     for _ in range(20):
-        x = rng.normal(0, 2, contract.NINPUT)
+        x = rng.normal(0, 2, contract.NINPUT_THESIS)
         want = np.array(ref.activate(list(x)))
         got_c = runtime.net_eval(net, x)
         got_py = np.array(network.evaluate(net, x))
@@ -57,7 +57,7 @@ def test_sigmoid_is_eq_2_1():
 def test_module_mask_equals_removing_links(growth_config):
     a, b, c = (random_genome(growth_config, s) for s in (101, 102, 103))
     full = merged(growth_config, [a, b, c])
-    x = np.linspace(-1, 1, contract.NINPUT)
+    x = np.linspace(-1, 1, contract.NINPUT_THESIS)
     for mask in range(8):
         kept = [(i, g) for i, g in enumerate((a, b, c)) if mask >> i & 1]
         gc = growth_config.genome_config
@@ -76,7 +76,7 @@ def test_outputs_sum_contributions_of_modules(growth_config):
         g.configure_new(cfg.genome_config)  # partial_direct: input->output links only
         gs.append(g)
     net = merged(cfg, gs)
-    x = np.linspace(-0.5, 0.5, contract.NINPUT)
+    x = np.linspace(-0.5, 0.5, contract.NINPUT_THESIS)
     logit = lambda p: np.log(p / (1 - p)) / contract.SIGMOID_SLOPE  # noqa: E731
     both = logit(runtime.net_eval(net, x, 0b11))
     parts = logit(runtime.net_eval(net, x, 0b01)) + logit(runtime.net_eval(net, x, 0b10))
@@ -357,7 +357,7 @@ def test_new_networks_start_mid_sigmoid(sim, dof_names):
     module = specmod.load("standing").module("standing")
     config, _ = train.module_config(module, 32)
     rng = np.random.default_rng(0)
-    standing_inputs = rng.normal(0, 1, (50, contract.NINPUT))  # what a wobbling character feeds in
+    standing_inputs = rng.normal(0, 1, (50, contract.NINPUT_THESIS))  # what a wobbling character feeds in
     standing_inputs[:, 5], standing_inputs[:, 6] = 0.0, 1.0
 
     def spread(sigma):

@@ -44,21 +44,21 @@ static void random_body(g_body* b, long k) {
 int main(int argc, char** argv) {
   long cases = argc > 1 ? atol(argv[1]) : 10000, k;
   double standing = argc > 2 ? atof(argv[2]) : G_STANDING_COM_HEIGHT;
-  const double scale[5] = {0.1, 0.1, 0.5, 0.5, 0.1};
+  const double scale[15] = {0.1, 0.1, 0.5, 0.5, 0.1, 1.0, 1.0, 0.1, 0.1, 1.0, 1.0, 0.1, 0.1, 0.05, 0.05};
   const double rest_hand[3] = {G_REST_HAND_FORWARD, G_REST_HAND_LEFT, G_REST_HAND_UP};
   const double offset[3] = {G_REACH_OFFSET_FORWARD, G_REACH_OFFSET_LEFT, G_REACH_OFFSET_UP};
   check(standing == G_STANDING_COM_HEIGHT, "standing COM height constant", -1);
   for (k = 0; k < cases; k++) {
     g_body b;
     ont_body o;
-    double want[7], reach = (double)(k % 2);
+    double want[15], reach = (double)(k % 2);
     g_real got[G_NINPUT];
     double gw[3], ow[3], fwd[2], left[2];
     random_body(&b, k);
     memcpy(&o, &b, sizeof(o));
     ont_sense_inputs(&o, standing, scale, reach, want);
     g_sense(&b, reach, got);
-    check(same(want, got, 7), "g_sense == ont_sense_inputs", k);
+    check(same(want, got, G_NINPUT), "g_sense == ont_sense_inputs", k);
     {
       g_state s;
       g_init(&s);

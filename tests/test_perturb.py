@@ -1,0 +1,142 @@
+"""Perturbations in training (hierarchies/perturb.py, runtime_c's ont_perturb): spec keys, draws,
+determinism across threads, and the same episode in training and in the harness, to the bit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ontogeny import controller, harness, perturb, runtime, spec as specmod
+from ontogeny.paths import TRAINED_DIR
+
+STANDING = TRAINED_DIR / "standing" / "controller.json"
+
+SPEC = """
+name = "pushed"
+[defaults]
+population = 4
+[[module]]
+name = "standing"
+weights = { com = 1.0 }
+threshold = 0.9
+fail = ["com_low"]
+duration_s = 1.0
+episodes = 4
+pushes = { force = [100.0, 300.0], ramp_generations = 4, start_s = [0.2, 0.4], duration_s = 0.1, count = 2, interval_s = 0.3 }
+randomize = { mass_scale = [0.9, 1.1], friction_scale = [0.5, 1.5] }
+"""
+
+
+def load(tmp_path, text=SPEC):
+    p = tmp_path / "s.toml"
+    p.write_text(text)
+    return specmod.load(p)
+
+
+def test_spec_keys_parse(tmp_path):
+    m = load(tmp_path).modules[0]
+    assert m.episodes == 4 and m.perturb.pushes.body == "thorax"
+    assert m.perturb.pushes.directions == perturb.DEFAULT_DIRECTIONS
+    assert m.perturb.mass_scale == (0.9, 1.1) and m.perturb.friction_scale == (0.5, 1.5)
+
+
+@pytest.mark.parametrize("edit,key", [
+    ("pushes = { force = [300.0, 100.0] }", "module[0].pushes.force"),
+    ("pushes = { force = [100.0, 1e9] }", "module[0].pushes.force[1]"),
+    ("pushes = { force = [1.0, 2.0], body = \"tail\" }", "module[0].pushes.body"),
+    ("pushes = { force = [1.0, 2.0], colour = 1 }", "module[0].pushes.colour"),
+    ("pushes = { duration_s = 0.1 }", "module[0].pushes.force"),
+    ("pushes = { force = [1.0, 2.0], count = 9 }", "module[0].pushes.count"),
+    ("pushes = { force = [1.0, 2.0], count = 2, interval_s = 0.01 }", "module[0].pushes.interval_s"),
+    ("pushes = { force = [1.0, 2.0], directions = [0, 90], direction_range = [0, 1] }", "module[0].pushes"),
+    ("pushes = { force = [1.0, 2.0], directions = [nan] }", "module[0].pushes.directions[0]"),
+    ("randomize = { mass_scale = [0.0, 1.0] }", "module[0].randomize.mass_scale[0]"),
+    ("randomize = { gravity = [1.0, 2.0] }", "module[0].randomize.gravity"),
+    ("episodes = 0", "module[0].episodes"),
+])
+def test_bad_keys_are_refused_naming_file_and_key(tmp_path, edit, key):
+    text = SPEC.replace("episodes = 4\n", "").replace(
+        SPEC[SPEC.index("pushes ="):SPEC.index("\nrandomize")], "").replace(
+        "randomize = { mass_scale = [0.9, 1.1], friction_scale = [0.5, 1.5] }", "") + edit + "\n"
+    with pytest.raises(specmod.SpecError) as e:
+        load(tmp_path, text)
+    msg = str(e.value)
+    assert "s.toml" in msg and key in msg and "\n" not in msg
+
+
+def test_defaults_table_is_checked(tmp_path):
+    text = SPEC.replace("population = 4", "population = 4\npushes = { force = [5.0, 1.0] }")
+    with pytest.raises(specmod.SpecError, match=r"defaults.pushes.force"):
+        load(tmp_path, text)
+
+
+def test_draws_depend_on_seed_module_and_generation_only(tmp_path):
+    m = load(tmp_path).modules[0]
+    ids = {"thorax": 2}.__getitem__
+    one = [perturb.describe(s) for s in perturb.draw(m.perturb, 4, 7, 0, 3, ids)]
+    assert one == [perturb.describe(s) for s in perturb.draw(m.perturb, 4, 7, 0, 3, ids)]
+    assert one != [perturb.describe(s) for s in perturb.draw(m.perturb, 4, 8, 0, 3, ids)]
+    assert one != [perturb.describe(s) for s in perturb.draw(m.perturb, 4, 7, 0, 4, ids)]
+    # episode k's j-th push faces directions[(k + j) % 4]; two pushes 0.3 s apart
+    for k, d in enumerate(one):
+        a, b = d["pushes"]
+        assert b["start"] - a["start"] == pytest.approx(0.3) and a["end"] - a["start"] == pytest.approx(0.1)
+        want = perturb.direction(perturb.DEFAULT_DIRECTIONS[k % 4])
+        f = np.hypot(*a["force"][:2])
+        assert a["force"][:2] == [f * want[0], f * want[1]]
+        assert 0.9 <= d["mass_scale"] <= 1.1 and 0.5 <= d["friction_scale"] <= 1.5
+    # the curriculum: generation 0 draws at most a quarter of the way from 100 to 300 N
+    for g, top in ((0, 150.0), (3, 300.0)):
+        forces = [np.hypot(*p["force"][:2]) for s in perturb.draw(m.perturb, 64, 1, 0, g, ids)
+                  for p in perturb.describe(s)["pushes"]]
+        assert 100.0 <= min(forces) and max(forces) <= top and max(forces) > top - 0.2 * (top - 100)
+
+
+def test_perturbed_batch_is_bit_identical_across_threads_and_order(tmp_path):
+    m = load(tmp_path).modules[0]
+    ctl = controller.load(STANDING)
+    sim = runtime.Simulator()
+    ts = m.task.to_struct(ctl.output_names, sim.rest, sim.timestep)
+    draws = perturb.draw(m.perturb, 4, 1, 0, 3, sim.body_id)
+    nets = [ctl.net] * 4
+    one = sim.evaluate(ts, nets, threads=1, perturbs=draws)
+    two = sim.evaluate(ts, nets[::-1], threads=2, perturbs=draws[::-1])
+    assert np.array_equal(one.fitness, two.fitness[::-1]) and np.array_equal(one.error, two.error[::-1])
+    plain = sim.evaluate(ts, nets[:1])
+    assert len(set(one.fitness.tolist())) == 4 and plain.fitness[0] not in one.fitness  # the draws matter
+    # perturb.evaluate: the mean over episodes, in order
+    agg = perturb.evaluate(sim, ts, [ctl.net, ctl.net], None, m.perturb, 4, 1, 0, 3, threads=2)
+    want = (((one.fitness[0] + one.fitness[1]) + one.fitness[2]) + one.fitness[3]) / 4
+    assert agg.fitness.tolist() == [want, want]
+
+
+def test_a_training_episode_with_pushes_and_scales_is_the_harness_run_to_the_bit():
+    """The same push (thorax, 180 N to the left for 0.1 s at 2 s) and model scales in a training
+    episode of the shipped standing controller and in `ontogeny harness --push --mass-scale
+    --friction-scale`: the same final state and figures, bit for bit."""
+    ctl = controller.load(STANDING)
+    b = harness.build(STANDING)
+    sim = runtime.Simulator(b.tasks.model, passive_springs=b.tasks.passive_springs)
+    ts = b.tasks.task.to_struct(ctl.output_names, sim.rest, sim.timestep)
+    p = runtime.PerturbStruct()
+    p.npush, p.mass_scale, p.friction_scale = 1, 1.1, 0.7
+    q = p.push[0]
+    q.body, q.start, q.end = sim.body_id("thorax"), 2.0, 2.0 + 0.1
+    q.force[0], q.force[1], q.force[2] = 0.0, 180.0, 0.0
+    res, qpos, qvel = sim.episode_state(ts, ctl.net, perturb=p)
+    rep = harness.run_json(b, ["--duration", b.tasks.task.duration_s, "--stop-on-failure",
+                               "--push", "thorax:180:0,1,0:2:0.1", "--mass-scale", "1.1", "--friction-scale", "0.7"])
+    np.testing.assert_array_equal(np.array(rep["final_state"]["qpos"]), qpos)
+    np.testing.assert_array_equal(np.array(rep["final_state"]["qvel"]), qvel)
+    assert rep["episode"]["fitness"] == res.fitness[0]
+    nominal, _, _ = sim.episode_state(ts, ctl.net)
+    assert nominal.fitness[0] != res.fitness[0]
+
+
+def test_harness_refuses_bad_scales(tmp_path):
+    ctl = controller.load(STANDING)
+    t = harness.tasks(ctl, STANDING)
+    for bad in ("0", "-1", "nan", "1e9"):
+        with pytest.raises(harness.HarnessError, match="--mass-scale"):
+            harness.check_options(["--mass-scale", bad], ctl, t)
+    harness.check_options(["--mass-scale", "1.1", "--friction-scale", "0.5"], ctl, t)
