@@ -149,8 +149,9 @@ def draw(spec: Perturbations, episodes: int, seed: int, module_index: int, gener
         p = spec.pushes
         if p is not None:
             lo, hi = p.force
-            if p.ramp_generations:
-                hi = lo + (hi - lo) * min(1.0, (generation + 1) / p.ramp_generations)
+            if p.ramp_generations and generation + 1 < p.ramp_generations:
+                f = (generation + 1) / p.ramp_generations
+                lo, hi = lo * f, hi * f
             start = g.uniform(*p.start_s)
             body = body_id(p.body)
             s.npush = p.count
@@ -165,6 +166,12 @@ def draw(spec: Perturbations, episodes: int, seed: int, module_index: int, gener
                 q.end = q.start + p.duration_s
         out.append(s)
     return out
+
+
+def settled(spec: Perturbations, generation: int) -> bool:
+    """True once the generation's pushes are the spec's full ones (the curriculum is over)."""
+    p = spec.pushes
+    return p is None or not p.ramp_generations or generation + 1 >= p.ramp_generations
 
 
 def direction(angle_deg: float) -> tuple:

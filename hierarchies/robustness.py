@@ -90,6 +90,7 @@ class Settings:
     max_force: float = 2000.0  # N: the first probe; a cell that survives it is ">= max_force"
     threads: int = field(default_factory=lambda: os.cpu_count() or 1)
     engine: str = "mujoco"  # the harness's physics (--engine): mujoco or bullet
+    without: tuple = ()  # modules switched off in every run (the harness's --without)
 
     @property
     def run_s(self) -> float:
@@ -137,7 +138,7 @@ def parse_variant(name: str) -> tuple[str, float | None]:
 
 
 def settings_from(threads=None, directions=None, durations=None, variants=None, body=None, push_at=None,
-                  window=None, tolerance=None, max_force=None, engine=None) -> Settings:
+                  window=None, tolerance=None, max_force=None, engine=None, without=None) -> Settings:
     """Settings from the command line's strings (None: the default); RobustnessError names the option."""
     s = Settings()
     if threads is not None:
@@ -178,6 +179,8 @@ def settings_from(threads=None, directions=None, durations=None, variants=None, 
         if engine not in harness.ENGINES:
             raise RobustnessError(f"--engine {engine!r}: expected one of {', '.join(harness.ENGINES)}")
         s.engine = engine
+    if without is not None:
+        s.without = tuple(_names("--without", without))
     if s.push_at + s.window > MAX_RUN_S:
         raise RobustnessError(f"--window {s.window:g}: --push-at + --window should be at most {MAX_RUN_S:g} s")
     if s.max_force <= s.tolerance:
@@ -301,10 +304,14 @@ def push_option(s: Settings, force: float, angle_deg: float, duration: float) ->
     return f"{s.body}:{force!r}:{_component(math.cos(a))},{_component(math.sin(a))},0:{s.push_at!r}:{duration!r}"
 
 
+def _without(s: Settings) -> list:
+    return ["--without", ",".join(s.without)] if s.without else []
+
+
 def trial(b: harness.Build, s: Settings, model: Path | None, force: float = 0.0, angle_deg: float = 0.0,
           duration: float = 0.1) -> dict:
     """One harness run; the behaviour that decides (force 0: no push)."""
-    args = ["--duration", repr(s.run_s), "--engine", s.engine]
+    args = ["--duration", repr(s.run_s), "--engine", s.engine, *_without(s)]
     if model is not None:
         args += ["--model", model]
     if force > 0:
@@ -390,7 +397,8 @@ def capture_bound(b: harness.Build, s: Settings, folder: Path) -> dict:
     import numpy as np
 
     traj = folder / "stance.npy"
-    r = harness.run(b, ["--engine", s.engine, "--duration", repr(s.push_at), "--trajectory", traj, "--fps", "50", "--quiet"], capture=True)
+    r = harness.run(b, ["--engine", s.engine, *_without(s), "--duration", repr(s.push_at), "--trajectory", traj, "--fps",
+                        "50", "--quiet"], capture=True)
     if r.returncode != 0:
         raise RobustnessError(f"the harness failed on the unpushed stance run:\n{r.stdout}{r.stderr}")
     rows = np.load(traj)
@@ -453,6 +461,9 @@ def measure(run, out: Path, s: Settings, progress: bool = True) -> dict:
     m = mujoco.MjModel.from_xml_path(str(b.tasks.model))
     if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, s.body) < 0:
         raise RobustnessError(f"--body {s.body!r}: the model {b.tasks.model} has no such body")
+    bad = [n for n in s.without if n not in b.controller.module_names]
+    if bad:
+        raise RobustnessError(f"--without {bad[0]!r}: expected modules of {path} ({', '.join(b.controller.module_names)})")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     models = write_models(b.tasks.model, s.variants, out / "models")

@@ -551,10 +551,13 @@ class Trainer:
             best_now = members[k][1]
             best_now.fitness = float(res.fitness[k])
             best_fraction = float(res.fraction[k])
-            if cur["best"] is None or res.fitness[k] > cur["best"]["fitness"]:
+            # a best from a generation whose pushes were still ramping up is replaced (perturb.settled)
+            if cur["best"] is None or res.fitness[k] > cur["best"]["fitness"] or \
+                    not perturb.settled(module.perturb, cur["best"]["generation"]):
                 cur["best"] = {"genome": best_now, "fitness": float(res.fitness[k]), "fraction": best_fraction,
                                "generation": gen, "reason": res.reason_names()[k], "frames": int(res.frames[k])}
-            done = cur["best"]["fraction"] >= module.threshold or gen + 1 >= max_gens
+            done = (cur["best"]["fraction"] >= module.threshold and perturb.settled(module.perturb, gen)) \
+                or gen + 1 >= max_gens
             t1 = time.perf_counter()
             if not done:
                 search.tell(res.fitness.tolist(), gen)

@@ -85,11 +85,12 @@ def test_draws_depend_on_seed_module_and_generation_only(tmp_path):
         f = np.hypot(*a["force"][:2])
         assert a["force"][:2] == [f * want[0], f * want[1]]
         assert 0.9 <= d["mass_scale"] <= 1.1 and 0.5 <= d["friction_scale"] <= 1.5
-    # the curriculum: generation 0 draws at most a quarter of the way from 100 to 300 N
-    for g, top in ((0, 150.0), (3, 300.0)):
+    # the curriculum: in generation 0 of 4, both ends of [100, 300] N scaled by 1/4
+    for g, (lo, hi) in ((0, (25.0, 75.0)), (3, (100.0, 300.0)), (9, (100.0, 300.0))):
         forces = [np.hypot(*p["force"][:2]) for s in perturb.draw(m.perturb, 64, 1, 0, g, ids)
                   for p in perturb.describe(s)["pushes"]]
-        assert 100.0 <= min(forces) and max(forces) <= top and max(forces) > top - 0.2 * (top - 100)
+        assert lo <= min(forces) < lo + 0.1 * (hi - lo) and hi - 0.1 * (hi - lo) < max(forces) <= hi
+    assert [perturb.settled(m.perturb, g) for g in range(5)] == [False, False, False, True, True]
 
 
 def test_perturbed_batch_is_bit_identical_across_threads_and_order(tmp_path):
@@ -140,3 +141,83 @@ def test_harness_refuses_bad_scales(tmp_path):
         with pytest.raises(harness.HarnessError, match="--mass-scale"):
             harness.check_options(["--mass-scale", bad], ctl, t)
     harness.check_options(["--mass-scale", "1.1", "--friction-scale", "0.5"], ctl, t)
+
+
+TINY_PUSHED = """
+name = "tiny-pushed"
+[defaults]
+population = 6
+max_generations = 3
+duration_s = 0.6
+[[module]]
+name = "standing"
+weights = { com = 1.0, feet = 1.0 }
+threshold = 0.01
+fail = ["com_low", "foot_high"]
+episodes = 2
+pushes = { force = [200.0, 600.0], ramp_generations = 2, start_s = [0.1, 0.2], duration_s = 0.1 }
+randomize = { mass_scale = [0.8, 1.2] }
+topology = { connect = ["tilt_forward", "spin_left", "bias"], inputs = ["tilt_forward", "spin_left", "sole_r_height", "bias"] }
+"""
+
+
+def test_training_with_pushes_is_deterministic_resumable_and_keeps_a_settled_best(tmp_path, monkeypatch):
+    """Same seed, 1 or 2 threads, killed and resumed: the same controller. The threshold is met
+    at once, yet training goes on until the pushes stop ramping up (generation 1), and the best
+    genome is from a generation with the full pushes."""
+    import json
+
+    from ontogeny import contract, train
+
+    spec_file = tmp_path / "tiny.toml"
+    spec_file.write_text(TINY_PUSHED)
+    a = train.Trainer(spec_file, tmp_path / "a", seed=3, threads=1, progress=False).run()
+    b = train.Trainer(spec_file, tmp_path / "b", seed=3, threads=2, progress=False).run()
+    assert a.hash == b.hash and a.net.ninput == contract.NINPUT and len(a.inputs) == contract.NINPUT
+    meta = json.loads((tmp_path / "a" / "run.json").read_text())["modules"][0]
+    assert meta["generations"] == 2 and meta["evaluations"] == 2 * 6 * 2  # stopped once settled; episodes count
+    lines = [json.loads(x) for x in (tmp_path / "a" / "metrics.jsonl").read_text().splitlines()]
+    assert a.modules[0]["fitness"] == lines[1]["best_fitness"]  # generation 1's best, not generation 0's
+
+    calls = {"n": 0}
+    real = runtime.Simulator.evaluate
+
+    def dying(self, *args, **kw):
+        calls["n"] += 1
+        if calls["n"] == 3:  # the first validation call, generation 0, then killed in generation 1
+            raise KeyboardInterrupt
+        return real(self, *args, **kw)
+
+    monkeypatch.setattr(runtime.Simulator, "evaluate", dying)
+    with pytest.raises(KeyboardInterrupt):
+        train.Trainer(spec_file, tmp_path / "c", seed=3, threads=2, progress=False).run()
+    monkeypatch.setattr(runtime.Simulator, "evaluate", real)
+    c = train.Trainer(None, tmp_path / "c", threads=2, progress=False).run(resume=True)
+    assert c.hash == a.hash
+    again = controller.load(tmp_path / "a" / "controller.json")
+    assert again.hash == a.hash and [i["name"] for i in again.inputs] == list(contract.INPUT_NAMES)
+
+
+def test_the_recovery_controller_reads_15_inputs_and_the_harness_reproduces_training():
+    """The shipped recovery controller (15 inputs): the harness's run of its top module's task is
+    runtime_c's training rollout to the bit, and so is a pushed run of its recovery module."""
+    from ontogeny import contract
+
+    path = TRAINED_DIR / "recovery" / "controller.json"
+    ctl = controller.load(path)
+    assert ctl.net.ninput == contract.NINPUT
+    assert any(ctl.net.link_src[k] >= contract.NINPUT_THESIS for k in range(ctl.net.nlink))  # it reads them
+    b = harness.build(path)
+    sim = runtime.Simulator(b.tasks.model, passive_springs=b.tasks.passive_springs)
+    ts = b.tasks.task.to_struct(ctl.output_names, sim.rest, sim.timestep)
+    p = runtime.PerturbStruct()
+    p.npush, p.mass_scale, p.friction_scale = 1, 1.0, 1.0
+    q = p.push[0]
+    q.body, q.start, q.end = sim.body_id("thorax"), 1.0, 1.1
+    q.force[0], q.force[1], q.force[2] = -300.0, 0.0, 0.0
+    for perturbation, args in ((None, []), (p, ["--push", "thorax:300:-1,0,0:1:0.1"])):
+        res, qpos, qvel = sim.episode_state(ts, ctl.net, perturb=perturbation)
+        rep = harness.run_json(b, ["--duration", b.tasks.task.duration_s, "--stop-on-failure", *args])
+        np.testing.assert_array_equal(np.array(rep["final_state"]["qpos"]), qpos)
+        np.testing.assert_array_equal(np.array(rep["final_state"]["qvel"]), qvel)
+        assert rep["episode"]["fitness"] == res.fitness[0]

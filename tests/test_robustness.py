@@ -162,3 +162,14 @@ def test_cli_several_runs(tmp_path, capsys):
         assert (tmp_path / "out" / name).is_file(), name
     text = (tmp_path / "out" / "robustness.md").read_text()
     assert "| reaching | 0.2 s |" in text and "| standing | capture point |" in text
+
+
+def test_without_switches_modules_off_in_every_run(tmp_path):
+    """--without LIST reaches every harness run; a name the controller lacks is refused in one line."""
+    s = robustness.settings_from(without="reaching")
+    assert s.without == ("reaching",) and robustness._without(s) == ["--without", "reaching"]
+    with pytest.raises(robustness.RobustnessError, match="--without"):
+        robustness.settings_from(without="reaching,,posing")
+    bad = robustness.settings_from(without="tail", directions="forward", durations="0.1", variants="nominal")
+    with pytest.raises(robustness.RobustnessError, match=r"--without 'tail': expected modules of"):
+        robustness.measure(robustness.TRAINED_DIR / "standing", tmp_path / "out", bad, progress=False)
