@@ -48,7 +48,7 @@ SOURCES = ("harness.c", "harness_mujoco.c")
 RUNTIME_SOURCES = ("ont_character.c", "ont_episode.c", "ont_control.c", "ont_sense.c")
 PREFIX = "ctl"
 FALL_RULES = ("com_low", "foot_high", "feet_apart")  # the standing rules that mean falling
-SHIPPED = {name: TRAINED_DIR / name / "controller.json" for name in ("standing", "reaching")}
+SHIPPED = {name: TRAINED_DIR / name / "controller.json" for name in ("standing", "reaching", "recovery")}
 # -ffp-contract=off: no fused multiply-adds, the trainer's numbers to the last bit.
 # -ffunction-sections + --gc-sections: runtime_c's episode loop and its interpreter, which the
 # harness does not call, are left out of the binary (the generated controller replaces them).

@@ -33,7 +33,8 @@ REPO = Path(__file__).resolve().parents[1]
 TESTS_C = REPO / "tests" / "c"
 CC = os.environ.get("CC", "cc")
 C99 = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-ffp-contract=off", "-O2"]
-SHIPPED = {"standing": harness.SHIPPED["standing"], "reaching": harness.SHIPPED["reaching"]}
+SHIPPED = {"standing": harness.SHIPPED["standing"], "reaching": harness.SHIPPED["reaching"],
+           "recovery": harness.SHIPPED["recovery"]}  # recovery: a network of all 15 inputs
 
 
 def sh(cmd, **kw):
@@ -80,7 +81,8 @@ def test_model_constants_equal_the_runtime_to_the_bit(name):
 SANITIZE = ["-O1", "-g", "-fsanitize=address,undefined,float-divide-by-zero", "-fno-sanitize-recover=all"]
 
 
-@pytest.mark.parametrize("name,flags", [("standing", []), ("reaching", []), ("reaching", SANITIZE)])
+@pytest.mark.parametrize("name,flags", [("standing", []), ("reaching", []), ("reaching", SANITIZE), ("recovery", []),
+                                        ("recovery", SANITIZE)])
 def test_generated_sensing_and_reach_equal_runtime_c_to_the_bit(tmp_path, name, flags):
     d = generate(shipped(name), tmp_path / "g", "g")
     exe = tmp_path / "gen_contract"
@@ -101,7 +103,7 @@ def _example(tmp_path: Path, name: str, prefix: str) -> Path:
     return exe
 
 
-@pytest.mark.parametrize("name,prefix", [("standing", "stand"), ("reaching", "reach")])
+@pytest.mark.parametrize("name,prefix", [("standing", "stand"), ("reaching", "reach"), ("recovery", "recov")])
 def test_example_mujoco_reproduces_the_harness_bit_for_bit(tmp_path, name, prefix):
     exe = _example(tmp_path, name, prefix)
     model = exe.parent / "humanoid27.xml"  # the generated folder's copy of the trained model
@@ -115,7 +117,7 @@ def test_example_mujoco_reproduces_the_harness_bit_for_bit(tmp_path, name, prefi
     np.testing.assert_array_equal(np.array(ours["qvel"]), np.array(fs["qvel"]), err_msg="final qvel differs")
     assert (ours["reaches"], ours["returns"], ours["fell"]) == (beh["reaches"], beh["returns"], beh["fell"])
     assert ours["faults"] == 0 and not ours["fell"]
-    if name == "reaching":
+    if name in ("reaching", "recovery"):
         assert ours["reaches"] >= 1 and ours["returns"] >= 1
 
 

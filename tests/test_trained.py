@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from ontogeny import controller, runtime, spec as specmod, train
+from ontogeny import controller, perturb, runtime, spec as specmod, train
 from ontogeny.paths import PACKAGE_DIR
 
 TRAINED = PACKAGE_DIR / "trained"
@@ -19,14 +19,20 @@ def shipped(name):
     return path
 
 
+# modules shipped short of their threshold (their README gives the numbers)
+SHORT_OF_THRESHOLD = {"recovery": {"recovery"}}
+
+
 @pytest.mark.parametrize("name,modules", [("reaching", ["posing", "standing", "reaching"]),
                                           ("standing", ["posing", "standing"]),
-                                          ("standing-baseline", ["standing"])])
+                                          ("standing-baseline", ["standing"]),
+                                          ("recovery", ["posing", "standing", "recovery", "reaching"])])
 def test_shipped_controller_is_complete(name, modules):
     ctl = controller.load(shipped(name))
     meta = json.loads((TRAINED / name / "run.json").read_text())
     assert ctl.module_names == modules
-    assert all(m["reached"] for m in ctl.modules), [(m["name"], m["fraction"]) for m in ctl.modules]
+    short = SHORT_OF_THRESHOLD.get(name, set())
+    assert all(m["reached"] != (m["name"] in short) for m in ctl.modules), [(m["name"], m["fraction"]) for m in ctl.modules]
     assert meta["state"] == "done" and meta["spec"] == name and ctl.spec["name"] == name
     # the recorded command is the one that made it; a run that was resumed records the resume
     # (older trainers) and its README gives the starting command with the recorded seed
@@ -40,18 +46,23 @@ def test_shipped_controller_is_complete(name, modules):
     assert (TRAINED / name / "README.md").read_text().count(meta["command"]) == 1
 
 
-@pytest.mark.parametrize("name", ["reaching", "standing", "standing-baseline"])
+@pytest.mark.parametrize("name", ["reaching", "standing", "standing-baseline", "recovery"])
 def test_each_module_reevaluates_to_its_recorded_fitness(name, sim):
     """Each module, with the modules it builds on, on its own training task: the very bits
-    training recorded (determinism from the file alone)."""
+    training recorded (determinism from the file alone; a pushed module on the pushes of the
+    generation its best genome came from, drawn again from the run's seed)."""
     path = shipped(name)
     ctl = controller.load(path)
     hier = specmod.from_dict(tomllib.loads(ctl.spec["text"]), path.parent / "spec.toml", ctl.spec["text"])
+    seed = json.loads((path.parent / "run.json").read_text())["seed"]
+    metrics = [json.loads(line) for line in (path.parent / "metrics.jsonl").read_text().splitlines()]
     names = ctl.output_names
     for m in ctl.modules:
-        task = hier.module(m["name"]).task.to_struct(names, sim.rest, sim.timestep)
+        hm = hier.module(m["name"])
+        task = hm.task.to_struct(names, sim.rest, sim.timestep)
         mask = ctl.mask_of([x.name for x in hier.closure(m["name"])])
-        r = sim.evaluate(task, [ctl.net], masks=[mask])
+        gens = [d["generation"] for d in metrics if d["module"] == m["name"] and d["best_fitness"] == m["fitness"]]
+        r = perturb.evaluate(sim, task, [ctl.net], [mask], hm.perturb, hm.episodes, seed, hm.index, gens[-1])
         assert r.fitness[0] == m["fitness"], m["name"]
 
 
