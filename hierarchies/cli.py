@@ -155,7 +155,8 @@ def _experiment(args: argparse.Namespace) -> int:
 
     try:
         result = experiment.run(args.seeds, Path(args.out), threads=args.threads, multiple=args.multiple,
-                                progress=not args.quiet, baselines=args.baselines, write_report=not args.no_report)
+                                progress=not args.quiet, baselines=args.baselines, write_report=not args.no_report,
+                                hierarchies=args.hierarchies)
     except ValueError as exc:
         raise CliError(str(exc)) from None
     if args.no_report:
@@ -222,8 +223,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="runs/experiment", help="folder of the runs (default runs/experiment)")
     p.add_argument("--multiple", type=_positive_float, default=3.0,
                    help="a baseline's budget in evaluations, as a multiple of the hierarchy's (default 3)")
-    p.add_argument("--baselines", nargs="+", default=None, metavar="BASELINE",
-                   help="baselines to train (default: standing-baseline reaching-baseline)")
+    p.add_argument("--hierarchies", nargs="*", default=None, metavar="HIERARCHY",
+                   help="hierarchies to train (default: reaching-thesis reaching reaching-cma; the first sets the "
+                   "baselines' budget)")
+    p.add_argument("--baselines", nargs="*", default=None, metavar="BASELINE",
+                   help="baselines to train (default: standing-baseline standing-baseline-cma reaching-baseline)")
     p.add_argument("--no-report", action="store_true", help="train only; write the report later with `ontogeny report`")
     p.add_argument("--threads", type=int, default=0, help="evaluation threads (default: one per CPU)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")

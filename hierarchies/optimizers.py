@@ -19,6 +19,7 @@ CMA-ES takes it as its starting mean.
 
 from __future__ import annotations
 
+import math
 import random
 from itertools import count
 
@@ -181,6 +182,17 @@ class CmaSearch:
 
 
 OPTIMIZERS = {"neat": NeatSearch, "cma": CmaSearch}
+
+
+def evaluations_per_generation(module, population: int, n_outputs: int) -> int:
+    """Genomes one generation of MODULE evaluates: NEAT's population, or CMA-ES's own
+    (`cma.population`, else the cma package's default 4 + 3 ln N for its N initial link weights)."""
+    if module.optimizer != "cma":
+        return population
+    if module.cma["population"]:
+        return module.cma["population"]
+    n = len(module.initial_inputs) * len(module.initial_outputs or range(n_outputs))
+    return 4 + int(3 * math.log(n))
 
 
 def make(module, pop_size, links, allowed_sources, start_weights=None, snapshot=None):

@@ -1,9 +1,11 @@
 """`ontogeny report RUN... --out DIR`: the thesis's results, reproduced on this project's runs.
 
 Writes a self-contained folder: report.md with
-  - Table 5.1: generations and wall time to threshold per module, hierarchical and baseline,
-    median and range over seeds, beside the thesis's figures;
-  - Figure 5.1: best fitness (fraction of the maximum) against generation (fitness.png);
+  - Table 5.1: evaluations, generations and wall time to threshold per module, hierarchical
+    (one group per hierarchy spec when there are several) and baseline, median and range over
+    seeds, beside the thesis's figures; each baseline beside each hierarchy at equal budget;
+  - Figure 5.1: best fitness (fraction of the maximum) against evaluations (fitness.png);
+  - the species count and compatibility threshold per generation, one seed (species.png);
   - Figure 5.2: the merged network, each module's nodes and links in its colour, disabled
     links dashed, weights on the links (network.dot, and network.svg/png where Graphviz's
     `dot` is installed; the report says so when it is not);
@@ -59,8 +61,19 @@ class Run:
     def baseline(self) -> bool:
         return len(self.controller.modules) == 1 and self.spec.endswith("baseline")
 
-    def label(self, module: str) -> str:
-        return f"{module} (baseline)" if self.baseline else module
+    def label(self, module: str, named: bool = False) -> str:
+        """The row a module of this run belongs to: "standing (baseline)" for a NEAT baseline,
+        "standing (baseline, CMA-ES)" for one trained by CMA-ES, the module's name for a
+        hierarchy, "posing (SPEC)" when NAMED (the report holds several hierarchies)."""
+        if self.baseline:
+            cma = any(d.get("optimizer") == "cma" for d in self.metrics if d["module"] == module)
+            return f"{module} (baseline, CMA-ES)" if cma else f"{module} (baseline)"
+        return f"{module} ({self.spec})" if named else module
+
+
+def _hierarchy_specs(runs) -> list:
+    """The hierarchy specs among RUNS, in the order they first appear."""
+    return list(dict.fromkeys(r.spec for r in runs if not r.baseline))
 
 
 # What the report reads of each file, checked before anything is written.
@@ -146,28 +159,30 @@ def _spread(values, fmt, reached=None) -> str:
 
 
 def table_5_1(runs) -> str:
+    named = len(_hierarchy_specs(runs)) > 1
     rows: dict = {}
     for run in runs:
         mods = run.controller.modules
         for m in mods:
-            rows.setdefault(run.label(m["name"]), []).append(m)
+            rows.setdefault(run.label(m["name"], named), []).append(m)
         if not run.baseline and len(mods) > 1:
-            rows.setdefault("combined", []).append({
+            rows.setdefault(run.label("combined", named), []).append({
                 "generations": sum(m["generations"] for m in mods), "wall_s": sum(m["wall_s"] for m in mods),
                 "evaluations": sum(m.get("evaluations", 0) for m in mods), "reached": all(m["reached"] for m in mods)})
-    order = ["posing", "standing", "reaching", "combined", "standing (baseline)", "reaching (baseline)"]
+    groups = [[f"{m} ({h})" if named else m for m in ("posing", "standing", "reaching", "combined")]
+              for h in (_hierarchy_specs(runs) if named else [None])]
+    order = [k for g in groups for k in g] + ["standing (baseline)", "standing (baseline, CMA-ES)", "reaching (baseline)"]
     keys = [k for k in order if k in rows] + sorted(k for k in rows if k not in order)
-    lines = ["| module | seeds | generations | wall time | evaluations | reached threshold | thesis generations | thesis time |",
+    lines = ["| module | seeds | evaluations | reached threshold | generations | wall time | thesis generations | thesis time |",
              "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for k in keys:
         ms = rows[k]
         reached = sum(1 for m in ms if m["reached"])
-        tg, tt = THESIS_TABLE_5_1.get(k, ("", ""))
+        tg, tt = THESIS_TABLE_5_1.get(k, THESIS_TABLE_5_1.get(k.split(" (")[0], ("", "")) if "baseline" not in k else ("", ""))
         ok = [m["reached"] for m in ms]
-        lines.append(f"| {k} | {len(ms)} | {_spread([m['generations'] for m in ms], _num, ok)} | "
-                     f"{_spread([m['wall_s'] for m in ms], _fmt_s, ok)} | "
-                     f"{_spread([m.get('evaluations', 0) for m in ms], _num, ok)} | "
-                     f"{reached}/{len(ms)} | {tg} | {tt} |")
+        lines.append(f"| {k} | {len(ms)} | {_spread([m.get('evaluations', 0) for m in ms], _num, ok)} | "
+                     f"{reached}/{len(ms)} | {_spread([m['generations'] for m in ms], _num, ok)} | "
+                     f"{_spread([m['wall_s'] for m in ms], _fmt_s, ok)} | {tg} | {tt} |")
     return "\n".join(lines)
 
 
@@ -197,26 +212,27 @@ def evaluations_stood_for(hierarchy_modules, name: str) -> int | None:
 
 
 def equal_budget(runs) -> str:
-    """Each baseline beside the hierarchy of the same seed, once the baseline has spent the
-    evaluations the hierarchy spent on the modules it stands for: how far it had got by then."""
-    hier = {r.meta["seed"]: r for r in runs if not r.baseline}
-    lines = ["| baseline | seed | hierarchy's evaluations | hierarchy's best | baseline's best then | "
+    """Each baseline beside each hierarchy of the same seed, once the baseline has spent the
+    evaluations that hierarchy spent on the modules it stands for: how far it had got by then."""
+    hierarchies = [r for r in runs if not r.baseline]
+    lines = ["| baseline | seed | hierarchy | hierarchy's evaluations | hierarchy's best | baseline's best then | "
              "baseline's best at its budget | baseline reached its threshold |",
-             "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
+             "| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: |"]
     rows = []
     for b in (r for r in runs if r.baseline):
-        h = hier.get(b.meta["seed"])
         m = b.controller.modules[0]
-        evals = evaluations_stood_for(h.controller.modules, m["name"]) if h else None
-        if evals is None:
-            continue
-        mods = {x["name"]: x for x in h.controller.modules}
-        best_then = max((d["best_fraction"] for d in b.metrics if d["evaluations"] <= evals), default=0.0)
-        after = f"after {m['evaluations']:,}" if m["reached"] else f"not within {m['evaluations']:,}"
-        rows.append((mods[m["name"]]["index"], b.meta["seed"],
-                     f"| {b.label(m['name'])} | {b.meta['seed']} | {evals:,} | {mods[m['name']]['fraction']:.3f} | "
-                     f"{best_then:.3f} | {m['fraction']:.3f} | {after} |"))
-    return "\n".join(lines + [r[2] for r in sorted(rows)]) if rows else ""
+        for h in (h for h in hierarchies if h.meta["seed"] == b.meta["seed"]):
+            evals = evaluations_stood_for(h.controller.modules, m["name"])
+            if evals is None:
+                continue
+            mods = {x["name"]: x for x in h.controller.modules}
+            best_then = max((d["best_fraction"] for d in b.metrics if d["evaluations"] <= evals), default=0.0)
+            after = f"after {m['evaluations']:,}" if m["reached"] else f"not within {m['evaluations']:,}"
+            mark = "" if mods[m["name"]]["reached"] else " (short of its threshold)"
+            rows.append((mods[m["name"]]["index"], b.label(m["name"]), b.meta["seed"], h.spec,
+                         f"| {b.label(m['name'])} | {b.meta['seed']} | {h.spec} | {evals:,} | "
+                         f"{mods[m['name']]['fraction']:.3f}{mark} | {best_then:.3f} | {m['fraction']:.3f} | {after} |"))
+    return "\n".join(lines + [r[-1] for r in sorted(rows, key=lambda r: r[:3])]) if rows else ""
 
 
 def _seeds(runs) -> str:
@@ -224,38 +240,53 @@ def _seeds(runs) -> str:
     return f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {', '.join(seeds)}"
 
 
+def _curve(run: Run, module: str, offset: int = 0) -> list:
+    """(evaluations, best fraction) of MODULE's generations in RUN, evaluations counted from OFFSET."""
+    return [(d["evaluations"] + offset, d["best_fraction"]) for d in run.metrics if d["module"] == module]
+
+
 def figure_5_1(runs, out: Path) -> Path:
+    """Best fitness against evaluations (the unit every optimizer shares: a CMA-ES generation is
+    13-19 genomes, a NEAT one 64-128): the hierarchy on one axis, then each module beside its baseline."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    specs = _hierarchy_specs(runs)
     hier = [r for r in runs if not r.baseline]
     base = [r for r in runs if r.baseline]
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     ax = axes[0]
-    for r in hier:  # the hierarchy on one axis of cumulative generations, as the thesis's first graph
-        offset = 0
+    styles = ["-", "--", ":", "-."]
+    for r in hier:  # the hierarchy on one axis of cumulative evaluations, as the thesis's first graph
+        offset, style = 0, styles[specs.index(r.spec) % len(styles)]
+        mine = [x for x in hier if x.spec == r.spec]
         for k, m in enumerate(r.controller.module_names):
-            pts = [(d["generation"] + offset, d["best_fraction"]) for d in r.metrics if d["module"] == m]
+            pts = _curve(r, m, offset)
             if pts:
-                ax.plot(*zip(*pts), color=COLOURS[k % len(COLOURS)], label=f"{m} ({_seeds(hier)})" if r is hier[0] else None)
-                offset = pts[-1][0] + 1
-    ax.set_title("developmental hierarchy")
+                first = r is mine[0]
+                ax.plot(*zip(*pts), color=COLOURS[k % len(COLOURS)], linestyle=style,
+                        label=f"{m}, {r.spec} ({_seeds(mine)})" if first else None)
+                offset = pts[-1][0]
+    ax.set_title("developmental hierarchies")
+    ax.set_xscale("symlog", linthresh=1000)
     for k, module in enumerate(("standing", "reaching"), start=1):
         ax = axes[k]
-        for r in hier:
-            pts = [(d["generation"], d["best_fraction"]) for d in r.metrics if d["module"] == module]
-            if pts:
-                ax.plot(*zip(*pts), color=COLOURS[0], label=f"hierarchical ({_seeds(hier)})" if r is hier[0] else None)
-        mine = [r for r in base if any(d["module"] == module for d in r.metrics)]
-        for r in mine:
-            pts = [(d["generation"], d["best_fraction"]) for d in r.metrics if d["module"] == module]
-            if pts:
-                ax.plot(*zip(*pts), color=COLOURS[1], linestyle="--", label=f"baseline ({_seeds(mine)})" if r is mine[0] else None)
+        for j, spec in enumerate(specs):
+            mine = [r for r in hier if r.spec == spec and any(d["module"] == module for d in r.metrics)]
+            for r in mine:
+                pts = _curve(r, module)
+                ax.plot(*zip(*pts), color=COLOURS[j % len(COLOURS)], label=f"{spec} ({_seeds(mine)})" if r is mine[0] else None)
+        labels = list(dict.fromkeys(r.label(module) for r in base if any(d["module"] == module for d in r.metrics)))
+        for j, label in enumerate(labels):
+            mine = [r for r in base if r.label(module) == label]
+            for r in mine:
+                ax.plot(*zip(*_curve(r, module)), color=COLOURS[(len(specs) + j) % len(COLOURS)], linestyle="--",
+                        label=f"{label} ({_seeds(mine)})" if r is mine[0] else None)
         ax.set_title(f"{module}: hierarchical vs baseline")
     for ax in axes:
-        ax.set_xlabel("generation")
+        ax.set_xlabel("evaluations")
         ax.set_ylabel("best fitness / maximum")
         ax.set_ylim(0, 1)
         ax.grid(alpha=0.3)
@@ -263,6 +294,41 @@ def figure_5_1(runs, out: Path) -> Path:
             ax.legend(fontsize=7)
     fig.tight_layout()
     path = out / "fitness.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def figure_species(run: Run, out: Path, baseline: Run | None = None) -> Path:
+    """Species count and compatibility threshold per generation of RUN's NEAT modules (and of a
+    baseline of the same seed): speciation at work, or frozen (README, "NEAT as the thesis ran it")."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax_n, ax_t) = plt.subplots(1, 2, figsize=(12, 3.8))
+    curves = [(run, m) for m in run.controller.module_names] + ([(baseline, baseline.controller.module_names[0])] if baseline else [])
+    for k, (r, m) in enumerate(curves):
+        gens = [d for d in r.metrics if d["module"] == m and d.get("optimizer", "neat") == "neat"]
+        if not gens:
+            continue
+        label = f"{r.label(m)}, {r.spec}" if r is run else r.label(m)
+        ax_n.plot([d["generation"] for d in gens], [d["species"] for d in gens], color=COLOURS[k % len(COLOURS)], label=label)
+        t = [(d["generation"], d["compat_threshold"]) for d in gens if isinstance(d.get("compat_threshold"), (int, float))]
+        if t:
+            ax_t.plot(*zip(*t), color=COLOURS[k % len(COLOURS)], label=label)
+    ax_n.set_title(f"species per generation (seed {run.meta['seed']})")
+    ax_n.set_ylabel("species")
+    ax_t.set_title("compatibility threshold")
+    ax_t.set_yscale("log")
+    for ax in (ax_n, ax_t):
+        ax.set_xlabel("generation")
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = out / "species.png"
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
@@ -435,8 +501,9 @@ def staged_folder(out: Path):
 def _write(runs, out: Path, with_frames: bool, with_rates: bool) -> None:
     parts = ["# Ontogeny report", "",
              "Runs: " + ", ".join(f"`{r.path}` ({r.spec}, seed {r.meta['seed']})" for r in runs), "",
-             "## Table 5.1: generations and time to threshold", "",
-             "Median [range] over seeds; wall time on this machine. The thesis: 512 genomes per "
+             "## Table 5.1: evaluations, generations and time to threshold", "",
+             "Median [range] over seeds; evaluations are the unit every optimizer and machine shares, wall "
+             "time is this machine's. The thesis: 512 genomes per "
              "generation on a 4-core i7 920; here the population of each spec, on this project's machine. "
              "A run that stopped at its generation budget short of its threshold counts as \"> N\" "
              "(its true figure is larger), and a median over a row holding one as \"≥ N\"; "
@@ -446,12 +513,19 @@ def _write(runs, out: Path, with_frames: bool, with_rates: bool) -> None:
     if budget:
         parts += ["### Baselines at the hierarchy's budget", "",
                   "Best fraction of the maximum (each run against its own module's maximum), the baseline "
-                  "against the hierarchy of the same seed, once the baseline has spent the evaluations the "
+                  "against each hierarchy of the same seed, once the baseline has spent the evaluations that "
                   "hierarchy spent on the modules it stands for (posing and standing for the standing "
                   "baseline; all three for the reaching baseline).", "",
                   budget, ""]
-    parts += ["## Figure 5.1: best fitness against generation", "", f"![fitness]({figure_5_1(runs, out).name})", ""]
+    parts += ["## Figure 5.1: best fitness against evaluations", "", f"![fitness]({figure_5_1(runs, out).name})", ""]
     hier = [r for r in runs if not r.baseline] or runs
+    first = hier[0]  # the first hierarchy given (the experiment's: the thesis's, posing from scratch)
+    twin = next((r for r in runs if r.baseline and r.meta["seed"] == first.meta["seed"]
+                 and any(d.get("optimizer", "neat") == "neat" for d in r.metrics)), None)
+    parts += ["## Speciation", "", f"`{first.path}`" + (f" and `{twin.path}`" if twin else "") +
+              ": the species count and the compatibility threshold per generation of each NEAT module "
+              "(the threshold is steered toward a target species count).", "",
+              f"![species]({figure_species(first, out, twin).name})", ""]
     _, note = figure_5_2(hier[0], out)
     parts += ["## Figure 5.2: the merged network", "",
               f"`{hier[0].path}`: each module's hidden nodes and links in its colour, disabled links dashed.", "", note, ""]

@@ -4,6 +4,7 @@ Training itself is covered by test_train and test_report; here the trainer call 
 instead of run, so the budgeting and the order of runs are checked exactly.
 """
 
+import json
 import math
 
 import pytest
@@ -32,18 +33,37 @@ def test_experiment_trains_hierarchy_then_each_baseline_per_seed(monkeypatch, tm
         return HIER_RUN
 
     monkeypatch.setattr(experiment, "_train", fake_train)
-    runs = experiment.run([4, 5], tmp_path, multiple=2.0, baselines=["standing-baseline"], write_report=False)
+    runs = experiment.run([4, 5], tmp_path, multiple=2.0, baselines=["standing-baseline"], write_report=False,
+                          hierarchies=["reaching-thesis", "reaching"])
     cap = experiment.baseline_cap("standing-baseline", HIER_RUN, 2.0)
-    assert calls == [("reaching-thesis", "reaching-s4", 4, None), ("standing-baseline", "standing-baseline-s4", 4, cap),
-                     ("reaching-thesis", "reaching-s5", 5, None), ("standing-baseline", "standing-baseline-s5", 5, cap)]
-    assert [r.name for r in runs] == ["reaching-s4", "standing-baseline-s4", "reaching-s5", "standing-baseline-s5"]
+    assert calls == [("reaching-thesis", "reaching-thesis-s4", 4, None), ("reaching", "reaching-s4", 4, None),
+                     ("standing-baseline", "standing-baseline-s4", 4, cap),
+                     ("reaching-thesis", "reaching-thesis-s5", 5, None), ("reaching", "reaching-s5", 5, None),
+                     ("standing-baseline", "standing-baseline-s5", 5, cap)]
+    assert [r.name for r in runs] == ["reaching-thesis-s4", "reaching-s4", "standing-baseline-s4",
+                                      "reaching-thesis-s5", "reaching-s5", "standing-baseline-s5"]
+
+
+def test_a_cma_baseline_is_capped_in_its_own_generations(tmp_path):
+    """CMA-ES's generation is its own population (19 for the standing baseline's 162 weights), so
+    its cap in generations is the same evaluations divided by that, as the trainer really runs it."""
+    from ontogeny import optimizers, spec as specmod, train
+
+    cap = experiment.baseline_cap("standing-baseline-cma", HIER_RUN, 1.0)
+    t = train.Trainer("standing-baseline-cma", tmp_path / "b", seed=1, threads=1, progress=False, max_generations=1)
+    t.run()
+    per_gen = json.loads((tmp_path / "b" / "metrics.jsonl").read_text().splitlines()[0])["evaluations"]
+    assert per_gen == 19
+    assert cap == math.ceil((12416 + 960) / per_gen)
+    module = specmod.load("reaching-cma").modules[0]
+    assert optimizers.evaluations_per_generation(module, 128, 27) == 13  # bias only: 27 weights
 
 
 def test_experiment_refuses_unknown_baseline(tmp_path, capsys):
     with pytest.raises(ValueError, match="unknown baseline 'walking-baseline'"):
         experiment.run([1], tmp_path, baselines=["walking-baseline"])
     assert cli.main(["experiment", "--baselines", "walking-baseline", "--out", str(tmp_path)]) == 2
-    assert "expected one of standing-baseline, reaching-baseline" in capsys.readouterr().err
+    assert "expected one of standing-baseline, standing-baseline-cma, reaching-baseline" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())  # refused before anything trained
 
 

@@ -1,5 +1,6 @@
 """`ontogeny report` on small real runs: the tables, the figures and the network drawing."""
 
+import math
 import os
 import shutil
 
@@ -61,15 +62,16 @@ def test_report_tables_and_figures(runs, tmp_path):
     path = report.write(runs, tmp_path / "rep", with_frames=False, with_rates=True)
     text = path.read_text()
     # two seeds, three generations each, stopped at the budget short of the 0.999 thresholds
-    assert "| posing | 2 | > 3 |" in text
-    assert "| combined | 2 | > 6 |" in text
-    assert "| standing (baseline) | 2 | > 4 |" in text
+    assert "| posing | 2 | > 36 | 0/2 | > 3 |" in text  # evaluations first: 3 generations of 12
+    assert "| combined | 2 | > 72 | 0/2 | > 6 |" in text
+    assert "| standing (baseline) | 2 | > 48 | 0/2 | > 4 |" in text
     assert "| 803 | 240 min 1 s |" in text  # the thesis's figures beside ours
     # each baseline beside its seed's hierarchy, at the evaluations posing + standing took (2 x 3 x 12)
     assert "Baselines at the hierarchy's budget" in text
-    assert "| standing (baseline) | 1 | 72 |" in text and "| standing (baseline) | 2 | 72 |" in text
+    assert "| standing (baseline) | 1 | tiny | 72 |" in text and "| standing (baseline) | 2 | tiny | 72 |" in text
     assert "act/s" in text and "913.9" in text
     assert (tmp_path / "rep" / "fitness.png").stat().st_size > 10_000
+    assert (tmp_path / "rep" / "species.png").stat().st_size > 10_000 and "![species](species.png)" in text
     dot = (tmp_path / "rep" / "network.dot").read_text()
     assert dot.startswith("digraph") and "doublecircle" in dot and "com_forward" in dot
     assert "style=dashed" in dot  # add-node mutations disabled the links they split
@@ -77,6 +79,22 @@ def test_report_tables_and_figures(runs, tmp_path):
         assert (tmp_path / "rep" / "network.svg").is_file() and "network.png" in text
     else:
         assert "not installed" in text
+
+
+def test_several_hierarchies_get_a_group_each_and_meet_every_baseline(runs, tmp_path):
+    """A second hierarchy spec (posing by CMA-ES) beside the first: each has its own rows in Table
+    5.1, and each baseline is set beside both hierarchies of its seed at their own budgets."""
+    spec = tmp_path / "tiny-cma.toml"
+    spec.write_text(HIER.replace('name = "tiny"', 'name = "tiny-cma"').replace(
+        'topology = { connect = ["bias"] }', 'topology = { connect = ["bias"] }\noptimizer = "cma"', 1))
+    cma_run = tmp_path / "tiny-cma-s1"
+    train.Trainer(spec, cma_run, seed=1, threads=2, progress=False).run()
+    text = report.write(runs + [cma_run], tmp_path / "rep", with_frames=False, with_rates=False).read_text()
+    per_gen = 4 + int(3 * math.log(27))  # CMA-ES's own population for 27 bias weights
+    assert f"| posing (tiny-cma) | 1 | > {3 * per_gen} | 0/1 | > 3 |" in text
+    assert "| posing (tiny) | 2 | > 36 | 0/2 | > 3 |" in text
+    assert f"| standing (baseline) | 1 | tiny-cma | {3 * per_gen + 36:,} |" in text
+    assert "| standing (baseline) | 1 | tiny | 72 |" in text
 
 
 def test_a_baseline_stands_for_its_module_and_what_it_builds_on():
