@@ -25,6 +25,7 @@ C++ NEAT that the thesis used. Mapping of Table A.3:
 | survival thresh               | 0.20                   | `survival_threshold`                            |
 | (speciation, offspring)       | C++ NEAT               | `ThesisSpeciesSet`: a genome joins the first species, oldest first, whose representative (last generation's champion) is within the threshold, else founds one; a species left without members ends. `spawn_counts`: offspring in proportion to species' mean fitness (shifted and scaled to the population's range), rounded to whole genomes; a species whose share rounds to zero ends; the champion's species keeps at least one, and every species with offspring keeps its best (`elitism`) |
 | dropoff age                   | 32 / 64                | `dropoff_age`: a species not improved for that long has its share multiplied by 0.01 (C++ NEAT) unless it holds the population's best genome; its share then rounds to no offspring and it ends |
+| (population stagnation)       | C++ NEAT: delta coding | `delta_coding`: when the population's best has not improved for `dropoff_age` + 5 generations, the two best species get half the offspring each, all of them mutated copies of their champions, and every other species ends (C++ NEAT's `Population::epoch`); the count then starts again |
 | age significance              | 1.0                    | no youth bonus                                  |
 | pop size                      | 512                    | `population` in the spec                        |
 | recur prob, traits            | 0                      | feed-forward only; no traits                    |
@@ -78,6 +79,7 @@ THESIS_PARAMS = {  # Table A.3, experimental column, with the documented retunin
     "compat_threshold_max": 100.0,
     "survival_threshold": 0.2,
     "dropoff_age": 32,
+    "delta_coding": True,
     "elitism": 1,
 }
 BASELINE_OVERRIDES = {"add_node_prob": 0.003, "add_link_prob": 0.005, "dropoff_age": 64, "normalize": False}
@@ -93,7 +95,7 @@ PARAM_RANGES = {
     "compat_disjoint": (0.0, 1e6), "compat_excess": (0.0, 1e6), "compat_weight": (0.0, 1e6), "normalize": None,
     "compat_threshold": (1e-3, 1e6), "target_species": (1, 100_000), "compat_step": (0.0, 1.0),
     "compat_threshold_min": (1e-12, 1e6), "compat_threshold_max": (1e-12, 1e6),
-    "survival_threshold": (0.0, 1.0), "dropoff_age": (0, 2**31 - 1), "elitism": (0, 100_000),
+    "survival_threshold": (0.0, 1.0), "dropoff_age": (0, 2**31 - 1), "delta_coding": None, "elitism": (0, 100_000),
 }
 assert PARAM_RANGES.keys() == THESIS_PARAMS.keys()
 
@@ -345,6 +347,9 @@ class ThesisReproduction(neat.DefaultReproduction):
             s.adjusted_fitness = af
 
         spawn = spawn_counts([s.adjusted_fitness for s in all_species], pop_size, keep=champion)
+        refocus = self._delta_coding(species, all_species, hi, pop_size, generation, p)
+        if refocus:
+            spawn = refocus
 
         ranked = {}
         for s in all_species:
@@ -363,7 +368,7 @@ class ThesisReproduction(neat.DefaultReproduction):
             species.species[s.key] = s
             for gid, g in members[: min(p.elitism, n)]:
                 new_population[gid] = g
-            parents = ranked[s.key]
+            parents = members[:1] if refocus else ranked[s.key]  # delta coding: the champion's mutants
             for _ in range(n - min(p.elitism, n)):
                 gid = next(self.genome_indexer)
                 child = config.genome_type(gid)
@@ -386,6 +391,27 @@ class ThesisReproduction(neat.DefaultReproduction):
                     self.ancestors[gid] = (mom_id, dad_id)
                 new_population[gid] = child
         return new_population
+
+
+    @staticmethod
+    def _delta_coding(species, all_species, best: float, pop_size: int, generation: int, p) -> list | None:
+        """C++ NEAT's answer to a stagnant population (`Population::epoch`, delta coding): when
+        the population's best has not improved for dropoff_age + 5 generations, the offspring
+        of the two best species, half the population each (None: no refocus this generation).
+        The record lives on the species set, which the checkpoint holds."""
+        if best > getattr(species, "population_best", -math.inf):
+            species.population_best, species.best_changed = best, generation
+        if not p.delta_coding or generation - species.best_changed < p.dropoff_age + 5:
+            return None
+        species.best_changed = generation  # C++ NEAT: highest_last_changed = 0
+        top = sorted(range(len(all_species)), key=lambda i: (-all_species[i].fitness, all_species[i].key))[:2]
+        spawn = [0] * len(all_species)
+        spawn[top[0]] = pop_size if len(top) == 1 else pop_size // 2
+        if len(top) == 2:
+            spawn[top[1]] = pop_size - pop_size // 2
+        for i in top:
+            all_species[i].last_improved = generation
+        return spawn
 
 
 def indexer_next(counter) -> tuple[int, count]:

@@ -434,6 +434,64 @@ def test_stagnant_species_dies_out_unless_it_holds_the_best(config):
     assert len(new) == 32 and set(species.species) == {s.key}
 
 
+def _three_species(config, pop):
+    from neat.reporting import ReporterSet
+    from neat.species import Species
+
+    species = config.species_set_type(config.species_set_config, ReporterSet())
+    config.species_set_config.compatibility_threshold = 1e9
+    species.speciate(config, pop, 0)
+    ids = sorted(pop)
+    species.species = {}
+    for k in range(3):
+        members = {g: pop[g] for g in ids[10 * k: 10 * k + 10]}
+        sp = Species(k + 1, 0)
+        sp.update(pop[ids[10 * k]], members)
+        species.species[k + 1] = sp
+    for g in ids:  # species 3 best, then 2, then 1
+        pop[g].fitness = 10.0 + ids.index(g) // 10 + (ids.index(g) % 10) * 0.1
+    return species
+
+
+@pytest.mark.parametrize("stuck,enabled,refocused", [(37, True, True), (36, True, False), (37, False, False)])
+def test_a_stagnant_population_refocuses_on_its_two_best_species(config, stuck, enabled, refocused):
+    """C++ NEAT's delta coding: the population's best unchanged for dropoff_age (32) + 5
+    generations, the two best species get half the population each, every offspring a mutant of
+    its champion, and the others end; one generation earlier, or with delta_coding off, not."""
+    import itertools
+
+    from neat.reporting import ReporterSet
+
+    gc = config.genome_config
+    saved = gc.thesis.delta_coding
+    gc.thesis.delta_coding = enabled
+    try:
+        pop = population(config, 30, seed=5)
+        species = _three_species(config, pop)
+        best = max(g.fitness for g in pop.values())
+        champions = {k: max(s.members, key=lambda g: pop[g].fitness) for k, s in species.species.items()}
+        for s in species.species.values():
+            s.fitness_history, s.last_improved = [best], 100  # no species past its dropoff age
+        species.population_best, species.best_changed = best, 100 - stuck
+        repro = config.reproduction_type(config.reproduction_config, ReporterSet(),
+                                         config.stagnation_type(config.stagnation_config, ReporterSet()))
+        repro.innovation_tracker = gc.innovation_tracker
+        repro.genome_indexer = itertools.count(1000)
+        random.seed(0)
+        new = repro.reproduce(config, species, 30, 100)
+    finally:
+        gc.thesis.delta_coding = saved
+    assert len(new) == 30
+    if refocused:
+        assert set(species.species) == {2, 3}
+        assert species.best_changed == 100  # the count starts again
+        children = {gid: repro.ancestors[gid] for gid in new if gid >= 1000}
+        assert sorted(set(children.values())) == sorted({(champions[2],), (champions[3],)})
+        assert sum(1 for a in children.values() if a == (champions[3],)) == 15 - 1  # half, less its elite
+    else:
+        assert set(species.species) == {1, 2, 3}
+
+
 # --- hostile run folders and command lines: refused in one line, nothing changed ------------
 
 def _killed_run(tiny_spec, run, monkeypatch, at_call=6):
