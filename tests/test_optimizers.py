@@ -56,8 +56,10 @@ def test_optimizer_keys_parse():
                                                     "start": "rest_pose", "topology": {"connect": ["bias"]}}]}, "x.toml")
     (m,) = p.modules
     assert (m.optimizer, m.cma, m.start) == ("cma", {"sigma0": 1.0, "population": 9}, "rest_pose")
-    (d,) = specmod.load("standing").modules[:1]
+    (d,) = specmod.load("reaching-thesis").modules[:1]
     assert (d.optimizer, d.start) == ("neat", "random")
+    (seeded,) = specmod.load("standing").modules[:1]
+    assert (seeded.optimizer, seeded.start) == ("neat", "rest_pose")
 
 
 def test_rest_pose_weights_put_every_target_at_its_rest_angle():

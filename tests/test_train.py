@@ -655,8 +655,9 @@ def test_every_neat_parameter_at_its_range_edge_trains(tmp_path, end):
 
     doc = tomllib.loads((SPECS_DIR / "standing.toml").read_text())
     neat = {k: v[end] for k, v in PARAM_RANGES.items() if v is not None}
-    neat["normalize"] = bool(end)
+    neat["normalize"] = neat["delta_coding"] = bool(end)
     for m in doc["module"]:
+        m.pop("start", None)  # from scratch: a seeded posing would meet its threshold in generation 1
         m.update(neat=neat, duration_s=0.2)
     doc["defaults"]["population"] = specmod.INTEGERS["population"][end]
     path = tmp_path / "edges.toml"
