@@ -54,7 +54,7 @@ system-packages:
 $(STAMP): pyproject.toml setup.py
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check --upgrade "pip>=23"
-	$(PY) -m pip install --quiet --disable-pip-version-check -e ".[dev]"
+	$(PY) -m pip install --quiet --disable-pip-version-check -e ".[dev,ray]"
 	@touch $@
 	@echo "setup: .venv ready ($$($(PY) -c 'import mujoco,casadi,neat;print("mujoco",mujoco.__version__,"casadi",casadi.__version__)'))"
 

@@ -126,7 +126,7 @@ def _train(args: argparse.Namespace) -> int:
         raise CliError("SPEC is required unless --resume continues an existing run folder")
     trainer = train.Trainer(args.spec, Path(args.out), seed=args.seed, threads=args.threads,
                             population=args.population, max_generations=args.max_generations,
-                            progress=not args.quiet, argv=["ontogeny", *sys.argv[1:]], only=args.only)
+                            progress=not args.quiet, argv=["ontogeny", *sys.argv[1:]], only=args.only, sets=args.set)
     try:
         ctl = trainer.run(resume=args.resume, force=args.force)
     except (spec.SpecError, train.TrainError) as exc:
@@ -199,6 +199,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--population", type=_positive_int, default=None, help="override every module's population")
     p.add_argument("--only", nargs="+", default=None, metavar="MODULE",
                    help="train just these modules and what they build on")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a spec key (repeatable): standing.neat.add_node_prob=0.03 (one module's), "
+                   "population=32 (every module's), defaults.KEY, passive_springs=true")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_train)
 

@@ -36,7 +36,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from . import __version__, checks, controller, model, network, neat_config, optimizers, runtime, seeds
+from . import __version__, checks, controller, model, network, neat_config, optimizers, overrides, runtime, seeds
 from . import spec as specmod
 from .neat_thesis import ThesisGenome, ThesisSpeciesSet
 from .optimizers import NODE_ID_STRIDE, genome_size, module_config  # noqa: F401 (the trainer's names)
@@ -326,9 +326,13 @@ def check_options(seed, threads, population, max_generations, only) -> None:
 class Trainer:
     def __init__(self, spec_path, out: Path, seed: int = 1, threads: int = 0, population: int | None = None,
                  max_generations: int | None = None, progress: bool = True, argv: list | None = None,
-                 only: list | None = None):
+                 only: list | None = None, sets: list | None = None, on_generation=None):
         check_options(seed, threads, population, max_generations, only)
         self.spec_arg = spec_path
+        # spec overrides, ["KEY=VALUE", ...] (ontogeny.overrides): applied to the spec before
+        # anything is checked; the run folder's spec.toml is the spec they made
+        self.sets = [overrides.split_assignment(a) for a in (sets or [])]
+        self.on_generation = on_generation  # called with each metrics line, after its checkpoint
         self.out = Path(out)
         self.seed = seed
         self.threads = threads
@@ -391,7 +395,7 @@ class Trainer:
             state = load_checkpoint(out / "checkpoint.pkl")
             self.spec = specmod.load(out / "spec.toml")
             if self.spec_arg is not None:
-                given = specmod.load(self.spec_arg)
+                given = overrides.load(self.spec_arg, self.sets)
                 if given.sha256 != self.spec.sha256:
                     raise TrainError(f"{out}: the run was trained from another spec than {given.path}; resume without SPEC or use a new folder")
             if state.get("spec_sha256") != self.spec.sha256:
@@ -406,13 +410,21 @@ class Trainer:
                     raise TrainError(f"{out}: --{key.replace('_', '-')} {value} differs from the run's {state['overrides'][key]}")
             self.overrides = state["overrides"]
             self.seed = state["seed"]
+            recorded = before.get("set", [])
+            if not isinstance(recorded, list) or not all(isinstance(x, str) for x in recorded):
+                checks.refuse(TrainError, out / "run.json", "set", "a list of KEY=VALUE strings", recorded)
+            given = [f"{k}={v}" for k, v in self.sets]
+            if given and given != recorded:
+                raise TrainError(f"{out}: --set {' '.join(given)} differs from the run's ({' '.join(recorded) or 'none'}); "
+                                 "resume without --set or use a new folder")
+            self.sets = [overrides.split_assignment(x) for x in recorded]
             self.validate()
             if before.get("command"):
                 self.resumed_by = list(before.get("resumed_by", [])) + [self.command]
                 self.command = before["command"]
             self._write_run_json("running")
             return state
-        self.spec = specmod.load(self.spec_arg)
+        self.spec = overrides.load(self.spec_arg, self.sets)
         if out.exists() and not out.is_dir():
             raise TrainError(f"{out}: exists and is not a folder; nothing was changed")
         if out.exists() and any(out.iterdir()):
@@ -460,6 +472,7 @@ class Trainer:
             "seed": self.seed,
             "threads": self.threads,
             "overrides": self.overrides,
+            **({"set": [f"{k}={v}" for k, v in self.sets]} if self.sets else {}),
             "versions": controller.current_versions(),
             "state": state,
         }
@@ -591,6 +604,8 @@ class Trainer:
                 }
                 st["current"] = None
             self._checkpoint()
+            if self.on_generation is not None:
+                self.on_generation(line)
         if bar:
             bar.close()
 
