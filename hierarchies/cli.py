@@ -165,6 +165,18 @@ def _experiment(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from . import sweep
+
+    states = sweep.run(args.spec, Path(args.out), seeds=args.seeds or (), sets=args.set, address=args.ray_address,
+                       runs_per_node=args.runs_per_node, threads=args.threads, resume=args.resume,
+                       progress=not args.quiet)
+    done = sum(1 for s in states.values() if s == "done")
+    failed = [n for n, s in states.items() if s == "failed"]
+    print(f"sweep: {done} of {len(states)} runs done, {len(failed)} failed; report in {Path(args.out) / 'sweep.md'}")
+    return 1 if failed else 0
+
+
 def _demo(args: argparse.Namespace) -> int:
     from . import demo
 
@@ -231,6 +243,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--threads", type=int, default=0, help="evaluation threads (default: one per CPU)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_experiment)
+
+    p = sub.add_parser("sweep", help="a grid of spec overrides x seeds, each run a Ray task, then the sweep's report",
+                       description="Train every combination of the --set values, once per seed, on Ray (a local instance, "
+                       "started and stopped here, or the cluster at --ray-address). Each run is what `ontogeny train SPEC "
+                       "--seed S --set KEY=V ...` makes, and its run.json says so; run folders land in --out (shipped back "
+                       "from the workers, no shared disk needed); DIR/sweep.md and sweep.png compare the values.")
+    p.add_argument("spec", nargs="?", default=None, help="spec file or shipped spec name (not needed with --resume)")
+    p.add_argument("--out", required=True, help="sweep folder: one run folder per run, sweep.json, status.json, sweep.md")
+    p.add_argument("--seeds", type=int, nargs="+", default=None, help="seeds of every grid point (default 1)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=V1,V2,...",
+                   help="a spec key and its values, one axis of the grid (repeatable); KEY as for `train --set`: "
+                   "standing.neat.add_node_prob (one module's), population (every module's), defaults.KEY")
+    p.add_argument("--ray-address", default=None, metavar="ADDR",
+                   help="join this Ray cluster (HOST:PORT of its head, or auto) instead of starting a local instance")
+    p.add_argument("--runs-per-node", type=_positive_int, default=None, metavar="N",
+                   help="runs at a time on each node (default: its CPUs / --threads)")
+    p.add_argument("--threads", type=_positive_int, default=None, metavar="N",
+                   help="C rollout threads per run (default 1, or CPUs / --runs-per-node)")
+    p.add_argument("--resume", action="store_true", help="continue the sweep in --out: finished runs kept, the others resumed")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=_sweep)
 
     p = sub.add_parser("bench", help="benchmarks, measured side by side in one run")
     p.add_argument("what", choices=["rollout", "controller", "harness"],
