@@ -323,7 +323,7 @@ def cores(ray, runs_per_node: int | None, threads: int | None) -> tuple[float, i
 
 
 # --- the driver ---------------------------------------------------------------------------
-def run(spec_arg, out: Path, seeds=(1,), sets=(), address: str | None = None, runs_per_node: int | None = None,
+def run(spec_arg, out: Path, seeds=(), sets=(), address: str | None = None, runs_per_node: int | None = None,
         threads: int | None = None, resume: bool = False, progress: bool = True, on_poll=None,
         write_report: bool = True) -> dict:
     """Plan, check, run every unfinished run on Ray, write status.json and the report. Returns
