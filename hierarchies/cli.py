@@ -126,7 +126,7 @@ def _train(args: argparse.Namespace) -> int:
         raise CliError("SPEC is required unless --resume continues an existing run folder")
     trainer = train.Trainer(args.spec, Path(args.out), seed=args.seed, threads=args.threads,
                             population=args.population, max_generations=args.max_generations,
-                            progress=not args.quiet, argv=["ontogeny", *sys.argv[1:]], only=args.only, sets=args.set)
+                            progress=not args.quiet, argv=["ontogeny", *args.argv], only=args.only, sets=args.set)
     try:
         ctl = trainer.run(resume=args.resume, force=args.force)
     except (spec.SpecError, train.TrainError) as exc:
@@ -361,6 +361,7 @@ def main(argv: list[str] | None = None) -> int:
     debug = "--debug" in raw  # anywhere on the line, also after a subcommand
     parser = build_parser()
     args = parser.parse_args([a for a in raw if a != "--debug"])
+    args.argv = [a for a in raw if a != "--debug"]  # the command as given (run.json records it), also in-process
     try:
         return args.func(args)
     except (CliError, ValueError) as exc:  # validation errors carry file, key and expectation

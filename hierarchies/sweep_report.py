@@ -63,29 +63,44 @@ def table(out: Path, doc: dict) -> str:
 
 
 def plot(out: Path, doc: dict, path: Path) -> None:
+    """Per module (columns), evaluations (top) and wall time (bottom) to threshold: each seed a dot
+    (hollow: stopped short of the threshold), the median a bar, one x position per grid point."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import FuncFormatter, NullFormatter
 
     points, by_point, modules = _results(out, doc)
-    fig, axes = plt.subplots(1, max(1, len(modules)), figsize=(4.2 * max(1, len(modules)), 3.8), squeeze=False)
-    for ax, m in zip(axes[0], modules):
-        for i, point in enumerate(points):
-            rows = [x for mods in by_point[point] for x in mods if x["name"] == m]
-            for k, x in enumerate(rows):
-                jitter = (k - (len(rows) - 1) / 2) * 0.06
-                ax.scatter(i + jitter, x["evaluations"], s=28, color=report.COLOURS[0],
-                           facecolors=report.COLOURS[0] if x["reached"] else "none", zorder=3)
-            if rows:
-                med = statistics.median(x["evaluations"] for x in rows)
-                ax.hlines(med, i - 0.25, i + 0.25, color=report.COLOURS[1], linewidth=2, zorder=2)
-        ax.set_xticks(range(len(points)), [_label(p).replace(", ", "\n") for p in points], fontsize=7)
-        ax.set_title(f"{m}: evaluations to threshold", fontsize=9)
-        ax.set_yscale("log")
-        ax.grid(True, axis="y", alpha=0.3)
-    axes[0][0].set_ylabel("evaluations (hollow: threshold not reached)")
-    fig.suptitle(f"sweep of {doc['spec_name']}: each seed (dots) and the median (bar)", fontsize=10)
+    axes_keys = [k for k, vals in doc.get("axes", []) if len(vals) > 1]
+    ncol = max(1, len(modules))
+    fig, axes = plt.subplots(2, ncol, figsize=(3.6 * ncol + 0.8, 6.2), squeeze=False)
+    for col, m in enumerate(modules):
+        for row, (key, what) in enumerate((("evaluations", "evaluations"), ("wall_s", "wall time (s)"))):
+            ax = axes[row][col]
+            values = []
+            for i, point in enumerate(points):
+                rows = [x for mods in by_point[point] for x in mods if x["name"] == m]
+                for k, x in enumerate(rows):
+                    jitter = (k - (len(rows) - 1) / 2) * 0.08
+                    ax.scatter(i + jitter, x[key], s=30, edgecolors=report.COLOURS[0], zorder=3,
+                               facecolors=report.COLOURS[0] if x["reached"] else "none")
+                    values.append(x[key])
+                if rows:
+                    ax.hlines(statistics.median(x[key] for x in rows), i - 0.28, i + 0.28, color=report.COLOURS[1],
+                              linewidth=2, zorder=2)
+            if values and min(values) > 0 and max(values) / min(values) > 20:
+                ax.set_yscale("log")
+                ax.yaxis.set_minor_formatter(NullFormatter())
+            ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:,.0f}" if v >= 10 else f"{v:g}"))
+            ax.set_xticks(range(len(points)), [" / ".join(str(v) for _, v in p) or "-" for p in points], fontsize=8)
+            ax.set_xlim(-0.6, len(points) - 0.4)
+            ax.grid(True, axis="y", alpha=0.3)
+            ax.set_title(f"{m}: {what}", fontsize=9)
+            if row == 1:
+                ax.set_xlabel(" / ".join(axes_keys) or "grid point", fontsize=8)
+    fig.suptitle(f"sweep of {doc['spec_name']}, seeds {', '.join(map(str, doc['seeds']))}, to each module's threshold: each seed a dot "
+                 "(hollow: threshold not reached), the median a bar", fontsize=9)
     fig.tight_layout()
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".png")
     os.close(fd)

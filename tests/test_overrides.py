@@ -1,0 +1,83 @@
+"""Spec overrides (`--set KEY=VALUE`): where a key points, what the spec's validation says of a
+value, and `ontogeny train --set` recording a run its command reproduces."""
+
+from __future__ import annotations
+
+import json
+import shlex
+import tomllib
+
+import pytest
+
+from ontogeny import cli, overrides, spec
+
+
+@pytest.fixture(scope="module")
+def standing():
+    return spec.load("standing")
+
+
+def _apply(base, *pairs):
+    return overrides.apply(base.text, base.path, base.name, [overrides.split_assignment(p) for p in pairs])
+
+
+def test_one_module_every_module_and_defaults(standing):
+    text = _apply(standing, "standing.neat.add_node_prob=0.05", "population=16", "defaults.duration_s=3")
+    doc = tomllib.loads(text)
+    posing, stand = doc["module"]
+    assert stand["neat"] == {"add_node_prob": 0.05} and "neat" not in posing
+    assert posing["population"] == stand["population"] == 16
+    assert doc["defaults"]["duration_s"] == 3 and posing["duration_s"] == 2.0  # a module's own key stays
+    s = spec.from_dict(doc, standing.path, text)
+    assert s.module("standing").neat["add_node_prob"] == 0.05 and s.module("posing").population == 16
+    # the file's comments stay, and its first lines say which overrides made it
+    assert text.startswith("# standing with these overrides") and "# --set population=16\n" in text
+    assert "closed-form answer" in text
+
+
+def test_a_table_key_keeps_what_the_module_inherits(standing):
+    doc = tomllib.loads(_apply(standing, "standing.scales.com=0.1"))
+    assert doc["module"][1]["scales"] == {"rest": 0.2, "rest_end": 0.2, "com": 0.1}  # [defaults] scales + com
+
+
+def test_values_are_toml_or_bare_words(standing):
+    assert overrides.parse_value("0.5") == 0.5 and overrides.parse_value("[1, 2]") == [1, 2]
+    assert overrides.parse_value("cma") == "cma" and overrides.parse_value("true") is True
+    assert overrides.split_values('0.1,[1, 2],"a,b"', "k") == ["0.1", "[1, 2]", '"a,b"']
+    with pytest.raises(overrides.OverrideError, match="separated by commas"):
+        overrides.split_values("0.1,,0.2", "k")
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("standing.neat.add_node_probb", "0.1", "unknown key 'add_node_probb' of neat"),
+    ("stand.population", "8", "unknown key 'stand'"),
+    ("standing.kp.hipp", "400", "unknown key 'hipp' of kp"),
+    ("population.x", "8", "has no sub-key 'x'"),
+    ("standing", "1", "names a module, not a key"),
+    ("name", "x", "unknown key 'name'"),
+    ("standing.neat.add_node_prob", "2", "key 'module[1].neat.add_node_prob' should be a finite number >= 0 and <= 1, got 2"),
+    ("optimizer", "cmaa", "key 'module[0].optimizer' should be one of neat, cma"),
+    ("standing.kp.hip", "450", "all modules share one PD loop"),
+])
+def test_refusals_name_the_override_and_the_key(standing, key, value, message):
+    with pytest.raises(overrides.OverrideError) as exc:
+        _apply(standing, f"{key}={value}")
+    text = str(exc.value)
+    assert text.startswith(f"option --set {key}") and message in text and "\n" not in text
+
+
+def test_train_set_records_a_command_that_reproduces_the_run(tmp_path):
+    sets = ["population=8", "standing.duration_s=0.5", "standing.max_generations=2", "standing.threshold=1",
+            "standing.neat.weight_mutate_power=0.5"]
+    argv = ["train", "standing", "--out", str(tmp_path / "a"), "--quiet"] + [x for s in sets for x in ("--set", s)]
+    assert cli.main(argv) == 0
+    run = json.loads((tmp_path / "a" / "run.json").read_text())
+    assert run["set"] == sets
+    again = shlex.split(run["command"])[1:]
+    again[again.index("--out") + 1] = str(tmp_path / "b")
+    assert cli.main(again) == 0
+    a, b = (json.loads((tmp_path / x / "controller.json").read_text()) for x in "ab")
+    assert a["network"] == b["network"] and a["spec"] == b["spec"]
+    assert tomllib.loads(a["spec"]["text"])["module"][1]["neat"] == {"weight_mutate_power": 0.5}
+    # a resume keeps the overrides (the run's spec.toml is the spec they made) and refuses others
+    assert cli.main(["train", "--resume", "--out", str(tmp_path / "a"), "--set", "population=9"]) == 2
