@@ -156,6 +156,7 @@ def _experiment(args: argparse.Namespace) -> int:
     try:
         result = experiment.run(args.seeds, Path(args.out), threads=args.threads, multiple=args.multiple,
                                 progress=not args.quiet, baselines=args.baselines, write_report=not args.no_report,
+                                ray_address=args.ray_address,
                                 hierarchies=args.hierarchies)
     except ValueError as exc:
         raise CliError(str(exc)) from None
@@ -244,7 +245,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--baselines", nargs="*", default=None, metavar="BASELINE",
                    help="baselines to train (default: standing-baseline standing-baseline-cma reaching-baseline)")
     p.add_argument("--no-report", action="store_true", help="train only; write the report later with `ontogeny report`")
-    p.add_argument("--threads", type=int, default=0, help="evaluation threads (default: one per CPU)")
+    p.add_argument("--threads", type=int, default=0, help="evaluation threads (default: one per CPU; with Ray, 1 per run)")
+    p.add_argument("--ray-address", default=None, metavar="ADDR",
+                   help="run the seeds at once as Ray tasks (as `ontogeny sweep` does): `local` for a local instance, "
+                   "or a cluster's HOST:PORT or auto")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_experiment)
 

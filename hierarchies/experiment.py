@@ -59,7 +59,8 @@ def _choose(names, known, what: str) -> tuple:
 
 
 def run(seeds, out: Path, threads: int = 0, multiple: float = 3.0, progress: bool = True,
-        report_dir: Path | None = None, baselines=None, write_report: bool = True, hierarchies=None):
+        report_dir: Path | None = None, baselines=None, write_report: bool = True, hierarchies=None,
+        ray_address: str | None = None):
     """Train, per seed, each hierarchy (default: all of HIERARCHIES) and then each baseline
     (default: all of BASELINES) under its cap, set by the first hierarchy; returns the report
     folder (or the list of run folders when write_report is False)."""
@@ -74,6 +75,11 @@ def run(seeds, out: Path, threads: int = 0, multiple: float = 3.0, progress: boo
     train.check_options(seeds[0] if seeds else 1, threads, None, None, None)
     checks.number(multiple, ValueError, None, "--multiple", lo=0.0, hi=MULTIPLE_MAX, lo_open=True)
     out = Path(out)
+    if ray_address is not None:  # the same runs as Ray tasks, seeds at once (ontogeny.sweep)
+        from . import sweep
+
+        runs = sweep.experiment_runs(seeds, out, hierarchies, baselines, multiple, ray_address, threads or None, progress)
+        return report.write(runs, report_dir or out / "report") if write_report else runs
     runs = []
     for seed in seeds:
         first = None

@@ -40,7 +40,7 @@ import sys
 import tempfile
 import time
 import traceback
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import checks, controller, overrides, train
@@ -73,10 +73,14 @@ def import_ray():
 # --- the plan -----------------------------------------------------------------------------
 @dataclass
 class Run:
-    name: str
+    """One training run: what `ontogeny train SPEC --out OUT/NAME --seed SEED --set ... [--max-generations N]` gets."""
+
+    name: str  # its folder under the sweep's (or experiment's) folder
     seed: int
     sets: list  # ["KEY=VALUE", ...], every --set of the sweep (the grid's values and the constants)
-    point: list  # [(KEY, VALUE), ...] the grid's axes only (what differs between grid points)
+    point: list = field(default_factory=list)  # [(KEY, VALUE), ...] the grid's axes only (what differs between grid points)
+    spec: str | None = None  # the spec name or file (None: the sweep's)
+    max_generations: int | None = None  # the trainer's --max-generations (the experiment's baseline caps)
 
 
 def _safe(text: str) -> str:
@@ -110,14 +114,16 @@ def plan(spec_arg, seeds, set_options) -> tuple[specmod.HierarchySpec, list, lis
             while name in names:  # two values that read alike once made safe for a folder name
                 name += "+"
             names.add(name)
-            runs.append(Run(name, seed, [f"{k}={v}" for k, v in point], varying))
+            runs.append(Run(name, seed, [f"{k}={v}" for k, v in point], varying, spec=str(spec_arg)))
     return base, runs, axes
 
 
-def train_command(spec_arg: str, out: Path, run: Run, threads: int) -> list:
+def train_command(out: Path, run: Run, threads: int) -> list:
     """The `ontogeny train` command that makes the same run (recorded in its run.json)."""
-    argv = ["ontogeny", "train", str(spec_arg), "--out", str(out / run.name), "--seed", str(run.seed),
+    argv = ["ontogeny", "train", str(run.spec), "--out", str(out / run.name), "--seed", str(run.seed),
             "--threads", str(threads)]
+    if run.max_generations:
+        argv += ["--max-generations", str(run.max_generations)]
     for s in run.sets:
         argv += ["--set", s]
     return argv
@@ -243,7 +249,7 @@ def train_task(store, run: dict, spec_file: str, spec_text: str, threads: int, c
             t = train.Trainer(None, folder, threads=threads, progress=False, argv=argv, on_generation=ship)
         else:
             t = train.Trainer(spec_path, folder, seed=run["seed"], threads=threads, progress=False, argv=command,
-                              sets=run["set"], on_generation=ship)
+                              sets=run["set"], max_generations=run["max_generations"], on_generation=ship)
         t.run(resume=resume)
         ray.get(store.put.remote(name, _read_files(folder), {"state": "done"}, seq=float("inf")))
         return {"state": "done"}
@@ -285,7 +291,7 @@ def ray_session(address: str | None, log: Path):
     kwargs = {"include_dashboard": False, "log_to_driver": False, "logging_level": logging.ERROR}
     try:
         with _stderr_to(log):
-            if address:
+            if address and address != "local":
                 ray.init(address=address, **kwargs)
             else:
                 ray.init(address="local", num_cpus=os.cpu_count() or 1, **kwargs)
@@ -355,13 +361,7 @@ def run(spec_arg, out: Path, seeds=(), sets=(), address: str | None = None, runs
     import_ray()  # the missing-Ray line before anything is written
     out.mkdir(parents=True, exist_ok=True)
     controller.write_atomic(out / "sweep.json", json.dumps(doc, indent=1) + "\n")
-    todo = [r for r in runs if not finished(out / r.name)]
-    states = {r.name: "done" for r in runs if r not in todo}
-    errors: dict = {}
-    if todo:
-        with ray_session(address, out / "ray.log") as ray:
-            states.update(_execute(ray, base, spec_arg, out, todo, runs_per_node, threads, progress, on_poll, errors,
-                                   len(states)))
+    states, errors = execute(runs, out, address, runs_per_node, threads, progress, on_poll)
     status = {"runs": {r.name: {"state": states[r.name], **({"error": errors[r.name]} if r.name in errors else {})}
                        for r in runs}}
     controller.write_atomic(out / "status.json", json.dumps(status, indent=1) + "\n")
@@ -379,7 +379,24 @@ def describe(doc: dict) -> str:
     return "ontogeny sweep " + shlex.join(parts)
 
 
-def _execute(ray, base, spec_arg, out, todo, runs_per_node, threads, progress, on_poll, errors, already_done) -> dict:
+def execute(runs, out: Path, address=None, runs_per_node=None, threads=None, progress=True, on_poll=None,
+            what: str = "sweep") -> tuple[dict, dict]:
+    """Train every run not finished in OUT on Ray, run folders landing in OUT/NAME; returns
+    ({name: 'done' | 'failed'}, {name: the failure's one line})."""
+    todo = [r for r in runs if not finished(out / r.name)]
+    states, errors = {r.name: "done" for r in runs if r not in todo}, {}
+    if todo:
+        specs = {}
+        for r in todo:  # every spec read here, on the driver, and shipped to the workers as text
+            if r.spec not in specs:
+                specs[r.spec] = specmod.load(r.spec)
+        with ray_session(address, out / "ray.log") as ray:
+            states.update(_execute(ray, specs, out, todo, runs_per_node, threads, progress, on_poll, errors,
+                                   len(states), what))
+    return states, errors
+
+
+def _execute(ray, specs, out, todo, runs_per_node, threads, progress, on_poll, errors, already_done, what) -> dict:
     from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
 
     smallest, runs_per_node, threads, per_run = cores(ray, runs_per_node, threads)
@@ -387,7 +404,6 @@ def _execute(ray, base, spec_arg, out, todo, runs_per_node, threads, progress, o
     store = ray.remote(RunStore).options(num_cpus=0, scheduling_strategy=NodeAffinitySchedulingStrategy(here, soft=False)
                                          ).remote(str(out.resolve()))
     task = ray.remote(train_task).options(num_cpus=per_run, max_retries=RETRIES, retry_exceptions=False)
-    spec_file = Path(base.path).name
     queue, pending = list(todo), {}
 
     def submit(window):
@@ -395,14 +411,16 @@ def _execute(ray, base, spec_arg, out, todo, runs_per_node, threads, progress, o
         # driver keeps no more runs in flight than the nodes hold: no run is ever doubled up on a core
         while queue and len(pending) < window:
             r = queue.pop(0)
-            run_doc = {"name": r.name, "seed": r.seed, "set": r.sets}
-            pending[task.remote(store, run_doc, spec_file, base.text, threads, train_command(spec_arg, out, r, threads))] = r
+            run_doc = {"name": r.name, "seed": r.seed, "set": r.sets, "max_generations": r.max_generations}
+            spec = specs[r.spec]
+            pending[task.remote(store, run_doc, Path(spec.path).name, spec.text, threads, train_command(out, r, threads))] = r
 
     window, window_t = slots(ray, per_run), time.monotonic()
     submit(window)
     states = {}
-    board = _Progress(len(todo) + already_done, already_done, base, enabled=progress,
-                      header=f"sweep: {len(todo)} runs to train on {runs_per_node} per node "
+    thresholds = {r.name: {m.name: m.threshold for m in specs[r.spec].modules} for r in todo}
+    board = _Progress(len(todo) + already_done, already_done, thresholds, enabled=progress,
+                      header=f"{what}: {len(todo)} runs to train on {runs_per_node} per node "
                              f"({per_run:g} of {smallest:g} CPUs each), {threads} threads each")
     try:
         while pending:
@@ -418,7 +436,7 @@ def _execute(ray, base, spec_arg, out, todo, runs_per_node, threads, progress, o
                     errors[r.name] = result["error"]
                     if "traceback" in result:
                         controller.write_atomic(out / f"{r.name}.error.txt", result["traceback"])
-                    board.say(f"sweep: run {r.name} failed: {result['error']}")
+                    board.say(f"{what}: run {r.name} failed: {result['error']}")
             if time.monotonic() - window_t > 10:
                 window, window_t = slots(ray, per_run), time.monotonic()
             submit(window)
@@ -431,15 +449,46 @@ def _execute(ray, base, spec_arg, out, todo, runs_per_node, threads, progress, o
     return states
 
 
+def experiment_runs(seeds, out: Path, hierarchies, baselines, multiple: float, address: str, threads=None,
+                    progress: bool = True) -> list:
+    """`ontogeny experiment --ray-address`: the experiment's runs (ontogeny.experiment's folders,
+    commands and caps) on Ray: every seed's hierarchies at once, then the baselines, whose budgets
+    the first hierarchy of their seed sets. Returns the run folders in the serial order."""
+    from . import experiment
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    import_ray()
+    failed = {}
+    with ray_session(address, out / "ray.log"):
+        first = [Run(f"{h}-s{seed}", seed, [], spec=h) for seed in seeds for h in hierarchies]
+        states, errors = execute(first, out, address, threads=threads, progress=progress, what="experiment")
+        failed.update(errors)
+        second = []
+        for seed in seeds:
+            lead = out / f"{hierarchies[0]}-s{seed}" if hierarchies else None
+            if lead is None or states.get(lead.name) != "done":
+                continue
+            h = json.loads((lead / "run.json").read_text())
+            second += [Run(f"{b}-s{seed}", seed, [], spec=b, max_generations=experiment.baseline_cap(b, h, multiple))
+                       for b in baselines]
+        _, errors = execute(second, out, address, threads=threads, progress=progress, what="experiment")
+        failed.update(errors)
+    if failed:
+        name, error = next(iter(failed.items()))
+        raise SweepError(f"experiment: {len(failed)} run(s) failed, first {name}: {error} (the others are in {out})")
+    return [out / f"{x}-s{seed}" for seed in seeds for x in (*hierarchies, *baselines)]
+
+
 class _Progress:
     """The sweep's progress on stderr (tqdm): runs done / running / failed on one bar, and one line
     per running run: its module, generation and best fraction of the maximum."""
 
     SHOWN = 8  # running runs shown one per line; the rest are counted
 
-    def __init__(self, total: int, done: int, base, enabled: bool, header: str):
+    def __init__(self, total: int, done: int, thresholds: dict, enabled: bool, header: str):
         self.enabled = enabled
-        self.thresholds = {m.name: m.threshold for m in base.modules}
+        self.thresholds = thresholds  # run name -> module -> threshold
         self.lines: dict = {}
         if not enabled:
             return
@@ -474,7 +523,7 @@ class _Progress:
             what = "starting"
             if "module" in s:
                 what = (f"{s['module']} generation {s['generation'] + 1}, best {s['best_fraction']:.3f} of max "
-                        f"(threshold {self.thresholds.get(s['module'], float('nan')):.2f})")
+                        f"(threshold {self.thresholds[name].get(s['module'], float('nan')):.2f})")
             retry = f", retry {s['attempts'] - 1}" if s.get("attempts", 1) > 1 else ""
             self.lines[name].set_description_str(f"{name}: {what}{retry}", refresh=True)
 

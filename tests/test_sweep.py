@@ -8,9 +8,11 @@ import json
 import logging
 import os
 import shlex
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -168,3 +170,72 @@ def test_resume_refuses_another_plan(tmp_path, capsys):
     assert rc == 2 and "--seeds differs from the sweep's plan" in capsys.readouterr().err
     rc = cli.main(["sweep", "standing", "--out", str(out)])
     assert rc == 2 and "use --resume" in capsys.readouterr().err
+
+
+def test_experiment_on_ray_caps_baselines_by_the_hierarchy(local_ray, tmp_path):
+    """`ontogeny experiment --ray-address`: the hierarchies first, then each baseline under the cap
+    its seed's first hierarchy sets, with the commands the serial experiment records."""
+    from ontogeny import experiment
+
+    out = tmp_path / "exp"
+    runs = sweep.experiment_runs([1], out, ["standing"], ["standing-baseline"], 0.5, "local", progress=False)
+    assert [r.name for r in runs] == ["standing-s1", "standing-baseline-s1"]
+    h = json.loads((out / "standing-s1" / "run.json").read_text())
+    cap = experiment.baseline_cap("standing-baseline", h, 0.5)
+    b = json.loads((out / "standing-baseline-s1" / "run.json").read_text())
+    assert b["state"] == "done" and b["overrides"]["max_generations"] == cap
+    assert f"--max-generations {cap}" in b["command"] and b["command"].startswith("ontogeny train standing-baseline ")
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _end_processes_of(mark: str) -> None:
+    """End the processes whose command line holds mark (the cluster's own temp folder), and theirs."""
+    rows = []
+    for line in subprocess.run(["ps", "-ww", "-eo", "pid=,ppid=,args="], capture_output=True, text=True).stdout.splitlines():
+        pid, ppid, *args = line.split(None, 2)
+        rows.append((int(pid), int(ppid), args[0] if args else ""))
+    tree = {p for p, _, a in rows if mark in a and p != os.getpid()}
+    while True:
+        more = {p for p, pp, _ in rows if pp in tree} - tree
+        if not more:
+            break
+        tree |= more
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        for p in tree:
+            try:
+                os.kill(p, sig)
+            except ProcessLookupError:
+                pass
+        time.sleep(1)
+
+
+def test_sweep_joins_a_cluster_by_address(tmp_path):
+    """A Ray cluster started on its own (`ray start --head`, as on a real head node; on this machine)
+    and a sweep that joins it with --ray-address, as a separate driver."""
+    temp = Path(tempfile.mkdtemp(prefix="ontogeny-ray-", dir="/tmp"))  # Ray's socket paths must stay short
+    port = _free_port()
+    env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}
+    ray_cli = Path(sys.executable).parent / "ray"
+    try:
+        subprocess.run([ray_cli, "start", "--head", "--port", str(port), "--num-cpus", "2",
+                        "--include-dashboard", "false", "--temp-dir", temp, "--disable-usage-stats"],
+                       check=True, capture_output=True, env=env, timeout=120)
+        out = tmp_path / "sweep"
+        argv = [sys.executable, "-m", "ontogeny.cli", "sweep", "standing", "--out", out, "--seeds", "1", "2", "--quiet",
+                "--ray-address", f"127.0.0.1:{port}", "--set", "standing.max_generations=2"]
+        for s in TINY:
+            argv += ["--set", s]
+        r = subprocess.run([str(a) for a in argv], capture_output=True, text=True, env=env, timeout=300)
+        assert r.returncode == 0, r.stderr[-3000:]
+        assert "sweep: 2 of 2 runs done, 0 failed" in r.stdout and r.stderr == "", r.stderr[-2000:]
+        assert all(sweep.finished(out / f"standing-s{k}") for k in (1, 2))
+    finally:
+        _end_processes_of(str(temp))
+        shutil.rmtree(temp, ignore_errors=True)
