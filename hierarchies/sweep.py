@@ -102,9 +102,12 @@ def plan(spec_arg, seeds, set_options) -> tuple[specmod.HierarchySpec, list, lis
             raise SweepError(f"option --set {key}: given twice; list its values once, separated by commas")
         overrides.check_key(base.text, base.path, key)
         axes.append((key, overrides.split_values(values, key)))
+    size = len(seeds)
+    for _, vals in axes:
+        size *= len(vals)
+    if size > MAX_GRID:
+        raise SweepError(f"option --set: the grid has {size:,} runs; at most {MAX_GRID:,}")
     grid = list(itertools.product(*[[(k, v) for v in vals] for k, vals in axes]))
-    if len(grid) * len(seeds) > MAX_GRID:
-        raise SweepError(f"option --set: the grid has {len(grid) * len(seeds):,} runs; at most {MAX_GRID:,}")
     runs, names = [], set()
     for point in grid:
         varying = [(k, v) for k, v in point if len(dict(axes)[k]) > 1]
