@@ -268,6 +268,22 @@ def train_task(store, run: dict, spec_file: str, spec_text: str, threads: int, c
 
 
 # --- Ray: start or join, and the cores ----------------------------------------------------
+def check_address(address: str | None, timeout_s: float = 5.0) -> None:
+    """A HOST:PORT that nothing answers on refused in one line at once (Ray itself retries for minutes)."""
+    if not address or address in ("local", "auto") or "://" in address:
+        return
+    import socket
+
+    host, sep, port = address.rpartition(":")
+    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise SweepError(f"option --ray-address should be HOST:PORT of a Ray head (or auto, local), got {checks.show(address)}")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s).close()
+    except OSError as exc:
+        raise SweepError(f"option --ray-address {address}: no Ray head answers there ({exc.strerror or exc}); "
+                         "start one with `ray start --head --port PORT`") from None
+
+
 @contextlib.contextmanager
 def _stderr_to(path: Path):
     """Ray's own start-up lines (its services inherit the process's stderr) into a file."""
@@ -362,6 +378,7 @@ def run(spec_arg, out: Path, seeds=(), sets=(), address: str | None = None, runs
     if not resume and out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise SweepError(f"{out}: exists and is not an empty folder; use --resume to continue a sweep there, or a new folder")
     import_ray()  # the missing-Ray line before anything is written
+    check_address(address)
     out.mkdir(parents=True, exist_ok=True)
     controller.write_atomic(out / "sweep.json", json.dumps(doc, indent=1) + "\n")
     states, errors = execute(runs, out, address, runs_per_node, threads, progress, on_poll)
@@ -460,8 +477,9 @@ def experiment_runs(seeds, out: Path, hierarchies, baselines, multiple: float, a
     from . import experiment
 
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     import_ray()
+    check_address(address)
+    out.mkdir(parents=True, exist_ok=True)
     failed = {}
     with ray_session(address, out / "ray.log"):
         first = [Run(f"{h}-s{seed}", seed, [], spec=h) for seed in seeds for h in hierarchies]

@@ -92,15 +92,15 @@ def plot(out: Path, doc: dict, path: Path) -> None:
             if values and min(values) > 0 and max(values) / min(values) > 20:
                 ax.set_yscale("log")
                 ax.yaxis.set_minor_formatter(NullFormatter())
-            ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:,.0f}" if v >= 10 else f"{v:g}"))
+                ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:,.0f}" if v >= 1 else f"{v:g}"))
             ax.set_xticks(range(len(points)), [" / ".join(str(v) for _, v in p) or "-" for p in points], fontsize=8)
             ax.set_xlim(-0.6, len(points) - 0.4)
             ax.grid(True, axis="y", alpha=0.3)
             ax.set_title(f"{m}: {what}", fontsize=9)
             if row == 1:
                 ax.set_xlabel(" / ".join(axes_keys) or "grid point", fontsize=8)
-    fig.suptitle(f"sweep of {doc['spec_name']}, seeds {', '.join(map(str, doc['seeds']))}, to each module's threshold: each seed a dot "
-                 "(hollow: threshold not reached), the median a bar", fontsize=9)
+    fig.suptitle(f"sweep of {doc['spec_name']}, seeds {', '.join(map(str, doc['seeds']))}: to each module's threshold\n"
+                 "each seed a dot (hollow: threshold not reached), the median a bar", fontsize=9)
     fig.tight_layout()
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".png")
     os.close(fd)

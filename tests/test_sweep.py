@@ -239,3 +239,9 @@ def test_sweep_joins_a_cluster_by_address(tmp_path):
     finally:
         _end_processes_of(str(temp))
         shutil.rmtree(temp, ignore_errors=True)
+
+
+def test_an_address_nothing_answers_on_is_refused_at_once(tmp_path, capsys):
+    rc = cli.main(["sweep", "standing", "--out", str(tmp_path / "s"), "--ray-address", f"127.0.0.1:{_free_port()}"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "no Ray head answers there" in err and not (tmp_path / "s").exists()
