@@ -22,6 +22,7 @@ spec's own tables before any value is tried (a sweep refuses it before anything 
 from __future__ import annotations
 
 import copy
+import json
 import tomllib
 
 from . import checks
@@ -177,7 +178,8 @@ def apply(spec_text: str, spec_path, spec_name: str, assignments) -> str:
     if not assignments:
         return spec_text
     tdoc = tomlkit.parse(spec_text)
-    header = "".join(f"# --set {k}={v}\n" for k, v in assignments)
+    # comments hold no control characters in TOML: each override as a JSON string's inside
+    header = "".join(f"# --set {json.dumps(f'{k}={v}')[1:-1]}\n" for k, v in assignments)
     header = f"# {spec_name} with these overrides (ontogeny train/sweep --set):\n{header}"
     for k, v in assignments:
         kind, where, mkey, sub = resolve(tomllib.loads(tomlkit.dumps(tdoc)), k, spec_path)
@@ -186,7 +188,10 @@ def apply(spec_text: str, spec_path, spec_name: str, assignments) -> str:
         try:
             specmod.from_dict(tomllib.loads(text), spec_path, text)
         except specmod.SpecError as exc:
-            raise OverrideError(f"option --set {k}={v}: {exc}") from None
+            raise OverrideError(f"option --set {checks.show(f'{k}={v}', 200)[1:-1]}: {exc}") from None
+        except tomllib.TOMLDecodeError as exc:  # what tomlkit wrote, tomllib cannot read: refuse, never guess
+            raise OverrideError(f"option --set {checks.show(f'{k}={v}', 200)[1:-1]}: the spec it makes is not "
+                                f"valid TOML ({checks.show(str(exc), 120)})") from None
     return text
 
 

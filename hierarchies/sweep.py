@@ -441,7 +441,7 @@ def _execute(ray, specs, out, todo, runs_per_node, threads, progress, on_poll, e
     thresholds = {r.name: {m.name: m.threshold for m in specs[r.spec].modules} for r in todo}
     board = _Progress(len(todo) + already_done, already_done, thresholds, enabled=progress,
                       header=f"{what}: {len(todo)} runs to train on {runs_per_node} per node "
-                             f"({per_run:g} of {smallest:g} CPUs each), {threads} threads each")
+                             f"({per_run:g} of {smallest:g} CPUs each), {threads} thread{'s' if threads != 1 else ''} each")
     try:
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=len(pending), timeout=POLL_S)

@@ -81,3 +81,32 @@ def test_train_set_records_a_command_that_reproduces_the_run(tmp_path):
     assert tomllib.loads(a["spec"]["text"])["module"][1]["neat"] == {"weight_mutate_power": 0.5}
     # a resume keeps the overrides (the run's spec.toml is the spec they made) and refuses others
     assert cli.main(["train", "--resume", "--out", str(tmp_path / "a"), "--set", "population=9"]) == 2
+
+
+_KEY_PARTS = ["standing", "posing", "defaults", "neat", "kp", "scales", "topology", "population", "threshold",
+              "add_node_prob", "hip", "com", "connect", "name", "module", "passive_springs", "", "x"]
+_VALUES = ["0", "1", "-1", "0.5", "1e400", "nan", "inf", "true", "\"cma\"", "cma", "[1, 2]", "[", "{a = 1}", "",
+           "\"\\u0000\"", "[[1]]", "99999999999999999999", "rest_pose", "\"all\""]
+
+
+def test_fuzz_any_override_is_a_valid_spec_or_one_refusal(standing):
+    """Random keys and values: the result is a spec the validation pass accepts (and tomllib reads),
+    or one OverrideError line naming --set; never another exception."""
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    key = st.lists(st.sampled_from(_KEY_PARTS), min_size=1, max_size=4).map(".".join)
+    value = st.one_of(st.sampled_from(_VALUES), st.text(max_size=12))
+
+    @settings(max_examples=60, deadline=None, derandomize=True, database=None)
+    @given(st.lists(st.tuples(key, value), min_size=1, max_size=3))
+    def check(pairs):
+        try:
+            text = overrides.apply(standing.text, standing.path, standing.name, pairs)
+        except overrides.OverrideError as exc:
+            line = str(exc)
+            assert line.startswith("option --set ") and "\n" not in line
+            return
+        spec.from_dict(tomllib.loads(text), standing.path, text)  # what apply accepted, the spec accepts
+
+    check()

@@ -99,7 +99,7 @@ def test_killed_worker_resumes_to_the_same_controller(local_ray, tmp_path):
                 os.kill(s["pid"], signal.SIGKILL)  # the worker process running the task
                 killed[name] = s["generation"]
 
-    states = sweep.run("standing", out, seeds=[1, 2], sets=["standing.max_generations=12", *TINY],
+    states = sweep.run("standing", out, seeds=[1, 2], sets=["standing.max_generations=20", *TINY],
                        progress=False, on_poll=kill_mid_run, write_report=False)
     assert killed, "no worker was killed mid-run (the runs finished too quickly to catch)"
     assert set(states.values()) == {"done"}, states
