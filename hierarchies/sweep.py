@@ -53,6 +53,7 @@ RUN_FILES = ("metrics.jsonl", "spec.toml", "run.json", "checkpoint.pkl", "contro
 RAY_PIN = "ray==2.61.0"
 MAX_GRID = 10_000
 POLL_S = 0.5
+LOCAL_OBJECT_STORE = 256 * 2**20  # bytes
 
 
 class SweepError(ValueError):
@@ -313,7 +314,8 @@ def ray_session(address: str | None, log: Path):
             if address and address != "local":
                 ray.init(address=address, **kwargs)
             else:
-                ray.init(address="local", num_cpus=os.cpu_count() or 1, **kwargs)
+                # run files are small: a small object store, not Ray's default of 30 % of the memory
+                ray.init(address="local", num_cpus=os.cpu_count() or 1, object_store_memory=LOCAL_OBJECT_STORE, **kwargs)
     except (ConnectionError, ValueError, RuntimeError) as exc:
         where = f"the Ray cluster at {address}" if address else "a local Ray instance"
         raise SweepError(f"could not start or join {where}: {_one_line(exc)} (Ray's messages: {log})") from None

@@ -32,7 +32,8 @@ WALL_KEYS = ("eval_s", "reproduce_s", "module_wall_s", "time")
 def local_ray():
     """One local Ray per test module (its start takes 5-30 s on a busy 2-core machine)."""
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
-    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level=logging.ERROR)
+    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level=logging.ERROR,
+             object_store_memory=sweep.LOCAL_OBJECT_STORE)
     yield ray
     ray.shutdown()
 
@@ -225,6 +226,7 @@ def test_sweep_joins_a_cluster_by_address(tmp_path):
     ray_cli = Path(sys.executable).parent / "ray"
     try:
         subprocess.run([ray_cli, "start", "--head", "--port", str(port), "--num-cpus", "2",
+                        "--object-store-memory", str(sweep.LOCAL_OBJECT_STORE),
                         "--include-dashboard", "false", "--temp-dir", temp, "--disable-usage-stats"],
                        check=True, capture_output=True, env=env, timeout=120)
         out = tmp_path / "sweep"
