@@ -70,6 +70,10 @@ def _bench(args: argparse.Namespace) -> int:
         from . import harness
 
         print(harness.format_bench(harness.bench(args.controller, duration=args.duration)))
+    elif args.what == "engines":
+        from . import harness
+
+        print(harness.format_bench_engines(harness.bench_engines(args.controller, duration=args.duration)))
     return 0
 
 
@@ -230,16 +234,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_experiment)
 
     p = sub.add_parser("bench", help="benchmarks, measured side by side in one run")
-    p.add_argument("what", choices=["rollout", "controller", "harness"],
+    p.add_argument("what", choices=["rollout", "controller", "harness", "engines"],
                    help="rollout: C episodes vs plain mj_step vs a Python loop; "
                    "controller: generated C vs the interpreter vs neat-python, control steps/s; "
-                   "harness: the harness's physics steps/s with the controller in the loop vs plain mj_step")
+                   "harness: the harness's physics steps/s with the controller in the loop vs plain mj_step; "
+                   "engines: physics time per step, MuJoCo against Bullet, the controller in the loop")
     p.add_argument("--threads", type=_positive_int, default=2, help="threads for the batched runs (default 2)")
     p.add_argument("--episodes", type=_positive_int, default=16, help="episodes per batch (default 16)")
     p.add_argument("--controller", type=str, default=None,
-                   help="harness: the run folder or controller.json (default: the shipped standing controller)")
+                   help="harness, engines: the run folder or controller.json (default: the shipped standing controller)")
     p.add_argument("--duration", type=_positive_float, default=4.0,
-                   help="harness: simulated seconds per run (default 4; the best of 15 interleaved runs counts)")
+                   help="harness: simulated seconds per run (default 4; the best of 15 interleaved runs counts); "
+                   "engines: per run (5 pairs)")
     p.set_defaults(func=_bench)
 
     p = sub.add_parser("harness", help="build the C harness for a controller and run it (timing, behaviour, viewer)",

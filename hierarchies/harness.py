@@ -29,6 +29,7 @@ import json
 import os
 import re
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -686,6 +687,46 @@ def format_bench(r: dict) -> str:
         f"  {'allocations during the run':<60}{str(rep['allocations']):>14}",
     ]
     return "\n".join(lines)
+
+
+def bench_engines(run_arg=None, duration: float = 2.0, repeats: int = 5) -> dict:
+    """Physics time per step in MuJoCo and in Bullet, the controller in the loop, side by side:
+    repeats pairs of harness runs, one per engine back to back, the report's physics_ns p50 each
+    (Bullet's: its step and the mirror into mjData)."""
+    path = controller_path(run_arg) if run_arg else default_bench_controller()
+    checks.number(duration, HarnessError, None, "--duration", lo=0.0, hi=3600.0, lo_open=True)
+    if bullet_flags() is None:
+        raise HarnessError(BULLET_MISSING)
+    builds = {e: build(path, view=False, engine=e) for e in ENGINES}
+    runs = []
+    for _ in range(repeats):
+        pair = {}
+        for e in ENGINES:
+            rep = run_json(builds[e], ["--engine", e, "--duration", duration])
+            pair[e] = {"physics_ns_p50": rep["timing"]["physics_ns"]["p50"], "fell": rep["behaviour"]["fell"],
+                       "steps": rep["run"]["steps"]}
+        runs.append(pair)
+    med = {e: statistics.median(r[e]["physics_ns_p50"] for r in runs) for e in ENGINES}
+    ratios = [r["bullet"]["physics_ns_p50"] / r["mujoco"]["physics_ns_p50"] for r in runs]
+    return {"controller": str(path), "duration_s": duration, "repeats": repeats, "runs": runs,
+            "physics_ns_p50_median": med, "ratio_median_paired": statistics.median(ratios),
+            "ratio_min": min(ratios), "ratio_max": max(ratios)}
+
+
+def format_bench_engines(r: dict) -> str:
+    med = r["physics_ns_p50_median"]
+    steps = r["runs"][0]["mujoco"]["steps"]
+    fell = {e: sum(x[e]["fell"] for x in r["runs"]) for e in ENGINES}
+    return "\n".join([
+        f"engines benchmark: {r['controller']}",
+        f"  {r['repeats']} pairs of harness runs ({steps} physics steps, {r['duration_s']:g} s each), MuJoCo then Bullet, "
+        f"one thread each",
+        f"  {'MuJoCo physics per step (mj_step1 + mj_step2), p50, median, us':<64}{med['mujoco'] / 1000:>10.1f}",
+        f"  {'Bullet physics per step (its step + the mirror), p50, median, us':<64}{med['bullet'] / 1000:>10.1f}",
+        f"  {'Bullet / MuJoCo, median of back-to-back pairs (aim: <= 2)':<64}{r['ratio_median_paired']:>10.1f}",
+        f"  {'Bullet / MuJoCo, smallest and largest pair':<64}{r['ratio_min']:>5.1f} {r['ratio_max']:>4.1f}",
+        f"  {'runs that fell, MuJoCo / Bullet':<64}{fell['mujoco']:>5} {fell['bullet']:>4}",
+    ])
 
 
 def main(argv=None) -> int:

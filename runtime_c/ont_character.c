@@ -81,17 +81,22 @@ int ont_character_init(ont_character* c, const mjModel* m, char* error, int erro
 }
 
 void ont_character_measure(const ont_character* c, const mjModel* m, mjData* d, ont_frame* f) {
-  for (int a = 0; a < c->ndof; a++) f->theta[a] = d->qpos[c->qpos[a]];
   ont_body b;
   ont_character_body(c, d, &b);
+  ont_character_measure_body(c, m, d, &b, f);
+}
+
+void ont_character_measure_body(const ont_character* c, const mjModel* m, mjData* d, const ont_body* b,
+                                ont_frame* f) {
+  for (int a = 0; a < c->ndof; a++) f->theta[a] = d->qpos[c->qpos[a]];
   double fwd[2], left[2];
-  ont_sense_heading(b.pelvis_x, fwd, left);
-  ont_sense_com_offset(b.com, b.sole_r, b.sole_l, fwd, left, f->com_offset);
-  f->com_height_error = b.com[2] - c->standing_com_height;
-  f->foot_height[0] = b.sole_r[2];
-  f->foot_height[1] = b.sole_l[2];
-  f->feet_apart = ont_sense_feet_apart(b.sole_r, b.sole_l);
-  hand_in_heading(&b, f->hand);
+  ont_sense_heading(b->pelvis_x, fwd, left);
+  ont_sense_com_offset(b->com, b->sole_r, b->sole_l, fwd, left, f->com_offset);
+  f->com_height_error = b->com[2] - c->standing_com_height;
+  f->foot_height[0] = b->sole_r[2];
+  f->foot_height[1] = b->sole_l[2];
+  f->feet_apart = ont_sense_feet_apart(b->sole_r, b->sole_l);
+  hand_in_heading(b, f->hand);
   mjtNum dist = mj_geomDistance(m, d, c->humerus_geom, c->thorax_geom, 0.05, NULL);
   f->arm_penetration = dist < 0 ? -dist : 0.0;
 }

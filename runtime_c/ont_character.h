@@ -53,6 +53,11 @@ int ont_character_init(ont_character* c, const mjModel* m, char* error, int erro
 /* Measure a frame. d must have positions computed (mj_step1 or mj_forward). */
 void ont_character_measure(const ont_character* c, const mjModel* m, mjData* d, ont_frame* f);
 
+/* The same from world-frame points b that need not come from d (another engine's kinematics);
+ * d gives the joint angles and the geoms humerus_r and thorax their poses. */
+void ont_character_measure_body(const ont_character* c, const mjModel* m, mjData* d, const ont_body* b,
+                                ont_frame* f);
+
 /* The world-frame points ont_sense works on (subtree_com and subtree_linvel of the pelvis, its
  * xpos and x axis, sites foot_r, foot_l, hand_r), copied from d as they are. */
 void ont_character_body(const ont_character* c, const mjData* d, ont_body* b);

@@ -146,6 +146,15 @@ static void apply_pushes(hs_sim* s) {
   s->pushing = any;
 }
 
+/* the generated contract's body as runtime_c's (the same fields: both sense with templates_sensing's CORE) */
+static void body_points(const ctl_body* c, ont_body* b) {
+  for (int k = 0; k < 3; k++) {
+    b->com[k] = c->com[k], b->com_vel[k] = c->com_vel[k], b->pelvis_pos[k] = c->pelvis_pos[k];
+    b->pelvis_x[k] = c->pelvis_x[k], b->sole_r[k] = c->sole_r[k], b->sole_l[k] = c->sole_l[k];
+    b->hand_r[k] = c->hand_r[k];
+  }
+}
+
 int hs_step(hs_sim* s, int stop_on_failure) {
   const mjModel* m = s->m;
   mjData* d = s->d;
@@ -158,7 +167,15 @@ int hs_step(hs_sim* s, int stop_on_failure) {
   s->t_sensors = s->t_network = 0;
   if (s->step % s->every == 0) { /* a control tick: ont_episode_run's order */
     s->control_tick = 1;
-    ont_character_measure(&s->c, m, d, &s->frame);
+    ctl_body body; /* an engine with its own kinematics: its points, through the generated sensing */
+    if (s->engine->body) {
+      s->engine->body(s->eng, m, &s->c, &body);
+      ont_body b;
+      body_points(&body, &b);
+      ont_character_measure_body(&s->c, m, d, &b, &s->frame);
+    } else {
+      ont_character_measure(&s->c, m, d, &s->frame);
+    }
     int reason = ont_objectives_frame(&s->obj, &s->frame);
     int fall = ont_objectives_frame(&s->fall_obj, &s->frame);
     double hx = s->frame.hand[0] - s->c.rest_hand[0], hy = s->frame.hand[1] - s->c.rest_hand[1],
@@ -174,7 +191,8 @@ int hs_step(hs_sim* s, int stop_on_failure) {
       s->t_pd = s->t_controller = 0;
       return reason;
     }
-    ont_character_inputs(&s->c, m, d, ont_objectives_reach_input(&s->obj), s->in);
+    if (s->engine->body) ctl_sense(&body, ont_objectives_reach_input(&s->obj), s->in);
+    else ont_character_inputs(&s->c, m, d, ont_objectives_reach_input(&s->obj), s->in);
     int64_t ts = hs_now();
     s->status = ctl_control_step(&s->ctl, s->in);
     if (s->status != CTL_OK) s->bad_status++;
@@ -809,6 +827,10 @@ static int write_json(const char* path, const report* r, const hs_sim* s) {
   fprintf(f, ", \"timestep\": %.17g, \"nq\": %ld, \"nv\": %ld, \"passive_springs\": %s},\n", s->m->opt.timestep,
           (long)s->m->nq, (long)s->m->nv, harness_passive_springs ? "true" : "false");
   fprintf(f, " \"engine\": \"%s\",\n", s->engine->name);
+  /* where the sensed points come from (the engine's own kinematics or MuJoCo's on d) and which
+   * rendering of templates_sensing's CORE turned them into the inputs */
+  fprintf(f, " \"sensing\": {\"points\": \"%s\", \"inputs\": \"%s\"},\n", s->engine->body ? s->engine->name : "mujoco",
+          s->engine->body ? "ctl_sense" : "ont_sense_inputs");
   fprintf(f, " \"run\": {\"mode\": \"%s\", \"physics_hz\": %.17g, \"control_hz\": %.17g, \"control_every\": %d, "
           "\"duration_s\": %.17g, \"steps\": %ld, \"steps_planned\": %ld, \"sim_time_s\": %.17g, "
           "\"wall_time_s\": %.9f, \"real_time_factor\": ", r->mode, o->physics_hz, o->control_hz, s->every,

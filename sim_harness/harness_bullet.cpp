@@ -41,7 +41,6 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
-#include <BulletDynamics/Featherstone/btMultiBodyGearConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <btBulletDynamicsCommon.h>
@@ -59,7 +58,15 @@ namespace {
 const double kRotorGear = 30.0;           /* N: rotor speed over hinge speed */
 const double kLinkMass = 1e-3;       /* kg, the links between the hinges of one body, and rotors */
 const double kLinkInertia = 1e-6;    /* kg m², the links between the hinges of one body */
-const int kSolverIterations = 30;    /* Bullet's default 10 stands, but reaches 1-2 times in 10 s, not 4 */
+const int kSolverIterations = 10;   /* contact rows; 30 took 35 % longer for the same push limits */
+const int kGearIterations = 3;      /* passes over the gear and limit rows per iteration (cheap: one dof each) */
+/* the floor's contacts, N/m and N s/m: Bullet's contacts are hard; MuJoCo's soft ones (solref 0.02,
+ * solimp 0.9-0.95) give a little under a sudden load. Calibrated on the shipped standing
+ * controller's push limits (README "A second engine: Bullet"): hard, it survived 25 % more to the
+ * left than in MuJoCo; at 1e5 and 2e3, 7-19 % less; at 3e5 and 3e3 within 9 % in the 4 directions
+ * tried. Bullet makes them an ERP of dt kp / (dt kp + kd) = 0.17 and a CFM of 1 / (dt (dt kp + kd)). */
+const double kFloorStiffness = 3e5;
+const double kFloorDamping = 3e3;
 const double kLimitMargin = 0.02;    /* rad: a joint limit is solved within this of the range's end */
 const double kBoxMargin = 1e-3;      /* m, Bullet's collision margin on boxes (0.04 by default) */
 
@@ -108,6 +115,11 @@ struct Bullet {
   std::vector<int> limit_jnt, limit_on;
   btAlignedObjectArray<btQuaternion> scratch_q;
   btAlignedObjectArray<btVector3> scratch_m;
+  /* the sensing's scratch (sized once): per link + 1 (0: the base) its COM frame in the world and
+   * its COM velocity; per MuJoCo body of the character its mass, COM and COM velocity */
+  std::vector<btQuaternion> link_rot;
+  std::vector<btVector3> link_pos, link_vel, link_omega;
+  std::vector<double> body_mass, body_pos, body_vel;
 };
 
 /* the pose of a link in its body's coordinates at zero angles: orientation and COM */
@@ -195,17 +207,54 @@ int add_colliders(Bullet* e, int b, int link, const Frame& f, char* error, int e
   return 0;
 }
 
+/* A rotor's gear as one row on one multibody: q̇_rotor + N q̇_hinge = 0.
+ * Bullet's btMultiBodyGearConstraint takes the rotor and the hinge as two bodies (A and B, here
+ * the same multibody), so each step it runs the articulated-body response twice per gear, and
+ * its effective mass, jA·M⁻¹·jA + jB·M⁻¹·jB, leaves out the cross term 2 jA·M⁻¹·jB that the
+ * two sides of one tree have: the row is solved with the wrong step and needs more iterations.
+ * Here the row's Jacobian is the sum (rotor 1, hinge N) on body A alone (B: the fixed body), so
+ * one response per row and the exact effective mass (jA + jB)·M⁻¹·(jA + jB). */
+struct RotorGear : public btMultiBodyConstraint {
+  int hinge;
+  double ratio;
+  RotorGear(btMultiBody* mb, int rotor, int hinge_link, double n)
+      : btMultiBodyConstraint(mb, nullptr, rotor, -1, 1, false, MULTIBODY_CONSTRAINT_GEAR), hinge(hinge_link), ratio(n) {}
+  void finalizeMultiDof() override {
+    allocateJacobiansMultiDof();
+    m_numDofsFinalized = m_jacSizeBoth;
+  }
+  int getIslandIdA() const override {
+    const btMultiBodyLinkCollider* col = m_linkA < 0 ? m_bodyA->getBaseCollider() : m_bodyA->getLink(m_linkA).m_collider;
+    return col ? col->getIslandTag() : -1;
+  }
+  int getIslandIdB() const override { return getIslandIdA(); }
+  void createConstraintRows(btMultiBodyConstraintArray& rows, btMultiBodyJacobianData& data,
+                            const btContactSolverInfo& info) override {
+    if (m_numDofsFinalized != m_jacSizeBoth) finalizeMultiDof();
+    btScalar* jac = jacobianA(0);
+    for (int i = 0; i < m_jacSizeA; i++) jac[i] = 0;
+    jac[6 + m_bodyA->getLink(m_linkA).m_dofOffset] = 1;
+    jac[6 + m_bodyA->getLink(hinge).m_dofOffset] = ratio;
+    btMultiBodySolverConstraint& row = rows.expandNonInitializing();
+    row.m_solverBodyIdA = row.m_solverBodyIdB = data.m_fixedBodyId; /* B: nothing moves */
+    row.m_orgConstraint = this;
+    row.m_orgDofIndex = 0;
+    const btVector3 zero(0, 0, 0);
+    fillMultiBodyConstraint(row, data, jac, nullptr, zero, zero, zero, zero, 0, info, -m_maxAppliedImpulse,
+                            m_maxAppliedImpulse, false, 1, false, 0);
+  }
+  void debugDraw(btIDebugDraw*) override {}
+};
+
 /* a gear constraint per rotor (after finalizeMultiDof: they need the dof offsets) */
 void add_gears(Bullet* e) {
   const mjModel* m = e->m;
   btMultiBody* mb = e->mb;
   for (int j = 0; j < m->njnt; j++) {
     if (e->jnt_rotor[(size_t)j] < 0) continue;
-    auto* gear = new btMultiBodyGearConstraint(mb, e->jnt_rotor[(size_t)j], mb, e->jnt_link[(size_t)j], btVector3(0, 0, 0),
-                                               btVector3(0, 0, 0), btMatrix3x3::getIdentity(), btMatrix3x3::getIdentity());
-    /* the row is q̇_rotor + ratio·q̇_hinge = 0: ratio N turns the rotor at -N times the hinge */
-    gear->setGearRatio(kRotorGear);
+    RotorGear* gear = new RotorGear(mb, e->jnt_rotor[(size_t)j], e->jnt_link[(size_t)j], kRotorGear);
     gear->setMaxAppliedImpulse(1e6);
+    gear->finalizeMultiDof();
     e->constraints.push_back(gear);
   }
   for (btMultiBodyConstraint* c : e->constraints) e->world->addMultiBodyConstraint(c);
@@ -242,6 +291,7 @@ int add_world_geoms(Bullet* e, char* error, int error_sz) {
     o->setFriction(m->geom_friction[3 * g]);
     o->setRestitution(0);
     o->setUserIndex(0);
+    o->setContactStiffnessAndDamping(kFloorStiffness, kFloorDamping);
     e->objects.push_back(o);
     e->world->addCollisionObject(o, m->geom_contype[g], m->geom_conaffinity[g]);
   }
@@ -340,6 +390,7 @@ void* bullet_create(const mjModel* m, char* error, int error_sz) {
   gCalculateCombinedFrictionCallback = friction_max;
   btContactSolverInfo& info = e->world->getSolverInfo();
   info.m_numIterations = kSolverIterations;
+  info.m_numNonContactInnerIterations = kGearIterations;
 
   e->body_link.assign((size_t)m->nbody, -2);
   e->jnt_link.assign((size_t)m->njnt, -1);
@@ -430,7 +481,78 @@ void* bullet_create(const mjModel* m, char* error, int error_sz) {
   }
   e->scratch_q.resize(nlink + 1);
   e->scratch_m.resize(nlink + 1);
+  e->link_rot.resize((size_t)nlink + 1);
+  e->link_pos.resize((size_t)nlink + 1);
+  e->link_vel.resize((size_t)nlink + 1);
+  e->link_omega.resize((size_t)nlink + 1);
+  e->body_mass.resize((size_t)m->nbody);
+  e->body_pos.resize(3 * (size_t)m->nbody);
+  e->body_vel.resize(3 * (size_t)m->nbody);
   return e;
+}
+
+/* every link's COM frame in the world and its COM velocity, from Bullet's own kinematics: a
+ * link's rotation from its parent and the vector between their COMs (what
+ * btMultiBody::localPosToWorld walks), the velocities from compTreeLinkVelocities (link frames) */
+void link_state(Bullet* e) {
+  btMultiBody* mb = e->mb;
+  mb->compTreeLinkVelocities(e->link_omega.data(), e->link_vel.data());
+  e->link_rot[0] = mb->getWorldToBaseRot().inverse();
+  e->link_pos[0] = mb->getBasePos();
+  e->link_vel[0] = quatRotate(e->link_rot[0], e->link_vel[0]);
+  for (int i = 0; i < mb->getNumLinks(); i++) {
+    size_t p = (size_t)(mb->getParent(i) + 1), k = (size_t)i + 1;
+    e->link_rot[k] = e->link_rot[p] * mb->getParentToLocalRot(i).inverse();
+    e->link_pos[k] = e->link_pos[p] + quatRotate(e->link_rot[k], mb->getRVector(i));
+    e->link_vel[k] = quatRotate(e->link_rot[k], e->link_vel[k]);
+  }
+}
+
+/* body b's frame (origin, rotation) in the world, from its mass link's COM frame */
+void body_frame(const Bullet* e, int b, btVector3* origin, btQuaternion* rot) {
+  const mjModel* m = e->m;
+  size_t k = (size_t)(e->body_link[(size_t)b] + 1);
+  *rot = e->link_rot[k] * quat(m->body_iquat + 4 * b).inverse();
+  *origin = e->link_pos[k] - quatRotate(*rot, vec(m->body_ipos + 3 * b));
+}
+
+void put3(double* out, const btVector3& v) {
+  for (int i = 0; i < 3; i++) out[i] = v[i];
+}
+
+/* the sensing's points read off Bullet's links (after link_state): the whole-body COM and its
+ * velocity over MuJoCo's bodies (the 1 g links and the rotors are not the character's), the
+ * pelvis's frame, the sites; into the generated contract's body, with its own helpers */
+void fill_body(Bullet* e, const ont_character* c, ctl_body* b) {
+  const mjModel* m = e->m;
+  int n = 0;
+  for (int bb = 1; bb < m->nbody; bb++) {
+    int l = e->body_link[(size_t)bb];
+    if (l == -2) continue;
+    e->body_mass[(size_t)n] = m->body_mass[bb];
+    put3(&e->body_pos[3 * (size_t)n], e->link_pos[(size_t)l + 1]);
+    put3(&e->body_vel[3 * (size_t)n], e->link_vel[(size_t)l + 1]);
+    n++;
+  }
+  ctl_body_set_com(b, n, e->body_mass.data(), e->body_pos.data(), e->body_vel.data());
+  btVector3 origin;
+  btQuaternion rot;
+  body_frame(e, c->root_body, &origin, &rot);
+  put3(b->pelvis_pos, origin);
+  ctl_body_set_pelvis_quat(b, rot.w(), rot.x(), rot.y(), rot.z());
+  const int sites[3] = {c->foot_site[0], c->foot_site[1], c->hand_site};
+  double* out[3] = {b->sole_r, b->sole_l, b->hand_r};
+  for (int i = 0; i < 3; i++) {
+    body_frame(e, m->site_bodyid[sites[i]], &origin, &rot);
+    put3(out[i], origin + quatRotate(rot, vec(m->site_pos + 3 * sites[i])));
+  }
+}
+
+void bullet_body(void* ev, const mjModel* m, const ont_character* c, ctl_body* b) {
+  (void)m;
+  Bullet* e = static_cast<Bullet*>(ev);
+  link_state(e);
+  fill_body(e, c, b);
 }
 
 void bullet_reset(void* ev, const mjModel* m, mjData* d) {
@@ -500,23 +622,6 @@ void bullet_state_for_render(void* ev, const mjModel* m, mjData* d) { (void)ev, 
 
 /* --- conventions: Bullet against MuJoCo on the same model ------------------------------ */
 
-/* the body's COM and orientation in Bullet */
-void bullet_body(const Bullet* e, int b, btVector3* pos, btMatrix3x3* rot) {
-  int l = e->body_link[(size_t)b];
-  if (l == -1) {
-    *pos = e->mb->getBasePos();
-    *rot = btMatrix3x3(e->mb->getWorldToBaseRot().inverse());
-    return;
-  }
-  *pos = e->mb->localPosToWorld(l, btVector3(0, 0, 0));
-  for (int i = 0; i < 3; i++) {
-    btVector3 axis(0, 0, 0);
-    axis[i] = 1;
-    btVector3 w = e->mb->localDirToWorld(l, axis);
-    for (int r = 0; r < 3; r++) (*rot)[r][i] = w[r];
-  }
-}
-
 double uniform(unsigned* s) {
   *s = *s * 1664525u + 1013904223u;
   return (double)(*s >> 8) / 16777216.0;
@@ -541,9 +646,15 @@ int bullet_conventions(const mjModel* m0, FILE* f) {
             mj_id2name(m, mjOBJ_JOINT, j), e->jnt_link[(size_t)j], e->jnt_rotor[(size_t)j]);
   }
   fprintf(f, "],\n");
-  /* 1. poses: zero angles, then random angles within the ranges and a random root */
+  /* 1. poses: zero angles, then random angles within the ranges, a random root and random
+   * velocities */
+  ont_character c;
+  if (ont_character_init(&c, m, err, sizeof(err))) {
+    fprintf(f, "{\"error\": \"%s\"}\n", err);
+    return 1;
+  }
   unsigned seed = 12345;
-  double pos_err = 0, rot_err = 0, zero_pos_err = 0, mirror_err = 0, sense_err = 0;
+  double pos_err = 0, rot_err = 0, zero_pos_err = 0, mirror_err = 0, sense_err = 0, sense_vel_err = 0;
   for (int trial = 0; trial < 20; trial++) {
     mj_resetData(m, d);
     if (trial > 0) {
@@ -556,56 +667,44 @@ int bullet_conventions(const mjModel* m0, FILE* f) {
       for (int i = 0; i < 3; i++) q[i] = 2 * uniform(&seed) - 1;
       for (int i = 3; i < 7; i++) q[i] = 2 * uniform(&seed) - 1;
       mju_normalize4(q + 3);
+      for (int i = 0; i < m->nv; i++) d->qvel[i] = 2 * uniform(&seed) - 1;
     }
     mj_kinematics(m, d);
     set_state(e, m, d);
+    link_state(e);
     double worst = 0;
     for (int b = 1; b < m->nbody; b++) {
-      btVector3 p;
-      btMatrix3x3 r;
-      bullet_body(e, b, &p, &r);
       /* Bullet's link frame is the body's inertial frame: MuJoCo's xipos, ximat */
+      size_t k = (size_t)(e->body_link[(size_t)b] + 1);
+      btMatrix3x3 r(e->link_rot[k]);
       for (int i = 0; i < 3; i++) {
-        double dp = fabs(p[i] - d->xipos[3 * b + i]);
-        if (dp > worst) worst = dp;
-        for (int k = 0; k < 3; k++) rot_err = fmax(rot_err, fabs(r[i][k] - d->ximat[9 * b + 3 * i + k]));
+        worst = fmax(worst, fabs(e->link_pos[k][i] - d->xipos[3 * b + i]));
+        for (int j = 0; j < 3; j++) rot_err = fmax(rot_err, fabs(r[i][j] - d->ximat[9 * b + 3 * i + j]));
       }
     }
     if (trial == 0) zero_pos_err = worst;
-    /* the sensing's world-frame points (ont_body) read off Bullet's links, against MuJoCo's
-     * kinematics on the mirrored state: COM (of MuJoCo's bodies: the 1 g links and rotors left
-     * out), the pelvis's origin and x axis, every site */
+    pos_err = fmax(pos_err, worst);
+    /* what the sensing reads off Bullet's links (fill_body: the run's own code) against MuJoCo's
+     * kinematics on the mirrored state (ont_character_body after mj_subtreeVel) */
     mj_copyData(db, m, d);
     mirror(e, m, db);
-    btVector3 com(0, 0, 0);
-    double mass = 0;
-    for (int b = 1; b < m->nbody; b++) {
-      btVector3 p;
-      btMatrix3x3 r;
-      bullet_body(e, b, &p, &r);
-      com += p * m->body_mass[b];
-      mass += m->body_mass[b];
-      /* the body frame from the link's COM frame */
-      btMatrix3x3 rb = r * btMatrix3x3(quat(m->body_iquat + 4 * b)).transpose();
-      btVector3 ob = p - rb * vec(m->body_ipos + 3 * b);
-      if (b == e->root)
-        for (int i = 0; i < 3; i++)
-          sense_err = fmax(sense_err, fmax(fabs(ob[i] - db->xpos[3 * b + i]), fabs(rb[i][0] - db->xmat[9 * b + 3 * i])));
-      for (int k = 0; k < m->nsite; k++) {
-        if (m->site_bodyid[k] != b) continue;
-        btVector3 sp = ob + rb * vec(m->site_pos + 3 * k);
-        for (int i = 0; i < 3; i++) sense_err = fmax(sense_err, fabs(sp[i] - db->site_xpos[3 * k + i]));
-      }
+    mj_subtreeVel(m, db);
+    ctl_body bb;
+    ont_body mb;
+    fill_body(e, &c, &bb);
+    ont_character_body(&c, db, &mb);
+    for (int i = 0; i < 3; i++) {
+      double pts[6][2] = {{bb.com[i], mb.com[i]}, {bb.pelvis_pos[i], mb.pelvis_pos[i]}, {bb.pelvis_x[i], mb.pelvis_x[i]},
+                          {bb.sole_r[i], mb.sole_r[i]}, {bb.sole_l[i], mb.sole_l[i]}, {bb.hand_r[i], mb.hand_r[i]}};
+      for (int k = 0; k < 6; k++) sense_err = fmax(sense_err, fabs(pts[k][0] - pts[k][1]));
+      sense_vel_err = fmax(sense_vel_err, fabs(bb.com_vel[i] - mb.com_vel[i]));
     }
-    com /= mass;
-    for (int i = 0; i < 3; i++) sense_err = fmax(sense_err, fabs(com[i] - db->subtree_com[3 * e->root + i]));
-    pos_err = fmax(pos_err, worst);
     /* the mirror gives MuJoCo's qpos back */
     for (int i = 0; i < m->nq; i++) mirror_err = fmax(mirror_err, fabs(db->qpos[i] - d->qpos[i]) * (i >= 3 && i < 7 && db->qpos[3] * d->qpos[3] < 0 ? 0 : 1));
   }
   fprintf(f, " \"zero_angles_body_pos_err_m\": %.3g, \"body_pos_err_m\": %.3g, \"body_rot_err\": %.3g, "
-          "\"mirror_qpos_err\": %.3g, \"sensed_points_err_m\": %.3g,\n", zero_pos_err, pos_err, rot_err, mirror_err,
-          sense_err);
+          "\"mirror_qpos_err\": %.3g, \"sensed_points_err_m\": %.3g, \"sensed_com_vel_err_m_s\": %.3g,\n",
+          zero_pos_err, pos_err, rot_err, mirror_err, sense_err, sense_vel_err);
   /* 2. the same joint torque from rest in zero gravity, high above the floor: one step each */
   destroy(e);
   m->opt.gravity[0] = m->opt.gravity[1] = m->opt.gravity[2] = 0;
@@ -649,4 +748,4 @@ int bullet_conventions(const mjModel* m0, FILE* f) {
 }  // namespace
 
 extern "C" const hs_engine hs_engine_bullet = {"bullet",     bullet_create, bullet_reset, bullet_sense, bullet_apply_torques,
-                                               bullet_step, bullet_state_for_render, bullet_conventions};
+                                               bullet_step, bullet_state_for_render, bullet_body, bullet_conventions};

@@ -35,4 +35,4 @@ static void mujoco_step(void* e, const mjModel* m, mjData* d) {
 static void mujoco_state_for_render(void* e, const mjModel* m, mjData* d) { (void)e, (void)m, (void)d; }
 
 const hs_engine hs_engine_mujoco = {"mujoco",     mujoco_create, mujoco_reset, mujoco_sense, mujoco_apply_torques,
-                                    mujoco_step, mujoco_state_for_render, NULL};
+                                    mujoco_step, mujoco_state_for_render, NULL, NULL};

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from ontogeny import cli, harness
+from ontogeny import cli, harness, robustness
 
 from test_harness import FIXTURE, REACHING, REPORT_KEYS, STANDING, need, start_xvfb
 
@@ -58,9 +58,11 @@ def test_same_angles_same_bodies(conventions):
     assert conventions["body_pos_err_m"] < POSITION_TOL_M
     assert conventions["body_rot_err"] < 1e-9
     assert conventions["mirror_qpos_err"] < 1e-12
-    # what the sensing reads (COM, pelvis origin and x axis, sites foot_r, foot_l, hand_r), off
-    # Bullet's links, against MuJoCo's kinematics on the mirrored state
+    # what the sensing reads (COM, pelvis origin and x axis, sites foot_r, foot_l, hand_r; the
+    # COM's velocity, random joint and root velocities), off Bullet's links as the run reads them,
+    # against MuJoCo's kinematics on the mirrored state
     assert conventions["sensed_points_err_m"] < POSITION_TOL_M
+    assert conventions["sensed_com_vel_err_m_s"] < POSITION_TOL_M
 
 
 @needs_bullet
@@ -94,6 +96,9 @@ def test_standing_stands_in_bullet_with_the_same_report(standing_bullet, tmp_pat
     b = rep["behaviour"]
     assert not b["fell"] and not b["diverged"], b
     assert rep["final_state"]["time"] == pytest.approx(10.0)
+    # the inputs come from Bullet's links through the generated sensing, MuJoCo's from its own
+    assert rep["sensing"] == {"points": "bullet", "inputs": "ctl_sense"}
+    assert mj["sensing"] == {"points": "mujoco", "inputs": "ont_sense_inputs"}
 
 
 @needs_bullet
@@ -110,6 +115,34 @@ def test_reaching_reaches_in_bullet():
     rep = harness.run_json(b, ["--engine", "bullet", "--duration", 10])
     assert not rep["behaviour"]["fell"]
     assert rep["behaviour"]["reach_cycles"] >= 3
+
+
+@needs_bullet
+def test_bench_engines_side_by_side():
+    """The engines benchmark: a pair of runs, MuJoCo then Bullet, the physics p50 of each and the ratio."""
+    r = harness.bench_engines(FIXTURE, duration=0.1, repeats=1)
+    (pair,) = r["runs"]
+    assert pair["mujoco"]["steps"] == pair["bullet"]["steps"] == 50
+    assert r["ratio_median_paired"] == pair["bullet"]["physics_ns_p50"] / pair["mujoco"]["physics_ns_p50"] > 0
+    assert "Bullet / MuJoCo" in harness.format_bench_engines(r)
+
+
+@needs_bullet
+def test_robustness_in_bullet_with_long_pushes_and_variants(tmp_path):
+    """`ontogeny robustness --engine bullet` with a 0.2 s push on the nominal model and a heavier
+    copy (a coarse bisection, short runs): the variant model reaches Bullet, the nominal copy
+    behaves as the controller's own model, and the bisection brackets a fall."""
+    s = robustness.settings_from(directions="forward", durations="0.2", variants="nominal,mass-1.1", push_at="1",
+                                 window="1", tolerance="80", max_force="640", threads="2", engine="bullet")
+    r = robustness.measure(need(STANDING, "standing"), tmp_path, s, progress=False)
+    assert r["settings"]["engine"] == "bullet" and "-bullet" in r["harness"]
+    assert r["nominal_check"]["equal"], r["nominal_check"]
+    assert [v["name"] for v in r["variants"]] == ["nominal", "mass-1.1"]
+    for v in r["variants"]:
+        assert not v["unpushed"]["fell"], v
+        (c,) = v["cells"]
+        assert c["duration_s"] == 0.2 and not c["capped"] and c["min_fell_N"] - c["max_survived_N"] <= s.tolerance
+        assert c["max_survived_Ns"] == pytest.approx(c["max_survived_N"] * 0.2)
 
 
 def test_a_build_without_bullet_says_so(tmp_path):
