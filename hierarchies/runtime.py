@@ -20,6 +20,7 @@ from .network import FlatNet
 from .paths import DEFAULT_MODEL, IN_CHECKOUT, RUNTIME_LIBRARY
 
 MAX_DOF = 64
+MAX_MUSCLE = 128  # ONT_MAX_MUSCLE
 NOBJ = 6
 OBJECTIVES = ("rest", "rest_end", "com", "feet", "reach", "torque")
 REASONS = ("done", "pose", "com_low", "foot_high", "feet_apart", "arm", "diverged", "bad_network")
@@ -100,6 +101,17 @@ class FrameStruct(ct.Structure):
     ]
 
 
+class MuscleStruct(ct.Structure):
+    _fields_ = [
+        ("dof", ct.c_int),
+        ("coef", ct.c_double),
+        ("lengthrange", ct.c_double * 2),
+        ("prm", ct.c_double * 9),
+        ("dynprm", ct.c_double * 3),
+        ("acc0", ct.c_double),
+    ]
+
+
 class CharacterStruct(ct.Structure):
     _fields_ = [
         ("ndof", ct.c_int),
@@ -116,6 +128,11 @@ class CharacterStruct(ct.Structure):
         ("rest_key", ct.c_int),
         ("standing_com_height", ct.c_double),
         ("rest_hand", ct.c_double * 3),
+        ("nmuscle", ct.c_int),
+        ("muscle_pos", ct.c_int * MAX_DOF),
+        ("muscle_neg", ct.c_int * MAX_DOF),
+        ("muscle_act", ct.c_int * MAX_MUSCLE),
+        ("muscle", MuscleStruct * MAX_MUSCLE),
     ]
 
 

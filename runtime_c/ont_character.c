@@ -32,25 +32,103 @@ static void hand_in_heading(const ont_body* b, double out[3]) {
   ont_sense_to_heading(b->pelvis_pos, fwd, left, b->hand_r, out);
 }
 
+static int muscle_fail(char* error, int error_sz, int a, const char* what) {
+  if (error) snprintf(error, (size_t)error_sz, "actuator %d: %s", a, what);
+  return -1;
+}
+
+/* A muscle model: the DoF are the hinges in joint order, every actuator a muscle (MuJoCo's gain,
+ * bias and dynamics) on a fixed tendon of one hinge, gear 1 or any, exactly one pulling each
+ * hinge up and one down, hard-switching activation dynamics. */
+static int muscles_init(ont_character* c, const mjModel* m, char* error, int error_sz) {
+  int hinge_of[1024];
+  if (m->njnt > 1024) return muscle_fail(error, error_sz, 0, "model has too many joints");
+  for (int j = 0; j < m->njnt; j++) {
+    hinge_of[j] = -1;
+    if (m->jnt_type[j] != mjJNT_HINGE) continue;
+    if (c->ndof == ONT_MAX_DOF) return muscle_fail(error, error_sz, 0, "model has too many hinges");
+    hinge_of[j] = c->ndof;
+    c->qpos[c->ndof] = (int)m->jnt_qposadr[j];
+    c->dof[c->ndof] = (int)m->jnt_dofadr[j];
+    c->lo[c->ndof] = m->jnt_range[2 * j];
+    c->hi[c->ndof] = m->jnt_range[2 * j + 1];
+    c->muscle_pos[c->ndof] = c->muscle_neg[c->ndof] = -1;
+    c->ndof++;
+  }
+  if (m->nu > ONT_MAX_MUSCLE) return muscle_fail(error, error_sz, 0, "model has too many muscles");
+  c->nmuscle = (int)m->nu;
+  for (int a = 0; a < c->nmuscle; a++) {
+    int t = m->actuator_trnid[2 * a];
+    if (m->actuator_gaintype[a] != mjGAIN_MUSCLE || m->actuator_biastype[a] != mjBIAS_MUSCLE ||
+        m->actuator_dyntype[a] != mjDYN_MUSCLE || m->actuator_actnum[a] != 1)
+      return muscle_fail(error, error_sz, a, "in a muscle model every actuator must be a <muscle>");
+    if (m->actuator_trntype[a] != mjTRN_TENDON || m->tendon_num[t] != 1 ||
+        m->wrap_type[m->tendon_adr[t]] != mjWRAP_JOINT || hinge_of[m->wrap_objid[m->tendon_adr[t]]] < 0)
+      return muscle_fail(error, error_sz, a, "a muscle must pull a fixed tendon of one hinge");
+    if (m->actuator_dynprm[mjNDYN * a + 2] != 0.0)
+      return muscle_fail(error, error_sz, a, "the muscle layer needs tausmooth 0 (hard switching)");
+    ont_muscle* mu = &c->muscle[a];
+    int dof = hinge_of[m->wrap_objid[m->tendon_adr[t]]];
+    mu->dof = dof;
+    mu->coef = m->wrap_prm[m->tendon_adr[t]] * m->actuator_gear[6 * a];
+    for (int k = 0; k < 2; k++) mu->lengthrange[k] = m->actuator_lengthrange[2 * a + k];
+    for (int k = 0; k < 9; k++) mu->prm[k] = m->actuator_gainprm[mjNGAIN * a + k];
+    for (int k = 0; k < 3; k++) mu->dynprm[k] = m->actuator_dynprm[mjNDYN * a + k];
+    mu->acc0 = m->actuator_acc0[a];
+    c->muscle_act[a] = (int)m->actuator_actadr[a];
+    int* side = mu->coef < 0 ? &c->muscle_pos[dof] : &c->muscle_neg[dof];
+    if (!(mu->coef != 0.0) || *side >= 0)
+      return muscle_fail(error, error_sz, a, "each hinge needs exactly one muscle pulling it up and one down");
+    *side = a;
+  }
+  for (int j = 0; j < c->ndof; j++)
+    if (c->muscle_pos[j] < 0 || c->muscle_neg[j] < 0) {
+      if (error) snprintf(error, (size_t)error_sz, "hinge %d has no antagonist pair of muscles", j);
+      return -1;
+    }
+  if (!(m->opt.timestep > 0)) return muscle_fail(error, error_sz, 0, "timestep must be > 0");
+  return 0;
+}
+
+void ont_character_ctrl(const ont_character* c, const mjModel* m, const mjData* d, const double* tau,
+                        double* ctrl) {
+  if (!c->nmuscle) {
+    for (int j = 0; j < c->ndof; j++) ctrl[j] = tau[j];
+    return;
+  }
+  double theta[ONT_MAX_DOF], dtheta[ONT_MAX_DOF], act[ONT_MAX_MUSCLE];
+  for (int j = 0; j < c->ndof; j++) {
+    theta[j] = d->qpos[c->qpos[j]];
+    dtheta[j] = d->qvel[c->dof[j]];
+  }
+  for (int a = 0; a < c->nmuscle; a++) act[a] = d->act[c->muscle_act[a]];
+  ont_muscle_activations(c->muscle, c->muscle_pos, c->muscle_neg, c->ndof, tau, theta, dtheta, act,
+                         ONT_MUSCLE_COCONTRACTION, m->opt.timestep, ctrl);
+}
+
 int ont_character_init(ont_character* c, const mjModel* m, char* error, int error_sz) {
   memset(c, 0, sizeof(*c));
   if (error && error_sz > 0) error[0] = '\0';
-  if (m->nu > ONT_MAX_DOF) {
-    if (error) snprintf(error, (size_t)error_sz, "model has %lld actuators, at most %d supported",
-                        (long long)m->nu, ONT_MAX_DOF);
-    return -1;
-  }
-  c->ndof = (int)m->nu;
-  for (int a = 0; a < c->ndof; a++) {
-    int j = m->actuator_trnid[2 * a];
-    if (m->actuator_trntype[a] != mjTRN_JOINT || m->jnt_type[j] != mjJNT_HINGE) {
-      if (error) snprintf(error, (size_t)error_sz, "actuator %d does not drive a hinge joint", a);
+  if (m->nu > 0 && m->actuator_gaintype[0] == mjGAIN_MUSCLE) {
+    if (muscles_init(c, m, error, error_sz) != 0) return -1;
+  } else {
+    if (m->nu > ONT_MAX_DOF) {
+      if (error) snprintf(error, (size_t)error_sz, "model has %lld actuators, at most %d supported",
+                          (long long)m->nu, ONT_MAX_DOF);
       return -1;
     }
-    c->qpos[a] = (int)m->jnt_qposadr[j];
-    c->dof[a] = (int)m->jnt_dofadr[j];
-    c->lo[a] = m->jnt_range[2 * j];
-    c->hi[a] = m->jnt_range[2 * j + 1];
+    c->ndof = (int)m->nu;
+    for (int a = 0; a < c->ndof; a++) {
+      int j = m->actuator_trnid[2 * a];
+      if (m->actuator_trntype[a] != mjTRN_JOINT || m->jnt_type[j] != mjJNT_HINGE) {
+        if (error) snprintf(error, (size_t)error_sz, "actuator %d does not drive a hinge joint", a);
+        return -1;
+      }
+      c->qpos[a] = (int)m->jnt_qposadr[j];
+      c->dof[a] = (int)m->jnt_dofadr[j];
+      c->lo[a] = m->jnt_range[2 * j];
+      c->hi[a] = m->jnt_range[2 * j + 1];
+    }
   }
   if ((c->root_body = find(m, mjOBJ_BODY, "pelvis", "body", error, error_sz)) < 0 ||
       (c->foot_site[0] = find(m, mjOBJ_SITE, "foot_r", "site", error, error_sz)) < 0 ||

@@ -2,8 +2,10 @@
  * the controller's input vector and the per-frame measurements from mjData.
  *
  * Requires of a model: a free root body named "pelvis", one hinge-driving motor per
- * controlled DoF (actuator order is output order), sites "foot_r", "foot_l" (sole centres)
- * and "hand_r", geoms "humerus_r" and "thorax", and a keyframe "rest".
+ * controlled DoF (actuator order is output order) or, a muscle model, only muscles on fixed
+ * tendons of one hinge each, an antagonist pair per hinge (the DoF are then the hinges in
+ * joint order; ont_muscle.h), sites "foot_r", "foot_l" (sole centres) and "hand_r", geoms
+ * "humerus_r" and "thorax", and a keyframe "rest".
  */
 #ifndef ONT_CHARACTER_H
 #define ONT_CHARACTER_H
@@ -11,6 +13,7 @@
 #include <mujoco/mujoco.h>
 
 #include "ont_control.h"
+#include "ont_muscle.h"
 #include "ont_sense.h"
 
 #ifdef __cplusplus
@@ -33,6 +36,11 @@ typedef struct ont_character_ {
   int rest_key;
   double standing_com_height;  /* COM height standing in the rest pose, soles on the floor */
   double rest_hand[3];         /* right hand in the heading frame of the rest pose */
+  int nmuscle;                 /* 0: one torque motor per DoF; else muscles, actuator order */
+  int muscle_pos[ONT_MAX_DOF]; /* per DoF: the muscle that pulls the angle up (coef < 0) */
+  int muscle_neg[ONT_MAX_DOF]; /* and the one that pulls it down */
+  int muscle_act[ONT_MAX_MUSCLE]; /* address of each muscle's activation in d->act */
+  ont_muscle muscle[ONT_MAX_MUSCLE];
 } ont_character;
 
 /* What the objectives need from one frame. Positions in the heading frame are relative to
@@ -56,6 +64,12 @@ void ont_character_measure(const ont_character* c, const mjModel* m, mjData* d, 
 /* The world-frame points ont_sense works on (subtree_com and subtree_linvel of the pelvis, its
  * xpos and x axis, sites foot_r, foot_l, hand_r), copied from d as they are. */
 void ont_character_body(const ont_character* c, const mjData* d, ont_body* b);
+
+/* The actuators' controls for the DoF torques tau: the torques themselves for motors; for
+ * muscles the excitations of ont_muscle_activations at the current angles, velocities and
+ * activations (m->nu values). */
+void ont_character_ctrl(const ont_character* c, const mjModel* m, const mjData* d, const double* tau,
+                        double* ctrl);
 
 /* Scales of the five balance inputs, in input order (ONT_SCALE_COM, ONT_SCALE_VEL). */
 extern const double ont_sense_scale[5];

@@ -110,6 +110,7 @@ int ont_api_sizeof(int which) {
     case 3: return (int)sizeof(ont_frame);
     case 4: return (int)sizeof(ont_character);
     case 5: return (int)sizeof(ont_objectives);
+    case 6: return (int)sizeof(ont_muscle);
   }
   return -1;
 }

@@ -55,7 +55,7 @@ double ont_api_output_to_angle(double s, double lo, double hi);
 const char* ont_api_input_name(int i);
 int ont_api_ninput(void);
 /* sizeof of the structs a binding mirrors: 0 ont_net, 1 ont_task, 2 ont_result, 3 ont_frame,
- * 4 ont_character, 5 ont_objectives; -1 for another index. */
+ * 4 ont_character, 5 ont_objectives, 6 ont_muscle; -1 for another index. */
 int ont_api_sizeof(int which);
 
 #ifdef __cplusplus

@@ -1,0 +1,190 @@
+"""One definition of the muscle layer (torque -> excitation), rendered twice, like the sensing.
+
+CORE is the C that turns the PD law's joint torques into muscle excitations for a model whose
+DoF are each driven by an antagonist pair of MuJoCo muscles on fixed tendons
+(models/humanoid27_muscles.xml), together with MuJoCo's own muscle curves, copied so that an
+engine without MuJoCo's muscles can still run (and simulate) them:
+
+  PFX_muscle_gain, _bias, _dynamics   mju_muscleGain, mju_muscleBias, mju_muscleDynamics
+                                      (MuJoCo's engine_util_misc.c, operation for operation)
+  PFX_muscle_excitation               one-step inversion of the activation dynamics: the
+                                      excitation that brings act to a target in one Euler step
+  PFX_muscle_activations              the layer, per DoF j with desired torque tau_j:
+      the agonist is the muscle that pulls the way tau_j points, the other the antagonist;
+      the antagonist is held at MUSCLE_COCONTRACTION; the agonist's activation is the one whose
+      force at the current length and velocity (force-length-velocity gain and passive bias,
+      MuJoCo's curves) makes coef_ag * F_ag + coef_an * F_an = tau_j (feed-forward correction);
+      both activations are clamped to [0, 1] and turned into excitations by the inversion.
+  With actearly="true" MuJoCo's force uses the activation after this step's update, so an
+  unsaturated torque is met in the same step; otherwise one step (2 ms) later.
+
+NaN policy: a non-finite torque, angle, velocity or activation gives activation 0 and an
+excitation of 0 for the muscles it touches (never a full contraction); a zero gain (the muscle
+past its length or velocity limits) gives 1 where force is wanted, else 0.
+
+It is rendered into runtime_c/ont_muscle.c (prefix `ont`, external linkage; tests/test_muscles.py
+fails if it is stale: `python -m ontogeny.generator.templates_muscle --write`) and into every
+generated controller's <prefix>.c (static, wrapped by public <prefix>_muscle_* functions).
+hierarchies/muscles.py is the Python reference, kept to the same operation order (tested to
+the bit). Compile with -ffp-contract=off (both sides do).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+# The antagonist's activation: enough to keep it taut and its force in the feed-forward, low
+# enough to cost little (see README "Muscles").
+COCONTRACTION = 0.05
+MINVAL = "1e-15"  # mjMINVAL
+
+# PFX_ is the prefix, LINK the linkage ("static " in generated code, "" in runtime_c).
+CORE = """\
+static double PFX_muscle_max(double a, double b) { return a > b ? a : b; }
+
+/* [0, 1]; NaN -> 0 */
+static double PFX_muscle_unit(double x) { return x > 0.0 ? (x < 1.0 ? x : 1.0) : 0.0; }
+
+/* mju_muscleGainLength: the normalised force-length curve, 1 at length 1 */
+LINKdouble PFX_muscle_gain_length(double length, double lmin, double lmax) {
+  if (lmin <= length && length <= lmax) {
+    double a = 0.5 * (lmin + 1), b = 0.5 * (1 + lmax), x;
+    if (length <= a) {
+      x = (length - lmin) / PFX_muscle_max(MINVAL, a - lmin);
+      return 0.5 * x * x;
+    } else if (length <= 1) {
+      x = (1 - length) / PFX_muscle_max(MINVAL, 1 - a);
+      return 1 - 0.5 * x * x;
+    } else if (length <= b) {
+      x = (length - 1) / PFX_muscle_max(MINVAL, b - 1);
+      return 1 - 0.5 * x * x;
+    } else {
+      x = (lmax - length) / PFX_muscle_max(MINVAL, lmax - b);
+      return 0.5 * x * x;
+    }
+  }
+  return 0.0;
+}
+
+/* the muscle's F_max: prm[2], or scale / acc0 where it is negative (MuJoCo's rule) */
+static double PFX_muscle_fmax(const PFX_muscle* mu) {
+  return mu->prm[2] < 0 ? mu->prm[3] / PFX_muscle_max(MINVAL, mu->acc0) : mu->prm[2];
+}
+
+/* mju_muscleGain: active force per unit activation at actuator length len and velocity vel, N (<= 0) */
+LINKdouble PFX_muscle_gain(const PFX_muscle* mu, double len, double vel) {
+  const double* prm = mu->prm;
+  double force = PFX_muscle_fmax(mu), vmax = prm[6], fvmax = prm[8];
+  double L0 = (mu->lengthrange[1] - mu->lengthrange[0]) / PFX_muscle_max(MINVAL, prm[1] - prm[0]);
+  double L = prm[0] + (len - mu->lengthrange[0]) / PFX_muscle_max(MINVAL, L0);
+  double V = vel / PFX_muscle_max(MINVAL, L0 * vmax);
+  double FL = PFX_muscle_gain_length(L, prm[4], prm[5]), FV, y = fvmax - 1;
+  if (V <= -1) FV = 0;
+  else if (V <= 0) FV = (V + 1) * (V + 1);
+  else if (V <= y) FV = fvmax - (y - V) * (y - V) / PFX_muscle_max(MINVAL, y);
+  else FV = fvmax;
+  return -force * FL * FV;
+}
+
+/* mju_muscleBias: passive force at actuator length len, N (<= 0) */
+LINKdouble PFX_muscle_bias(const PFX_muscle* mu, double len) {
+  const double* prm = mu->prm;
+  double force = PFX_muscle_fmax(mu), lmax = prm[5], fpmax = prm[7];
+  double L0 = (mu->lengthrange[1] - mu->lengthrange[0]) / PFX_muscle_max(MINVAL, prm[1] - prm[0]);
+  double L = prm[0] + (len - mu->lengthrange[0]) / PFX_muscle_max(MINVAL, L0);
+  double b = 0.5 * (1 + lmax), x;
+  if (L <= 1) return 0;
+  if (L <= b) {
+    x = (L - 1) / PFX_muscle_max(MINVAL, b - 1);
+    return -force * fpmax * 0.5 * x * x;
+  }
+  x = (L - b) / PFX_muscle_max(MINVAL, b - 1);
+  return -force * fpmax * (0.5 + x);
+}
+
+/* mju_muscleDynamics: d act / dt for excitation ctrl (Millard et al. 2013 time scales) */
+LINKdouble PFX_muscle_dynamics(const PFX_muscle* mu, double ctrl, double act) {
+  double ctrlclamp = ctrl < 0 ? 0 : (ctrl > 1 ? 1 : ctrl), actclamp = act < 0 ? 0 : (act > 1 ? 1 : act);
+  double tau_act = mu->dynprm[0] * (0.5 + 1.5 * actclamp), tau_deact = mu->dynprm[1] / (0.5 + 1.5 * actclamp);
+  double dctrl = ctrlclamp - act, tau;
+  if (mu->dynprm[2] < MINVAL) {
+    tau = dctrl > 0 ? tau_act : tau_deact;
+  } else { /* mju_sigmoid of the smoothed switch */
+    double x = dctrl / mu->dynprm[2] + 0.5;
+    double s = x <= 0 ? 0 : (x >= 1 ? 1 : x * x * x * (3 * x * (2 * x - 5) + 10));
+    tau = tau_deact + (tau_act - tau_deact) * s;
+  }
+  return dctrl / PFX_muscle_max(MINVAL, tau);
+}
+
+/* The excitation in [0, 1] that takes act to act_next in one Euler step of dt (hard switching,
+ * dynprm[2] = 0, as the layer requires); NaN -> 0. */
+LINKdouble PFX_muscle_excitation(const PFX_muscle* mu, double act, double act_next, double dt) {
+  double actclamp = act < 0 ? 0 : (act > 1 ? 1 : act);
+  double tau = act_next > act ? mu->dynprm[0] * (0.5 + 1.5 * actclamp) : mu->dynprm[1] / (0.5 + 1.5 * actclamp);
+  return PFX_muscle_unit(act + (act_next - act) * tau / dt);
+}
+
+/* The layer: for DoF j = 0..ndof-1 driven by muscles pos[j] (pulls the angle up, coef < 0) and
+ * neg[j] (coef > 0), the excitations ctrl[] (indexed like mus[] and act[]) that produce the
+ * joint torques tau[] at angles theta[] and velocities dtheta[] (DoF order), from the current
+ * activations act[], one physics step dt ahead; the antagonist held at cocontraction. */
+LINKvoid PFX_muscle_activations(const PFX_muscle* mus, const int* pos, const int* neg, int ndof,
+                              const double* tau, const double* theta, const double* dtheta,
+                              const double* act, double cocontraction, double dt, double* ctrl) {
+  int j;
+  for (j = 0; j < ndof; j++) {
+    int ag = tau[j] < 0 ? neg[j] : pos[j], an = tau[j] < 0 ? pos[j] : neg[j];
+    const PFX_muscle *g = &mus[ag], *n = &mus[an];
+    double len_n = n->coef * theta[j], vel_n = n->coef * dtheta[j];
+    double f_n = PFX_muscle_gain(n, len_n, vel_n) * cocontraction + PFX_muscle_bias(n, len_n);
+    double len_g = g->coef * theta[j], vel_g = g->coef * dtheta[j];
+    double need = (tau[j] - n->coef * f_n) / g->coef;
+    double gain = PFX_muscle_gain(g, len_g, vel_g), bias = PFX_muscle_bias(g, len_g);
+    double a = gain < 0 ? (need - bias) / gain : (need < bias ? 1.0 : 0.0);
+    ctrl[ag] = PFX_muscle_excitation(g, act[ag], PFX_muscle_unit(a), dt);
+    ctrl[an] = PFX_muscle_excitation(n, act[an], cocontraction, dt);
+  }
+}
+"""
+
+
+def runtime_file() -> Path:
+    from ontogeny.paths import RUNTIME_C_DIR
+
+    return RUNTIME_C_DIR / "ont_muscle.c"
+
+
+def core(prefix: str, static: bool) -> str:
+    """CORE with this prefix; static functions for generated code, external for runtime_c."""
+    return CORE.replace("PFX_", f"{prefix}_").replace("LINK", "static " if static else "").replace("MINVAL", MINVAL)
+
+
+def runtime_source() -> str:
+    """runtime_c/ont_muscle.c, as it must be checked in."""
+    return ("/* ont_muscle.c: rendered from generator/templates_muscle.py (CORE); do not edit here.\n"
+            " * Every generated controller carries the same text (static, with its prefix).\n"
+            " * `python -m ontogeny.generator.templates_muscle --write` rewrites this file;\n"
+            " * tests/test_muscles.py checks that it is current. See ont_muscle.h. */\n"
+            "#include \"ont_muscle.h\"\n\n" + core("ont", static=False))
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    text = runtime_source()
+    path = runtime_file()
+    if argv == ["--write"]:
+        path.write_text(text)
+        print(f"wrote {path}")
+        return 0
+    if argv == ["--check"]:
+        ok = path.is_file() and path.read_text() == text
+        print(f"{path}: {'current' if ok else 'stale: run with --write'}")
+        return 0 if ok else 1
+    print("usage: python -m ontogeny.generator.templates_muscle --write | --check", file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,112 @@
+/* ont_muscle.c: rendered from generator/templates_muscle.py (CORE); do not edit here.
+ * Every generated controller carries the same text (static, with its prefix).
+ * `python -m ontogeny.generator.templates_muscle --write` rewrites this file;
+ * tests/test_muscles.py checks that it is current. See ont_muscle.h. */
+#include "ont_muscle.h"
+
+static double ont_muscle_max(double a, double b) { return a > b ? a : b; }
+
+/* [0, 1]; NaN -> 0 */
+static double ont_muscle_unit(double x) { return x > 0.0 ? (x < 1.0 ? x : 1.0) : 0.0; }
+
+/* mju_muscleGainLength: the normalised force-length curve, 1 at length 1 */
+double ont_muscle_gain_length(double length, double lmin, double lmax) {
+  if (lmin <= length && length <= lmax) {
+    double a = 0.5 * (lmin + 1), b = 0.5 * (1 + lmax), x;
+    if (length <= a) {
+      x = (length - lmin) / ont_muscle_max(1e-15, a - lmin);
+      return 0.5 * x * x;
+    } else if (length <= 1) {
+      x = (1 - length) / ont_muscle_max(1e-15, 1 - a);
+      return 1 - 0.5 * x * x;
+    } else if (length <= b) {
+      x = (length - 1) / ont_muscle_max(1e-15, b - 1);
+      return 1 - 0.5 * x * x;
+    } else {
+      x = (lmax - length) / ont_muscle_max(1e-15, lmax - b);
+      return 0.5 * x * x;
+    }
+  }
+  return 0.0;
+}
+
+/* the muscle's F_max: prm[2], or scale / acc0 where it is negative (MuJoCo's rule) */
+static double ont_muscle_fmax(const ont_muscle* mu) {
+  return mu->prm[2] < 0 ? mu->prm[3] / ont_muscle_max(1e-15, mu->acc0) : mu->prm[2];
+}
+
+/* mju_muscleGain: active force per unit activation at actuator length len and velocity vel, N (<= 0) */
+double ont_muscle_gain(const ont_muscle* mu, double len, double vel) {
+  const double* prm = mu->prm;
+  double force = ont_muscle_fmax(mu), vmax = prm[6], fvmax = prm[8];
+  double L0 = (mu->lengthrange[1] - mu->lengthrange[0]) / ont_muscle_max(1e-15, prm[1] - prm[0]);
+  double L = prm[0] + (len - mu->lengthrange[0]) / ont_muscle_max(1e-15, L0);
+  double V = vel / ont_muscle_max(1e-15, L0 * vmax);
+  double FL = ont_muscle_gain_length(L, prm[4], prm[5]), FV, y = fvmax - 1;
+  if (V <= -1) FV = 0;
+  else if (V <= 0) FV = (V + 1) * (V + 1);
+  else if (V <= y) FV = fvmax - (y - V) * (y - V) / ont_muscle_max(1e-15, y);
+  else FV = fvmax;
+  return -force * FL * FV;
+}
+
+/* mju_muscleBias: passive force at actuator length len, N (<= 0) */
+double ont_muscle_bias(const ont_muscle* mu, double len) {
+  const double* prm = mu->prm;
+  double force = ont_muscle_fmax(mu), lmax = prm[5], fpmax = prm[7];
+  double L0 = (mu->lengthrange[1] - mu->lengthrange[0]) / ont_muscle_max(1e-15, prm[1] - prm[0]);
+  double L = prm[0] + (len - mu->lengthrange[0]) / ont_muscle_max(1e-15, L0);
+  double b = 0.5 * (1 + lmax), x;
+  if (L <= 1) return 0;
+  if (L <= b) {
+    x = (L - 1) / ont_muscle_max(1e-15, b - 1);
+    return -force * fpmax * 0.5 * x * x;
+  }
+  x = (L - b) / ont_muscle_max(1e-15, b - 1);
+  return -force * fpmax * (0.5 + x);
+}
+
+/* mju_muscleDynamics: d act / dt for excitation ctrl (Millard et al. 2013 time scales) */
+double ont_muscle_dynamics(const ont_muscle* mu, double ctrl, double act) {
+  double ctrlclamp = ctrl < 0 ? 0 : (ctrl > 1 ? 1 : ctrl), actclamp = act < 0 ? 0 : (act > 1 ? 1 : act);
+  double tau_act = mu->dynprm[0] * (0.5 + 1.5 * actclamp), tau_deact = mu->dynprm[1] / (0.5 + 1.5 * actclamp);
+  double dctrl = ctrlclamp - act, tau;
+  if (mu->dynprm[2] < 1e-15) {
+    tau = dctrl > 0 ? tau_act : tau_deact;
+  } else { /* mju_sigmoid of the smoothed switch */
+    double x = dctrl / mu->dynprm[2] + 0.5;
+    double s = x <= 0 ? 0 : (x >= 1 ? 1 : x * x * x * (3 * x * (2 * x - 5) + 10));
+    tau = tau_deact + (tau_act - tau_deact) * s;
+  }
+  return dctrl / ont_muscle_max(1e-15, tau);
+}
+
+/* The excitation in [0, 1] that takes act to act_next in one Euler step of dt (hard switching,
+ * dynprm[2] = 0, as the layer requires); NaN -> 0. */
+double ont_muscle_excitation(const ont_muscle* mu, double act, double act_next, double dt) {
+  double actclamp = act < 0 ? 0 : (act > 1 ? 1 : act);
+  double tau = act_next > act ? mu->dynprm[0] * (0.5 + 1.5 * actclamp) : mu->dynprm[1] / (0.5 + 1.5 * actclamp);
+  return ont_muscle_unit(act + (act_next - act) * tau / dt);
+}
+
+/* The layer: for DoF j = 0..ndof-1 driven by muscles pos[j] (pulls the angle up, coef < 0) and
+ * neg[j] (coef > 0), the excitations ctrl[] (indexed like mus[] and act[]) that produce the
+ * joint torques tau[] at angles theta[] and velocities dtheta[] (DoF order), from the current
+ * activations act[], one physics step dt ahead; the antagonist held at cocontraction. */
+void ont_muscle_activations(const ont_muscle* mus, const int* pos, const int* neg, int ndof,
+                              const double* tau, const double* theta, const double* dtheta,
+                              const double* act, double cocontraction, double dt, double* ctrl) {
+  int j;
+  for (j = 0; j < ndof; j++) {
+    int ag = tau[j] < 0 ? neg[j] : pos[j], an = tau[j] < 0 ? pos[j] : neg[j];
+    const ont_muscle *g = &mus[ag], *n = &mus[an];
+    double len_n = n->coef * theta[j], vel_n = n->coef * dtheta[j];
+    double f_n = ont_muscle_gain(n, len_n, vel_n) * cocontraction + ont_muscle_bias(n, len_n);
+    double len_g = g->coef * theta[j], vel_g = g->coef * dtheta[j];
+    double need = (tau[j] - n->coef * f_n) / g->coef;
+    double gain = ont_muscle_gain(g, len_g, vel_g), bias = ont_muscle_bias(g, len_g);
+    double a = gain < 0 ? (need - bias) / gain : (need < bias ? 1.0 : 0.0);
+    ctrl[ag] = ont_muscle_excitation(g, act[ag], ont_muscle_unit(a), dt);
+    ctrl[an] = ont_muscle_excitation(n, act[an], cocontraction, dt);
+  }
+}
