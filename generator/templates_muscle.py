@@ -68,12 +68,12 @@ LINKdouble PFX_muscle_gain_length(double length, double lmin, double lmax) {
 }
 
 /* the muscle's F_max: prm[2], or scale / acc0 where it is negative (MuJoCo's rule) */
-static double PFX_muscle_fmax(const PFX_muscle* mu) {
+static double PFX_muscle_fmax(const MUSCLE_T* mu) {
   return mu->prm[2] < 0 ? mu->prm[3] / PFX_muscle_max(MINVAL, mu->acc0) : mu->prm[2];
 }
 
 /* mju_muscleGain: active force per unit activation at actuator length len and velocity vel, N (<= 0) */
-LINKdouble PFX_muscle_gain(const PFX_muscle* mu, double len, double vel) {
+LINKdouble PFX_muscle_gain(const MUSCLE_T* mu, double len, double vel) {
   const double* prm = mu->prm;
   double force = PFX_muscle_fmax(mu), vmax = prm[6], fvmax = prm[8];
   double L0 = (mu->lengthrange[1] - mu->lengthrange[0]) / PFX_muscle_max(MINVAL, prm[1] - prm[0]);
@@ -88,7 +88,7 @@ LINKdouble PFX_muscle_gain(const PFX_muscle* mu, double len, double vel) {
 }
 
 /* mju_muscleBias: passive force at actuator length len, N (<= 0) */
-LINKdouble PFX_muscle_bias(const PFX_muscle* mu, double len) {
+LINKdouble PFX_muscle_bias(const MUSCLE_T* mu, double len) {
   const double* prm = mu->prm;
   double force = PFX_muscle_fmax(mu), lmax = prm[5], fpmax = prm[7];
   double L0 = (mu->lengthrange[1] - mu->lengthrange[0]) / PFX_muscle_max(MINVAL, prm[1] - prm[0]);
@@ -104,7 +104,7 @@ LINKdouble PFX_muscle_bias(const PFX_muscle* mu, double len) {
 }
 
 /* mju_muscleDynamics: d act / dt for excitation ctrl (Millard et al. 2013 time scales) */
-LINKdouble PFX_muscle_dynamics(const PFX_muscle* mu, double ctrl, double act) {
+LINKdouble PFX_muscle_dynamics(const MUSCLE_T* mu, double ctrl, double act) {
   double ctrlclamp = ctrl < 0 ? 0 : (ctrl > 1 ? 1 : ctrl), actclamp = act < 0 ? 0 : (act > 1 ? 1 : act);
   double tau_act = mu->dynprm[0] * (0.5 + 1.5 * actclamp), tau_deact = mu->dynprm[1] / (0.5 + 1.5 * actclamp);
   double dctrl = ctrlclamp - act, tau;
@@ -120,7 +120,7 @@ LINKdouble PFX_muscle_dynamics(const PFX_muscle* mu, double ctrl, double act) {
 
 /* The excitation in [0, 1] that takes act to act_next in one Euler step of dt (hard switching,
  * dynprm[2] = 0, as the layer requires); NaN -> 0. */
-LINKdouble PFX_muscle_excitation(const PFX_muscle* mu, double act, double act_next, double dt) {
+LINKdouble PFX_muscle_excitation(const MUSCLE_T* mu, double act, double act_next, double dt) {
   double actclamp = act < 0 ? 0 : (act > 1 ? 1 : act);
   double tau = act_next > act ? mu->dynprm[0] * (0.5 + 1.5 * actclamp) : mu->dynprm[1] / (0.5 + 1.5 * actclamp);
   return PFX_muscle_unit(act + (act_next - act) * tau / dt);
@@ -130,13 +130,13 @@ LINKdouble PFX_muscle_excitation(const PFX_muscle* mu, double act, double act_ne
  * neg[j] (coef > 0), the excitations ctrl[] (indexed like mus[] and act[]) that produce the
  * joint torques tau[] at angles theta[] and velocities dtheta[] (DoF order), from the current
  * activations act[], one physics step dt ahead; the antagonist held at cocontraction. */
-LINKvoid PFX_muscle_activations(const PFX_muscle* mus, const int* pos, const int* neg, int ndof,
+LINKvoid PFX_muscle_activations(const MUSCLE_T* mus, const int* pos, const int* neg, int ndof,
                               const double* tau, const double* theta, const double* dtheta,
                               const double* act, double cocontraction, double dt, double* ctrl) {
   int j;
   for (j = 0; j < ndof; j++) {
     int ag = tau[j] < 0 ? neg[j] : pos[j], an = tau[j] < 0 ? pos[j] : neg[j];
-    const PFX_muscle *g = &mus[ag], *n = &mus[an];
+    const MUSCLE_T *g = &mus[ag], *n = &mus[an];
     double len_n = n->coef * theta[j], vel_n = n->coef * dtheta[j];
     double f_n = PFX_muscle_gain(n, len_n, vel_n) * cocontraction + PFX_muscle_bias(n, len_n);
     double len_g = g->coef * theta[j], vel_g = g->coef * dtheta[j];
@@ -156,9 +156,86 @@ def runtime_file() -> Path:
     return RUNTIME_C_DIR / "ont_muscle.c"
 
 
-def core(prefix: str, static: bool) -> str:
-    """CORE with this prefix; static functions for generated code, external for runtime_c."""
-    return CORE.replace("PFX_", f"{prefix}_").replace("LINK", "static " if static else "").replace("MINVAL", MINVAL)
+def core(prefix: str, static: bool, muscle_type: str | None = None) -> str:
+    """CORE with this prefix; static functions for generated code, external for runtime_c.
+    muscle_type names the struct (default <prefix>_muscle)."""
+    text = CORE.replace("MUSCLE_T", muscle_type or f"{prefix}_muscle")
+    return text.replace("PFX_", f"{prefix}_").replace("LINK", "static " if static else "").replace("MINVAL", MINVAL)
+
+
+def header(spec) -> str:
+    """The generated header's muscle section: the muscle type, MuJoCo's curves, the layer."""
+    P, U = spec.prefix, spec.upper
+    return f"""
+/* ---- muscles: joint torques -> muscle excitations (a muscle-actuated character) ----------
+ *
+ * For a character whose every joint is driven by an antagonist pair of muscles on fixed
+ * tendons (Ontogeny's models/humanoid27_muscles.xml, `ontogeny model-info --muscles`): every
+ * physics step, after {P}_physics_step,
+ *
+ *     {P}_muscle_excitations(mus, nmuscle, pos, neg, tau, theta, dtheta, act, dt, ctrl);
+ *
+ * turns the torques into excitations ctrl[] in [0, 1] (MuJoCo's ctrl for a muscle) from the
+ * activations act[] now (MuJoCo's act), one step of dt ahead: the agonist's force through the
+ * force-length-velocity and passive curves at the current length coef * theta and velocity
+ * coef * dtheta meets tau with the antagonist at {U}_MUSCLE_COCONTRACTION, and the excitation
+ * inverts one Euler step of the activation dynamics (as Ontogeny's runtime does, to the bit).
+ * mus[] describes the muscles (MuJoCo: actuator_gainprm, _dynprm, _lengthrange, _acc0 and the
+ * tendon coefficient times the gear), pos[j] / neg[j] index the muscle that pulls joint j up /
+ * down. An engine without MuJoCo's muscles simulates them with the same curves: force =
+ * {P}_muscle_gain(mu, len, vel) * act + {P}_muscle_bias(mu, len) along the tendon (N, <= 0:
+ * a pull; joint torque coef * force), act += dt * {P}_muscle_dynamics(mu, ctrl, act) (with
+ * MuJoCo's actearly the force uses the act after the update). Double precision throughout.
+ * NaN policy: a non-finite torque, angle, velocity or activation gives an excitation of 0 to
+ * the muscles it touches. Returns {U}_OK, or -1 (every ctrl 0) if pos or neg leaves [0, nmuscle). */
+#define {U}_MUSCLE_COCONTRACTION {COCONTRACTION!r}
+
+typedef struct {P}_muscle {{
+  int dof;                /* the joint it spans ({P}_joint_names order) */
+  double coef;            /* m of length per rad; < 0: pulls the angle up */
+  double lengthrange[2];  /* actuator length range, m */
+  double prm[9];          /* MuJoCo's gainprm: range[2], force, scale, lmin, lmax, vmax, fpmax, fvmax */
+  double dynprm[3];       /* tau_act, tau_deact (s), tausmooth (0: hard switching, as the layer needs) */
+  double acc0;            /* MuJoCo's actuator_acc0 (only where force < 0) */
+}} {P}_muscle;
+
+int {P}_muscle_excitations(const {P}_muscle* mus, int nmuscle, const int pos[{U}_NJOINT], const int neg[{U}_NJOINT],
+                          const {P}_real tau[{U}_NJOINT], const {P}_real theta[{U}_NJOINT],
+                          const {P}_real dtheta[{U}_NJOINT], const double* act, double dt, double* ctrl);
+double {P}_muscle_gain(const {P}_muscle* mu, double len, double vel);   /* mju_muscleGain */
+double {P}_muscle_bias(const {P}_muscle* mu, double len);               /* mju_muscleBias */
+double {P}_muscle_dynamics(const {P}_muscle* mu, double ctrl, double act); /* mju_muscleDynamics */
+"""
+
+
+def source(spec) -> str:
+    """The generated source's muscle section: CORE (static, prefix <prefix>_core) and its wrappers."""
+    P, U = spec.prefix, spec.upper
+    return f"""
+/* ---- muscles: generator/templates_muscle.py's CORE, the text of runtime_c/ont_muscle.c ---- */
+
+{core(P + "_core", static=True, muscle_type=P + "_muscle")}
+double {P}_muscle_gain(const {P}_muscle* mu, double len, double vel) {{ return {P}_core_muscle_gain(mu, len, vel); }}
+double {P}_muscle_bias(const {P}_muscle* mu, double len) {{ return {P}_core_muscle_bias(mu, len); }}
+double {P}_muscle_dynamics(const {P}_muscle* mu, double ctrl, double act) {{
+  return {P}_core_muscle_dynamics(mu, ctrl, act);
+}}
+
+int {P}_muscle_excitations(const {P}_muscle* mus, int nmuscle, const int pos[{U}_NJOINT], const int neg[{U}_NJOINT],
+                          const {P}_real tau[{U}_NJOINT], const {P}_real theta[{U}_NJOINT],
+                          const {P}_real dtheta[{U}_NJOINT], const double* act, double dt, double* ctrl) {{
+  double t[{U}_NJOINT], q[{U}_NJOINT], dq[{U}_NJOINT];
+  int j;
+  for (j = 0; j < {U}_NJOINT; j++)
+    if (pos[j] < 0 || pos[j] >= nmuscle || neg[j] < 0 || neg[j] >= nmuscle) {{
+      for (j = 0; j < nmuscle; j++) ctrl[j] = 0.0;
+      return -1;
+    }}
+  for (j = 0; j < {U}_NJOINT; j++) t[j] = (double)tau[j], q[j] = (double)theta[j], dq[j] = (double)dtheta[j];
+  {P}_core_muscle_activations(mus, pos, neg, {U}_NJOINT, t, q, dq, act, {U}_MUSCLE_COCONTRACTION, dt, ctrl);
+  return {U}_OK;
+}}
+"""
 
 
 def runtime_source() -> str:

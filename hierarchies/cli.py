@@ -52,8 +52,14 @@ def _positive_float(text: str) -> float:
 def _model_info(args: argparse.Namespace) -> int:
     from . import model
 
-    info = model.describe(model.load(args.model, passive_springs=args.passive_springs))
+    m = model.load(args.model, passive_springs=args.passive_springs)
+    info = model.describe(m)
     print(model.format_table(info, Path(args.model or model.DEFAULT_MODEL)))
+    if args.muscles:
+        from . import muscles
+
+        print()
+        print(muscles.format_table(m))
     return 0
 
 
@@ -186,6 +192,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("model-info", help="print the humanoid's bodies, joints, DoF and masses")
     p.add_argument("--model", type=str, default=None, help="MJCF file (default: the shipped humanoid)")
     p.add_argument("--passive-springs", action="store_true", help="add the 30 Nm/rad joint springs of section 5.2.1")
+    p.add_argument("--muscles", action="store_true", help="also list the muscles, F_max and moment arms at the rest pose")
     p.set_defaults(func=_model_info)
 
     p = sub.add_parser("train", help="evolve a hierarchy's modules one by one")

@@ -79,13 +79,13 @@ class Dof:
     hi: float
     qpos: int  # address in qpos
     dof: int  # address in qvel
-    actuator: int
+    actuator: int  # its motor; -1 in a muscle model
 
 
 @dataclass(frozen=True)
 class ModelInfo:
     bodies: list[tuple[str, float]]  # (name, mass) without the world body
-    dofs: list[Dof]  # in actuator order
+    dofs: list[Dof]  # in actuator order (a muscle model: joint order)
     total_mass: float
     height: float  # sole to crown in the rest keyframe
 
@@ -111,7 +111,21 @@ def describe(model) -> ModelInfo:
 
     bodies = [(model.body(i).name, float(model.body_mass[i])) for i in range(1, model.nbody)]
     dofs = []
-    for a in range(model.nu):
+    if model.nu and model.actuator_gaintype[0] == mujoco.mjtGain.mjGAIN_MUSCLE:
+        # a muscle model (models/humanoid27_muscles.xml): the DoF are the hinges in joint order,
+        # each driven by an antagonist pair (hierarchies/muscles.py; actuator -1: no one motor)
+        from . import muscles
+
+        try:
+            muscles.from_model(model)
+        except ValueError as exc:
+            raise ModelError(str(exc)) from None
+        for j in range(model.njnt):
+            if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE:
+                lo, hi = (float(x) for x in model.jnt_range[j])
+                name = model.joint(j).name
+                dofs.append(Dof(name, anatomical_joint(name), lo, hi, int(model.jnt_qposadr[j]), int(model.jnt_dofadr[j]), -1))
+    for a in range(model.nu if not dofs else 0):
         if model.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_JOINT:
             raise ModelError(f"actuator {model.actuator(a).name!r} does not drive a joint")
         j = int(model.actuator_trnid[a, 0])

@@ -187,10 +187,17 @@ int hs_step(hs_sim* s, int stop_on_failure) {
     s->dtheta[j] = d->qvel[s->c.dof[j]];
   }
   ctl_physics_step(&s->ctl, s->theta, s->dtheta, s->tau);
+  const double* ctrl = s->tau;
+  if (s->c.nmuscle) { /* the generated muscle layer: torques -> excitations */
+    for (int a = 0; a < s->c.nmuscle; a++) s->act[a] = d->act[s->c.muscle_act[a]];
+    ctl_muscle_excitations(s->muscle, s->c.nmuscle, s->c.muscle_pos, s->c.muscle_neg, s->tau, s->theta,
+                           s->dtheta, s->act, m->opt.timestep, s->excite);
+    ctrl = s->excite;
+  }
   int64_t t3 = hs_now();
-  s->engine->apply_torques(s->eng, m, d, s->tau);
+  s->engine->apply_torques(s->eng, m, d, ctrl);
   if (s->ctrl_log && s->step < s->ctrl_log_steps)
-    for (int j = 0; j < n; j++) s->ctrl_log[s->step * n + j] = s->tau[j];
+    for (mjtSize j = 0; j < m->nu; j++) s->ctrl_log[s->step * m->nu + j] = ctrl[j];
   ont_objectives_torque(&s->obj, s->tau, n);
   s->engine->step(s->eng, m, d);
   int64_t t4 = hs_now();
@@ -464,13 +471,26 @@ static int setup(hs_sim* s, const opts* o, char* notes[], int* nnotes) {
     return 2;
   }
   for (int a = 0; a < CTL_NJOINT; a++) {
-    const char* jn = mj_id2name(m, mjOBJ_JOINT, m->actuator_trnid[2 * a]);
+    int jnt = -1; /* the hinge of DoF a: its motor's joint, or in a muscle model the a-th hinge */
+    for (mjtSize j = 0; j < m->njnt && jnt < 0; j++)
+      if (m->jnt_type[j] == mjJNT_HINGE && m->jnt_qposadr[j] == s->c.qpos[a]) jnt = (int)j;
+    const char* jn = jnt >= 0 ? mj_id2name(m, mjOBJ_JOINT, jnt) : NULL;
     if (!jn || strcmp(jn, ctl_joint_names[a]) != 0) {
-      fprintf(stderr, "harness: --model %s: actuator %d drives joint '%s', but the controller's joint %d is "
-              "'%s': the model does not match the controller\n", o->model, a, jn ? jn : "(unnamed)", a,
-              ctl_joint_names[a]);
+      fprintf(stderr, "harness: --model %s: %s %d drives joint '%s', but the controller's joint %d is "
+              "'%s': the model does not match the controller\n", o->model, s->c.nmuscle ? "DoF" : "actuator", a,
+              jn ? jn : "(unnamed)", a, ctl_joint_names[a]);
       return 2;
     }
+  }
+  for (int a = 0; a < s->c.nmuscle; a++) { /* the generated layer's copy of the muscles */
+    const ont_muscle* mu = &s->c.muscle[a];
+    ctl_muscle* g = &s->muscle[a];
+    g->dof = mu->dof;
+    g->coef = mu->coef;
+    g->acc0 = mu->acc0;
+    for (int k = 0; k < 2; k++) g->lengthrange[k] = mu->lengthrange[k];
+    for (int k = 0; k < 9; k++) g->prm[k] = mu->prm[k];
+    for (int k = 0; k < 3; k++) g->dynprm[k] = mu->dynprm[k];
   }
   s->d = mj_makeData(m);
   if (!s->d) {
@@ -482,6 +502,11 @@ static int setup(hs_sim* s, const opts* o, char* notes[], int* nnotes) {
     if (!&hs_engine_bullet) {
       fprintf(stderr, "harness: --engine bullet: this binary was built without Bullet; `ontogeny harness RUN "
               "--engine bullet` builds harness-bullet (Debian: libbullet-dev)\n");
+      return 2;
+    }
+    if (s->c.nmuscle) {
+      fprintf(stderr, "harness: --engine bullet: --model %s has muscles; the Bullet backend drives torque motors "
+              "only\n", o->model);
       return 2;
     }
     s->engine = &hs_engine_bullet;
@@ -1014,7 +1039,7 @@ static void bench(hs_sim* s, long nstep, const opts* o, hs_record* rec, report* 
   double best_h = INFINITY, best_r = INFINITY;
   static double ratios[1000];
   mjData* d = s->d;
-  const int nu = s->c.ndof;
+  const int nu = (int)s->m->nu;
   double* qpos_run = (double*)malloc(sizeof(double) * (size_t)s->m->nq);
   r->replay_identical = 1;
   double steal0 = steal_ms();
@@ -1126,7 +1151,7 @@ int main(int argc, char** argv) {
   }
   if (o.bench) {
     s->ctrl_log_steps = nstep;
-    s->ctrl_log = (double*)calloc((size_t)nstep * (size_t)s->c.ndof, sizeof(double));
+    s->ctrl_log = (double*)calloc((size_t)nstep * (size_t)s->m->nu, sizeof(double));
     if (!s->ctrl_log) {
       fprintf(stderr, "harness: out of memory for the benchmark's torque log\n");
       return 1;

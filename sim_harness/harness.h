@@ -77,7 +77,10 @@ typedef struct hs_sim {
   double in[ONT_NINPUT];
   ont_frame frame;
   double theta[ONT_MAX_DOF], dtheta[ONT_MAX_DOF], tau[ONT_MAX_DOF];
-  double* ctrl_log;         /* if not NULL: torques of every step (step x ndof), for the benchmark */
+  /* a muscle model (c.nmuscle > 0): the generated muscle layer's table, filled from c.muscle */
+  ctl_muscle muscle[ONT_MAX_MUSCLE];
+  double act[ONT_MAX_MUSCLE], excite[ONT_MAX_MUSCLE];
+  double* ctrl_log;         /* if not NULL: the ctrl of every step (step x nu), for the benchmark */
   long ctrl_log_steps;
 } hs_sim;
 

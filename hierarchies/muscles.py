@@ -1,0 +1,204 @@
+"""The muscle layer in Python: the reference of generator/templates_muscle.py's C, and the muscle
+table `ontogeny model-info --muscles` prints.
+
+The functions below are CORE's (runtime_c/ont_muscle.c, every generated <prefix>.c) operation for
+operation, so on the same doubles they give the same bits (tests/test_muscles.py); MuJoCo's
+muscle curves (mju_muscleGain, mju_muscleBias, mju_muscleDynamics) copied as the C copies them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+MINVAL = 1e-15  # mjMINVAL
+COCONTRACTION = 0.05  # generator/templates_muscle.COCONTRACTION, ONT_MUSCLE_COCONTRACTION
+
+
+@dataclass(frozen=True)
+class Muscle:
+    """One muscle on a fixed tendon of one hinge: ont_muscle's fields."""
+    name: str
+    dof: int
+    coef: float  # actuator length per radian, m; < 0 pulls the angle up
+    lengthrange: tuple
+    prm: tuple  # gainprm: range[2], force, scale, lmin, lmax, vmax, fpmax, fvmax
+    dynprm: tuple  # tau_act, tau_deact, tausmooth
+    acc0: float
+
+
+def _max(a, b):
+    return a if a > b else b
+
+
+def _unit(x):
+    return (x if x < 1.0 else 1.0) if x > 0.0 else 0.0
+
+
+def gain_length(length, lmin, lmax):
+    if lmin <= length and length <= lmax:
+        a, b = 0.5 * (lmin + 1), 0.5 * (1 + lmax)
+        if length <= a:
+            x = (length - lmin) / _max(MINVAL, a - lmin)
+            return 0.5 * x * x
+        if length <= 1:
+            x = (1 - length) / _max(MINVAL, 1 - a)
+            return 1 - 0.5 * x * x
+        if length <= b:
+            x = (length - 1) / _max(MINVAL, b - 1)
+            return 1 - 0.5 * x * x
+        x = (lmax - length) / _max(MINVAL, lmax - b)
+        return 0.5 * x * x
+    return 0.0
+
+
+def _fmax(mu):
+    return mu.prm[3] / _max(MINVAL, mu.acc0) if mu.prm[2] < 0 else mu.prm[2]
+
+
+def gain(mu, length, vel):
+    prm = mu.prm
+    force, vmax, fvmax = _fmax(mu), prm[6], prm[8]
+    L0 = (mu.lengthrange[1] - mu.lengthrange[0]) / _max(MINVAL, prm[1] - prm[0])
+    L = prm[0] + (length - mu.lengthrange[0]) / _max(MINVAL, L0)
+    V = vel / _max(MINVAL, L0 * vmax)
+    FL, y = gain_length(L, prm[4], prm[5]), fvmax - 1
+    if V <= -1:
+        FV = 0.0
+    elif V <= 0:
+        FV = (V + 1) * (V + 1)
+    elif V <= y:
+        FV = fvmax - (y - V) * (y - V) / _max(MINVAL, y)
+    else:
+        FV = fvmax
+    return -force * FL * FV
+
+
+def bias(mu, length):
+    prm = mu.prm
+    force, lmax, fpmax = _fmax(mu), prm[5], prm[7]
+    L0 = (mu.lengthrange[1] - mu.lengthrange[0]) / _max(MINVAL, prm[1] - prm[0])
+    L = prm[0] + (length - mu.lengthrange[0]) / _max(MINVAL, L0)
+    b = 0.5 * (1 + lmax)
+    if L <= 1:
+        return 0.0
+    if L <= b:
+        x = (L - 1) / _max(MINVAL, b - 1)
+        return -force * fpmax * 0.5 * x * x
+    x = (L - b) / _max(MINVAL, b - 1)
+    return -force * fpmax * (0.5 + x)
+
+
+def dynamics(mu, ctrl, act):
+    ctrlclamp = 0.0 if ctrl < 0 else (1.0 if ctrl > 1 else ctrl)
+    actclamp = 0.0 if act < 0 else (1.0 if act > 1 else act)
+    tau_act, tau_deact = mu.dynprm[0] * (0.5 + 1.5 * actclamp), mu.dynprm[1] / (0.5 + 1.5 * actclamp)
+    dctrl = ctrlclamp - act
+    if mu.dynprm[2] < MINVAL:
+        tau = tau_act if dctrl > 0 else tau_deact
+    else:
+        x = dctrl / mu.dynprm[2] + 0.5
+        s = 0.0 if x <= 0 else (1.0 if x >= 1 else x * x * x * (3 * x * (2 * x - 5) + 10))
+        tau = tau_deact + (tau_act - tau_deact) * s
+    return dctrl / _max(MINVAL, tau)
+
+
+def excitation(mu, act, act_next, dt):
+    actclamp = 0.0 if act < 0 else (1.0 if act > 1 else act)
+    tau = mu.dynprm[0] * (0.5 + 1.5 * actclamp) if act_next > act else mu.dynprm[1] / (0.5 + 1.5 * actclamp)
+    return _unit(act + (act_next - act) * tau / dt)
+
+
+def activations(mus, pos, neg, tau, theta, dtheta, act, dt, cocontraction=COCONTRACTION) -> np.ndarray:
+    """The excitations (indexed like mus and act) for the DoF torques tau (ont_muscle_activations)."""
+    ctrl = np.zeros(len(mus))
+    for j in range(len(pos)):
+        t = float(tau[j])
+        ag, an = (neg[j], pos[j]) if t < 0 else (pos[j], neg[j])
+        g, n = mus[ag], mus[an]
+        len_n, vel_n = n.coef * float(theta[j]), n.coef * float(dtheta[j])
+        f_n = gain(n, len_n, vel_n) * cocontraction + bias(n, len_n)
+        len_g, vel_g = g.coef * float(theta[j]), g.coef * float(dtheta[j])
+        need = (t - n.coef * f_n) / g.coef
+        gn, bs = gain(g, len_g, vel_g), bias(g, len_g)
+        a = (need - bs) / gn if gn < 0 else (1.0 if need < bs else 0.0)
+        ctrl[ag] = excitation(g, float(act[ag]), _unit(a), dt)
+        ctrl[an] = excitation(n, float(act[an]), cocontraction, dt)
+    return ctrl
+
+
+@dataclass(frozen=True)
+class MuscleSet:
+    muscles: list  # Muscle, actuator order
+    pos: list  # per DoF: index of the muscle that pulls the angle up
+    neg: list
+    dof_names: list
+
+
+def from_model(model) -> MuscleSet | None:
+    """The model's muscles as ont_character_init reads them; None for a torque model. Refuses
+    (ValueError) what the layer cannot drive, as the C does."""
+    import mujoco
+
+    if model.nu == 0 or model.actuator_gaintype[0] != mujoco.mjtGain.mjGAIN_MUSCLE:
+        return None
+    hinges = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+    index = {j: k for k, j in enumerate(hinges)}
+    pos, neg, mus = [-1] * len(hinges), [-1] * len(hinges), []
+    for a in range(model.nu):
+        t = int(model.actuator_trnid[a, 0])
+        adr = int(model.tendon_adr[t])
+        if (model.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_TENDON or model.tendon_num[t] != 1
+                or model.wrap_type[adr] != mujoco.mjtWrap.mjWRAP_JOINT or int(model.wrap_objid[adr]) not in index):
+            raise ValueError(f"actuator {a}: a muscle must pull a fixed tendon of one hinge")
+        dof = index[int(model.wrap_objid[adr])]
+        mu = Muscle(model.actuator(a).name, dof, float(model.wrap_prm[adr] * model.actuator_gear[a, 0]),
+                    tuple(float(x) for x in model.actuator_lengthrange[a]), tuple(float(x) for x in model.actuator_gainprm[a, :9]),
+                    tuple(float(x) for x in model.actuator_dynprm[a, :3]), float(model.actuator_acc0[a]))
+        side = pos if mu.coef < 0 else neg
+        if side[dof] >= 0:
+            raise ValueError(f"actuator {a}: each hinge needs exactly one muscle pulling it up and one down")
+        side[dof] = a
+        mus.append(mu)
+    return MuscleSet(mus, pos, neg, [model.joint(j).name for j in hinges])
+
+
+def moment_arms_at_rest(model) -> np.ndarray:
+    """Moment arm of every actuator about every hinge at the 'rest' keyframe (nu x nhinge, m):
+    the torque per newton of pull, -d length / d angle by central differences of MuJoCo's own
+    actuator_length, so it holds for any tendon, fixed or spatial."""
+    import mujoco
+
+    hinges = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+    data = mujoco.MjData(model)
+    key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "rest")
+    out = np.zeros((model.nu, len(hinges)))
+    h = 1e-6
+    for k, j in enumerate(hinges):
+        lengths = []
+        for step in (h, -h):
+            mujoco.mj_resetDataKeyframe(model, data, key)
+            data.qpos[model.jnt_qposadr[j]] += step
+            mujoco.mj_forward(model, data)
+            lengths.append(data.actuator_length.copy())
+        out[:, k] = -(lengths[0] - lengths[1]) / (2 * h)
+    return out
+
+
+def format_table(model) -> str:
+    """The table `ontogeny model-info --muscles` prints."""
+    import mujoco
+
+    if model.nu == 0 or model.actuator_gaintype[0] != mujoco.mjtGain.mjGAIN_MUSCLE:
+        return "no muscles: the model's actuators are torque motors"
+    hinges = [model.joint(j).name for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+    arms = moment_arms_at_rest(model)
+    lines = [f"{'muscle':<28}{'F_max N':>9}{'moment arms at rest, m (+ pulls the angle up)':>48}"]
+    for a in range(model.nu):
+        spans = "  ".join(f"{hinges[k]} {arms[a, k]:+.4f}" for k in np.flatnonzero(np.abs(arms[a]) > 1e-9))
+        lines.append(f"{model.actuator(a).name:<28}{model.actuator_gainprm[a, 2]:>9.0f}    {spans}")
+    lines.append("")
+    lines.append(f"{model.nu} muscles, {model.ntendon} tendons, activation time constants "
+                 f"{model.actuator_dynprm[0, 0] * 1000:g} / {model.actuator_dynprm[0, 1] * 1000:g} ms")
+    return "\n".join(lines)
