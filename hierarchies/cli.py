@@ -110,7 +110,8 @@ def _robustness(args: argparse.Namespace) -> int:
 
     s = robustness.settings_from(threads=args.threads, directions=args.directions, durations=args.durations,
                                  variants=args.variants, body=args.body, push_at=args.push_at, window=args.window,
-                                 tolerance=args.tolerance, max_force=args.max_force, engine=args.engine)
+                                 tolerance=args.tolerance, max_force=args.max_force, engine=args.engine,
+                                 model=args.model)
     for result, where in robustness.run_all(args.runs, Path(args.out) if args.out else None, s,
                                             json_file=args.json, progress=not args.quiet):
         print(robustness.summary(result, where))
@@ -288,6 +289,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tolerance", default=None, metavar="N", help="bisection width at the end, N (default 2)")
     p.add_argument("--max-force", default=None, metavar="N", help="largest force tried, N (default 2000)")
     p.add_argument("--engine", default=None, help="the harness's physics: mujoco (default) or bullet")
+    p.add_argument("--model", default=None, metavar="FILE",
+                   help="MJCF the runs and variants use (default: the controller's; e.g. the muscle humanoid)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_robustness)
 

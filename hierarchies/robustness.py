@@ -90,6 +90,7 @@ class Settings:
     max_force: float = 2000.0  # N: the first probe; a cell that survives it is ">= max_force"
     threads: int = field(default_factory=lambda: os.cpu_count() or 1)
     engine: str = "mujoco"  # the harness's physics (--engine): mujoco or bullet
+    model: str | None = None  # --model: the MJCF file the runs and variants use (default: the controller's)
 
     @property
     def run_s(self) -> float:
@@ -137,7 +138,7 @@ def parse_variant(name: str) -> tuple[str, float | None]:
 
 
 def settings_from(threads=None, directions=None, durations=None, variants=None, body=None, push_at=None,
-                  window=None, tolerance=None, max_force=None, engine=None) -> Settings:
+                  window=None, tolerance=None, max_force=None, engine=None, model=None) -> Settings:
     """Settings from the command line's strings (None: the default); RobustnessError names the option."""
     s = Settings()
     if threads is not None:
@@ -178,6 +179,15 @@ def settings_from(threads=None, directions=None, durations=None, variants=None, 
         if engine not in harness.ENGINES:
             raise RobustnessError(f"--engine {engine!r}: expected one of {', '.join(harness.ENGINES)}")
         s.engine = engine
+    if model is not None:
+        from . import model as modelmod
+
+        try:
+            modelmod.describe(modelmod.load(model))
+        except modelmod.ModelError as exc:
+            raise RobustnessError(f"--model {model}: expected an MJCF file of a humanoid MuJoCo loads: "
+                                  f"{str(exc).splitlines()[0]}") from None
+        s.model = str(Path(model).resolve())
     if s.push_at + s.window > MAX_RUN_S:
         raise RobustnessError(f"--window {s.window:g}: --push-at + --window should be at most {MAX_RUN_S:g} s")
     if s.max_force <= s.tolerance:
@@ -390,12 +400,14 @@ def capture_bound(b: harness.Build, s: Settings, folder: Path) -> dict:
     import numpy as np
 
     traj = folder / "stance.npy"
-    r = harness.run(b, ["--engine", s.engine, "--duration", repr(s.push_at), "--trajectory", traj, "--fps", "50", "--quiet"], capture=True)
+    model = ["--model", s.model] if s.model else []
+    r = harness.run(b, ["--engine", s.engine, "--duration", repr(s.push_at), "--trajectory", traj, "--fps", "50", "--quiet",
+                        *model], capture=True)
     if r.returncode != 0:
         raise RobustnessError(f"the harness failed on the unpushed stance run:\n{r.stdout}{r.stderr}")
     rows = np.load(traj)
     traj.unlink()
-    m = mujoco.MjModel.from_xml_path(str(b.tasks.model))
+    m = mujoco.MjModel.from_xml_path(str(s.model or b.tasks.model))
     d = mujoco.MjData(m)
     d.qpos[:] = rows[-1][6:6 + m.nq]
     mujoco.mj_kinematics(m, d)
@@ -450,12 +462,13 @@ def measure(run, out: Path, s: Settings, progress: bool = True) -> dict:
     b = harness.build(path, engine=s.engine)
     import mujoco
 
-    m = mujoco.MjModel.from_xml_path(str(b.tasks.model))
+    base = Path(s.model) if s.model else b.tasks.model
+    m = mujoco.MjModel.from_xml_path(str(base))
     if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, s.body) < 0:
-        raise RobustnessError(f"--body {s.body!r}: the model {b.tasks.model} has no such body")
+        raise RobustnessError(f"--body {s.body!r}: the model {base} has no such body")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    models = write_models(b.tasks.model, s.variants, out / "models")
+    models = write_models(base, s.variants, out / "models")
     cells = [(v, dur, name) for v in s.variants for dur in s.durations for name in s.directions]
     bar = tqdm(total=5 + len(s.variants) + len(cells) * s.max_steps(), unit="run", disable=not progress,
                desc=f"robustness {path.parent.name}", dynamic_ncols=True)
@@ -466,7 +479,7 @@ def measure(run, out: Path, s: Settings, progress: bool = True) -> dict:
             bar.update(n)
 
     def model_of(v):
-        return None if v == "nominal" else models[v]
+        return s.model if v == "nominal" else models[v]
 
     stop = threading.Event()  # set when one run fails or on Ctrl-C: the queued runs are dropped
 
@@ -486,9 +499,9 @@ def measure(run, out: Path, s: Settings, progress: bool = True) -> dict:
 
     pool = ThreadPoolExecutor(max_workers=s.threads)
     try:
-        # the nominal copy against the controller's own model: unpushed and one mid push
+        # the nominal copy against the model it copies (the controller's, or --model): unpushed and one mid push
         mid = min(s.max_force, 100.0)
-        check_args = [(None, 0.0), (models["nominal"], 0.0), (None, mid), (models["nominal"], mid)]
+        check_args = [(s.model, 0.0), (models["nominal"], 0.0), (s.model, mid), (models["nominal"], mid)]
         checks = list(pool.map(lambda a: run_one(*a), check_args))
         unpushed = dict(zip(s.variants, pool.map(lambda v: run_one(model_of(v)), s.variants)))
         tick(4 + len(s.variants))
@@ -524,7 +537,7 @@ def measure(run, out: Path, s: Settings, progress: bool = True) -> dict:
                          "model": None if v == "nominal" else _show(models[v]), "unpushed": unpushed[v], "cells": rows})
     wall = time.perf_counter() - t0
     result = {"format": FORMAT, "format_version": FORMAT_VERSION, "controller": str(path),
-              "controller_hash": b.controller.hash, "name": _name(path), "model": _show(b.tasks.model),
+              "controller_hash": b.controller.hash, "name": _name(path), "model": _show(base),
               "harness": _show(b.exe), "settings": asdict(s), "fall_rules": list(b.tasks.fall.fail),
               "capture_point": bound, "nominal_check": nominal_check, "variants": variants,
               "runs": sum(len(r["steps"]) for v in variants for r in v["cells"]) + 4 + len(s.variants) + 1,

@@ -1,7 +1,7 @@
 <!--
   Ontogeny's muscle-actuated humanoid: humanoid27.xml's skeleton, masses, joints and keyframe
   with an antagonist pair of MuJoCo muscles per DoF on fixed tendons (54 muscles).
-  Written by hierarchies/muscle_model.py (python -m ontogeny.muscle_model --write): edit that,
+  Written by hierarchies/muscle_model.py (python -m ontogeny.muscle_model, option write): edit that,
   not this file; its docstring gives the sources of the forces and moment arms.
   Muscle <dof>_pos pulls the angle up (coef -r: it shortens as the angle grows), <dof>_neg
   pulls it down; ctrl is the excitation in [0, 1], MuJoCo integrates the activation.
