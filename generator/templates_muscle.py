@@ -187,7 +187,7 @@ def header(spec) -> str:
  * a pull; joint torque coef * force), act += dt * {P}_muscle_dynamics(mu, ctrl, act) (with
  * MuJoCo's actearly the force uses the act after the update). Double precision throughout.
  * NaN policy: a non-finite torque, angle, velocity or activation gives an excitation of 0 to
- * the muscles it touches. Returns {U}_OK, or -1 (every ctrl 0) if pos or neg leaves [0, nmuscle). */
+ * the muscles it touches. Returns {U}_OK, or -1 (nothing written) if pos or neg leaves [0, nmuscle). */
 #define {U}_MUSCLE_COCONTRACTION {COCONTRACTION!r}
 
 typedef struct {P}_muscle {{
@@ -227,10 +227,7 @@ int {P}_muscle_excitations(const {P}_muscle* mus, int nmuscle, const int pos[{U}
   double t[{U}_NJOINT], q[{U}_NJOINT], dq[{U}_NJOINT];
   int j;
   for (j = 0; j < {U}_NJOINT; j++)
-    if (pos[j] < 0 || pos[j] >= nmuscle || neg[j] < 0 || neg[j] >= nmuscle) {{
-      for (j = 0; j < nmuscle; j++) ctrl[j] = 0.0;
-      return -1;
-    }}
+    if (pos[j] < 0 || pos[j] >= nmuscle || neg[j] < 0 || neg[j] >= nmuscle) return -1;
   for (j = 0; j < {U}_NJOINT; j++) t[j] = (double)tau[j], q[j] = (double)theta[j], dq[j] = (double)dtheta[j];
   {P}_core_muscle_activations(mus, pos, neg, {U}_NJOINT, t, q, dq, act, {U}_MUSCLE_COCONTRACTION, dt, ctrl);
   return {U}_OK;
