@@ -11,10 +11,12 @@ engine without MuJoCo's muscles can still run (and simulate) them:
                                       excitation that brings act to a target in one Euler step
   PFX_muscle_activations              the layer, per DoF j with desired torque tau_j:
       the agonist is the muscle that pulls the way tau_j points, the other the antagonist;
-      the antagonist is held at MUSCLE_COCONTRACTION; the agonist's activation is the one whose
-      force at the current length and velocity (force-length-velocity gain and passive bias,
-      MuJoCo's curves) makes coef_ag * F_ag + coef_an * F_an = tau_j (feed-forward correction);
-      both activations are clamped to [0, 1] and turned into excitations by the inversion.
+      the antagonist is driven toward COCONTRACTION, and its force is taken at the activation
+      it reaches this step (a muscle that was the agonist deactivates over tens of ms: the
+      agonist pulls against that too); the agonist's activation is the one whose force at the
+      current length and velocity (force-length-velocity gain and passive bias, MuJoCo's
+      curves) makes coef_ag * F_ag + coef_an * F_an = tau_j (feed-forward correction), clamped
+      to [0, 1] and turned into an excitation by the inversion.
   With actearly="true" MuJoCo's force uses the activation after this step's update, so an
   unsaturated torque is met in the same step; otherwise one step (2 ms) later.
 
@@ -138,13 +140,15 @@ LINKvoid PFX_muscle_activations(const MUSCLE_T* mus, const int* pos, const int* 
     int ag = tau[j] < 0 ? neg[j] : pos[j], an = tau[j] < 0 ? pos[j] : neg[j];
     const MUSCLE_T *g = &mus[ag], *n = &mus[an];
     double len_n = n->coef * theta[j], vel_n = n->coef * dtheta[j];
-    double f_n = PFX_muscle_gain(n, len_n, vel_n) * cocontraction + PFX_muscle_bias(n, len_n);
+    double u_n = PFX_muscle_excitation(n, act[an], cocontraction, dt);
+    double a_n = act[an] + PFX_muscle_dynamics(n, u_n, act[an]) * dt; /* where it gets this step */
+    double f_n = PFX_muscle_gain(n, len_n, vel_n) * a_n + PFX_muscle_bias(n, len_n);
     double len_g = g->coef * theta[j], vel_g = g->coef * dtheta[j];
     double need = (tau[j] - n->coef * f_n) / g->coef;
     double gain = PFX_muscle_gain(g, len_g, vel_g), bias = PFX_muscle_bias(g, len_g);
     double a = gain < 0 ? (need - bias) / gain : (need < bias ? 1.0 : 0.0);
     ctrl[ag] = PFX_muscle_excitation(g, act[ag], PFX_muscle_unit(a), dt);
-    ctrl[an] = PFX_muscle_excitation(n, act[an], cocontraction, dt);
+    ctrl[an] = u_n;
   }
 }
 """

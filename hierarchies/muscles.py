@@ -118,13 +118,15 @@ def activations(mus, pos, neg, tau, theta, dtheta, act, dt, cocontraction=COCONT
         ag, an = (neg[j], pos[j]) if t < 0 else (pos[j], neg[j])
         g, n = mus[ag], mus[an]
         len_n, vel_n = n.coef * float(theta[j]), n.coef * float(dtheta[j])
-        f_n = gain(n, len_n, vel_n) * cocontraction + bias(n, len_n)
+        u_n = excitation(n, float(act[an]), cocontraction, dt)
+        a_n = float(act[an]) + dynamics(n, u_n, float(act[an])) * dt
+        f_n = gain(n, len_n, vel_n) * a_n + bias(n, len_n)
         len_g, vel_g = g.coef * float(theta[j]), g.coef * float(dtheta[j])
         need = (t - n.coef * f_n) / g.coef
         gn, bs = gain(g, len_g, vel_g), bias(g, len_g)
         a = (need - bs) / gn if gn < 0 else (1.0 if need < bs else 0.0)
         ctrl[ag] = excitation(g, float(act[ag]), _unit(a), dt)
-        ctrl[an] = excitation(n, float(act[an]), cocontraction, dt)
+        ctrl[an] = u_n
     return ctrl
 
 

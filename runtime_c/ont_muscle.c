@@ -101,12 +101,14 @@ void ont_muscle_activations(const ont_muscle* mus, const int* pos, const int* ne
     int ag = tau[j] < 0 ? neg[j] : pos[j], an = tau[j] < 0 ? pos[j] : neg[j];
     const ont_muscle *g = &mus[ag], *n = &mus[an];
     double len_n = n->coef * theta[j], vel_n = n->coef * dtheta[j];
-    double f_n = ont_muscle_gain(n, len_n, vel_n) * cocontraction + ont_muscle_bias(n, len_n);
+    double u_n = ont_muscle_excitation(n, act[an], cocontraction, dt);
+    double a_n = act[an] + ont_muscle_dynamics(n, u_n, act[an]) * dt; /* where it gets this step */
+    double f_n = ont_muscle_gain(n, len_n, vel_n) * a_n + ont_muscle_bias(n, len_n);
     double len_g = g->coef * theta[j], vel_g = g->coef * dtheta[j];
     double need = (tau[j] - n->coef * f_n) / g->coef;
     double gain = ont_muscle_gain(g, len_g, vel_g), bias = ont_muscle_bias(g, len_g);
     double a = gain < 0 ? (need - bias) / gain : (need < bias ? 1.0 : 0.0);
     ctrl[ag] = ont_muscle_excitation(g, act[ag], ont_muscle_unit(a), dt);
-    ctrl[an] = ont_muscle_excitation(n, act[an], cocontraction, dt);
+    ctrl[an] = u_n;
   }
 }
