@@ -16,7 +16,8 @@ engine without MuJoCo's muscles can still run (and simulate) them:
       agonist pulls against that too); the agonist's activation is the one whose force at the
       current length and velocity (force-length-velocity gain and passive bias, MuJoCo's
       curves) makes coef_ag * F_ag + coef_an * F_an = tau_j (feed-forward correction), clamped
-      to [0, 1] and turned into an excitation by the inversion.
+      to [0, 1] and turned into an excitation by the inversion; where the agonist cannot relax
+      to it within the step, the antagonist is raised to cancel the excess.
   With actearly="true" MuJoCo's force uses the activation after this step's update, so an
   unsaturated torque is met in the same step; otherwise one step (2 ms) later.
 
@@ -147,7 +148,14 @@ LINKvoid PFX_muscle_activations(const MUSCLE_T* mus, const int* pos, const int* 
     double need = (tau[j] - n->coef * f_n) / g->coef;
     double gain = PFX_muscle_gain(g, len_g, vel_g), bias = PFX_muscle_bias(g, len_g);
     double a = gain < 0 ? (need - bias) / gain : (need < bias ? 1.0 : 0.0);
-    ctrl[ag] = PFX_muscle_excitation(g, act[ag], PFX_muscle_unit(a), dt);
+    double u_g = PFX_muscle_excitation(g, act[ag], PFX_muscle_unit(a), dt);
+    /* an agonist that cannot relax as fast as tau falls overshoots: the antagonist takes it up */
+    double a_g = act[ag] + PFX_muscle_dynamics(g, u_g, act[ag]) * dt;
+    double rest = tau[j] - g->coef * (gain * a_g + bias) - n->coef * f_n;
+    double gain_n = PFX_muscle_gain(n, len_n, vel_n);
+    double extra = gain_n < 0 ? rest / (n->coef * gain_n) : 0.0;
+    if (extra > 0) u_n = PFX_muscle_excitation(n, act[an], PFX_muscle_unit(a_n + extra), dt);
+    ctrl[ag] = u_g;
     ctrl[an] = u_n;
   }
 }

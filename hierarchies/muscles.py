@@ -125,7 +125,14 @@ def activations(mus, pos, neg, tau, theta, dtheta, act, dt, cocontraction=COCONT
         need = (t - n.coef * f_n) / g.coef
         gn, bs = gain(g, len_g, vel_g), bias(g, len_g)
         a = (need - bs) / gn if gn < 0 else (1.0 if need < bs else 0.0)
-        ctrl[ag] = excitation(g, float(act[ag]), _unit(a), dt)
+        u_g = excitation(g, float(act[ag]), _unit(a), dt)
+        a_g = float(act[ag]) + dynamics(g, u_g, float(act[ag])) * dt
+        rest = t - g.coef * (gn * a_g + bs) - n.coef * f_n
+        gain_n = gain(n, len_n, vel_n)
+        extra = rest / (n.coef * gain_n) if gain_n < 0 else 0.0
+        if extra > 0:
+            u_n = excitation(n, float(act[an]), _unit(a_n + extra), dt)
+        ctrl[ag] = u_g
         ctrl[an] = u_n
     return ctrl
 

@@ -108,7 +108,14 @@ void ont_muscle_activations(const ont_muscle* mus, const int* pos, const int* ne
     double need = (tau[j] - n->coef * f_n) / g->coef;
     double gain = ont_muscle_gain(g, len_g, vel_g), bias = ont_muscle_bias(g, len_g);
     double a = gain < 0 ? (need - bias) / gain : (need < bias ? 1.0 : 0.0);
-    ctrl[ag] = ont_muscle_excitation(g, act[ag], ont_muscle_unit(a), dt);
+    double u_g = ont_muscle_excitation(g, act[ag], ont_muscle_unit(a), dt);
+    /* an agonist that cannot relax as fast as tau falls overshoots: the antagonist takes it up */
+    double a_g = act[ag] + ont_muscle_dynamics(g, u_g, act[ag]) * dt;
+    double rest = tau[j] - g->coef * (gain * a_g + bias) - n->coef * f_n;
+    double gain_n = ont_muscle_gain(n, len_n, vel_n);
+    double extra = gain_n < 0 ? rest / (n->coef * gain_n) : 0.0;
+    if (extra > 0) u_n = ont_muscle_excitation(n, act[an], ont_muscle_unit(a_n + extra), dt);
+    ctrl[ag] = u_g;
     ctrl[an] = u_n;
   }
 }
