@@ -42,7 +42,7 @@ int ont_sim_evaluate(ont_sim* sim, const ont_task* task, int nnet, const ont_net
 int ont_sim_episode_state(ont_sim* sim, const ont_task* task, const ont_net* net, uint32_t mask,
                           ont_result* out, double* qpos, double* qvel, char* error, int error_sz);
 
-/* Benchmark helpers: record one episode's torques (task->nstep x ndof), then replay them
+/* Benchmark helpers (torque models): record one episode's torques (task->nstep x ndof), then replay them
  * open loop with plain mj_step on nsim simulations: the same physics, no controller. */
 int ont_bench_record(ont_sim* sim, const ont_task* task, const ont_net* net, double* ctrl_log,
                      ont_result* out, char* error, int error_sz);
