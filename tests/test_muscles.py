@@ -210,3 +210,16 @@ def test_a_model_the_layer_cannot_drive_is_refused(tmp_path):
         runtime.Simulator(path)
     with pytest.raises(model.ModelError, match="each hinge needs exactly one muscle"):
         model.describe(model.load(path))
+
+
+def test_the_shipped_muscle_standing_reevaluates_to_its_recorded_fitness():
+    path = PACKAGE_DIR / "trained" / "muscle-standing" / "controller.json"
+    ctl = controller.load(path)
+    hier = specmod.from_dict(tomllib.loads(ctl.spec["text"]), path.parent / "spec.toml", ctl.spec["text"])
+    assert hier.model.name == "humanoid27_muscles.xml" and ctl.model["file"] == "humanoid27_muscles.xml"
+    sim = runtime.Simulator(hier.model)
+    for m in ctl.modules:
+        assert m["reached"], m["name"]
+        task = hier.module(m["name"]).task.to_struct(ctl.output_names, sim.rest, sim.timestep)
+        r = sim.evaluate(task, [ctl.net], masks=[ctl.mask_of([x.name for x in hier.closure(m["name"])])])
+        assert r.fitness[0] == m["fitness"], m["name"]
