@@ -120,7 +120,8 @@ def activations(mus, pos, neg, tau, theta, dtheta, act, dt, cocontraction=COCONT
         len_n, vel_n = n.coef * float(theta[j]), n.coef * float(dtheta[j])
         u_n = excitation(n, float(act[an]), cocontraction, dt)
         a_n = float(act[an]) + dynamics(n, u_n, float(act[an])) * dt
-        f_n = gain(n, len_n, vel_n) * a_n + bias(n, len_n)
+        gain_n = gain(n, len_n, vel_n)
+        f_n = gain_n * a_n + bias(n, len_n)
         len_g, vel_g = g.coef * float(theta[j]), g.coef * float(dtheta[j])
         need = (t - n.coef * f_n) / g.coef
         gn, bs = gain(g, len_g, vel_g), bias(g, len_g)
@@ -128,7 +129,6 @@ def activations(mus, pos, neg, tau, theta, dtheta, act, dt, cocontraction=COCONT
         u_g = excitation(g, float(act[ag]), _unit(a), dt)
         a_g = float(act[ag]) + dynamics(g, u_g, float(act[ag])) * dt
         rest = t - g.coef * (gn * a_g + bs) - n.coef * f_n
-        gain_n = gain(n, len_n, vel_n)
         extra = rest / (n.coef * gain_n) if gain_n < 0 else 0.0
         if extra > 0:
             u_n = excitation(n, float(act[an]), _unit(a_n + extra), dt)

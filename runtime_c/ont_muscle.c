@@ -92,7 +92,7 @@ double ont_muscle_excitation(const ont_muscle* mu, double act, double act_next, 
 /* The layer: for DoF j = 0..ndof-1 driven by muscles pos[j] (pulls the angle up, coef < 0) and
  * neg[j] (coef > 0), the excitations ctrl[] (indexed like mus[] and act[]) that produce the
  * joint torques tau[] at angles theta[] and velocities dtheta[] (DoF order), from the current
- * activations act[], one physics step dt ahead; the antagonist held at cocontraction. */
+ * activations act[], one physics step dt ahead; the antagonist driven toward cocontraction. */
 void ont_muscle_activations(const ont_muscle* mus, const int* pos, const int* neg, int ndof,
                               const double* tau, const double* theta, const double* dtheta,
                               const double* act, double cocontraction, double dt, double* ctrl) {
@@ -103,7 +103,8 @@ void ont_muscle_activations(const ont_muscle* mus, const int* pos, const int* ne
     double len_n = n->coef * theta[j], vel_n = n->coef * dtheta[j];
     double u_n = ont_muscle_excitation(n, act[an], cocontraction, dt);
     double a_n = act[an] + ont_muscle_dynamics(n, u_n, act[an]) * dt; /* where it gets this step */
-    double f_n = ont_muscle_gain(n, len_n, vel_n) * a_n + ont_muscle_bias(n, len_n);
+    double gain_n = ont_muscle_gain(n, len_n, vel_n);
+    double f_n = gain_n * a_n + ont_muscle_bias(n, len_n);
     double len_g = g->coef * theta[j], vel_g = g->coef * dtheta[j];
     double need = (tau[j] - n->coef * f_n) / g->coef;
     double gain = ont_muscle_gain(g, len_g, vel_g), bias = ont_muscle_bias(g, len_g);
@@ -112,7 +113,6 @@ void ont_muscle_activations(const ont_muscle* mus, const int* pos, const int* ne
     /* an agonist that cannot relax as fast as tau falls overshoots: the antagonist takes it up */
     double a_g = act[ag] + ont_muscle_dynamics(g, u_g, act[ag]) * dt;
     double rest = tau[j] - g->coef * (gain * a_g + bias) - n->coef * f_n;
-    double gain_n = ont_muscle_gain(n, len_n, vel_n);
     double extra = gain_n < 0 ? rest / (n->coef * gain_n) : 0.0;
     if (extra > 0) u_n = ont_muscle_excitation(n, act[an], ont_muscle_unit(a_n + extra), dt);
     ctrl[ag] = u_g;
