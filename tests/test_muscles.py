@@ -223,3 +223,14 @@ def test_the_shipped_muscle_standing_reevaluates_to_its_recorded_fitness():
         task = hier.module(m["name"]).task.to_struct(ctl.output_names, sim.rest, sim.timestep)
         r = sim.evaluate(task, [ctl.net], masks=[ctl.mask_of([x.name for x in hier.closure(m["name"])])])
         assert r.fitness[0] == m["fitness"], m["name"]
+
+
+def test_robustness_takes_the_muscle_model(tmp_path):
+    from ontogeny import robustness
+
+    s = robustness.settings_from(model=str(MUSCLE_MODEL))
+    assert s.model == str(MUSCLE_MODEL.resolve())
+    bad = tmp_path / "bad.xml"
+    bad.write_text("<mujoco/>")
+    with pytest.raises(robustness.RobustnessError, match=r"^--model .*bad.xml: expected an MJCF file of a humanoid"):
+        robustness.settings_from(model=str(bad))
