@@ -12,8 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .generator.templates_muscle import COCONTRACTION  # noqa: F401 - the layer's one constant
+
 MINVAL = 1e-15  # mjMINVAL
-COCONTRACTION = 0.05  # generator/templates_muscle.COCONTRACTION, ONT_MUSCLE_COCONTRACTION
 
 
 @dataclass(frozen=True)

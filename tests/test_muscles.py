@@ -100,6 +100,10 @@ def test_the_runtime_source_is_the_template_rendering(tmp_path):
         "runtime_c/ont_muscle.c is stale: python -m ontogeny.generator.templates_muscle --write"
     codegen.generate(STANDING, tmp_path / "g", prefix="g")
     assert templates_muscle.core("g_core", static=True, muscle_type="g_muscle") in (tmp_path / "g" / "g.c").read_text()
+    # the co-contraction constant: the template's, in runtime_c's header and the generated one
+    header = (REPO / "runtime_c" / "ont_muscle.h").read_text()
+    assert f"#define ONT_MUSCLE_COCONTRACTION {templates_muscle.COCONTRACTION!r} " in header
+    assert f"#define G_MUSCLE_COCONTRACTION {templates_muscle.COCONTRACTION!r}\n" in (tmp_path / "g" / "g.h").read_text()
 
 
 def _cases(ms, rng, n):
