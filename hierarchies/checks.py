@@ -99,6 +99,18 @@ def read_text(path, error) -> str:
         raise error(f"{path}: cannot be read: {exc.strerror or exc}") from None
 
 
+def read_json(path, error, missing: str, invalid_suffix: str = ""):
+    """A JSON file's document, or one line: MISSING when there is no file, else why it is not JSON."""
+    import json
+
+    try:
+        return json.loads(open(path, encoding="utf-8").read())
+    except FileNotFoundError:
+        raise error(f"{path}: missing; {missing}") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
+        raise error(f"{path}: not valid JSON ({show(str(exc), 120)}){invalid_suffix}") from None
+
+
 def unique(values, error, path, key: str, what: str = "unique") -> None:
     """Refuse the first repeated value (names after every transformation, indices)."""
     seen = {}

@@ -286,14 +286,21 @@ def figure_5_1(runs, out: Path) -> Path:
                         label=f"{label} ({_seeds(mine)})" if r is mine[0] else None)
         ax.set_title(f"{module}: hierarchical vs baseline")
     for ax in axes:
-        ax.set_xlabel("evaluations")
         ax.set_ylabel("best fitness / maximum")
         ax.set_ylim(0, 1)
+    return _save(fig, axes, "evaluations", out / "fitness.png")
+
+
+def _save(fig, axes, xlabel: str, path: Path) -> Path:
+    """The figures' common finish: x label, grid, legends where there are labels, saved as PNG."""
+    import matplotlib.pyplot as plt
+
+    for ax in axes:
+        ax.set_xlabel(xlabel)
         ax.grid(alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
     fig.tight_layout()
-    path = out / "fitness.png"
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
@@ -322,16 +329,7 @@ def figure_species(run: Run, out: Path, baseline: Run | None = None) -> Path:
     ax_n.set_ylabel("species")
     ax_t.set_title("compatibility threshold")
     ax_t.set_yscale("log")
-    for ax in (ax_n, ax_t):
-        ax.set_xlabel("generation")
-        ax.grid(alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=7)
-    fig.tight_layout()
-    path = out / "species.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, (ax_n, ax_t), "generation", out / "species.png")
 
 
 def network_dot(run: Run) -> str:

@@ -142,12 +142,7 @@ def _sweep_doc(spec_arg, base, runs, axes, seeds) -> dict:
 
 def read_sweep(out: Path) -> dict:
     path = out / "sweep.json"
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise SweepError(f"{path}: missing; not a sweep folder that --resume can continue") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise SweepError(f"{path}: not valid JSON ({checks.show(str(exc), 120)})") from None
+    doc = checks.read_json(path, SweepError, "not a sweep folder that --resume can continue")
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise SweepError(f"{path}: key 'format' should be {FORMAT!r}")
     if doc.get("version") != VERSION:

@@ -267,12 +267,7 @@ def _check_cma(cur: dict, path) -> None:
 
 def read_run_json(path: Path) -> dict:
     """run.json of an existing run: a JSON object whose command and resumes are strings."""
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise TrainError(f"{path}: missing; not a run folder that --resume can continue") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise TrainError(f"{path}: not valid JSON ({checks.show(str(exc), 120)}); nothing was changed") from None
+    doc = checks.read_json(path, TrainError, "not a run folder that --resume can continue", "; nothing was changed")
     if not isinstance(doc, dict):
         checks.refuse(TrainError, path, "(top level)", "a JSON object", got=f"got {type(doc).__name__}")
     if doc.get("command") is not None and not isinstance(doc["command"], str):
