@@ -42,7 +42,7 @@ int ont_sim_evaluate(ont_sim* sim, const ont_task* task, int nnet, const ont_net
 int ont_sim_episode_state(ont_sim* sim, const ont_task* task, const ont_net* net, uint32_t mask,
                           ont_result* out, double* qpos, double* qvel, char* error, int error_sz);
 
-/* Benchmark helpers: record one episode's torques (task->nstep x ndof), then replay them
+/* Benchmark helpers (torque models): record one episode's torques (task->nstep x ndof), then replay them
  * open loop with plain mj_step on nsim simulations: the same physics, no controller. */
 int ont_bench_record(ont_sim* sim, const ont_task* task, const ont_net* net, double* ctrl_log,
                      ont_result* out, char* error, int error_sz);
@@ -55,7 +55,7 @@ double ont_api_output_to_angle(double s, double lo, double hi);
 const char* ont_api_input_name(int i);
 int ont_api_ninput(void);
 /* sizeof of the structs a binding mirrors: 0 ont_net, 1 ont_task, 2 ont_result, 3 ont_frame,
- * 4 ont_character, 5 ont_objectives; -1 for another index. */
+ * 4 ont_character, 5 ont_objectives, 6 ont_muscle; -1 for another index. */
 int ont_api_sizeof(int which);
 
 #ifdef __cplusplus
