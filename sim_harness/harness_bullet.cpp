@@ -15,14 +15,14 @@
  *                            all: a torque at lumbar flexion accelerated 2.1x as fast as in MuJoCo)
  *                            and explicit PD goes unstable. So each hinge with armature gets a
  *                            rotor: a link on the hinge's parent, about the same axis and pivot,
- *                            isotropic inertia armature/N² (N = 30), tied to the hinge by a gear
- *                            constraint (rotor speed = -N x hinge speed): its kinetic energy is
+ *                            isotropic inertia armature/N² (N = 30), tied to the hinge by one
+ *                            row (RotorGear: rotor speed = -N x hinge speed): its kinetic energy is
  *                            armature·q̇²/2 as MuJoCo's, plus a coupling with the parent's rotation
  *                            of 1/N of it that MuJoCo does not have (the torque response differs
- *                            by up to 2.9 % at N = 30, 8.5 % at N = 10, 0.9 % at N = 100)
+ *                            by up to 3.0 % at N = 30, 8.5 % at N = 10, 0.9 % at N = 100)
  *   links without geoms      get a 1 mm sphere that collides with nothing (group and mask 0):
- *                            Bullet's solver leaves out a gear constraint whose hinge link has no
- *                            collider (the torque response check found it: those gears bound nothing)
+ *                            Bullet's solver leaves out a constraint whose link has no collider
+ *                            (the torque response check found it: those gears bound nothing)
  *   joint limits             btMultiBodyJointLimitConstraint (hard; MuJoCo's are soft)
  *   stiffness, damping       explicit torques -k (q - qpos_spring) - b q̇ (MuJoCo: implicit)
  *   actuators                torque = gear · clamp(ctrl, ctrlrange), clamped to forcerange
@@ -33,9 +33,12 @@
  *                            (Bullet multiplies by default: gCalculateCombinedFrictionCallback)
  *   contact filtering        as MuJoCo: no contact between a body and its parent (an overlap
  *                            filter on the MuJoCo body ids), contype/conaffinity as the mask
- *   contacts                 Bullet's hard contacts (split impulse, its ERP); MuJoCo's are soft
- * The state is mirrored into d after every step: qpos, qvel, then mj_kinematics, mj_comPos,
- * mj_comVel, so the sensing is the harness's own code on Bullet's state.
+ *   contacts                 with the floor a spring-damper (kFloorStiffness, kFloorDamping: MuJoCo's
+ *                            are soft), limb on limb Bullet's hard contacts; split impulse
+ * The sensing reads Bullet's own links (bullet_body: the generated ctl_body, ctl_body_set_com,
+ * ctl_body_set_pelvis_quat). The state is also mirrored into d after every step (qpos, qvel,
+ * then mj_kinematics, mj_comPos, mj_comVel) for the PD's angles, the arm-in-thorax measure, the
+ * viewer and the report.
  */
 #include <BulletCollision/CollisionDispatch/btManifoldResult.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
@@ -55,11 +58,13 @@
 
 namespace {
 
-const double kRotorGear = 30.0;           /* N: rotor speed over hinge speed */
+const double kRotorGear = 30.0;      /* N: rotor speed over hinge speed */
 const double kLinkMass = 1e-3;       /* kg, the links between the hinges of one body, and rotors */
 const double kLinkInertia = 1e-6;    /* kg m², the links between the hinges of one body */
-const int kSolverIterations = 10;   /* contact rows; 30 took 35 % longer for the same push limits */
-const int kGearIterations = 3;      /* passes over the gear and limit rows per iteration (cheap: one dof each) */
+const int kSolverIterations = 10;   /* 30 cost 15-25 % more a step for push limits within 0.8 N s */
+/* passes over the gear and limit rows in each iteration: the 27 gears couple through the tree
+ * (one pass left the torque response 7.4 % off MuJoCo's, three 3.0 %, as 30 iterations) */
+const int kGearIterations = 3;
 /* the floor's contacts, N/m and N s/m: Bullet's contacts are hard; MuJoCo's soft ones (solref 0.02,
  * solimp 0.9-0.95) give a little under a sudden load. Calibrated on the shipped standing
  * controller's push limits (README "A second engine: Bullet"): hard, it survived 25 % more to the
