@@ -52,8 +52,14 @@ def _positive_float(text: str) -> float:
 def _model_info(args: argparse.Namespace) -> int:
     from . import model
 
-    info = model.describe(model.load(args.model, passive_springs=args.passive_springs))
+    m = model.load(args.model, passive_springs=args.passive_springs)
+    info = model.describe(m)
     print(model.format_table(info, Path(args.model or model.DEFAULT_MODEL)))
+    if args.muscles:
+        from . import muscles
+
+        print()
+        print(muscles.format_table(m))
     return 0
 
 
@@ -70,6 +76,10 @@ def _bench(args: argparse.Namespace) -> int:
         from . import harness
 
         print(harness.format_bench(harness.bench(args.controller, duration=args.duration)))
+    elif args.what == "engines":
+        from . import harness
+
+        print(harness.format_bench_engines(harness.bench_engines(args.controller, duration=args.duration)))
     return 0
 
 
@@ -105,7 +115,7 @@ def _robustness(args: argparse.Namespace) -> int:
     s = robustness.settings_from(threads=args.threads, directions=args.directions, durations=args.durations,
                                  variants=args.variants, body=args.body, push_at=args.push_at, window=args.window,
                                  tolerance=args.tolerance, max_force=args.max_force, engine=args.engine,
-                                 without=args.without)
+                                 model=args.model, without=args.without)
     for result, where in robustness.run_all(args.runs, Path(args.out) if args.out else None, s,
                                             json_file=args.json, progress=not args.quiet):
         print(robustness.summary(result, where))
@@ -201,6 +211,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("model-info", help="print the humanoid's bodies, joints, DoF and masses")
     p.add_argument("--model", type=str, default=None, help="MJCF file (default: the shipped humanoid)")
     p.add_argument("--passive-springs", action="store_true", help="add the 30 Nm/rad joint springs of section 5.2.1")
+    p.add_argument("--muscles", action="store_true", help="also list the muscles, F_max and moment arms at the rest pose")
     p.set_defaults(func=_model_info)
 
     p = sub.add_parser("train", help="evolve a hierarchy's modules one by one")
@@ -275,16 +286,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_sweep)
 
     p = sub.add_parser("bench", help="benchmarks, measured side by side in one run")
-    p.add_argument("what", choices=["rollout", "controller", "harness"],
+    p.add_argument("what", choices=["rollout", "controller", "harness", "engines"],
                    help="rollout: C episodes vs plain mj_step vs a Python loop; "
                    "controller: generated C vs the interpreter vs neat-python, control steps/s; "
-                   "harness: the harness's physics steps/s with the controller in the loop vs plain mj_step")
+                   "harness: the harness's physics steps/s with the controller in the loop vs plain mj_step; "
+                   "engines: physics time per step, MuJoCo against Bullet, the controller in the loop")
     p.add_argument("--threads", type=_positive_int, default=2, help="threads for the batched runs (default 2)")
     p.add_argument("--episodes", type=_positive_int, default=16, help="episodes per batch (default 16)")
     p.add_argument("--controller", type=str, default=None,
-                   help="harness: the run folder or controller.json (default: the shipped standing controller)")
+                   help="harness, engines: the run folder or controller.json (default: the shipped standing controller)")
     p.add_argument("--duration", type=_positive_float, default=4.0,
-                   help="harness: simulated seconds per run (default 4; the best of 15 interleaved runs counts)")
+                   help="harness: simulated seconds per run (default 4; the best of 15 interleaved runs counts); "
+                   "engines: per run (5 pairs)")
     p.set_defaults(func=_bench)
 
     p = sub.add_parser("harness", help="build the C harness for a controller and run it (timing, behaviour, viewer)",
@@ -326,6 +339,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tolerance", default=None, metavar="N", help="bisection width at the end, N (default 2)")
     p.add_argument("--max-force", default=None, metavar="N", help="largest force tried, N (default 2000)")
     p.add_argument("--engine", default=None, help="the harness's physics: mujoco (default) or bullet")
+    p.add_argument("--model", default=None, metavar="FILE",
+                   help="MJCF the runs and variants use (default: the controller's; e.g. the muscle humanoid)")
     p.add_argument("--without", default=None, metavar="LIST", help="modules switched off in every run (the harness's --without)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_robustness)

@@ -145,7 +145,8 @@ int ont_api_sizeof(int which) {
     case 3: return (int)sizeof(ont_frame);
     case 4: return (int)sizeof(ont_character);
     case 5: return (int)sizeof(ont_objectives);
-    case 6: return (int)sizeof(ont_perturb);
+    case 6: return (int)sizeof(ont_muscle);
+    case 7: return (int)sizeof(ont_perturb);
   }
   return -1;
 }

@@ -135,6 +135,16 @@ static void apply_pushes(hs_sim* s) {
   s->pushing = ont_push_apply(s->push, s->npush, (double)s->step * s->dt, s->d);
 }
 
+/* the generated contract's body as runtime_c's (the same fields: both sense with templates_sensing's CORE) */
+static void body_points(const ctl_body* c, ont_body* b) {
+  for (int k = 0; k < 3; k++) {
+    b->com[k] = c->com[k], b->com_vel[k] = c->com_vel[k], b->pelvis_pos[k] = c->pelvis_pos[k];
+    b->pelvis_x[k] = c->pelvis_x[k], b->sole_r[k] = c->sole_r[k], b->sole_l[k] = c->sole_l[k];
+    b->hand_r[k] = c->hand_r[k];
+    b->pelvis_z[k] = c->pelvis_z[k], b->pelvis_angvel[k] = c->pelvis_angvel[k];
+  }
+}
+
 int hs_step(hs_sim* s, int stop_on_failure) {
   const mjModel* m = s->m;
   mjData* d = s->d;
@@ -147,7 +157,15 @@ int hs_step(hs_sim* s, int stop_on_failure) {
   s->t_sensors = s->t_network = 0;
   if (s->step % s->every == 0) { /* a control tick: ont_episode_run's order */
     s->control_tick = 1;
-    ont_character_measure(&s->c, m, d, &s->frame);
+    ctl_body body; /* an engine with its own kinematics: its points, through the generated sensing */
+    if (s->engine->body) {
+      s->engine->body(s->eng, m, &s->c, &body);
+      ont_body b;
+      body_points(&body, &b);
+      ont_character_measure_body(&s->c, m, d, &b, &s->frame);
+    } else {
+      ont_character_measure(&s->c, m, d, &s->frame);
+    }
     int reason = ont_objectives_frame(&s->obj, &s->frame);
     int fall = ont_objectives_frame(&s->fall_obj, &s->frame);
     double hx = s->frame.hand[0] - s->c.rest_hand[0], hy = s->frame.hand[1] - s->c.rest_hand[1],
@@ -163,7 +181,8 @@ int hs_step(hs_sim* s, int stop_on_failure) {
       s->t_pd = s->t_controller = 0;
       return reason;
     }
-    ont_character_inputs(&s->c, m, d, ont_objectives_reach_input(&s->obj), s->in);
+    if (s->engine->body) ctl_sense(&body, ont_objectives_reach_input(&s->obj), s->in);
+    else ont_character_inputs(&s->c, m, d, ont_objectives_reach_input(&s->obj), s->in);
     int64_t ts = hs_now();
     s->status = ctl_control_step(&s->ctl, s->in);
     if (s->status != CTL_OK) s->bad_status++;
@@ -176,10 +195,17 @@ int hs_step(hs_sim* s, int stop_on_failure) {
     s->dtheta[j] = d->qvel[s->c.dof[j]];
   }
   ctl_physics_step(&s->ctl, s->theta, s->dtheta, s->tau);
+  const double* ctrl = s->tau;
+  if (s->c.nmuscle) { /* the generated muscle layer: torques -> excitations */
+    for (int a = 0; a < s->c.nmuscle; a++) s->act[a] = d->act[s->c.muscle_act[a]];
+    ctl_muscle_excitations(s->muscle, s->c.nmuscle, s->c.muscle_pos, s->c.muscle_neg, s->tau, s->theta,
+                           s->dtheta, s->act, m->opt.timestep, s->excite);
+    ctrl = s->excite;
+  }
   int64_t t3 = hs_now();
-  s->engine->apply_torques(s->eng, m, d, s->tau);
+  s->engine->apply_torques(s->eng, m, d, ctrl);
   if (s->ctrl_log && s->step < s->ctrl_log_steps)
-    for (int j = 0; j < n; j++) s->ctrl_log[s->step * n + j] = s->tau[j];
+    for (mjtSize j = 0; j < m->nu; j++) s->ctrl_log[s->step * m->nu + j] = ctrl[j];
   ont_objectives_torque(&s->obj, s->tau, n);
   s->engine->step(s->eng, m, d);
   int64_t t4 = hs_now();
@@ -460,13 +486,26 @@ static int setup(hs_sim* s, const opts* o, char* notes[], int* nnotes) {
     return 2;
   }
   for (int a = 0; a < CTL_NJOINT; a++) {
-    const char* jn = mj_id2name(m, mjOBJ_JOINT, m->actuator_trnid[2 * a]);
+    int jnt = -1; /* the hinge of DoF a: its motor's joint, or in a muscle model the a-th hinge */
+    for (mjtSize j = 0; j < m->njnt && jnt < 0; j++)
+      if (m->jnt_type[j] == mjJNT_HINGE && m->jnt_qposadr[j] == s->c.qpos[a]) jnt = (int)j;
+    const char* jn = jnt >= 0 ? mj_id2name(m, mjOBJ_JOINT, jnt) : NULL;
     if (!jn || strcmp(jn, ctl_joint_names[a]) != 0) {
-      fprintf(stderr, "harness: --model %s: actuator %d drives joint '%s', but the controller's joint %d is "
-              "'%s': the model does not match the controller\n", o->model, a, jn ? jn : "(unnamed)", a,
-              ctl_joint_names[a]);
+      fprintf(stderr, "harness: --model %s: %s %d drives joint '%s', but the controller's joint %d is "
+              "'%s': the model does not match the controller\n", o->model, s->c.nmuscle ? "DoF" : "actuator", a,
+              jn ? jn : "(unnamed)", a, ctl_joint_names[a]);
       return 2;
     }
+  }
+  for (int a = 0; a < s->c.nmuscle; a++) { /* the generated layer's copy of the muscles */
+    const ont_muscle* mu = &s->c.muscle[a];
+    ctl_muscle* g = &s->muscle[a];
+    g->dof = mu->dof;
+    g->coef = mu->coef;
+    g->acc0 = mu->acc0;
+    for (int k = 0; k < 2; k++) g->lengthrange[k] = mu->lengthrange[k];
+    for (int k = 0; k < 9; k++) g->prm[k] = mu->prm[k];
+    for (int k = 0; k < 3; k++) g->dynprm[k] = mu->dynprm[k];
   }
   s->d = mj_makeData(m);
   if (!s->d) {
@@ -485,6 +524,11 @@ static int setup(hs_sim* s, const opts* o, char* notes[], int* nnotes) {
     if (!&hs_engine_bullet) {
       fprintf(stderr, "harness: --engine bullet: this binary was built without Bullet; `ontogeny harness RUN "
               "--engine bullet` builds harness-bullet (Debian: libbullet-dev)\n");
+      return 2;
+    }
+    if (s->c.nmuscle) {
+      fprintf(stderr, "harness: --engine bullet: --model %s has muscles; the Bullet backend drives torque motors "
+              "only\n", o->model);
       return 2;
     }
     s->engine = &hs_engine_bullet;
@@ -812,6 +856,10 @@ static int write_json(const char* path, const report* r, const hs_sim* s) {
   fprintf(f, ", \"timestep\": %.17g, \"nq\": %ld, \"nv\": %ld, \"passive_springs\": %s},\n", s->m->opt.timestep,
           (long)s->m->nq, (long)s->m->nv, harness_passive_springs ? "true" : "false");
   fprintf(f, " \"engine\": \"%s\",\n", s->engine->name);
+  /* where the sensed points come from (the engine's own kinematics or MuJoCo's on d) and which
+   * rendering of templates_sensing's CORE turned them into the inputs */
+  fprintf(f, " \"sensing\": {\"points\": \"%s\", \"inputs\": \"%s\"},\n", s->engine->body ? s->engine->name : "mujoco",
+          s->engine->body ? "ctl_sense" : "ont_sense_inputs");
   fprintf(f, " \"run\": {\"mode\": \"%s\", \"physics_hz\": %.17g, \"control_hz\": %.17g, \"control_every\": %d, "
           "\"duration_s\": %.17g, \"steps\": %ld, \"steps_planned\": %ld, \"sim_time_s\": %.17g, "
           "\"wall_time_s\": %.9f, \"real_time_factor\": ", r->mode, o->physics_hz, o->control_hz, s->every,
@@ -1017,7 +1065,7 @@ static void bench(hs_sim* s, long nstep, const opts* o, hs_record* rec, report* 
   double best_h = INFINITY, best_r = INFINITY;
   static double ratios[1000];
   mjData* d = s->d;
-  const int nu = s->c.ndof;
+  const int nu = (int)s->m->nu;
   double* qpos_run = (double*)malloc(sizeof(double) * (size_t)s->m->nq);
   r->replay_identical = 1;
   double steal0 = steal_ms();
@@ -1129,7 +1177,7 @@ int main(int argc, char** argv) {
   }
   if (o.bench) {
     s->ctrl_log_steps = nstep;
-    s->ctrl_log = (double*)calloc((size_t)nstep * (size_t)s->c.ndof, sizeof(double));
+    s->ctrl_log = (double*)calloc((size_t)nstep * (size_t)s->m->nu, sizeof(double));
     if (!s->ctrl_log) {
       fprintf(stderr, "harness: out of memory for the benchmark's torque log\n");
       return 1;
