@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from ..rendered import write_or_check
 
 # The antagonist's activation: enough to keep it taut and its force in the feed-forward, low
 # enough to cost little (see README "Muscles").
@@ -257,19 +258,7 @@ def runtime_source() -> str:
 
 
 def main(argv=None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    text = runtime_source()
-    path = runtime_file()
-    if argv == ["--write"]:
-        path.write_text(text)
-        print(f"wrote {path}")
-        return 0
-    if argv == ["--check"]:
-        ok = path.is_file() and path.read_text() == text
-        print(f"{path}: {'current' if ok else 'stale: run with --write'}")
-        return 0 if ok else 1
-    print("usage: python -m ontogeny.generator.templates_muscle --write | --check", file=sys.stderr)
-    return 2
+    return write_or_check(runtime_file(), runtime_source(), "ontogeny.generator.templates_muscle", argv)
 
 
 if __name__ == "__main__":

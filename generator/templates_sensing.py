@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from ..rendered import write_or_check
 
 # PFX_ is the prefix, LINK the linkage ("static " in generated code, "" in runtime_c).
 CORE = """\
@@ -148,19 +149,7 @@ def runtime_source() -> str:
 
 
 def main(argv=None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    text = runtime_source()
-    path = runtime_file()
-    if argv == ["--write"]:
-        path.write_text(text)
-        print(f"wrote {path}")
-        return 0
-    if argv == ["--check"]:
-        ok = path.is_file() and path.read_text() == text
-        print(f"{path}: {'current' if ok else 'stale: run with --write'}")
-        return 0 if ok else 1
-    print("usage: python -m ontogeny.generator.templates_sensing --write | --check", file=sys.stderr)
-    return 2
+    return write_or_check(runtime_file(), runtime_source(), "ontogeny.generator.templates_sensing", argv)
 
 
 if __name__ == "__main__":

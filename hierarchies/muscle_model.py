@@ -35,6 +35,7 @@ import re
 import sys
 
 from .paths import DEFAULT_MODEL, MODELS_DIR
+from .rendered import write_or_check
 
 MUSCLE_MODEL = MODELS_DIR / "humanoid27_muscles.xml"
 
@@ -156,18 +157,7 @@ def render() -> str:
 
 
 def main(argv=None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    text = render()
-    if argv == ["--write"]:
-        MUSCLE_MODEL.write_text(text)
-        print(f"wrote {MUSCLE_MODEL}")
-        return 0
-    if argv == ["--check"]:
-        ok = MUSCLE_MODEL.is_file() and MUSCLE_MODEL.read_text() == text
-        print(f"{MUSCLE_MODEL}: {'current' if ok else 'stale: run with --write'}")
-        return 0 if ok else 1
-    print("usage: python -m ontogeny.muscle_model --write | --check", file=sys.stderr)
-    return 2
+    return write_or_check(MUSCLE_MODEL, render(), "ontogeny.muscle_model", argv)
 
 
 if __name__ == "__main__":
