@@ -62,7 +62,7 @@ HOSTILE = st.one_of(
     st.text(max_size=12),
     st.lists(st.sampled_from(NAMES), max_size=4),
     st.dictionaries(st.sampled_from(KEYS), st.floats(min_value=-1, max_value=1e4), max_size=3),
-)
+).map(copy.deepcopy)  # a fresh copy each draw: one list placed twice, then mutated, once made a cycle
 
 
 def leaves(node, path=()):
