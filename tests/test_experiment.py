@@ -89,3 +89,22 @@ def test_experiment_checks_its_numbers_before_training(monkeypatch, tmp_path, ca
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and fragment in err, err
     assert not (tmp_path / "x").exists()
+
+
+def test_cli_passes_hierarchies_and_refuses_an_unknown_one(monkeypatch, tmp_path, capsys):
+    """`--hierarchies` as the README shows it reaches experiment.run; an unknown name is refused
+    in one line before anything trains."""
+    seen = {}
+
+    def fake_run(seeds, out, **kw):
+        seen.update(kw, seeds=seeds)
+        return []
+
+    monkeypatch.setattr(experiment, "run", fake_run)
+    assert cli.main(["experiment", "--seeds", "1", "--hierarchies", "reaching", "reaching-cma", "--baselines",
+                     "standing-baseline-cma", "--out", str(tmp_path / "x"), "--no-report", "--quiet"]) == 0
+    assert seen["hierarchies"] == ["reaching", "reaching-cma"] and seen["baselines"] == ["standing-baseline-cma"]
+    monkeypatch.undo()
+    assert cli.main(["experiment", "--hierarchies", "walking", "--out", str(tmp_path / "y"), "--quiet"]) == 2
+    assert "unknown hierarchy 'walking'" in capsys.readouterr().err
+    assert not (tmp_path / "y").exists()
