@@ -25,8 +25,11 @@ the activation that step's excitation gives (one step of delay less; measured in
 The trap: humanoid27.xml's `<default><motor forcerange="-200 200">` sets every actuator's
 default, muscles included (all actuator shortcuts share one default), so this file drops it.
 
-    python -m ontogeny.muscle_model --write    rewrites models/humanoid27_muscles.xml
-    python -m ontogeny.muscle_model --check    exit 1 if it is stale (tests/test_muscles.py)
+The second model, models/humanoid27_muscles_spatial.xml (muscles on spatial tendons, the
+two-joint leg muscles), is muscle_paths.py's; this module's command writes and checks both.
+
+    python -m ontogeny.muscle_model --write    rewrites models/humanoid27_muscles*.xml
+    python -m ontogeny.muscle_model --check    exit 1 if one is stale (tests/test_muscles*.py)
 """
 
 from __future__ import annotations
@@ -157,7 +160,11 @@ def render() -> str:
 
 
 def main(argv=None) -> int:
-    return write_or_check(MUSCLE_MODEL, render(), "ontogeny.muscle_model", argv)
+    from . import muscle_paths
+
+    a = write_or_check(MUSCLE_MODEL, render(), "ontogeny.muscle_model", argv)
+    b = write_or_check(muscle_paths.SPATIAL_MODEL, muscle_paths.render(), "ontogeny.muscle_model", argv)
+    return max(a, b)
 
 
 if __name__ == "__main__":
