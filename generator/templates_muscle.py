@@ -42,6 +42,14 @@ from ..rendered import write_or_check
 # enough to cost little (see README "Muscles").
 COCONTRACTION = 0.05
 MINVAL = "1e-15"  # mjMINVAL
+# The general layer (PFX_muscle_solve): sweeps of coordinate descent per physics step, the
+# regularisation weight (Nm^2 per unit activation squared: a tie-breaker among muscles that
+# give the same torques, small beside a muscle's 10-500 Nm per unit activation) and the
+# activation it pulls toward (README "Muscles": how they were chosen).
+SOLVE_SWEEPS = 8
+SOLVE_LAMBDA = 1.0
+SOLVE_AREF = 0.0
+MAX_MUSCLE = 128  # the generated workspace's size (ONT_MAX_MUSCLE in runtime_c)
 
 # PFX_ is the prefix, LINK the linkage ("static " in generated code, "" in runtime_c).
 CORE = """\
@@ -160,6 +168,64 @@ LINKvoid PFX_muscle_activations(const MUSCLE_T* mus, const int* pos, const int* 
     ctrl[an] = u_n;
   }
 }
+
+/* [lo, hi]; NaN -> lo */
+static double PFX_muscle_clamp(double x, double lo, double hi) { return x > lo ? (x < hi ? x : hi) : lo; }
+
+/* The general layer: muscles that may span several DoF (spatial tendons, two-joint muscles).
+ * Muscle i's force is affine in its activation at the current length and velocity,
+ * F_i = a_i gain_i + bias_i (MuJoCo's curves, N, <= 0), and pulls DoF j with the torque
+ * moment_ij F_i, moment_ij = d length_i / d q_j (MuJoCo's actuator_moment; CSR: row i holds
+ * rownnz[i] entries from rowadr[i], DoF colind[k] in [0, ndof), value moment[k]). The
+ * activations a after this step solve, by SWEEPS sweeps of projected Gauss-Seidel (coordinate
+ * descent) warm-started at act, the bounded least squares
+ *     min_a || tau - sum_i moment_i (a_i gain_i + bias_i) ||^2 + LAMBDA || a - AREF ||^2,
+ *     a_i in [lo_i, hi_i], the activations reachable from act_i within one step of dt
+ * (excitation 0 and 1), so each excitation inverts one Euler step of the dynamics exactly.
+ * work: 6 * nmuscle + ndof doubles, the caller's. NaN policy: a muscle whose length, velocity,
+ * activation, gain, bias or one of its moment arms is not finite, or that spans a DoF whose
+ * torque is not finite, is left out of the solve and gets excitation 0; a NaN step lands on lo. */
+LINKvoid PFX_muscle_solve(const MUSCLE_T* mus, int nmuscle, int ndof, const double* len, const double* vel,
+                        const int* rownnz, const int* rowadr, const int* colind, const double* moment,
+                        const double* tau, const double* act, double dt, double* work, double* ctrl) {
+  double *gain = work, *bias = work + nmuscle, *lo = work + 2 * nmuscle, *hi = work + 3 * nmuscle;
+  double *a = work + 4 * nmuscle, *norm = work + 5 * nmuscle, *r = work + 6 * nmuscle;
+  int i, j, k, sweep;
+  for (j = 0; j < ndof; j++) r[j] = tau[j];
+  for (i = 0; i < nmuscle; i++) {
+    const MUSCLE_T* mu = &mus[i];
+    double ok;
+    gain[i] = PFX_muscle_gain(mu, len[i], vel[i]);
+    bias[i] = PFX_muscle_bias(mu, len[i]);
+    lo[i] = act[i] + PFX_muscle_dynamics(mu, 0.0, act[i]) * dt;
+    hi[i] = act[i] + PFX_muscle_dynamics(mu, 1.0, act[i]) * dt;
+    ok = gain[i] * 0.0 + bias[i] * 0.0 + lo[i] * 0.0 + hi[i] * 0.0 + len[i] * 0.0 + vel[i] * 0.0;
+    for (k = rowadr[i]; k < rowadr[i] + rownnz[i]; k++) ok += moment[k] * 0.0 + r[colind[k]] * 0.0;
+    norm[i] = ok == 0.0 ? LAMBDA : -1.0; /* -1: left out (a product with 0 is 0 only if finite) */
+  }
+  for (j = 0; j < ndof; j++)
+    if (!(r[j] * 0.0 == 0.0)) r[j] = 0.0;
+  for (i = 0; i < nmuscle; i++) {
+    if (norm[i] < 0) continue;
+    a[i] = PFX_muscle_clamp(act[i], lo[i], hi[i]);
+    for (k = rowadr[i]; k < rowadr[i] + rownnz[i]; k++) {
+      double c = moment[k] * gain[i];
+      r[colind[k]] -= c * a[i] + moment[k] * bias[i];
+      norm[i] += c * c;
+    }
+  }
+  for (sweep = 0; sweep < SWEEPS; sweep++)
+    for (i = 0; i < nmuscle; i++) {
+      double dot = 0.0, next, step;
+      if (norm[i] < 0) continue;
+      for (k = rowadr[i]; k < rowadr[i] + rownnz[i]; k++) dot += moment[k] * gain[i] * r[colind[k]];
+      next = PFX_muscle_clamp(a[i] + (dot - LAMBDA * (a[i] - AREF)) / norm[i], lo[i], hi[i]);
+      step = next - a[i];
+      for (k = rowadr[i]; k < rowadr[i] + rownnz[i]; k++) r[colind[k]] -= moment[k] * gain[i] * step;
+      a[i] = next;
+    }
+  for (i = 0; i < nmuscle; i++) ctrl[i] = norm[i] < 0 ? 0.0 : PFX_muscle_excitation(&mus[i], act[i], a[i], dt);
+}
 """
 
 
@@ -173,6 +239,7 @@ def core(prefix: str, static: bool, muscle_type: str | None = None) -> str:
     """CORE with this prefix; static functions for generated code, external for runtime_c.
     muscle_type names the struct (default <prefix>_muscle)."""
     text = CORE.replace("MUSCLE_T", muscle_type or f"{prefix}_muscle")
+    text = text.replace("SWEEPS", str(SOLVE_SWEEPS)).replace("LAMBDA", repr(SOLVE_LAMBDA)).replace("AREF", repr(SOLVE_AREF))
     return text.replace("PFX_", f"{prefix}_").replace("LINK", "static " if static else "").replace("MINVAL", MINVAL)
 
 
@@ -215,6 +282,43 @@ typedef struct {P}_muscle {{
 int {P}_muscle_excitations(const {P}_muscle* mus, int nmuscle, const int pos[{U}_NJOINT], const int neg[{U}_NJOINT],
                           const {P}_real tau[{U}_NJOINT], const {P}_real theta[{U}_NJOINT],
                           const {P}_real dtheta[{U}_NJOINT], const double* act, double dt, double* ctrl);
+
+/* Muscles that span several DoF (spatial tendons, two-joint muscles: Ontogeny's
+ * models/humanoid27_muscles_spatial.xml): every physics step, after {P}_physics_step,
+ *
+ *     {P}_muscle_solve(mus, nmuscle, len, vel, rownnz, rowadr, colind, moment, tau, act, dt, &work, ctrl);
+ *
+ * finds the activations a in the range reachable within dt from act (excitation 0 and 1) whose
+ * forces a_i * gain_i + bias_i (the curves below at length len[i], velocity vel[i]) best make
+ * the torques tau: {U}_MUSCLE_SOLVE_SWEEPS sweeps of projected coordinate descent on
+ * || tau - R^T (a gain + bias) ||^2 + {U}_MUSCLE_SOLVE_LAMBDA || a - {U}_MUSCLE_SOLVE_AREF ||^2,
+ * warm-started at act (a fixed count: deterministic, the same bits as Ontogeny's runtime), and
+ * writes the excitations ctrl[] that reach a in one Euler step of the activation dynamics.
+ * The contract with the engine, read every step at the state the torques were computed for:
+ *   len[i], vel[i]   muscle i's actuator length (m) and velocity (m/s): MuJoCo's actuator_length,
+ *                    actuator_velocity (after mj_step1 or mj_forward);
+ *   R, sparse rows   moment[k] = d len[i] / d theta[colind[k]] (m/rad; gear included) for k in
+ *                    rowadr[i] .. rowadr[i] + rownnz[i] - 1, colind in {P}_joint_names order:
+ *                    MuJoCo's actuator_moment, moment_rownnz/_rowadr/_colind with the columns
+ *                    mapped from qvel addresses to joints and the free root's dropped;
+ *   act[i]           the activation now (MuJoCo's act); the muscle's force is
+ *                    gain * act_next + bias with actearly (MuJoCo's actearly="true").
+ * NaN policy: a muscle whose length, velocity, activation, curves or moment arms are not finite,
+ * or that spans a joint whose torque is not finite, gets excitation 0 (and is left out of the
+ * solve). No allocation: work is the caller's ({U}_MUSCLE_MAX muscles). Returns {U}_OK, or -1
+ * (nothing written) if nmuscle is outside [0, {U}_MUSCLE_MAX] or a row or column is out of range. */
+#define {U}_MUSCLE_MAX {MAX_MUSCLE}
+#define {U}_MUSCLE_SOLVE_SWEEPS {SOLVE_SWEEPS}
+#define {U}_MUSCLE_SOLVE_LAMBDA {SOLVE_LAMBDA!r}
+#define {U}_MUSCLE_SOLVE_AREF {SOLVE_AREF!r}
+
+typedef struct {P}_muscle_work {{
+  double w[6 * {U}_MUSCLE_MAX + {U}_NJOINT];
+}} {P}_muscle_work;
+
+int {P}_muscle_solve(const {P}_muscle* mus, int nmuscle, const double len[], const double vel[], const int rownnz[],
+                    const int rowadr[], const int colind[], const double moment[], const {P}_real tau[{U}_NJOINT],
+                    const double act[], double dt, {P}_muscle_work* work, double ctrl[]);
 double {P}_muscle_gain(const {P}_muscle* mu, double len, double vel);   /* mju_muscleGain */
 double {P}_muscle_bias(const {P}_muscle* mu, double len);               /* mju_muscleBias */
 double {P}_muscle_dynamics(const {P}_muscle* mu, double ctrl, double act); /* mju_muscleDynamics */
@@ -243,6 +347,22 @@ int {P}_muscle_excitations(const {P}_muscle* mus, int nmuscle, const int pos[{U}
     if (pos[j] < 0 || pos[j] >= nmuscle || neg[j] < 0 || neg[j] >= nmuscle) return -1;
   for (j = 0; j < {U}_NJOINT; j++) t[j] = (double)tau[j], q[j] = (double)theta[j], dq[j] = (double)dtheta[j];
   {P}_core_muscle_activations(mus, pos, neg, {U}_NJOINT, t, q, dq, act, {U}_MUSCLE_COCONTRACTION, dt, ctrl);
+  return {U}_OK;
+}}
+
+int {P}_muscle_solve(const {P}_muscle* mus, int nmuscle, const double len[], const double vel[], const int rownnz[],
+                    const int rowadr[], const int colind[], const double moment[], const {P}_real tau[{U}_NJOINT],
+                    const double act[], double dt, {P}_muscle_work* work, double ctrl[]) {{
+  double t[{U}_NJOINT];
+  int i, j, k;
+  if (nmuscle < 0 || nmuscle > {U}_MUSCLE_MAX) return -1;
+  for (i = 0; i < nmuscle; i++) {{
+    if (rownnz[i] < 0 || rowadr[i] < 0) return -1;
+    for (k = rowadr[i]; k < rowadr[i] + rownnz[i]; k++)
+      if (colind[k] < 0 || colind[k] >= {U}_NJOINT) return -1;
+  }}
+  for (j = 0; j < {U}_NJOINT; j++) t[j] = (double)tau[j];
+  {P}_core_muscle_solve(mus, nmuscle, {U}_NJOINT, len, vel, rownnz, rowadr, colind, moment, t, act, dt, work->w, ctrl);
   return {U}_OK;
 }}
 """

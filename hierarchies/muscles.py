@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .generator.templates_muscle import COCONTRACTION  # noqa: F401 - the layer's one constant
+from .generator.templates_muscle import COCONTRACTION, SOLVE_AREF, SOLVE_LAMBDA, SOLVE_SWEEPS  # noqa: F401
 
 MINVAL = 1e-15  # mjMINVAL
 
@@ -138,12 +138,87 @@ def activations(mus, pos, neg, tau, theta, dtheta, act, dt, cocontraction=COCONT
     return ctrl
 
 
+def _clamp(x, lo, hi):
+    return (x if x < hi else hi) if x > lo else lo
+
+
+def _finite0(x):
+    return x * 0.0 == 0.0
+
+
+def solve(mus, length, velocity, rownnz, rowadr, colind, moment, tau, act, dt, sweeps=SOLVE_SWEEPS,
+          lam=SOLVE_LAMBDA, aref=SOLVE_AREF) -> np.ndarray:
+    """The general layer (ont_muscle_solve): excitations for the DoF torques tau from muscles whose
+    moment arms d length / d angle are the CSR rows (rownnz, rowadr, colind, moment)."""
+    nm, ndof = len(mus), len(tau)
+    r = [float(t) for t in tau]
+    gain_, bias_, lo, hi, a, norm = [0.0] * nm, [0.0] * nm, [0.0] * nm, [0.0] * nm, [0.0] * nm, [0.0] * nm
+    rows = [range(int(rowadr[i]), int(rowadr[i]) + int(rownnz[i])) for i in range(nm)]
+    mom = [float(x) for x in moment]
+    col = [int(x) for x in colind]
+    for i, mu in enumerate(mus):
+        ln, v, ac = float(length[i]), float(velocity[i]), float(act[i])
+        gain_[i], bias_[i] = gain(mu, ln, v), bias(mu, ln)
+        lo[i] = ac + dynamics(mu, 0.0, ac) * dt
+        hi[i] = ac + dynamics(mu, 1.0, ac) * dt
+        ok = gain_[i] * 0.0 + bias_[i] * 0.0 + lo[i] * 0.0 + hi[i] * 0.0 + ln * 0.0 + v * 0.0
+        for k in rows[i]:
+            ok += mom[k] * 0.0 + r[col[k]] * 0.0
+        norm[i] = lam if ok == 0.0 else -1.0
+    for j in range(ndof):
+        if not _finite0(r[j]):
+            r[j] = 0.0
+    for i in range(nm):
+        if norm[i] < 0:
+            continue
+        a[i] = _clamp(float(act[i]), lo[i], hi[i])
+        for k in rows[i]:
+            c = mom[k] * gain_[i]
+            r[col[k]] -= c * a[i] + mom[k] * bias_[i]
+            norm[i] += c * c
+    for _ in range(sweeps):
+        for i in range(nm):
+            if norm[i] < 0:
+                continue
+            dot = 0.0
+            for k in rows[i]:
+                dot += mom[k] * gain_[i] * r[col[k]]
+            nxt = _clamp(a[i] + (dot - lam * (a[i] - aref)) / norm[i], lo[i], hi[i])
+            step = nxt - a[i]
+            for k in rows[i]:
+                r[col[k]] -= mom[k] * gain_[i] * step
+            a[i] = nxt
+    return np.array([0.0 if norm[i] < 0 else excitation(mus[i], float(act[i]), a[i], dt) for i in range(nm)])
+
+
+def moments(model, data, hinges=None):
+    """MuJoCo's sparse actuator_moment rows with the columns mapped to the hinges' DoF order and
+    the root's dropped (ont_character_moments): rownnz, rowadr, colind, moment."""
+    import mujoco
+
+    if hinges is None:
+        hinges = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+    dof_of = {int(model.jnt_dofadr[j]): k for k, j in enumerate(hinges)}
+    rownnz, rowadr, colind, moment = [], [], [], []
+    for a in range(model.nu):
+        rowadr.append(len(colind))
+        start = int(data.moment_rowadr[a])
+        for k in range(start, start + int(data.moment_rownnz[a])):
+            v = int(data.moment_colind[k])
+            if v in dof_of:
+                colind.append(dof_of[v])
+                moment.append(float(data.actuator_moment[k]))
+        rownnz.append(len(colind) - rowadr[-1])
+    return rownnz, rowadr, colind, moment
+
+
 @dataclass(frozen=True)
 class MuscleSet:
     muscles: list  # Muscle, actuator order
-    pos: list  # per DoF: index of the muscle that pulls the angle up
+    pos: list  # per DoF: index of the muscle that pulls the angle up (the pair layer; [] for general)
     neg: list
     dof_names: list
+    general: bool = False  # muscles on spatial or multi-joint tendons: the general layer (solve)
 
 
 def from_model(model) -> MuscleSet | None:
@@ -155,6 +230,11 @@ def from_model(model) -> MuscleSet | None:
         return None
     hinges = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
     index = {j: k for k, j in enumerate(hinges)}
+    if any(model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_TENDON and
+           (model.tendon_num[model.actuator_trnid[a, 0]] != 1 or
+            model.wrap_type[model.tendon_adr[model.actuator_trnid[a, 0]]] != mujoco.mjtWrap.mjWRAP_JOINT)
+           for a in range(model.nu)):
+        return _general_from_model(model, hinges)
     pos, neg, mus = [-1] * len(hinges), [-1] * len(hinges), []
     for a in range(model.nu):
         t = int(model.actuator_trnid[a, 0])
@@ -172,6 +252,39 @@ def from_model(model) -> MuscleSet | None:
         side[dof] = a
         mus.append(mu)
     return MuscleSet(mus, pos, neg, [model.joint(j).name for j in hinges])
+
+
+def _muscle(model, a, dof=-1, coef=0.0) -> Muscle:
+    return Muscle(model.actuator(a).name, dof, coef, tuple(float(x) for x in model.actuator_lengthrange[a]),
+                  tuple(float(x) for x in model.actuator_gainprm[a, :9]), tuple(float(x) for x in model.actuator_dynprm[a, :3]),
+                  float(model.actuator_acc0[a]))
+
+
+def _general_from_model(model, hinges) -> MuscleSet:
+    """The general layer's muscles (runtime_c's muscles_general_init, its refusals too)."""
+    import mujoco
+
+    for a in range(model.nu):
+        name = model.actuator(a).name
+        if (model.actuator_gaintype[a] != mujoco.mjtGain.mjGAIN_MUSCLE or model.actuator_biastype[a] != mujoco.mjtBias.mjBIAS_MUSCLE
+                or model.actuator_dyntype[a] != mujoco.mjtDyn.mjDYN_MUSCLE):
+            raise ValueError(f"actuator {a} ({name}): in a muscle model every actuator must be a <muscle>")
+        if model.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_TENDON:
+            raise ValueError(f"actuator {a} ({name}): a muscle must pull a tendon")
+        if model.actuator_dynprm[a, 2] != 0.0:
+            raise ValueError(f"actuator {a} ({name}): the muscle layer needs tausmooth 0 (hard switching)")
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "rest"))
+    mujoco.mj_forward(model, data)
+    rownnz, rowadr, colind, moment = moments(model, data, hinges)
+    up, down = set(), set()
+    for a in range(model.nu):
+        for k in range(rowadr[a], rowadr[a] + rownnz[a]):
+            (up if moment[k] < -1e-6 else down if moment[k] > 1e-6 else set()).add(colind[k])
+    for k, j in enumerate(hinges):
+        if k not in up or k not in down:
+            raise ValueError(f"hinge '{model.joint(j).name}' has no muscle pulling it {'down' if k in up else 'up'} at rest")
+    return MuscleSet([_muscle(model, a) for a in range(model.nu)], [], [], [model.joint(j).name for j in hinges], True)
 
 
 def moment_arms_at_rest(model) -> np.ndarray:

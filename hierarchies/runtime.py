@@ -21,6 +21,7 @@ from .paths import DEFAULT_MODEL, IN_CHECKOUT, RUNTIME_LIBRARY
 
 MAX_DOF = 64
 MAX_MUSCLE = 128  # ONT_MAX_MUSCLE
+MAX_QVEL = 128  # ONT_MAX_QVEL
 NOBJ = 6
 OBJECTIVES = ("rest", "rest_end", "com", "feet", "reach", "torque")
 REASONS = ("done", "pose", "com_low", "foot_high", "feet_apart", "arm", "diverged", "bad_network")
@@ -133,6 +134,8 @@ class CharacterStruct(ct.Structure):
         ("muscle_neg", ct.c_int * MAX_DOF),
         ("muscle_act", ct.c_int * MAX_MUSCLE),
         ("muscle", MuscleStruct * MAX_MUSCLE),
+        ("muscle_general", ct.c_int),
+        ("dof_of_qvel", ct.c_int * MAX_QVEL),
     ]
 
 

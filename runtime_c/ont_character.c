@@ -39,6 +39,77 @@ static int muscle_fail(char* error, int error_sz, int a, const char* what) {
   return -1;
 }
 
+static void copy_muscle(ont_muscle* mu, const mjModel* m, int a) {
+  for (int k = 0; k < 2; k++) mu->lengthrange[k] = m->actuator_lengthrange[2 * a + k];
+  for (int k = 0; k < 9; k++) mu->prm[k] = m->actuator_gainprm[mjNGAIN * a + k];
+  for (int k = 0; k < 3; k++) mu->dynprm[k] = m->actuator_dynprm[mjNDYN * a + k];
+  mu->acc0 = m->actuator_acc0[a];
+}
+
+void ont_character_moments(const ont_character* c, const mjModel* m, const mjData* d, int* rownnz, int* rowadr,
+                           int* colind, double* moment) {
+  int n = 0;
+  (void)m;
+  for (int a = 0; a < c->nmuscle; a++) {
+    rowadr[a] = n;
+    for (int k = d->moment_rowadr[a]; k < d->moment_rowadr[a] + d->moment_rownnz[a]; k++) {
+      int dof = c->dof_of_qvel[d->moment_colind[k]];
+      if (dof < 0 || n == ONT_MAX_MOMENT) continue;
+      colind[n] = dof;
+      moment[n++] = d->actuator_moment[k];
+    }
+    rownnz[a] = n - rowadr[a];
+  }
+}
+
+/* The general layer's model: every actuator a muscle on a tendon (any kind), the hinges' DoF
+ * found through the qvel addresses; at the rest keyframe every hinge must have a muscle pulling
+ * it up and one pulling it down (moment arm -d length / d angle > 0 and < 0). */
+static int muscles_general_init(ont_character* c, const mjModel* m, char* error, int error_sz) {
+  if (m->nv > ONT_MAX_QVEL) return muscle_fail(error, error_sz, 0, "model has too many DoF for the muscle layer");
+  if (m->nJmom > ONT_MAX_MOMENT) return muscle_fail(error, error_sz, 0, "model has too many moment arms");
+  for (int v = 0; v < m->nv; v++) c->dof_of_qvel[v] = -1;
+  for (int j = 0; j < c->ndof; j++) c->dof_of_qvel[c->dof[j]] = j;
+  for (int a = 0; a < c->nmuscle; a++) {
+    if (m->actuator_gaintype[a] != mjGAIN_MUSCLE || m->actuator_biastype[a] != mjBIAS_MUSCLE ||
+        m->actuator_dyntype[a] != mjDYN_MUSCLE || m->actuator_actnum[a] != 1)
+      return muscle_fail(error, error_sz, a, "in a muscle model every actuator must be a <muscle>");
+    if (m->actuator_trntype[a] != mjTRN_TENDON)
+      return muscle_fail(error, error_sz, a, "a muscle must pull a tendon");
+    if (m->actuator_dynprm[mjNDYN * a + 2] != 0.0)
+      return muscle_fail(error, error_sz, a, "the muscle layer needs tausmooth 0 (hard switching)");
+    ont_muscle* mu = &c->muscle[a];
+    mu->dof = -1;
+    mu->coef = 0.0;
+    copy_muscle(mu, m, a);
+    c->muscle_act[a] = (int)m->actuator_actadr[a];
+  }
+  if (!(m->opt.timestep > 0)) return muscle_fail(error, error_sz, 0, "timestep must be > 0");
+  int key = mj_name2id(m, mjOBJ_KEY, "rest");
+  mjData* d = key >= 0 ? mj_makeData(m) : NULL;
+  if (!d) return 0; /* no rest keyframe: ont_character_init says so */
+  mj_resetDataKeyframe(m, d, key);
+  mj_forward(m, d);
+  int rownnz[ONT_MAX_MUSCLE], rowadr[ONT_MAX_MUSCLE], colind[ONT_MAX_MOMENT];
+  double moment[ONT_MAX_MOMENT];
+  unsigned up[ONT_MAX_DOF] = {0}, down[ONT_MAX_DOF] = {0};
+  ont_character_moments(c, m, d, rownnz, rowadr, colind, moment);
+  mj_deleteData(d);
+  for (int a = 0; a < c->nmuscle; a++)
+    for (int k = rowadr[a]; k < rowadr[a] + rownnz[a]; k++) {
+      if (moment[k] < -1e-6) up[colind[k]] = 1;
+      if (moment[k] > 1e-6) down[colind[k]] = 1;
+    }
+  for (int j = 0; j < c->ndof; j++)
+    if (!up[j] || !down[j]) {
+      if (error)
+        snprintf(error, (size_t)error_sz, "hinge '%s' has no muscle pulling it %s at rest",
+                 mj_id2name(m, mjOBJ_JOINT, m->dof_jntid[c->dof[j]]), up[j] ? "down" : "up");
+      return -1;
+    }
+  return 0;
+}
+
 /* A muscle model: the DoF are the hinges in joint order, every actuator a muscle (MuJoCo's gain,
  * bias and dynamics) on a fixed tendon of one hinge, gear 1 or any, exactly one pulling each
  * hinge up and one down, hard-switching activation dynamics. */
@@ -59,6 +130,14 @@ static int muscles_init(ont_character* c, const mjModel* m, char* error, int err
   }
   if (m->nu > ONT_MAX_MUSCLE) return muscle_fail(error, error_sz, 0, "model has too many muscles");
   c->nmuscle = (int)m->nu;
+  c->muscle_general = 0;
+  for (int a = 0; a < c->nmuscle; a++) { /* any tendon that is not a fixed tendon of one hinge: general */
+    int t = m->actuator_trnid[2 * a];
+    if (m->actuator_trntype[a] == mjTRN_TENDON &&
+        (m->tendon_num[t] != 1 || m->wrap_type[m->tendon_adr[t]] != mjWRAP_JOINT))
+      c->muscle_general = 1;
+  }
+  if (c->muscle_general) return muscles_general_init(c, m, error, error_sz);
   for (int a = 0; a < c->nmuscle; a++) {
     int t = m->actuator_trnid[2 * a];
     if (m->actuator_gaintype[a] != mjGAIN_MUSCLE || m->actuator_biastype[a] != mjBIAS_MUSCLE ||
@@ -104,6 +183,14 @@ void ont_character_ctrl(const ont_character* c, const mjModel* m, const mjData* 
     dtheta[j] = d->qvel[c->dof[j]];
   }
   for (int a = 0; a < c->nmuscle; a++) act[a] = d->act[c->muscle_act[a]];
+  if (c->muscle_general) {
+    int rownnz[ONT_MAX_MUSCLE], rowadr[ONT_MAX_MUSCLE], colind[ONT_MAX_MOMENT];
+    double moment[ONT_MAX_MOMENT], work[ONT_MUSCLE_SOLVE_WORK(ONT_MAX_MUSCLE, ONT_MAX_DOF)];
+    ont_character_moments(c, m, d, rownnz, rowadr, colind, moment);
+    ont_muscle_solve(c->muscle, c->nmuscle, c->ndof, d->actuator_length, d->actuator_velocity, rownnz, rowadr,
+                     colind, moment, tau, act, m->opt.timestep, work, ctrl);
+    return;
+  }
   ont_muscle_activations(c->muscle, c->muscle_pos, c->muscle_neg, c->ndof, tau, theta, dtheta, act,
                          ONT_MUSCLE_COCONTRACTION, m->opt.timestep, ctrl);
 }

@@ -2,9 +2,10 @@
  * the controller's input vector and the per-frame measurements from mjData.
  *
  * Requires of a model: a free root body named "pelvis", one hinge-driving motor per
- * controlled DoF (actuator order is output order) or, a muscle model, only muscles on fixed
- * tendons of one hinge each, an antagonist pair per hinge (the DoF are then the hinges in
- * joint order; ont_muscle.h), sites "foot_r", "foot_l" (sole centres) and "hand_r", geoms
+ * controlled DoF (actuator order is output order) or, a muscle model, only muscles: either
+ * each on a fixed tendon of one hinge, an antagonist pair per hinge (the pair layer), or on
+ * tendons of any kind (spatial, several joints: the general layer), at least one muscle pulling
+ * each hinge each way at rest (the DoF are then the hinges in joint order; ont_muscle.h), sites "foot_r", "foot_l" (sole centres) and "hand_r", geoms
  * "humerus_r" and "thorax", and a keyframe "rest".
  */
 #ifndef ONT_CHARACTER_H
@@ -21,6 +22,8 @@ extern "C" {
 #endif
 
 #define ONT_MAX_DOF 64
+#define ONT_MAX_QVEL 128
+#define ONT_MAX_MOMENT 1024 /* nonzero moment arms of a muscle model (MuJoCo's nJmom) */
 
 typedef struct ont_character_ {
   int ndof;                    /* actuated hinges, in actuator order */
@@ -41,6 +44,8 @@ typedef struct ont_character_ {
   int muscle_neg[ONT_MAX_DOF]; /* and the one that pulls it down */
   int muscle_act[ONT_MAX_MUSCLE]; /* address of each muscle's activation in d->act */
   ont_muscle muscle[ONT_MAX_MUSCLE];
+  int muscle_general;          /* 1: muscles on spatial (or multi-joint) tendons, ont_muscle_solve */
+  int dof_of_qvel[ONT_MAX_QVEL]; /* the general layer: the DoF of each qvel address, -1 for the root */
 } ont_character;
 
 /* What the objectives need from one frame. Positions in the heading frame are relative to
@@ -72,10 +77,16 @@ void ont_character_measure_body(const ont_character* c, const mjModel* m, mjData
 void ont_character_body(const ont_character* c, const mjData* d, ont_body* b);
 
 /* The actuators' controls for the DoF torques tau: the torques themselves for motors; for
- * muscles the excitations of ont_muscle_activations at the current angles, velocities and
- * activations (m->nu values). */
+ * muscles the excitations of ont_muscle_activations (pairs) or ont_muscle_solve (general: the
+ * moment arms, lengths and velocities of d, so d must have mj_step1 or mj_forward done) at the
+ * current state and activations (m->nu values). */
 void ont_character_ctrl(const ont_character* c, const mjModel* m, const mjData* d, const double* tau,
                         double* ctrl);
+
+/* The general layer's moment arms from d: MuJoCo's sparse actuator_moment rows with the columns
+ * mapped to DoF (the root's dropped); colind and moment hold up to ONT_MAX_MOMENT entries. */
+void ont_character_moments(const ont_character* c, const mjModel* m, const mjData* d, int* rownnz, int* rowadr,
+                           int* colind, double* moment);
 
 /* Scale of every input, in input order (ONT_SCALE_*; 1 for reach and bias, which are not divided). */
 extern const double ont_sense_scale[ONT_NINPUT];

@@ -18,7 +18,8 @@ extern "C" {
 #define ONT_MAX_MUSCLE 128
 #define ONT_MUSCLE_COCONTRACTION 0.05 /* the antagonist's activation (templates_muscle.COCONTRACTION) */
 
-/* One muscle actuator on a fixed tendon of one hinge (MuJoCo: <muscle> on <fixed>). */
+/* One muscle actuator: on a fixed tendon of one hinge (MuJoCo: <muscle> on <fixed>; the pair
+ * layer) or on any tendon (the general layer, ont_muscle_solve: dof -1, coef 0). */
 typedef struct ont_muscle_ {
   int dof;                /* the DoF it spans, in controller output order */
   double coef;            /* actuator length per radian, m (tendon coef times gear); < 0: pulls the angle up */
@@ -36,6 +37,12 @@ double ont_muscle_excitation(const ont_muscle* mu, double act, double act_next, 
 void ont_muscle_activations(const ont_muscle* mus, const int* pos, const int* neg, int ndof,
                             const double* tau, const double* theta, const double* dtheta,
                             const double* act, double cocontraction, double dt, double* ctrl);
+/* The general layer (muscles spanning several DoF): bounded least squares on the moment-arm
+ * matrix, rows in CSR (templates_muscle.py's CORE says what it solves; work: 6 * nmuscle + ndof). */
+#define ONT_MUSCLE_SOLVE_WORK(nmuscle, ndof) (6 * (nmuscle) + (ndof))
+void ont_muscle_solve(const ont_muscle* mus, int nmuscle, int ndof, const double* len, const double* vel,
+                      const int* rownnz, const int* rowadr, const int* colind, const double* moment,
+                      const double* tau, const double* act, double dt, double* work, double* ctrl);
 
 #ifdef __cplusplus
 }
