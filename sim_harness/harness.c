@@ -198,8 +198,15 @@ int hs_step(hs_sim* s, int stop_on_failure) {
   const double* ctrl = s->tau;
   if (s->c.nmuscle) { /* the generated muscle layer: torques -> excitations */
     for (int a = 0; a < s->c.nmuscle; a++) s->act[a] = d->act[s->c.muscle_act[a]];
-    ctl_muscle_excitations(s->muscle, s->c.nmuscle, s->c.muscle_pos, s->c.muscle_neg, s->tau, s->theta,
-                           s->dtheta, s->act, m->opt.timestep, s->excite);
+    if (s->c.muscle_general) { /* muscles spanning several DoF: the moment arms of this state */
+      ont_character_moments(&s->c, m, d, s->mom_rownnz, s->mom_rowadr, s->mom_colind, s->mom);
+      ctl_muscle_solve(s->muscle, s->c.nmuscle, d->actuator_length, d->actuator_velocity, s->mom_rownnz,
+                       s->mom_rowadr, s->mom_colind, s->mom, s->tau, s->act, m->opt.timestep, &s->muscle_work,
+                       s->excite);
+    } else {
+      ctl_muscle_excitations(s->muscle, s->c.nmuscle, s->c.muscle_pos, s->c.muscle_neg, s->tau, s->theta,
+                             s->dtheta, s->act, m->opt.timestep, s->excite);
+    }
     ctrl = s->excite;
   }
   int64_t t3 = hs_now();

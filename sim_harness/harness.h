@@ -76,6 +76,10 @@ typedef struct hs_sim {
   /* a muscle model (c.nmuscle > 0): the generated muscle layer's table, filled from c.muscle */
   ctl_muscle muscle[ONT_MAX_MUSCLE];
   double act[ONT_MAX_MUSCLE], excite[ONT_MAX_MUSCLE];
+  /* the general layer (c.muscle_general): the moment arms of each step, its workspace */
+  int mom_rownnz[ONT_MAX_MUSCLE], mom_rowadr[ONT_MAX_MUSCLE], mom_colind[ONT_MAX_MOMENT];
+  double mom[ONT_MAX_MOMENT];
+  ctl_muscle_work muscle_work;
   double* ctrl_log;         /* if not NULL: the ctrl of every step (step x nu), for the benchmark */
   long ctrl_log_steps;
 } hs_sim;
