@@ -47,7 +47,7 @@ MINVAL = "1e-15"  # mjMINVAL
 # give the same torques, small beside a muscle's 10-500 Nm per unit activation) and the
 # activation it pulls toward (README "Muscles": how they were chosen).
 SOLVE_SWEEPS = 8
-SOLVE_LAMBDA = 1.0
+SOLVE_LAMBDA = 0.001
 SOLVE_AREF = 0.0
 MAX_MUSCLE = 128  # the generated workspace's size (ONT_MAX_MUSCLE in runtime_c)
 
@@ -182,14 +182,14 @@ static double PFX_muscle_clamp(double x, double lo, double hi) { return x > lo ?
  *     min_a || tau - sum_i moment_i (a_i gain_i + bias_i) ||^2 + LAMBDA || a - AREF ||^2,
  *     a_i in [lo_i, hi_i], the activations reachable from act_i within one step of dt
  * (excitation 0 and 1), so each excitation inverts one Euler step of the dynamics exactly.
- * work: 6 * nmuscle + ndof doubles, the caller's. NaN policy: a muscle whose length, velocity,
+ * work: 7 * nmuscle + ndof doubles, the caller's. NaN policy: a muscle whose length, velocity,
  * activation, gain, bias or one of its moment arms is not finite, or that spans a DoF whose
  * torque is not finite, is left out of the solve and gets excitation 0; a NaN step lands on lo. */
 LINKvoid PFX_muscle_solve(const MUSCLE_T* mus, int nmuscle, int ndof, const double* len, const double* vel,
                         const int* rownnz, const int* rowadr, const int* colind, const double* moment,
                         const double* tau, const double* act, double dt, double* work, double* ctrl) {
   double *gain = work, *bias = work + nmuscle, *lo = work + 2 * nmuscle, *hi = work + 3 * nmuscle;
-  double *a = work + 4 * nmuscle, *norm = work + 5 * nmuscle, *r = work + 6 * nmuscle;
+  double *a = work + 4 * nmuscle, *norm = work + 5 * nmuscle, *weight = work + 6 * nmuscle, *r = work + 7 * nmuscle;
   int i, j, k, sweep;
   for (j = 0; j < ndof; j++) r[j] = tau[j];
   for (i = 0; i < nmuscle; i++) {
@@ -201,7 +201,7 @@ LINKvoid PFX_muscle_solve(const MUSCLE_T* mus, int nmuscle, int ndof, const doub
     hi[i] = act[i] + PFX_muscle_dynamics(mu, 1.0, act[i]) * dt;
     ok = gain[i] * 0.0 + bias[i] * 0.0 + lo[i] * 0.0 + hi[i] * 0.0 + len[i] * 0.0 + vel[i] * 0.0;
     for (k = rowadr[i]; k < rowadr[i] + rownnz[i]; k++) ok += moment[k] * 0.0 + r[colind[k]] * 0.0;
-    norm[i] = ok == 0.0 ? LAMBDA : -1.0; /* -1: left out (a product with 0 is 0 only if finite) */
+    norm[i] = ok == 0.0 ? 0.0 : -1.0; /* -1: left out (a product with 0 is 0 only if finite) */
   }
   for (j = 0; j < ndof; j++)
     if (!(r[j] * 0.0 == 0.0)) r[j] = 0.0;
@@ -213,13 +213,15 @@ LINKvoid PFX_muscle_solve(const MUSCLE_T* mus, int nmuscle, int ndof, const doub
       r[colind[k]] -= c * a[i] + moment[k] * bias[i];
       norm[i] += c * c;
     }
+    weight[i] = LAMBDA * norm[i] + 1e-9;
+    norm[i] += weight[i];
   }
   for (sweep = 0; sweep < SWEEPS; sweep++)
     for (i = 0; i < nmuscle; i++) {
       double dot = 0.0, next, step;
       if (norm[i] < 0) continue;
       for (k = rowadr[i]; k < rowadr[i] + rownnz[i]; k++) dot += moment[k] * gain[i] * r[colind[k]];
-      next = PFX_muscle_clamp(a[i] + (dot - LAMBDA * (a[i] - AREF)) / norm[i], lo[i], hi[i]);
+      next = PFX_muscle_clamp(a[i] + (dot - weight[i] * (a[i] - AREF)) / norm[i], lo[i], hi[i]);
       step = next - a[i];
       for (k = rowadr[i]; k < rowadr[i] + rownnz[i]; k++) r[colind[k]] -= moment[k] * gain[i] * step;
       a[i] = next;
@@ -313,7 +315,7 @@ int {P}_muscle_excitations(const {P}_muscle* mus, int nmuscle, const int pos[{U}
 #define {U}_MUSCLE_SOLVE_AREF {SOLVE_AREF!r}
 
 typedef struct {P}_muscle_work {{
-  double w[6 * {U}_MUSCLE_MAX + {U}_NJOINT];
+  double w[7 * {U}_MUSCLE_MAX + {U}_NJOINT];
 }} {P}_muscle_work;
 
 int {P}_muscle_solve(const {P}_muscle* mus, int nmuscle, const double len[], const double vel[], const int rownnz[],

@@ -152,7 +152,7 @@ def solve(mus, length, velocity, rownnz, rowadr, colind, moment, tau, act, dt, s
     moment arms d length / d angle are the CSR rows (rownnz, rowadr, colind, moment)."""
     nm, ndof = len(mus), len(tau)
     r = [float(t) for t in tau]
-    gain_, bias_, lo, hi, a, norm = [0.0] * nm, [0.0] * nm, [0.0] * nm, [0.0] * nm, [0.0] * nm, [0.0] * nm
+    gain_, bias_, lo, hi, a, norm, weight = ([0.0] * nm for _ in range(7))
     rows = [range(int(rowadr[i]), int(rowadr[i]) + int(rownnz[i])) for i in range(nm)]
     mom = [float(x) for x in moment]
     col = [int(x) for x in colind]
@@ -164,7 +164,7 @@ def solve(mus, length, velocity, rownnz, rowadr, colind, moment, tau, act, dt, s
         ok = gain_[i] * 0.0 + bias_[i] * 0.0 + lo[i] * 0.0 + hi[i] * 0.0 + ln * 0.0 + v * 0.0
         for k in rows[i]:
             ok += mom[k] * 0.0 + r[col[k]] * 0.0
-        norm[i] = lam if ok == 0.0 else -1.0
+        norm[i] = 0.0 if ok == 0.0 else -1.0
     for j in range(ndof):
         if not _finite0(r[j]):
             r[j] = 0.0
@@ -176,6 +176,8 @@ def solve(mus, length, velocity, rownnz, rowadr, colind, moment, tau, act, dt, s
             c = mom[k] * gain_[i]
             r[col[k]] -= c * a[i] + mom[k] * bias_[i]
             norm[i] += c * c
+        weight[i] = lam * norm[i] + 1e-9
+        norm[i] += weight[i]
     for _ in range(sweeps):
         for i in range(nm):
             if norm[i] < 0:
@@ -183,7 +185,7 @@ def solve(mus, length, velocity, rownnz, rowadr, colind, moment, tau, act, dt, s
             dot = 0.0
             for k in rows[i]:
                 dot += mom[k] * gain_[i] * r[col[k]]
-            nxt = _clamp(a[i] + (dot - lam * (a[i] - aref)) / norm[i], lo[i], hi[i])
+            nxt = _clamp(a[i] + (dot - weight[i] * (a[i] - aref)) / norm[i], lo[i], hi[i])
             step = nxt - a[i]
             for k in rows[i]:
                 r[col[k]] -= mom[k] * gain_[i] * step

@@ -130,17 +130,17 @@ static double ont_muscle_clamp(double x, double lo, double hi) { return x > lo ?
  * rownnz[i] entries from rowadr[i], DoF colind[k] in [0, ndof), value moment[k]). The
  * activations a after this step solve, by 8 sweeps of projected Gauss-Seidel (coordinate
  * descent) warm-started at act, the bounded least squares
- *     min_a || tau - sum_i moment_i (a_i gain_i + bias_i) ||^2 + 1.0 || a - 0.0 ||^2,
+ *     min_a || tau - sum_i moment_i (a_i gain_i + bias_i) ||^2 + 0.001 || a - 0.0 ||^2,
  *     a_i in [lo_i, hi_i], the activations reachable from act_i within one step of dt
  * (excitation 0 and 1), so each excitation inverts one Euler step of the dynamics exactly.
- * work: 6 * nmuscle + ndof doubles, the caller's. NaN policy: a muscle whose length, velocity,
+ * work: 7 * nmuscle + ndof doubles, the caller's. NaN policy: a muscle whose length, velocity,
  * activation, gain, bias or one of its moment arms is not finite, or that spans a DoF whose
  * torque is not finite, is left out of the solve and gets excitation 0; a NaN step lands on lo. */
 void ont_muscle_solve(const ont_muscle* mus, int nmuscle, int ndof, const double* len, const double* vel,
                         const int* rownnz, const int* rowadr, const int* colind, const double* moment,
                         const double* tau, const double* act, double dt, double* work, double* ctrl) {
   double *gain = work, *bias = work + nmuscle, *lo = work + 2 * nmuscle, *hi = work + 3 * nmuscle;
-  double *a = work + 4 * nmuscle, *norm = work + 5 * nmuscle, *r = work + 6 * nmuscle;
+  double *a = work + 4 * nmuscle, *norm = work + 5 * nmuscle, *weight = work + 6 * nmuscle, *r = work + 7 * nmuscle;
   int i, j, k, sweep;
   for (j = 0; j < ndof; j++) r[j] = tau[j];
   for (i = 0; i < nmuscle; i++) {
@@ -152,7 +152,7 @@ void ont_muscle_solve(const ont_muscle* mus, int nmuscle, int ndof, const double
     hi[i] = act[i] + ont_muscle_dynamics(mu, 1.0, act[i]) * dt;
     ok = gain[i] * 0.0 + bias[i] * 0.0 + lo[i] * 0.0 + hi[i] * 0.0 + len[i] * 0.0 + vel[i] * 0.0;
     for (k = rowadr[i]; k < rowadr[i] + rownnz[i]; k++) ok += moment[k] * 0.0 + r[colind[k]] * 0.0;
-    norm[i] = ok == 0.0 ? 1.0 : -1.0; /* -1: left out (a product with 0 is 0 only if finite) */
+    norm[i] = ok == 0.0 ? 0.0 : -1.0; /* -1: left out (a product with 0 is 0 only if finite) */
   }
   for (j = 0; j < ndof; j++)
     if (!(r[j] * 0.0 == 0.0)) r[j] = 0.0;
@@ -164,13 +164,15 @@ void ont_muscle_solve(const ont_muscle* mus, int nmuscle, int ndof, const double
       r[colind[k]] -= c * a[i] + moment[k] * bias[i];
       norm[i] += c * c;
     }
+    weight[i] = 0.001 * norm[i] + 1e-9;
+    norm[i] += weight[i];
   }
   for (sweep = 0; sweep < 8; sweep++)
     for (i = 0; i < nmuscle; i++) {
       double dot = 0.0, next, step;
       if (norm[i] < 0) continue;
       for (k = rowadr[i]; k < rowadr[i] + rownnz[i]; k++) dot += moment[k] * gain[i] * r[colind[k]];
-      next = ont_muscle_clamp(a[i] + (dot - 1.0 * (a[i] - 0.0)) / norm[i], lo[i], hi[i]);
+      next = ont_muscle_clamp(a[i] + (dot - weight[i] * (a[i] - 0.0)) / norm[i], lo[i], hi[i]);
       step = next - a[i];
       for (k = rowadr[i]; k < rowadr[i] + rownnz[i]; k++) r[colind[k]] -= moment[k] * gain[i] * step;
       a[i] = next;

@@ -38,8 +38,8 @@ void ont_muscle_activations(const ont_muscle* mus, const int* pos, const int* ne
                             const double* tau, const double* theta, const double* dtheta,
                             const double* act, double cocontraction, double dt, double* ctrl);
 /* The general layer (muscles spanning several DoF): bounded least squares on the moment-arm
- * matrix, rows in CSR (templates_muscle.py's CORE says what it solves; work: 6 * nmuscle + ndof). */
-#define ONT_MUSCLE_SOLVE_WORK(nmuscle, ndof) (6 * (nmuscle) + (ndof))
+ * matrix, rows in CSR (templates_muscle.py's CORE says what it solves; work: 7 * nmuscle + ndof). */
+#define ONT_MUSCLE_SOLVE_WORK(nmuscle, ndof) (7 * (nmuscle) + (ndof))
 void ont_muscle_solve(const ont_muscle* mus, int nmuscle, int ndof, const double* len, const double* vel,
                       const int* rownnz, const int* rowadr, const int* colind, const double* moment,
                       const double* tau, const double* act, double dt, double* work, double* ctrl);
