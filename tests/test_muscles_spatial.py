@@ -266,3 +266,39 @@ def test_a_spatial_model_the_layer_cannot_drive_is_refused(tmp_path):
         runtime.Simulator(path)
     with pytest.raises(model.ModelError, match=rf"^actuator {a} \(soleus_l\): in a muscle model every actuator must be"):
         model.describe(model.load(path))
+
+
+def test_the_viewer_draws_the_spatial_tendons(tmp_path):
+    """The viewer draws MuJoCo's tendons: the same run with the tendons red and with them
+    transparent differs only where they are, in a thin band of red pixels."""
+    from matplotlib import image
+    from test_harness import start_xvfb
+
+    b = harness.build(STANDING, view=False)
+    if b.view_exe is None:
+        pytest.skip("no GLFW 3 at build time (Debian: libglfw3-dev; `make setup` installs it where it can)")
+    text = SPATIAL.read_text().replace('<spatial name=', '<spatial rgba="RGBA" name=')
+    shots = {}
+    proc, display = start_xvfb()
+    try:
+        env = dict(os.environ, DISPLAY=display)
+        env.pop("WAYLAND_DISPLAY", None)
+        for name, rgba in (("red", "1 0 0 1"), ("hidden", "1 0 0 0")):
+            path = tmp_path / f"{name}.xml"  # the model names no files of its own
+            path.write_text(text.replace("RGBA", rgba))
+            shots[name] = tmp_path / f"{name}.png"
+            cmd = [b.view_exe, "--view", "--frames", 6, "--screenshot", shots[name], "--size", "480x360",
+                   "--model", path, "--quiet"]
+            r = subprocess.run([str(c) for c in cmd], env=env, capture_output=True, text=True, timeout=120)
+            if r.returncode != 0 and ("OpenGL" in r.stderr or "GLX" in r.stderr):
+                pytest.skip(f"no OpenGL under Xvfb (Debian: libgl1-mesa-dri, libglx-mesa0): {r.stderr.strip()}")
+            assert r.returncode == 0, r.stderr
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+    # below the text overlay (its timings differ from run to run) and left of the help box
+    red, hidden = (image.imread(shots[k])[170:, :400, :3] for k in ("red", "hidden"))
+    changed = np.abs(red - hidden).max(axis=2) > 0.05
+    reddish = (red[..., 0] > 0.5) & (red[..., 1] < 0.35) & (red[..., 2] < 0.35)
+    assert 50 < changed.sum() < 0.05 * changed.size, changed.sum()  # the tendons, not the whole picture
+    assert (changed & reddish).sum() > 0.5 * changed.sum(), ((changed & reddish).sum(), changed.sum())
