@@ -20,6 +20,14 @@ engine without MuJoCo's muscles can still run (and simulate) them:
       to it within the step, the antagonist is raised to cancel the excess.
   With actearly="true" MuJoCo's force uses the activation after this step's update, so an
   unsaturated torque is met in the same step; otherwise one step (2 ms) later.
+  PFX_muscle_solve                    the general layer, for muscles that span several DoF
+      (spatial tendons, two-joint muscles: models/humanoid27_muscles_spatial.xml), whose moment
+      arms the engine gives every step: the activations within one step's reach that best make
+      the torques (bounded least squares, a fixed count of coordinate-descent sweeps, warm-started
+      at the current activations), inverted into excitations as above. The regularisation weight
+      is relative to each muscle's own torque per unit activation, so it biases a wrist muscle as
+      little as a calf muscle (about SOLVE_LAMBDA of the torque); README "Muscles" has the designs
+      measured.
 
 NaN policy: a non-finite torque, angle, velocity or activation gives activation 0 and an
 excitation of 0 for the muscles it touches (never a full contraction); a zero gain (the muscle
@@ -42,10 +50,10 @@ from ..rendered import write_or_check
 # enough to cost little (see README "Muscles").
 COCONTRACTION = 0.05
 MINVAL = "1e-15"  # mjMINVAL
-# The general layer (PFX_muscle_solve): sweeps of coordinate descent per physics step, the
-# regularisation weight (Nm^2 per unit activation squared: a tie-breaker among muscles that
-# give the same torques, small beside a muscle's 10-500 Nm per unit activation) and the
-# activation it pulls toward (README "Muscles": how they were chosen).
+# The general layer (PFX_muscle_solve): sweeps of coordinate descent per physics step (8: the
+# reaching fitness changes < 0.1 % from 8 to 32), the regularisation weight relative to each
+# muscle's squared torque per unit activation (a tie-breaker among muscles that make the same
+# torques; 0.1 % of the torque), and the activation it pulls toward (README "Muscles").
 SOLVE_SWEEPS = 8
 SOLVE_LAMBDA = 0.001
 SOLVE_AREF = 0.0

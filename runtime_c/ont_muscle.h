@@ -4,7 +4,9 @@
  * (hierarchies/models/humanoid27_muscles.xml): the PD law's torques become excitations (what
  * MuJoCo's ctrl takes for a muscle, in [0, 1]) through the muscles' force-length-velocity and
  * passive curves at the current length and velocity and a one-step inversion of the activation
- * dynamics. ont_muscle.c is rendered from generator/templates_muscle.py, whose text every
+ * dynamics (ont_muscle_activations). For muscles that span several DoF
+ * (hierarchies/models/humanoid27_muscles_spatial.xml) ont_muscle_solve does the same from the
+ * engine's moment arms by a bounded least-squares solve. ont_muscle.c is rendered from generator/templates_muscle.py, whose text every
  * generated controller carries too; its docstring says what the layer does, and
  * hierarchies/muscles.py is its Python reference (the same bits).
  */
