@@ -227,11 +227,14 @@ def equal_budget(runs) -> str:
                 continue
             mods = {x["name"]: x for x in h.controller.modules}
             best_then = max((d["best_fraction"] for d in b.metrics if d["evaluations"] <= evals), default=0.0)
+            then = f"{best_then:.3f}"
+            if not m["reached"] and m["evaluations"] < evals:  # capped below this hierarchy's budget
+                then = f"{best_then:.3f} at {m['evaluations']:,} (its cap)"
             after = f"after {m['evaluations']:,}" if m["reached"] else f"not within {m['evaluations']:,}"
             mark = "" if mods[m["name"]]["reached"] else " (short of its threshold)"
             rows.append((mods[m["name"]]["index"], b.label(m["name"]), b.meta["seed"], h.spec,
                          f"| {b.label(m['name'])} | {b.meta['seed']} | {h.spec} | {evals:,} | "
-                         f"{mods[m['name']]['fraction']:.3f}{mark} | {best_then:.3f} | {m['fraction']:.3f} | {after} |"))
+                         f"{mods[m['name']]['fraction']:.3f}{mark} | {then} | {m['fraction']:.3f} | {after} |"))
     return "\n".join(lines + [r[-1] for r in sorted(rows, key=lambda r: r[:3])]) if rows else ""
 
 

@@ -85,13 +85,13 @@ MODULE_KEYS = {
     "baseline": (bool, False, "true for Table A.3's baseline column (fewer structural mutations)"),
     "optimizer": (str, "neat", "'neat' (the thesis's) or 'cma' (CMA-ES on the weights of the initial topology)"),
     "cma": (dict, {}, "a table of CMA-ES options: sigma0 (> 0, default 0.05), population (>= 2, default 4 + 3 ln n)"),
-    "start": (str, "random", "'random' (NEAT's small random weights) or 'rest_pose' (bias weights that put every target at its rest angle)"),
+    "start": (str, "random", "'random' (NEAT's small random weights), 'rest_pose' (bias weights that put every target at its rest angle) or 'reach_pose' (reach-input weights that move the arm to the reach goal)"),
     "episodes": (int, 1, "episodes per evaluation, each with its own pushes and model parameters; the fitness is their mean"),
     "pushes": (dict, {}, "a table of pushes during episodes: force = [lo, hi] N, body, directions (degrees) or direction_range, ramp_generations, duration_s, start_s = [lo, hi], count, interval_s"),
     "randomize": (dict, {}, "a table of model parameters drawn per episode: mass_scale, friction_scale = [lo, hi]"),
 }
 OPTIMIZERS = ("neat", "cma")
-STARTS = ("random", "rest_pose")
+STARTS = ("random", "rest_pose", "reach_pose")
 CMA_KEYS = {"sigma0": "a finite number > 0", "population": "an integer >= 2"}
 DEFAULTABLE = set(MODULE_KEYS) - {"name", "builds_on"}
 TOP_KEYS = {"name", "description", "model", "passive_springs", "defaults", "module"}
@@ -412,6 +412,13 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
             bad("start", "'rest_pose' sets bias links, but the module's topology.connect has no 'bias'")
         if v("builds_on"):
             bad("start", "'rest_pose' is for a module that builds on nothing (the modules below already pose)")
+    if v("start") == "reach_pose":
+        if "reach" not in inputs:
+            bad("start", "'reach_pose' sets the links from the reach input, but the module's topology.connect has no 'reach'")
+        if not v("reach"):
+            bad("start", "'reach_pose' is for a reaching module (reach = true)")
+        if not v("builds_on"):
+            bad("start", "'reach_pose' moves the arm from the rest pose that the modules below hold; the module builds on nothing")
     if v("optimizer") == "cma" and not inputs:
         bad("optimizer", "'cma' evolves the initial topology's weights, but topology.connect is 'none'")
     outputs = topo.get("outputs", "all")

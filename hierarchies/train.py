@@ -522,9 +522,15 @@ class Trainer:
         start = None  # the module's analytic start genome (spec key start), if any
         if module.start != "random":
             _, input_keys = module_config(module, 2)
-            dofs = model.describe(model.load(self.spec.model, passive_springs=self.spec.passive_springs)).dofs
-            start = seeds.start_weights(module.start, links, input_keys["bias"], [d.lo for d in dofs],
-                                        list(self.sim.rest), [d.hi for d in dofs])
+            mj_model = model.load(self.spec.model, passive_springs=self.spec.passive_springs)
+            dofs = model.describe(mj_model).dofs
+            reach_angles = None
+            if module.start == "reach_pose":
+                moved = sorted({o for i, o in links if i == input_keys["reach"]})
+                kp = [module.task.kp_of(d.name) for d in dofs]
+                reach_angles = seeds.reach_pose_angles(mj_model, dofs, moved, module.task.reach_offset, kp)
+            start = seeds.start_weights(module.start, links, input_keys, [d.lo for d in dofs],
+                                        list(self.sim.rest), [d.hi for d in dofs], reach_angles)
         frozen = [(m.index, st["completed"][m.name]["genome"]) for m in self.spec.closure(module.name) if m.name != module.name]
         task_struct = self.task_structs[module.name]
 

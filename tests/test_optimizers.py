@@ -31,7 +31,7 @@ threshold = 0.95
     ("optimizer = 'cma'\ncma = { popsize = 19 }\n", r"unknown key 'module\[0\].cma.popsize'"),
     ("cma = { sigma0 = 0.1 }\n", r"key 'module\[0\].cma' is set but the module's optimizer is not 'cma'"),
     ("optimizer = 'cma'\ntopology = { connect = 'none' }\n", r"key 'module\[0\].optimizer' 'cma' evolves"),
-    ("start = 'rest'\n", r"key 'module\[0\].start' should be one of random, rest_pose, got 'rest'"),
+    ("start = 'rest'\n", r"key 'module\[0\].start' should be one of random, rest_pose, reach_pose, got 'rest'"),
     ("start = 'rest_pose'\ntopology = { connect = 'balance' }\n", r"key 'module\[0\].start' 'rest_pose' sets bias links"),
 ])
 def test_bad_optimizer_and_start_keys_name_file_and_key(tmp_path, extra, fragment):
@@ -48,6 +48,61 @@ def test_rest_pose_on_a_module_that_builds_on_another_is_refused(tmp_path):
                  "weights = { com = 1.0 }\nthreshold = 0.9\nstart = 'rest_pose'\ntopology = { connect = ['bias'] }\n")
     with pytest.raises(specmod.SpecError, match=r"module\[1\].start' 'rest_pose' is for a module that builds on nothing"):
         specmod.load(p)
+
+
+@pytest.mark.parametrize("extra, fragment", [
+    ("reach = true\ntopology = { connect = ['bias'] }\n", r"'reach_pose' sets the links from the reach input"),
+    ("topology = { connect = ['reach'] }\n", r"'reach_pose' is for a reaching module \(reach = true\)"),
+])
+def test_bad_reach_pose_starts_are_refused(tmp_path, extra, fragment):
+    p = tmp_path / "spec.toml"
+    p.write_text(BASE + "topology = { connect = ['bias'] }\n[[module]]\nname = 'reaching'\nbuilds_on = ['posing']\n"
+                 "weights = { com = 1.0 }\nthreshold = 0.5\nstart = 'reach_pose'\n" + extra)
+    with pytest.raises(specmod.SpecError, match=r"module\[1\].start' " + fragment):
+        specmod.load(p)
+
+
+def test_reach_pose_on_a_module_that_builds_on_nothing_is_refused(tmp_path):
+    p = tmp_path / "spec.toml"
+    p.write_text(BASE.replace("name = 'posing'", "name = 'reaching'") + "reach = true\nstart = 'reach_pose'\n"
+                 "topology = { connect = ['reach', 'bias'] }\n")
+    with pytest.raises(specmod.SpecError, match=r"'reach_pose' moves the arm from the rest pose"):
+        specmod.load(p)
+
+
+def test_reach_pose_puts_the_hand_on_the_reach_goal_and_holds_it_against_gravity():
+    """The arm pose is MuJoCo's: the hand site within 5 mm of rest + offset (heading frame = world
+    at the rest keyframe); each target adds qfrc_bias / kp there; only the named DoF move."""
+    import mujoco
+
+    m = model.load()
+    dofs = model.describe(m).dofs
+    names = [d.name for d in dofs]
+    arm = [names.index(n) for n in ("shoulder_r_flexion", "shoulder_r_adduction", "shoulder_r_rotation", "elbow_r_flexion")]
+    kp = [contract.default_kp(n) for n in names]
+    offset = (0.45, 0.0, 0.19)
+    pose = seeds.reach_pose_angles(m, dofs, arm, offset, kp, hold_under_gravity=False)
+    held = seeds.reach_pose_angles(m, dofs, arm, offset, kp)
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    mujoco.mj_forward(m, d)
+    rest_hand = d.site_xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "hand_r")].copy()
+    rest = [float(d.qpos[x.qpos]) for x in dofs]
+    for o, x in enumerate(dofs):
+        d.qpos[x.qpos] = pose[o]
+    mujoco.mj_forward(m, d)
+    hand = d.site_xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "hand_r")]
+    assert np.linalg.norm(hand - (rest_hand + np.array(offset))) < 0.005
+    assert [o for o in range(len(dofs)) if pose[o] != rest[o]] and all(o in arm for o in range(len(dofs)) if pose[o] != rest[o])
+    for o in arm:
+        assert held[o] - pose[o] == pytest.approx(d.qfrc_bias[dofs[o].dof] / kp[o], abs=1e-12)
+    assert held[arm[0]] - pose[arm[0]] > 0.005  # the arm out front sags: its shoulder target is raised
+    weights = seeds.start_weights("reach_pose", [(-7, o) for o in arm] + [(-1, o) for o in arm],
+                                  {"bias": -1, "reach": -7}, [x.lo for x in dofs], rest, [x.hi for x in dofs], held)
+    for o in arm:  # the reach input at 1 moves the output from rest to the held target
+        s = contract.sigmoid(seeds.rest_pose_weight(dofs[o].lo, rest[o], dofs[o].hi) + weights[(-7, o)])
+        assert contract.output_to_angle(s, dofs[o].lo, dofs[o].hi) == pytest.approx(held[o], abs=1e-9)
+        assert weights[(-1, o)] == 0.0
 
 
 def test_optimizer_keys_parse():

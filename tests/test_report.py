@@ -69,6 +69,9 @@ def test_report_tables_and_figures(runs, tmp_path):
     # each baseline beside its seed's hierarchy, at the evaluations posing + standing took (2 x 3 x 12)
     assert "Baselines at the hierarchy's budget" in text
     assert "| standing (baseline) | 1 | tiny | 72 |" in text and "| standing (baseline) | 2 | tiny | 72 |" in text
+    # the baselines' own budget (4 generations of 12) is under the hierarchy's 72: said, not hidden
+    row = next(line for line in text.splitlines() if line.startswith("| standing (baseline) | 1 | tiny | 72 |"))
+    assert " at 48 (its cap) |" in row and row.endswith("| not within 48 |")
     assert "act/s" in text and "913.9" in text
     assert (tmp_path / "rep" / "fitness.png").stat().st_size > 10_000
     assert (tmp_path / "rep" / "species.png").stat().st_size > 10_000 and "![species](species.png)" in text
