@@ -46,7 +46,7 @@ from .paths import DEFAULT_MODEL, HARNESS_C_DIR, IN_CHECKOUT, MODELS_DIR, REPO_D
 HARNESS_DIR = HARNESS_C_DIR
 RUNTIME_DIR = RUNTIME_C_DIR
 SOURCES = ("harness.c", "harness_mujoco.c")
-RUNTIME_SOURCES = ("ont_character.c", "ont_episode.c", "ont_control.c", "ont_sense.c")
+RUNTIME_SOURCES = ("ont_character.c", "ont_episode.c", "ont_control.c", "ont_sense.c", "ont_motor.c")
 PREFIX = "ctl"
 FALL_RULES = ("com_low", "foot_high", "feet_apart")  # the standing rules that mean falling
 SHIPPED = {name: TRAINED_DIR / name / "controller.json" for name in ("standing", "reaching", "recovery")}
@@ -87,6 +87,7 @@ class Tasks:
     model: Path
     passive_springs: bool
     note: str = ""
+    motor_layer: Path | None = None  # the spec's evolved lower motor layer
 
 
 def tasks(ctl: ctlmod.Controller, path: Path) -> Tasks:
@@ -122,7 +123,7 @@ def tasks(ctl: ctlmod.Controller, path: Path) -> Tasks:
     fall.fail = tuple(r for r in standing.fail if r in FALL_RULES) or FALL_RULES
     fall.reach = False
     fall.physics_hz, fall.control_hz = main.physics_hz, main.control_hz
-    return Tasks(module, main, fall, Path(model).resolve(), springs, note)
+    return Tasks(module, main, fall, Path(model).resolve(), springs, note, hier.motor_layer if hier is not None else None)
 
 
 def check_joints(ctl: ctlmod.Controller, path: Path, model_file: Path) -> None:
@@ -182,7 +183,23 @@ const ont_task harness_fall_task = {{
 }};
 const char harness_model_path[] = {_c_string(str(t.model))};
 const int harness_passive_springs = {int(t.passive_springs)};
+const ont_motor harness_motor = {_motor_init(t.motor_layer)};
 """
+
+
+def _motor_init(path) -> str:
+    """The evolved lower motor layer as an ont_motor initialiser ({0}: none)."""
+    if path is None:
+        return "{0}"
+    from .motor_layer import MotorLayer
+
+    try:
+        layer = MotorLayer.load(path)
+    except ValueError as exc:
+        raise HarnessError(str(exc)) from None
+    params = ",\n    ".join("{" + ", ".join(repr(float(v)) for v in p) + "}" for p in layer.params)
+    return (f"{{.ndof = {layer.ndof}, .ngroup = {len(layer.params)}, .group = {{{', '.join(map(str, layer.groups))}}},\n"
+            f"  .param = {{\n    {params}}}}}")
 
 
 # --- the build ---------------------------------------------------------------------------

@@ -22,6 +22,9 @@ from .paths import DEFAULT_MODEL, IN_CHECKOUT, RUNTIME_LIBRARY
 MAX_DOF = 64
 MAX_MUSCLE = 128  # ONT_MAX_MUSCLE
 MAX_QVEL = 128  # ONT_MAX_QVEL
+MOTOR_NPARAM = 30  # ONT_MOTOR_NPARAM (hierarchies/motor_layer.py's NPARAM)
+MOTOR_MAX_GROUP = 32  # ONT_MOTOR_MAX_GROUP
+MOTOR_MAX_DOF = 64  # ONT_MOTOR_MAX_DOF
 NOBJ = 6
 OBJECTIVES = ("rest", "rest_end", "com", "feet", "reach", "torque")
 REASONS = ("done", "pose", "com_low", "foot_high", "feet_apart", "arm", "diverged", "bad_network")
@@ -136,6 +139,18 @@ class CharacterStruct(ct.Structure):
         ("muscle", MuscleStruct * MAX_MUSCLE),
         ("muscle_general", ct.c_int),
         ("dof_of_qvel", ct.c_int * MAX_QVEL),
+        ("motor", ct.c_void_p),
+    ]
+
+
+class MotorStruct(ct.Structure):
+    """ont_motor: the evolved lower motor layer's weights (hierarchies/motor_layer.py)."""
+
+    _fields_ = [
+        ("ndof", ct.c_int),
+        ("ngroup", ct.c_int),
+        ("group", ct.c_int * MOTOR_MAX_DOF),
+        ("param", (ct.c_double * MOTOR_NPARAM) * MOTOR_MAX_GROUP),
     ]
 
 
@@ -181,7 +196,7 @@ class PerturbStruct(ct.Structure):
 
 
 STRUCTS = (NetStruct, TaskStruct, ResultStruct, FrameStruct, CharacterStruct, ObjectivesStruct, MuscleStruct,
-           PerturbStruct)  # in ont_api_sizeof order
+           PerturbStruct, MotorStruct)  # in ont_api_sizeof order
 
 _lib = None
 
@@ -204,6 +219,11 @@ def lib() -> ct.CDLL:
         L.ont_sim_load.restype = ct.c_void_p
         L.ont_sim_load.argtypes = [ct.c_char_p, ct.c_int, ct.c_char_p, ct.c_int]
         L.ont_sim_free.argtypes = [ct.c_void_p]
+        L.ont_sim_set_motor.restype = ct.c_int
+        L.ont_sim_set_motor.argtypes = [ct.c_void_p, ct.c_void_p, ct.c_char_p, ct.c_int]
+        L.ont_motor_excitations.argtypes = [ct.c_void_p] + [ct.POINTER(ct.c_int)] * 2 + [ct.POINTER(ct.c_double)] * 7
+        L.ont_motor_module.argtypes = [ct.POINTER(ct.c_double)] * 3
+        L.ont_character_motor_ctrl.argtypes = [ct.c_void_p, ct.c_void_p, ct.POINTER(ct.c_double), ct.POINTER(ct.c_double)]
         L.ont_sim_character.restype = ct.POINTER(CharacterStruct)
         L.ont_sim_character.argtypes = [ct.c_void_p]
         L.ont_sim_timestep.restype = ct.c_double
@@ -360,6 +380,14 @@ class Simulator:
             self._ptr = None
 
     __del__ = close
+
+    def set_motor(self, motor) -> None:
+        """Drive the muscles through the evolved lower motor layer (a motor_layer.MotorLayer), or
+        through the PD law and the hand-written layer again (None)."""
+        err = ct.create_string_buffer(1024)
+        self._motor = None if motor is None else motor.struct()
+        if lib().ont_sim_set_motor(self._ptr, None if motor is None else ct.byref(self._motor), err, len(err)) != 0:
+            raise ValueError(f"{self.model_path}: {err.value.decode()}")
 
     def body_id(self, name: str) -> int:
         i = lib().ont_sim_body_id(self._ptr, name.encode())

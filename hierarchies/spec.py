@@ -46,7 +46,7 @@ from pathlib import Path
 from . import checks, contract, perturb, task
 from .controller import CONTROL_EVERY_MAX
 from .neat_thesis import BASELINE_OVERRIDES, PARAM_RANGES, THESIS_PARAMS
-from .paths import MODELS_DIR, SPECS_DIR
+from .paths import MODELS_DIR, SPECS_DIR, TRAINED_DIR
 from .runtime import FAIL_BITS, MAX_DOF, OBJECTIVES
 
 
@@ -94,7 +94,7 @@ OPTIMIZERS = ("neat", "cma")
 STARTS = ("random", "rest_pose", "reach_pose")
 CMA_KEYS = {"sigma0": "a finite number > 0", "population": "an integer >= 2"}
 DEFAULTABLE = set(MODULE_KEYS) - {"name", "builds_on"}
-TOP_KEYS = {"name", "description", "model", "passive_springs", "defaults", "module"}
+TOP_KEYS = {"name", "description", "model", "motor_layer", "passive_springs", "defaults", "module"}
 
 # The range of every number (lo, hi, lo open): finite, and far enough inside double's range
 # that every product the fitness forms stays finite; distances in m, times in s.
@@ -159,6 +159,7 @@ class HierarchySpec:
     passive_springs: bool
     modules: list  # ModuleSpec, in training (dependency) order
     dof_names: list = field(default_factory=list)  # the model's, in actuator order
+    motor_layer: Path | None = None  # the evolved lower motor layer (motor_layer.py) in place of PD + pair layer
 
     @property
     def ninput(self) -> int:
@@ -489,6 +490,21 @@ def _model_path(doc: dict, path: Path) -> Path:
     return model_path
 
 
+def _motor_layer_path(doc: dict, path: Path) -> Path | None:
+    """Key motor_layer: a motor layer JSON (ontogeny.motor_layer), beside the spec or under trained/."""
+    if "motor_layer" not in doc:
+        return None
+    name = doc["motor_layer"]
+    checks.text(name, SpecError, path, "motor_layer", max_bytes=4096, what="a motor layer file name or path")
+    p = Path(name)
+    if not p.is_absolute():
+        local = Path(path).parent / p
+        p = local if local.is_file() else TRAINED_DIR / p
+    if not p.is_file():
+        raise SpecError(f"{path}: key 'motor_layer': no file {checks.show(name)} beside the spec or in {TRAINED_DIR}")
+    return p
+
+
 def from_dict(doc: dict, path: Path, text: str = "") -> HierarchySpec:
     for key in doc:
         if key not in TOP_KEYS:
@@ -564,4 +580,4 @@ def from_dict(doc: dict, path: Path, text: str = "") -> HierarchySpec:
                 raise SpecError(f"{path}: key '{m.where}.{attr}' differs from module {first.name!r}; all modules share one PD loop and its rates")
     return HierarchySpec(name=doc["name"], description=description, path=Path(path), text=text,
                          model=model_path, passive_springs=doc.get("passive_springs", False), modules=ordered,
-                         dof_names=list(facts.dof_names))
+                         dof_names=list(facts.dof_names), motor_layer=_motor_layer_path(doc, path))

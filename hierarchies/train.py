@@ -358,6 +358,13 @@ class Trainer:
             self.sim = runtime.Simulator(spec.model, passive_springs=spec.passive_springs)
         except (ValueError, OSError) as exc:
             raise specmod.SpecError(f"{spec.path}: key 'model': the C runtime cannot drive {spec.model}: {checks.show(str(exc), 200)}") from None
+        if spec.motor_layer is not None:  # the evolved lower motor layer drives the muscles
+            from .motor_layer import MotorLayer
+
+            try:
+                self.sim.set_motor(MotorLayer.load(spec.motor_layer))
+            except ValueError as exc:
+                raise specmod.SpecError(f"{spec.path}: key 'motor_layer': {checks.show(str(exc), 300)}") from None
         outputs = list(spec.dof_names)
         if self.sim.ndof != len(outputs):
             raise specmod.SpecError(f"{spec.path}: key 'model': the C runtime finds {self.sim.ndof} DoF in {spec.model}, MuJoCo {len(outputs)}")

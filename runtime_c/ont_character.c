@@ -195,6 +195,32 @@ void ont_character_ctrl(const ont_character* c, const mjModel* m, const mjData* 
                          ONT_MUSCLE_COCONTRACTION, m->opt.timestep, ctrl);
 }
 
+void ont_character_motor_ctrl(const ont_character* c, const mjData* d, const double* target, double* ctrl) {
+  double theta[ONT_MAX_DOF], dtheta[ONT_MAX_DOF], act[ONT_MAX_MUSCLE];
+  for (int j = 0; j < c->ndof; j++) {
+    theta[j] = d->qpos[c->qpos[j]];
+    dtheta[j] = d->qvel[c->dof[j]];
+  }
+  for (int a = 0; a < c->nmuscle; a++) act[a] = d->act[c->muscle_act[a]];
+  ont_motor_excitations(c->motor, c->muscle_pos, c->muscle_neg, target, theta, dtheta, c->lo, c->hi, act, ctrl);
+}
+
+int ont_character_set_motor(ont_character* c, const ont_motor* motor, char* error, int error_sz) {
+  if (motor && (!c->nmuscle || c->muscle_general)) {
+    if (error) snprintf(error, (size_t)error_sz, "the evolved motor layer needs a muscle model with one antagonist pair per hinge");
+    return -1;
+  }
+  int rc = motor ? ont_motor_check(motor, c->ndof) : 0;
+  if (rc != 0) {
+    if (error)
+      snprintf(error, (size_t)error_sz, "motor layer: %s (entry %d)",
+               motor->ndof != c->ndof ? "its DoF count is not the model's" : "a group index out of range or a weight not finite", -1 - rc);
+    return -1;
+  }
+  c->motor = motor;
+  return 0;
+}
+
 int ont_character_init(ont_character* c, const mjModel* m, char* error, int error_sz) {
   memset(c, 0, sizeof(*c));
   if (error && error_sz > 0) error[0] = '\0';

@@ -14,6 +14,7 @@
 #include <mujoco/mujoco.h>
 
 #include "ont_control.h"
+#include "ont_motor.h"
 #include "ont_muscle.h"
 #include "ont_sense.h"
 
@@ -46,6 +47,7 @@ typedef struct ont_character_ {
   ont_muscle muscle[ONT_MAX_MUSCLE];
   int muscle_general;          /* 1: muscles on spatial (or multi-joint) tendons, ont_muscle_solve */
   int dof_of_qvel[ONT_MAX_QVEL]; /* the general layer: the DoF of each qvel address, -1 for the root */
+  const ont_motor* motor;       /* NULL, or the evolved lower motor layer (pair models only): targets -> excitations */
 } ont_character;
 
 /* What the objectives need from one frame. Positions in the heading frame are relative to
@@ -82,6 +84,15 @@ void ont_character_body(const ont_character* c, const mjData* d, ont_body* b);
  * current state and activations (m->nu values). */
 void ont_character_ctrl(const ont_character* c, const mjModel* m, const mjData* d, const double* tau,
                         double* ctrl);
+
+/* With c->motor set: the excitations the evolved lower motor layer gives for the target angles
+ * (ont_motor_excitations at d's angles, velocities and activations), in place of the PD law and
+ * ont_character_ctrl. */
+void ont_character_motor_ctrl(const ont_character* c, const mjData* d, const double* target, double* ctrl);
+
+/* Use the evolved layer motor (kept by the caller) for the pair model c, or NULL for the
+ * hand-written one; 0, or -1 with a message (a torque or general model, bad weights). */
+int ont_character_set_motor(ont_character* c, const ont_motor* motor, char* error, int error_sz);
 
 /* The general layer's moment arms from d: MuJoCo's sparse actuator_moment rows with the columns
  * mapped to DoF (the root's dropped); colind and moment hold up to ONT_MAX_MOMENT entries. */

@@ -222,7 +222,8 @@ void ont_episode_run(const ont_character* c, const mjModel* m, mjData* d, const 
     for (int j = 0; j < c->ndof; j++) {
       tau[j] = ont_pd(task->kp[j], task->kv[j], target[j], d->qpos[c->qpos[j]], d->qvel[c->dof[j]], task->tau_max);
     }
-    ont_character_ctrl(c, m, d, tau, d->ctrl);
+    if (c->motor) ont_character_motor_ctrl(c, d, target, d->ctrl); /* the evolved layer: targets -> excitations */
+    else ont_character_ctrl(c, m, d, tau, d->ctrl);
     if (ctrl_log)
       for (int j = 0; j < c->ndof; j++) ctrl_log[(long)step * c->ndof + j] = tau[j];
     ont_objectives_torque(&o, tau, c->ndof);

@@ -37,6 +37,12 @@ void ont_sim_free(ont_sim* sim) {
   free(sim);
 }
 
+int ont_sim_set_motor(ont_sim* sim, const ont_motor* motor, char* error, int error_sz) {
+  if (!motor) return ont_character_set_motor(&sim->character, NULL, error, error_sz);
+  sim->motor = *motor;
+  return ont_character_set_motor(&sim->character, &sim->motor, error, error_sz);
+}
+
 const ont_character* ont_sim_character(const ont_sim* sim) { return &sim->character; }
 double ont_sim_timestep(const ont_sim* sim) { return sim->model->opt.timestep; }
 int ont_sim_nq(const ont_sim* sim) { return (int)sim->model->nq; }
@@ -147,6 +153,7 @@ int ont_api_sizeof(int which) {
     case 5: return (int)sizeof(ont_objectives);
     case 6: return (int)sizeof(ont_muscle);
     case 7: return (int)sizeof(ont_perturb);
+    case 8: return (int)sizeof(ont_motor);
   }
   return -1;
 }

@@ -21,11 +21,15 @@ extern "C" {
 typedef struct ont_sim_ {
   mjModel* model;
   ont_character character;
+  ont_motor motor; /* the evolved lower motor layer's weights, when character.motor points here */
 } ont_sim;
 
 /* Load an MJCF file; NULL and a message on failure. */
 ont_sim* ont_sim_load(const char* xml, int passive_springs, char* error, int error_sz);
 void ont_sim_free(ont_sim* sim);
+/* Drive the muscles through the evolved lower motor layer (a copy of motor), or NULL: through the
+ * PD law and the hand-written layer again. 0, or -1 with a message. */
+int ont_sim_set_motor(ont_sim* sim, const ont_motor* motor, char* error, int error_sz);
 const ont_character* ont_sim_character(const ont_sim* sim);
 double ont_sim_timestep(const ont_sim* sim);
 int ont_sim_nq(const ont_sim* sim); /* sizes of qpos and qvel, for ont_sim_episode_state */

@@ -196,7 +196,12 @@ int hs_step(hs_sim* s, int stop_on_failure) {
   }
   ctl_physics_step(&s->ctl, s->theta, s->dtheta, s->tau);
   const double* ctrl = s->tau;
-  if (s->c.nmuscle) { /* the generated muscle layer: torques -> excitations */
+  if (s->c.motor) { /* the evolved lower motor layer (runtime_c's ont_motor): targets -> excitations */
+    double target[CTL_NJOINT];
+    for (int j = 0; j < n; j++) target[j] = (double)s->ctl.target[j];
+    ont_character_motor_ctrl(&s->c, d, target, s->excite);
+    ctrl = s->excite;
+  } else if (s->c.nmuscle) { /* the generated muscle layer: torques -> excitations */
     for (int a = 0; a < s->c.nmuscle; a++) s->act[a] = d->act[s->c.muscle_act[a]];
     if (s->c.muscle_general) { /* muscles spanning several DoF: the moment arms of this state */
       ont_character_moments(&s->c, m, d, s->mom_rownnz, s->mom_rowadr, s->mom_colind, s->mom);
@@ -483,6 +488,10 @@ static int setup(hs_sim* s, const opts* o, char* notes[], int* nnotes) {
       if (m->jnt_type[j] == mjJNT_HINGE) m->jnt_stiffness[j] = ONT_PASSIVE_SPRING;
   if (fabs(m->opt.timestep * o->physics_hz - 1.0) > 1e-9) m->opt.timestep = 1.0 / o->physics_hz;
   if (ont_character_init(&s->c, m, err, sizeof(err)) != 0) {
+    fprintf(stderr, "harness: --model %s: %s\n", o->model, err);
+    return 2;
+  }
+  if (harness_motor.ndof && ont_character_set_motor(&s->c, &harness_motor, err, sizeof(err)) != 0) {
     fprintf(stderr, "harness: --model %s: %s\n", o->model, err);
     return 2;
   }

@@ -1,0 +1,137 @@
+"""The evolved lower motor layer (hierarchies/motor_layer.py, runtime_c/ont_motor.c; README
+"Muscles", "The evolved lower motor layer"):
+
+- runtime_c's ont_motor_excitations and the Python reference agree to the bit on random weights
+  and inputs, NaN and infinities included (NaN policy: both muscles of the DoF at excitation 0);
+- the runtime refuses a layer with a non-finite weight, a group out of range, the wrong DoF count,
+  or a model that is not a pair model, in one line;
+- the fixed-pelvis tracking episode is deterministic, and the shipped layer tracks better than its
+  PD-like start;
+- the shipped hierarchy trained on top re-evaluates to its recorded fitness and reached both
+  thresholds, and the harness drives it through the same layer as the trainer's episodes, to the
+  last bit of qpos and qvel.
+"""
+
+from __future__ import annotations
+
+import ctypes as ct
+import math
+import tomllib
+
+import numpy as np
+import pytest
+
+from ontogeny import controller, harness, motor_layer as ml, muscle_model, muscles, runtime, spec as specmod
+from ontogeny.paths import DEFAULT_MODEL, PACKAGE_DIR
+
+MUSCLE_MODEL = muscle_model.MUSCLE_MODEL
+LAYER = PACKAGE_DIR / "trained" / "motor-layer" / "layer.json"
+RUN = PACKAGE_DIR / "trained" / "muscle-standing-evolved" / "controller.json"
+
+
+def _c_excitations(layer, pos, neg, target, theta, dtheta, lo, hi, act):
+    L = runtime.lib()
+    s = layer.struct()
+    ctrl = np.zeros(len(act))
+    dp = ct.POINTER(ct.c_double)
+    arrs = [np.ascontiguousarray(a, dtype=float) for a in (target, theta, dtheta, lo, hi, act)]
+    L.ont_motor_excitations(ct.byref(s), (ct.c_int * len(pos))(*pos), (ct.c_int * len(neg))(*neg),
+                            *[a.ctypes.data_as(dp) for a in arrs], ctrl.ctypes.data_as(dp))
+    return ctrl
+
+
+def test_runtime_and_python_reference_agree_to_the_bit():
+    import mujoco
+
+    ms = muscles.from_model(mujoco.MjModel.from_xml_path(str(MUSCLE_MODEL)))
+    rng = np.random.default_rng(7)
+    n = len(ms.pos)
+    lo, hi = -1.0 - rng.random(n), 1.0 + rng.random(n)
+    specials = [math.nan, math.inf, -math.inf, 0.0, 1e300]
+    saw_zero_pair = saw_nonzero = 0
+    for trial in range(60):
+        scale = [0.1, 1.0, 30.0][trial % 3]  # 30: saturating tanh and exp overflow
+        layer = ml.MotorLayer.for_model(ms.dof_names, None)
+        layer.params = [list(scale * rng.standard_normal(ml.NPARAM)) for _ in layer.group_names]
+        target, theta, dtheta = rng.uniform(-2, 2, n), rng.uniform(-2, 2, n), rng.uniform(-20, 20, n)
+        act = rng.random(len(ms.muscles))
+        for arr in (target, theta, dtheta, act):
+            k = rng.integers(0, len(arr))
+            if trial % 2:
+                arr[k] = specials[trial % len(specials)]
+        c = _c_excitations(layer, ms.pos, ms.neg, target, theta, dtheta, lo, hi, act)
+        py = ml.excitations(layer, ms.pos, ms.neg, target, theta, dtheta, lo, hi, act)
+        assert c.tobytes() == py.tobytes(), trial
+        assert np.all((c >= 0) & (c <= 1))
+        saw_zero_pair += int(np.any((c[ms.pos] == 0) & (c[ms.neg] == 0)))
+        saw_nonzero += int(np.any(c > 0))
+    assert saw_zero_pair and saw_nonzero  # the NaN policy was exercised, and so was the network
+
+
+def test_a_bad_layer_or_model_is_refused():
+    sim = runtime.Simulator(MUSCLE_MODEL)
+    layer = ml.MotorLayer.for_model(muscles.from_model(__import__("mujoco").MjModel.from_xml_path(str(MUSCLE_MODEL))).dof_names)
+    sim.set_motor(layer)  # all zero weights: fine
+    bad = ml.MotorLayer(layer.dof_names, layer.group_names, list(layer.groups), [list(p) for p in layer.params])
+    bad.params[3][5] = math.nan
+    with pytest.raises(ValueError, match="weight not finite"):
+        sim.set_motor(bad)
+    bad = ml.MotorLayer(layer.dof_names, layer.group_names, list(layer.groups), layer.params)
+    bad.groups[0] = 99
+    with pytest.raises(ValueError, match="group index out of range"):
+        sim.set_motor(bad)
+    bad = ml.MotorLayer(layer.dof_names[:-1], layer.group_names, layer.groups[:-1], layer.params)
+    with pytest.raises(ValueError, match="DoF count"):
+        sim.set_motor(bad)
+    with pytest.raises(ValueError, match="one antagonist pair per hinge"):
+        runtime.Simulator(DEFAULT_MODEL).set_motor(layer)
+    sim.set_motor(None)
+
+
+def test_the_layer_file_is_checked(tmp_path):
+    p = tmp_path / "layer.json"
+    p.write_text('{"format": "something else"}')
+    with pytest.raises(ValueError, match="format: expected"):
+        ml.MotorLayer.load(p)
+
+
+def test_tracking_is_deterministic_and_the_shipped_layer_beats_its_start():
+    layer = ml.MotorLayer.load(LAYER)
+    tr = ml.Tracker(MUSCLE_MODEL, seed=layer.meta["seed"])
+    a, _ = tr.run(layer.params)
+    b, _ = tr.run(layer.params)
+    assert a.tobytes() == b.tobytes()
+    start, _ = tr.run([ml._initial()] * len(layer.params))
+    assert ml.fitness_fraction(a).mean() > ml.fitness_fraction(start).mean() + 0.005
+
+
+def test_the_shipped_evolved_hierarchy_reevaluates_to_its_recorded_fitness():
+    ctl = controller.load(RUN)
+    hier = specmod.from_dict(tomllib.loads(ctl.spec["text"]), RUN.parent / "spec.toml", ctl.spec["text"])
+    assert hier.motor_layer == LAYER
+    sim = runtime.Simulator(hier.model)
+    sim.set_motor(ml.MotorLayer.load(hier.motor_layer))
+    for m in ctl.modules:
+        assert m["reached"], m["name"]
+        task = hier.module(m["name"]).task.to_struct(ctl.output_names, sim.rest, sim.timestep)
+        r = sim.evaluate(task, [ctl.net], masks=[ctl.mask_of([x.name for x in hier.closure(m["name"])])], threads=1)
+        assert r.fitness[0] == m["fitness"], m["name"]
+    sim.set_motor(None)  # the same network through PD + the hand-written layer scores differently
+    task = hier.module("standing").task.to_struct(ctl.output_names, sim.rest, sim.timestep)
+    assert sim.evaluate(task, [ctl.net], threads=1).fitness[0] != ctl.modules[-1]["fitness"]
+
+
+def test_the_harness_drives_the_evolved_layer_as_the_runtime_does():
+    b = harness.build(RUN)
+    assert b.tasks.motor_layer == LAYER
+    sim = runtime.Simulator(MUSCLE_MODEL)
+    sim.set_motor(ml.MotorLayer.load(LAYER))
+    task = b.tasks.task
+    task_short = type(task)(**{**task.__dict__, "duration_s": 2.0})
+    ts = task_short.to_struct(b.controller.output_names, sim.rest, sim.timestep)
+    res, qpos, qvel = sim.episode_state(ts, b.controller.net)
+    rep = harness.run_json(b, ["--duration", 2.0, "--stop-on-failure"])
+    np.testing.assert_array_equal(np.array(rep["final_state"]["qpos"]), qpos)
+    np.testing.assert_array_equal(np.array(rep["final_state"]["qvel"]), qvel)
+    assert rep["episode"]["fitness"] == res.fitness[0] and rep["episode"]["frames"] == res.frames[0] == 200
+    assert rep["allocations"] == 0
