@@ -379,9 +379,32 @@ def main(argv=None) -> int:
     t.add_argument("--popsize", type=int, default=12)
     t.add_argument("--sigma", type=float, default=1.0)
     t.add_argument("--out", type=Path, required=True)
+    c = sub.add_parser("compare", help="tracking error of a layer against PD + the hand-written layer, fresh seeds")
+    c.add_argument("layer", type=Path)
+    c.add_argument("--model", type=Path, default=MODELS_DIR / "humanoid27_muscles.xml")
+    c.add_argument("--seeds", type=int, nargs="+", default=[101, 102, 103])
     a = ap.parse_args(argv)
-    train(a.model, a.seed, a.generations, a.popsize, a.sigma, a.out)
+    if a.cmd == "train":
+        train(a.model, a.seed, a.generations, a.popsize, a.sigma, a.out)
+    else:
+        compare(MotorLayer.load(a.layer), a.model, a.seeds)
     return 0
+
+
+def compare(layer: MotorLayer, xml: Path, seeds, log=print) -> dict:
+    """Tracking on fresh target and load sequences: the evolved layer against PD + the pair layer."""
+    rows = {"evolved": [], "hand-written": []}
+    for seed in seeds:
+        tr = Tracker(xml, seed)
+        rows["evolved"].append(tr.run(layer.params)[0])
+        rows["hand-written"].append(tr.run_handwritten())
+    out = {}
+    for name, r in rows.items():
+        r = np.array(r)
+        out[name] = {"fraction": float(fitness_fraction(r).mean()), "rms_deg": float(np.degrees(np.sqrt((r ** 2).mean())))}
+        log(f"{name:>13}: fitness {out[name]['fraction']:.4f} of max, RMS error {out[name]['rms_deg']:.2f} deg "
+            f"(seeds {', '.join(map(str, seeds))}, from {SETTLE_S} s after each step)")
+    return out
 
 
 if __name__ == "__main__":

@@ -135,3 +135,11 @@ def test_the_harness_drives_the_evolved_layer_as_the_runtime_does():
     np.testing.assert_array_equal(np.array(rep["final_state"]["qvel"]), qvel)
     assert rep["episode"]["fitness"] == res.fitness[0] and rep["episode"]["frames"] == res.frames[0] == 200
     assert rep["allocations"] == 0
+
+
+def test_training_is_deterministic_per_seed(tmp_path):
+    a = ml.train(MUSCLE_MODEL, 3, 1, 4, 0.5, tmp_path / "a.json", log=lambda *_: None)
+    b = ml.train(MUSCLE_MODEL, 3, 1, 4, 0.5, tmp_path / "b.json", log=lambda *_: None)
+    c = ml.train(MUSCLE_MODEL, 4, 1, 4, 0.5, tmp_path / "c.json", log=lambda *_: None)
+    assert a.params == b.params and a.meta["rms_rad_per_dof"] == b.meta["rms_rad_per_dof"]
+    assert a.params != c.params
