@@ -134,6 +134,7 @@ class Spec:
     source_name: str
     hash: str
     contract: "model_contract.ModelContract | None" = None  # the model, sensing and reach constants
+    motor_layer: object = None  # the evolved lower motor layer it was trained through (motor_layer.MotorLayer), or None
     casadi_version: str = casadi_graph.CASADI_VERSION
     ontogeny_version: str = __version__
 
@@ -182,7 +183,17 @@ def make_spec(c: controller.Controller, prefix: str = DEFAULT_PREFIX, real: str 
         network_body=bodies["network"], pd_body=bodies["pd"], source_name=source_name,
         hash=c.compute_hash(),  # what controller.json's 'hash' holds (load checks they agree)
         contract=_contract(c, source_name, controller_path),
+        motor_layer=_motor_layer(c, source_name, controller_path),
     )
+
+
+def _motor_layer(c, source_name, controller_path):
+    from ontogeny import motor_layer
+
+    try:
+        return motor_layer.for_controller(c, controller_path)
+    except Exception as exc:  # noqa: BLE001 - the spec's motor_layer file: say which
+        raise CodegenError(f"{controller_path or source_name}: the motor layer it was trained through: {exc}") from None
 
 
 def _contract(c, source_name, controller_path):

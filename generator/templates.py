@@ -13,7 +13,7 @@ import re
 
 import numpy as np
 
-from . import templates_contract, templates_muscle
+from . import templates_contract, templates_motor, templates_muscle
 
 INPUT_DOC = {
     "com_forward": "COM minus the midpoint of the soles (sites foot_r, foot_l), forward (pelvis heading frame)",
@@ -314,7 +314,7 @@ const char* {P}_status_string(int status);
 
 /* The controller's data */
 {data}
-{templates_contract.header(spec)}{templates_muscle.header(spec)}
+{templates_contract.header(spec)}{templates_muscle.header(spec)}{templates_motor.header(spec)}
 #ifdef __cplusplus
 }}
 #endif
@@ -494,7 +494,7 @@ const char* {P}_status_string(int status) {{
   return "unknown status";
 }}
 
-{templates_contract.source(spec)}{templates_muscle.source(spec)}
+{templates_contract.source(spec)}{templates_muscle.source(spec)}{templates_motor.source(spec)}
 /* ---- CasADi {spec.casadi_version}: network(input, module_on) -> target ---------------------------- */
 
 {spec.network_body}

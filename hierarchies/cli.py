@@ -127,24 +127,7 @@ def _codegen(args: argparse.Namespace) -> int:
 
     written = codegen.generate(args.controller, args.out, prefix=args.prefix, real=args.real)
     print(f"codegen: wrote {len(written)} files into {args.out}: {', '.join(p.name for p in written)}")
-    if _trained_through_motor_layer(args.controller):
-        print("codegen: note: this controller was trained through the evolved lower motor layer (its spec's "
-              "motor_layer); the generated C has the PD law and the hand-written muscle layer only, not that layer "
-              "(`ontogeny harness` runs it, from runtime_c/ont_motor.c)", file=sys.stderr)
     return 0
-
-
-def _trained_through_motor_layer(path) -> bool:
-    import tomllib
-
-    from . import controller
-
-    p = Path(path)
-    try:
-        ctl = controller.load(p / "controller.json" if p.is_dir() else p)
-        return bool(ctl.spec and "motor_layer" in tomllib.loads(ctl.spec.get("text", "")))
-    except Exception:  # codegen has already read it; this only decides whether to print the note
-        return False
 
 
 def _train(args: argparse.Namespace) -> int:

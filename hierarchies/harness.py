@@ -183,23 +183,7 @@ const ont_task harness_fall_task = {{
 }};
 const char harness_model_path[] = {_c_string(str(t.model))};
 const int harness_passive_springs = {int(t.passive_springs)};
-const ont_motor harness_motor = {_motor_init(t.motor_layer)};
 """
-
-
-def _motor_init(path) -> str:
-    """The evolved lower motor layer as an ont_motor initialiser ({0}: none)."""
-    if path is None:
-        return "{0}"
-    from .motor_layer import MotorLayer
-
-    try:
-        layer = MotorLayer.load(path)
-    except ValueError as exc:
-        raise HarnessError(str(exc)) from None
-    params = ",\n    ".join("{" + ", ".join(repr(float(v)) for v in p) + "}" for p in layer.params)
-    return (f"{{.ndof = {layer.ndof}, .ngroup = {len(layer.params)}, .group = {{{', '.join(map(str, layer.groups))}}},\n"
-            f"  .param = {{\n    {params}}}}}")
 
 
 # --- the build ---------------------------------------------------------------------------
@@ -284,7 +268,7 @@ def build(run, out: Path | None = None, force: bool = False, view: bool = False,
     ctl = ctlmod.load(path)
     t = tasks(ctl, path)
     check_joints(ctl, path, t.model)
-    files = codegen.render(ctl, prefix=PREFIX, real="double", source_name=path.name)
+    files = codegen.render(ctl, prefix=PREFIX, real="double", source_name=path.name, controller_path=path)
     files = {k: v for k, v in files.items() if k.startswith(PREFIX + ".")}
     files["harness_config.c"] = config_source(ctl, t)
     cc = os.environ.get("CC", "cc")

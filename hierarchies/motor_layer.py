@@ -36,9 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-NIN, NHID = 4, 4
-NPARAM = NHID * (NIN + 1) + 2 * (NHID + 1)  # ONT_MOTOR_NPARAM
-ERR_SCALE, VEL_SCALE = 10.0, 0.1  # ONT_MOTOR_ERR_SCALE, ONT_MOTOR_VEL_SCALE
+from .generator.templates_motor import ERR_SCALE, NHID, NIN, NPARAM, VEL_SCALE  # noqa: F401 - the C's constants
 FORMAT = "ontogeny-motor-layer-1"
 
 # the tracking task
@@ -143,6 +141,25 @@ class MotorLayer:
         names = list(dict.fromkeys(group_of(n) for n in dof_names))
         groups = [names.index(group_of(n)) for n in dof_names]
         return cls(list(dof_names), names, groups, params if params is not None else [[0.0] * NPARAM for _ in names])
+
+
+def for_controller(ctl, controller_path) -> "MotorLayer | None":
+    """The layer a controller was trained through (its spec's motor_layer), or None."""
+    import tomllib
+
+    from . import spec as specmod
+
+    if not ctl.spec or not ctl.spec.get("text"):
+        return None
+    doc = tomllib.loads(ctl.spec["text"])
+    where = Path(controller_path).parent / "spec.toml" if controller_path else Path("spec.toml")
+    path = specmod._motor_layer_path(doc, where)
+    if path is None:
+        return None
+    layer = MotorLayer.load(path)
+    if layer.dof_names != [o["name"] for o in ctl.outputs]:
+        raise ValueError(f"{path}: dof_names: expected the controller's joints, in its order")
+    return layer
 
 
 # --- the fixed-pelvis tracking task -----------------------------------------------------------

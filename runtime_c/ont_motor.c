@@ -1,10 +1,51 @@
-/* ont_motor.c: the evolved lower motor layer (see ont_motor.h; Python twin hierarchies/motor_layer.py,
- * kept to the same operation order: compile with -ffp-contract=off). */
+/* ont_motor.c: rendered from generator/templates_motor.py (CORE); do not edit here.
+ * A controller trained through an evolved layer carries the same text (static, with its prefix).
+ * `python -m ontogeny.generator.templates_motor --write` rewrites this file;
+ * tests/test_motor_layer.py checks that it is current. See ont_motor.h. */
 #include "ont_motor.h"
 
 #include <math.h>
 
-static int finite(double x) { return x * 0.0 == 0.0; }
+static int ont_motor_finite(double x) { return x * 0.0 == 0.0; }
+
+/* one DoF: h = tanh(b + W x), u = 1 / (1 + exp(-(c + V h))); u[0] pulls the angle up */
+void ont_motor_module(const double* param, const double x[4], double u[2]) {
+  const double* W = param;
+  const double* b = W + 4 * 4;
+  const double* V = b + 4;
+  const double* c = V + 2 * 4;
+  double h[4];
+  int k, i, m;
+  for (k = 0; k < 4; k++) {
+    double s = b[k];
+    for (i = 0; i < 4; i++) s += W[k * 4 + i] * x[i];
+    h[k] = tanh(s);
+  }
+  for (m = 0; m < 2; m++) {
+    double o = c[m], e;
+    for (k = 0; k < 4; k++) o += V[m * 4 + k] * h[k];
+    e = 1.0 / (1.0 + exp(-o));
+    u[m] = ont_motor_finite(e) ? e : 0.0;
+  }
+}
+
+/* every DoF j: ctrl[pos[j]], ctrl[neg[j]] from its group's module; a non-finite input: both 0 */
+void ont_motor_layer(int ndof, const int* group, const double (*param)[30], const int* pos,
+                          const int* neg, const double* target, const double* theta, const double* dtheta,
+                          const double* lo, const double* hi, const double* act, double* ctrl) {
+  int j;
+  for (j = 0; j < ndof; j++) {
+    double x[4], u[2] = {0.0, 0.0};
+    x[0] = 10.0 * (target[j] - theta[j]) / (hi[j] - lo[j]);
+    x[1] = 0.1 * dtheta[j];
+    x[2] = act[pos[j]];
+    x[3] = act[neg[j]];
+    if (ont_motor_finite(x[0]) && ont_motor_finite(x[1]) && ont_motor_finite(x[2]) && ont_motor_finite(x[3]))
+      ont_motor_module(param[group[j]], x, u);
+    ctrl[pos[j]] = u[0];
+    ctrl[neg[j]] = u[1];
+  }
+}
 
 int ont_motor_check(const ont_motor* motor, int ndof) {
   if (!motor || ndof != motor->ndof || ndof < 0 || ndof > ONT_MOTOR_MAX_DOF || motor->ngroup < 1 ||
@@ -14,41 +55,13 @@ int ont_motor_check(const ont_motor* motor, int ndof) {
     if (motor->group[j] < 0 || motor->group[j] >= motor->ngroup) return -1 - j;
   for (int g = 0; g < motor->ngroup; g++)
     for (int k = 0; k < ONT_MOTOR_NPARAM; k++)
-      if (!finite(motor->param[g][k])) return -1 - (g * ONT_MOTOR_NPARAM + k);
+      if (!ont_motor_finite(motor->param[g][k])) return -1 - (g * ONT_MOTOR_NPARAM + k);
   return 0;
-}
-
-void ont_motor_module(const double* param, const double x[ONT_MOTOR_NIN], double u[2]) {
-  const double* W = param;
-  const double* b = W + ONT_MOTOR_NHID * ONT_MOTOR_NIN;
-  const double* V = b + ONT_MOTOR_NHID;
-  const double* c = V + 2 * ONT_MOTOR_NHID;
-  double h[ONT_MOTOR_NHID];
-  for (int k = 0; k < ONT_MOTOR_NHID; k++) {
-    double s = b[k];
-    for (int i = 0; i < ONT_MOTOR_NIN; i++) s += W[k * ONT_MOTOR_NIN + i] * x[i];
-    h[k] = tanh(s);
-  }
-  for (int m = 0; m < 2; m++) {
-    double o = c[m];
-    for (int k = 0; k < ONT_MOTOR_NHID; k++) o += V[m * ONT_MOTOR_NHID + k] * h[k];
-    double e = 1.0 / (1.0 + exp(-o));
-    u[m] = finite(e) ? e : 0.0;
-  }
 }
 
 void ont_motor_excitations(const ont_motor* motor, const int* pos, const int* neg, const double* target,
                            const double* theta, const double* dtheta, const double* lo, const double* hi,
                            const double* act, double* ctrl) {
-  for (int j = 0; j < motor->ndof; j++) {
-    double x[ONT_MOTOR_NIN], u[2] = {0.0, 0.0};
-    x[0] = ONT_MOTOR_ERR_SCALE * (target[j] - theta[j]) / (hi[j] - lo[j]);
-    x[1] = ONT_MOTOR_VEL_SCALE * dtheta[j];
-    x[2] = act[pos[j]];
-    x[3] = act[neg[j]];
-    if (finite(x[0]) && finite(x[1]) && finite(x[2]) && finite(x[3]))
-      ont_motor_module(motor->param[motor->group[j]], x, u);
-    ctrl[pos[j]] = u[0];
-    ctrl[neg[j]] = u[1];
-  }
+  ont_motor_layer(motor->ndof, motor->group, (const double(*)[ONT_MOTOR_NPARAM])motor->param, pos, neg, target, theta,
+                  dtheta, lo, hi, act, ctrl);
 }

@@ -12,6 +12,8 @@
  * It replaces the PD law and the torque -> excitation layer (ont_muscle): the posing network's
  * target angles go straight to it. Weights are evolved on a fixed-pelvis tracking task
  * (hierarchies/motor_layer.py, the Python reference of this file, the same bits in double).
+ * ont_motor.c is rendered from generator/templates_motor.py, whose CORE every controller
+ * generated from a run trained through the layer carries too.
  *
  * Parameter layout per group (ONT_MOTOR_NPARAM doubles): W row-major (NHID x NIN), b (NHID),
  * V row-major (2 x NHID), c (2). NaN policy: a non-finite target, angle, velocity or activation
@@ -45,6 +47,11 @@ int ont_motor_check(const ont_motor* motor, int ndof);
 
 /* One DoF's module: the two excitations (up, down) from its inputs x (see above). */
 void ont_motor_module(const double* param, const double x[ONT_MOTOR_NIN], double u[2]);
+
+/* The layer on explicit tables (what ont_motor_excitations and the generated code call). */
+void ont_motor_layer(int ndof, const int* group, const double (*param)[ONT_MOTOR_NPARAM], const int* pos,
+                     const int* neg, const double* target, const double* theta, const double* dtheta,
+                     const double* lo, const double* hi, const double* act, double* ctrl);
 
 /* Every DoF: ctrl[pos[j]], ctrl[neg[j]] from target, theta, dtheta, the range [lo, hi] and the
  * activations act (indexed like ctrl). */

@@ -196,12 +196,12 @@ int hs_step(hs_sim* s, int stop_on_failure) {
   }
   ctl_physics_step(&s->ctl, s->theta, s->dtheta, s->tau);
   const double* ctrl = s->tau;
-  if (s->c.motor) { /* the evolved lower motor layer (runtime_c's ont_motor): targets -> excitations */
-    double target[CTL_NJOINT];
-    for (int j = 0; j < n; j++) target[j] = (double)s->ctl.target[j];
-    ont_character_motor_ctrl(&s->c, d, target, s->excite);
-    ctrl = s->excite;
-  } else if (s->c.nmuscle) { /* the generated muscle layer: torques -> excitations */
+#if CTL_MOTOR_LAYER /* the generated evolved lower motor layer: targets -> excitations, no PD torque */
+  for (int a = 0; a < s->c.nmuscle; a++) s->act[a] = d->act[s->c.muscle_act[a]];
+  ctl_motor_excitations(s->c.muscle_pos, s->c.muscle_neg, s->ctl.target, s->theta, s->dtheta, s->act, s->excite);
+  ctrl = s->excite;
+#else
+  if (s->c.nmuscle) { /* the generated muscle layer: torques -> excitations */
     for (int a = 0; a < s->c.nmuscle; a++) s->act[a] = d->act[s->c.muscle_act[a]];
     if (s->c.muscle_general) { /* muscles spanning several DoF: the moment arms of this state */
       ont_character_moments(&s->c, m, d, s->mom_rownnz, s->mom_rowadr, s->mom_colind, s->mom);
@@ -214,6 +214,7 @@ int hs_step(hs_sim* s, int stop_on_failure) {
     }
     ctrl = s->excite;
   }
+#endif
   int64_t t3 = hs_now();
   s->engine->apply_torques(s->eng, m, d, ctrl);
   if (s->ctrl_log && s->step < s->ctrl_log_steps)
@@ -491,8 +492,9 @@ static int setup(hs_sim* s, const opts* o, char* notes[], int* nnotes) {
     fprintf(stderr, "harness: --model %s: %s\n", o->model, err);
     return 2;
   }
-  if (harness_motor.ndof && ont_character_set_motor(&s->c, &harness_motor, err, sizeof(err)) != 0) {
-    fprintf(stderr, "harness: --model %s: %s\n", o->model, err);
+  if (CTL_MOTOR_LAYER && (!s->c.nmuscle || s->c.muscle_general)) {
+    fprintf(stderr, "harness: --model %s: the controller drives an evolved lower motor layer, which needs a muscle "
+            "model with one antagonist pair per hinge\n", o->model);
     return 2;
   }
   if (s->c.ndof != CTL_NJOINT) {

@@ -34,7 +34,6 @@ extern const double harness_task_duration_s; /* its episode length */
 extern const ont_task harness_fall_task;     /* the standing module's failure rules (what "fell" means) */
 extern const char harness_model_path[];      /* the MJCF it was trained on */
 extern const int harness_passive_springs;    /* the spec's passive_springs */
-extern const ont_motor harness_motor;        /* the spec's evolved lower motor layer (ndof 0: none) */
 
 /* --- a scheduled push: a force on a body's centre of mass over [start, end) ------------- */
 typedef ont_push hs_push; /* runtime_c's, applied by ont_push_apply as training applies it */

@@ -16,17 +16,27 @@ from __future__ import annotations
 
 import ctypes as ct
 import math
+import os
+import subprocess
 import tomllib
 
 import numpy as np
 import pytest
 
 from ontogeny import controller, harness, motor_layer as ml, muscle_model, muscles, runtime, spec as specmod
-from ontogeny.paths import DEFAULT_MODEL, PACKAGE_DIR
+from ontogeny.generator import codegen, templates_motor
+from ontogeny.paths import DEFAULT_MODEL, PACKAGE_DIR, REPO_DIR
 
 MUSCLE_MODEL = muscle_model.MUSCLE_MODEL
 LAYER = PACKAGE_DIR / "trained" / "motor-layer" / "layer.json"
 RUN = PACKAGE_DIR / "trained" / "muscle-standing-evolved" / "controller.json"
+CC, CXX = os.environ.get("CC", "cc"), os.environ.get("CXX", "g++")
+C99 = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-ffp-contract=off"]
+
+
+def sh(cmd):
+    r = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, f"{' '.join(map(str, cmd))} -> {r.returncode}\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}"
 
 
 def _c_excitations(layer, pos, neg, target, theta, dtheta, lo, hi, act):
@@ -143,3 +153,53 @@ def test_training_is_deterministic_per_seed(tmp_path):
     c = ml.train(MUSCLE_MODEL, 4, 1, 4, 0.5, tmp_path / "c.json", log=lambda *_: None)
     assert a.params == b.params and a.meta["rms_rad_per_dof"] == b.meta["rms_rad_per_dof"]
     assert a.params != c.params
+
+
+def test_the_runtime_source_is_the_template_rendering_and_codegen_carries_the_layer(tmp_path):
+    assert (REPO_DIR / "runtime_c" / "ont_motor.c").read_text() == templates_motor.runtime_source(), \
+        "runtime_c/ont_motor.c is stale: python -m ontogeny.generator.templates_motor --write"
+    codegen.generate(RUN, tmp_path / "g", prefix="g")
+    src, hdr = (tmp_path / "g" / "g.c").read_text(), (tmp_path / "g" / "g.h").read_text()
+    assert templates_motor.core("g_core", static=True) in src and "#define G_MOTOR_LAYER 1\n" in hdr
+    sh([CC, *C99, "-c", tmp_path / "g" / "g.c", "-o", tmp_path / "g.o"])
+    sh([CXX, "-std=c++17", "-Wall", "-Wextra", "-Werror", "-pedantic", "-x", "c++", "-c", tmp_path / "g" / "g.c",
+        "-o", tmp_path / "gxx.o"])
+    codegen.generate(PACKAGE_DIR / "trained" / "muscle-standing" / "controller.json", tmp_path / "h", prefix="h")
+    assert "#define H_MOTOR_LAYER 0\n" in (tmp_path / "h" / "h.h").read_text()
+    assert "h_motor_excitations" not in (tmp_path / "h" / "h.c").read_text()
+
+
+def test_generated_runtime_and_python_layer_agree_to_the_bit(tmp_path):
+    import mujoco
+
+    ms = muscles.from_model(mujoco.MjModel.from_xml_path(str(MUSCLE_MODEL)))
+    layer = ml.MotorLayer.load(LAYER)
+    ctl = controller.load(RUN)
+    lo, hi = [o["lo"] for o in ctl.outputs], [o["hi"] for o in ctl.outputs]
+    d = tmp_path / "g"
+    codegen.generate(RUN, d, prefix="g")
+    exe = tmp_path / "gen_motor"
+    sh([CC, *C99, f"-I{d}", f"-I{REPO_DIR / 'runtime_c'}", REPO_DIR / "tests" / "c" / "gen_motor.c", d / "g.c",
+        REPO_DIR / "runtime_c" / "ont_motor.c", "-lm", "-o", exe])
+    table = [len(ms.muscles), len(layer.params), *layer.groups, *[v for p in layer.params for v in p], *ms.pos, *ms.neg,
+             *lo, *hi]
+    np.array(table, dtype=np.float64).tofile(tmp_path / "layer.bin")
+    rng = np.random.default_rng(11)
+    n, rows = len(ms.pos), []
+    for k in range(400):
+        tg, th, dth = rng.uniform(-2, 2.5, n), rng.uniform(-2, 2.5, n), rng.normal(0, 5, n)
+        act = rng.random(len(ms.muscles))
+        if k % 5 == 1:
+            for arr in (tg, th, dth, act):
+                arr[rng.integers(len(arr))] = [math.nan, math.inf, -math.inf][k % 3]
+        if k % 5 == 2:
+            dth[rng.integers(n)] = 1e300
+        rows.append((tg, th, dth, act))
+    np.concatenate([np.concatenate(r) for r in rows]).tofile(tmp_path / "cases.bin")
+    sh([exe, tmp_path / "layer.bin", tmp_path / "cases.bin", tmp_path / "rt.bin", tmp_path / "gen.bin"])
+    rt = np.fromfile(tmp_path / "rt.bin").reshape(len(rows), -1)
+    gen = np.fromfile(tmp_path / "gen.bin").reshape(len(rows), -1)
+    py = np.array([ml.excitations(layer, ms.pos, ms.neg, *r[:3], lo, hi, r[3]) for r in rows])
+    assert rt.tobytes() == gen.tobytes(), "runtime_c and the generated layer differ"
+    assert rt.tobytes() == py.tobytes(), "runtime_c and the Python reference differ"
+    assert (rt[1::5] == 0).any() and 0 < np.mean((rt > 0) & (rt < 1))
