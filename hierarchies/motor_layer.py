@@ -326,11 +326,12 @@ def fitness_fraction(rms_rad) -> np.ndarray:
     return (1 + W / (1 + x)) / (1 + W)
 
 
-def train(xml: Path, seed: int, generations: int, popsize: int, sigma: float, out: Path, log=print) -> MotorLayer:
+def train(xml: Path, seed: int, generations: int, popsize: int, sigma: float, out: Path, log=print,
+          episodes: int = 1) -> MotorLayer:
     import cma
 
     t0, c0 = time.time(), time.process_time()
-    tr = Tracker(xml, seed)
+    tr = Tracker(xml, seed, episodes)
     layer = tr.layer
     ng = len(layer.group_names)
     members = [[j for j, g in enumerate(layer.groups) if g == k] for k in range(ng)]
@@ -344,9 +345,10 @@ def train(xml: Path, seed: int, generations: int, popsize: int, sigma: float, ou
         cands = [e.ask() for e in es]
         losses = [[0.0] * popsize for _ in range(ng)]
         for i in range(popsize):
-            rms, _ = tr.run([list(cands[k][i]) for k in range(ng)])
-            evals += 1
-            frac = fitness_fraction(rms)
+            runs = [tr.run([list(cands[k][i]) for k in range(ng)], plan)[0] for plan in range(episodes)]
+            evals += episodes
+            rms = np.max(runs, axis=0)  # inf where any episode diverged
+            frac = np.mean([fitness_fraction(r) for r in runs], axis=0)
             for k in range(ng):
                 f = float(np.mean(frac[members[k]])) if np.all(np.isfinite(rms[members[k]])) else 0.0
                 losses[k][i] = -f
@@ -360,7 +362,8 @@ def train(xml: Path, seed: int, generations: int, popsize: int, sigma: float, ou
             f"(worst group {min(b[0] for b in best):.4f}), {evals} episodes, {time.process_time() - c0:.0f} s CPU")
     layer.params = [b[1] for b in best]
     rms, _ = tr.run(layer.params)
-    layer.meta = {"seed": seed, "generations": generations, "popsize": popsize, "sigma": sigma, "episodes": evals,
+    layer.meta = {"seed": seed, "generations": generations, "popsize": popsize, "sigma": sigma,
+                  "sequences_per_evaluation": episodes, "episodes": evals,
                   "cpu_s": round(time.process_time() - c0, 1), "wall_s": round(time.time() - t0, 1),
                   "task": {"episode_s": EPISODE_S, "segment_s": SEGMENT_S, "settle_s": SETTLE_S, "near_rad": NEAR_RAD,
                            "load": LOAD, "err_scale_rad": ERR_SCALE_RAD},
@@ -368,7 +371,7 @@ def train(xml: Path, seed: int, generations: int, popsize: int, sigma: float, ou
                   "rms_rad_per_dof": {layer.dof_names[j]: round(float(rms[j]), 5) for j in range(layer.ndof)},
                   "history": [round(h, 5) for h in history],
                   "command": f"python -m ontogeny.motor_layer train --seed {seed} --generations {generations} "
-                             f"--popsize {popsize} --sigma {sigma} --out {out}"}
+                             f"--popsize {popsize} --sigma {sigma} --sequences {episodes} --out {out}"}
     layer.save(out)
     return layer
 
@@ -395,6 +398,7 @@ def main(argv=None) -> int:
     t.add_argument("--generations", type=int, default=60)
     t.add_argument("--popsize", type=int, default=12)
     t.add_argument("--sigma", type=float, default=1.0)
+    t.add_argument("--sequences", type=int, default=1, help="target and load sequences per evaluation")
     t.add_argument("--out", type=Path, required=True)
     c = sub.add_parser("compare", help="tracking error of a layer against PD + the hand-written layer, fresh seeds")
     c.add_argument("layer", type=Path)
@@ -402,7 +406,9 @@ def main(argv=None) -> int:
     c.add_argument("--seeds", type=int, nargs="+", default=[101, 102, 103])
     a = ap.parse_args(argv)
     if a.cmd == "train":
-        train(a.model, a.seed, a.generations, a.popsize, a.sigma, a.out)
+        if a.sequences < 1 or a.generations < 1 or a.popsize < 2:
+            ap.error("--sequences and --generations must be >= 1, --popsize >= 2")
+        train(a.model, a.seed, a.generations, a.popsize, a.sigma, a.out, episodes=a.sequences)
     else:
         compare(MotorLayer.load(a.layer), a.model, a.seeds)
     return 0

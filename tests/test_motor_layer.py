@@ -203,3 +203,12 @@ def test_generated_runtime_and_python_layer_agree_to_the_bit(tmp_path):
     assert rt.tobytes() == gen.tobytes(), "runtime_c and the generated layer differ"
     assert rt.tobytes() == py.tobytes(), "runtime_c and the Python reference differ"
     assert (rt[1::5] == 0).any() and 0 < np.mean((rt > 0) & (rt < 1))
+
+
+def test_a_spec_naming_a_missing_layer_is_refused_in_one_line(tmp_path):
+    text = (PACKAGE_DIR / "specs" / "muscle-standing-evolved.toml").read_text()
+    path = tmp_path / "s.toml"
+    path.write_text(text.replace('motor_layer = "motor-layer/layer.json"', 'motor_layer = "nowhere/layer.json"'))
+    with pytest.raises(specmod.SpecError, match="key 'motor_layer': no file 'nowhere/layer.json'") as e:
+        specmod.load(path)
+    assert "\n" not in str(e.value)
