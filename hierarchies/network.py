@@ -184,6 +184,67 @@ def merge(modules, input_keys, output_keys) -> FlatNet:
     return net
 
 
+def append_module(net: FlatNet, module: int, hidden: list, links: list, input_names, output_names,
+                  hidden_keys=None) -> FlatNet:
+    """`net` with one more module made by hand (ontogeny.stepping): its hidden nodes first, before
+    every node of `net` (they read only inputs and the module's earlier hidden nodes), then its
+    links into outputs, summed after the links already there.
+
+    hidden: one {source: weight} per hidden node, a source an input name or the index of an
+    earlier hidden node of the module; links: (source, output name, weight) triples;
+    hidden_keys: the node keys written for the hidden nodes (default their indices).
+    """
+    ni = net.ninput
+    if not 0 <= module < MAX_MODULES:
+        raise NetworkError(f"module index {module} is outside 0..{MAX_MODULES - 1}")
+    if module in set(net.link_module.tolist()):
+        raise NetworkError(f"module index {module} is already in the network")
+    inputs = {name: i for i, name in enumerate(input_names)}
+    outputs = {name: o for o, name in enumerate(output_names)}
+    if len(inputs) != ni or len(outputs) != net.noutput:
+        raise NetworkError(f"{len(inputs)} input and {len(outputs)} output names for a network of {ni} and {net.noutput}")
+    nh = len(hidden)
+
+    def source(src, before: int) -> int:
+        if isinstance(src, str):
+            if src not in inputs:
+                raise NetworkError(f"module {module}: no input named {src!r}")
+            return inputs[src]
+        if not 0 <= src < before:
+            raise NetworkError(f"module {module}: hidden source {src} is not an earlier hidden node (0..{before - 1})")
+        return ni + src
+
+    into = [[(source(s, j), float(w), module) for s, w in node.items()] for j, node in enumerate(hidden)]
+    first = net.first_link.tolist()
+    shift = [s if s < ni else s + nh for s in net.link_src.tolist()]
+    for i in range(net.nnode - ni):
+        into.append([(shift[k], float(net.link_w[k]), int(net.link_module[k])) for k in range(first[i], first[i + 1])])
+    output_node = [int(k) + nh for k in net.output_node]
+    for src, out, w in links:
+        if out not in outputs:
+            raise NetworkError(f"module {module}: no output named {out!r}")
+        into[output_node[outputs[out]] - ni].append((source(src, nh), float(w), module))
+    first_link, link_src, link_w, link_module = [0], [], [], []
+    for node in into:
+        for s, w, m in node:
+            link_src.append(s)
+            link_w.append(w)
+            link_module.append(m)
+        first_link.append(len(link_src))
+    node_module = net.node_module.tolist() if net.node_module is not None else [-1] * net.nnode
+    node_key = list(net.node_key) if net.node_key is not None else list(range(net.nnode))
+    keys = list(hidden_keys) if hidden_keys is not None else list(range(nh))
+    out = FlatNet(
+        ninput=ni, noutput=net.noutput, first_link=np.array(first_link, dtype=np.int32),
+        link_src=np.array(link_src, dtype=np.int32), link_w=np.array(link_w, dtype=np.float64),
+        link_module=np.array(link_module, dtype=np.int32), output_node=np.array(output_node, dtype=np.int32),
+        node_module=np.array(node_module[:ni] + [module] * nh + node_module[ni:], dtype=np.int32),
+        node_key=node_key[:ni] + keys + node_key[ni:],
+    )
+    out.check()
+    return out
+
+
 def module_mask(modules) -> int:
     """Bit mask with the given module indices switched on."""
     mask = 0

@@ -1,0 +1,146 @@
+"""A hand-made stepping prior (issue 15): a module that takes a forward step when the capture
+point leaves the stance, in the controller's own form (sigmoid hidden nodes and links).
+
+    python -m ontogeny.stepping BASE OUT [--builds-on MODULE]
+
+BASE is a run folder or controller.json with the 15 inputs (the shipped `recovery`); OUT gets
+BASE with one more module, `stepping`, on top of MODULE (default recovery), made here, not
+trained. README "Push recovery", "A stepping prior" has what it does and what it measured.
+
+With c = com_forward, v = vel_forward, f = feet_forward (the controller's scaled inputs: COM
+over the soles' midpoint, its velocity, the right sole minus the left, heading frame) and
+omega = sqrt(g / z) at the standing COM height z, the capture point ahead of the soles' midpoint
+in c's unit is xi = c + v (scale_v / scale_c) / omega. Two hidden nodes (Eq. 2.1's sigmoid):
+
+    gate  g = sigmoid(k (xi - threshold))                    1 once the capture point is past
+                                                             `threshold_m` ahead, else 0
+    lift  l = sigmoid(A g - kf f + kf L - A),  A = kf L + margin
+                                                             g = 0: sigmoid(-margin - kf f), off;
+                                                             g = 1: sigmoid(kf (L - f)), on until
+                                                             the right sole is `step_m` (L) ahead
+
+and two links: g -> hip_r_flexion, l -> knee_r_flexion, with the weights that move each target
+by `hip_rad` and `knee_rad` from its rest angle (ontogeny.seeds.angle_weight; exact where the
+rest of that output's sum is its rest-pose weight). So a push that carries the capture point
+`threshold_m` ahead of the soles' midpoint (the stance's own edge is some 0.15 m ahead of the COM)
+swings the right leg forward, lifted; once the foot is a step ahead the knee straightens
+and the foot lands; the step moves the soles' midpoint forward, which brings xi back and closes
+the gate. Every other module's links are unchanged, and so is the network wherever the gate is
+shut (the hidden nodes add sigmoid(-k threshold) ~ 2e-5 of a unit to the two sums when standing).
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import math
+import sys
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from . import controller as ctlmod
+from . import network, seeds
+from .optimizers import NODE_ID_STRIDE
+
+NAME = "stepping"
+
+
+@dataclass(frozen=True)
+class StepPrior:
+    """The prior's numbers; the defaults are the ones measured in the README (chosen among 36
+    combinations of threshold, hip, knee and step length by forward pushes of 200-500 N)."""
+
+    threshold_m: float = 0.11  # capture point ahead of the soles' midpoint that opens the gate
+    steepness: float = 2.0  # k: gate pre-activation per unit of com_forward (0.1 m)
+    hip_rad: float = 0.4  # swing hip flexion while the gate is open
+    knee_rad: float = 0.9  # swing knee flexion while lifting
+    step_m: float = 0.20  # the right sole this far ahead of the left ends the lift
+    progress_gain: float = 1.0  # kf: lift pre-activation per unit of feet_forward (0.1 m)
+    margin: float = 3.0  # how far below 0 the lift's pre-activation sits with the gate shut
+
+
+STEP = StepPrior()
+
+
+def omega(model_path) -> float:
+    """sqrt(g / z): the model's gravity, z the standing COM height the sensing measures from."""
+    import mujoco
+
+    from . import runtime
+
+    m = mujoco.MjModel.from_xml_path(str(model_path))
+    return math.sqrt(-float(m.opt.gravity[2]) / runtime.Simulator(model_path).standing_com_height)
+
+
+def module(prior: StepPrior, inputs: list, outputs: list, w: float) -> tuple[list, list]:
+    """(hidden, links) for network.append_module. inputs: controller.json's [{name, scale}],
+    outputs: its [{name, lo, rest, hi}], w: omega (1/s)."""
+    scale = {i["name"]: i["scale"] for i in inputs}
+    for name in ("com_forward", "vel_forward", "feet_forward", "bias"):
+        if name not in scale:
+            raise ValueError(f"the stepping prior reads {name!r}; the controller's inputs are {', '.join(scale)}")
+    k, kf = prior.steepness, prior.progress_gain
+    xi_per_vel = scale["vel_forward"] / scale["com_forward"] / w  # capture point per unit of vel_forward
+    length = prior.step_m / scale["feet_forward"]
+    gain = kf * length + prior.margin
+    gate = {"com_forward": k, "vel_forward": k * xi_per_vel, "bias": -k * prior.threshold_m / scale["com_forward"]}
+    lift = {0: gain, "feet_forward": -kf, "bias": kf * length - gain}
+    by_name = {o["name"]: o for o in outputs}
+
+    def moved(name: str, delta: float) -> float:
+        o = by_name[name]
+        return seeds.angle_weight(o["lo"], o["rest"] + delta, o["hi"]) - seeds.rest_pose_weight(o["lo"], o["rest"], o["hi"])
+
+    links = [(0, "hip_r_flexion", moved("hip_r_flexion", prior.hip_rad)),
+             (1, "knee_r_flexion", moved("knee_r_flexion", prior.knee_rad))]
+    return [gate, lift], links
+
+
+def add_step(ctl: ctlmod.Controller, model_path, prior: StepPrior = STEP, builds_on: str = "recovery") -> ctlmod.Controller:
+    """ctl with the stepping module on top of `builds_on` (its spec, if any, kept: the harness then
+    runs the task of ctl's own top module, for recovery reaching's reach state machine)."""
+    names = ctl.module_names
+    if builds_on not in names:
+        raise ValueError(f"the controller has no module {builds_on!r} to build on (it has {', '.join(names)})")
+    if NAME in names:
+        raise ValueError(f"the controller already has a module named {NAME!r}")
+    index = min(set(range(network.MAX_MODULES)) - {m["index"] for m in ctl.modules}, default=None)
+    if index is None:
+        raise ValueError(f"the controller has {network.MAX_MODULES} modules already")
+    hidden, links = module(prior, ctl.inputs, ctl.outputs, omega(model_path))
+    out = copy.deepcopy(ctl)
+    out.net = network.append_module(ctl.net, index, hidden, links, [i["name"] for i in ctl.inputs], ctl.output_names,
+                                    hidden_keys=[NODE_ID_STRIDE * (index + 1) + j for j in range(len(hidden))])
+    out.modules = copy.deepcopy(ctl.modules) + [{
+        "name": NAME, "index": index, "depends_on": [builds_on], "hidden": len(hidden),
+        "links": sum(len(h) for h in hidden) + len(links), "made_by": "ontogeny.stepping (hand-made, not trained)",
+        "prior": asdict(prior)}]
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m ontogeny.stepping", description=__doc__.split("\n\n")[0])
+    ap.add_argument("base", help="a run folder or controller.json with the recovery inputs")
+    ap.add_argument("out", help="the controller.json to write (or a folder for it)")
+    ap.add_argument("--builds-on", default="recovery", help="the module the stepping module goes on top of")
+    a = ap.parse_args(argv)
+    from .harness import controller_path
+    from .paths import DEFAULT_MODEL, MODELS_DIR
+
+    try:
+        src = controller_path(a.base)
+        ctl = ctlmod.load(src)
+        file = MODELS_DIR / ctl.model.get("file", "")
+        out = add_step(ctl, file if file.is_file() else DEFAULT_MODEL, builds_on=a.builds_on)
+    except ValueError as exc:  # ControllerError, HarnessError: they name the file already
+        print(f"stepping: {exc}" if str(a.base) in str(exc) else f"stepping: {a.base}: {exc}", file=sys.stderr)
+        return 2
+    dest = Path(a.out)
+    dest = dest / "controller.json" if dest.is_dir() or not dest.suffix else dest
+    ctlmod.save(out, dest)
+    print(f"stepping: {dest} (module {NAME!r} on {a.builds_on!r}, {out.net.nhidden} hidden nodes)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
