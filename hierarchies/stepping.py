@@ -25,8 +25,8 @@ rest of that output's sum is its rest-pose weight). So a push that carries the c
 `threshold_m` ahead of the soles' midpoint (the stance's own edge is some 0.15 m ahead of the COM)
 swings the right leg forward, lifted; once the foot is a step ahead the knee straightens
 and the foot lands; the step moves the soles' midpoint forward, which brings xi back and closes
-the gate. Every other module's links are unchanged, and so is the network wherever the gate is
-shut (the hidden nodes add sigmoid(-k threshold) ~ 2e-5 of a unit to the two sums when standing).
+the gate. Every other module's links are unchanged; with the gate shut the module adds under
+1e-5 to the two sums (standing, the gate sits at sigmoid(-k threshold / 0.1 m) = 2e-5).
 """
 
 from __future__ import annotations
