@@ -153,7 +153,7 @@ def for_controller(ctl, controller_path) -> "MotorLayer | None":
         return None
     doc = tomllib.loads(ctl.spec["text"])
     where = Path(controller_path).parent / "spec.toml" if controller_path else Path("spec.toml")
-    path = specmod._motor_layer_path(doc, where)
+    path = specmod.motor_layer_path(doc, where)
     if path is None:
         return None
     layer = MotorLayer.load(path)

@@ -490,7 +490,7 @@ def _model_path(doc: dict, path: Path) -> Path:
     return model_path
 
 
-def _motor_layer_path(doc: dict, path: Path) -> Path | None:
+def motor_layer_path(doc: dict, path: Path) -> Path | None:
     """Key motor_layer: a motor layer JSON (ontogeny.motor_layer), beside the spec or under trained/."""
     if "motor_layer" not in doc:
         return None
@@ -580,4 +580,4 @@ def from_dict(doc: dict, path: Path, text: str = "") -> HierarchySpec:
                 raise SpecError(f"{path}: key '{m.where}.{attr}' differs from module {first.name!r}; all modules share one PD loop and its rates")
     return HierarchySpec(name=doc["name"], description=description, path=Path(path), text=text,
                          model=model_path, passive_springs=doc.get("passive_springs", False), modules=ordered,
-                         dof_names=list(facts.dof_names), motor_layer=_motor_layer_path(doc, path))
+                         dof_names=list(facts.dof_names), motor_layer=motor_layer_path(doc, path))
