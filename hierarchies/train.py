@@ -25,6 +25,7 @@ checkpointing re-seeds the RNG and advances the id counters when it pickles the 
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import pickle
@@ -34,6 +35,7 @@ import statistics
 import sys
 import tempfile
 import time
+import tomllib
 from pathlib import Path
 
 from . import __version__, checks, contract, controller, model, network, neat_config, optimizers, overrides, perturb, runtime, seeds
@@ -406,6 +408,12 @@ class Trainer:
                               "(spec.toml was edited after the run started, or the checkpoint is another run's)",
                               state.get("spec_sha256"))
             before = read_run_json(out / "run.json")
+            layer_sha = before.get("motor_layer_sha256")
+            if layer_sha is not None and self.spec.motor_layer is not None:
+                now = hashlib.sha256(self.spec.motor_layer.read_bytes()).hexdigest()
+                if now != layer_sha:
+                    checks.refuse(TrainError, out / "run.json", "motor_layer_sha256",
+                                  f"the SHA-256 of {self.spec.motor_layer} (the motor layer changed after the run started)", layer_sha)
             lines = read_metrics(out / "metrics.jsonl", self.spec)
             check_checkpoint(state, out / "checkpoint.pkl", self.spec, lines)
             for key, value in self.overrides.items():
@@ -450,6 +458,7 @@ class Trainer:
         try:
             os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes 0700
             controller.write_atomic(tmp / "spec.toml", self.spec.text)
+            self._copy_motor_layer(tmp)
             controller.write_atomic(tmp / "metrics.jsonl", "")
             self._write_run_json("running", folder=tmp)
             if out.is_dir() and any(out.iterdir()):  # --force, checked to hold a run
@@ -467,11 +476,26 @@ class Trainer:
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
 
+    def _copy_motor_layer(self, folder: Path) -> None:
+        """The spec's motor layer file, copied into the run folder under the name the spec gives it,
+        so the folder's spec.toml finds its own copy first (spec.motor_layer_path): a layer
+        retrained later changes neither a resumed run nor the C generated from this one."""
+        layer = self.spec.motor_layer
+        if layer is None:
+            return
+        name = Path(tomllib.loads(self.spec.text)["motor_layer"])
+        if name.is_absolute() or ".." in name.parts:
+            return  # outside the folder by the spec's own words; run.json records its SHA-256
+        (folder / name).parent.mkdir(parents=True, exist_ok=True)
+        controller.write_atomic(folder / name, layer.read_text(encoding="utf-8"))
+
     def _write_run_json(self, state: str, extra: dict | None = None, folder: Path | None = None) -> None:
         doc = {
             "command": self.command,
             "spec": self.spec.name,
             "spec_sha256": self.spec.sha256,
+            **({"motor_layer_sha256": hashlib.sha256(self.spec.motor_layer.read_bytes()).hexdigest()}
+               if self.spec.motor_layer is not None else {}),
             "seed": self.seed,
             "threads": self.threads,
             "overrides": self.overrides,

@@ -212,3 +212,32 @@ def test_a_spec_naming_a_missing_layer_is_refused_in_one_line(tmp_path):
     with pytest.raises(specmod.SpecError, match="key 'motor_layer': no file 'nowhere/layer.json'") as e:
         specmod.load(path)
     assert "\n" not in str(e.value)
+
+
+def test_a_run_folder_carries_its_own_motor_layer_and_a_changed_one_is_refused_on_resume(tmp_path):
+    """The spec's layer file is copied into the run folder (spec.toml finds it first), its SHA-256
+    is in run.json, and a resume whose layer is not the one the run started with is refused."""
+    import hashlib
+    import json
+
+    from ontogeny import train
+
+    text = (PACKAGE_DIR / "specs" / "muscle-standing-evolved.toml").read_text()
+    spec = tmp_path / "s.toml"
+    (tmp_path / "motor-layer").mkdir()
+    (tmp_path / "motor-layer" / "layer.json").write_bytes(LAYER.read_bytes())
+    spec.write_text(text)
+    out = tmp_path / "run"
+    t = train.Trainer(spec, out, seed=1, threads=1, population=4, max_generations=1, progress=False, only=["posing"])
+    t.run()
+    copy = out / "motor-layer" / "layer.json"
+    assert copy.read_bytes() == LAYER.read_bytes()
+    assert specmod.load(out / "spec.toml").motor_layer == copy  # the folder's own copy, first
+    run = json.loads((out / "run.json").read_text())
+    assert run["motor_layer_sha256"] == hashlib.sha256(LAYER.read_bytes()).hexdigest()
+    (out / "controller.json").unlink()  # as if killed: resume must look at the layer
+    doc = json.loads(copy.read_text())
+    doc["params"][0][0] += 1.0
+    copy.write_text(json.dumps(doc))
+    with pytest.raises(train.TrainError, match=r"run.json: key 'motor_layer_sha256' should be the SHA-256 of .*motor layer changed"):
+        train.Trainer(None, out, threads=1, progress=False).run(resume=True)
