@@ -118,7 +118,8 @@ def test_tracking_is_deterministic_and_the_shipped_layer_beats_its_start():
 def test_the_shipped_evolved_hierarchy_reevaluates_to_its_recorded_fitness():
     ctl = controller.load(RUN)
     hier = specmod.from_dict(tomllib.loads(ctl.spec["text"]), RUN.parent / "spec.toml", ctl.spec["text"])
-    assert hier.motor_layer == LAYER
+    assert hier.motor_layer == RUN.parent / "motor-layer" / "layer.json"  # the folder's own copy
+    assert hier.motor_layer.read_bytes() == LAYER.read_bytes()
     sim = runtime.Simulator(hier.model)
     sim.set_motor(ml.MotorLayer.load(hier.motor_layer))
     for m in ctl.modules:
