@@ -134,7 +134,7 @@ def test_the_shipped_evolved_hierarchy_reevaluates_to_its_recorded_fitness():
 
 def test_the_harness_drives_the_evolved_layer_as_the_runtime_does():
     b = harness.build(RUN)
-    assert b.tasks.motor_layer == LAYER
+    assert b.tasks.motor_layer == RUN.parent / "motor-layer" / "layer.json"  # the run folder's own copy
     sim = runtime.Simulator(MUSCLE_MODEL)
     sim.set_motor(ml.MotorLayer.load(LAYER))
     task = b.tasks.task
