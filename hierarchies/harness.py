@@ -45,7 +45,10 @@ from .paths import DEFAULT_MODEL, HARNESS_C_DIR, IN_CHECKOUT, MODELS_DIR, REPO_D
 
 HARNESS_DIR = HARNESS_C_DIR
 RUNTIME_DIR = RUNTIME_C_DIR
-SOURCES = ("harness.c", "harness_mujoco.c")
+# sim_harness/'s C, one file per concern (harness.h lists them); viewer.c, harness_bullet.cpp
+# and harness_malloc.c are built apart (below).
+SOURCES = ("harness.c", "harness_sim.c", "harness_options.c", "harness_pacing.c", "harness_stats.c",
+           "harness_report.c", "harness_trajectory.c", "harness_bench.c", "harness_mujoco.c")
 RUNTIME_SOURCES = ("ont_character.c", "ont_episode.c", "ont_control.c", "ont_sense.c", "ont_motor.c")
 PREFIX = "ctl"
 FALL_RULES = ("com_low", "foot_high", "feet_apart")  # the standing rules that mean falling
@@ -388,7 +391,7 @@ def cli(run_arg: str, args: list) -> int:
 
 # --- the harness binary's options, checked before anything is built --------------------
 
-# sim_harness/harness.c's parser, option by option: what takes a value, what is a flag.
+# sim_harness/harness_options.c's parser, option by option: what takes a value, what is a flag.
 VALUE_OPTIONS = ("--duration", "--physics-hz", "--control-hz", "--modules", "--without", "--push", "--model",
                  "--mass-scale", "--friction-scale",
                  "--json", "--trajectory", "--fps", "--frames", "--screenshot", "--size", "--engine", "--conventions")
