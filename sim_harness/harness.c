@@ -167,12 +167,12 @@ static int setup(hs_sim* s, const hs_options* o, char* notes[], int* nnotes) {
     char trained[100];
     snprintf(trained, sizeof(trained), "physics %g Hz, control %g Hz", CTL_PHYSICS_HZ, CTL_CONTROL_HZ);
     hs_add_note(notes, nnotes, "rates other than the trained ones (%s): the controller's gains and training's "
-             "figures are for those%s", trained, "");
+                "figures are for those%s", trained, "");
   }
   char given[PATH_MAX], trained_model[PATH_MAX];
   if (!realpath(o->model, given) || !realpath(harness_model_path, trained_model) || strcmp(given, trained_model) != 0)
     hs_add_note(notes, nnotes, "model %s is not the one the controller was trained on (%s)", o->model,
-             harness_model_path);
+                harness_model_path);
   hs_reset(s);
   return 0;
 }
@@ -286,7 +286,7 @@ int main(int argc, char** argv) {
     r.view_frames = rec.view_frames;
     if (rec.allocations < 0) hs_add_note(notes, &nnotes, "allocations not counted (harness_malloc.so not preloaded)%s%s", "", "");
     else hs_add_note(notes, &nnotes, "with --view, allocations count the simulation ticks only (the window and "
-                  "the GL driver allocate between them)%s%s", "", "");
+                     "the GL driver allocate between them)%s%s", "", "");
   } else {
     if (o.realtime && !o.no_rt) hs_rt_enter(&r.rt, notes, &nnotes);
     else if (o.realtime) hs_add_note(notes, &nnotes, "--no-rt: normal priority, memory not locked%s%s", "", "");
@@ -299,14 +299,14 @@ int main(int argc, char** argv) {
       char text[120];
       snprintf(text, sizeof(text), "%.0f ms", r.steal_ms);
       hs_add_note(notes, &nnotes, "the hypervisor took %s of CPU time from this machine during the run (steal "
-               "time): ticks it delayed show as latency and misses%s", text, "");
+                  "time): ticks it delayed show as latency and misses%s", text, "");
     }
     r.mode = o.realtime ? "realtime" : "fast";
     r.end = reason ? hs_reason_names[reason] : "done";
     if (reason && reason != ONT_END_DIVERGED) r.end = "failure";
     if (rec.allocations < 0)
       hs_add_note(notes, &nnotes, "allocations not counted: harness_malloc.so was not preloaded (it is when it "
-               "sits beside the binary)%s%s", "", "");
+                  "sits beside the binary)%s%s", "", "");
   }
   r.steps = s->step;
   r.nstep = nstep;
@@ -331,7 +331,7 @@ int main(int argc, char** argv) {
   r.res = &res;
   if (s->fall && !o.stop_on_failure)
     hs_add_note(notes, &nnotes, "the character fell (%s) and the run went on; training would have ended there%s",
-             hs_reason_names[s->fall], "");
+                hs_reason_names[s->fall], "");
   if (s->bad_status)
     hs_add_note(notes, &nnotes, "the controller refused some inputs (non-finite sensors): torques were 0 then%s%s", "", "");
   /* the final state of the run, before the benchmark reuses the simulation */

@@ -39,7 +39,7 @@ void hs_rt_enter(hs_rt_state* rt, char* notes[], int* nnotes) {
     rt->fifo = 1;
   else
     hs_add_note(notes, nnotes, "SCHED_FIFO not permitted (%s): running at normal priority, so other work on "
-             "this machine can delay ticks%s", strerror(errno), "");
+                "this machine can delay ticks%s", strerror(errno), "");
   prefault_stack();
 }
 

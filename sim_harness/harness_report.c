@@ -11,7 +11,7 @@
 #define HS_REPORT_VERSION 1
 
 const char* const hs_reason_names[] = {"done", "pose", "com_low", "foot_high", "feet_apart",
-                                           "arm", "diverged", "bad_network"};
+                                       "arm", "diverged", "bad_network"};
 static const char* const objective_names[ONT_NOBJ] = {"rest", "rest_end", "com", "feet", "reach", "torque"};
 
 /* notes[n++] = a 400-byte copy of FMT with A and B, while there is room */
