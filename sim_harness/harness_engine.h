@@ -1,6 +1,6 @@
 /* harness_engine.h: the physics backend behind the harness, one small interface.
  *
- * hs_step (harness.c) drives the character through these four calls and nothing else, so a
+ * hs_step (harness_sim.c) drives the character through these four calls and nothing else, so a
  * second engine plugs in beside MuJoCo's without touching the loop, the sensing or the report:
  *
  *   sense          the state of this step is in d: positions, COM and velocities derived
