@@ -69,6 +69,33 @@ class ModelContract:
     option_flags: tuple = ()    # (name, 1 disable / 0 enable bit, bit value, trained on) of the flags that change the dynamics
     model_text: str | None = None  # the MJCF, when it names no other file (copied beside the code)
     note: str = ""
+    actuation: str = "motors"   # the trained model's actuators: ACTUATIONS (ont_character_init's rule)
+    muscle_pos: tuple = ()      # muscle_pairs: per controller joint the name of the muscle pulling it up
+    muscle_neg: tuple = ()      # and of the one pulling it down
+
+
+# what drives the joints: torque motors, an antagonist pair of muscles per hinge on fixed tendons
+# (the pair layer), or muscles on tendons of any kind (the general layer); the adapter's NAME_MJ_*
+ACTUATIONS = ("motors", "muscle_pairs", "muscles")
+
+
+def actuation(m, joint_names=()) -> tuple:
+    """(kind, pos names, neg names) of a model, as runtime_c's ont_character_init decides it."""
+    import mujoco
+
+    if m.nu == 0 or m.actuator_gaintype[0] != mujoco.mjtGain.mjGAIN_MUSCLE:
+        return "motors", (), ()
+    pos, neg = {}, {}
+    for a in range(m.nu):
+        t = int(m.actuator_trnid[a, 0])
+        if (m.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_TENDON or m.tendon_num[t] != 1
+                or m.wrap_type[m.tendon_adr[t]] != mujoco.mjtWrap.mjWRAP_JOINT):
+            return "muscles", (), ()
+        w = int(m.tendon_adr[t])
+        jn = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, int(m.wrap_objid[w]))
+        coef = float(m.wrap_prm[w]) * float(m.actuator_gear[a, 0])
+        (pos if coef < 0 else neg)[jn] = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a) or ""
+    return "muscle_pairs", tuple(pos.get(n, "") for n in joint_names), tuple(neg.get(n, "") for n in joint_names)
 
 
 def _heading(x0: float, x1: float):
@@ -128,7 +155,9 @@ def model_constants(model_path: Path, joint_names=()) -> dict:
         damping.append(float(m.dof_damping[dof]) if j >= 0 else 0.0)
         stiffness.append(float(m.jnt_stiffness[j]) if j >= 0 else 0.0)
     bodies = [b for b in range(m.nbody) if m.body_rootid[b] == m.body_rootid[root]]
+    kind, pos, neg = actuation(m, joint_names)
     return {
+        "actuation": kind, "muscle_pos": pos, "muscle_neg": neg,
         "rest_root": rest_root, "rest_angles": tuple(angles), "joint_axes": tuple(axes),
         "joint_armature": tuple(armature), "joint_damping": tuple(damping), "joint_stiffness": tuple(stiffness),
         "body_names": tuple(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in bodies),
@@ -198,4 +227,5 @@ def for_controller(c: ctlmod.Controller, controller_path: Path | None = None) ->
         joint_stiffness=tuple(float(modelmod.PASSIVE_SPRING_NM_PER_RAD) if t.passive_springs else v
                               for v in k["joint_stiffness"]),
         integrator=k["integrator"], gravity=k["gravity"], option_flags=k["option_flags"], model_text=_standalone_text(t.model), note=t.note,
+        actuation=k["actuation"], muscle_pos=k["muscle_pos"], muscle_neg=k["muscle_neg"],
     )

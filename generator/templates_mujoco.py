@@ -16,7 +16,7 @@ where they are stale (tests/test_contract.py's misuse and variant tables).
 
 from __future__ import annotations
 
-from . import model_contract
+from . import model_contract, templates_mujoco_muscle
 from .templates_contract import _r
 
 
@@ -44,7 +44,7 @@ STRUCT_ROWS = (
     ('int warnings_seen;', "MuJoCo's bad qpos + qvel + qacc warning count at the last tick"),
     ('double time_seen;', 'd->time at the last tick; -1 after {P}_mj_reset'),
     ('{P}_body body;', 'the body at the last control tick'),
-)
+) + templates_mujoco_muscle.STRUCT_ROWS
 
 # the usage sketch at the top of <prefix>_mujoco.h: (code, comment)
 USAGE_ROWS = (
@@ -101,7 +101,7 @@ def _adapter_doc(spec) -> str:
  * torques; the rest is the harness's order).
  *
  * Start-up checks ({P}_mj_init; 0, or -1 and a message naming what differs and the trained
- * value): the parts by name, each joint a hinge with a plain motor (gear 1), the hinge count,
+ * value): the parts by name, each joint a hinge with a plain motor (gear 1) or muscles (below), the hinge count,
  * each joint's range, axis (sign included), armature and stiffness, each body's mass and the
  * total, the standing COM height recomputed from this model's rest pose, the timestep, the
  * integrator, gravity and the option flags that switch forces or constraints (contact, limits,
@@ -109,7 +109,7 @@ def _adapter_doc(spec) -> str:
  * takes energy out; trained with {_r_list(k.joint_damping)} Nm s/rad), friction, contacts,
  * geometry other than through the COM height.
  *
- * Status (ch.status, and what {P}_mj_step / {P}_mj_control return): {U}_OK, a controller status
+{templates_mujoco_muscle.doc(spec)} * Status (ch.status, and what {P}_mj_step / {P}_mj_control return): {U}_OK, a controller status
  * ({U}_BAD_*, {P}_status_string), or one of the adapter's below. While running, the adapter checks
  * every tick that m->opt.timestep is still 1/{U}_PHYSICS_HZ ({U}_MJ_TIMESTEP: it does nothing,
  * {P}_mj_step does not step) and notices when MuJoCo reset mjData by itself ({U}_MJ_ENGINE_RESET:
@@ -169,6 +169,7 @@ enum {{
 
 #define {U}_MJ_COM_HEIGHT_TOLERANCE {_r(model_contract.COM_HEIGHT_TOLERANCE)}  /* m: the recomputed standing COM height within this */
 
+{templates_mujoco_muscle.constants(spec)}
 typedef struct {P}_mj {{
 {struct_rows}
 }} {P}_mj;
@@ -327,7 +328,7 @@ def _adapter_check(spec) -> str:
     integrators = ("mjINT_EULER", "mjINT_RK4", "mjINT_IMPLICIT", "mjINT_IMPLICITFAST")
     g = ", ".join(_r_one(v) for v in k.gravity)
     flags = "\n".join(f'    {{{d}, 0x{bit:x}, {int(on)}, "{name}"}},' for name, d, bit, on in k.option_flags) or '    {0, 0, 0, ""},'
-    return f"""/* Find the character's parts by name (each name with prefix in front; "" for the model as
+    return templates_mujoco_muscle.init(spec) + f"""/* Find the character's parts by name (each name with prefix in front; "" for the model as
  * trained) and check the model against the contract (the list at the top of this file).
  * 0, or -1 with a message in error saying what differs and what was trained. Allocates (one
  * scratch mjData for the COM height) and frees; call {P}_mj_prepare_model first. */
@@ -344,7 +345,7 @@ static inline int {P}_mj_init({P}_mj* c, const mjModel* m, const char* prefix, c
 {flags}
   }};
   double lo[{U}_NJOINT], hi[{U}_NJOINT], axis[3 * {U}_NJOINT], mass[{U}_NBODY], height, sole;
-  int j, a, status, nhinge, nbody, dof, jnt;
+  int j, a, status, nhinge, nbody, dof, jnt, muscles = 0;
   mjData* t;
   memset(c, 0, sizeof(*c));
   {P}_init(&c->ctl);
@@ -359,6 +360,7 @@ static inline int {P}_mj_init({P}_mj* c, const mjModel* m, const char* prefix, c
     return -1;
   jnt = m->body_jntadr[c->pelvis];
   if (jnt >= 0 && m->jnt_type[jnt] == mjJNT_FREE) c->root_qpos = m->jnt_qposadr[jnt];
+  for (a = 0; a < m->nu; a++) muscles |= {P}_mj_character_tendon(c, m, a); /* tendons: a muscle model */
   for (j = 0; j < {U}_NJOINT; j++) {{
     jnt = {P}_mj_find(m, mjOBJ_JOINT, prefix, {P}_joint_names[j], "joint", error, error_sz);
     if (jnt < 0) return -1;
@@ -374,9 +376,9 @@ static inline int {P}_mj_init({P}_mj* c, const mjModel* m, const char* prefix, c
     c->actuator[j] = -1;
     for (a = 0; a < m->nu; a++)
       if (m->actuator_trntype[a] == mjTRN_JOINT && m->actuator_trnid[2 * a] == jnt) c->actuator[j] = a;
-    if (c->actuator[j] < 0 || m->actuator_gear[6 * c->actuator[j]] != 1.0 ||
+    if (!muscles && (c->actuator[j] < 0 || m->actuator_gear[6 * c->actuator[j]] != 1.0 ||
         m->actuator_dyntype[c->actuator[j]] != mjDYN_NONE || m->actuator_gaintype[c->actuator[j]] != mjGAIN_FIXED ||
-        m->actuator_biastype[c->actuator[j]] != mjBIAS_NONE) {{
+        m->actuator_biastype[c->actuator[j]] != mjBIAS_NONE)) {{
       if (error_sz) snprintf(error, (size_t)error_sz, "joint '%s%s' has no plain torque motor (gear 1) driving it",
                              prefix, {P}_joint_names[j]);
       return -1;
@@ -399,6 +401,7 @@ static inline int {P}_mj_init({P}_mj* c, const mjModel* m, const char* prefix, c
       return -1;
     }}
   }}
+  if (muscles && {P}_mj_init_muscles(c, m, prefix, error, error_sz) != 0) return -1;
   nhinge = 0; /* the character's hinges and bodies: those in the tree of its pelvis */
   nbody = 0;
   for (a = 0; a < m->njnt; a++)
@@ -492,7 +495,7 @@ def _adapter_tick(spec) -> str:
     """Sensing and the per-tick calls."""
     P, U = spec.prefix, spec.upper
     cast = f"({P}_real)" if spec.real != "double" else ""  # C++'s -Wuseless-cast
-    return f"""/* The body from d as it is: positions after mj_step1 or mj_forward, com_vel after mj_subtreeVel. */
+    return templates_mujoco_muscle.tick(spec) + f"""/* The body from d as it is: positions after mj_step1 or mj_forward, com_vel after mj_subtreeVel. */
 static inline void {P}_mj_sense(const {P}_mj* c, const mjData* d, {P}_body* b) {{
   int k;
   for (k = 0; k < 3; k++) {{
@@ -535,7 +538,7 @@ static inline void {P}_mj_kinematics(const {P}_mj* c, int n, const mjModel* m, m
 }}
 
 /* The tick for one character, its kinematics done ({P}_mj_kinematics). */
-static inline int {P}_mj_tick({P}_mj* c, mjData* d) {{
+static inline int {P}_mj_tick({P}_mj* c, const mjModel* m, mjData* d) {{
   {P}_real theta[{U}_NJOINT], dtheta[{U}_NJOINT], tau[{U}_NJOINT];
   int j, status, reset, warnings = d->warning[mjWARN_BADQPOS].number + d->warning[mjWARN_BADQVEL].number +
                                    d->warning[mjWARN_BADQACC].number;
@@ -554,19 +557,24 @@ static inline int {P}_mj_tick({P}_mj* c, mjData* d) {{
     dtheta[j] = {cast}d->qvel[c->dof[j]];
   }}
   status = {P}_physics_step(&c->ctl, theta, dtheta, tau);
-  for (j = 0; j < {U}_NJOINT; j++) d->ctrl[c->actuator[j]] = tau[j];
+  if (c->actuation == {U}_MJ_MOTORS)
+    for (j = 0; j < {U}_NJOINT; j++) d->ctrl[c->actuator[j]] = tau[j];
+  else
+    {P}_mj_muscles(c, m, d, theta, dtheta, tau);
   c->step++;
   if (reset) c->engine_resets++, status = {U}_MJ_ENGINE_RESET;
   if (status != {U}_OK) c->faults++;
   return c->status = status;
 }}
 
-/* A timestep other than the trained one: each character's motors 0, {U}_MJ_TIMESTEP. */
+/* A timestep other than the trained one: each character's motors (or muscles) 0, {U}_MJ_TIMESTEP. */
 static inline int {P}_mj_wrong_timestep({P}_mj* c, int n, const mjModel* m, mjData* d) {{
   int i, j;
   if (!(fabs(m->opt.timestep * {U}_PHYSICS_HZ - 1.0) > 1e-9)) return 0;
   for (i = 0; i < n; i++) {{
-    for (j = 0; j < {U}_NJOINT; j++) d->ctrl[c[i].actuator[j]] = 0.0;
+    if (c[i].actuation == {U}_MJ_MOTORS)
+      for (j = 0; j < {U}_NJOINT; j++) d->ctrl[c[i].actuator[j]] = 0.0;
+    for (j = 0; j < c[i].nmuscle; j++) d->ctrl[c[i].muscle_actuator[j]] = 0.0;
     c[i].status = {U}_MJ_TIMESTEP;
     c[i].faults++;
   }}
@@ -578,7 +586,7 @@ static inline int {P}_mj_wrong_timestep({P}_mj* c, int n, const mjModel* m, mjDa
 static inline int {P}_mj_control({P}_mj* c, const mjModel* m, mjData* d) {{
   if ({P}_mj_wrong_timestep(c, 1, m, d)) return {U}_MJ_TIMESTEP;
   {P}_mj_kinematics(c, 1, m, d);
-  return {P}_mj_tick(c, d);
+  return {P}_mj_tick(c, m, d);
 }}
 
 /* The same for n characters in one scene (mj_subtreeVel once). Returns the first status that is
@@ -588,7 +596,7 @@ static inline int {P}_mj_control_all({P}_mj* c, int n, const mjModel* m, mjData*
   if ({P}_mj_wrong_timestep(c, n, m, d)) return {U}_MJ_TIMESTEP;
   {P}_mj_kinematics(c, n, m, d);
   for (i = 0; i < n; i++)
-    if ((status = {P}_mj_tick(&c[i], d)) != {U}_OK && first == {U}_OK) first = status;
+    if ((status = {P}_mj_tick(&c[i], m, d)) != {U}_OK && first == {U}_OK) first = status;
   return first;
 }}
 
@@ -626,7 +634,9 @@ def example_one(spec) -> str:
  *   example_mujoco MODEL.xml SECONDS        (MODEL: {k.model_file}, the model it was trained on{', here' if k.model_text is not None else ''})
  *
  * Keys: controller, seconds, steps, qpos (final, 17 significant digits), qvel, reaches,
- * returns, fell, fell_time_s, faults, engine_resets. The trajectory is `ontogeny harness RUN
+ * returns, actuation (what drives the joints: motors, muscle_pairs or muscles), muscles (their
+ * count), fell, fell_time_s, faults, engine_resets. Any model the adapter accepts: the torque
+ * humanoid, or a muscle one (its muscles driven through the generated layer). The trajectory is `ontogeny harness RUN
  * --duration SECONDS`'s, to the last bit. What {P}_mj_prepare_model changed in the model, and
  * the first tick whose status is not {U}_OK, go to stderr; exit status 1 when MuJoCo reset the
  * data by itself (the run went on from there) or the model was refused.
@@ -638,6 +648,7 @@ def example_one(spec) -> str:
 #include "{P}_mujoco.h"
 
 int main(int argc, char** argv) {{
+  static const char* const actuation[3] = {{"motors", "muscle_pairs", "muscles"}};
   char err[1000] = "";
   char* end = NULL;
   double seconds, timestep;
@@ -678,8 +689,8 @@ int main(int argc, char** argv) {{
               {P}_mj_status_string(ch.status));
 
   printf("{{\\"controller\\": \\"%s\\", \\"seconds\\": %.17g, \\"steps\\": %ld, \\"reaches\\": %d, \\"returns\\": %d, "
-         "\\"fell\\": %s, \\"fell_time_s\\": ", {P}_controller_hash, seconds, nstep, ch.ctl.reaches, ch.ctl.returns,
-         ch.fell ? "true" : "false");
+         "\\"actuation\\": \\"%s\\", \\"muscles\\": %d, \\"fell\\": %s, \\"fell_time_s\\": ", {P}_controller_hash, seconds,
+         nstep, ch.ctl.reaches, ch.ctl.returns, actuation[ch.actuation], ch.nmuscle, ch.fell ? "true" : "false");
   if (ch.fell) printf("%.17g", (double)ch.fell_step / {U}_PHYSICS_HZ);
   else printf("null");
   printf(", \\"faults\\": %ld, \\"engine_resets\\": %ld, \\"qpos\\": [", ch.faults, ch.engine_resets);
