@@ -401,7 +401,7 @@ static inline int {P}_mj_init({P}_mj* c, const mjModel* m, const char* prefix, c
       return -1;
     }}
   }}
-  if (muscles && {P}_mj_init_muscles(c, m, prefix, error, error_sz) != 0) return -1;
+  if ({P}_mj_init_muscles(c, m, prefix, error, error_sz) != 0) return -1; /* none: motors */
   nhinge = 0; /* the character's hinges and bodies: those in the tree of its pelvis */
   nbody = 0;
   for (a = 0; a < m->njnt; a++)

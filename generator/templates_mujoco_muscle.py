@@ -151,7 +151,9 @@ static inline int {P}_mj_init_muscles({P}_mj* c, const mjModel* m, const char* p
     }}
     c->muscle_actuator[c->nmuscle++] = a;
   }}
-  if (!c->nmuscle) return 0;
+  if (!c->nmuscle) {{
+{layer_check}    return 0;
+  }}
   for (j = 0; j < {U}_NJOINT; j++) {{
     c->muscle_pos[j] = c->muscle_neg[j] = -1;
     if (c->actuator[j] >= 0) {{
