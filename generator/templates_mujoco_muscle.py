@@ -39,6 +39,9 @@ STRUCT_ROWS = (
     ('int mom_colind[{U}_MUSCLE_MAX * {U}_NJOINT];', ''),
     ('double moment[{U}_MUSCLE_MAX * {U}_NJOINT];', ''),
     ('{P}_muscle_work work;', "{P}_muscle_solve's workspace"),
+    ('int dof_lo;', 'the lowest of the joints\' qvel addresses'),
+    ('int dof_in_table;', '1: every joint is in joint_at'),
+    ('int joint_at[2 * {U}_NJOINT];', 'the joint of qvel address dof_lo + i, or -1'),
 )
 
 
@@ -111,12 +114,27 @@ static inline int {P}_mj_character_tendon(const {P}_mj* c, const mjModel* m, int
   return b >= 0 && m->body_rootid[b] == m->body_rootid[c->pelvis];
 }}
 
-/* The joint (controller order) whose qvel address is v, or -1 (the free root, another character). */
+/* The joint (controller order) whose qvel address is v, or -1 (the free root, another character):
+ * a table over the character's qvel addresses where they lie close together (one character's do). */
 static inline int {P}_mj_joint_of_dof(const {P}_mj* c, int v) {{
   int j;
+  if (v >= c->dof_lo && v - c->dof_lo < 2 * {U}_NJOINT) return c->joint_at[v - c->dof_lo];
+  if (c->dof_in_table) return -1;
   for (j = 0; j < {U}_NJOINT; j++)
     if (c->dof[j] == v) return j;
   return -1;
+}}
+
+static inline void {P}_mj_dof_table({P}_mj* c) {{
+  int j;
+  c->dof_lo = c->dof[0];
+  for (j = 1; j < {U}_NJOINT; j++)
+    if (c->dof[j] < c->dof_lo) c->dof_lo = c->dof[j];
+  for (j = 0; j < 2 * {U}_NJOINT; j++) c->joint_at[j] = -1;
+  c->dof_in_table = 1;
+  for (j = 0; j < {U}_NJOINT; j++)
+    if (c->dof[j] - c->dof_lo < 2 * {U}_NJOINT) c->joint_at[c->dof[j] - c->dof_lo] = j;
+    else c->dof_in_table = 0;
 }}
 
 /* The moment arms of d's state (after mj_step1 or mj_fwdPosition), as runtime_c's
@@ -142,6 +160,7 @@ static inline int {P}_mj_init_muscles({P}_mj* c, const mjModel* m, const char* p
   int a, j, i, general = 0;
   c->actuation = {U}_MJ_MOTORS;
   c->nmuscle = 0;
+  {P}_mj_dof_table(c);
   for (a = 0; a < m->nu; a++) {{
     if (!{P}_mj_character_tendon(c, m, a)) continue;
     if (c->nmuscle == {U}_MUSCLE_MAX) {{
