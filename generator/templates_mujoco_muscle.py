@@ -47,6 +47,8 @@ STRUCT_ROWS = (
 
 def constants(spec) -> str:
     """The actuation kinds and the one the controller was trained on."""
+    from .templates import c_comment
+
     P, U, k = spec.prefix, spec.upper, spec.contract
     trained = KIND_CONSTANTS[k.actuation]
     return f"""/* What drives a character's joints ({P}_mj.actuation, found by {P}_mj_init). */
@@ -55,7 +57,7 @@ enum {{
   {U}_MJ_MUSCLE_PAIRS = 1,  /* an antagonist pair of muscles per hinge on fixed tendons: {P}_muscle_excitations */
   {U}_MJ_MUSCLES = 2        /* muscles on tendons of any kind (spatial, two-joint): {P}_muscle_solve */
 }};
-#define {U}_MJ_TRAINED_ACTUATION {U}_MJ_{trained}  /* the model it was trained on ({k.model_file}) */
+#define {U}_MJ_TRAINED_ACTUATION {U}_MJ_{trained}  /* the model it was trained on ({c_comment(k.model_file)}) */
 
 """
 
@@ -64,15 +66,22 @@ def init(spec) -> str:
     """<prefix>_mj_init_muscles: the character's muscles, checked as runtime_c checks them."""
     P, U, k = spec.prefix, spec.upper, spec.contract
     layer = spec.motor_layer is not None
-    pos = ", ".join(f'"{n}"' for n in k.muscle_pos) if layer and k.muscle_pos else ""
-    neg = ", ".join(f'"{n}"' for n in k.muscle_neg) if layer and k.muscle_neg else ""
-    names = (f"""  static const char* const trained_pos[{U}_NJOINT] = {{{pos}}};
-  static const char* const trained_neg[{U}_NJOINT] = {{{neg}}};
+    from .templates import _table, c_comment, c_string
+
+    pos = _table([c_string(n) for n in k.muscle_pos], 4, "    ") if layer and k.muscle_pos else ""
+    neg = _table([c_string(n) for n in k.muscle_neg], 4, "    ") if layer and k.muscle_neg else ""
+    names = (f"""  static const char* const trained_pos[{U}_NJOINT] = {{
+{pos}
+  }};
+  static const char* const trained_neg[{U}_NJOINT] = {{
+{neg}
+  }};
 """ if pos else "")
+    model = c_string(k.model_file)
     layer_check = f"""  if (c->actuation != {U}_MJ_MUSCLE_PAIRS) {{ /* the evolved modules map one pair per hinge */
     if (error_sz) snprintf(error, (size_t)error_sz, "the controller drives an evolved lower motor layer (trained on %s), "
                            "which needs one antagonist pair of muscles per hinge on fixed tendons; the character under "
-                           "%spelvis has %s", "{k.model_file}", prefix,
+                           "%spelvis has %s", {model}, prefix,
                            c->actuation == {U}_MJ_MOTORS ? "torque motors" : "muscles on tendons spanning several joints");
     return -1;
   }}
@@ -305,29 +314,22 @@ static inline void {P}_mj_muscles({P}_mj* c, const mjModel* m, mjData* d, const 
 
 def doc(spec) -> str:
     """The adapter header's paragraph on muscles."""
+    from .templates import c_comment
+
     P, U, k = spec.prefix, spec.upper, spec.contract
-    layer = (f" This controller was trained through an evolved lower motor layer ({U}_MOTOR_LAYER 1): it needs\n"
-             f" * muscle pairs, the same muscles by name as {k.model_file} ({P}_motor_excitations replaces the PD torque).\n"
+    layer = (f" * This controller was trained through an evolved lower motor layer ({U}_MOTOR_LAYER 1): it needs\n"
+             f" * muscle pairs, the same muscles by name as {c_comment(k.model_file)} ({P}_motor_excitations replaces the PD torque).\n"
              if spec.motor_layer is not None else "")
     return f""" * Muscles: {P}_mj_init finds what drives the joints (ch.actuation, {U}_MJ_TRAINED_ACTUATION is what
- * {k.model_file} has) as Ontogeny's runtime does: a torque motor per hinge ({U}_MJ_MOTORS); or
+ * {c_comment(k.model_file)} has) as Ontogeny's runtime does: a torque motor per hinge ({U}_MJ_MOTORS); or
  * muscles (MuJoCo <muscle>, hard-switching activation) on tendons starting in the character's
  * bodies, in actuator order: one antagonist pair per hinge on fixed tendons ({U}_MJ_MUSCLE_PAIRS:
  * every tick {P}_muscle_excitations turns the PD torque into excitations), or tendons of any kind
  * ({U}_MJ_MUSCLES: {P}_muscle_solve on the moment arms MuJoCo computed in mj_step1, every hinge
  * pulled both ways at rest). A PD controller drives any of the three (as `ontogeny harness --model`
  * does); the model is refused, naming the actuator or hinge, where it mixes motors and muscles,
- * an actuator is not a muscle, or a hinge lacks a pair. The workspace lives in {P}_mj (about
- * {_kb(spec)} kB); nothing is allocated per tick.
+ * an actuator is not a muscle, or a hinge lacks a pair. The workspace lives in {P}_mj (room for
+ * {U}_MUSCLE_MAX muscles: sizeof({P}_mj) is about 74 kB); nothing is allocated per tick.
 {layer} *
 """
-
-
-def _kb(spec) -> int:
-    from .templates_muscle import MAX_MUSCLE
-
-    n = len(spec.c.outputs)
-    muscle = 4 + 4 + 8 + 8 * (2 + 9 + 3 + 1)
-    total = MAX_MUSCLE * (muscle + 2 * 4 + 4 * 8 + 2 * 4) + MAX_MUSCLE * n * 12 + 8 * (7 * MAX_MUSCLE + n)
-    return round(total / 1000)
 
