@@ -4,7 +4,8 @@ MuJoCo is found (and the library alone where it is not).
 
 The adapter is hs_step's loop body (sim_harness/harness.c) with the generated controller's
 own sensing and reach state machine: mj_step1, on control ticks mj_subtreeVel, the body,
-<prefix>_control_step_body, the PD every tick into ctrl, mj_step2. example_mujoco therefore
+<prefix>_control_step_body, the PD every tick into ctrl (through the generated muscle layer on a
+muscle model: templates_mujoco_muscle.py), mj_step2. example_mujoco therefore
 reproduces `ontogeny harness RUN`'s trajectory to the last bit (tests/test_contract.py).
 
 Around it, what an engine gets wrong without noticing: <prefix>_mj_init checks the model against
@@ -87,7 +88,8 @@ def _adapter_doc(spec) -> str:
 {usage}
  *
  * {P}_mj_step is mj_step1, {P}_mj_control (on control ticks: mj_subtreeVel, {P}_mj_sense,
- * {P}_control_step_body with the reach state machine; every tick the PD into d->ctrl) and
+ * {P}_control_step_body with the reach state machine; every tick the PD into d->ctrl, through
+ * the muscle layer on a muscle model) and
  * mj_step2: the harness's loop, so the trajectory is `ontogeny harness`'s, bit for bit.
  * ch.ctl.mask switches modules (behaviours); ch.ctl.reach_* is the reach state machine
  * ({P}_reach_goal_world for drawing the goal); ch.fell says whether the character fell.
@@ -582,7 +584,8 @@ static inline int {P}_mj_wrong_timestep({P}_mj* c, int n, const mjModel* m, mjDa
 }}
 
 /* Between mj_step1 and mj_step2 (or after mj_step): on control ticks the kinematics it needs,
- * the body and the control step; every tick the PD into d->ctrl. Returns ch.status. */
+ * the body and the control step; every tick the PD (or the muscles' excitations) into d->ctrl.
+ * Returns ch.status. */
 static inline int {P}_mj_control({P}_mj* c, const mjModel* m, mjData* d) {{
   if ({P}_mj_wrong_timestep(c, 1, m, d)) return {U}_MJ_TIMESTEP;
   {P}_mj_kinematics(c, 1, m, d);
@@ -718,7 +721,8 @@ def example_many(spec) -> str:
 // One mjModel, one mjData per character (characters do not touch; for several humanoids in
 // one scene see {P}_mujoco.h's {P}_mj_control_all). The renderer's frames come at a variable
 // rate; a fixed-timestep accumulator steps the physics at {U}_PHYSICS_HZ, and {P}_mj_step runs
-// the network every {U}_CONTROL_EVERY physics steps ({U}_CONTROL_HZ Hz) and the PD every step.
+// the network every {U}_CONTROL_EVERY physics steps ({U}_CONTROL_HZ Hz) and the PD (on a muscle
+// model through the muscle layer) every step.
 //
 //   example_mujoco_many MODEL.xml [characters] [seconds]
 
