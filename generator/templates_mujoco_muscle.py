@@ -329,7 +329,9 @@ def doc(spec) -> str:
  * pulled both ways at rest). A PD controller drives any of the three (as `ontogeny harness --model`
  * does); the model is refused, naming the actuator or hinge, where it mixes motors and muscles,
  * an actuator is not a muscle, or a hinge lacks a pair. The workspace lives in {P}_mj (room for
- * {U}_MUSCLE_MAX muscles: sizeof({P}_mj) is about 74 kB); nothing is allocated per tick.
+ * {U}_MUSCLE_MAX muscles: sizeof({P}_mj) is about 74 kB); nothing is allocated per tick. Called
+ * after mj_step instead of between mj_step1 and mj_step2, the muscles' lengths and moment arms
+ * are those of the state before the step on ticks without a control step (positions stale).
 {layer} *
 """
 
