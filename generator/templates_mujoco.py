@@ -2,7 +2,7 @@
 example_mujoco.c and example_mujoco_many.cpp, and the build files that build them where
 MuJoCo is found (and the library alone where it is not).
 
-The adapter is hs_step's loop body (sim_harness/harness.c) with the generated controller's
+The adapter is hs_step's loop body (sim_harness/harness_sim.c) with the generated controller's
 own sensing and reach state machine: mj_step1, on control ticks mj_subtreeVel, the body,
 <prefix>_control_step_body, the PD every tick into ctrl (through the generated muscle layer on a
 muscle model: templates_mujoco_muscle.py), mj_step2. example_mujoco therefore

@@ -1,6 +1,6 @@
 """The MuJoCo adapter's muscle side (<prefix>_mujoco.h): finding a character's muscles at
 start-up and turning the controller's output into their excitations every tick, as the harness
-does (sim_harness/harness.c's hs_step, runtime_c's ont_character_ctrl) with the generated layers:
+does (sim_harness/harness_sim.c's hs_step, runtime_c's ont_character_ctrl) with the generated layers:
 
   motors          ctrl = the PD torque (templates_mujoco's tick, unchanged)
   muscle pairs    one antagonist pair per hinge on fixed tendons: <prefix>_muscle_excitations
