@@ -48,7 +48,8 @@ RUNTIME_DIR = RUNTIME_C_DIR
 # sim_harness/'s C, one file per concern (harness.h lists them); viewer.c, harness_bullet.cpp
 # and harness_malloc.c are built apart (below).
 SOURCES = ("harness.c", "harness_sim.c", "harness_options.c", "harness_pacing.c", "harness_stats.c",
-           "harness_report.c", "harness_trajectory.c", "harness_bench.c", "harness_mujoco.c")
+           "harness_report.c", "harness_trajectory.c", "harness_bench.c", "harness_mujoco.c",
+           "harness_muscle_sim.c")
 RUNTIME_SOURCES = ("ont_character.c", "ont_episode.c", "ont_control.c", "ont_sense.c", "ont_motor.c")
 PREFIX = "ctl"
 FALL_RULES = ("com_low", "foot_high", "feet_apart")  # the standing rules that mean falling

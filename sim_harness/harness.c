@@ -106,9 +106,9 @@ static int setup(hs_sim* s, const hs_options* o, char* notes[], int* nnotes) {
               "--engine bullet` builds harness-bullet (Debian: libbullet-dev)\n");
       return 2;
     }
-    if (s->c.nmuscle) {
-      fprintf(stderr, "harness: --engine bullet: --model %s has muscles; the Bullet backend drives torque motors "
-              "only\n", o->model);
+    if (s->c.muscle_general) { /* harness_muscle_sim.h: fixed tendons only */
+      fprintf(stderr, "harness: --engine bullet: --model %s has muscles on spatial tendons; the Bullet backend "
+              "simulates muscles on fixed tendons only (a path's moment arms are not done for it)\n", o->model);
       return 2;
     }
     s->engine = &hs_engine_bullet;

@@ -25,7 +25,10 @@
  *                            (the torque response check found it: those gears bound nothing)
  *   joint limits             btMultiBodyJointLimitConstraint (hard; MuJoCo's are soft)
  *   stiffness, damping       explicit torques -k (q - qpos_spring) - b q̇ (MuJoCo: implicit)
- *   actuators                torque = gear · clamp(ctrl, ctrlrange), clamped to forcerange
+ *   actuators                motors: torque = gear · clamp(ctrl, ctrlrange), clamped to forcerange;
+ *                            muscles on fixed tendons: simulated from the generated controller's
+ *                            curves (harness_muscle_sim.h: activation, length, velocity, force,
+ *                            torque = coef · gear · force), nothing of MuJoCo's muscles per step
  *   capsules, boxes,         btCapsuleShapeZ, btBoxShape (margin 1 mm), btSphereShape,
  *   spheres, cylinders       btCylinderShapeZ, per body a compound in the link's COM frame
  *   plane                    btStaticPlaneShape
@@ -55,6 +58,7 @@
 #include <vector>
 
 #include "harness_engine.h"
+#include "harness_muscle_sim.h"
 
 namespace {
 
@@ -113,6 +117,7 @@ struct Bullet {
   std::vector<int> jnt_link;      /* joint -> its revolute link (-1: not a hinge) */
   std::vector<int> jnt_rotor;     /* joint -> its rotor link (-1: no armature) */
   std::vector<double> tau;        /* joint torques of this step, per joint */
+  hs_muscle_sim muscles;          /* a muscle model's muscles (muscles.n = 0: motors) */
   std::vector<btCollisionShape*> shapes;
   std::vector<btCollisionObject*> objects;
   std::vector<btMultiBodyConstraint*> constraints;   /* in the world always (gears) */
@@ -384,6 +389,10 @@ void* bullet_create(const mjModel* m, char* error, int error_sz) {
   Bullet* e = new Bullet();
   e->m = m;
   e->root = root;
+  if (hs_muscle_sim_init(&e->muscles, m, error, error_sz)) {
+    delete e;
+    return nullptr;
+  }
   e->config = new btDefaultCollisionConfiguration();
   e->dispatcher = new btCollisionDispatcher(e->config);
   e->broadphase = new btDbvtBroadphase();
@@ -566,12 +575,14 @@ void bullet_reset(void* ev, const mjModel* m, mjData* d) {
   Bullet* e = static_cast<Bullet*>(ev);
   set_state(e, m, d);
   mirror(e, m, d);
+  hs_muscle_sim_reset(&e->muscles, m, d);
 }
 
 /* d already mirrors the state of this step */
 void bullet_sense(void* ev, const mjModel* m, mjData* d) { (void)ev, (void)m, (void)d; }
 
-/* actuators as MuJoCo's motors (gear, ctrlrange, forcerange) plus the joints' passive torques */
+/* actuators as MuJoCo's motors (gear, ctrlrange, forcerange), or muscles from the generated curves
+ * at this state (harness_muscle_sim.h), plus the joints' passive torques */
 void bullet_apply_torques(void* ev, const mjModel* m, mjData* d, const double* tau) {
   Bullet* e = static_cast<Bullet*>(ev);
   for (int j = 0; j < m->njnt; j++) {
@@ -580,9 +591,11 @@ void bullet_apply_torques(void* ev, const mjModel* m, mjData* d, const double* t
     double q = d->qpos[m->jnt_qposadr[j]], v = d->qvel[m->jnt_dofadr[j]];
     e->tau[(size_t)j] = -m->jnt_stiffness[j] * (q - m->qpos_spring[m->jnt_qposadr[j]]) - m->dof_damping[m->jnt_dofadr[j]] * v;
   }
+  for (int a = 0; a < m->nu; a++) d->ctrl[a] = tau[a];
+  hs_muscle_sim_forces(&e->muscles, d->qpos, d->qvel, d->ctrl, m->opt.timestep, e->tau.data());
   for (int a = 0; a < m->nu; a++) {
+    if (m->actuator_gaintype[a] == mjGAIN_MUSCLE) continue; /* done above */
     double u = tau[a];
-    d->ctrl[a] = u;
     if (m->actuator_ctrllimited[a]) u = fmin(fmax(u, m->actuator_ctrlrange[2 * a]), m->actuator_ctrlrange[2 * a + 1]);
     double f = m->actuator_gainprm[mjNGAIN * a] * u; /* a motor: force = gain x ctrl */
     if (m->actuator_forcelimited[a])
@@ -622,6 +635,7 @@ void bullet_step(void* ev, const mjModel* m, mjData* d) {
   }
   e->world->stepSimulation(m->opt.timestep, 0, m->opt.timestep);
   mirror(e, m, d);
+  hs_muscle_sim_advance(&e->muscles, m, d);
   d->time += m->opt.timestep;
 }
 
@@ -632,6 +646,68 @@ void bullet_state_for_render(void* ev, const mjModel* m, mjData* d) { (void)ev, 
 double uniform(unsigned* s) {
   *s = *s * 1664525u + 1013904223u;
   return (double)(*s >> 8) / 16777216.0;
+}
+
+/* the hinge of the controller's DoF k */
+int dof_joint(const mjModel* m, const ont_character* c, int k) {
+  for (int j = 0; j < m->njnt; j++)
+    if (m->jnt_type[j] == mjJNT_HINGE && m->jnt_qposadr[j] == c->qpos[k]) return j;
+  return -1;
+}
+
+/* The muscles simulated from the generated curves (harness_muscle_sim) against MuJoCo's own on
+ * random states: angles up to 20 % past the joints' ranges (muscles past their length range
+ * too), velocities up to 3 rad/s, activations in [0, 1] (0 and 1 exactly among them),
+ * excitations in [-0.2, 1.2] (the clamp). MuJoCo: mj_forward's actuator_length, _velocity,
+ * _force and qfrc_actuator, and act after one mj_step; here hs_muscle_sim_forces on the same
+ * qpos, qvel, act and ctrl. */
+void muscle_conventions(const mjModel* m, hs_muscle_sim* ms, FILE* f) {
+  mjData* d = mj_makeData(m);
+  mjData* d2 = mj_makeData(m);
+  std::vector<double> torque((size_t)m->njnt);
+  unsigned seed = 777;
+  const int trials = 200;
+  double len_err = 0, vel_err = 0, force_err = 0, force_max = 0, torque_err = 0, torque_max = 0, act_err = 0;
+  for (int trial = 0; trial < trials; trial++) {
+    mj_resetData(m, d);
+    for (int j = 0; j < m->njnt; j++) {
+      if (m->jnt_type[j] != mjJNT_HINGE) continue;
+      double lo = m->jnt_range[2 * j], hi = m->jnt_range[2 * j + 1], pad = 0.2 * (hi - lo);
+      d->qpos[m->jnt_qposadr[j]] = lo - pad + (hi - lo + 2 * pad) * uniform(&seed);
+    }
+    for (int i = 0; i < m->nv; i++) d->qvel[i] = 6 * uniform(&seed) - 3;
+    for (int a = 0; a < m->nu; a++) {
+      double r = uniform(&seed);
+      d->ctrl[a] = 1.4 * uniform(&seed) - 0.2;
+      if (m->actuator_actadr[a] >= 0) d->act[m->actuator_actadr[a]] = r < 0.1 ? 0.0 : (r > 0.9 ? 1.0 : uniform(&seed));
+    }
+    mj_forward(m, d);
+    mj_copyData(d2, m, d);
+    mj_step(m, d2);
+    for (double& t : torque) t = 0;
+    hs_muscle_sim_reset(ms, m, d);
+    hs_muscle_sim_forces(ms, d->qpos, d->qvel, d->ctrl, m->opt.timestep, torque.data());
+    for (int i = 0; i < ms->n; i++) {
+      int a = ms->actuator[i];
+      len_err = fmax(len_err, fabs(ms->length[i] - d->actuator_length[a]));
+      vel_err = fmax(vel_err, fabs(ms->velocity[i] - d->actuator_velocity[a]));
+      force_err = fmax(force_err, fabs(ms->force[i] - d->actuator_force[a]));
+      force_max = fmax(force_max, fabs(d->actuator_force[a]));
+      act_err = fmax(act_err, fabs(ms->act_next[i] - d2->act[ms->act_adr[i]]));
+    }
+    for (int j = 0; j < m->njnt; j++) {
+      if (m->jnt_type[j] != mjJNT_HINGE) continue;
+      double mj = d->qfrc_actuator[m->jnt_dofadr[j]];
+      torque_err = fmax(torque_err, fabs(torque[(size_t)j] - mj));
+      torque_max = fmax(torque_max, fabs(mj));
+    }
+  }
+  fprintf(f, " \"muscles\": {\"n\": %d, \"states\": %d, \"length_err_m\": %.3g, \"velocity_err_m_s\": %.3g, "
+          "\"force_err_n\": %.3g, \"force_max_n\": %.6g, \"torque_err_nm\": %.3g, \"torque_max_nm\": %.6g, "
+          "\"act_next_err\": %.3g},\n", ms->n, trials, len_err, vel_err, force_err, force_max, torque_err, torque_max,
+          act_err);
+  mj_deleteData(d);
+  mj_deleteData(d2);
 }
 
 int bullet_conventions(const mjModel* m0, FILE* f) {
@@ -645,21 +721,22 @@ int bullet_conventions(const mjModel* m0, FILE* f) {
     return 1;
   }
   int rj = m->body_jntadr[e->root];
-  fprintf(f, "{\n \"engine\": \"bullet\", \"links\": %d, \"rotor_gear\": %g,\n \"joints\": [", e->mb->getNumLinks(),
-          kRotorGear);
-  for (int a = 0; a < m->nu; a++) {
-    int j = m->actuator_trnid[2 * a];
-    fprintf(f, "%s{\"actuator\": %d, \"joint\": \"%s\", \"link\": %d, \"rotor\": %d}", a ? ", " : "", a,
-            mj_id2name(m, mjOBJ_JOINT, j), e->jnt_link[(size_t)j], e->jnt_rotor[(size_t)j]);
-  }
-  fprintf(f, "],\n");
-  /* 1. poses: zero angles, then random angles within the ranges, a random root and random
-   * velocities */
   ont_character c;
   if (ont_character_init(&c, m, err, sizeof(err))) {
     fprintf(f, "{\"error\": \"%s\"}\n", err);
     return 1;
   }
+  fprintf(f, "{\n \"engine\": \"bullet\", \"links\": %d, \"rotor_gear\": %g,\n \"joints\": [", e->mb->getNumLinks(),
+          kRotorGear);
+  for (int k = 0; k < c.ndof; k++) { /* the controller's DoF: actuator order, or a muscle model's hinges */
+    int j = dof_joint(m, &c, k);
+    fprintf(f, "%s{\"dof\": %d, \"joint\": \"%s\", \"link\": %d, \"rotor\": %d}", k ? ", " : "", k,
+            mj_id2name(m, mjOBJ_JOINT, j), e->jnt_link[(size_t)j], e->jnt_rotor[(size_t)j]);
+  }
+  fprintf(f, "],\n");
+  if (e->muscles.n) muscle_conventions(m, &e->muscles, f);
+  /* 1. poses: zero angles, then random angles within the ranges, a random root and random
+   * velocities */
   unsigned seed = 12345;
   double pos_err = 0, rot_err = 0, zero_pos_err = 0, mirror_err = 0, sense_err = 0, sense_vel_err = 0;
   for (int trial = 0; trial < 20; trial++) {
@@ -712,7 +789,16 @@ int bullet_conventions(const mjModel* m0, FILE* f) {
   fprintf(f, " \"zero_angles_body_pos_err_m\": %.3g, \"body_pos_err_m\": %.3g, \"body_rot_err\": %.3g, "
           "\"mirror_qpos_err\": %.3g, \"sensed_points_err_m\": %.3g, \"sensed_com_vel_err_m_s\": %.3g,\n",
           zero_pos_err, pos_err, rot_err, mirror_err, sense_err, sense_vel_err);
-  /* 2. the same joint torque from rest in zero gravity, high above the floor: one step each */
+  /* 2. the same joint torque from rest in zero gravity, high above the floor: one step each (a
+   * motor per DoF; a muscle model's skeleton is the torque model's, tested field by field) */
+  if (e->muscles.n) {
+    fprintf(f, " \"torque_response\": null\n}\n");
+    destroy(e);
+    mj_deleteData(d);
+    mj_deleteData(db);
+    mj_deleteModel(m);
+    return 0;
+  }
   destroy(e);
   m->opt.gravity[0] = m->opt.gravity[1] = m->opt.gravity[2] = 0;
   e = static_cast<Bullet*>(bullet_create(m, err, sizeof(err)));

@@ -6,8 +6,10 @@
  *   sense          the state of this step is in d: positions, COM and velocities derived
  *                  (what ont_character_measure / ont_character_inputs read)
  *   apply_torques  the actuators' controls (d->ctrl): the joint torques, actuator order, or for a
- *                  muscle model (MuJoCo only) the muscle layer's excitations; the actuators' gear
- *                  and ranges apply), with d->xfrc_applied the pushes of this step
+ *                  muscle model the muscle layer's excitations (the actuators' gear and ranges
+ *                  apply; an engine without MuJoCo's muscles simulates them from the generated
+ *                  curves, harness_muscle_sim.h, and keeps d->act current), with d->xfrc_applied
+ *                  the pushes of this step
  *   step           advance one physics step (m->opt.timestep) under those torques and pushes
  *   state_for_render  d holds what mjv_updateScene draws
  *   body           (NULL for MuJoCo) the world-frame points the sensing reads, from the engine's
