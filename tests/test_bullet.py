@@ -145,6 +145,56 @@ def test_robustness_in_bullet_with_long_pushes_and_variants(tmp_path):
         assert c["max_survived_Ns"] == pytest.approx(c["max_survived_N"] * 0.2)
 
 
+MUSCLE_STANDING = harness.TRAINED_DIR / "muscle-standing"
+SPATIAL_MODEL = harness.MODELS_DIR / "humanoid27_muscles_spatial.xml"
+
+
+@pytest.fixture(scope="module")
+def muscle_bullet():
+    return harness.build(need(MUSCLE_STANDING / "controller.json", "muscle-standing"), engine="bullet")
+
+
+@needs_bullet
+def test_bullet_muscles_are_mujocos(muscle_bullet, tmp_path):
+    """Bullet's muscles (sim_harness/harness_muscle_sim.c: the generated ctl_muscle_gain, _bias and
+    _dynamics on the fixed tendons' coefficients read from the mjModel) against MuJoCo's own on 200
+    random states (angles 20 % past the ranges, velocities, activations 0, 1 and between,
+    excitations past [0, 1]): actuator length, velocity, force, qfrc_actuator and the next act."""
+    out = tmp_path / "conventions.json"
+    r = subprocess.run([str(muscle_bullet.exe), "--engine", "bullet", "--conventions", str(out)], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    conv = json.loads(out.read_text())
+    mus = conv["muscles"]
+    assert mus["n"] == 54 and mus["states"] == 200
+    assert mus["force_max_n"] > 1000 and mus["torque_max_nm"] > 100  # the states load the muscles
+    assert mus["length_err_m"] < 1e-12 and mus["velocity_err_m_s"] < 1e-12
+    assert mus["force_err_n"] < 1e-9 and mus["torque_err_nm"] < 1e-9 and mus["act_next_err"] < 1e-12
+    assert len(conv["joints"]) == 27 and conv["torque_response"] is None  # the skeleton: the torque model's
+    assert conv["body_pos_err_m"] < POSITION_TOL_M
+
+
+@needs_bullet
+def test_muscle_standing_stands_in_bullet(muscle_bullet):
+    """muscle-standing on its 54 fixed-tendon muscles, simulated by Bullet's backend from the
+    generated curves: stands 10 s, its fitness within 2 % of MuJoCo's muscles'."""
+    rep = harness.run_json(muscle_bullet, ["--engine", "bullet", "--duration", 10])
+    mj = harness.run_json(muscle_bullet, ["--duration", 10])
+    assert rep["engine"] == "bullet" and rep["model"]["file"].endswith("/humanoid27_muscles.xml"), rep["model"]
+    b = rep["behaviour"]
+    assert not b["fell"] and not b["diverged"], b
+    assert rep["episode"]["fraction"] == pytest.approx(mj["episode"]["fraction"], rel=0.02)
+    assert rep["final_state"]["time"] == pytest.approx(10.0)
+
+
+@needs_bullet
+def test_spatial_muscles_refused_in_bullet(muscle_bullet):
+    r = harness.run(muscle_bullet, ["--engine", "bullet", "--duration", 0.1, "--model", SPATIAL_MODEL], capture=True,
+                    timeout=60)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
+    assert "spatial tendons" in r.stderr and "fixed tendons only" in r.stderr and SPATIAL_MODEL.name in r.stderr
+
+
 def test_a_build_without_bullet_says_so(tmp_path):
     b = harness.build(FIXTURE)  # the plain build: MuJoCo only
     r = harness.run(b, ["--engine", "bullet", "--duration", 0.1], capture=True, timeout=60)
