@@ -59,7 +59,7 @@ class Run:
 
     @property
     def baseline(self) -> bool:
-        return len(self.controller.modules) == 1 and self.spec.endswith("baseline")
+        return len(self.controller.modules) == 1 and "baseline" in self.spec.split("-")  # standing-baseline(-cma)
 
     def label(self, module: str, named: bool = False) -> str:
         """The row a module of this run belongs to: "standing (baseline)" for a NEAT baseline,

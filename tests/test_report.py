@@ -100,6 +100,20 @@ def test_several_hierarchies_get_a_group_each_and_meet_every_baseline(runs, tmp_
     assert "| standing (baseline) | 1 | tiny | 72 |" in text
 
 
+def test_a_cma_es_baseline_is_a_baseline_not_a_hierarchy(runs, tmp_path):
+    """`standing-baseline-cma`-style names: a one-module spec with `baseline` among its name's
+    parts is a baseline, trained by CMA-ES, with its own row, and it never stands as a hierarchy."""
+    spec = tmp_path / "tiny-baseline-cma.toml"
+    spec.write_text(BASE.replace('name = "tiny-baseline"', 'name = "tiny-baseline-cma"').replace(
+        "baseline = true\n", "").replace('fail = ["com_low"]', 'fail = ["com_low"]\noptimizer = "cma"\nmax_generations = 2'))
+    run = tmp_path / "tiny-baseline-cma-s1"
+    train.Trainer(spec, run, seed=1, threads=2, progress=False).run()
+    text = report.write(runs + [run], tmp_path / "rep", with_frames=False, with_rates=False).read_text()
+    assert "| standing (baseline, CMA-ES) | 1 |" in text
+    assert "| standing (baseline, CMA-ES) | 1 | tiny | 72 |" in text  # beside the hierarchy, at its budget
+    assert "| tiny-baseline-cma |" not in text and "(tiny-baseline-cma)" not in text
+
+
 def test_a_baseline_stands_for_its_module_and_what_it_builds_on():
     mods = [{"name": "posing", "depends_on": []}, {"name": "standing", "depends_on": ["posing"]},
             {"name": "reaching", "depends_on": ["standing"]}, {"name": "waving", "depends_on": ["posing"]}]
