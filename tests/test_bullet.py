@@ -4,7 +4,9 @@ Bullet's btMultiBody is built from the mjModel the harness loads; these tests ho
 MuJoCo's conventions on that one model: the same joint angles give the same bodies (1e-9 m), the
 same joint torque from rest in zero gravity accelerates the same way (to the rotors' 1/N
 coupling, README "A second engine: Bullet"), joint order, signs and zero angles match; and the
-harness runs the generated controller in Bullet with the same report, its engine named.
+harness runs the generated controller in Bullet with the same report, its engine named. On the
+fixed-tendon muscle model Bullet's muscles come from the generated curves
+(sim_harness/harness_muscle_sim.c), held to MuJoCo's actuator forces; spatial muscles are refused.
 
 Bullet comes from Debian's libbullet-dev (double precision, pkg-config bullet-float64; `make
 setup` installs it where it can): without it every test here skips, saying so, but the one that
