@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 static int is_muscle(const mjModel* m, int a) {
   return m->actuator_dyntype[a] == mjDYN_MUSCLE || m->actuator_gaintype[a] == mjGAIN_MUSCLE ||
@@ -136,4 +137,66 @@ void hs_muscle_sim_advance(hs_muscle_sim* s, const mjModel* m, mjData* d) {
     d->actuator_velocity[a] = s->velocity[i];
     d->actuator_force[a] = s->force[i];
   }
+}
+
+/* uniform in [0, 1), a fixed LCG: the same states every run */
+static double check_uniform(unsigned* s) {
+  *s = *s * 1664525u + 1013904223u;
+  return (double)(*s >> 8) / 16777216.0;
+}
+
+/* The muscles simulated here against MuJoCo's own on random states (harness --conventions on a
+ * muscle model): angles up to 20 % past the joints' ranges (muscles past their length range
+ * too), velocities up to 3 rad/s, activations in [0, 1] (0 and 1 exactly among them),
+ * excitations in [-0.2, 1.2] (the clamp). MuJoCo: mj_forward's actuator_length, _velocity,
+ * _force and qfrc_actuator, and act after one mj_step; here hs_muscle_sim_forces on the same
+ * qpos, qvel, act and ctrl. */
+void hs_muscle_sim_conventions(hs_muscle_sim* ms, const mjModel* m, FILE* f) {
+  mjData* d = mj_makeData(m);
+  mjData* d2 = mj_makeData(m);
+  double* torque = (double*)malloc(sizeof(double) * (size_t)m->njnt); /* a check, not the loop */
+  unsigned seed = 777;
+  const int trials = 200;
+  double len_err = 0, vel_err = 0, force_err = 0, force_max = 0, torque_err = 0, torque_max = 0, act_err = 0;
+  for (int trial = 0; trial < trials; trial++) {
+    mj_resetData(m, d);
+    for (int j = 0; j < m->njnt; j++) {
+      if (m->jnt_type[j] != mjJNT_HINGE) continue;
+      double lo = m->jnt_range[2 * j], hi = m->jnt_range[2 * j + 1], pad = 0.2 * (hi - lo);
+      d->qpos[m->jnt_qposadr[j]] = lo - pad + (hi - lo + 2 * pad) * check_uniform(&seed);
+    }
+    for (int i = 0; i < m->nv; i++) d->qvel[i] = 6 * check_uniform(&seed) - 3;
+    for (int a = 0; a < m->nu; a++) {
+      double r = check_uniform(&seed);
+      d->ctrl[a] = 1.4 * check_uniform(&seed) - 0.2;
+      if (m->actuator_actadr[a] >= 0) d->act[m->actuator_actadr[a]] = r < 0.1 ? 0.0 : (r > 0.9 ? 1.0 : check_uniform(&seed));
+    }
+    mj_forward(m, d);
+    mj_copyData(d2, m, d);
+    mj_step(m, d2);
+    for (int j = 0; j < m->njnt; j++) torque[j] = 0;
+    hs_muscle_sim_reset(ms, m, d);
+    hs_muscle_sim_forces(ms, d->qpos, d->qvel, d->ctrl, m->opt.timestep, torque);
+    for (int i = 0; i < ms->n; i++) {
+      int a = ms->actuator[i];
+      len_err = fmax(len_err, fabs(ms->length[i] - d->actuator_length[a]));
+      vel_err = fmax(vel_err, fabs(ms->velocity[i] - d->actuator_velocity[a]));
+      force_err = fmax(force_err, fabs(ms->force[i] - d->actuator_force[a]));
+      force_max = fmax(force_max, fabs(d->actuator_force[a]));
+      act_err = fmax(act_err, fabs(ms->act_next[i] - d2->act[ms->act_adr[i]]));
+    }
+    for (int j = 0; j < m->njnt; j++) {
+      if (m->jnt_type[j] != mjJNT_HINGE) continue;
+      double mj = d->qfrc_actuator[m->jnt_dofadr[j]];
+      torque_err = fmax(torque_err, fabs(torque[j] - mj));
+      torque_max = fmax(torque_max, fabs(mj));
+    }
+  }
+  fprintf(f, " \"muscles\": {\"n\": %d, \"states\": %d, \"length_err_m\": %.3g, \"velocity_err_m_s\": %.3g, "
+          "\"force_err_n\": %.3g, \"force_max_n\": %.6g, \"torque_err_nm\": %.3g, \"torque_max_nm\": %.6g, "
+          "\"act_next_err\": %.3g},\n", ms->n, trials, len_err, vel_err, force_err, force_max, torque_err, torque_max,
+          act_err);
+  free(torque);
+  mj_deleteData(d);
+  mj_deleteData(d2);
 }

@@ -17,11 +17,13 @@
  * coefficients, gear, gainprm, biasprm, dynprm, lengthrange, acc0, the clamps) are read once from
  * the compiled mjModel; nothing of MuJoCo's runs per step, nothing is allocated. A spatial
  * tendon (a path whose moment arms change with the pose) is refused: its geometry is not done.
- * The engine checks it against MuJoCo's actuator_force, qfrc_actuator and act (harness
+ * hs_muscle_sim_conventions checks it against MuJoCo's actuator_force, qfrc_actuator and act (harness
  * --conventions on a muscle model; tests/test_bullet.py).
  */
 #ifndef HARNESS_MUSCLE_SIM_H
 #define HARNESS_MUSCLE_SIM_H
+
+#include <stdio.h>
 
 #include <mujoco/mujoco.h>
 
@@ -71,6 +73,12 @@ void hs_muscle_sim_forces(hs_muscle_sim* s, const double* qpos, const double* qv
 /* After the step: act = act_next, into d->act too (what the muscle layer reads next step), and
  * d's actuator_length, _velocity, _force as MuJoCo would have them. */
 void hs_muscle_sim_advance(hs_muscle_sim* s, const mjModel* m, mjData* d);
+
+/* The check against MuJoCo's own muscles on 200 random states (MuJoCo's actuator_length,
+ * _velocity, _force, qfrc_actuator after mj_forward and act after mj_step, against
+ * hs_muscle_sim_forces on the same qpos, qvel, act, ctrl): one JSON member "muscles" into f.
+ * Overwrites s's state. */
+void hs_muscle_sim_conventions(hs_muscle_sim* s, const mjModel* m, FILE* f);
 
 #ifdef __cplusplus
 }
