@@ -120,17 +120,28 @@ class ThesisGenome(neat.DefaultGenome):
 
     The config carries `thesis` (ThesisParams) and `initial_links`, the (input, output) key
     pairs a new genome starts with (the module's initial topology), and optionally
-    `start_weights`, an analytic start genome's weights that new links are drawn around.
+    `start_weights`, an analytic start genome's weights that new links are drawn around, and
+    `start_hidden`, its hidden node keys (ontogeny.seeds.Start): every new genome has those
+    nodes and the start's links into and out of them, after its initial links.
     """
 
     def configure_new(self, config):
         for key in config.output_keys:
             self.nodes[key] = self.create_node(config, key)
+        for key in getattr(config, "start_hidden", ()):
+            self.nodes[key] = self.create_node(config, key)
         start = getattr(config, "start_weights", None) or {}  # an analytic start genome (ontogeny.seeds)
-        for i, o in getattr(config, "initial_links", ()):
+        initial = list(getattr(config, "initial_links", ()))
+        for i, o in initial:
             innovation = config.innovation_tracker.get_innovation_number(i, o, "initial_connection")
             w = start.get((i, o), 0.0) + random.gauss(0.0, config.thesis.weight_init_stdev)
             self.add_connection(config, i, o, w, True, innovation)
+        if getattr(config, "start_hidden", ()):  # the start's own links, the same innovations in every genome
+            initial = set(initial)
+            for (i, o), w0 in start.items():
+                if (i, o) not in initial:
+                    innovation = config.innovation_tracker.get_innovation_number(i, o, "start_link")
+                    self.add_connection(config, i, o, w0 + random.gauss(0.0, config.thesis.weight_init_stdev), True, innovation)
 
     # --- crossover ------------------------------------------------------------------------
     def configure_crossover(self, genome1, genome2, config, average: bool = False):

@@ -13,8 +13,9 @@ bit for bit.
                  merge into controller.json like any module
 
 Both start from the module's start genome (`start` in the spec, ontogeny.seeds): NEAT seeds its
-initial population with it (one genome exactly, the rest with NEAT's initial weight noise added),
-CMA-ES takes it as its starting mean.
+initial population with it (one genome exactly, the rest with NEAT's initial weight noise added;
+a start with hidden nodes, step_prior, gives every genome those nodes and links), CMA-ES takes it
+as its starting mean (weights only: a start with hidden nodes is refused).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from itertools import count
 
 import numpy as np
 
-from . import contract, neat_config
+from . import contract, neat_config, seeds
 from .neat_thesis import ThesisGenome, ThesisParams, ThesisReproduction, ThesisSpeciesSet, indexer_next
 
 NODE_ID_STRIDE = 100_000  # module k's hidden nodes are numbered from NODE_ID_STRIDE * (k + 1)
@@ -64,15 +65,17 @@ class NeatSearch:
         gc = config.genome_config
         gc.initial_links = list(links)
         gc.allowed_sources = list(allowed_sources)
-        gc.start_weights = dict(start_weights or {})
+        start = seeds.as_start(start_weights)
+        gc.start_weights, gc.start_hidden = dict(start.weights), tuple(start.hidden)
         reporters = ReporterSet()
         stagnation = config.stagnation_type(config.stagnation_config, reporters)
         self.repro = config.reproduction_type(config.reproduction_config, reporters, stagnation)
         self.config, self.gc = config, gc
         if snapshot is None:
-            gc.node_indexer = count(NODE_ID_STRIDE * (module.index + 1))
+            # new nodes are numbered after the start's own (ontogeny.seeds.Start: its hidden keys)
+            gc.node_indexer = count(max(start.hidden, default=NODE_ID_STRIDE * (module.index + 1) - 1) + 1)
             self.population = self.repro.create_new(config.genome_type, gc, pop_size)
-            if start_weights:  # the start genome itself, exactly, as the first genome
+            if start.weights:  # the start genome itself, exactly, as the first genome
                 first = self.population[min(self.population)]
                 for key, cg in first.connections.items():
                     cg.weight = gc.start_weights.get(key, cg.weight)
@@ -122,10 +125,14 @@ class CmaSearch:
                  snapshot: dict | None = None):
         import cma
 
+        start = seeds.as_start(start_weights)
+        if start.hidden:  # spec.py refuses it first; this guards a caller that bypasses the spec
+            raise ValueError(f"module {module.name!r}: CMA-ES evolves a fixed single-layer topology; "
+                             f"its start cannot have hidden nodes ({len(start.hidden)} given)")
         config, _ = module_config(module, 2)
         self.gc = config.genome_config
         self.links = list(links)
-        x0 = [float((start_weights or {}).get(key, 0.0)) for key in self.links]
+        x0 = [float(start.weights.get(key, 0.0)) for key in self.links]
         self.seed = snapshot["cma_seed"] if snapshot else random.randrange(1, 2**31 - 1)
         self.rng = np.random.RandomState(self.seed)
         opts = {"randn": self.rng.randn, "seed": float("nan"), "verbose": -10, "verb_log": 0, "verb_disp": 0,

@@ -20,15 +20,21 @@
                     w_j = logit(frac(target_j)) / SLOPE - rest_pose_weight(j)
 
                 Balance while the arm is out is still the module's to learn (NEAT adds it).
+    step_prior  for a module on a standing-like one: the hand-made capture-point stepping module
+                of ontogeny.stepping (two hidden nodes, their links, two links into the right
+                hip and knee), its numbers from there (stepping.STEP, stepping.module); the
+                module's initial links start at 0. NEAT only (a Start with hidden nodes).
 
 The weights are a dict {(input key, output key): weight} over the module's initial links; links
 that the start does not set (inputs other than the bias) start at 0 for CMA-ES's mean and with
-NEAT's initial noise for NEAT.
+NEAT's initial noise for NEAT. A start with hidden nodes is a Start: its nodes' keys and every
+link it makes, the initial links included, in the order the genome makes them.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 
 from .contract import SIGMOID_SLOPE
 
@@ -80,6 +86,41 @@ def reach_pose_angles(model, dofs: list, outputs: list, offset, kp: list, iterat
         for o in outputs:
             angles[o] += float(d.qfrc_bias[dofs[o].dof]) / kp[o]
     return angles
+
+
+@dataclass(frozen=True)
+class Start:
+    """A start genome with hidden nodes: their keys, and {(source key, target key): weight} over
+    every link it makes (sources input keys or hidden keys; targets hidden or output keys)."""
+
+    weights: dict
+    hidden: tuple = field(default_factory=tuple)
+
+
+def step_prior_start(links: list, input_keys: dict, first_hidden: int, inputs: list, outputs: list, omega: float) -> Start:
+    """The stepping prior as a start genome: ontogeny.stepping's module (its STEP numbers) with
+    hidden keys first_hidden, first_hidden + 1, ...; output key o is outputs[o]. inputs and
+    outputs as controller.json has them ([{name, scale}], [{name, lo, rest, hi}]); links: the
+    module's initial links, which start at 0 (the prior alone drives the outputs)."""
+    from . import stepping
+
+    hidden, out_links = stepping.module(stepping.STEP, inputs, outputs, omega)
+    keys = tuple(first_hidden + j for j in range(len(hidden)))
+    out_key = {o["name"]: k for k, o in enumerate(outputs)}
+
+    def source(s):
+        return input_keys[s] if isinstance(s, str) else keys[s]
+
+    weights = {(i, o): 0.0 for i, o in links}
+    for j, node in enumerate(hidden):  # each node's links in stepping's order: the sums' order
+        weights.update({(source(s), keys[j]): w for s, w in node.items()})
+    weights.update({(source(s), out_key[name]): w for s, name, w in out_links})
+    return Start(weights=weights, hidden=keys)
+
+
+def as_start(start) -> Start:
+    """A Start from start_weights' dict (no hidden nodes), a Start, or None (no start)."""
+    return start if isinstance(start, Start) else Start(weights=dict(start or {}))
 
 
 def start_weights(start: str, links: list, input_keys: dict, lo, rest, hi, reach_angles=None) -> dict | None:

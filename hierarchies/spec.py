@@ -85,13 +85,13 @@ MODULE_KEYS = {
     "baseline": (bool, False, "true for Table A.3's baseline column (fewer structural mutations)"),
     "optimizer": (str, "neat", "'neat' (the thesis's) or 'cma' (CMA-ES on the weights of the initial topology)"),
     "cma": (dict, {}, "a table of CMA-ES options: sigma0 (> 0, default 0.05), population (>= 2, default 4 + 3 ln n)"),
-    "start": (str, "random", "'random' (NEAT's small random weights), 'rest_pose' (bias weights that put every target at its rest angle) or 'reach_pose' (reach-input weights that move the arm to the reach goal)"),
+    "start": (str, "random", "'random' (NEAT's small random weights), 'rest_pose' (bias weights that put every target at its rest angle) or 'reach_pose' (reach-input weights that move the arm to the reach goal) or 'step_prior' (ontogeny.stepping's stepping module, hidden nodes included; NEAT only)"),
     "episodes": (int, 1, "episodes per evaluation, each with its own pushes and model parameters; the fitness is their mean"),
     "pushes": (dict, {}, "a table of pushes during episodes: force = [lo, hi] N, body, directions (degrees) or direction_range, ramp_generations, duration_s, start_s = [lo, hi], count, interval_s"),
     "randomize": (dict, {}, "a table of model parameters drawn per episode: mass_scale, friction_scale = [lo, hi]"),
 }
 OPTIMIZERS = ("neat", "cma")
-STARTS = ("random", "rest_pose", "reach_pose")
+STARTS = ("random", "rest_pose", "reach_pose", "step_prior")
 CMA_KEYS = {"sigma0": "a finite number > 0", "population": "an integer >= 2"}
 DEFAULTABLE = set(MODULE_KEYS) - {"name", "builds_on"}
 TOP_KEYS = {"name", "description", "model", "motor_layer", "passive_springs", "defaults", "module"}
@@ -420,6 +420,20 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
             bad("start", "'reach_pose' is for a reaching module (reach = true)")
         if not v("builds_on"):
             bad("start", "'reach_pose' moves the arm from the rest pose that the modules below hold; the module builds on nothing")
+    if v("start") == "step_prior":  # what ontogeny.stepping's module reads and drives
+        from . import stepping
+
+        if v("optimizer") != "neat":
+            bad("start", "'step_prior' starts with hidden nodes, which only NEAT grows; CMA-ES (a fixed single-layer "
+                "topology) cannot hold them: use optimizer = 'neat'")
+        if not v("builds_on"):
+            bad("start", "'step_prior' steps a standing body: the module must build on a module that balances (com in its weights)")
+        unread = [i for i in stepping.READS if i not in allowed]
+        if unread:
+            bad("start", f"'step_prior' reads {', '.join(stepping.READS)}, but the module's topology.inputs does not allow {unread[0]!r}")
+        missing = [o for o in stepping.WRITES if o not in facts.dof_names]
+        if missing:
+            bad("start", f"'step_prior' drives {', '.join(stepping.WRITES)}, but the model has no DoF {missing[0]!r}")
     if v("optimizer") == "cma" and not inputs:
         bad("optimizer", "'cma' evolves the initial topology's weights, but topology.connect is 'none'")
     outputs = topo.get("outputs", "all")
@@ -427,6 +441,13 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
         if not isinstance(outputs, list) or not outputs:
             checks.refuse(SpecError, path, f"{at('topology')}.outputs", "'all' or a non-empty list of DoF names of the model", outputs)
         outputs = _names(outputs, path, f"{at('topology')}.outputs", facts.dof_names, "a DoF of the model")
+        if v("start") == "step_prior":
+            from . import stepping
+
+            undriven = [o for o in stepping.WRITES if o not in outputs]
+            if undriven:
+                bad("start", f"'step_prior' drives {', '.join(stepping.WRITES)}, but the module's topology.outputs "
+                    f"does not list {undriven[0]!r}")
 
     t = task.Task(
         duration_s=numbers["duration_s"], physics_hz=physics_hz, control_hz=control_hz,
@@ -448,6 +469,17 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
                       allowed_inputs=list(allowed), neat=neat_params, raw=raw, where=where,
                       optimizer=v("optimizer"), cma=cma_opts, start=v("start"), episodes=integers["episodes"],
                       perturb=perturbations)
+
+
+def _below(m: ModuleSpec, by_name: dict) -> list:
+    """Every module that m builds on, directly or not."""
+    seen, stack = {}, list(m.builds_on)
+    while stack:
+        name = stack.pop()
+        if name not in seen:
+            seen[name] = by_name[name]
+            stack.extend(by_name[name].builds_on)
+    return list(seen.values())
 
 
 def find(name_or_path: str | Path) -> Path:
@@ -566,6 +598,12 @@ def from_dict(doc: dict, path: Path, text: str = "") -> HierarchySpec:
         ordered.append(m)
         done.add(m.name)
         pending.remove(m)
+    by_name = {m.name: m for m in ordered}
+    for m in ordered:  # the stepping prior steps a body that a module below already balances
+        if m.start == "step_prior" and not any(b.task.weights.get("com", 0.0) > 0
+                                               for b in _below(m, by_name)):
+            raise SpecError(f"{path}: key '{m.where}.start' 'step_prior' steps a standing body: the module must build on "
+                            f"a module that balances (com in its weights); {', '.join(m.builds_on)} and below have none")
     ninput = contract.input_count([i for m in ordered for i in m.allowed_inputs + m.initial_inputs])
     for index, m in enumerate(ordered):
         m.index = index

@@ -43,6 +43,8 @@ from . import network, seeds
 from .optimizers import NODE_ID_STRIDE
 
 NAME = "stepping"
+READS = ("com_forward", "vel_forward", "feet_forward", "bias")  # the inputs the prior's nodes read
+WRITES = ("hip_r_flexion", "knee_r_flexion")  # the outputs its links drive
 
 
 @dataclass(frozen=True)
@@ -62,21 +64,23 @@ class StepPrior:
 STEP = StepPrior()
 
 
-def omega(model_path) -> float:
-    """sqrt(g / z): the model's gravity, z the standing COM height the sensing measures from."""
+def omega(model_path, standing_com_height: float | None = None) -> float:
+    """sqrt(g / z): the model's gravity, z the standing COM height the sensing measures from
+    (runtime.Simulator's, made here unless the caller has it: the trainer passes its own)."""
     import mujoco
 
     from . import runtime
 
     m = mujoco.MjModel.from_xml_path(str(model_path))
-    return math.sqrt(-float(m.opt.gravity[2]) / runtime.Simulator(model_path).standing_com_height)
+    z = standing_com_height if standing_com_height is not None else runtime.Simulator(model_path).standing_com_height
+    return math.sqrt(-float(m.opt.gravity[2]) / z)
 
 
 def module(prior: StepPrior, inputs: list, outputs: list, w: float) -> tuple[list, list]:
     """(hidden, links) for network.append_module. inputs: controller.json's [{name, scale}],
     outputs: its [{name, lo, rest, hi}], w: omega (1/s)."""
     scale = {i["name"]: i["scale"] for i in inputs}
-    for name in ("com_forward", "vel_forward", "feet_forward", "bias"):
+    for name in READS:
         if name not in scale:
             raise ValueError(f"the stepping prior reads {name!r}; the controller's inputs are {', '.join(scale)}")
     k, kf = prior.steepness, prior.progress_gain
@@ -91,8 +95,11 @@ def module(prior: StepPrior, inputs: list, outputs: list, w: float) -> tuple[lis
         o = by_name[name]
         return seeds.angle_weight(o["lo"], o["rest"] + delta, o["hi"]) - seeds.rest_pose_weight(o["lo"], o["rest"], o["hi"])
 
-    links = [(0, "hip_r_flexion", moved("hip_r_flexion", prior.hip_rad)),
-             (1, "knee_r_flexion", moved("knee_r_flexion", prior.knee_rad))]
+    hip, knee = WRITES
+    for name in WRITES:
+        if name not in by_name:
+            raise ValueError(f"the stepping prior drives {name!r}; the controller has no such output")
+    links = [(0, hip, moved(hip, prior.hip_rad)), (1, knee, moved(knee, prior.knee_rad))]
     return [gate, lift], links
 
 

@@ -38,7 +38,7 @@ import time
 import tomllib
 from pathlib import Path
 
-from . import __version__, checks, contract, controller, model, network, neat_config, optimizers, overrides, perturb, runtime, seeds
+from . import __version__, checks, contract, controller, model, network, neat_config, optimizers, overrides, perturb, runtime, seeds, stepping
 from . import spec as specmod
 from .neat_thesis import ThesisGenome, ThesisSpeciesSet
 from .optimizers import NODE_ID_STRIDE, genome_size, module_config  # noqa: F401 (the trainer's names)
@@ -560,8 +560,14 @@ class Trainer:
                 moved = sorted({o for i, o in links if i == input_keys["reach"]})
                 kp = [module.task.kp_of(d.name) for d in dofs]
                 reach_angles = seeds.reach_pose_angles(mj_model, dofs, moved, module.task.reach_offset, kp)
-            start = seeds.start_weights(module.start, links, input_keys, [d.lo for d in dofs],
-                                        list(self.sim.rest), [d.hi for d in dofs], reach_angles)
+            if module.start == "step_prior":  # ontogeny.stepping's module, hidden nodes and all
+                outputs = [{"name": d.name, "lo": d.lo, "rest": float(r), "hi": d.hi} for d, r in zip(dofs, self.sim.rest)]
+                start = seeds.step_prior_start(links, input_keys, NODE_ID_STRIDE * (module.index + 1),
+                                               controller.default_inputs(self.spec.ninput), outputs,
+                                               stepping.omega(self.spec.model, self.sim.standing_com_height))
+            else:
+                start = seeds.start_weights(module.start, links, input_keys, [d.lo for d in dofs],
+                                            list(self.sim.rest), [d.hi for d in dofs], reach_angles)
         frozen = [(m.index, st["completed"][m.name]["genome"]) for m in self.spec.closure(module.name) if m.name != module.name]
         task_struct = self.task_structs[module.name]
 
