@@ -15,7 +15,7 @@ bit for bit.
 Both start from the module's start genome (`start` in the spec, ontogeny.seeds): NEAT seeds its
 initial population with it (one genome exactly, the rest with NEAT's initial weight noise added;
 a start with hidden nodes, step_prior, gives every genome those nodes and links), CMA-ES takes it
-as its starting mean (weights only: a start with hidden nodes is refused).
+as its starting mean (with a start's hidden nodes fixed and their links' weights in the mean).
 """
 
 from __future__ import annotations
@@ -113,8 +113,8 @@ class NeatSearch:
 
 
 class CmaSearch:
-    """CMA-ES on the weights of the module's initial links: one genome per sample, no hidden
-    nodes, the topology fixed. Its Gaussian draws come from its own NumPy generator, seeded from
+    """CMA-ES on the weights of the module's initial links: one genome per sample, the topology
+    fixed (no hidden nodes, or a start's, such as step_prior's, with its links' weights evolved). Its Gaussian draws come from its own NumPy generator, seeded from
     the run's `random` stream, so nothing else's NumPy use can change it. The snapshot is plain
     data (that seed and every generation's fitness): built from it, CMA-ES replays its generations
     (no episodes, only its own arithmetic) and stands where it stood, bit for bit."""
@@ -126,12 +126,13 @@ class CmaSearch:
         import cma
 
         start = seeds.as_start(start_weights)
-        if start.hidden:  # spec.py refuses it first; this guards a caller that bypasses the spec
-            raise ValueError(f"module {module.name!r}: CMA-ES evolves a fixed single-layer topology; "
-                             f"its start cannot have hidden nodes ({len(start.hidden)} given)")
         config, _ = module_config(module, 2)
         self.gc = config.genome_config
-        self.links = list(links)
+        # a start with hidden nodes (step_prior) fixes them and its links: CMA-ES evolves every
+        # weight, the initial links' and the start's, in the order NEAT's genome makes them
+        self.hidden = tuple(start.hidden)
+        initial = set(links)
+        self.links = list(links) + ([k for k in start.weights if k not in initial] if self.hidden else [])
         x0 = [float(start.weights.get(key, 0.0)) for key in self.links]
         self.seed = snapshot["cma_seed"] if snapshot else random.randrange(1, 2**31 - 1)
         self.rng = np.random.RandomState(self.seed)
@@ -153,7 +154,7 @@ class CmaSearch:
     def _genome(self, gid: int, x) -> ThesisGenome:
         g = ThesisGenome(gid)
         # genes set, not drawn: neat-python's create_node and add_connection consume `random`
-        for key in self.gc.output_keys:
+        for key in list(self.gc.output_keys) + list(self.hidden):
             node = self.gc.node_gene_type(key)
             node.bias, node.response, node.time_constant = 0.0, 1.0, 1.0
             node.activation, node.aggregation = self.gc.activation_default, self.gc.aggregation_default
@@ -199,7 +200,18 @@ def evaluations_per_generation(module, population: int, n_outputs: int) -> int:
     if module.cma["population"]:
         return module.cma["population"]
     n = len(module.initial_inputs) * len(module.initial_outputs or range(n_outputs))
+    if module.start == "step_prior":  # the prior's own links are weights too
+        n += step_prior_links()
     return 4 + int(3 * math.log(n))
+
+
+def step_prior_links() -> int:
+    """How many links ontogeny.stepping's module makes (its structure; the numbers do not matter)."""
+    from . import controller, stepping
+
+    outputs = [{"name": name, "lo": -1.0, "rest": 0.0, "hi": 1.0} for name in stepping.WRITES]
+    hidden, links = stepping.module(stepping.STEP, controller.default_inputs(contract.NINPUT), outputs, 1.0)
+    return sum(len(node) for node in hidden) + len(links)
 
 
 def make(module, pop_size, links, allowed_sources, start_weights=None, snapshot=None):

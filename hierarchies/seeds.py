@@ -23,7 +23,8 @@
     step_prior  for a module on a standing-like one: the hand-made capture-point stepping module
                 of ontogeny.stepping (two hidden nodes, their links, two links into the right
                 hip and knee), its numbers from there (stepping.STEP, stepping.module); the
-                module's initial links start at 0. NEAT only (a Start with hidden nodes).
+                module's initial links start at 0. A Start with hidden nodes: NEAT grows around
+                them, CMA-ES keeps them fixed and evolves every weight.
 
 The weights are a dict {(input key, output key): weight} over the module's initial links; links
 that the start does not set (inputs other than the bias) start at 0 for CMA-ES's mean and with

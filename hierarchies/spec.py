@@ -85,7 +85,7 @@ MODULE_KEYS = {
     "baseline": (bool, False, "true for Table A.3's baseline column (fewer structural mutations)"),
     "optimizer": (str, "neat", "'neat' (the thesis's) or 'cma' (CMA-ES on the weights of the initial topology)"),
     "cma": (dict, {}, "a table of CMA-ES options: sigma0 (> 0, default 0.05), population (>= 2, default 4 + 3 ln n)"),
-    "start": (str, "random", "'random' (NEAT's small random weights), 'rest_pose' (bias weights that put every target at its rest angle) or 'reach_pose' (reach-input weights that move the arm to the reach goal) or 'step_prior' (ontogeny.stepping's stepping module, hidden nodes included; NEAT only)"),
+    "start": (str, "random", "'random' (NEAT's small random weights), 'rest_pose' (bias weights that put every target at its rest angle), 'reach_pose' (reach-input weights that move the arm to the reach goal) or 'step_prior' (ontogeny.stepping's stepping module, hidden nodes included; CMA-ES keeps them fixed)"),
     "episodes": (int, 1, "episodes per evaluation, each with its own pushes and model parameters; the fitness is their mean"),
     "pushes": (dict, {}, "a table of pushes during episodes: force = [lo, hi] N, body, directions (degrees) or direction_range, ramp_generations, duration_s, start_s = [lo, hi], count, interval_s"),
     "randomize": (dict, {}, "a table of model parameters drawn per episode: mass_scale, friction_scale = [lo, hi]"),
@@ -423,9 +423,6 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
     if v("start") == "step_prior":  # what ontogeny.stepping's module reads and drives
         from . import stepping
 
-        if v("optimizer") != "neat":
-            bad("start", "'step_prior' starts with hidden nodes, which only NEAT grows; CMA-ES (a fixed single-layer "
-                "topology) cannot hold them: use optimizer = 'neat'")
         if not v("builds_on"):
             bad("start", "'step_prior' steps a standing body: the module must build on a module that balances (com in its weights)")
         unread = [i for i in stepping.READS if i not in allowed]
@@ -434,7 +431,7 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
         missing = [o for o in stepping.WRITES if o not in facts.dof_names]
         if missing:
             bad("start", f"'step_prior' drives {', '.join(stepping.WRITES)}, but the model has no DoF {missing[0]!r}")
-    if v("optimizer") == "cma" and not inputs:
+    if v("optimizer") == "cma" and not inputs and v("start") != "step_prior":  # step_prior's links are weights
         bad("optimizer", "'cma' evolves the initial topology's weights, but topology.connect is 'none'")
     outputs = topo.get("outputs", "all")
     if outputs != "all":

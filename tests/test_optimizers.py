@@ -31,7 +31,7 @@ threshold = 0.95
     ("optimizer = 'cma'\ncma = { popsize = 19 }\n", r"unknown key 'module\[0\].cma.popsize'"),
     ("cma = { sigma0 = 0.1 }\n", r"key 'module\[0\].cma' is set but the module's optimizer is not 'cma'"),
     ("optimizer = 'cma'\ntopology = { connect = 'none' }\n", r"key 'module\[0\].optimizer' 'cma' evolves"),
-    ("start = 'rest'\n", r"key 'module\[0\].start' should be one of random, rest_pose, reach_pose, got 'rest'"),
+    ("start = 'rest'\n", r"key 'module\[0\].start' should be one of random, rest_pose, reach_pose, step_prior, got 'rest'"),
     ("start = 'rest_pose'\ntopology = { connect = 'balance' }\n", r"key 'module\[0\].start' 'rest_pose' sets bias links"),
 ])
 def test_bad_optimizer_and_start_keys_name_file_and_key(tmp_path, extra, fragment):

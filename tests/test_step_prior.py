@@ -1,8 +1,8 @@
 """`start = "step_prior"`: a NEAT module that starts from ontogeny.stepping's hand-made stepping
 module, hidden nodes included. Generation 0's first genome, merged, is exactly the network
 stepping.add_step builds (Python reference and C interpreter); the rest of the population carries
-the same nodes and links around it; the spec refuses what the prior cannot run on; a tiny real
-run is deterministic and resumes bit for bit (README "A stepping prior")."""
+the same nodes and links around it; CMA-ES takes it as its mean with the nodes fixed; the spec
+refuses what the prior cannot run on; tiny real runs are deterministic and resume bit for bit (README "A stepping prior")."""
 
 from __future__ import annotations
 
@@ -146,8 +146,6 @@ STEP_MODULE = TINY.split("[[module]]\nname = \"stepping\"")[1]
 
 
 @pytest.mark.parametrize("old, new, fragment", [
-    ('start = "step_prior"\n', 'start = "step_prior"\noptimizer = "cma"\n',
-     r"'step_prior' starts with hidden nodes, which only NEAT grows; CMA-ES .* cannot hold them"),
     ('"feet_forward", ', '', r"'step_prior' reads com_forward, vel_forward, feet_forward, bias, but the module's "
                              r"topology.inputs does not allow 'feet_forward'"),
     ('connect = "none", ', 'connect = "none", outputs = ["hip_r_flexion", "knee_l_flexion"], ',
@@ -166,13 +164,66 @@ def test_step_prior_refusals_name_file_and_key(tmp_path, old, new, fragment):
     assert str(err.value).startswith(f"{p}: ") and "\n" not in str(err.value)
 
 
-def test_cma_refuses_a_start_with_hidden_nodes_in_one_line():
-    hier = specmod.from_dict(tomllib.loads(TINY), "step.toml")
+CMA = TINY.replace('start = "step_prior"\n', 'start = "step_prior"\noptimizer = "cma"\ncma = { population = 6 }\n')
+
+
+def test_cma_takes_the_prior_as_its_mean_with_the_hidden_nodes_fixed(tmp_path, monkeypatch):
+    """CMA-ES from step_prior: the mean is the prior's weights (the initial links' at 0), every
+    sample has the prior's nodes and links, and the mean, merged, is add_step's network."""
+    p = _spec(tmp_path, CMA.replace('connect = "none"', 'connect = ["tilt_forward"]'))
+    base = train.Trainer(p, tmp_path / "base", seed=3, threads=2, progress=False, only=["standing"]).run()
+    frozen = [(m, train.load_checkpoint(tmp_path / "base" / "checkpoint.pkl")["completed"][name]["genome"])
+              for m, name in enumerate(["posing", "standing"])]
+    hier = specmod.load(p)
     module = hier.module("stepping")
-    start = seeds.Start(weights={(-1, 100_000 * 3): 1.0}, hidden=(100_000 * 3,))
-    with pytest.raises(ValueError, match=r"module 'stepping': CMA-ES evolves a fixed single-layer topology; its start "
-                                         r"cannot have hidden nodes \(1 given\)"):
-        optimizers.CmaSearch(module, 6, [], [], start)
+    t = train.Trainer(p, tmp_path / "unused", seed=3, threads=1, progress=False)
+    t.spec = hier
+    t.validate()  # the trainer's own links and allowed sources for the module
+    links, allowed = t.links["stepping"]
+    _, keys = optimizers.module_config(module, 2)
+    outputs = [{"name": o["name"], "lo": o["lo"], "rest": o["rest"], "hi": o["hi"]} for o in base.outputs]
+    start = seeds.step_prior_start(links, keys, 300_000, controller.default_inputs(contract.NINPUT), outputs,
+                                   stepping.omega(DEFAULT_MODEL))
+    search = optimizers.make(module, 6, links, allowed, start)
+    assert search.links == list(start.weights) and len(search.links) == 27 + 8
+    assert list(search.es.mean) == [start.weights[k] for k in search.links]
+    made = stepping.add_step(base, DEFAULT_MODEL, builds_on="standing")
+    input_keys, output_keys = search.gc.input_keys, search.gc.output_keys
+    mean = network.merge(frozen + [(STEPPING, search._genome(0, search.es.mean))], input_keys, output_keys)
+    rng = np.random.default_rng(17)
+    for _ in range(10):
+        x = rng.normal(0.0, 2.0, contract.NINPUT)
+        x[contract.INPUT_NAMES.index("bias")] = 1.0
+        assert list(runtime.net_eval(mean, x, 0xFFFFFFFF)) == network.evaluate(made.net, x)
+    for _, g in search.genomes():
+        assert optimizers.genome_size(g) == (2, 35) and set(start.hidden) <= set(g.nodes)
+    assert optimizers.evaluations_per_generation(module, 6, 27) == 6
+    assert optimizers.step_prior_links() == 8
+    unset = CMA.replace("cma = { population = 6 }\n", "")
+    assert optimizers.evaluations_per_generation(specmod.from_dict(tomllib.loads(unset), p).module("stepping"), 6, 27) \
+        == 4 + int(3 * np.log(8))
+
+
+def test_a_tiny_cma_run_from_the_prior_is_deterministic_and_resumes_bit_identically(tmp_path, monkeypatch):
+    p = _spec(tmp_path, CMA)
+    a = train.Trainer(p, tmp_path / "a", seed=4, threads=2, progress=False).run()
+    assert train.Trainer(p, tmp_path / "b", seed=4, threads=1, progress=False).run().hash == a.hash
+    step = a.modules[2]
+    assert (step["optimizer"], step["hidden"], step["links"], step["evaluations"]) == ("cma", 2, 8, 24)
+    calls, real = {"n": 0}, runtime.Simulator.evaluate
+
+    def dying(self, task, nets, *args, **kw):
+        calls["n"] += bool(nets)
+        if calls["n"] == 4:  # inside the CMA-ES stepping module, its generation 1
+            raise KeyboardInterrupt
+        return real(self, task, nets, *args, **kw)
+
+    monkeypatch.setattr(runtime.Simulator, "evaluate", dying)
+    with pytest.raises(KeyboardInterrupt):
+        train.Trainer(p, tmp_path / "d", seed=4, threads=2, progress=False).run()
+    monkeypatch.setattr(runtime.Simulator, "evaluate", real)
+    d = train.Trainer(None, tmp_path / "d", threads=2, progress=False).run(resume=True)
+    assert d.hash == a.hash and _lines(tmp_path / "d") == _lines(tmp_path / "a")
 
 
 def test_the_prior_start_weights_are_stepping_modules_own():
@@ -203,3 +254,23 @@ def test_the_recovery_step_spec_validates_on_recovery_s_modules():
     assert {k: v for k, v in mine.module("reaching").raw.items() if k != "builds_on"} == \
         {k: v for k, v in theirs.module("reaching").raw.items() if k != "builds_on"}
     assert step.perturb == theirs.module("recovery").perturb  # trained under recovery's pushes and draws
+
+
+def test_initial_links_beside_the_prior_start_at_zero_and_change_no_output(tmp_path, monkeypatch):
+    """With topology.connect links too, the first genome holds them at weight 0: the network has
+    those links more than add_step's, and every output is the same to the bit."""
+    text = TINY.replace('connect = "none"', 'connect = ["tilt_forward"]').replace("max_generations = 2\n", "")
+    p = _spec(tmp_path, text)
+    base = train.Trainer(p, tmp_path / "base", seed=3, threads=2, progress=False, only=["standing"]).run()
+    seen = _spy(monkeypatch)
+    train.Trainer(p, tmp_path / "full", seed=3, threads=2, progress=False).run()
+    first = seen[(STEPPING, 0)][0]
+    made = stepping.add_step(base, DEFAULT_MODEL, builds_on="standing")
+    mine = first.link_module == STEPPING
+    tilt = mine & (first.link_src == contract.INPUT_NAMES.index("tilt_forward"))
+    assert tilt.sum() == 27 and np.all(first.link_w[tilt] == 0.0) and first.nlink == made.net.nlink + 27
+    rng = np.random.default_rng(16)
+    for _ in range(20):
+        x = rng.normal(0.0, 2.0, contract.NINPUT)
+        x[contract.INPUT_NAMES.index("bias")] = 1.0
+        assert list(runtime.net_eval(first, x, 0xFFFFFFFF)) == network.evaluate(made.net, x)
