@@ -6,6 +6,8 @@ point leaves the stance, in the controller's own form (sigmoid hidden nodes and 
 BASE is a run folder or controller.json with the 15 inputs (the shipped `recovery`); OUT gets
 BASE with one more module, `stepping`, on top of MODULE (default recovery), made here, not
 trained. README "Push recovery", "A stepping prior" has what it does and what it measured.
+The same module is a spec's start genome (`start = "step_prior"`, ontogeny.seeds.step_prior_start:
+`module` below under the genome's keys), so NEAT or CMA-ES can evolve from it.
 
 With c = com_forward, v = vel_forward, f = feet_forward (the controller's scaled inputs: COM
 over the soles' midpoint, its velocity, the right sole minus the left, heading frame) and

@@ -274,3 +274,15 @@ def test_initial_links_beside_the_prior_start_at_zero_and_change_no_output(tmp_p
         x = rng.normal(0.0, 2.0, contract.NINPUT)
         x[contract.INPUT_NAMES.index("bias")] = 1.0
         assert list(runtime.net_eval(first, x, 0xFFFFFFFF)) == network.evaluate(made.net, x)
+
+
+def test_recovery_step_trains_recovery_s_three_modules_to_the_same_networks(tmp_path):
+    """The same seed, a budget of one generation of 2: posing, standing and recovery of
+    recovery-step.toml are recovery.toml's, link for link."""
+    nets = []
+    for name in ("recovery", "recovery-step"):
+        ctl = train.Trainer(specmod.find(name), tmp_path / name, seed=1, threads=2, population=2, max_generations=1,
+                            progress=False, only=["recovery"]).run()
+        assert ctl.module_names == ["posing", "standing", "recovery"]
+        nets.append(ctl.net)
+    assert _same(*nets)
