@@ -286,3 +286,45 @@ def test_recovery_step_trains_recovery_s_three_modules_to_the_same_networks(tmp_
         assert ctl.module_names == ["posing", "standing", "recovery"]
         nets.append(ctl.net)
     assert _same(*nets)
+
+
+def test_below_modules_with_hidden_nodes_reorder_nodes_but_not_one_output_bit(tmp_path):
+    """merge orders hidden nodes by module, add_step puts the prior's first: with a hidden node in
+    standing the arrays differ in node order, every output is the same to the bit."""
+    import copy
+    import random
+
+    p = _spec(tmp_path)
+    base = train.Trainer(p, tmp_path / "base", seed=3, threads=2, progress=False, only=["standing"]).run()
+    done = train.load_checkpoint(tmp_path / "base" / "checkpoint.pkl")["completed"]
+    hier = specmod.load(p)
+    t = train.Trainer(p, tmp_path / "unused", seed=3, threads=1, progress=False)
+    t.spec = hier
+    t.validate()
+    config, keys = optimizers.module_config(hier.module("standing"), 2)
+    standing = copy.deepcopy(done["standing"]["genome"])
+    config.genome_config.node_indexer = iter(range(200_000, 200_010))
+    from neat.innovation import InnovationTracker
+
+    config.genome_config.innovation_tracker = InnovationTracker(10_000)
+    random.seed(1)
+    standing.mutate_add_node(config.genome_config)  # one hidden node in standing, module 1
+    frozen = [(0, done["posing"]["genome"]), (1, standing)]
+    gc = config.genome_config
+    below = copy.deepcopy(base)
+    below.net = network.merge(frozen, gc.input_keys, gc.output_keys)
+    assert below.net.nhidden == 1
+    made = stepping.add_step(below, DEFAULT_MODEL, builds_on="standing")
+    links, allowed = t.links["stepping"]
+    outputs = [{k: o[k] for k in ("name", "lo", "rest", "hi")} for o in base.outputs]
+    start = seeds.step_prior_start(links, keys, 300_000, controller.default_inputs(contract.NINPUT), outputs,
+                                   stepping.omega(DEFAULT_MODEL))
+    first = optimizers.make(hier.module("stepping"), 6, links, allowed, start).genomes()[0][1]
+    merged = network.merge(frozen + [(STEPPING, first)], gc.input_keys, gc.output_keys)
+    assert merged.nhidden == 3 and not _same(merged, made.net)
+    assert sorted(merged.link_w.tolist()) == sorted(made.net.link_w.tolist())
+    rng = np.random.default_rng(18)
+    for _ in range(20):
+        x = rng.normal(0.0, 2.0, contract.NINPUT)
+        x[contract.INPUT_NAMES.index("bias")] = 1.0
+        assert list(runtime.net_eval(merged, x, 0xFFFFFFFF)) == network.evaluate(made.net, x)
