@@ -114,10 +114,11 @@ class NeatSearch:
 
 class CmaSearch:
     """CMA-ES on the weights of the module's initial links: one genome per sample, the topology
-    fixed (no hidden nodes, or a start's, such as step_prior's, with its links' weights evolved). Its Gaussian draws come from its own NumPy generator, seeded from
-    the run's `random` stream, so nothing else's NumPy use can change it. The snapshot is plain
-    data (that seed and every generation's fitness): built from it, CMA-ES replays its generations
-    (no episodes, only its own arithmetic) and stands where it stood, bit for bit."""
+    fixed (no hidden nodes, or a start's, step_prior's, whose links' weights it evolves too). Its
+    Gaussian draws come from its own NumPy generator, seeded from the run's `random` stream, so
+    nothing else's NumPy use can change it. The snapshot is plain data (that seed and every
+    generation's fitness): built from it, CMA-ES replays its generations (no episodes, only its
+    own arithmetic) and stands where it stood, bit for bit."""
 
     name = "cma"
 

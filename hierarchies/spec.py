@@ -43,7 +43,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import checks, contract, perturb, task
+from . import checks, contract, perturb, stepping, task
 from .controller import CONTROL_EVERY_MAX
 from .neat_thesis import BASELINE_OVERRIDES, PARAM_RANGES, THESIS_PARAMS
 from .paths import MODELS_DIR, SPECS_DIR, TRAINED_DIR
@@ -421,8 +421,6 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
         if not v("builds_on"):
             bad("start", "'reach_pose' moves the arm from the rest pose that the modules below hold; the module builds on nothing")
     if v("start") == "step_prior":  # what ontogeny.stepping's module reads and drives
-        from . import stepping
-
         if not v("builds_on"):
             bad("start", "'step_prior' steps a standing body: the module must build on a module that balances (com in its weights)")
         unread = [i for i in stepping.READS if i not in allowed]
@@ -439,8 +437,6 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
             checks.refuse(SpecError, path, f"{at('topology')}.outputs", "'all' or a non-empty list of DoF names of the model", outputs)
         outputs = _names(outputs, path, f"{at('topology')}.outputs", facts.dof_names, "a DoF of the model")
         if v("start") == "step_prior":
-            from . import stepping
-
             undriven = [o for o in stepping.WRITES if o not in outputs]
             if undriven:
                 bad("start", f"'step_prior' drives {', '.join(stepping.WRITES)}, but the module's topology.outputs "
