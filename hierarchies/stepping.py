@@ -6,6 +6,8 @@ point leaves the stance, in the controller's own form (sigmoid hidden nodes and 
 BASE is a run folder or controller.json with the 15 inputs (the shipped `recovery`); OUT gets
 BASE with one more module, `stepping`, on top of MODULE (default recovery), made here, not
 trained. README "Push recovery", "A stepping prior" has what it does and what it measured.
+The same module is a spec's start genome (`start = "step_prior"`, ontogeny.seeds.step_prior_start:
+`module` below under the genome's keys), so NEAT or CMA-ES can evolve from it.
 
 With c = com_forward, v = vel_forward, f = feet_forward (the controller's scaled inputs: COM
 over the soles' midpoint, its velocity, the right sole minus the left, heading frame) and
@@ -43,6 +45,8 @@ from . import network, seeds
 from .optimizers import NODE_ID_STRIDE
 
 NAME = "stepping"
+READS = ("com_forward", "vel_forward", "feet_forward", "bias")  # the inputs the prior's nodes read
+WRITES = ("hip_r_flexion", "knee_r_flexion")  # the outputs its links drive
 
 
 @dataclass(frozen=True)
@@ -62,21 +66,23 @@ class StepPrior:
 STEP = StepPrior()
 
 
-def omega(model_path) -> float:
-    """sqrt(g / z): the model's gravity, z the standing COM height the sensing measures from."""
+def omega(model_path, standing_com_height: float | None = None) -> float:
+    """sqrt(g / z): the model's gravity, z the standing COM height the sensing measures from
+    (runtime.Simulator's, made here unless the caller has it: the trainer passes its own)."""
     import mujoco
 
     from . import runtime
 
     m = mujoco.MjModel.from_xml_path(str(model_path))
-    return math.sqrt(-float(m.opt.gravity[2]) / runtime.Simulator(model_path).standing_com_height)
+    z = standing_com_height if standing_com_height is not None else runtime.Simulator(model_path).standing_com_height
+    return math.sqrt(-float(m.opt.gravity[2]) / z)
 
 
 def module(prior: StepPrior, inputs: list, outputs: list, w: float) -> tuple[list, list]:
     """(hidden, links) for network.append_module. inputs: controller.json's [{name, scale}],
     outputs: its [{name, lo, rest, hi}], w: omega (1/s)."""
     scale = {i["name"]: i["scale"] for i in inputs}
-    for name in ("com_forward", "vel_forward", "feet_forward", "bias"):
+    for name in READS:
         if name not in scale:
             raise ValueError(f"the stepping prior reads {name!r}; the controller's inputs are {', '.join(scale)}")
     k, kf = prior.steepness, prior.progress_gain
@@ -91,8 +97,11 @@ def module(prior: StepPrior, inputs: list, outputs: list, w: float) -> tuple[lis
         o = by_name[name]
         return seeds.angle_weight(o["lo"], o["rest"] + delta, o["hi"]) - seeds.rest_pose_weight(o["lo"], o["rest"], o["hi"])
 
-    links = [(0, "hip_r_flexion", moved("hip_r_flexion", prior.hip_rad)),
-             (1, "knee_r_flexion", moved("knee_r_flexion", prior.knee_rad))]
+    hip, knee = WRITES
+    for name in WRITES:
+        if name not in by_name:
+            raise ValueError(f"the stepping prior drives {name!r}; the controller has no such output")
+    links = [(0, hip, moved(hip, prior.hip_rad)), (1, knee, moved(knee, prior.knee_rad))]
     return [gate, lift], links
 
 
