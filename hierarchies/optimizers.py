@@ -13,8 +13,9 @@ bit for bit.
                  merge into controller.json like any module
 
 Both start from the module's start genome (`start` in the spec, ontogeny.seeds): NEAT seeds its
-initial population with it (one genome exactly, the rest with NEAT's initial weight noise added),
-CMA-ES takes it as its starting mean.
+initial population with it (one genome exactly, the rest with NEAT's initial weight noise added;
+a start with hidden nodes, step_prior, gives every genome those nodes and links), CMA-ES takes it
+as its starting mean (with a start's hidden nodes fixed and their links' weights in the mean).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from itertools import count
 
 import numpy as np
 
-from . import contract, neat_config
+from . import contract, neat_config, seeds
 from .neat_thesis import ThesisGenome, ThesisParams, ThesisReproduction, ThesisSpeciesSet, indexer_next
 
 NODE_ID_STRIDE = 100_000  # module k's hidden nodes are numbered from NODE_ID_STRIDE * (k + 1)
@@ -64,15 +65,17 @@ class NeatSearch:
         gc = config.genome_config
         gc.initial_links = list(links)
         gc.allowed_sources = list(allowed_sources)
-        gc.start_weights = dict(start_weights or {})
+        start = seeds.as_start(start_weights)
+        gc.start_weights, gc.start_hidden = dict(start.weights), tuple(start.hidden)
         reporters = ReporterSet()
         stagnation = config.stagnation_type(config.stagnation_config, reporters)
         self.repro = config.reproduction_type(config.reproduction_config, reporters, stagnation)
         self.config, self.gc = config, gc
         if snapshot is None:
-            gc.node_indexer = count(NODE_ID_STRIDE * (module.index + 1))
+            # new nodes are numbered after the start's own (ontogeny.seeds.Start: its hidden keys)
+            gc.node_indexer = count(max(start.hidden, default=NODE_ID_STRIDE * (module.index + 1) - 1) + 1)
             self.population = self.repro.create_new(config.genome_type, gc, pop_size)
-            if start_weights:  # the start genome itself, exactly, as the first genome
+            if start.weights:  # the start genome itself, exactly, as the first genome
                 first = self.population[min(self.population)]
                 for key, cg in first.connections.items():
                     cg.weight = gc.start_weights.get(key, cg.weight)
@@ -110,11 +113,12 @@ class NeatSearch:
 
 
 class CmaSearch:
-    """CMA-ES on the weights of the module's initial links: one genome per sample, no hidden
-    nodes, the topology fixed. Its Gaussian draws come from its own NumPy generator, seeded from
-    the run's `random` stream, so nothing else's NumPy use can change it. The snapshot is plain
-    data (that seed and every generation's fitness): built from it, CMA-ES replays its generations
-    (no episodes, only its own arithmetic) and stands where it stood, bit for bit."""
+    """CMA-ES on the weights of the module's initial links: one genome per sample, the topology
+    fixed (no hidden nodes, or a start's, step_prior's, whose links' weights it evolves too). Its
+    Gaussian draws come from its own NumPy generator, seeded from the run's `random` stream, so
+    nothing else's NumPy use can change it. The snapshot is plain data (that seed and every
+    generation's fitness): built from it, CMA-ES replays its generations (no episodes, only its
+    own arithmetic) and stands where it stood, bit for bit."""
 
     name = "cma"
 
@@ -122,10 +126,15 @@ class CmaSearch:
                  snapshot: dict | None = None):
         import cma
 
+        start = seeds.as_start(start_weights)
         config, _ = module_config(module, 2)
         self.gc = config.genome_config
-        self.links = list(links)
-        x0 = [float((start_weights or {}).get(key, 0.0)) for key in self.links]
+        # a start with hidden nodes (step_prior) fixes them and its links: CMA-ES evolves every
+        # weight, the initial links' and the start's, in the order NEAT's genome makes them
+        self.hidden = tuple(start.hidden)
+        initial = set(links)
+        self.links = list(links) + ([k for k in start.weights if k not in initial] if self.hidden else [])
+        x0 = [float(start.weights.get(key, 0.0)) for key in self.links]
         self.seed = snapshot["cma_seed"] if snapshot else random.randrange(1, 2**31 - 1)
         self.rng = np.random.RandomState(self.seed)
         opts = {"randn": self.rng.randn, "seed": float("nan"), "verbose": -10, "verb_log": 0, "verb_disp": 0,
@@ -146,7 +155,7 @@ class CmaSearch:
     def _genome(self, gid: int, x) -> ThesisGenome:
         g = ThesisGenome(gid)
         # genes set, not drawn: neat-python's create_node and add_connection consume `random`
-        for key in self.gc.output_keys:
+        for key in list(self.gc.output_keys) + list(self.hidden):
             node = self.gc.node_gene_type(key)
             node.bias, node.response, node.time_constant = 0.0, 1.0, 1.0
             node.activation, node.aggregation = self.gc.activation_default, self.gc.aggregation_default
@@ -192,7 +201,18 @@ def evaluations_per_generation(module, population: int, n_outputs: int) -> int:
     if module.cma["population"]:
         return module.cma["population"]
     n = len(module.initial_inputs) * len(module.initial_outputs or range(n_outputs))
+    if module.start == "step_prior":  # the prior's own links are weights too
+        n += step_prior_links()
     return 4 + int(3 * math.log(n))
+
+
+def step_prior_links() -> int:
+    """How many links ontogeny.stepping's module makes (its structure; the numbers do not matter)."""
+    from . import controller, stepping
+
+    outputs = [{"name": name, "lo": -1.0, "rest": 0.0, "hi": 1.0} for name in stepping.WRITES]
+    hidden, links = stepping.module(stepping.STEP, controller.default_inputs(contract.NINPUT), outputs, 1.0)
+    return sum(len(node) for node in hidden) + len(links)
 
 
 def make(module, pop_size, links, allowed_sources, start_weights=None, snapshot=None):
