@@ -270,6 +270,7 @@ def figure_5_1(runs, out: Path) -> Path:
             if pts:
                 first = r is mine[0]
                 ax.plot(*zip(*pts), color=COLOURS[k % len(COLOURS)], linestyle=style,
+                        marker="o" if len(pts) == 1 else None,  # a module done in one generation
                         label=f"{m}, {r.spec} ({_seeds(mine)})" if first else None)
                 offset = pts[-1][0]
     ax.set_title("developmental hierarchies")
@@ -280,10 +281,11 @@ def figure_5_1(runs, out: Path) -> Path:
             mine = [r for r in hier if r.spec == spec and any(d["module"] == module for d in r.metrics)]
             for r in mine:
                 pts = _curve(r, module)
-                ax.plot(*zip(*pts), color=COLOURS[j % len(COLOURS)], label=f"{spec} ({_seeds(mine)})" if r is mine[0] else None)
+                ax.plot(*zip(*pts), color=COLOURS[j % len(COLOURS)], marker="o" if len(pts) == 1 else None,
+                        label=f"{spec} ({_seeds(mine)})" if r is mine[0] else None)
         labels = list(dict.fromkeys(r.label(module) for r in base if any(d["module"] == module for d in r.metrics)))
         for j, label in enumerate(labels):
-            mine = [r for r in base if r.label(module) == label]
+            mine = [r for r in base if r.label(module) == label and any(d["module"] == module for d in r.metrics)]
             for r in mine:
                 ax.plot(*zip(*_curve(r, module)), color=COLOURS[(len(specs) + j) % len(COLOURS)], linestyle="--",
                         label=f"{label} ({_seeds(mine)})" if r is mine[0] else None)
