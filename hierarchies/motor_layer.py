@@ -231,52 +231,24 @@ class Tracker:
 
     def run(self, params, plan=0, record=False):
         """Per-DoF RMS tracking error (rad) of one episode with these per-group weights."""
-        import mujoco
-
         self.layer.params = params
         s = self.layer.struct()
-        m, d = self.model, self.data
-        mujoco.mj_resetData(m, d)
-        d.qpos[self.qadr] = self.rest
-        mujoco.mj_forward(m, d)
-        targets, loads = self.plans[plan]
-        n = len(self.qadr)
-        th, dth = np.zeros(n), np.zeros(n)
-        tgt = np.zeros(n)
-        act, ctrl = np.zeros(m.nu), np.zeros(m.nu)
+        sref, fn = ct.byref(s), self.lib.ont_motor_excitations
         dp = ct.POINTER(ct.c_double)
-        ptrs = [a.ctypes.data_as(dp) for a in (tgt, th, dth, self.lo, self.hi, act, ctrl)]
-        err2 = np.zeros(n)
-        qfrc = np.zeros(m.nv)
-        trace = [] if record else None
-        fn = self.lib.ont_motor_excitations
-        sref = ct.byref(s)
-        for step in range(self.nstep):
-            tgt[:] = targets[step]
-            qfrc[self.vadr] = loads[step]
-            d.qfrc_applied[:] = qfrc
-            mujoco.mj_step1(m, d)
-            np.take(d.qpos, self.qadr, out=th)
-            np.take(d.qvel, self.vadr, out=dth)
-            act[:] = d.act
-            fn(sref, self.pos, self.neg, *ptrs)
-            d.ctrl[:] = ctrl
-            mujoco.mj_step2(m, d)
-            if step % self.seg >= self.settle:  # the error once the step has had SETTLE_S to converge
-                e = tgt - th
-                err2 += e * e
-            if record:
-                trace.append(th.copy())
-            if not np.all(np.isfinite(d.qpos)):
-                return np.full(n, np.inf), trace
-        return np.sqrt(err2 / self.counted), trace
+        ptrs = None
 
+        def control(tgt, th, dth, act, ctrl):
+            nonlocal ptrs
+            if ptrs is None:  # the episode's buffers, the same arrays every step
+                ptrs = [a.ctypes.data_as(dp) for a in (tgt, th, dth, self.lo, self.hi, act, ctrl)]
+            fn(sref, self.pos, self.neg, *ptrs)
+
+        return self._episode(plan, control, record)
 
     def run_handwritten(self, plan=0):
-        """The same episode through the PD law (the project's default gains, critically damped,
-        Task().tau_max) and the hand-written pair layer (runtime_c's ont_muscle_activations)."""
-        import mujoco
-
+        """The same episode through the PD law (contract.pd with the project's default gains,
+        critically damped, Task().tau_max) and the hand-written pair layer (runtime_c's
+        ont_muscle_activations)."""
         from . import contract, runtime
         from .task import Task
 
@@ -287,37 +259,58 @@ class Tracker:
         if not hasattr(self, "_sim"):
             self._sim = runtime.Simulator(self.xml)
         mus = L.ont_sim_character(self._sim._ptr).contents.muscle
-        kp = np.array([contract.default_kp(nm) for nm in self.dof_names])
-        kv = np.array([contract.critical_kv(k) for k in kp])
+        kp = [contract.default_kp(nm) for nm in self.dof_names]
+        kv = [contract.critical_kv(k) for k in kp]
         tau_max = Task().tau_max
+        n, dt = len(self.qadr), self.model.opt.timestep
+        tau = np.zeros(n)
+        dp = ct.POINTER(ct.c_double)
+
+        def control(tgt, th, dth, act, ctrl):
+            for j in range(n):
+                tau[j] = contract.pd(kp[j], kv[j], tgt[j], th[j], dth[j], tau_max)
+            L.ont_muscle_activations(mus, self.pos, self.neg, n, tau.ctypes.data_as(dp), th.ctypes.data_as(dp),
+                                     dth.ctypes.data_as(dp), act.ctypes.data_as(dp), 0.05, dt, ctrl.ctypes.data_as(dp))
+
+        return self._episode(plan, control)[0]
+
+    def _episode(self, plan, control, record=False):
+        """One fixed-pelvis tracking episode: plan `plan`'s targets and loads, `control(target,
+        angle, velocity, activation, ctrl)` filling ctrl between mj_step1 and mj_step2; the per-DoF
+        RMS error (rad) once each step has had SETTLE_S to converge (inf if the state diverges),
+        and the angles per step when `record`."""
+        import mujoco
+
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
         d.qpos[self.qadr] = self.rest
         mujoco.mj_forward(m, d)
         targets, loads = self.plans[plan]
         n = len(self.qadr)
-        th, dth, tau = np.zeros(n), np.zeros(n), np.zeros(n)
+        th, dth, tgt = np.zeros(n), np.zeros(n), np.zeros(n)
         act, ctrl = np.zeros(m.nu), np.zeros(m.nu)
-        dp = ct.POINTER(ct.c_double)
         err2 = np.zeros(n)
         qfrc = np.zeros(m.nv)
+        trace = [] if record else None
         for step in range(self.nstep):
+            tgt[:] = targets[step]
             qfrc[self.vadr] = loads[step]
             d.qfrc_applied[:] = qfrc
             mujoco.mj_step1(m, d)
             np.take(d.qpos, self.qadr, out=th)
             np.take(d.qvel, self.vadr, out=dth)
             act[:] = d.act
-            np.clip(kp * (targets[step] - th) - kv * dth, -tau_max, tau_max, out=tau)
-            L.ont_muscle_activations(mus, self.pos, self.neg, n, tau.ctypes.data_as(dp), th.ctypes.data_as(dp),
-                                     dth.ctypes.data_as(dp), act.ctypes.data_as(dp), 0.05, m.opt.timestep,
-                                     ctrl.ctypes.data_as(dp))
+            control(tgt, th, dth, act, ctrl)
             d.ctrl[:] = ctrl
             mujoco.mj_step2(m, d)
             if step % self.seg >= self.settle:
-                e = targets[step] - th
+                e = tgt - th
                 err2 += e * e
-        return np.sqrt(err2 / self.counted)
+            if record:
+                trace.append(th.copy())
+            if not np.all(np.isfinite(d.qpos)):
+                return np.full(n, np.inf), trace
+        return np.sqrt(err2 / self.counted), trace
 
 
 def fitness_fraction(rms_rad) -> np.ndarray:

@@ -119,12 +119,14 @@ def _num(x: float) -> str:
     return f"{x:.6g}"
 
 
-def render() -> str:
-    """models/humanoid27_muscles.xml from models/humanoid27.xml."""
-    base = DEFAULT_MODEL.read_text()
-    joints = HINGE.findall(base)
+def fixed_pairs(joints, skip=frozenset(), note: str = "") -> tuple[list, list]:
+    """MJCF lines (tendons, actuators) of the fixed antagonist pair of every hinge in `joints`
+    ((name, lo, hi) as HINGE finds them) whose kind is not in `skip`; `note` goes into each
+    actuator's comment before r*F_max."""
     tendons, actuators = [], []
     for dof, lo, hi in joints:
+        if dof_kind(dof) in skip:
+            continue
         lo, hi = float(lo), float(hi)
         for sign, group, r, source, members in MUSCLES[dof_kind(dof)]:
             force = sum(f for _, f in members)
@@ -133,10 +135,17 @@ def render() -> str:
             name = f"{dof}_{'pos' if sign == '+' else 'neg'}"
             names = ", ".join(f"{n} {f:g}" for n, f in members)
             tendons.append(f'    <fixed name="{name}"><joint joint="{dof}" coef="{_num(coef)}"/></fixed>')
-            actuators.append(f"    <!-- {group} ({source}): {names}; r*F_max {r * force:.0f} Nm -->")
+            actuators.append(f"    <!-- {group} ({source}): {names}; {note}r*F_max {r * force:.0f} Nm -->")
             prm = f"{RANGE} {_num(force)} {CURVES}"
             actuators.append(f'    <general name="{name}" tendon="{name}" gainprm="{prm}" biasprm="{prm}" '
                              f'lengthrange="{_num(a)} {_num(b)}"/>')
+    return tendons, actuators
+
+
+def render() -> str:
+    """models/humanoid27_muscles.xml from models/humanoid27.xml."""
+    base = DEFAULT_MODEL.read_text()
+    tendons, actuators = fixed_pairs(HINGE.findall(base))
     head, rest = base.split("-->", 1)
     header = ("<!--\n  Ontogeny's muscle-actuated humanoid: humanoid27.xml's skeleton, masses, joints and keyframe\n"
               "  with an antagonist pair of MuJoCo muscles per DoF on fixed tendons (54 muscles).\n"

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import itertools
 
-from .muscle_model import CURVES, MUSCLES, RANGE, TIMECONST, _num, dof_kind
+from .muscle_model import CURVES, MUSCLES, RANGE, TIMECONST, _num, dof_kind, fixed_pairs
 from .paths import DEFAULT_MODEL, MODELS_DIR
 
 SPATIAL_MODEL = MODELS_DIR / "humanoid27_muscles_spatial.xml"
@@ -131,27 +131,6 @@ def _parts(lengthranges: dict | None):
     return extra, tendons, actuators
 
 
-def _fixed(joints):
-    """muscle_model's fixed antagonist pairs for the DoF whose muscles are not spatial here."""
-    tendons, actuators = [], []
-    for dof, lo, hi in joints:
-        if dof_kind(dof) in SPATIAL_KINDS:
-            continue
-        lo, hi = float(lo), float(hi)
-        for sign, group, r, source, members in MUSCLES[dof_kind(dof)]:
-            force = sum(f for _, f in members)
-            coef = -r if sign == "+" else r
-            a, b = sorted((coef * lo, coef * hi))
-            name = f"{dof}_{'pos' if sign == '+' else 'neg'}"
-            names = ", ".join(f"{n} {f:g}" for n, f in members)
-            tendons.append(f'    <fixed name="{name}"><joint joint="{dof}" coef="{_num(coef)}"/></fixed>')
-            actuators.append(f"    <!-- {group} ({source}): {names}; fixed tendon, r*F_max {r * force:.0f} Nm -->")
-            prm = f"{RANGE} {_num(force)} {CURVES}"
-            actuators.append(f'    <general name="{name}" tendon="{name}" gainprm="{prm}" biasprm="{prm}" '
-                             f'lengthrange="{_num(a)} {_num(b)}"/>')
-    return tendons, actuators
-
-
 _HEADER = """<!--
   Ontogeny's second muscle humanoid: humanoid27.xml's skeleton, masses, joints, contacts and keyframe,
   the legs' muscles on spatial tendons (sites, wrapping cylinders at the knees and ankles) with
@@ -171,7 +150,7 @@ def _assemble(lengthranges: dict | None) -> str:
     base = DEFAULT_MODEL.read_text()
     joints = HINGE.findall(base)
     extra, leg_tendons, leg_actuators = _parts(lengthranges)
-    fixed_tendons, fixed_actuators = _fixed(joints)
+    fixed_tendons, fixed_actuators = fixed_pairs(joints, SPATIAL_KINDS, "fixed tendon, ")  # the DoF without paths here
     _, rest = base.split("-->", 1)
     for body, lines in extra.items():
         geom = f'<geom name="{body}" '
