@@ -242,3 +242,21 @@ def test_a_run_folder_carries_its_own_motor_layer_and_a_changed_one_is_refused_o
     copy.write_text(json.dumps(doc))
     with pytest.raises(train.TrainError, match=r"run.json: key 'motor_layer_sha256' should be the SHA-256 of .*motor layer changed"):
         train.Trainer(None, out, threads=1, progress=False).run(resume=True)
+
+
+def test_the_train_and_compare_commands_run_as_the_readme_shows(tmp_path):
+    """`python -m ontogeny.motor_layer train --out FILE ...` writes a layer that loads, and
+    `compare FILE --seeds ...` reports both layers' tracking, as the README's command table says."""
+    import sys
+
+    out = tmp_path / "layer.json"
+    r = subprocess.run([sys.executable, "-m", "ontogeny.motor_layer", "train", "--out", str(out), "--seed", "3",
+                        "--generations", "1", "--popsize", "4"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert ml.MotorLayer.load(out).params
+    r = subprocess.run([sys.executable, "-m", "ontogeny.motor_layer", "compare", str(out), "--seeds", "101"],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    lines = r.stdout.splitlines()
+    assert any(line.strip().startswith("evolved: fitness") for line in lines), r.stdout
+    assert any(line.strip().startswith("hand-written: fitness") for line in lines), r.stdout
