@@ -90,7 +90,7 @@ class Probe:
         self.ndof = len(names)
         self.cols = [names.index(d) for d in DOFS]
         self.dt_ctl = 1.0 / main.control_hz
-        self.nframe = self.task.nstep // self.task.control_every + 1
+        self.nframe = -(-self.task.nstep // self.task.control_every)  # control frames
         self.thorax = self.sim.body_id("thorax")
         self.shim = ct.CDLL(str(build_shim()))
         f = self.shim.probe_episode
@@ -220,7 +220,7 @@ def search(probe: Probe, direction: str, force: float, seconds: float, evaluatio
             "baseline_objective": round(base, 4), "best_objective": round(float(best_f), 4),
             "stood": bool(best_f < -WINDOW_S - 5), "evaluations": probe.evaluations, "generations": gens,
             "seconds": round(time.time() - t0, 1), "dofs": list(DOFS), "knots_s": list(KNOTS_S), "end_s": END_S,
-            "knots_rad": knots.round(5).tolist(), "motion": describe(probe, direction, force, knots),
+            "knots_rad": knots.tolist(), "motion": describe(probe, direction, force, knots),
             "motion_without_offset": describe(probe, direction, force, None)}
 
 
