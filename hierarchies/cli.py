@@ -110,15 +110,15 @@ def _render(args: argparse.Namespace) -> int:
 
 
 def _robustness(args: argparse.Namespace) -> int:
-    from . import robustness
+    from . import robustness, robustness_report, robustness_settings
 
-    s = robustness.settings_from(threads=args.threads, directions=args.directions, durations=args.durations,
-                                 variants=args.variants, body=args.body, push_at=args.push_at, window=args.window,
-                                 tolerance=args.tolerance, max_force=args.max_force, engine=args.engine,
-                                 model=args.model, without=args.without)
+    s = robustness_settings.settings_from(threads=args.threads, directions=args.directions, durations=args.durations,
+                                          variants=args.variants, body=args.body, push_at=args.push_at,
+                                          window=args.window, tolerance=args.tolerance, max_force=args.max_force,
+                                          engine=args.engine, model=args.model, without=args.without)
     for result, where in robustness.run_all(args.runs, Path(args.out) if args.out else None, s,
                                             json_file=args.json, progress=not args.quiet):
-        print(robustness.summary(result, where))
+        print(robustness_report.summary(result, where))
     return 0
 
 

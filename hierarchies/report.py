@@ -28,7 +28,7 @@ from pathlib import Path
 
 from . import checks
 from . import controller as ctlmod
-from . import robustness
+from . import robustness_report
 
 THESIS_TABLE_5_1 = {  # module: (generations, processing time)
     "posing": ("42", "8 min 25 s"),
@@ -536,7 +536,7 @@ def _write(runs, out: Path, with_frames: bool, with_rates: bool) -> None:
         parts += ["## Table 5.2: network sizes and activations per second", "", table_5_2(runs), ""]
     if with_frames:
         parts += ["## The character", "", frames(hier[0], out), ""]
-    pushes = [line for r in runs for line in robustness.report_section(r.path, out)]  # RUN/robustness/, if measured
+    pushes = [line for r in runs for line in robustness_report.report_section(r.path, out)]  # RUN/robustness/, if measured
     if pushes:
         parts += ["## Robustness: pushes", "", "From `ontogeny robustness RUN` (RUN/robustness/robustness.json).", "",
                   *pushes]

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pytest
 
-from ontogeny import cli, harness, robustness
+from ontogeny import cli, harness, robustness_measure, robustness_settings
 
 from test_harness import FIXTURE, REACHING, REPORT_KEYS, STANDING, need, start_xvfb
 
@@ -134,9 +134,10 @@ def test_robustness_in_bullet_with_long_pushes_and_variants(tmp_path):
     """`ontogeny robustness --engine bullet` with a 0.2 s push on the nominal model and a heavier
     copy (a coarse bisection, short runs): the variant model reaches Bullet, the nominal copy
     behaves as the controller's own model, and the bisection brackets a fall."""
-    s = robustness.settings_from(directions="forward", durations="0.2", variants="nominal,mass-1.1", push_at="1",
-                                 window="1", tolerance="80", max_force="640", threads="2", engine="bullet")
-    r = robustness.measure(need(STANDING, "standing"), tmp_path, s, progress=False)
+    s = robustness_settings.settings_from(directions="forward", durations="0.2", variants="nominal,mass-1.1",
+                                          push_at="1", window="1", tolerance="80", max_force="640", threads="2",
+                                          engine="bullet")
+    r = robustness_measure.measure(need(STANDING, "standing"), tmp_path, s, progress=False)
     assert r["settings"]["engine"] == "bullet" and "-bullet" in r["harness"]
     assert r["nominal_check"]["equal"], r["nominal_check"]
     assert [v["name"] for v in r["variants"]] == ["nominal", "mass-1.1"]

@@ -230,11 +230,11 @@ def test_the_shipped_muscle_standing_reevaluates_to_its_recorded_fitness():
 
 
 def test_robustness_takes_the_muscle_model(tmp_path):
-    from ontogeny import robustness
+    from ontogeny import robustness_settings
 
-    s = robustness.settings_from(model=str(MUSCLE_MODEL))
+    s = robustness_settings.settings_from(model=str(MUSCLE_MODEL))
     assert s.model == str(MUSCLE_MODEL.resolve())
     bad = tmp_path / "bad.xml"
     bad.write_text("<mujoco/>")
-    with pytest.raises(robustness.RobustnessError, match=r"^--model .*bad.xml: expected an MJCF file of a humanoid"):
-        robustness.settings_from(model=str(bad))
+    with pytest.raises(robustness_settings.RobustnessError, match=r"^--model .*bad.xml: expected an MJCF file of a humanoid"):
+        robustness_settings.settings_from(model=str(bad))

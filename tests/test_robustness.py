@@ -17,8 +17,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ontogeny import cli, harness, report, robustness
+from ontogeny import cli, harness, report, robustness, robustness_measure, robustness_report
 from ontogeny.paths import DEFAULT_MODEL, TRAINED_DIR
+from ontogeny.robustness_settings import DIRECTIONS, RobustnessError, settings_from
+from ontogeny.robustness_variants import variant_xml
 
 STANDING = Path(os.environ.get("ONTOGENY_TEST_STANDING", harness.SHIPPED["standing"]))
 SMALL = dict(directions="forward,left", durations="0.1", variants="nominal,mass-1.1", push_at="1",
@@ -29,14 +31,14 @@ SMALL = dict(directions="forward,left", durations="0.1", variants="nominal,mass-
 def small(tmp_path_factory):
     if not STANDING.is_file():
         pytest.fail(f"{STANDING}: the shipped standing controller is missing")
-    s = robustness.settings_from(**SMALL)
+    s = settings_from(**SMALL)
     out = tmp_path_factory.mktemp("robustness")
-    return s, out, robustness.measure(STANDING, out, s, progress=False)
+    return s, out, robustness_measure.measure(STANDING, out, s, progress=False)
 
 
 def test_structure(small):
     s, out, r = small
-    assert r["format"] == robustness.FORMAT and r["settings"]["window"] == 2.0
+    assert r["format"] == robustness_report.FORMAT and r["settings"]["window"] == 2.0
     for name in ("robustness.json", "robustness.md", "robustness.png", "models/mass-1.1.xml", "models/nominal.xml"):
         assert (out / name).is_file(), name
     assert json.loads((out / "robustness.json").read_text())["variants"] == json.loads(json.dumps(r["variants"]))
@@ -58,8 +60,8 @@ def test_structure(small):
             assert c["fell_below_N"] == [st["force_N"] for st in below if st["fell"]]
             assert c["after_push_s"] > 0
     bound = r["capture_point"]["bound_Ns"]
-    assert set(bound) == set(robustness.DIRECTIONS) and 25 < bound["forward"] < 45 and bound["back"] < bound["forward"]
-    table = robustness.tables(r)
+    assert set(bound) == set(DIRECTIONS) and 25 < bound["forward"] < 45 and bound["back"] < bound["forward"]
+    table = robustness_report.tables(r)
     assert "| nominal | 0.1 s |" in table and "| capture point | bound |" in table
 
 
@@ -70,17 +72,17 @@ def test_bounds_hold_when_run_again(small):
     for v in r["variants"]:
         model = None if v["model"] is None else Path(v["model"])
         for c in v["cells"]:
-            angle = robustness.DIRECTIONS[c["direction"]]
-            assert not robustness.trial(b, s, model, c["max_survived_N"], angle, c["duration_s"])["fell"]
-            again = robustness.trial(b, s, model, c["min_fell_N"], angle, c["duration_s"])
+            angle = DIRECTIONS[c["direction"]]
+            assert not robustness_measure.trial(b, s, model, c["max_survived_N"], angle, c["duration_s"])["fell"]
+            again = robustness_measure.trial(b, s, model, c["min_fell_N"], angle, c["duration_s"])
             assert again["fell"] and again["after_push_s"] == c["after_push_s"]
 
 
 def test_deterministic(small, tmp_path):
     s, _, r = small
-    again = robustness.measure(STANDING, tmp_path, robustness.settings_from(**{**SMALL, "threads": "1"}),
-                               progress=False)
-    assert robustness.tables(again) == robustness.tables(r)
+    again = robustness_measure.measure(STANDING, tmp_path, settings_from(**{**SMALL, "threads": "1"}),
+                                       progress=False)
+    assert robustness_report.tables(again) == robustness_report.tables(r)
     assert [c["steps"] for v in again["variants"] for c in v["cells"]] == \
            [c["steps"] for v in r["variants"] for c in v["cells"]]
 
@@ -89,12 +91,12 @@ def test_variant_models():
     import mujoco
 
     m0 = mujoco.MjModel.from_xml_path(str(DEFAULT_MODEL))
-    nominal = mujoco.MjModel.from_xml_string(robustness.variant_xml(DEFAULT_MODEL, "nominal", None))
+    nominal = mujoco.MjModel.from_xml_string(variant_xml(DEFAULT_MODEL, "nominal", None))
     for a in ("body_mass", "body_inertia", "body_ipos", "geom_friction", "geom_size", "key_qpos", "jnt_range"):
         assert np.array_equal(getattr(m0, a), getattr(nominal, a)), a
-    heavy = mujoco.MjModel.from_xml_string(robustness.variant_xml(DEFAULT_MODEL, "mass", 0.9))
+    heavy = mujoco.MjModel.from_xml_string(variant_xml(DEFAULT_MODEL, "mass", 0.9))
     assert np.allclose(heavy.body_mass, m0.body_mass * 0.9) and np.allclose(heavy.body_inertia, m0.body_inertia * 0.9)
-    slippery = mujoco.MjModel.from_xml_string(robustness.variant_xml(DEFAULT_MODEL, "friction", 0.4))
+    slippery = mujoco.MjModel.from_xml_string(variant_xml(DEFAULT_MODEL, "friction", 0.4))
     assert np.all(slippery.geom_friction[:, 0] == 0.4) and np.array_equal(slippery.body_mass, m0.body_mass)
 
 
@@ -166,10 +168,10 @@ def test_cli_several_runs(tmp_path, capsys):
 
 def test_without_switches_modules_off_in_every_run(tmp_path):
     """--without LIST reaches every harness run; a name the controller lacks is refused in one line."""
-    s = robustness.settings_from(without="reaching")
-    assert s.without == ("reaching",) and robustness._without(s) == ["--without", "reaching"]
-    with pytest.raises(robustness.RobustnessError, match="--without"):
-        robustness.settings_from(without="reaching,,posing")
-    bad = robustness.settings_from(without="tail", directions="forward", durations="0.1", variants="nominal")
-    with pytest.raises(robustness.RobustnessError, match=r"--without 'tail': expected modules of"):
-        robustness.measure(robustness.TRAINED_DIR / "standing", tmp_path / "out", bad, progress=False)
+    s = settings_from(without="reaching")
+    assert s.without == ("reaching",) and s.without_args() == ["--without", "reaching"]
+    with pytest.raises(RobustnessError, match="--without"):
+        settings_from(without="reaching,,posing")
+    bad = settings_from(without="tail", directions="forward", durations="0.1", variants="nominal")
+    with pytest.raises(RobustnessError, match=r"--without 'tail': expected modules of"):
+        robustness_measure.measure(TRAINED_DIR / "standing", tmp_path / "out", bad, progress=False)
