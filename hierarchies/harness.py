@@ -45,8 +45,8 @@ from .paths import DEFAULT_MODEL, HARNESS_C_DIR, IN_CHECKOUT, MODELS_DIR, REPO_D
 
 HARNESS_DIR = HARNESS_C_DIR
 RUNTIME_DIR = RUNTIME_C_DIR
-# sim_harness/'s C, one file per concern (harness.h lists them); viewer.c, harness_bullet.cpp
-# and harness_malloc.c are built apart (below).
+# sim_harness/'s C, one file per concern (harness.h lists them); viewer.c, the Bullet backend's
+# C++ and harness_malloc.c are built apart (below).
 SOURCES = ("harness.c", "harness_sim.c", "harness_options.c", "harness_pacing.c", "harness_stats.c",
            "harness_report.c", "harness_trajectory.c", "harness_bench.c", "harness_mujoco.c",
            "harness_muscle_sim.c")
@@ -61,7 +61,9 @@ CFLAGS = ["-std=c99", "-O2", "-g", "-ffp-contract=off", "-ffunction-sections", "
           "-Wall", "-Wextra", "-Werror", "-pedantic"]
 LDFLAGS = ["-Wl,--gc-sections"]
 ENGINES = ("mujoco", "bullet")
-BULLET_SOURCE = "harness_bullet.cpp"  # built only for --engine bullet
+# the Bullet backend (harness_bullet.h lists them), built only for --engine bullet
+BULLET_SOURCES = ("harness_bullet.cpp", "harness_bullet_world.cpp", "harness_bullet_contact.cpp",
+                  "harness_bullet_state.cpp", "harness_bullet_conventions.cpp")
 CXXFLAGS = ["-std=c++17", "-O2", "-g", "-ffp-contract=off", "-Wall", "-Wextra", "-Werror"]
 BULLET_MISSING = ("--engine bullet needs Bullet 3 in double precision (Debian: libbullet-dev, pkg-config "
                   "bullet-float64; `make setup` installs it where it can)")
@@ -312,9 +314,10 @@ def build(run, out: Path | None = None, force: bool = False, view: bool = False,
     cmds = [[cc, *CFLAGS, *mj_c, *inc, "-c", str(s), "-o", str(o)] for s, o in zip(sources, objs)]
     link_cc, extra_libs = cc, []
     if bullet:
-        bobj = folder / "harness_bullet.o"
-        cmds.append([cxx, *CXXFLAGS, *mj_c, *bullet[0], *inc, "-c", str(HARNESS_DIR / BULLET_SOURCE), "-o", str(bobj)])
-        objs.append(bobj)
+        for src in BULLET_SOURCES:
+            bobj = folder / (Path(src).stem + ".o")
+            cmds.append([cxx, *CXXFLAGS, *mj_c, *bullet[0], *inc, "-c", str(HARNESS_DIR / src), "-o", str(bobj)])
+            objs.append(bobj)
         link_cc, extra_libs = cxx, bullet[1]
     cmds.append([cc, "-O2", "-shared", "-fPIC", "-Wall", "-Wextra", "-Werror", str(HARNESS_DIR / "harness_malloc.c"),
                  "-o", str(so)])

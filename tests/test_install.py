@@ -95,7 +95,7 @@ def test_wheel_has_one_top_level_name_and_ships_the_sources(wheel):
     # every C, C++ and header file of sim_harness/ (the harness builds from them at run time), and
     # among them every source the build names: the headless, Bullet, viewer and malloc builds
     harness_files = sorted(p.name for p in harness.HARNESS_DIR.iterdir() if p.suffix in (".c", ".h", ".cpp"))
-    assert {*harness.SOURCES, harness.BULLET_SOURCE, "viewer.c", "harness_malloc.c"} <= set(harness_files)
+    assert {*harness.SOURCES, *harness.BULLET_SOURCES, "harness_bullet.h", "viewer.c", "harness_malloc.c"} <= set(harness_files)
     missing = [n for n in harness_files if f"ontogeny/sim_harness/{n}" not in names]
     assert not missing, f"{missing} of sim_harness/ are not in {wheel.name}"
     assert not [n for n in names if n.startswith("tests/") or "/tests/" in n]
