@@ -16,7 +16,8 @@
  * harness_trajectory.c/h: --trajectory's frames and its .npy file.
  * harness_bench.c/h:    --bench: the harness against plain mj_step on the same torques.
  * harness_engine.h:     the physics backend interface; harness_mujoco.c (MuJoCo, the default)
- *            and harness_bullet.cpp (Bullet's btMultiBody, the harness-bullet build, --engine bullet).
+ *            and harness_bullet*.cpp (Bullet's btMultiBody, the harness-bullet build, --engine bullet;
+ *            harness_bullet.h lists its files).
  * harness_muscle_sim.c/h: muscles on fixed tendons simulated from the generated curves (for an
  *            engine without MuJoCo's muscles: Bullet).
  * viewer.c:  the GLFW viewer (harness-view only; the headless build has no GLFW).

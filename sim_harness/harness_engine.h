@@ -25,7 +25,8 @@
  *
  *   harness_mujoco.c    hs_engine_mujoco: mj_step1 / mj_step2, the harness as it always was
  *   harness_bullet.cpp  hs_engine_bullet: Bullet's Featherstone btMultiBody (the harness-bullet
- *                       build only; a weak symbol, NULL in the others)
+ *                       build only; a weak symbol, NULL in the others), with harness_bullet_*.cpp
+ *                       (harness_bullet.h lists them)
  */
 #ifndef HARNESS_ENGINE_H
 #define HARNESS_ENGINE_H
