@@ -42,7 +42,7 @@ import numpy as np
 
 from ontogeny import __version__, checks, controller
 
-from . import casadi_graph, model_contract, templates, templates_mujoco
+from . import casadi_graph, model_contract, templates, templates_build, templates_mujoco, templates_mujoco_examples
 
 REALS = ("double", "float")
 DEFAULT_PREFIX = "ontogeny"
@@ -216,11 +216,11 @@ def render(c: controller.Controller, prefix: str = DEFAULT_PREFIX, real: str = "
     return {
         f"{spec.prefix}.h": templates.header(spec),
         f"{spec.prefix}.c": templates.source(spec),
-        "CMakeLists.txt": templates_mujoco.cmake(spec),
-        "Makefile": templates_mujoco.makefile(spec),
+        "CMakeLists.txt": templates_build.cmake(spec),
+        "Makefile": templates_build.makefile(spec),
         f"{spec.prefix}_mujoco.h": templates_mujoco.adapter(spec),
-        "example_mujoco.c": templates_mujoco.example_one(spec),
-        "example_mujoco_many.cpp": templates_mujoco.example_many(spec),
+        "example_mujoco.c": templates_mujoco_examples.example_one(spec),
+        "example_mujoco_many.cpp": templates_mujoco_examples.example_many(spec),
         **_model_copy(spec),
     }
 

@@ -1,5 +1,6 @@
 """The text of the generated controller: header and source (the contract's sections:
-ontogeny.generator.templates_contract; build files and examples: templates_mujoco).
+ontogeny.generator.templates_contract; the MuJoCo adapter: templates_mujoco; examples:
+templates_mujoco_examples; build files: templates_build).
 
 Everything here is plain string building from a codegen.Spec; CasADi's two function bodies
 arrive ready (ontogeny.generator.casadi_graph). The output is deterministic: the same controller,
@@ -502,4 +503,5 @@ const char* {P}_status_string(int status) {{
 
 {spec.pd_body}"""
 
-# Build files and examples: ontogeny.generator.templates_mujoco.
+# The MuJoCo adapter, examples and build files: ontogeny.generator.templates_mujoco,
+# templates_mujoco_examples, templates_build.

@@ -14,7 +14,7 @@ Which one a model has is decided as runtime_c's ont_character_init decides it, p
 (its actuators: motors on its hinges, or muscles on tendons whose first wrap object lies in its
 pelvis's tree), so a torque-trained controller drives a muscle model as the harness does. The
 muscles keep the model's actuator order (the solve's Gauss-Seidel order, hence the bits). Kept
-apart from templates_mujoco.py, which holds the torque adapter and is long already.
+apart from templates_mujoco.py (the torque adapter) and templates_mujoco_check.py (its model check).
 """
 
 from __future__ import annotations

@@ -432,9 +432,9 @@ def test_failure_while_generating_writes_nothing(tmp_path, sample_controller_pat
     def broken(spec):
         raise RuntimeError("template failed")
 
-    from ontogeny.generator import templates_mujoco
+    from ontogeny.generator import templates_mujoco_examples
 
-    monkeypatch.setattr(templates_mujoco, "example_many", broken)  # the last file made
+    monkeypatch.setattr(templates_mujoco_examples, "example_many", broken)  # the last file made
     with pytest.raises(RuntimeError, match="template failed"):
         codegen.generate(sample_controller_path, tmp_path / "gen")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["controller.json"]
