@@ -55,22 +55,23 @@ SIDES = ((+1, "l", "r"), (-1, "r", "l"))  # (push side s, the pushed side's leg,
 @dataclass(frozen=True)
 class SideStep:
     """The prior's numbers (metres, radians; gains per unit of the scaled input). The defaults are
-    the CMA-ES result in docs/side-step/ (README "A sideways stepping prior")."""
+    the CMA-ES result docs/side-step/cross-s1.json, unrounded (README "A sideways stepping prior":
+    the episodes are chaotic enough that rounding moves the forces stood)."""
 
-    swing: str = "out"  # "out": the loaded leg steps out; "cross": the other leg crosses in front
-    threshold_m: float = 0.06  # lateral capture point past the soles' midpoint that opens the gate
-    steepness: float = 3.0  # k: gate pre-activation per unit of com_left (0.1 m)
-    roll_gain: float = 0.0  # gate pre-activation per rad/s of pelvis roll toward the push
-    swing_adduction_rad: float = -0.3  # swing hip adduction while the gate is open (out: < 0)
-    swing_flexion_rad: float = 0.2  # swing hip flexion while the gate is open
-    knee_rad: float = 0.6  # swing knee flexion while lifting
-    step_m: float = 0.32  # the lift ends once the swing sole's progress reaches this
-    progress_gain: float = 1.0  # kf: lift pre-activation per unit of feet_left (0.1 m)
+    swing: str = "cross"  # "out": the loaded leg steps out; "cross": the other leg crosses in front
+    threshold_m: float = 0.062008534986712806  # lateral capture point past the soles' midpoint that opens the gate
+    steepness: float = 4.166910887071301  # k: gate pre-activation per unit of com_left (0.1 m)
+    roll_gain: float = 0.39935351231717686  # gate pre-activation per unit of s * spin_forward (rad/s)
+    swing_adduction_rad: float = 0.33601705778131435  # swing hip adduction while the gate is open (out: < 0)
+    swing_flexion_rad: float = 0.12490675041990232  # swing hip flexion while the gate is open
+    knee_rad: float = 0.0  # swing knee flexion while lifting
+    step_m: float = -0.0871037550990851  # the lift ends once the swing sole's progress reaches this
+    progress_gain: float = 0.9598026405120013  # kf: lift pre-activation per unit of feet_left (0.1 m)
     margin: float = 3.0  # how far below 0 the lift's pre-activation sits with the gate shut
     stance_m: float = 0.18  # the soles' distance apart standing (p_rest)
-    stance_adduction_rad: float = 0.0  # stance hip adduction while the gate is open
-    bend_rad: float = 0.0  # lumbar bending toward the push while the gate is open (+: toward)
-    lean_rad: float = 0.0  # lumbar flexion while the gate is open (+: forward)
+    stance_adduction_rad: float = 0.1563651832529407  # stance hip adduction while the gate is open
+    bend_rad: float = 0.01226568348586544  # lumbar bending toward the push while the gate is open (+: toward)
+    lean_rad: float = 0.0960931396573328  # lumbar flexion while the gate is open (+: forward)
 
 
 SIDE = SideStep()

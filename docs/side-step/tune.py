@@ -5,6 +5,7 @@ fall rules), maximising pushes stood, then seconds to the fall.
 
     nice -n 10 .venv/bin/python docs/side-step/tune.py search --swing out --seconds 600 --seed 1
     nice -n 10 .venv/bin/python docs/side-step/tune.py sweep docs/side-step/out-s1.json
+    nice -n 10 .venv/bin/python docs/side-step/tune.py harness-sweep docs/side-step/controller.json
 
 One thread; the seed and --evaluations fix the result (a --seconds budget stops where the clock
 says). `search` writes docs/side-step/SWING-sSEED.json (the numbers, the score, the sweep).
@@ -105,6 +106,18 @@ def sweep(t: Tuner, prior) -> dict:
     return out
 
 
+def harness_sweep(run) -> dict:
+    """The same sweep through `ontogeny harness` (the generated C): {direction: forces stood}."""
+    from ontogeny import harness
+
+    b = harness.build(run)
+    out = {}
+    for d, uy in (("left", 1), ("right", -1)):
+        out[d] = [f for f in SWEEP if not harness.run_json(b, ["--duration", probemod.PUSH_AT + probemod.WINDOW_S,
+                                                              "--push", f"thorax:{f}:0,{uy},0:2:0.1"])["behaviour"]["fell"]]
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -118,7 +131,12 @@ def main(argv=None) -> int:
     w = sub.add_parser("sweep")
     w.add_argument("result", nargs="?", help="a search result JSON (none: the base alone)")
     w.add_argument("--no-forward", action="store_true")
+    h = sub.add_parser("harness-sweep")
+    h.add_argument("run", help="a run folder or controller.json")
     a = ap.parse_args(argv)
+    if a.cmd == "harness-sweep":
+        print(json.dumps(harness_sweep(a.run)))
+        return 0
     t = Tuner(forward=not a.no_forward)
     if a.cmd == "sweep":
         names = {f.name for f in fields(stepping_side.SideStep)}
