@@ -65,6 +65,34 @@ class StepPrior:
 
 STEP = StepPrior()
 
+BACK_NAME = "stepping_back"
+BACK_READS = ("com_forward", "vel_forward", "spin_forward", "feet_forward", "bias")
+BACK_WRITES = ("hip_r_flexion", "knee_r_flexion", "hip_l_flexion", "knee_l_flexion", "lumbar_flexion")
+
+
+@dataclass(frozen=True)
+class BackStep:
+    """The backward reflex's numbers (module `stepping_back`, `--back`): a gate on the capture
+    point behind the soles' midpoint (plus pelvis spin), a right step back, a left step after it,
+    the trunk flexed forward while the gate is open. Defaults: see BACK."""
+
+    threshold_m: float = 0.07  # capture point behind the soles' midpoint that opens the gate
+    steepness: float = 6.0  # gate pre-activation per unit of com_forward (0.1 m) behind
+    spin_gain: float = 0.0  # gate pre-activation per rad/s of spin_forward
+    hip_rad: float = 0.5  # right hip extension while the gate is open
+    knee_rad: float = 1.0  # right knee flexion while its lift is on
+    step_m: float = 0.20  # the right sole this far behind the left ends the right lift
+    left_after_m: float = 0.12  # the left lifts while the right sole is more than this behind it
+    left_hip_rad: float = 0.3  # left hip extension while its lift is on
+    left_knee_rad: float = 0.8  # left knee flexion while its lift is on
+    trunk_rad: float = 0.5  # lumbar flexion forward while the gate is open
+    inhibit: float = 6.0  # the left lift holds the right lift off by this much pre-activation
+    progress_gain: float = 1.0  # lift pre-activation per unit of feet_forward (0.1 m)
+    margin: float = 3.0  # how far below 0 each lift's pre-activation sits with the gate shut
+
+
+BACK = BackStep()
+
 
 def omega(model_path, standing_com_height: float | None = None) -> float:
     """sqrt(g / z): the model's gravity, z the standing COM height the sensing measures from
@@ -91,39 +119,87 @@ def module(prior: StepPrior, inputs: list, outputs: list, w: float) -> tuple[lis
     gain = kf * length + prior.margin
     gate = {"com_forward": k, "vel_forward": k * xi_per_vel, "bias": -k * prior.threshold_m / scale["com_forward"]}
     lift = {0: gain, "feet_forward": -kf, "bias": kf * length - gain}
-    by_name = {o["name"]: o for o in outputs}
-
-    def moved(name: str, delta: float) -> float:
-        o = by_name[name]
-        return seeds.angle_weight(o["lo"], o["rest"] + delta, o["hi"]) - seeds.rest_pose_weight(o["lo"], o["rest"], o["hi"])
-
+    moved = _moved(outputs)
     hip, knee = WRITES
-    for name in WRITES:
-        if name not in by_name:
-            raise ValueError(f"the stepping prior drives {name!r}; the controller has no such output")
     links = [(0, hip, moved(hip, prior.hip_rad)), (1, knee, moved(knee, prior.knee_rad))]
     return [gate, lift], links
 
 
-def add_step(ctl: ctlmod.Controller, model_path, prior: StepPrior = STEP, builds_on: str = "recovery") -> ctlmod.Controller:
-    """ctl with the stepping module on top of `builds_on` (its spec, if any, kept: the harness then
-    runs the task of ctl's own top module, for recovery reaching's reach state machine)."""
+def _moved(outputs: list):
+    by_name = {o["name"]: o for o in outputs}
+
+    def moved(name: str, delta: float) -> float:
+        if name not in by_name:
+            raise ValueError(f"the stepping prior drives {name!r}; the controller has no such output")
+        o = by_name[name]
+        return seeds.angle_weight(o["lo"], o["rest"] + delta, o["hi"]) - seeds.rest_pose_weight(o["lo"], o["rest"], o["hi"])
+    return moved
+
+
+def back_module(prior: BackStep, inputs: list, outputs: list, w: float) -> tuple[list, list]:
+    """(hidden, links) of the backward reflex for network.append_module, the forward prior's form
+    mirrored. With xi the capture point (module's docstring) and f = feet_forward:
+
+        gate   g = sigmoid(k (-xi - threshold) + s spin_forward)   the capture point behind
+        left   l = sigmoid(A g + kf (-f - a) - A)     g = 1: on while the right sole is more than
+                                                      a = left_after_m behind the left
+        right  r = sigmoid(B g + kf (f + L) - B - i l) g = 1: on until the right sole is
+                                                      L = step_m behind, held off while l is on
+        A = kf (L - a) + margin, B = kf L + margin (shut with g = 0 for -L <= f <= 0)
+
+    links: g -> hip_r_flexion (-hip_rad), r -> knee_r_flexion (+knee_rad), l -> hip_l_flexion
+    (-left_hip_rad), l -> knee_l_flexion (+left_knee_rad), g -> lumbar_flexion (+trunk_rad)."""
+    scale = {i["name"]: i["scale"] for i in inputs}
+    for name in BACK_READS:
+        if name not in scale:
+            raise ValueError(f"the stepping prior reads {name!r}; the controller's inputs are {', '.join(scale)}")
+    k, kf = prior.steepness, prior.progress_gain
+    xi_per_vel = scale["vel_forward"] / scale["com_forward"] / w
+    length, after = prior.step_m / scale["feet_forward"], prior.left_after_m / scale["feet_forward"]
+    a_gain, b_gain = kf * (length - after) + prior.margin, kf * length + prior.margin
+    gate = {"com_forward": -k, "vel_forward": -k * xi_per_vel, "spin_forward": prior.spin_gain,
+            "bias": -k * prior.threshold_m / scale["com_forward"]}
+    left = {0: a_gain, "feet_forward": -kf, "bias": -kf * after - a_gain}
+    right = {0: b_gain, 1: -prior.inhibit, "feet_forward": kf, "bias": kf * length - b_gain}
+    moved = _moved(outputs)
+    hip_r, knee_r, hip_l, knee_l, trunk = BACK_WRITES
+    links = [(0, hip_r, moved(hip_r, -prior.hip_rad)), (2, knee_r, moved(knee_r, prior.knee_rad)),
+             (1, hip_l, moved(hip_l, -prior.left_hip_rad)), (1, knee_l, moved(knee_l, prior.left_knee_rad)),
+             (0, trunk, moved(trunk, prior.trunk_rad))]
+    return [gate, left, right], links
+
+
+def _append(ctl: ctlmod.Controller, name: str, builds_on: str, hidden: list, links: list, prior) -> ctlmod.Controller:
     names = ctl.module_names
     if builds_on not in names:
         raise ValueError(f"the controller has no module {builds_on!r} to build on (it has {', '.join(names)})")
-    if NAME in names:
-        raise ValueError(f"the controller already has a module named {NAME!r}")
+    if name in names:
+        raise ValueError(f"the controller already has a module named {name!r}")
     index = min(set(range(network.MAX_MODULES)) - {m["index"] for m in ctl.modules}, default=None)
     if index is None:
         raise ValueError(f"the controller has {network.MAX_MODULES} modules already")
-    hidden, links = module(prior, ctl.inputs, ctl.outputs, omega(model_path))
     out = copy.deepcopy(ctl)
     out.net = network.append_module(ctl.net, index, hidden, links, [i["name"] for i in ctl.inputs], ctl.output_names,
                                     hidden_keys=[NODE_ID_STRIDE * (index + 1) + j for j in range(len(hidden))])
     out.modules = copy.deepcopy(ctl.modules) + [{
-        "name": NAME, "index": index, "depends_on": [builds_on], "hidden": len(hidden),
+        "name": name, "index": index, "depends_on": [builds_on], "hidden": len(hidden),
         "links": sum(len(h) for h in hidden) + len(links), "made_by": "ontogeny.stepping (hand-made, not trained)",
         "prior": asdict(prior)}]
+    return out
+
+
+def add_step(ctl: ctlmod.Controller, model_path, prior: StepPrior = STEP, builds_on: str = "recovery",
+             back: BackStep | None = None) -> ctlmod.Controller:
+    """ctl with the stepping module on top of `builds_on` (its spec, if any, kept: the harness then
+    runs the task of ctl's own top module, for recovery reaching's reach state machine), and with
+    `back`, the backward reflex as one more module, `stepping_back`, on `builds_on` too."""
+    if builds_on not in ctl.module_names:  # before omega's simulator: the message the user needs
+        raise ValueError(f"the controller has no module {builds_on!r} to build on (it has {', '.join(ctl.module_names)})")
+    w = omega(model_path)
+    hidden, links = module(prior, ctl.inputs, ctl.outputs, w)
+    out = _append(ctl, NAME, builds_on, hidden, links, prior)
+    if back is not None:
+        out = _append(out, BACK_NAME, builds_on, *back_module(back, ctl.inputs, ctl.outputs, w), back)
     return out
 
 
@@ -132,6 +208,7 @@ def main(argv=None) -> int:
     ap.add_argument("base", help="a run folder or controller.json with the recovery inputs")
     ap.add_argument("out", help="the controller.json to write (or a folder for it)")
     ap.add_argument("--builds-on", default="recovery", help="the module the stepping module goes on top of")
+    ap.add_argument("--back", action="store_true", help="add the backward reflex too (module stepping_back, BACK)")
     a = ap.parse_args(argv)
     from .harness import controller_path
     from .paths import DEFAULT_MODEL, MODELS_DIR
@@ -140,14 +217,16 @@ def main(argv=None) -> int:
         src = controller_path(a.base)
         ctl = ctlmod.load(src)
         file = MODELS_DIR / ctl.model.get("file", "")
-        out = add_step(ctl, file if file.is_file() else DEFAULT_MODEL, builds_on=a.builds_on)
+        out = add_step(ctl, file if file.is_file() else DEFAULT_MODEL, builds_on=a.builds_on,
+                       back=BACK if a.back else None)
     except ValueError as exc:  # ControllerError, HarnessError: they name the file already
         print(f"stepping: {exc}" if str(a.base) in str(exc) else f"stepping: {a.base}: {exc}", file=sys.stderr)
         return 2
     dest = Path(a.out)
     dest = dest / "controller.json" if dest.is_dir() or not dest.suffix else dest
     ctlmod.save(out, dest)
-    print(f"stepping: {dest} (module {NAME!r} on {a.builds_on!r}, {out.net.nhidden} hidden nodes)")
+    added = f"modules {NAME!r} and {BACK_NAME!r}" if a.back else f"module {NAME!r}"
+    print(f"stepping: {dest} ({added} on {a.builds_on!r}, {out.net.nhidden} hidden nodes)")
     return 0
 
 
