@@ -67,6 +67,7 @@ STEP = StepPrior()
 
 BACK_NAME = "stepping_back"
 BACK_READS = ("com_forward", "vel_forward", "spin_forward", "feet_forward", "bias")
+BACK_REACH_M = 0.5  # the soles' farthest apart (the fall rule's feet_apart): both lifts shut to here
 BACK_WRITES = ("hip_r_flexion", "knee_r_flexion", "hip_l_flexion", "knee_l_flexion", "lumbar_flexion")
 
 
@@ -79,13 +80,13 @@ class BackStep:
     threshold_m: float = 0.07  # capture point behind the soles' midpoint that opens the gate
     steepness: float = 6.0  # gate pre-activation per unit of com_forward (0.1 m) behind
     spin_gain: float = 0.0  # gate pre-activation per rad/s of spin_forward
-    hip_rad: float = 0.5  # right hip extension while the gate is open
-    knee_rad: float = 1.0  # right knee flexion while its lift is on
+    hip_rad: float = 0.3  # right hip extension while its lift is on
+    knee_rad: float = 1.5  # right knee flexion while its lift is on
     step_m: float = 0.20  # the right sole this far behind the left ends the right lift
-    left_after_m: float = 0.12  # the left lifts while the right sole is more than this behind it
+    left_after_m: float = 0.10  # the left lifts while the right sole is more than this behind it
     left_hip_rad: float = 0.3  # left hip extension while its lift is on
-    left_knee_rad: float = 0.8  # left knee flexion while its lift is on
-    trunk_rad: float = 0.5  # lumbar flexion forward while the gate is open
+    left_knee_rad: float = 1.0  # left knee flexion while its lift is on
+    trunk_rad: float = 0.3  # lumbar flexion forward while the gate is open
     inhibit: float = 6.0  # the left lift holds the right lift off by this much pre-activation
     progress_gain: float = 1.0  # lift pre-activation per unit of feet_forward (0.1 m)
     margin: float = 3.0  # how far below 0 each lift's pre-activation sits with the gate shut
@@ -145,9 +146,10 @@ def back_module(prior: BackStep, inputs: list, outputs: list, w: float) -> tuple
                                                       a = left_after_m behind the left
         right  r = sigmoid(B g + kf (f + L) - B - i l) g = 1: on until the right sole is
                                                       L = step_m behind, held off while l is on
-        A = kf (L - a) + margin, B = kf L + margin (shut with g = 0 for -L <= f <= 0)
+        A = kf (R - a) + margin, B = kf (L + R) + margin, R = BACK_REACH_M: with g = 0 both
+        lifts sit at least `margin` below 0 for |f| <= R (after a forward step too)
 
-    links: g -> hip_r_flexion (-hip_rad), r -> knee_r_flexion (+knee_rad), l -> hip_l_flexion
+    links: r -> hip_r_flexion (-hip_rad), r -> knee_r_flexion (+knee_rad), l -> hip_l_flexion
     (-left_hip_rad), l -> knee_l_flexion (+left_knee_rad), g -> lumbar_flexion (+trunk_rad)."""
     scale = {i["name"]: i["scale"] for i in inputs}
     for name in BACK_READS:
@@ -156,14 +158,15 @@ def back_module(prior: BackStep, inputs: list, outputs: list, w: float) -> tuple
     k, kf = prior.steepness, prior.progress_gain
     xi_per_vel = scale["vel_forward"] / scale["com_forward"] / w
     length, after = prior.step_m / scale["feet_forward"], prior.left_after_m / scale["feet_forward"]
-    a_gain, b_gain = kf * (length - after) + prior.margin, kf * length + prior.margin
+    reach = BACK_REACH_M / scale["feet_forward"]
+    a_gain, b_gain = kf * (reach - after) + prior.margin, kf * (length + reach) + prior.margin
     gate = {"com_forward": -k, "vel_forward": -k * xi_per_vel, "spin_forward": prior.spin_gain,
             "bias": -k * prior.threshold_m / scale["com_forward"]}
     left = {0: a_gain, "feet_forward": -kf, "bias": -kf * after - a_gain}
     right = {0: b_gain, 1: -prior.inhibit, "feet_forward": kf, "bias": kf * length - b_gain}
     moved = _moved(outputs)
     hip_r, knee_r, hip_l, knee_l, trunk = BACK_WRITES
-    links = [(0, hip_r, moved(hip_r, -prior.hip_rad)), (2, knee_r, moved(knee_r, prior.knee_rad)),
+    links = [(2, hip_r, moved(hip_r, -prior.hip_rad)), (2, knee_r, moved(knee_r, prior.knee_rad)),
              (1, hip_l, moved(hip_l, -prior.left_hip_rad)), (1, knee_l, moved(knee_l, prior.left_knee_rad)),
              (0, trunk, moved(trunk, prior.trunk_rad))]
     return [gate, left, right], links

@@ -160,3 +160,61 @@ def test_the_command_writes_the_docs_controller_and_refuses_what_it_cannot_build
     assert stepping.main([str(standing), str(tmp_path / "x"), "--builds-on", "standing"]) == 2
     assert "the stepping prior reads 'feet_forward'" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
+
+
+def _back_net(ctl, p):
+    """The rest-pose network with the backward reflex appended (module 4)."""
+    hidden, links = stepping.back_module(p, ctl.inputs, ctl.outputs, stepping.omega(DEFAULT_MODEL))
+    return network.append_module(_rest_net(ctl), 4, hidden, links, [i["name"] for i in ctl.inputs], ctl.output_names)
+
+
+def test_the_back_gate_opens_behind_steps_the_right_leg_then_the_left_and_flexes_the_trunk(recovery):
+    """stepping.BACK on a rest-pose network: shut standing and for a capture point ahead (every
+    written output at rest); a capture point past threshold_m behind (by position or by velocity
+    alone) flexes the trunk by trunk_rad and lifts the right leg (hip extended by hip_rad, knee
+    flexed by knee_rad) while the right sole is less than step_m behind the left; past that the
+    right knee comes back and the left lifts (left hip and knee by their numbers), until the
+    right sole is less than left_after_m behind it."""
+    p, w = stepping.BACK, stepping.omega(DEFAULT_MODEL)
+    net = _back_net(recovery, p)
+    rest = {o["name"]: o["rest"] for o in recovery.outputs}
+    cm, vm, fm = (recovery.inputs[IN[n]]["scale"] for n in ("com_forward", "vel_forward", "feet_forward"))
+
+    def moved(**inputs):
+        a = _angles(recovery, net, **inputs)
+        return {n: a[n] - rest[n] for n in stepping.BACK_WRITES}
+
+    for shut in (dict(), dict(com_forward=-0.04 / cm), dict(com_forward=(0.2 - p.threshold_m) / cm),
+                 dict(com_forward=1.0, vel_forward=2.0), dict(feet_forward=-0.3 / fm), dict(feet_forward=0.3 / fm)):
+        assert all(abs(v) < 1e-3 for v in moved(**shut).values()), (shut, moved(**shut))
+    behind = -(p.threshold_m + 0.2) / cm
+    for opened in (dict(com_forward=behind), dict(vel_forward=behind * cm * w / vm)):  # the same capture point
+        m = moved(**opened)
+        assert m["lumbar_flexion"] == pytest.approx(p.trunk_rad, abs=1e-6), opened
+        assert m["hip_r_flexion"] == pytest.approx(-p.hip_rad, abs=1e-3), opened
+        assert m["knee_r_flexion"] == pytest.approx(p.knee_rad, abs=1e-3), opened
+        assert abs(m["hip_l_flexion"]) < 0.02 * abs(p.left_hip_rad) + 1e-9, opened  # the left: still down
+        assert abs(m["knee_l_flexion"]) < 0.02 * p.left_knee_rad + 1e-9, opened
+    m = moved(com_forward=behind, feet_forward=-(p.step_m + 0.1) / fm)  # the right a step behind: the left's turn
+    assert abs(m["knee_r_flexion"]) < 0.02 * p.knee_rad and abs(m["hip_r_flexion"]) < 0.02 * p.hip_rad
+    assert m["knee_l_flexion"] == pytest.approx(p.left_knee_rad, abs=1e-3)
+    assert m["hip_l_flexion"] == pytest.approx(-p.left_hip_rad, abs=1e-3)
+    m = moved(com_forward=behind, feet_forward=-(p.left_after_m - 0.1) / fm)  # the left caught up: it lands
+    assert abs(m["knee_l_flexion"]) < 0.02 * p.left_knee_rad
+
+
+def test_the_back_module_leaves_the_forward_controller_bit_for_bit_with_its_bit_off(recovery):
+    """add_step(back=BACK) = add_step() plus module stepping_back: with that module's mask bit off
+    the network gives the forward-prior controller's outputs to the bit (Python reference and C)."""
+    fwd = stepping.add_step(recovery, DEFAULT_MODEL)
+    both = stepping.add_step(recovery, DEFAULT_MODEL, back=stepping.BACK)
+    m = both.modules[-1]
+    assert (m["name"], m["depends_on"], m["hidden"]) == ("stepping_back", ["recovery"], 3)
+    assert (both.net.nhidden, both.net.nlink) == (fwd.net.nhidden + 3, fwd.net.nlink + m["links"])
+    off = both.mask_of(tuple(n for n in both.module_names if n != "stepping_back"))
+    rng = np.random.default_rng(16)
+    for _ in range(20):
+        x = rng.normal(0.0, 2.0, contract.NINPUT)
+        x[IN["bias"]] = 1.0
+        assert network.evaluate(both.net, x, off) == network.evaluate(fwd.net, x)
+        assert list(runtime.net_eval(both.net, x, off)) == network.evaluate(fwd.net, x)

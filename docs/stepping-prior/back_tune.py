@@ -6,8 +6,8 @@ docs/push-feasibility/probe_episode.c with no offset, which is the harness's loo
 reaching's state machine, the fall rules com_low / foot_high 0.20 m / feet_apart 0.50 m; `probe.py
 verify` checks it against `ontogeny harness`). 0.1 s thorax pushes at 2 s, 8 s episodes.
 
-Score (minimised): -(backward forces stood) - 0.1 * mean fraction of the 6 s window the fallen
-ones lasted, + 3 per forward force of FORWARD_N that falls, + 5 if it falls unpushed.
+Score (minimised): -(backward forces stood) - 0.5 * (seconds to each other backward fall, at most
+3) / 3, + 3 per forward force of FORWARD_N that falls, + 5 if it falls unpushed.
 
     nice -n 10 .venv/bin/python docs/stepping-prior/back_tune.py --evaluations 600 --seed 1
 """
@@ -66,8 +66,7 @@ class Tuner:
 
     def score(self, res) -> float:
         back = [res[("backward", f)] for f in BACK_N]
-        fell = [t for t in back if t is not None]
-        s = -sum(t is None for t in back) - (0.1 * float(np.mean([min(t, 6.0) / 6.0 for t in fell])) if fell else 0.0)
+        s = -sum(1.0 if t is None else 0.5 * min(t, 3.0) / 3.0 for t in back)
         s += 3.0 * sum(res[("forward", f)] is not None for f in FORWARD_N) + 5.0 * (res[("forward", 0)] is not None)
         return s
 
