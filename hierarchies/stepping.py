@@ -75,7 +75,7 @@ BACK_WRITES = ("hip_r_flexion", "knee_r_flexion", "hip_l_flexion", "knee_l_flexi
 class BackStep:
     """The backward reflex's numbers (module `stepping_back`, `--back`): a gate on the capture
     point behind the soles' midpoint (plus pelvis spin), a right step back, a left step after it,
-    the trunk flexed forward while the gate is open. Defaults: see BACK."""
+    the trunk flexed (or, tuned, extended) while the gate is open. The tuned numbers: BACK."""
 
     threshold_m: float = 0.07  # capture point behind the soles' midpoint that opens the gate
     steepness: float = 6.0  # gate pre-activation per unit of com_forward (0.1 m) behind
@@ -92,7 +92,8 @@ class BackStep:
     margin: float = 3.0  # how far below 0 each lift's pre-activation sits with the gate shut
 
 
-BACK = BackStep()
+BACK = BackStep(threshold_m=0.0821, steepness=2.0253, spin_gain=3.9999, hip_rad=0.145, knee_rad=0.5648, step_m=0.1839, left_after_m=0.1808, left_hip_rad=0.6103, left_knee_rad=1.1483, trunk_rad=-0.2992, inhibit=10.9165)
+# ^ tuned: docs/stepping-prior/back_tune.py (CMA-ES seed 1, 432 evaluations; back_tune.json)
 
 
 def omega(model_path, standing_com_height: float | None = None) -> float:
