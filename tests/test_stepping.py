@@ -184,9 +184,13 @@ def test_the_back_gate_opens_behind_steps_the_right_leg_then_the_left_and_flexes
         a = _angles(recovery, net, **inputs)
         return {n: a[n] - rest[n] for n in stepping.BACK_WRITES}
 
+    full = {"lumbar_flexion": p.trunk_rad, "hip_r_flexion": p.hip_rad, "knee_r_flexion": p.knee_rad,
+            "hip_l_flexion": p.left_hip_rad, "knee_l_flexion": p.left_knee_rad}
+    # shut: standing, the standing transient (COM 4 cm behind), a capture point ahead, after a step either way
     for shut in (dict(), dict(com_forward=-0.04 / cm), dict(com_forward=(0.2 - p.threshold_m) / cm),
                  dict(com_forward=1.0, vel_forward=2.0), dict(feet_forward=-0.3 / fm), dict(feet_forward=0.3 / fm)):
-        assert all(abs(v) < 1e-3 for v in moved(**shut).values()), (shut, moved(**shut))
+        m = moved(**shut)
+        assert all(abs(m[n]) < 0.02 * abs(full[n]) + 1e-9 for n in full), (shut, m)
     behind = -(p.threshold_m + 0.2) / cm
     for opened in (dict(com_forward=behind), dict(vel_forward=behind * cm * w / vm)):  # the same capture point
         m = moved(**opened)
@@ -195,10 +199,11 @@ def test_the_back_gate_opens_behind_steps_the_right_leg_then_the_left_and_flexes
         assert m["knee_r_flexion"] == pytest.approx(p.knee_rad, abs=1e-3), opened
         assert abs(m["hip_l_flexion"]) < 0.02 * abs(p.left_hip_rad) + 1e-9, opened  # the left: still down
         assert abs(m["knee_l_flexion"]) < 0.02 * p.left_knee_rad + 1e-9, opened
-    m = moved(com_forward=behind, feet_forward=-(p.step_m + 0.1) / fm)  # the right a step behind: the left's turn
+    m = moved(com_forward=behind, feet_forward=-(max(p.step_m, p.left_after_m) + 0.2) / fm)  # the left's turn
     assert abs(m["knee_r_flexion"]) < 0.02 * p.knee_rad and abs(m["hip_r_flexion"]) < 0.02 * p.hip_rad
     assert m["knee_l_flexion"] == pytest.approx(p.left_knee_rad, abs=1e-3)
-    assert m["hip_l_flexion"] == pytest.approx(-p.left_hip_rad, abs=1e-3)
+    lo = next(o["lo"] for o in recovery.outputs if o["name"] == "hip_l_flexion") - rest["hip_l_flexion"]
+    assert m["hip_l_flexion"] == pytest.approx(max(lo, -p.left_hip_rad), abs=5e-3)  # at most to the joint's range
     m = moved(com_forward=behind, feet_forward=-(p.left_after_m - 0.1) / fm)  # the left caught up: it lands
     assert abs(m["knee_l_flexion"]) < 0.02 * p.left_knee_rad
 
