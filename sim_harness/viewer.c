@@ -275,8 +275,8 @@ static void overlay(view* v, mjrRect rect) {
   hs_sim* s = v->s;
   char titles[600], values[1200], mods[600] = "";
   for (int k = 0; k < CTL_NMODULE; k++) {
-    char one[128]; /* up to CTL_NAME_MAX bytes of name, its index and state (gcc -Wformat-truncation) */
-    snprintf(one, sizeof(one), "%s[%d] %s %s", k ? "  " : "", k + 1, ctl_module_names[k],
+    char one[CTL_NAME_MAX + 24]; /* the name, its index (up to 2 digits) and state: gcc -Wformat-truncation */
+    snprintf(one, sizeof(one), "%s[%d] %.*s %s", k ? "  " : "", k + 1, CTL_NAME_MAX - 1, ctl_module_names[k],
              (s->mask & ctl_module_bits[k]) ? "ON" : "off");
     strncat(mods, one, sizeof(mods) - strlen(mods) - 1);
   }
