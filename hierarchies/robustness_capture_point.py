@@ -36,8 +36,21 @@ def _hull(points):
     return lower[:-1] + upper[:-1]
 
 
+def _inside(c, hull) -> bool:
+    """c within the counter-clockwise hull (on its edge counts)."""
+    n = len(hull)
+    if n < 3:
+        return False
+    for i in range(n):
+        a, b = hull[i], hull[(i + 1) % n]
+        if (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) < -1e-12:
+            return False
+    return True
+
+
 def _ray_to_edge(c, u, hull) -> float:
-    """Distance from c along the unit vector u to the hull's boundary (inf if c is outside)."""
+    """Distance from c along the unit vector u to the hull's boundary, for c inside the hull
+    (callers check _inside first: from outside, the ray may miss the hull and this is inf)."""
     best = math.inf
     for i in range(len(hull)):
         a, b = hull[i], hull[(i + 1) % len(hull)]
@@ -88,9 +101,12 @@ def capture_bound(b: harness.Build, s: Settings, folder: Path) -> dict:
     root = 1
     com, mass = d.subtree_com[root], float(m.body_subtreemass[root])
     omega = math.sqrt(-float(m.opt.gravity[2]) / float(com[2]))
+    # a stance already falling (the COM's projection outside its soles at push_at) takes no push
+    # without a step: its bound is 0 in every direction, and the result says why
+    inside = _inside(com[:2], hull)
     out = {"time_s": float(rows[-1][0]), "com_m": [float(x) for x in com], "mass_kg": mass, "omega_per_s": omega,
-           "support_polygon_m": [[float(x), float(y)] for x, y in hull], "bound_Ns": {}}
+           "support_polygon_m": [[float(x), float(y)] for x, y in hull], "com_inside_support": inside, "bound_Ns": {}}
     for name, deg in DIRECTIONS.items():
         u = (math.cos(math.radians(deg)), math.sin(math.radians(deg)))
-        out["bound_Ns"][name] = mass * omega * _ray_to_edge(com[:2], u, hull)
+        out["bound_Ns"][name] = mass * omega * _ray_to_edge(com[:2], u, hull) if inside else 0.0
     return out

@@ -175,3 +175,18 @@ def test_without_switches_modules_off_in_every_run(tmp_path):
     bad = settings_from(without="tail", directions="forward", durations="0.1", variants="nominal")
     with pytest.raises(RobustnessError, match=r"--without 'tail': expected modules of"):
         robustness_measure.measure(TRAINED_DIR / "standing", tmp_path / "out", bad, progress=False)
+
+
+def test_capture_point_geometry_inside_and_outside_the_soles():
+    """The bound's geometry on a 0.2 x 0.1 m rectangle: the distance to the edge from inside,
+    and no finite distance claimed from outside (capture_bound then gives 0: a stance already
+    falling takes no push without a step; a NaN there once broke the polar plot)."""
+    from ontogeny.robustness_capture_point import _hull, _inside, _ray_to_edge
+
+    hull = _hull([(0.1, 0.05), (-0.1, 0.05), (-0.1, -0.05), (0.1, -0.05), (0.0, 0.0)])
+    assert len(hull) == 4
+    assert _inside((0.0, 0.0), hull) and _inside((0.1, 0.0), hull)
+    assert not _inside((0.15, 0.0), hull) and not _inside((0.0, -0.06), hull)
+    assert _ray_to_edge((0.0, 0.0), (1.0, 0.0), hull) == pytest.approx(0.1)
+    assert _ray_to_edge((0.05, 0.0), (-1.0, 0.0), hull) == pytest.approx(0.15)
+    assert _ray_to_edge((0.0, 0.0), (0.0, 1.0), hull) == pytest.approx(0.05)
