@@ -223,3 +223,12 @@ def test_the_back_module_leaves_the_forward_controller_bit_for_bit_with_its_bit_
         x[IN["bias"]] = 1.0
         assert network.evaluate(both.net, x, off) == network.evaluate(fwd.net, x)
         assert list(runtime.net_eval(both.net, x, off)) == network.evaluate(fwd.net, x)
+
+
+def test_the_command_with_back_writes_the_docs_back_controller(tmp_path):
+    """`python -m ontogeny.stepping RECOVERY OUT --back` is docs/stepping-back/controller.json."""
+    assert stepping.main([str(TRAINED_DIR / "recovery"), str(tmp_path / "out"), "--back"]) == 0
+    built = controller.load(tmp_path / "out" / "controller.json")
+    assert built.hash == controller.load(REPO_DIR / "docs" / "stepping-back" / "controller.json").hash
+    assert [m["name"] for m in built.modules[-2:]] == ["stepping", "stepping_back"]
+    assert built.modules[-1]["prior"]["spin_gain"] == stepping.BACK.spin_gain
