@@ -37,7 +37,7 @@ import argparse
 import copy
 import math
 import sys
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
 from . import controller as ctlmod
@@ -207,21 +207,56 @@ def add_step(ctl: ctlmod.Controller, model_path, prior: StepPrior = STEP, builds
     return out
 
 
+def load_prior(path, cls, texts: dict | None = None):
+    """cls (a prior's dataclass) from a JSON file: {"prior": {...}} (what the tuners write) or the
+    numbers alone. Keys left out keep cls's defaults; unknown keys, non-numbers and non-finite
+    numbers are errors naming the file and key. `texts`: {key: allowed values} for string keys."""
+    import json
+
+    names = {f.name: f for f in fields(cls)}
+    texts = texts or {}
+    try:
+        doc = json.loads(Path(path).read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path}: cannot read a prior: {exc}") from None
+    doc = doc.get("prior", doc) if isinstance(doc, dict) else doc
+    if not isinstance(doc, dict):
+        raise ValueError(f"{path}: expected an object of {cls.__name__}'s numbers (or {{\"prior\": {{...}}}})")
+    vals = {}
+    for k, v in doc.items():
+        if k not in names:
+            raise ValueError(f"{path}: key {k!r}: not one of {cls.__name__}'s numbers ({', '.join(names)})")
+        if k in texts:
+            if v not in texts[k]:
+                raise ValueError(f"{path}: key {k!r}: expected one of {', '.join(map(repr, texts[k]))}, got {v!r}")
+        elif isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ValueError(f"{path}: key {k!r}: expected a finite number, got {v!r}")
+        vals[k] = v if k in texts else float(v)
+    return cls(**vals)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m ontogeny.stepping", description=__doc__.split("\n\n")[0])
     ap.add_argument("base", help="a run folder or controller.json with the recovery inputs")
     ap.add_argument("out", help="the controller.json to write (or a folder for it)")
     ap.add_argument("--builds-on", default="recovery", help="the module the stepping module goes on top of")
     ap.add_argument("--back", action="store_true", help="add the backward reflex too (module stepping_back, BACK)")
+    ap.add_argument("--prior", help="a JSON of StepPrior's numbers (or a tuner's result, {\"prior\": {...}}) "
+                                    "instead of STEP; keys left out keep STEP's defaults")
     a = ap.parse_args(argv)
     from .harness import controller_path
     from .paths import DEFAULT_MODEL, MODELS_DIR
 
     try:
+        prior = load_prior(a.prior, StepPrior) if a.prior else STEP
+    except ValueError as exc:
+        print(f"stepping: {exc}", file=sys.stderr)
+        return 2
+    try:
         src = controller_path(a.base)
         ctl = ctlmod.load(src)
         file = MODELS_DIR / ctl.model.get("file", "")
-        out = add_step(ctl, file if file.is_file() else DEFAULT_MODEL, builds_on=a.builds_on,
+        out = add_step(ctl, file if file.is_file() else DEFAULT_MODEL, prior=prior, builds_on=a.builds_on,
                        back=BACK if a.back else None)
     except ValueError as exc:  # ControllerError, HarnessError: they name the file already
         print(f"stepping: {exc}" if str(a.base) in str(exc) else f"stepping: {a.base}: {exc}", file=sys.stderr)

@@ -44,7 +44,7 @@ from pathlib import Path
 from . import controller as ctlmod
 from . import network, seeds
 from .optimizers import NODE_ID_STRIDE
-from .stepping import omega
+from .stepping import load_prior, omega
 
 NAME = "side_stepping"
 READS = ("com_left", "vel_left", "feet_left", "spin_forward", "bias")
@@ -153,15 +153,22 @@ def main(argv=None) -> int:
     ap.add_argument("base", help="a run folder or controller.json with the recovery inputs")
     ap.add_argument("out", help="the controller.json to write (or a folder for it)")
     ap.add_argument("--builds-on", default="recovery", help="the module the side_stepping module goes on top of")
+    ap.add_argument("--prior", help="a JSON of SideStep's numbers (or docs/side-step/tune.py's result, "
+                                    "{\"prior\": {...}}) instead of SIDE; keys left out keep SideStep's defaults")
     a = ap.parse_args(argv)
     from .harness import controller_path
     from .paths import DEFAULT_MODEL, MODELS_DIR
 
     try:
+        prior = load_prior(a.prior, SideStep, texts={"swing": SWINGS}) if a.prior else SIDE
+    except ValueError as exc:
+        print(f"stepping_side: {exc}", file=sys.stderr)
+        return 2
+    try:
         src = controller_path(a.base)
         ctl = ctlmod.load(src)
         file = MODELS_DIR / ctl.model.get("file", "")
-        out = add_side_step(ctl, file if file.is_file() else DEFAULT_MODEL, builds_on=a.builds_on)
+        out = add_side_step(ctl, file if file.is_file() else DEFAULT_MODEL, prior=prior, builds_on=a.builds_on)
     except ValueError as exc:  # ControllerError, HarnessError: they name the file already
         print(f"stepping_side: {exc}" if str(a.base) in str(exc) else f"stepping_side: {a.base}: {exc}", file=sys.stderr)
         return 2

@@ -232,3 +232,21 @@ def test_the_command_with_back_writes_the_docs_back_controller(tmp_path):
     assert built.hash == controller.load(REPO_DIR / "docs" / "stepping-back" / "controller.json").hash
     assert [m["name"] for m in built.modules[-2:]] == ["stepping", "stepping_back"]
     assert built.modules[-1]["prior"]["spin_gain"] == stepping.BACK.spin_gain
+
+
+def test_the_command_takes_a_prior_file_and_refuses_a_bad_one(tmp_path, capsys):
+    good = tmp_path / "p.json"
+    good.write_text('{"prior": {"threshold_m": 0.09, "hip_rad": 0.5}}')
+    assert stepping.main([str(TRAINED_DIR / "recovery"), str(tmp_path / "out"), "--prior", str(good)]) == 0
+    want = stepping.add_step(controller.load(RECOVERY), DEFAULT_MODEL,
+                             stepping.StepPrior(threshold_m=0.09, hip_rad=0.5)).compute_hash()
+    assert controller.load(tmp_path / "out" / "controller.json").hash == want != controller.load(DOCS).hash
+    for text, message in (('{"hip": 0.5}', "key 'hip': not one of StepPrior's numbers"),
+                          ('{"hip_rad": "0.5"}', "key 'hip_rad': expected a finite number, got '0.5'"),
+                          ('{"hip_rad": true}', "key 'hip_rad': expected a finite number"),
+                          ('[1, 2]', "expected an object of StepPrior's numbers"), ('{', "cannot read a prior")):
+        good.write_text(text)
+        assert stepping.main([str(TRAINED_DIR / "recovery"), str(tmp_path / "x"), "--prior", str(good)]) == 2
+        err = capsys.readouterr().err
+        assert str(good) in err and message in err, err
+    assert not (tmp_path / "x").exists()

@@ -133,3 +133,16 @@ def test_the_command_writes_a_controller_and_refuses_what_it_cannot_build(tmp_pa
     assert stepping_side.main([str(tmp_path / "missing"), str(tmp_path / "x")]) == 2
     assert "missing" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
+
+
+def test_the_command_takes_a_prior_file_and_refuses_a_bad_swing(tmp_path, capsys):
+    p = tmp_path / "p.json"
+    p.write_text('{"swing": "out", "threshold_m": 0.05}')
+    assert stepping_side.main([str(TRAINED_DIR / "recovery"), str(tmp_path / "out"), "--prior", str(p)]) == 0
+    want = stepping_side.add_side_step(controller.load(RECOVERY), DEFAULT_MODEL,
+                                       stepping_side.SideStep(swing="out", threshold_m=0.05)).compute_hash()
+    assert controller.load(tmp_path / "out" / "controller.json").hash == want
+    p.write_text('{"swing": "sideways"}')
+    assert stepping_side.main([str(TRAINED_DIR / "recovery"), str(tmp_path / "x"), "--prior", str(p)]) == 2
+    assert "key 'swing': expected one of 'out', 'cross', got 'sideways'" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()

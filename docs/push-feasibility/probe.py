@@ -75,8 +75,8 @@ def build_shim() -> Path:
 class Probe:
     """The shipped recovery controller in the harness's loop, with an open-loop target offset."""
 
-    def __init__(self):
-        path = harness.controller_path(RUN)
+    def __init__(self, run=RUN):
+        path = harness.controller_path(run)
         self.ctl = controller.load(path)
         tasks = harness.tasks(self.ctl, path)
         runtime.lib()  # loads libontogeny.so (and MuJoCo) before the shim that links them

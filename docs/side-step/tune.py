@@ -42,8 +42,8 @@ START = {"out": stepping_side.SideStep(swing="out"),
 
 
 class Tuner:
-    def __init__(self, forward: bool = True):
-        self.probe = probemod.Probe()
+    def __init__(self, forward: bool = True, base=probemod.RUN):
+        self.probe = probemod.Probe(base)
         self.base = stepping.add_step(self.probe.ctl, DEFAULT_MODEL) if forward else self.probe.ctl
         self.w = stepping.omega(DEFAULT_MODEL)
 
@@ -77,8 +77,9 @@ class Tuner:
         return total, res
 
 
-def search(t: Tuner, swing: str, seconds: float, evaluations: int, seed: int, popsize: int) -> dict:
-    x0 = t.x0(START[swing])
+def search(t: Tuner, swing: str, seconds: float, evaluations: int, seed: int, popsize: int,
+           start: stepping_side.SideStep | None = None) -> dict:
+    x0 = t.x0(start or START[swing])
     es = cma.CMAEvolutionStrategy(x0, 0.5, {"seed": seed, "verbose": -9, "popsize": popsize, "maxfevals": evaluations})
     t0, best, best_f, gens = time.time(), x0, t.score(t.prior(swing, x0))[0], 0
     print(f"start {best_f:.3f}", flush=True)
@@ -128,24 +129,35 @@ def main(argv=None) -> int:
     s.add_argument("--seed", type=int, default=1)
     s.add_argument("--popsize", type=int, default=10)
     s.add_argument("--no-forward", action="store_true", help="tune on recovery alone (no forward stepping prior)")
+    s.add_argument("--init", help="a result JSON whose prior to start from (default START[swing])")
+    s.add_argument("--out", help="the result JSON to write (default docs/side-step/SWING-sSEED.json)")
     w = sub.add_parser("sweep")
     w.add_argument("result", nargs="?", help="a search result JSON (none: the base alone)")
     w.add_argument("--no-forward", action="store_true")
+    for p in (s, w):
+        p.add_argument("--base", default=str(probemod.RUN),
+                       help="the run folder or controller.json to tune on (default the shipped recovery)")
     h = sub.add_parser("harness-sweep")
     h.add_argument("run", help="a run folder or controller.json")
     a = ap.parse_args(argv)
     if a.cmd == "harness-sweep":
         print(json.dumps(harness_sweep(a.run)))
         return 0
-    t = Tuner(forward=not a.no_forward)
+    t = Tuner(forward=not a.no_forward, base=a.base)
+    names = {f.name for f in fields(stepping_side.SideStep)}
+
+    def read(path):
+        return stepping_side.SideStep(**{k: v for k, v in json.loads(Path(path).read_text())["prior"].items()
+                                         if k in names})
     if a.cmd == "sweep":
-        names = {f.name for f in fields(stepping_side.SideStep)}
-        p = stepping_side.SideStep(**{k: v for k, v in json.loads(Path(a.result).read_text())["prior"].items()
-                                      if k in names}) if a.result else None
-        print(json.dumps(sweep(t, p)))
+        print(json.dumps(sweep(t, read(a.result) if a.result else None)))
         return 0
-    res = search(t, a.swing, a.seconds, a.evaluations, a.seed, a.popsize)
-    (HERE / f"{a.swing}-s{a.seed}.json").write_text(json.dumps(res, indent=1) + "\n")
+    start = read(a.init) if a.init else None
+    if start is not None and start.swing != a.swing:
+        ap.error(f"--init {a.init}: its swing is {start.swing!r}, not --swing {a.swing!r}")
+    res = search(t, a.swing, a.seconds, a.evaluations, a.seed, a.popsize, start)
+    res["base"], res["forward"], res["init"] = str(a.base), not a.no_forward, a.init
+    Path(a.out or HERE / f"{a.swing}-s{a.seed}.json").write_text(json.dumps(res, indent=1) + "\n")
     print(json.dumps(res))
     return 0
 
