@@ -146,3 +146,17 @@ def test_the_command_takes_a_prior_file_and_refuses_a_bad_swing(tmp_path, capsys
     assert stepping_side.main([str(TRAINED_DIR / "recovery"), str(tmp_path / "x"), "--prior", str(p)]) == 2
     assert "key 'swing': expected one of 'out', 'cross', got 'sideways'" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
+
+
+def test_the_docs_priors_on_recovery_cma_are_rebuilt_from_the_shipped_controller(tmp_path):
+    """docs/recovery-cma-priors/controller.json is the README's two commands applied to the
+    shipped recovery-cma with the two committed prior files: the same network, bit for bit."""
+    docs = TRAINED_DIR.parent.parent / "docs" / "recovery-cma-priors"
+    if not docs.is_dir():
+        pytest.skip("docs/recovery-cma-priors is not in an installed package (checkout only)")
+    fwd = tmp_path / "fwd" / "controller.json"
+    assert stepping.main([str(TRAINED_DIR / "recovery-cma"), str(fwd), "--prior", str(docs / "forward-s1.json")]) == 0
+    assert stepping_side.main([str(fwd), str(tmp_path / "both"), "--prior", str(docs / "cross-s1.json")]) == 0
+    made = controller.load(tmp_path / "both" / "controller.json")
+    assert made.module_names == ["posing", "standing", "recovery", "stepping", "side_stepping"]
+    assert made.hash == controller.load(docs / "controller.json").hash

@@ -20,14 +20,15 @@ def shipped(name):
 
 
 # modules shipped short of their threshold (their README gives the numbers)
-SHORT_OF_THRESHOLD = {"recovery": {"recovery"}}
+SHORT_OF_THRESHOLD = {"recovery": {"recovery"}, "recovery-cma": {"recovery"}}
 
 
 @pytest.mark.parametrize("name,modules", [("reaching", ["posing", "standing", "reaching"]),
                                           ("standing", ["posing", "standing"]),
                                           ("standing-baseline", ["standing"]),
                                           ("standing-baseline-cma", ["standing"]),
-                                          ("recovery", ["posing", "standing", "recovery", "reaching"])])
+                                          ("recovery", ["posing", "standing", "recovery", "reaching"]),
+                                          ("recovery-cma", ["posing", "standing", "recovery"])])
 def test_shipped_controller_is_complete(name, modules):
     ctl = controller.load(shipped(name))
     meta = json.loads((TRAINED / name / "run.json").read_text())
@@ -47,7 +48,8 @@ def test_shipped_controller_is_complete(name, modules):
     assert (TRAINED / name / "README.md").read_text().count(meta["command"]) == 1
 
 
-@pytest.mark.parametrize("name", ["reaching", "standing", "standing-baseline", "standing-baseline-cma", "recovery"])
+@pytest.mark.parametrize("name", ["reaching", "standing", "standing-baseline", "standing-baseline-cma", "recovery",
+                                  "recovery-cma"])
 def test_each_module_reevaluates_to_its_recorded_fitness(name, sim):
     """Each module, with the modules it builds on, on its own training task: the very bits
     training recorded (determinism from the file alone; a pushed module on the pushes of the
