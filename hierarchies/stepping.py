@@ -173,7 +173,10 @@ def back_module(prior: BackStep, inputs: list, outputs: list, w: float) -> tuple
     return [gate, left, right], links
 
 
-def _append(ctl: ctlmod.Controller, name: str, builds_on: str, hidden: list, links: list, prior) -> ctlmod.Controller:
+def append_prior(ctl: ctlmod.Controller, name: str, builds_on: str, hidden: list, links: list, prior,
+                 made_by: str = "ontogeny.stepping (hand-made, not trained)") -> ctlmod.Controller:
+    """ctl with a hand-made module `name` on top of `builds_on` (every other module bit for bit as
+    before), its numbers `prior` (a dataclass) recorded in controller.json."""
     names = ctl.module_names
     if builds_on not in names:
         raise ValueError(f"the controller has no module {builds_on!r} to build on (it has {', '.join(names)})")
@@ -187,8 +190,7 @@ def _append(ctl: ctlmod.Controller, name: str, builds_on: str, hidden: list, lin
                                     hidden_keys=[NODE_ID_STRIDE * (index + 1) + j for j in range(len(hidden))])
     out.modules = copy.deepcopy(ctl.modules) + [{
         "name": name, "index": index, "depends_on": [builds_on], "hidden": len(hidden),
-        "links": sum(len(h) for h in hidden) + len(links), "made_by": "ontogeny.stepping (hand-made, not trained)",
-        "prior": asdict(prior)}]
+        "links": sum(len(h) for h in hidden) + len(links), "made_by": made_by, "prior": asdict(prior)}]
     return out
 
 
@@ -201,9 +203,9 @@ def add_step(ctl: ctlmod.Controller, model_path, prior: StepPrior = STEP, builds
         raise ValueError(f"the controller has no module {builds_on!r} to build on (it has {', '.join(ctl.module_names)})")
     w = omega(model_path)
     hidden, links = module(prior, ctl.inputs, ctl.outputs, w)
-    out = _append(ctl, NAME, builds_on, hidden, links, prior)
+    out = append_prior(ctl, NAME, builds_on, hidden, links, prior)
     if back is not None:
-        out = _append(out, BACK_NAME, builds_on, *back_module(back, ctl.inputs, ctl.outputs, w), back)
+        out = append_prior(out, BACK_NAME, builds_on, *back_module(back, ctl.inputs, ctl.outputs, w), back)
     return out
 
 

@@ -36,14 +36,13 @@ under 1e-4 to any sum.
 from __future__ import annotations
 
 import argparse
-import copy
 import sys
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 from . import controller as ctlmod
-from . import network, seeds
-from .optimizers import NODE_ID_STRIDE
+from . import seeds
+from . import stepping
 from .stepping import load_prior, omega
 
 NAME = "side_stepping"
@@ -129,23 +128,11 @@ def module(prior: SideStep, inputs: list, outputs: list, w: float) -> tuple[list
 def add_side_step(ctl: ctlmod.Controller, model_path, prior: SideStep = SIDE, builds_on: str = "recovery") -> ctlmod.Controller:
     """ctl with the side_stepping module on top of `builds_on` (its spec, if any, kept: the harness
     then runs the task of ctl's own top module, for recovery reaching's reach state machine)."""
-    names = ctl.module_names
-    if builds_on not in names:
-        raise ValueError(f"the controller has no module {builds_on!r} to build on (it has {', '.join(names)})")
-    if NAME in names:
-        raise ValueError(f"the controller already has a module named {NAME!r}")
-    index = min(set(range(network.MAX_MODULES)) - {m["index"] for m in ctl.modules}, default=None)
-    if index is None:
-        raise ValueError(f"the controller has {network.MAX_MODULES} modules already")
+    if builds_on not in ctl.module_names:  # before omega's simulator: the message the user needs
+        raise ValueError(f"the controller has no module {builds_on!r} to build on (it has {', '.join(ctl.module_names)})")
     hidden, links = module(prior, ctl.inputs, ctl.outputs, omega(model_path))
-    out = copy.deepcopy(ctl)
-    out.net = network.append_module(ctl.net, index, hidden, links, [i["name"] for i in ctl.inputs], ctl.output_names,
-                                    hidden_keys=[NODE_ID_STRIDE * (index + 1) + j for j in range(len(hidden))])
-    out.modules = copy.deepcopy(ctl.modules) + [{
-        "name": NAME, "index": index, "depends_on": [builds_on], "hidden": len(hidden),
-        "links": sum(len(h) for h in hidden) + len(links),
-        "made_by": "ontogeny.stepping_side (hand-made, numbers tuned by CMA-ES, not trained)", "prior": asdict(prior)}]
-    return out
+    return stepping.append_prior(ctl, NAME, builds_on, hidden, links, prior,
+                                 made_by="ontogeny.stepping_side (hand-made, numbers tuned by CMA-ES, not trained)")
 
 
 def main(argv=None) -> int:
