@@ -246,28 +246,35 @@ def main(argv=None) -> int:
     ap.add_argument("--prior", help="a JSON of StepPrior's numbers (or a tuner's result, {\"prior\": {...}}) "
                                     "instead of STEP; keys left out keep STEP's defaults")
     a = ap.parse_args(argv)
-    from .harness import controller_path
-    from .paths import DEFAULT_MODEL, MODELS_DIR
-
     try:
         prior = load_prior(a.prior, StepPrior) if a.prior else STEP
     except ValueError as exc:
         print(f"stepping: {exc}", file=sys.stderr)
         return 2
-    try:
-        src = controller_path(a.base)
-        ctl = ctlmod.load(src)
-        file = MODELS_DIR / ctl.model.get("file", "")
-        out = add_step(ctl, file if file.is_file() else DEFAULT_MODEL, prior=prior, builds_on=a.builds_on,
-                       back=BACK if a.back else None)
-    except ValueError as exc:  # ControllerError, HarnessError: they name the file already
-        print(f"stepping: {exc}" if str(a.base) in str(exc) else f"stepping: {a.base}: {exc}", file=sys.stderr)
-        return 2
-    dest = Path(a.out)
-    dest = dest / "controller.json" if dest.is_dir() or not dest.suffix else dest
-    ctlmod.save(out, dest)
     added = f"modules {NAME!r} and {BACK_NAME!r}" if a.back else f"module {NAME!r}"
-    print(f"stepping: {dest} ({added} on {a.builds_on!r}, {out.net.nhidden} hidden nodes)")
+    return write_appended("stepping", a.base, a.out, added, a.builds_on,
+                          lambda ctl, model: add_step(ctl, model, prior=prior, builds_on=a.builds_on,
+                                                      back=BACK if a.back else None))
+
+
+def write_appended(prog: str, base, out, added: str, builds_on: str, build) -> int:
+    """The two CLIs' common part: load BASE (a run folder or controller.json), build(ctl, model
+    path) the controller with the hand-made module(s) appended, write it to OUT (a folder gets
+    controller.json); 2 and one line on stderr for what cannot be built."""
+    from .harness import controller_path
+    from .paths import DEFAULT_MODEL, MODELS_DIR
+
+    try:
+        ctl = ctlmod.load(controller_path(base))
+        file = MODELS_DIR / ctl.model.get("file", "")
+        made = build(ctl, file if file.is_file() else DEFAULT_MODEL)
+    except ValueError as exc:  # ControllerError, HarnessError: they name the file already
+        print(f"{prog}: {exc}" if str(base) in str(exc) else f"{prog}: {base}: {exc}", file=sys.stderr)
+        return 2
+    dest = Path(out)
+    dest = dest / "controller.json" if dest.is_dir() or not dest.suffix else dest
+    ctlmod.save(made, dest)
+    print(f"{prog}: {dest} ({added} on {builds_on!r}, {made.net.nhidden} hidden nodes)")
     return 0
 
 

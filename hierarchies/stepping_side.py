@@ -38,7 +38,6 @@ from __future__ import annotations
 import argparse
 import sys
 from dataclasses import dataclass
-from pathlib import Path
 
 from . import controller as ctlmod
 from . import seeds
@@ -143,27 +142,13 @@ def main(argv=None) -> int:
     ap.add_argument("--prior", help="a JSON of SideStep's numbers (or docs/side-step/tune.py's result, "
                                     "{\"prior\": {...}}) instead of SIDE; keys left out keep SideStep's defaults")
     a = ap.parse_args(argv)
-    from .harness import controller_path
-    from .paths import DEFAULT_MODEL, MODELS_DIR
-
     try:
         prior = load_prior(a.prior, SideStep, texts={"swing": SWINGS}) if a.prior else SIDE
     except ValueError as exc:
         print(f"stepping_side: {exc}", file=sys.stderr)
         return 2
-    try:
-        src = controller_path(a.base)
-        ctl = ctlmod.load(src)
-        file = MODELS_DIR / ctl.model.get("file", "")
-        out = add_side_step(ctl, file if file.is_file() else DEFAULT_MODEL, prior=prior, builds_on=a.builds_on)
-    except ValueError as exc:  # ControllerError, HarnessError: they name the file already
-        print(f"stepping_side: {exc}" if str(a.base) in str(exc) else f"stepping_side: {a.base}: {exc}", file=sys.stderr)
-        return 2
-    dest = Path(a.out)
-    dest = dest / "controller.json" if dest.is_dir() or not dest.suffix else dest
-    ctlmod.save(out, dest)
-    print(f"stepping_side: {dest} (module {NAME!r} on {a.builds_on!r}, {out.net.nhidden} hidden nodes)")
-    return 0
+    return stepping.write_appended("stepping_side", a.base, a.out, f"module {NAME!r}", a.builds_on,
+                                   lambda ctl, model: add_side_step(ctl, model, prior=prior, builds_on=a.builds_on))
 
 
 if __name__ == "__main__":

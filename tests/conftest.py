@@ -2,6 +2,25 @@ import pytest
 
 from ontogeny import model, neat_config, network, runtime
 
+def assert_same_outputs(net, ref, masks, seed=15, bias_input=None, ref_masks=None):
+    """net under each of `masks` gives ref's outputs (under ref_masks, default the same masks) to
+    the bit, on 20 random input vectors (bias input at 1), in the Python reference and the C
+    interpreter: what an appended module must leave untouched."""
+    import numpy as np
+
+    from ontogeny import contract
+
+    bias = contract.INPUT_NAMES.index("bias") if bias_input is None else bias_input
+    rng = np.random.default_rng(seed)
+    for _ in range(20):
+        x = rng.normal(0.0, 2.0, contract.NINPUT)
+        x[bias] = 1.0
+        for mask, ref_mask in zip(masks, ref_masks or masks):
+            want = network.evaluate(ref, x, ref_mask)
+            assert network.evaluate(net, x, mask) == want
+            assert list(runtime.net_eval(net, x, mask)) == want  # the C interpreter too
+
+
 @pytest.fixture(scope="session")
 def sim():
     return runtime.Simulator()

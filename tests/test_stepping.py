@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import assert_same_outputs
 
 from ontogeny import contract, controller, harness, network, runtime, stepping
 from ontogeny.paths import DEFAULT_MODEL, REPO_DIR, TRAINED_DIR
@@ -42,13 +43,7 @@ def test_append_module_leaves_the_network_bit_for_bit_with_the_module_off(recove
     net = network.append_module(recovery.net, 4, hidden, links, names, recovery.output_names)
     assert (net.nhidden, net.nlink) == (recovery.net.nhidden + 2, recovery.net.nlink + 8)
     assert list(net.node_module[contract.NINPUT:contract.NINPUT + 2]) == [4, 4]
-    rng = np.random.default_rng(15)
-    for _ in range(20):
-        x = rng.normal(0.0, 2.0, contract.NINPUT)
-        x[IN["bias"]] = 1.0
-        for mask in (0b01111, 0b00111):
-            assert network.evaluate(net, x, mask) == network.evaluate(recovery.net, x, mask)
-            assert list(runtime.net_eval(net, x, mask)) == network.evaluate(net, x, mask)  # the C interpreter too
+    assert_same_outputs(net, recovery.net, (0b01111, 0b00111))
 
 
 @pytest.mark.parametrize("hidden, links, fragment", [
@@ -217,12 +212,7 @@ def test_the_back_module_leaves_the_forward_controller_bit_for_bit_with_its_bit_
     assert (m["name"], m["depends_on"], m["hidden"]) == ("stepping_back", ["recovery"], 3)
     assert (both.net.nhidden, both.net.nlink) == (fwd.net.nhidden + 3, fwd.net.nlink + m["links"])
     off = both.mask_of(tuple(n for n in both.module_names if n != "stepping_back"))
-    rng = np.random.default_rng(16)
-    for _ in range(20):
-        x = rng.normal(0.0, 2.0, contract.NINPUT)
-        x[IN["bias"]] = 1.0
-        assert network.evaluate(both.net, x, off) == network.evaluate(fwd.net, x)
-        assert list(runtime.net_eval(both.net, x, off)) == network.evaluate(fwd.net, x)
+    assert_same_outputs(both.net, fwd.net, (off,), seed=16, ref_masks=(0xFFFFFFFF,))
 
 
 def test_the_command_with_back_writes_the_docs_back_controller(tmp_path):

@@ -9,8 +9,9 @@ import dataclasses
 
 import numpy as np
 import pytest
+from conftest import assert_same_outputs
 
-from ontogeny import contract, controller, network, runtime, stepping, stepping_side
+from ontogeny import contract, controller, network, stepping, stepping_side
 from ontogeny.paths import DEFAULT_MODEL, TRAINED_DIR
 
 RECOVERY = TRAINED_DIR / "recovery" / "controller.json"
@@ -49,13 +50,7 @@ def _moved(ctl, net, **inputs):
 def test_the_module_leaves_the_rest_of_the_network_bit_for_bit(recovery):
     net = _net(recovery, P, recovery.net)
     assert (net.nhidden, net.nlink) == (recovery.net.nhidden + 4, recovery.net.nlink + 4 * 4 - 2 + 12)
-    rng = np.random.default_rng(15)
-    for _ in range(20):
-        x = rng.normal(0.0, 2.0, contract.NINPUT)
-        x[IN["bias"]] = 1.0
-        for mask in (0b01111, 0b00111):
-            assert network.evaluate(net, x, mask) == network.evaluate(recovery.net, x, mask)
-            assert list(runtime.net_eval(net, x, mask)) == network.evaluate(net, x, mask)  # the C interpreter too
+    assert_same_outputs(net, recovery.net, (0b01111, 0b00111))
 
 
 @pytest.mark.parametrize("swing", stepping_side.SWINGS)
