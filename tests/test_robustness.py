@@ -61,6 +61,7 @@ def test_structure(small):
             assert c["after_push_s"] > 0
     bound = r["capture_point"]["bound_Ns"]
     assert set(bound) == set(DIRECTIONS) and 25 < bound["forward"] < 45 and bound["back"] < bound["forward"]
+    assert r["capture_point"]["com_inside_support"] is True  # a standing stance: the COM over its soles
     table = robustness_report.tables(r)
     assert "| nominal | 0.1 s |" in table and "| capture point | bound |" in table
 
