@@ -21,6 +21,28 @@ def assert_same_outputs(net, ref, masks, seed=15, bias_input=None, ref_masks=Non
             assert list(runtime.net_eval(net, x, mask)) == want  # the C interpreter too
 
 
+def run_killed(monkeypatch, make_trainer, at_call, every_call=False):
+    """make_trainer().run() killed by a KeyboardInterrupt at Simulator.evaluate's at_call-th call,
+    as a killed training is: counting the calls that evaluate genomes (not the trainer's task
+    checks, which pass none), or with every_call every call; evaluate is restored after."""
+    calls = {"n": 0}
+    real = runtime.Simulator.evaluate
+
+    def dying(self, *args, **kw):
+        nets = args[1] if len(args) > 1 else kw.get("nets")
+        calls["n"] += bool(every_call or nets)
+        if calls["n"] == at_call:
+            raise KeyboardInterrupt
+        return real(self, *args, **kw)
+
+    monkeypatch.setattr(runtime.Simulator, "evaluate", dying)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            make_trainer().run()
+    finally:
+        monkeypatch.setattr(runtime.Simulator, "evaluate", real)
+
+
 @pytest.fixture(scope="session")
 def sim():
     return runtime.Simulator()

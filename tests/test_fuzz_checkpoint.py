@@ -16,10 +16,11 @@ import tempfile
 from pathlib import Path
 
 import pytest
+from conftest import run_killed
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from ontogeny import controller, runtime, train
+from ontogeny import controller, train
 
 TINY = '''
 name = "tiny"
@@ -51,22 +52,8 @@ HOSTILE = st.one_of(
 def killed(tmp_path_factory):
     folder = tmp_path_factory.mktemp("killed")
     (folder / "tiny.toml").write_text(TINY)
-    calls = {"n": 0}
-    real = runtime.Simulator.evaluate
-
-    def dying(self, task, nets, *args, **kw):
-        if nets:
-            calls["n"] += 1
-            if calls["n"] == 5:  # in the second generation of the second module
-                raise KeyboardInterrupt
-        return real(self, task, nets, *args, **kw)
-
-    runtime.Simulator.evaluate = dying
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            train.Trainer(folder / "tiny.toml", folder / "run", seed=4, threads=1, progress=False).run()
-    finally:
-        runtime.Simulator.evaluate = real
+    with pytest.MonkeyPatch.context() as mp:  # in the second generation of the second module
+        run_killed(mp, lambda: train.Trainer(folder / "tiny.toml", folder / "run", seed=4, threads=1, progress=False), 5)
     return folder / "run"
 
 

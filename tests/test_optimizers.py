@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import run_killed
 
 from ontogeny import contract, controller, model, runtime, seeds, train
 from ontogeny import spec as specmod
@@ -216,19 +217,8 @@ def test_cma_posing_under_neat_standing_merges_and_resumes_bit_identically(tmp_p
     assert b.hash == a.hash
     assert train.Trainer(p, tmp_path / "c", seed=5, threads=2, progress=False).run().hash != a.hash
 
-    calls = {"n": 0}
-    real = runtime.Simulator.evaluate
-
-    def dying(self, task, nets, *args, **kw):
-        calls["n"] += bool(nets)  # generations, not the trainer's task checks (no episodes)
-        if calls["n"] == 3:  # killed inside the CMA-ES module
-            raise KeyboardInterrupt
-        return real(self, task, nets, *args, **kw)
-
-    monkeypatch.setattr(runtime.Simulator, "evaluate", dying)
-    with pytest.raises(KeyboardInterrupt):
-        train.Trainer(p, tmp_path / "d", seed=4, threads=2, progress=False).run()
-    monkeypatch.setattr(runtime.Simulator, "evaluate", real)
+    # killed inside the CMA-ES module
+    run_killed(monkeypatch, lambda: train.Trainer(p, tmp_path / "d", seed=4, threads=2, progress=False), at_call=3)
     np.random.seed(12345)  # another process's NumPy state: the checkpoint's must win
     d = train.Trainer(None, tmp_path / "d", threads=2, progress=False).run(resume=True)
     assert d.hash == a.hash and lines(tmp_path / "d") == lines(tmp_path / "a")

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import run_killed
 
 from ontogeny import controller, harness, perturb, runtime, spec as specmod
 from ontogeny.paths import TRAINED_DIR
@@ -179,19 +180,9 @@ def test_training_with_pushes_is_deterministic_resumable_and_keeps_a_settled_bes
     lines = [json.loads(x) for x in (tmp_path / "a" / "metrics.jsonl").read_text().splitlines()]
     assert a.modules[0]["fitness"] == lines[1]["best_fitness"]  # generation 1's best, not generation 0's
 
-    calls = {"n": 0}
-    real = runtime.Simulator.evaluate
-
-    def dying(self, *args, **kw):
-        calls["n"] += 1
-        if calls["n"] == 3:  # the first validation call, generation 0, then killed in generation 1
-            raise KeyboardInterrupt
-        return real(self, *args, **kw)
-
-    monkeypatch.setattr(runtime.Simulator, "evaluate", dying)
-    with pytest.raises(KeyboardInterrupt):
-        train.Trainer(spec_file, tmp_path / "c", seed=3, threads=2, progress=False).run()
-    monkeypatch.setattr(runtime.Simulator, "evaluate", real)
+    # the first validation call, generation 0, then killed in generation 1
+    run_killed(monkeypatch, lambda: train.Trainer(spec_file, tmp_path / "c", seed=3, threads=2, progress=False), at_call=3,
+               every_call=True)
     c = train.Trainer(None, tmp_path / "c", threads=2, progress=False).run(resume=True)
     assert c.hash == a.hash
     again = controller.load(tmp_path / "a" / "controller.json")

@@ -11,6 +11,7 @@ import tomllib
 
 import numpy as np
 import pytest
+from conftest import run_killed
 
 from ontogeny import contract, controller, network, optimizers, perturb, runtime, seeds, stepping, train
 from ontogeny import spec as specmod
@@ -123,18 +124,8 @@ def test_a_tiny_run_from_the_prior_is_deterministic_and_resumes_bit_identically(
     assert b.hash == a.hash and _lines(tmp_path / "b") == _lines(tmp_path / "a")
     assert [m["name"] for m in a.modules] == ["posing", "standing", "stepping"]
 
-    calls, real = {"n": 0}, runtime.Simulator.evaluate
-
-    def dying(self, task, nets, *args, **kw):
-        calls["n"] += bool(nets)  # generations, not the trainer's task checks (no episodes)
-        if calls["n"] == 4:  # posing, standing, stepping's generation 0; killed in its generation 1
-            raise KeyboardInterrupt
-        return real(self, task, nets, *args, **kw)
-
-    monkeypatch.setattr(runtime.Simulator, "evaluate", dying)
-    with pytest.raises(KeyboardInterrupt):
-        train.Trainer(p, tmp_path / "d", seed=4, threads=2, progress=False).run()
-    monkeypatch.setattr(runtime.Simulator, "evaluate", real)
+    # posing, standing, stepping's generation 0; killed in its generation 1
+    run_killed(monkeypatch, lambda: train.Trainer(p, tmp_path / "d", seed=4, threads=2, progress=False), at_call=4)
     state = train.load_checkpoint(tmp_path / "d" / "checkpoint.pkl")
     assert state["current"]["module"] == "stepping" and state["current"]["generation"] == 1
     np.random.seed(12345)  # another process's NumPy state: the checkpoint's must win
@@ -210,18 +201,8 @@ def test_a_tiny_cma_run_from_the_prior_is_deterministic_and_resumes_bit_identica
     assert train.Trainer(p, tmp_path / "b", seed=4, threads=1, progress=False).run().hash == a.hash
     step = a.modules[2]
     assert (step["optimizer"], step["hidden"], step["links"], step["evaluations"]) == ("cma", 2, 8, 24)
-    calls, real = {"n": 0}, runtime.Simulator.evaluate
-
-    def dying(self, task, nets, *args, **kw):
-        calls["n"] += bool(nets)
-        if calls["n"] == 4:  # inside the CMA-ES stepping module, its generation 1
-            raise KeyboardInterrupt
-        return real(self, task, nets, *args, **kw)
-
-    monkeypatch.setattr(runtime.Simulator, "evaluate", dying)
-    with pytest.raises(KeyboardInterrupt):
-        train.Trainer(p, tmp_path / "d", seed=4, threads=2, progress=False).run()
-    monkeypatch.setattr(runtime.Simulator, "evaluate", real)
+    # inside the CMA-ES stepping module, its generation 1
+    run_killed(monkeypatch, lambda: train.Trainer(p, tmp_path / "d", seed=4, threads=2, progress=False), at_call=4)
     d = train.Trainer(None, tmp_path / "d", threads=2, progress=False).run(resume=True)
     assert d.hash == a.hash and _lines(tmp_path / "d") == _lines(tmp_path / "a")
 

@@ -7,7 +7,7 @@ import random
 import numpy as np
 import pytest
 
-from conftest import random_genome
+from conftest import random_genome, run_killed
 from ontogeny import controller, network, neat_thesis, runtime, train
 from ontogeny import spec as specmod
 
@@ -251,19 +251,9 @@ def test_same_seed_same_controller_and_resume_equals_uninterrupted(tiny_spec, tm
     b = train.Trainer(tiny_spec, tmp_path / "b", seed=9, threads=2, progress=False).run()
     assert a.hash == b.hash  # same seed, any thread count: the same controller
 
-    calls = {"n": 0}
-    real = runtime.Simulator.evaluate
-
-    def dying(self, *args, **kw):
-        calls["n"] += 1
-        if calls["n"] == 6:  # killed in the middle of the second module
-            raise KeyboardInterrupt
-        return real(self, *args, **kw)
-
-    monkeypatch.setattr(runtime.Simulator, "evaluate", dying)
-    with pytest.raises(KeyboardInterrupt):
-        train.Trainer(tiny_spec, tmp_path / "c", seed=9, threads=2, progress=False, argv=["ontogeny", "train", "first"]).run()
-    monkeypatch.setattr(runtime.Simulator, "evaluate", real)
+    # killed in the middle of the second module
+    run_killed(monkeypatch, lambda: train.Trainer(tiny_spec, tmp_path / "c", seed=9, threads=2, progress=False,
+                                                  argv=["ontogeny", "train", "first"]), at_call=6, every_call=True)
     assert not (tmp_path / "c" / "controller.json").exists()
     c = train.Trainer(None, tmp_path / "c", threads=2, progress=False, argv=["ontogeny", "train", "again"]).run(resume=True)
     assert c.hash == a.hash
@@ -496,20 +486,7 @@ def test_a_stagnant_population_refocuses_on_its_two_best_species(config, stuck, 
 
 def _killed_run(tiny_spec, run, monkeypatch, at_call=6):
     """A run killed in the middle of its second module (a checkpoint with a current module)."""
-    calls = {"n": 0}
-    real = runtime.Simulator.evaluate
-
-    def dying(self, task, nets, *args, **kw):
-        if nets:
-            calls["n"] += 1
-            if calls["n"] == at_call:
-                raise KeyboardInterrupt
-        return real(self, task, nets, *args, **kw)
-
-    monkeypatch.setattr(runtime.Simulator, "evaluate", dying)
-    with pytest.raises(KeyboardInterrupt):
-        train.Trainer(tiny_spec, run, seed=3, threads=1, progress=False).run()
-    monkeypatch.setattr(runtime.Simulator, "evaluate", real)
+    run_killed(monkeypatch, lambda: train.Trainer(tiny_spec, run, seed=3, threads=1, progress=False), at_call)
 
 
 def _state(run):
