@@ -1,6 +1,23 @@
+import os
+import subprocess
+
 import pytest
 
 from ontogeny import model, neat_config, network, runtime
+
+CC = os.environ.get("CC", "cc")
+# what the generated C must compile clean under, with the floating point the bit-for-bit checks need
+C99 = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-ffp-contract=off", "-O2"]
+
+
+def sh(cmd, cwd=None, env=None, timeout=600):
+    """Run cmd (a list; paths fine); its stdout, or an AssertionError with the command and the
+    tails of its output."""
+    r = subprocess.run([str(c) for c in cmd], cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
+    if r.returncode != 0:
+        raise AssertionError(f"{' '.join(map(str, cmd))} -> {r.returncode}\n{r.stdout[-4000:]}\n{r.stderr[-4000:]}")
+    return r.stdout
+
 
 def assert_same_outputs(net, ref, masks, seed=15, bias_input=None, ref_masks=None):
     """net under each of `masks` gives ref's outputs (under ref_masks, default the same masks) to

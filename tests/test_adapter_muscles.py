@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import C99, CC, sh
 
 from ontogeny import harness, mujoco_build
 from ontogeny.generator import codegen
@@ -30,15 +31,6 @@ TESTS_C = REPO / "tests" / "c"
 MODELS = REPO / "hierarchies" / "models"
 TRAINED = REPO / "hierarchies" / "trained"
 FIXED, SPATIAL = MODELS / "humanoid27_muscles.xml", MODELS / "humanoid27_muscles_spatial.xml"
-CC = os.environ.get("CC", "cc")
-C99 = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-ffp-contract=off", "-O2"]
-
-
-def sh(cmd, **kw):
-    r = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, timeout=600, **kw)
-    if r.returncode != 0:
-        raise AssertionError(f"{' '.join(map(str, cmd))} -> {r.returncode}\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}")
-    return r.stdout
 
 
 def run_dir(name: str) -> Path:

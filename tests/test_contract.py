@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import C99, CC, sh
 
 from ontogeny import contract, controller, harness, mujoco_build, runtime
 from ontogeny.generator import codegen, model_contract, templates_sensing
@@ -31,17 +32,8 @@ from ontogeny.paths import DEFAULT_MODEL
 
 REPO = Path(__file__).resolve().parents[1]
 TESTS_C = REPO / "tests" / "c"
-CC = os.environ.get("CC", "cc")
-C99 = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-ffp-contract=off", "-O2"]
 SHIPPED = {"standing": harness.SHIPPED["standing"], "reaching": harness.SHIPPED["reaching"],
            "recovery": harness.SHIPPED["recovery"]}  # recovery: a network of all 15 inputs
-
-
-def sh(cmd, **kw):
-    r = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, timeout=600, **kw)
-    if r.returncode != 0:
-        raise AssertionError(f"{' '.join(map(str, cmd))} -> {r.returncode}\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}")
-    return r.stdout
 
 
 def shipped(name: str) -> Path:

@@ -20,7 +20,7 @@ import casadi
 import numpy as np
 import pytest
 
-from conftest import sample_controller
+from conftest import sample_controller, sh
 from ontogeny.generator import casadi_graph, codegen, templates
 from ontogeny import cli, controller, model, network, neat_config
 
@@ -51,13 +51,6 @@ LIBM = {"exp", "expf", "fabs", "fabsf", "fmin", "fminf", "fmax", "fmaxf", "sqrt"
 # random networks with inputs up to +-30, 1e-6 and 0.001 Nm on the standing and trained ones.
 FLOAT_TOL_S = 1e-4
 FLOAT_TOL_TAU = 0.05
-
-
-def sh(cmd, cwd=None, env=None, timeout=300):
-    r = subprocess.run([str(c) for c in cmd], cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
-    if r.returncode != 0:
-        raise AssertionError(f"{' '.join(map(str, cmd))} -> {r.returncode}\n{r.stdout[-4000:]}\n{r.stderr[-4000:]}")
-    return r.stdout
 
 
 def sh_all(cmds, timeout=300):

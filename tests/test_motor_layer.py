@@ -22,6 +22,7 @@ import tomllib
 
 import numpy as np
 import pytest
+from conftest import C99, sh
 
 from ontogeny import controller, harness, motor_layer as ml, muscle_model, muscles, runtime, spec as specmod
 from ontogeny.generator import codegen, templates_motor
@@ -31,12 +32,6 @@ MUSCLE_MODEL = muscle_model.MUSCLE_MODEL
 LAYER = PACKAGE_DIR / "trained" / "motor-layer" / "layer.json"
 RUN = PACKAGE_DIR / "trained" / "muscle-standing-evolved" / "controller.json"
 CC, CXX = os.environ.get("CC", "cc"), os.environ.get("CXX", "g++")
-C99 = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-ffp-contract=off"]
-
-
-def sh(cmd):
-    r = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, f"{' '.join(map(str, cmd))} -> {r.returncode}\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}"
 
 
 def _c_excitations(layer, pos, neg, target, theta, dtheta, lo, hi, act):

@@ -10,14 +10,13 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
 import tomllib
 from pathlib import Path
 
 import mujoco
 import numpy as np
 import pytest
+from conftest import C99, CC, sh
 
 from ontogeny import cli, controller, harness, model, muscle_model, muscles, runtime, spec as specmod
 from ontogeny.generator import codegen, templates_muscle
@@ -25,15 +24,7 @@ from ontogeny.paths import DEFAULT_MODEL, PACKAGE_DIR
 
 REPO = Path(__file__).resolve().parents[1]
 MUSCLE_MODEL = muscle_model.MUSCLE_MODEL
-CC = os.environ.get("CC", "cc")
-C99 = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-ffp-contract=off"]
 STANDING = PACKAGE_DIR / "trained" / "standing" / "controller.json"
-
-
-def sh(cmd):
-    r = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, f"{' '.join(map(str, cmd))} -> {r.returncode}\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}"
-    return r.stdout
 
 
 @pytest.fixture(scope="module")

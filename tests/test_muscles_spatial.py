@@ -20,6 +20,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+from conftest import C99, CC, sh
 
 from ontogeny import cli, controller, harness, model, muscle_paths, muscles, runtime, spec as specmod
 from ontogeny.generator import codegen, templates_muscle
@@ -27,18 +28,10 @@ from ontogeny.paths import DEFAULT_MODEL, PACKAGE_DIR
 
 REPO = Path(__file__).resolve().parents[1]
 SPATIAL = muscle_paths.SPATIAL_MODEL
-CC = os.environ.get("CC", "cc")
-C99 = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-ffp-contract=off"]
 STANDING = PACKAGE_DIR / "trained" / "standing" / "controller.json"
 TWO_JOINT = {"hamstrings": {"hip_flexion": -1, "knee_flexion": +1},  # hip extension + knee flexion
              "rectus_femoris": {"hip_flexion": +1, "knee_flexion": -1},
              "gastrocnemius": {"knee_flexion": +1, "ankle_dorsiflexion": -1}}
-
-
-def sh(cmd):
-    r = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, f"{' '.join(map(str, cmd))} -> {r.returncode}\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}"
-    return r.stdout
 
 
 @pytest.fixture(scope="module")
