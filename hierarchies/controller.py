@@ -74,6 +74,7 @@ class Controller:
     model: dict = field(default_factory=dict)
     spec: dict | None = None
     hash: str = ""
+    reflex: dict | None = None  # the step reflex (ontogeny.reflex), played on top of the network
 
     @property
     def output_names(self) -> list[str]:
@@ -117,6 +118,8 @@ class Controller:
             "modules": [m["name"] for m in sorted(self.modules, key=lambda m: m["index"])],
             "network": self.network_json(),
         }
+        if self.reflex is not None:  # absent from older files: their hashes stay
+            core["reflex"] = self.reflex
         return hashlib.sha256(json.dumps(core, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
     def to_json(self) -> dict:
@@ -137,6 +140,8 @@ class Controller:
         }
         if self.spec is not None:
             doc["spec"] = self.spec
+        if self.reflex is not None:
+            doc["reflex"] = self.reflex
         return doc
 
 
@@ -210,7 +215,7 @@ TAU_MIN = 1e-3  # Nm; below this no joint of a character can move
 SPEC_TEXT_MAX_BYTES = 1 << 20
 UNIT_PATTERN = r"[A-Za-z0-9/^*. -]{0,32}"
 TOP_KEYS = {"format", "format_version", "hash", "versions", "model", "rates", "sigmoid_slope", "tau_max", "inputs",
-            "outputs", "modules", "spec", "network"}
+            "outputs", "modules", "spec", "network", "reflex"}
 NETWORK_KEYS = {"ninput", "noutput", "first_link", "link_src", "link_w", "link_module", "output_node", "node_module",
                 "node_key"}
 # Optional per-module results, key -> check; modules may carry others (the trainer adds them,
@@ -382,9 +387,17 @@ def from_json(doc, path: Path = Path("<controller>"), *, verify_hash: bool = Tru
     if dofs is not None:
         check_joint_names([o["name"] for o in outputs], dofs, E, path, f"{model_doc['file']} (same sha256)")
 
+    reflex = None
+    if "reflex" in doc:
+        from .reflex import parse as parse_reflex
+
+        reflex = parse_reflex(doc["reflex"], outputs, path, E)
+        if not any(i["name"] == "vel_forward" for i in inputs) or not any(i["name"] == "vel_left" for i in inputs):
+            checks.refuse(E, path, "reflex", "on a controller whose inputs include vel_forward and vel_left", "")
+
     c = Controller(net=net, inputs=inputs, outputs=outputs, modules=modules, physics_hz=physics_hz,
                    control_hz=control_hz, tau_max=tau_max, sigmoid_slope=slope,
-                   versions=versions, model=model_doc, spec=spec)
+                   versions=versions, model=model_doc, spec=spec, reflex=reflex)
     c.hash = c.compute_hash()
     if verify_hash and stored != c.hash:
         raise E(f"{path}: key 'hash' does not match the contents (edited or corrupt file)")

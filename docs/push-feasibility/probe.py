@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import ctypes as ct
+import hashlib
 import json
 import subprocess
 import sys
@@ -53,14 +54,15 @@ DOFS = ("lumbar_flexion", "lumbar_bending", "hip_r_flexion", "hip_r_adduction", 
 KNOTS_S = (0.08, 0.18, 0.30, 0.45, 0.62, 0.82, 1.05)  # after the onset; the offset is 0 at 0 and at END_S
 END_S = 1.35
 SIGMA0 = 0.25  # rad
-TRACE = 14  # probe_episode.c's PROBE_TRACE
+TRACE = 16  # probe_episode.c's PROBE_TRACE
 REASONS = {2: "com_low", 3: "foot_high", 4: "feet_apart", 6: "diverged"}  # ont_reason
 
 
 def build_shim() -> Path:
     """Compile probe_episode.c against the runtime library (same flags: no FP contraction)."""
-    out = ROOT / "build" / "push-feasibility" / "libprobe.so"
     src = HERE / "probe_episode.c"
+    # named by the source's hash: a search still running keeps the library it loaded
+    out = ROOT / "build" / "push-feasibility" / f"libprobe-{hashlib.sha256(src.read_bytes()).hexdigest()[:12]}.so"
     lib = ROOT / "hierarchies" / "libontogeny.so"
     if out.is_file() and out.stat().st_mtime > max(src.stat().st_mtime, lib.stat().st_mtime):
         return out
@@ -109,21 +111,23 @@ class Probe:
         q.force[0], q.force[1], q.force[2] = force * ux, force * uy, 0.0
         return p
 
-    def offsets(self, knots: np.ndarray | None) -> np.ndarray:
-        """(frames, ndof) offsets from knot values (len(KNOTS_S), len(DOFS)): linear in between."""
+    def offsets(self, knots: np.ndarray | None, delay: int = 0) -> np.ndarray:
+        """(frames, ndof) offsets from knot values (len(KNOTS_S), len(DOFS)): linear in between;
+        `delay` control frames later than the push onset (what a controller that detects the push
+        later would play)."""
         off = np.zeros((self.nframe, self.ndof))
         if knots is None:
             return off
-        t = np.arange(self.nframe) * self.dt_ctl - PUSH_AT
+        t = np.arange(self.nframe) * self.dt_ctl - PUSH_AT - delay * self.dt_ctl
         ts = np.array((0.0, *KNOTS_S, END_S))
         for i, col in enumerate(self.cols):
             vs = np.concatenate(([0.0], knots[:, i], [0.0]))
             off[:, col] = np.where((t > 0) & (t < END_S), np.interp(t, ts, vs), 0.0)
         return off
 
-    def run(self, direction: str, force: float, knots=None, trace: bool = False):
+    def run(self, direction: str, force: float, knots=None, trace: bool = False, delay: int = 0):
         """(fall reason or 0, fall time in s or None, trace array or None)."""
-        off = np.ascontiguousarray(self.offsets(knots))
+        off = np.ascontiguousarray(self.offsets(knots, delay))
         p = self.push(direction, force)
         step = ct.c_int(-1)
         tr = np.zeros((self.nframe, TRACE)) if trace else None
@@ -136,12 +140,12 @@ class Probe:
         self.evaluations += 1
         return r, (step.value * self.sim.timestep if r else None), tr
 
-    def objective(self, direction: str, force: float, knots) -> float:
-        r, t_fall, _ = self.run(direction, force, knots)
+    def objective(self, direction: str, force: float, knots, delay: int = 0) -> float:
+        r, t_fall, _ = self.run(direction, force, knots, delay=delay)
         if r:
             return -max(0.0, t_fall - PUSH_AT)
         # stood: score the final stance (one traced rerun only for survivors is cheap enough)
-        _, _, tr = self.run(direction, force, knots, trace=True)
+        _, _, tr = self.run(direction, force, knots, trace=True, delay=delay)
         last = tr[-1]
         return -WINDOW_S - 10.0 + 5.0 * float(np.hypot(last[1], last[2])) + 5.0 * max(0.0, last[6] - 0.25)
 
@@ -198,16 +202,26 @@ def verify(probe: Probe) -> int:
     return 1 if bad else 0
 
 
-def search(probe: Probe, direction: str, force: float, seconds: float, evaluations: int, seed: int, init) -> dict:
+def search(probe: Probe, direction: str, force: float, seconds: float, evaluations: int, seed: int, init,
+           forces=None, delays=(0,)) -> dict:
+    """CMA-ES over the knots. With `forces` (and `delays`, onset delays in control frames), one
+    schedule for every pair of them: the objective is the worst pair's (so a schedule that stands
+    every one of them is what wins), `force` unused."""
     shape = (len(KNOTS_S), len(DOFS))
     x0 = np.zeros(shape) if init is None else np.array(json.loads(Path(init).read_text())["knots_rad"])
-    base = probe.objective(direction, force, None)
+    if forces:
+        def objective(d, _f, k):
+            return max(probe.objective(d, g, k, delay) for g in forces for delay in delays)
+        force = max(forces)
+    else:
+        objective = probe.objective
+    base = objective(direction, force, None)
     es = cma.CMAEvolutionStrategy(x0.ravel(), SIGMA0, {"seed": seed, "bounds": [-1.2, 1.2], "verbose": -9,
                                                        "maxfevals": evaluations})
-    t0, best, best_f, gens = time.time(), x0.ravel(), probe.objective(direction, force, x0 if init else None), 0
+    t0, best, best_f, gens = time.time(), x0.ravel(), objective(direction, force, x0 if init else None), 0
     while not es.stop() and time.time() - t0 < seconds:
         xs = es.ask()
-        fs = [probe.objective(direction, force, x.reshape(shape)) for x in xs]
+        fs = [objective(direction, force, x.reshape(shape)) for x in xs]
         es.tell(xs, fs)
         gens += 1
         i = int(np.argmin(fs))
@@ -217,11 +231,72 @@ def search(probe: Probe, direction: str, force: float, seconds: float, evaluatio
               f"sigma {es.sigma:.3f} {time.time() - t0:5.0f} s", flush=True)
     knots = np.asarray(best).reshape(shape)
     return {"direction": direction, "force_N": force, "impulse_Ns": force * PUSH_S, "seed": seed,
+            "forces_N": list(forces) if forces else None, "delays_frames": list(delays),
+            "stood_per_force_delay": {f"{g:g} N, {delay}": not probe.run(direction, g, knots, delay=delay)[0]
+                                      for g in (forces or (force,)) for delay in delays},
             "baseline_objective": round(base, 4), "best_objective": round(float(best_f), 4),
             "stood": bool(best_f < -WINDOW_S - 5), "evaluations": probe.evaluations, "generations": gens,
             "seconds": round(time.time() - t0, 1), "dofs": list(DOFS), "knots_s": list(KNOTS_S), "end_s": END_S,
             "knots_rad": knots.tolist(), "motion": describe(probe, direction, force, knots),
             "motion_without_offset": describe(probe, direction, force, None)}
+
+
+def sweep(probe: Probe, doc: dict, forces, delays_frames) -> dict:
+    """Which forces a saved schedule stands, with its onset shifted by each delay (control
+    frames after the push onset: what a controller that detects the push later would do)."""
+    knots, direction = np.array(doc["knots_rad"]), doc["direction"]
+    rows = {}
+    for delay in delays_frames:
+        stood = [not probe.run(direction, f, knots, delay=delay)[0] for f in forces]
+        rows[str(delay)] = "".join("#" if s else "." for s in stood)
+        print(f"delay {delay:2d} frames: {rows[str(delay)]}  ({sum(stood)}/{len(forces)} stood)", flush=True)
+    return {"direction": direction, "forces_N": list(forces), "stood_by_delay_frames": rows}
+
+
+ARM_S = 1.0  # the detector is armed from here on (the first frames settle from the keyframe)
+
+
+def detect(tr: np.ndarray, thresholds: dict, dt_ctl: float):
+    """The first control frame at which the sensed COM velocity along the heading jumps by more
+    than a direction's threshold (m/s in one control frame), and that direction; (None, None)
+    when it never does. The largest jump relative to its threshold picks the direction."""
+    dv = np.diff(tr[:, 14:16], axis=0)  # row k-1: frame k minus frame k-1
+    signed = {"forward": dv[:, 0], "backward": -dv[:, 0], "left": dv[:, 1], "right": -dv[:, 1]}
+    first = int(round(ARM_S / dt_ctl))
+    for k in range(first, len(dv)):
+        over = {d: signed[d][k] / a for d, a in thresholds.items() if signed[d][k] > a}
+        if over:
+            return k + 1, max(over, key=over.get)
+    return None, None
+
+
+def triggered(probe: Probe, schedules: dict, thresholds: dict, direction: str, force: float):
+    """(stood, trigger frame after the onset or None, the direction it played) with the step
+    schedules played from the frame the detector fires. Exact without a C state machine: until
+    the detector fires the offsets are 0, so that run is the unmodified one up to that frame; from
+    it on the schedule plays as if the push had come one frame earlier (the probe's delay
+    k - onset - 1, where 0 is the earliest a controller that samples before acting can react)."""
+    r, _, tr = probe.run(direction, force, None, trace=True)
+    onset = int(round(PUSH_AT / probe.dt_ctl))
+    k, played = detect(tr[: int(np.searchsorted(tr[:, 0], PUSH_AT + WINDOW_S))], thresholds, probe.dt_ctl)
+    if k is None:
+        return not r, None, None
+    r, _, _ = probe.run(direction, force, schedules[played], delay=k - onset - 1)
+    return not r, k - onset, played
+
+
+def trigger_table(probe: Probe, files: dict, thresholds: dict, forces) -> dict:
+    schedules = {d: np.array(json.loads(Path(f).read_text())["knots_rad"]) for d, f in files.items()}
+    out = {}
+    for direction in DIRECTIONS:
+        rows = [triggered(probe, schedules, thresholds, direction, f) for f in forces]
+        stood = "".join(("#" if s else ".") if k is None else ("S" if s else "x") for s, k, _ in rows)
+        limit = next((forces[i - 1] for i, (s, _, _) in enumerate(rows) if not s), forces[-1]) if rows[0][0] else 0.0
+        wrong = sorted({p for _, k, p in rows if p not in (None, direction)})
+        out[direction] = {"stood": stood, "limit_N": limit, "played_other": wrong}
+        print(f"{direction:8s} {stood}  all stood up to {limit:g} N{'  played ' + str(wrong) if wrong else ''}",
+              flush=True)
+    return out
 
 
 def main(argv=None) -> int:
@@ -235,20 +310,49 @@ def main(argv=None) -> int:
     s.add_argument("--evaluations", type=int, default=100000)
     s.add_argument("--seed", type=int, default=1)
     s.add_argument("--init", help="a schedule JSON to start from (e.g. the 400 N one for 450 N)")
+    s.add_argument("--forces", help="comma-separated forces, N: one schedule for all of them (the worst counts)")
+    s.add_argument("--delays", default="0", help="with --forces: comma-separated onset delays, control frames")
+    s.add_argument("--run", help="the controller (default hierarchies/trained/recovery)")
+    s.add_argument("--out", help="the schedule JSON (default schedules/DIR-FORCE.json)")
     d = sub.add_parser("describe")
     d.add_argument("schedule")
     d.add_argument("--force", type=float)
+    g = sub.add_parser("trigger", help="stood by force with the schedules played when a detector fires")
+    g.add_argument("--run", help="the controller (default hierarchies/trained/recovery)")
+    g.add_argument("--schedule", action="append", default=[], help="DIRECTION=FILE.json (repeat)")
+    g.add_argument("--threshold", action="append", default=[], help="DIRECTION=M/S: the velocity jump in one control "
+                   "frame that plays that direction's schedule (repeat)")
+    g.add_argument("--forces", default="0:500:20", help="first:last:step, N")
+    w = sub.add_parser("sweep", help="which forces a schedule stands, for a few onset delays")
+    w.add_argument("schedule")
+    w.add_argument("--run", help="the controller (default hierarchies/trained/recovery)")
+    w.add_argument("--forces", default="200:480:10", help="first:last:step, N")
+    w.add_argument("--delays", default="0,1,2,3", help="comma-separated onset delays, control frames")
     args = ap.parse_args(argv)
-    probe = Probe()
+    probe = Probe(getattr(args, "run", None) or RUN)
     if args.cmd == "verify":
         return verify(probe)
+    if args.cmd == "trigger":
+        a, b, c = (float(x) for x in args.forces.split(":"))
+        files = dict(x.split("=", 1) for x in args.schedule)
+        thresholds = {k: float(v) for k, v in (x.split("=", 1) for x in args.threshold)}
+        trigger_table(probe, files, thresholds, list(np.arange(a, b + c / 2, c)))
+        return 0
+    if args.cmd == "sweep":
+        a, b, c = (float(x) for x in args.forces.split(":"))
+        sweep(probe, json.loads(Path(args.schedule).read_text()), list(np.arange(a, b + c / 2, c)),
+              [int(x) for x in args.delays.split(",")])
+        return 0
     if args.cmd == "describe":
         doc = json.loads(Path(args.schedule).read_text())
         print(json.dumps(describe(probe, doc["direction"], args.force or doc["force_N"], np.array(doc["knots_rad"])),
                          indent=1))
         return 0
-    res = search(probe, args.direction, args.force, args.seconds, args.evaluations, args.seed, args.init)
-    out = HERE / "schedules" / f"{args.direction}-{args.force:g}.json"
+    forces = [float(f) for f in args.forces.split(",")] if args.forces else None
+    delays = [int(x) for x in args.delays.split(",")]
+    res = search(probe, args.direction, args.force, args.seconds, args.evaluations, args.seed, args.init, forces,
+                 delays)
+    out = Path(args.out) if args.out else HERE / "schedules" / f"{args.direction}-{args.force:g}.json"
     out.parent.mkdir(exist_ok=True)
     out.write_text(json.dumps(res, indent=1) + "\n")
     print(json.dumps({k: v for k, v in res.items() if k not in ("knots_rad",)}, indent=1))

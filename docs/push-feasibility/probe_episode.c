@@ -11,8 +11,9 @@
 #include "ont_sim.h"
 
 /* per control frame: t, COM offset (2), COM height error, sole heights (2), feet apart,
- * right sole xy, left sole xy, COM xy (world) */
-#define PROBE_TRACE 14
+ * right sole xy, left sole xy, COM xy (world), fall rule, then the sensed COM velocity along
+ * the heading (forward, left; m/s: the network's vel_forward and vel_left inputs times their scale) */
+#define PROBE_TRACE 16
 
 int probe_episode(ont_sim* sim, const ont_task* task, const ont_task* fall_task, const ont_net* net,
                   const ont_perturb* perturb, const double* offset, int offset_frames, int stop_on_fall,
@@ -54,6 +55,10 @@ int probe_episode(ont_sim* sim, const ont_task* task, const ont_task* fall_task,
         if (stop_on_fall) break;
       }
       ont_character_inputs(c, m, d, ont_objectives_reach_input(&o), in);
+      if (trace) {
+        double* t = trace + (long)k * PROBE_TRACE;
+        t[14] = in[ONT_IN_VEL_FORWARD] * ONT_SCALE_VEL, t[15] = in[ONT_IN_VEL_LEFT] * ONT_SCALE_VEL;
+      }
       ont_net_eval(net, 0xFFFFFFFFu, in, value, s);
       for (int j = 0; j < c->ndof; j++) {
         target[j] = ont_output_to_angle(s[j], c->lo[j], c->hi[j]);
