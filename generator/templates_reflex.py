@@ -55,6 +55,7 @@ def header(spec) -> str:
 #define {U}_NREFLEX {len(c.reflex['schedules'])}
 #define {U}_REFLEX_ARM_FRAMES {reflexmod.Player(c.reflex, c.output_names, c.control_hz).arm_frames}
 #define {U}_REFLEX_QUIET {_d(c.reflex['quiet'])}
+extern const char {P}_reflex_directions[{U}_NREFLEX][9]; /* each schedule's: forward, backward, left, right */
 """
 
 
@@ -97,6 +98,7 @@ static const double {P}_reflex_offset[{U}_NREFLEX][{U}_REFLEX_NTIME][{U}_NJOINT]
 static const unsigned char {P}_reflex_used[{U}_NREFLEX][{U}_NJOINT] = {{
 {used}
 }};
+const char {P}_reflex_directions[{U}_NREFLEX][9] = {{{", ".join('"' + s["direction"] + '"' for s in c.reflex["schedules"])}}};
 static const double {P}_reflex_lo[{U}_NJOINT] = {{{lo}}};
 static const double {P}_reflex_hi[{U}_NJOINT] = {{{hi}}};
 

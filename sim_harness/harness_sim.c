@@ -32,6 +32,7 @@ void hs_reset(hs_sim* s) {
   s->failure_step = s->fall_step = -1;
   s->status = CTL_OK;
   s->bad_status = 0;
+  s->reflex_fired = 0;
   s->hand_travel = 0.0;
   s->pushing = 0;
 }
@@ -93,6 +94,9 @@ int hs_step(hs_sim* s, int stop_on_failure) {
     int64_t ts = hs_now();
     s->status = ctl_control_step(&s->ctl, s->in);
     if (s->status != CTL_OK) s->bad_status++;
+#ifdef CTL_NREFLEX
+    if (s->ctl.reflex_active >= 0 && s->ctl.reflex_phase == 1) s->reflex_fired++;
+#endif
     t2 = hs_now();
     s->t_sensors = hs_clamp_ns(ts - t1);
     s->t_network = hs_clamp_ns(t2 - ts);

@@ -292,6 +292,11 @@ static void overlay(view* v, mjrRect rect) {
              : s->fall == ONT_END_FOOT_HIGH ? "foot high" : "feet apart", (double)s->fall_step * s->dt);
   else
     snprintf(state, sizeof(state), "standing");
+#ifdef CTL_NREFLEX /* a controller with a step reflex (ontogeny.reflex): which schedule plays */
+  if (s->ctl.reflex_active >= 0)
+    snprintf(state + strlen(state), sizeof(state) - strlen(state), ", stepping (reflex: %s)",
+             ctl_reflex_directions[s->ctl.reflex_active]);
+#endif
   snprintf(titles, sizeof(titles), "Modules\nReach\nTime\nReal-time factor\nController\nPhysics\nState%s",
            v->message[0] ? "\nLast" : "");
   snprintf(values, sizeof(values), "%s\n%s\n%.2f s%s\n%.2f\n%.2f us per tick (network %.2f us)\n%.1f us per step\n%s%s%s",

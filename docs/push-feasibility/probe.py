@@ -299,6 +299,27 @@ def trigger_table(probe: Probe, files: dict, thresholds: dict, forces) -> dict:
     return out
 
 
+MIRRORED = {"left": "right", "right": "left", "forward": "forward", "backward": "backward"}
+# humanoid27's left hip axes are the right's mirrored (adduction -1 0 0, rotation 0 0 -1), so the
+# same angle is the mirror motion; only the trunk's sideways bend changes sign
+MIRROR_NEGATE = ("lumbar_bending",)
+
+
+def mirror(doc: dict) -> dict:
+    """The schedule for the mirror push (left <-> right): the legs' columns swapped, the trunk's
+    sideways bend negated. A starting point, not a result: the controller under it is not
+    symmetric to the bit."""
+    dofs = doc["dofs"]
+    twin = [d.replace("_r_", "_x_").replace("_l_", "_r_").replace("_x_", "_l_") for d in dofs]
+    knots = np.array(doc["knots_rad"])
+    out = np.zeros_like(knots)
+    for i, d in enumerate(dofs):
+        out[:, dofs.index(twin[i])] = -knots[:, i] if d in MIRROR_NEGATE else knots[:, i]
+    keep = ("knots_s", "end_s", "dofs", "forces_N", "seed", "evaluations", "generations", "seconds")
+    return {"direction": MIRRORED[doc["direction"]], "mirrored_from": doc["direction"], **{k: doc[k] for k in keep if k in doc},
+            "knots_rad": out.tolist()}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -323,12 +344,18 @@ def main(argv=None) -> int:
     g.add_argument("--threshold", action="append", default=[], help="DIRECTION=M/S: the velocity jump in one control "
                    "frame that plays that direction's schedule (repeat)")
     g.add_argument("--forces", default="0:500:20", help="first:last:step, N")
+    mi = sub.add_parser("mirror", help="the schedule for the mirror push (left <-> right)")
+    mi.add_argument("schedule")
+    mi.add_argument("out")
     w = sub.add_parser("sweep", help="which forces a schedule stands, for a few onset delays")
     w.add_argument("schedule")
     w.add_argument("--run", help="the controller (default hierarchies/trained/recovery)")
     w.add_argument("--forces", default="200:480:10", help="first:last:step, N")
     w.add_argument("--delays", default="0,1,2,3", help="comma-separated onset delays, control frames")
     args = ap.parse_args(argv)
+    if args.cmd == "mirror":
+        Path(args.out).write_text(json.dumps(mirror(json.loads(Path(args.schedule).read_text())), indent=1) + "\n")
+        return 0
     probe = Probe(getattr(args, "run", None) or RUN)
     if args.cmd == "verify":
         return verify(probe)
