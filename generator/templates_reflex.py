@@ -48,7 +48,8 @@ def header(spec) -> str:
  * was quiet the frame before (both jumps under {U}_REFLEX_QUIET m/s), {U}_REFLEX_ARM_FRAMES frames
  * have passed since init and none is playing; the largest threshold over wins. The schedule then
  * adds its offsets (linear between knots) to the targets it names, clamped to the joint range,
- * for its duration. A bad step resets it (armed again {U}_REFLEX_ARM_FRAMES good frames later).
+ * for its duration, then arms again {U}_REFLEX_ARM_FRAMES frames later (a step's landing jumps the
+ * velocity too). A bad step resets it (armed again {U}_REFLEX_ARM_FRAMES good frames later).
  * s->reflex_on = 0 turns it off; s->reflex_active says which schedule plays.
 {table}
  */
@@ -141,8 +142,9 @@ static void {P}_reflex_frame({P}_state* s, const {P}_real input[{U}_NINPUT]) {{
   a = s->reflex_active;
   s->reflex_phase++;
   t = (double)s->reflex_phase / {_d(c.control_hz)};
-  if (t >= {P}_reflex_time[a][{P}_reflex_ntime[a] - 1]) {{
+  if (t >= {P}_reflex_time[a][{P}_reflex_ntime[a] - 1]) {{ /* done: armed again after the arming time */
     s->reflex_active = -1;
+    s->reflex_frames = 0;
     return;
   }}
   k = 0;

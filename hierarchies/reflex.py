@@ -18,7 +18,8 @@ heading), a threshold and offsets on some outputs' target angles over the first 
   - **Player.** From the frame it fires (phase 1) the schedule adds, on each output it names,
     the offset interpolated linearly between its knots at t = phase / control_hz seconds (0 at
     t = 0 and from end_s on), to the network's target, then clamps the sum to the joint range.
-    It stops at end_s; the detector is then armed again.
+    It stops at end_s; the detector is armed again arm_s later (the steps' own landings jump the
+    velocity too, and must not fire another schedule).
   - **Faults.** A control step with a bad status (NaN or infinite input, overflow) resets the
     reflex: it stops playing and is armed again arm_s after the next good frame.
 
@@ -149,22 +150,26 @@ class Player:
             self.frames += 1
         if self.active < 0:
             return -1
+        return self.play(target, lo, hi)
+
+    def play(self, target: list, lo, hi, clamp: bool = True) -> int:
+        """The player's half of frame(): the playing schedule's next frame added to target (clamped
+        to [lo, hi]); the schedule, or -1 once it has ended."""
         self.phase += 1
         _axis, _sign, _thr, times, rows, used = self.schedules[self.active]
         t = self.phase / self.control_hz
-        if t >= times[-1]:
-            self.active = -1
+        if t >= times[-1]:  # done: armed again arm_s later (the landing's own jumps must not fire one)
+            self.active, self.frames = -1, 0
             return -1
         k = 0
         while times[k + 1] <= t:
             k += 1
-        playing = self.active
         for j, on in enumerate(used):
             if on:
                 v0, v1 = rows[k][j], rows[k + 1][j]
                 x = target[j] + (v0 + (v1 - v0) * (t - times[k]) / (times[k + 1] - times[k]))
-                target[j] = lo[j] if x < lo[j] else (hi[j] if x > hi[j] else x)
-        return playing
+                target[j] = x if not clamp else (lo[j] if x < lo[j] else (hi[j] if x > hi[j] else x))
+        return self.active
 
 
 def schedule_from_probe(file: Path, direction: str, threshold: float) -> dict:

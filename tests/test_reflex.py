@@ -28,7 +28,7 @@ def shipped():
 
 def _sequence(ctl, n=720, seed=3):
     """Inputs, frame by frame: standing noise, a forward push (velocity jumps of 0.05 m/s a frame
-    for 10 frames), a NaN frame (the reflex resets), a backward push before it is armed again and
+    for 10 frames), a left one just after its schedule ends, a NaN frame (the reflex resets), a backward push before it is armed again and
     one after, then a left push while that one plays."""
     names = [i["name"] for i in ctl.inputs]
     scale = [float(i.get("scale", 1.0)) for i in ctl.inputs]
@@ -38,6 +38,8 @@ def _sequence(ctl, n=720, seed=3):
     vf, vl = np.cumsum(rng.normal(0, 1e-5, n)), np.cumsum(rng.normal(0, 1e-5, n))
     vf[150:160] += 0.05 * np.arange(1, 11)
     vf[160:] += 0.5
+    vl[288:298] += 0.05 * np.arange(1, 11)  # just after the forward one ended: not armed again yet
+    vl[298:] += 0.5
     vf[360:370] -= 0.06 * np.arange(1, 11)  # 60 frames after the NaN at 300: not armed yet
     vf[370:] -= 0.6
     vf[520:530] -= 0.05 * np.arange(1, 11)  # armed: fires
@@ -107,6 +109,7 @@ def test_generated_reflex_matches_the_python_reference_to_the_bit(tmp_path, ship
     assert played[149] == -1 and direction[played[150]] == "forward"
     n_fwd = int(round(shipped.reflex["schedules"][played[150]]["end_s"] * shipped.control_hz))
     assert (played[150:150 + n_fwd - 1] == played[150]).all() and played[150 + n_fwd] == -1
+    assert (played[150 + n_fwd:300] == -1).all()  # a jump right after a schedule ends fires nothing
     assert (played[300:520] == -1).all()  # NaN reset; the jump at 360 came before it was armed again
     assert direction[played[520]] == "backward" and (played[520:650] == played[520]).all()
     assert played.max() < len(direction) and (played[:150] == -1).all()

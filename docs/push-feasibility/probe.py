@@ -40,7 +40,7 @@ from pathlib import Path
 import cma
 import numpy as np
 
-from ontogeny import controller, harness, mujoco_build, runtime
+from ontogeny import controller, harness, mujoco_build, reflex, runtime
 
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
@@ -84,6 +84,9 @@ class Probe:
         runtime.lib()  # loads libontogeny.so (and MuJoCo) before the shim that links them
         self.sim = runtime.Simulator(tasks.model, passive_springs=tasks.passive_springs)
         names = self.ctl.output_names
+        self.names = names
+        self.lo = [o["lo"] for o in self.ctl.outputs]
+        self.hi = [o["hi"] for o in self.ctl.outputs]
         main, fall = tasks.task, tasks.fall
         main.duration_s = fall.duration_s = PUSH_AT + WINDOW_S
         self.task = main.to_struct(names, self.sim.rest, self.sim.timestep)
@@ -112,17 +115,25 @@ class Probe:
         return p
 
     def offsets(self, knots: np.ndarray | None, delay: int = 0) -> np.ndarray:
-        """(frames, ndof) offsets from knot values (len(KNOTS_S), len(DOFS)): linear in between;
-        `delay` control frames later than the push onset (what a controller that detects the push
-        later would play)."""
+        """(frames, ndof) offsets from knot values (len(KNOTS_S), len(DOFS)): linear in between,
+        0 at the onset and from END_S on, `delay` control frames later than the push onset (what
+        a controller that notices the push later plays). The values are ontogeny.reflex.Player's
+        to the bit: delay 0 is the step reflex firing on the first frame that feels the push."""
         off = np.zeros((self.nframe, self.ndof))
         if knots is None:
             return off
-        t = np.arange(self.nframe) * self.dt_ctl - PUSH_AT - delay * self.dt_ctl
-        ts = np.array((0.0, *KNOTS_S, END_S))
-        for i, col in enumerate(self.cols):
-            vs = np.concatenate(([0.0], knots[:, i], [0.0]))
-            off[:, col] = np.where((t > 0) & (t < END_S), np.interp(t, ts, vs), 0.0)
+        onset = int(round(PUSH_AT / self.dt_ctl)) + delay
+        schedule = {"direction": "forward", "threshold": 1.0, "knots_s": list(KNOTS_S), "end_s": END_S,
+                    "outputs": list(DOFS), "offsets_rad": np.asarray(knots).tolist()}
+        player = reflex.Player({"arm_s": 0.0, "quiet": 1.0, "schedules": [schedule]}, self.names, 1.0 / self.dt_ctl)
+        zero = [0.0] * self.ndof
+        for k in range(onset + 1, self.nframe):
+            if k == onset + 1:
+                player.active, player.phase = 0, 0  # fired on this frame
+            row = list(zero)
+            if player.play(row, self.lo, self.hi, clamp=False) < 0:
+                break
+            off[k] = row
         return off
 
     def run(self, direction: str, force: float, knots=None, trace: bool = False, delay: int = 0):
