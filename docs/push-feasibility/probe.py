@@ -214,7 +214,7 @@ def verify(probe: Probe) -> int:
 
 
 def search(probe: Probe, direction: str, force: float, seconds: float, evaluations: int, seed: int, init,
-           forces=None, delays=(0,)) -> dict:
+           forces=None, delays=(0,), sigma0: float = SIGMA0) -> dict:
     """CMA-ES over the knots. With `forces` (and `delays`, onset delays in control frames), one
     schedule for every pair of them: the objective is the worst pair's (so a schedule that stands
     every one of them is what wins), `force` unused."""
@@ -227,7 +227,7 @@ def search(probe: Probe, direction: str, force: float, seconds: float, evaluatio
     else:
         objective = probe.objective
     base = objective(direction, force, None)
-    es = cma.CMAEvolutionStrategy(x0.ravel(), SIGMA0, {"seed": seed, "bounds": [-1.2, 1.2], "verbose": -9,
+    es = cma.CMAEvolutionStrategy(x0.ravel(), sigma0, {"seed": seed, "bounds": [-1.2, 1.2], "verbose": -9,
                                                        "maxfevals": evaluations})
     t0, best, best_f, gens = time.time(), x0.ravel(), objective(direction, force, x0 if init else None), 0
     while not es.stop() and time.time() - t0 < seconds:
@@ -241,7 +241,8 @@ def search(probe: Probe, direction: str, force: float, seconds: float, evaluatio
         print(f"gen {gens:3d} evals {probe.evaluations:5d} best {best_f:8.3f} gen-best {fs[i]:8.3f} "
               f"sigma {es.sigma:.3f} {time.time() - t0:5.0f} s", flush=True)
     knots = np.asarray(best).reshape(shape)
-    return {"direction": direction, "force_N": force, "impulse_Ns": force * PUSH_S, "seed": seed,
+    return {"direction": direction, "force_N": force, "impulse_Ns": force * PUSH_S, "seed": seed, "sigma0": sigma0,
+            "init": str(init) if init else None,
             "forces_N": list(forces) if forces else None, "delays_frames": list(delays),
             "stood_per_force_delay": {f"{g:g} N, {delay}": not probe.run(direction, g, knots, delay=delay)[0]
                                       for g in (forces or (force,)) for delay in delays},
@@ -343,6 +344,7 @@ def main(argv=None) -> int:
     s.add_argument("--seed", type=int, default=1)
     s.add_argument("--init", help="a schedule JSON to start from (e.g. the 400 N one for 450 N)")
     s.add_argument("--forces", help="comma-separated forces, N: one schedule for all of them (the worst counts)")
+    s.add_argument("--sigma", type=float, default=SIGMA0, help=f"CMA-ES's initial step, rad (default {SIGMA0})")
     s.add_argument("--delays", default="0", help="with --forces: comma-separated onset delays, control frames")
     s.add_argument("--run", help="the controller (default hierarchies/trained/recovery)")
     s.add_argument("--out", help="the schedule JSON (default schedules/DIR-FORCE.json)")
@@ -389,7 +391,7 @@ def main(argv=None) -> int:
     forces = [float(f) for f in args.forces.split(",")] if args.forces else None
     delays = [int(x) for x in args.delays.split(",")]
     res = search(probe, args.direction, args.force, args.seconds, args.evaluations, args.seed, args.init, forces,
-                 delays)
+                 delays, args.sigma)
     out = Path(args.out) if args.out else HERE / "schedules" / f"{args.direction}-{args.force:g}.json"
     out.parent.mkdir(exist_ok=True)
     out.write_text(json.dumps(res, indent=1) + "\n")
