@@ -265,52 +265,6 @@ def sweep(probe: Probe, doc: dict, forces, delays_frames) -> dict:
     return {"direction": direction, "forces_N": list(forces), "stood_by_delay_frames": rows}
 
 
-ARM_S = 1.0  # the detector is armed from here on (the first frames settle from the keyframe)
-
-
-def detect(tr: np.ndarray, thresholds: dict, dt_ctl: float):
-    """The first control frame at which the sensed COM velocity along the heading jumps by more
-    than a direction's threshold (m/s in one control frame), and that direction; (None, None)
-    when it never does. The largest jump relative to its threshold picks the direction."""
-    dv = np.diff(tr[:, 14:16], axis=0)  # row k-1: frame k minus frame k-1
-    signed = {"forward": dv[:, 0], "backward": -dv[:, 0], "left": dv[:, 1], "right": -dv[:, 1]}
-    first = int(round(ARM_S / dt_ctl))
-    for k in range(first, len(dv)):
-        over = {d: signed[d][k] / a for d, a in thresholds.items() if signed[d][k] > a}
-        if over:
-            return k + 1, max(over, key=over.get)
-    return None, None
-
-
-def triggered(probe: Probe, schedules: dict, thresholds: dict, direction: str, force: float):
-    """(stood, trigger frame after the onset or None, the direction it played) with the step
-    schedules played from the frame the detector fires. Exact without a C state machine: until
-    the detector fires the offsets are 0, so that run is the unmodified one up to that frame; from
-    it on the schedule plays as if the push had come one frame earlier (the probe's delay
-    k - onset - 1, where 0 is the earliest a controller that samples before acting can react)."""
-    r, _, tr = probe.run(direction, force, None, trace=True)
-    onset = int(round(PUSH_AT / probe.dt_ctl))
-    k, played = detect(tr[: int(np.searchsorted(tr[:, 0], PUSH_AT + WINDOW_S))], thresholds, probe.dt_ctl)
-    if k is None:
-        return not r, None, None
-    r, _, _ = probe.run(direction, force, schedules[played], delay=k - onset - 1)
-    return not r, k - onset, played
-
-
-def trigger_table(probe: Probe, files: dict, thresholds: dict, forces) -> dict:
-    schedules = {d: np.array(json.loads(Path(f).read_text())["knots_rad"]) for d, f in files.items()}
-    out = {}
-    for direction in DIRECTIONS:
-        rows = [triggered(probe, schedules, thresholds, direction, f) for f in forces]
-        stood = "".join(("#" if s else ".") if k is None else ("S" if s else "x") for s, k, _ in rows)
-        limit = next((forces[i - 1] for i, (s, _, _) in enumerate(rows) if not s), forces[-1]) if rows[0][0] else 0.0
-        wrong = sorted({p for _, k, p in rows if p not in (None, direction)})
-        out[direction] = {"stood": stood, "limit_N": limit, "played_other": wrong}
-        print(f"{direction:8s} {stood}  all stood up to {limit:g} N{'  played ' + str(wrong) if wrong else ''}",
-              flush=True)
-    return out
-
-
 MIRRORED = {"left": "right", "right": "left", "forward": "forward", "backward": "backward"}
 # humanoid27's left hip axes are the right's mirrored (adduction -1 0 0, rotation 0 0 -1), so the
 # same angle is the mirror motion; only the trunk's sideways bend changes sign
@@ -351,12 +305,6 @@ def main(argv=None) -> int:
     d = sub.add_parser("describe")
     d.add_argument("schedule")
     d.add_argument("--force", type=float)
-    g = sub.add_parser("trigger", help="stood by force with the schedules played when a detector fires")
-    g.add_argument("--run", help="the controller (default hierarchies/trained/recovery)")
-    g.add_argument("--schedule", action="append", default=[], help="DIRECTION=FILE.json (repeat)")
-    g.add_argument("--threshold", action="append", default=[], help="DIRECTION=M/S: the velocity jump in one control "
-                   "frame that plays that direction's schedule (repeat)")
-    g.add_argument("--forces", default="0:500:20", help="first:last:step, N")
     mi = sub.add_parser("mirror", help="the schedule for the mirror push (left <-> right)")
     mi.add_argument("schedule")
     mi.add_argument("out")
@@ -372,12 +320,6 @@ def main(argv=None) -> int:
     probe = Probe(getattr(args, "run", None) or RUN)
     if args.cmd == "verify":
         return verify(probe)
-    if args.cmd == "trigger":
-        a, b, c = (float(x) for x in args.forces.split(":"))
-        files = dict(x.split("=", 1) for x in args.schedule)
-        thresholds = {k: float(v) for k, v in (x.split("=", 1) for x in args.threshold)}
-        trigger_table(probe, files, thresholds, list(np.arange(a, b + c / 2, c)))
-        return 0
     if args.cmd == "sweep":
         a, b, c = (float(x) for x in args.forces.split(":"))
         sweep(probe, json.loads(Path(args.schedule).read_text()), list(np.arange(a, b + c / 2, c)),
