@@ -10,10 +10,7 @@ from __future__ import annotations
 
 from ontogeny import reflex as reflexmod
 
-
-def _d(x: float) -> str:
-    text = repr(float(x))
-    return text if ("." in text or "e" in text or "inf" in text or "nan" in text) else text + ".0"
+from .templates_contract import _r as _d  # a double literal (the values are validated finite)
 
 
 def state_fields(spec) -> list:
@@ -100,6 +97,7 @@ static const unsigned char {P}_reflex_used[{U}_NREFLEX][{U}_NJOINT] = {{
 {used}
 }};
 const char {P}_reflex_directions[{U}_NREFLEX][9] = {{{", ".join('"' + s["direction"] + '"' for s in c.reflex["schedules"])}}};
+/* the joint ranges in double, as the reference clamps (a float build's {P}_joint_lo is float) */
 static const double {P}_reflex_lo[{U}_NJOINT] = {{{lo}}};
 static const double {P}_reflex_hi[{U}_NJOINT] = {{{hi}}};
 

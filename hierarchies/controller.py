@@ -393,7 +393,8 @@ def from_json(doc, path: Path = Path("<controller>"), *, verify_hash: bool = Tru
 
         reflex = parse_reflex(doc["reflex"], outputs, path, E)
         if not any(i["name"] == "vel_forward" for i in inputs) or not any(i["name"] == "vel_left" for i in inputs):
-            checks.refuse(E, path, "reflex", "on a controller whose inputs include vel_forward and vel_left", "")
+            checks.refuse(E, path, "reflex", "on a controller whose inputs include vel_forward and vel_left",
+                          got="its inputs lack one (the reflex senses the COM velocity)")
 
     c = Controller(net=net, inputs=inputs, outputs=outputs, modules=modules, physics_hz=physics_hz,
                    control_hz=control_hz, tau_max=tau_max, sigmoid_slope=slope,

@@ -143,7 +143,7 @@ class Player:
                 if sign * dv[axis] > thr and (pick < 0 or thr > self.schedules[pick][2]):
                     pick = i
             if pick >= 0:
-                self.active, self.phase = pick, 0
+                self.fire(pick)
         self.prev_vel = [vel_forward, vel_left]
         self.prev_jump = jump
         if self.frames < self.arm_frames:
@@ -151,6 +151,10 @@ class Player:
         if self.active < 0:
             return -1
         return self.play(target, lo, hi)
+
+    def fire(self, schedule: int) -> None:
+        """Start a schedule on this frame (frame() does, when the detector fires)."""
+        self.active, self.phase = schedule, 0
 
     def play(self, target: list, lo, hi, clamp: bool = True) -> int:
         """The player's half of frame(): the playing schedule's next frame added to target (clamped
@@ -172,8 +176,9 @@ class Player:
         return self.active
 
 
-def schedule_from_probe(file: Path, direction: str, threshold: float) -> dict:
-    """A reflex schedule from a docs/push-feasibility/probe.py schedule JSON."""
+def schedule_from_probe(file: Path, direction: str, threshold) -> dict:
+    """A reflex schedule from a docs/push-feasibility/probe.py schedule JSON, with the forces it
+    was searched on under `forces_N` (not a reflex key: the caller takes it out)."""
     doc = checks.read_json(file, ReflexError, "a probe schedule JSON (docs/push-feasibility/probe.py search --out)")
     for key in ("knots_s", "end_s", "dofs", "knots_rad"):
         checks.required(doc, key, ReflexError, file)
@@ -182,7 +187,8 @@ def schedule_from_probe(file: Path, direction: str, threshold: float) -> dict:
     except ValueError:
         source = str(file)
     return {"direction": direction, "threshold": threshold, "knots_s": doc["knots_s"], "end_s": doc["end_s"],
-            "outputs": doc["dofs"], "offsets_rad": doc["knots_rad"], "source": source}
+            "outputs": doc["dofs"], "offsets_rad": doc["knots_rad"], "source": source,
+            "forces_N": doc.get("forces_N") or [doc.get("force_N")]}  # forces_N: for the caller, not a reflex key
 
 
 def with_reflex(ctl, reflex: dict, path="reflex"):
@@ -218,6 +224,7 @@ def default_threshold(force_n: float, mass_kg: float, control_hz: float) -> floa
 
 
 def main(argv=None) -> int:
+    from .model import describe, load as load_model
     from .stepping import write_appended
 
     ap = argparse.ArgumentParser(prog="python -m ontogeny.reflex", description=__doc__.split("\n\n")[0])
@@ -237,25 +244,19 @@ def main(argv=None) -> int:
         return 2
 
     def build(ctl, model_file):
-        mass = float(ctl.model.get("total_mass_kg") or _model_mass(model_file))
+        mass = describe(load_model(model_file)).total_mass
         scheds = []
         for d, f, thr in parsed:
-            if thr is None:
-                doc = checks.read_json(f, ReflexError, "a probe schedule JSON")
-                forces = doc.get("forces_N") or [doc.get("force_N")]
-                thr = default_threshold(min(forces), mass, ctl.control_hz)
-            scheds.append(schedule_from_probe(f, d, thr))
+            sched = schedule_from_probe(f, d, thr)
+            if thr is None:  # the schedule's smallest force: the first-frame jump of that push
+                sched["threshold"] = default_threshold(min(sched.pop("forces_N")), mass, ctl.control_hz)
+            else:
+                sched.pop("forces_N")
+            scheds.append(sched)
         return with_reflex(ctl, {"arm_s": args.arm_s, "quiet": args.quiet, "schedules": scheds}, "--schedule")
 
     return write_appended(prog, args.base, args.out, f"a step reflex ({len(parsed)} schedules)", "every module",
                           build)
-
-
-def _model_mass(model_file) -> float:
-    import mujoco
-
-    m = mujoco.MjModel.from_xml_path(str(model_file))
-    return float(sum(m.body_mass))
 
 
 if __name__ == "__main__":

@@ -57,17 +57,24 @@ DRIVER = r"""
 #include "rx.h"
 #include "cases.inc"
 int main(void) {
-  rx_state s;
+  rx_state s, off; /* off: the same controller with s->reflex_on = 0 */
   rx_real net[RX_NJOINT];
-  int k, j;
+  int k, j, off_differs = 0;
   rx_init(&s);
+  rx_init(&off);
+  off.reflex_on = 0;
   for (k = 0; k < NFRAME; k++) {
     int st = rx_network(inputs[k], s.mask, net);
     rx_control_step(&s, inputs[k]);
+    rx_control_step(&off, inputs[k]);
     printf("%d %d %d", k, st, s.reflex_active);
-    for (j = 0; j < RX_NJOINT; j++) printf(" %a %a", net[j], s.target[j]);
+    for (j = 0; j < RX_NJOINT; j++) {
+      printf(" %a %a", net[j], s.target[j]);
+      if (off.target[j] != net[j] || off.reflex_active != -1) off_differs = 1;
+    }
     printf("\n");
   }
+  printf("off %d\n", off_differs);
   return 0;
 }
 """
@@ -82,6 +89,7 @@ def test_generated_reflex_matches_the_python_reference_to_the_bit(tmp_path, ship
     (tmp_path / "driver.c").write_text(DRIVER)
     sh([CC, *C99, "driver.c", "rx.c", "-o", "driver", "-lm"], cwd=tmp_path)
     out = subprocess.run([str(tmp_path / "driver")], capture_output=True, text=True, check=True).stdout.splitlines()
+    assert out.pop() == "off 0"  # reflex_on = 0: the network's targets, every frame, nothing playing
 
     player = reflex.Player(shipped.reflex, shipped.output_names, shipped.control_hz)
     lo, hi = [o["lo"] for o in shipped.outputs], [o["hi"] for o in shipped.outputs]
@@ -161,6 +169,23 @@ def test_cli_rebuilds_the_shipped_reflex_bit_for_bit(tmp_path, monkeypatch):
     monkeypatch.chdir(REPO_DIR)
     assert reflex.main([str(BASE), str(tmp_path), *args]) == 0
     assert json.loads((tmp_path / "controller.json").read_text()) == _doc()
+
+
+def test_cli_default_threshold_is_the_smallest_searched_force_per_mass_and_rate(tmp_path):
+    """Without @THRESHOLD: the first-frame velocity jump of the schedule's smallest force, F / M / rate."""
+    from ontogeny.model import describe, load
+
+    file = SCHEDULES / "robust-backward-small.json"
+    assert reflex.main([str(BASE), str(tmp_path), "--schedule", f"backward={file}", "--arm-s", "0.5",
+                        "--quiet", "0.02"]) == 0
+    made = controller.load(tmp_path / "controller.json")
+    forces = json.loads(file.read_text())["forces_N"]
+    mass = describe(load()).total_mass
+    (sched,) = made.reflex["schedules"]
+    assert sched["threshold"] == min(forces) / mass / made.control_hz and sched["direction"] == "backward"
+    assert made.reflex["arm_s"] == 0.5 and made.reflex["quiet"] == 0.02
+    assert reflex.Player(made.reflex, made.output_names, made.control_hz).arm_frames == 50
+    assert "forces_N" not in sched  # the probe's record is not a reflex key
 
 
 def test_cli_refuses_a_bad_schedule_argument(tmp_path, capsys):

@@ -129,7 +129,7 @@ class Probe:
         zero = [0.0] * self.ndof
         for k in range(onset + 1, self.nframe):
             if k == onset + 1:
-                player.active, player.phase = 0, 0  # fired on this frame
+                player.fire(0)  # the reflex fires on the first frame that feels the push
             row = list(zero)
             if player.play(row, self.lo, self.hi, clamp=False) < 0:
                 break
