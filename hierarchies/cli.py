@@ -122,6 +122,22 @@ def _robustness(args: argparse.Namespace) -> int:
     return 0
 
 
+def _reflex_train(args: argparse.Namespace) -> int:
+    from . import reflex_train
+
+    settings = {"directions": args.directions.split(",") if args.directions else None, "top": args.top,
+                "window": args.window, "per_band": args.per_band, "max_bands": args.max_bands,
+                "evaluations": args.evaluations, "seed": args.seed}
+    log = reflex_train.Log(quiet=args.quiet)
+    try:
+        report = reflex_train.train(args.base, args.out, settings, threads=args.threads, log=log)
+    finally:
+        log.close()
+    print(reflex_train.summary(report))
+    print(f"reflex-train: wrote {Path(args.out) / 'controller.json'} and {Path(args.out) / 'reflex-train.json'}")
+    return 0
+
+
 def _codegen(args: argparse.Namespace) -> int:
     from ontogeny.generator import codegen
 
@@ -344,6 +360,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--without", default=None, metavar="LIST", help="modules switched off in every run (the harness's --without)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_robustness)
+
+    p = sub.add_parser("reflex-train", help="search step schedules and thresholds: a controller with a step reflex",
+                       description="For each direction: the forces the controller alone stands, then step schedules "
+                       "searched by CMA-ES from the hardest pushes down (bands), each with the threshold its pushes "
+                       "jump the sensed velocity over; writes OUT/controller.json and OUT/reflex-train.json. "
+                       "A killed run resumes where it stopped.")
+    p.add_argument("base", metavar="BASE", help="a run folder or controller.json (with vel_forward / vel_left inputs)")
+    p.add_argument("out", metavar="OUT", help="output folder")
+    p.add_argument("--directions", default=None, metavar="LIST", help="some of forward,backward,left,right (default all)")
+    p.add_argument("--top", type=_positive_float, default=None, metavar="N", help="the largest force a band is searched for (default 440)")
+    p.add_argument("--window", type=_positive_float, default=None, metavar="N", help="the span of forces one band is searched on (default 60)")
+    p.add_argument("--per-band", type=_positive_int, default=None, metavar="K", help="forces searched per band (default 4)")
+    p.add_argument("--max-bands", type=_positive_int, default=None, metavar="K", help="bands per direction at most (default 6)")
+    p.add_argument("--evaluations", type=_positive_int, default=None, metavar="N",
+                   help="episodes one band's search may run (default 40000)")
+    p.add_argument("--seed", type=_positive_int, default=None, help="CMA-ES's seed (band k uses seed + k - 1; default 1)")
+    p.add_argument("--threads", type=_positive_int, default=1, help="episodes at a time (default 1; the result does not depend on it)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_reflex_train)
 
     p = sub.add_parser("codegen", help="controller.json -> allocation-free C (header, source, MuJoCo adapter, examples, CMake, Makefile)")
     p.add_argument("controller", type=str, help="a trained controller.json (RUN/controller.json)")

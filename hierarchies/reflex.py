@@ -23,9 +23,10 @@ heading), a threshold and offsets on some outputs' target angles over the first 
   - **Faults.** A control step with a bad status (NaN or infinite input, overflow) resets the
     reflex: it stops playing and is armed again arm_s after the next good frame.
 
-The schedules are made by `docs/push-feasibility/probe.py search` (CMA-ES over the knots, the
-controller's own loop, a range of forces at once); `python -m ontogeny.reflex` appends them to a
-controller. This file is the Python reference of the detector and the player; the generated
+`ontogeny reflex-train BASE OUT` makes the schedules and their thresholds from a controller
+(ontogeny.reflex_train: CMA-ES over the knots in the harness's loop, ontogeny.reflex_search);
+`python -m ontogeny.reflex` appends schedules made by hand or by `docs/push-feasibility/probe.py
+search` to a controller. This file is the Python reference of the detector and the player; the generated
 C (ontogeny.generator.templates_reflex) does the same operations in the same order, and
 tests/test_reflex.py checks the two agree to the last bit.
 
@@ -48,7 +49,7 @@ from .paths import REPO_DIR
 DIRECTIONS = {"forward": (0, 1.0), "backward": (0, -1.0), "left": (1, 1.0), "right": (1, -1.0)}
 KEYS = {"arm_s", "quiet", "schedules"}
 SCHEDULE_KEYS = {"direction", "threshold", "knots_s", "end_s", "outputs", "offsets_rad", "source"}
-MAX_SCHEDULES = 16
+MAX_SCHEDULES = 32  # reflex-train makes up to max_bands (6) per direction
 MAX_KNOTS = 64
 ARM_S, QUIET = 1.0, 0.01
 

@@ -275,6 +275,15 @@ def lib() -> ct.CDLL:
         L.ont_objectives_reach_input.argtypes = [ct.POINTER(ObjectivesStruct)]
         L.ont_objectives_finish.restype = ct.POINTER(ResultStruct)
         L.ont_objectives_finish.argtypes = [ct.POINTER(ObjectivesStruct), ct.c_int]
+        L.ont_offset_snapshot_make.restype = ct.c_void_p
+        L.ont_offset_snapshot_make.argtypes = [ct.c_void_p, ct.POINTER(TaskStruct), ct.POINTER(TaskStruct),
+                                               ct.POINTER(NetStruct), ct.POINTER(PerturbStruct), ct.c_int]
+        L.ont_offset_snapshot_free.argtypes = [ct.c_void_p]
+        L.ont_offset_episode.restype = ct.c_int
+        L.ont_offset_episode.argtypes = [ct.c_void_p, ct.POINTER(TaskStruct), ct.POINTER(TaskStruct),
+                                         ct.POINTER(NetStruct), ct.POINTER(PerturbStruct), ct.c_void_p,
+                                         ct.POINTER(ct.c_double), ct.c_int, ct.c_int, ct.POINTER(ct.c_int),
+                                         ct.POINTER(ct.c_double), ct.POINTER(ct.c_double)]
         _lib = L
     return _lib
 

@@ -2,18 +2,15 @@
 0.1 s thorax push at 2 s, given the best OPEN-LOOP help on top of its own outputs?
 
 An upper bound on what a module stacked on the shipped `hierarchies/trained/recovery` could do:
-the controller runs every module, as the harness runs it (docs/push-feasibility/probe_episode.c
-is sim_harness/harness_sim.c's loop, built against hierarchies/libontogeny.so: the same sensing,
-network, PD law (contract.pd: project gains, kv = 2 sqrt(kp), tau max 200 Nm), 500 Hz physics,
-100 Hz control, the reach state machine and the harness's fall rules com_low / foot_high 0.20 m /
-feet_apart 0.50 m), plus an open-loop offset added to the target angles of a few leg and trunk
-outputs (then clamped to the joint range): piecewise linear in time over knots after the push
-onset, 0 at the onset and 0 from END_S on. CMA-ES (`cma`) searches the knot values per direction
-and force.
-
-Objective (minimised): -(seconds to the fall after the onset, at most 6); standing 6 s later adds
--10 and a penalty 5 |COM offset from the soles' midpoint| + 5 max(0, final feet_apart - 0.25 m),
-so a stand with the COM over the feet and the soles together-ish wins over a wide, leaning one.
+the controller runs every module, as the harness runs it (runtime_c/ont_offset.c is
+sim_harness/harness_sim.c's loop: the same sensing, network, PD law (contract.pd: project gains,
+kv = 2 sqrt(kp), tau max 200 Nm), 500 Hz physics, 100 Hz control, the reach state machine and the
+harness's fall rules com_low / foot_high 0.20 m / feet_apart 0.50 m), plus an open-loop offset
+added to the target angles of a few leg and trunk outputs (then clamped to the joint range):
+piecewise linear in time over knots after the push onset, 0 at the onset and 0 from END_S on.
+CMA-ES (`cma`) searches the knot values per direction and force. The rig, the objective and the
+search are ontogeny.reflex_search's (what `ontogeny reflex-train` runs); this file is the
+laboratory around them.
 
     nice -n 10 .venv/bin/python docs/push-feasibility/probe.py verify
     nice -n 10 .venv/bin/python docs/push-feasibility/probe.py search --direction forward --force 400 \
@@ -29,136 +26,45 @@ thread; the seed fixes CMA-ES's draws, so a run with the same seed and evaluatio
 from __future__ import annotations
 
 import argparse
-import ctypes as ct
-import hashlib
 import json
-import subprocess
 import sys
-import time
 from pathlib import Path
 
-import cma
 import numpy as np
 
-from ontogeny import controller, harness, mujoco_build, reflex, runtime
+from ontogeny import harness
+from ontogeny import reflex_search as rs
+from ontogeny.reflex_search import DIRECTIONS, DOFS, PUSH_AT, PUSH_S, REASONS, SIGMA0, WINDOW_S  # noqa: F401
 
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
 RUN = ROOT / "hierarchies" / "trained" / "recovery"
-PUSH_AT, PUSH_S, WINDOW_S = 2.0, 0.1, 6.0
-DIRECTIONS = {"forward": (1.0, 0.0), "backward": (-1.0, 0.0), "left": (0.0, 1.0), "right": (0.0, -1.0)}
-# the outputs the offset drives: recovery's ten leg and trunk outputs, plus both hips' rotation
-DOFS = ("lumbar_flexion", "lumbar_bending", "hip_r_flexion", "hip_r_adduction", "hip_r_rotation", "knee_r_flexion",
-        "ankle_r_dorsiflexion", "hip_l_flexion", "hip_l_adduction", "hip_l_rotation", "knee_l_flexion",
-        "ankle_l_dorsiflexion")
-KNOTS_S = (0.08, 0.18, 0.30, 0.45, 0.62, 0.82, 1.05)  # after the onset; the offset is 0 at 0 and at END_S
-END_S = 1.35
-SIGMA0 = 0.25  # rad
-TRACE = 16  # probe_episode.c's PROBE_TRACE
-REASONS = {2: "com_low", 3: "foot_high", 4: "feet_apart", 6: "diverged"}  # ont_reason
-
-
-def build_shim() -> Path:
-    """Compile probe_episode.c against the runtime library (same flags: no FP contraction)."""
-    src = HERE / "probe_episode.c"
-    # named by the source's hash: a search still running keeps the library it loaded
-    out = ROOT / "build" / "push-feasibility" / f"libprobe-{hashlib.sha256(src.read_bytes()).hexdigest()[:12]}.so"
-    lib = ROOT / "hierarchies" / "libontogeny.so"
-    if out.is_file() and out.stat().st_mtime > max(src.stat().st_mtime, lib.stat().st_mtime):
-        return out
-    out.parent.mkdir(parents=True, exist_ok=True)
-    mj_c, mj_l = mujoco_build.cflags().split(), mujoco_build.libs().split()
-    cmd = ["cc", "-O2", "-ffp-contract=off", "-std=c99", "-shared", "-fPIC", str(src), "-I", str(ROOT / "runtime_c"),
-           *mj_c, "-L", str(lib.parent), "-l:libontogeny.so", f"-Wl,-rpath,{lib.parent}", *mj_l, "-lm", "-o", str(out)]
-    subprocess.run(cmd, check=True)
-    return out
 
 
 class Probe:
-    """The shipped recovery controller in the harness's loop, with an open-loop target offset."""
+    """reflex_search's rig with the probe's call, run(...) -> (fall reason, fall time, trace),
+    always from rest: the tuning scripts (docs/stepping-prior, docs/side-step) swap `net`, which
+    the rig's snapshot at the push would not follow."""
 
     def __init__(self, run=RUN):
-        path = harness.controller_path(run)
-        self.ctl = controller.load(path)
-        tasks = harness.tasks(self.ctl, path)
-        runtime.lib()  # loads libontogeny.so (and MuJoCo) before the shim that links them
-        self.sim = runtime.Simulator(tasks.model, passive_springs=tasks.passive_springs)
-        names = self.ctl.output_names
-        self.names = names
-        self.lo = [o["lo"] for o in self.ctl.outputs]
-        self.hi = [o["hi"] for o in self.ctl.outputs]
-        main, fall = tasks.task, tasks.fall
-        main.duration_s = fall.duration_s = PUSH_AT + WINDOW_S
-        self.task = main.to_struct(names, self.sim.rest, self.sim.timestep)
-        self.fall_task = fall.to_struct(names, self.sim.rest, self.sim.timestep)
-        self.net = runtime.NetHandle(self.ctl.net)
-        self.ndof = len(names)
-        self.cols = [names.index(d) for d in DOFS]
-        self.dt_ctl = 1.0 / main.control_hz
-        self.nframe = -(-self.task.nstep // self.task.control_every)  # control frames
-        self.thorax = self.sim.body_id("thorax")
-        self.shim = ct.CDLL(str(build_shim()))
-        f = self.shim.probe_episode
-        f.restype = ct.c_int
-        f.argtypes = [ct.c_void_p, ct.POINTER(runtime.TaskStruct), ct.POINTER(runtime.TaskStruct),
-                      ct.POINTER(runtime.NetStruct), ct.POINTER(runtime.PerturbStruct), ct.POINTER(ct.c_double),
-                      ct.c_int, ct.c_int, ct.POINTER(ct.c_int), ct.POINTER(ct.c_double)]
-        self.evaluations = 0
+        self.rig = rs.PushRig(run)
+        self.ctl = self.rig.ctl
 
-    def push(self, direction: str, force: float) -> runtime.PerturbStruct:
-        p = runtime.PerturbStruct()
-        p.npush, p.mass_scale, p.friction_scale = 1, 1.0, 1.0
-        q = p.push[0]
-        q.body, q.start, q.end = self.thorax, PUSH_AT, PUSH_AT + PUSH_S
-        ux, uy = DIRECTIONS[direction]
-        q.force[0], q.force[1], q.force[2] = force * ux, force * uy, 0.0
-        return p
+    @property
+    def net(self):
+        return self.rig.net
 
-    def offsets(self, knots: np.ndarray | None, delay: int = 0) -> np.ndarray:
-        """(frames, ndof) offsets from knot values (len(KNOTS_S), len(DOFS)): linear in between,
-        0 at the onset and from END_S on, `delay` control frames later than the push onset (what
-        a controller that notices the push later plays). The values are ontogeny.reflex.Player's
-        to the bit: delay 0 is the step reflex firing on the first frame that feels the push."""
-        off = np.zeros((self.nframe, self.ndof))
-        if knots is None:
-            return off
-        onset = int(round(PUSH_AT / self.dt_ctl)) + delay
-        schedule = {"direction": "forward", "threshold": 1.0, "knots_s": list(KNOTS_S), "end_s": END_S,
-                    "outputs": list(DOFS), "offsets_rad": np.asarray(knots).tolist()}
-        player = reflex.Player({"arm_s": 0.0, "quiet": 1.0, "schedules": [schedule]}, self.names, 1.0 / self.dt_ctl)
-        zero = [0.0] * self.ndof
-        for k in range(onset + 1, self.nframe):
-            if k == onset + 1:
-                player.fire(0)  # the reflex fires on the first frame that feels the push
-            row = list(zero)
-            if player.play(row, self.lo, self.hi, clamp=False) < 0:
-                break
-            off[k] = row
-        return off
+    @net.setter
+    def net(self, handle):
+        self.rig.net = handle
+
+    @property
+    def evaluations(self):
+        return self.rig.evaluations
 
     def run(self, direction: str, force: float, knots=None, trace: bool = False, delay: int = 0):
-        """(fall reason or 0, fall time in s or None, trace array or None)."""
-        off = np.ascontiguousarray(self.offsets(knots, delay))
-        p = self.push(direction, force)
-        step = ct.c_int(-1)
-        tr = np.zeros((self.nframe, TRACE)) if trace else None
-        dp = ct.POINTER(ct.c_double)
-        r = self.shim.probe_episode(self.sim._ptr, ct.byref(self.task), ct.byref(self.fall_task),
-                                    ct.byref(self.net.struct), ct.byref(p), off.ctypes.data_as(dp), self.nframe,
-                                    0 if trace else 1, ct.byref(step), tr.ctypes.data_as(dp) if trace else None)
-        if r < 0:
-            raise RuntimeError("probe_episode: could not allocate mjData")
-        self.evaluations += 1
-        return r, (step.value * self.sim.timestep if r else None), tr
-
-    def objective(self, direction: str, force: float, knots, delay: int = 0) -> float:
-        r, t_fall, _ = self.run(direction, force, knots, delay=delay)
-        if r:
-            return -max(0.0, t_fall - PUSH_AT)
-        # stood: score the final stance (one traced rerun only for survivors is cheap enough)
-        _, _, tr = self.run(direction, force, knots, trace=True, delay=delay)
-        last = tr[-1]
-        return -WINDOW_S - 10.0 + 5.0 * float(np.hypot(last[1], last[2])) + 5.0 * max(0.0, last[6] - 0.25)
+        r, t_fall, _stance, tr = self.rig.run(direction, force, knots, delay=delay, trace=trace, from_rest=True)
+        return r, t_fall, tr
 
 
 def describe(probe: Probe, direction: str, force: float, knots) -> dict:
@@ -215,42 +121,22 @@ def verify(probe: Probe) -> int:
 
 def search(probe: Probe, direction: str, force: float, seconds: float, evaluations: int, seed: int, init,
            forces=None, delays=(0,), sigma0: float = SIGMA0) -> dict:
-    """CMA-ES over the knots. With `forces` (and `delays`, onset delays in control frames), one
-    schedule for every pair of them: the objective is the worst pair's (so a schedule that stands
-    every one of them is what wins), `force` unused."""
-    shape = (len(KNOTS_S), len(DOFS))
-    x0 = np.zeros(shape) if init is None else np.array(json.loads(Path(init).read_text())["knots_rad"])
-    if forces:
-        def objective(d, _f, k):
-            return max(probe.objective(d, g, k, delay) for g in forces for delay in delays)
-        force = max(forces)
-    else:
-        objective = probe.objective
-    base = objective(direction, force, None)
-    es = cma.CMAEvolutionStrategy(x0.ravel(), sigma0, {"seed": seed, "bounds": [-1.2, 1.2], "verbose": -9,
-                                                       "maxfevals": evaluations})
-    t0, best, best_f, gens = time.time(), x0.ravel(), objective(direction, force, x0 if init else None), 0
-    while not es.stop() and time.time() - t0 < seconds:
-        xs = es.ask()
-        fs = [objective(direction, force, x.reshape(shape)) for x in xs]
-        es.tell(xs, fs)
-        gens += 1
-        i = int(np.argmin(fs))
-        if fs[i] < best_f:
-            best, best_f = xs[i], fs[i]
-        print(f"gen {gens:3d} evals {probe.evaluations:5d} best {best_f:8.3f} gen-best {fs[i]:8.3f} "
-              f"sigma {es.sigma:.3f} {time.time() - t0:5.0f} s", flush=True)
-    knots = np.asarray(best).reshape(shape)
-    return {"direction": direction, "force_N": force, "impulse_Ns": force * PUSH_S, "seed": seed, "sigma0": sigma0,
-            "init": str(init) if init else None,
-            "forces_N": list(forces) if forces else None, "delays_frames": list(delays),
-            "stood_per_force_delay": {f"{g:g} N, {delay}": not probe.run(direction, g, knots, delay=delay)[0]
-                                      for g in (forces or (force,)) for delay in delays},
-            "baseline_objective": round(base, 4), "best_objective": round(float(best_f), 4),
-            "stood": bool(best_f < -WINDOW_S - 5), "evaluations": probe.evaluations, "generations": gens,
-            "seconds": round(time.time() - t0, 1), "dofs": list(DOFS), "knots_s": list(KNOTS_S), "end_s": END_S,
-            "knots_rad": knots.tolist(), "motion": describe(probe, direction, force, knots),
-            "motion_without_offset": describe(probe, direction, force, None)}
+    """reflex_search.search for `force` or for every one of `forces`, with the motion described."""
+    rig = probe.rig
+    forces = list(forces) if forces else [force]
+    x0 = None if init is None else rs.load_schedule(init)
+    base = rs.combine(rig.scores(direction, forces, None, delays), rs.WORST_WEIGHT)
+
+    def progress(st):
+        print(f"gen {st['generations']:3d} evals {st['evaluations']:6d} best {st['best_f']:8.3f} worst "
+              f"{max(st['best_scores']):8.3f} sigma {st['es'].sigma:.3f} {st['seconds']:5.0f} s", flush=True)
+
+    res = rs.search(rig, direction, forces, evaluations, seed, init=x0, sigma0=sigma0, delays=delays, seconds=seconds,
+                    stop_when_stood=False, on_generation=progress)
+    knots = np.array(res["knots_rad"])
+    return {**res, "force_N": max(forces), "impulse_Ns": max(forces) * PUSH_S, "init": str(init) if init else None,
+            "baseline_objective": round(base, 4), "motion": describe(probe, direction, max(forces), knots),
+            "motion_without_offset": describe(probe, direction, max(forces), None)}
 
 
 def sweep(probe: Probe, doc: dict, forces, delays_frames) -> dict:
@@ -318,6 +204,16 @@ def main(argv=None) -> int:
         Path(args.out).write_text(json.dumps(mirror(json.loads(Path(args.schedule).read_text())), indent=1) + "\n")
         return 0
     probe = Probe(getattr(args, "run", None) or RUN)
+    if args.cmd == "search":
+        forces = [float(f) for f in args.forces.split(",")] if args.forces else None
+        delays = [int(x) for x in args.delays.split(",")]
+        res = search(probe, args.direction, args.force, args.seconds, args.evaluations, args.seed, args.init,
+                     forces, delays, args.sigma)
+        out = Path(args.out) if args.out else HERE / "schedules" / f"{args.direction}-{args.force:g}.json"
+        out.parent.mkdir(exist_ok=True)
+        out.write_text(json.dumps(res, indent=1) + "\n")
+        print(json.dumps({k: v for k, v in res.items() if k not in ("knots_rad",)}, indent=1))
+        return 0
     if args.cmd == "verify":
         return verify(probe)
     if args.cmd == "sweep":
@@ -330,14 +226,6 @@ def main(argv=None) -> int:
         print(json.dumps(describe(probe, doc["direction"], args.force or doc["force_N"], np.array(doc["knots_rad"])),
                          indent=1))
         return 0
-    forces = [float(f) for f in args.forces.split(",")] if args.forces else None
-    delays = [int(x) for x in args.delays.split(",")]
-    res = search(probe, args.direction, args.force, args.seconds, args.evaluations, args.seed, args.init, forces,
-                 delays, args.sigma)
-    out = Path(args.out) if args.out else HERE / "schedules" / f"{args.direction}-{args.force:g}.json"
-    out.parent.mkdir(exist_ok=True)
-    out.write_text(json.dumps(res, indent=1) + "\n")
-    print(json.dumps({k: v for k, v in res.items() if k not in ("knots_rad",)}, indent=1))
     return 0
 
 

@@ -1,0 +1,144 @@
+/* ont_offset: see ont_offset.h. */
+#include "ont_offset.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+/* Everything an episode carries from one physics step to the next. */
+typedef struct offset_state_ {
+  mjData* d;
+  ont_objectives o, fo;               /* the controller's task, the fall task */
+  double target[ONT_MAX_DOF];         /* the targets of the last control frame */
+  int step;                           /* the next physics step */
+  int fall, fall_step;                /* the first fall rule that fired, and when */
+} offset_state;
+
+struct ont_offset_snapshot_ {
+  offset_state state;
+};
+
+static void offset_reset(ont_sim* sim, const ont_task* task, const ont_task* fall_task, offset_state* s) {
+  const ont_character* c = &sim->character;
+  ont_objectives_reset(&s->o, task, c->rest_hand);
+  ont_objectives_reset(&s->fo, fall_task, c->rest_hand);
+  mj_resetDataKeyframe(sim->model, s->d, c->rest_key);
+  memset(s->target, 0, sizeof s->target);
+  s->step = 0, s->fall = 0, s->fall_step = -1;
+}
+
+/* Physics steps from s->step up to (not including) end, or to the fall (stop_on_fall) or a
+ * divergence; the offset applies to control frames below offset_frames. value: nnode scratch. */
+static void offset_run(ont_sim* sim, const ont_task* task, const ont_net* net, const ont_perturb* perturb,
+                       offset_state* s, int end, const double* offset, int offset_frames, int stop_on_fall,
+                       double* value, double* trace) {
+  const ont_character* c = &sim->character;
+  const mjModel* m = sim->model;
+  mjData* d = s->d;
+  double in[ONT_NINPUT], out[ONT_MAX_DOF], tau[ONT_MAX_DOF];
+  ont_frame f;
+  for (; s->step < end; s->step++) {
+    const int step = s->step;
+    ont_push_apply(perturb->push, perturb->npush, (double)step * m->opt.timestep, d);
+    mj_step1(m, d);
+    if (step % task->control_every == 0) {
+      const int k = step / task->control_every;
+      ont_character_measure(c, m, d, &f);
+      (void)ont_objectives_frame(&s->o, &f);
+      const int r = ont_objectives_frame(&s->fo, &f);
+      double* t = trace ? trace + (long)k * ONT_OFFSET_TRACE : NULL;
+      if (t) {
+        const double* sr = d->site_xpos + 3 * c->foot_site[0];
+        const double* sl = d->site_xpos + 3 * c->foot_site[1];
+        t[0] = step * m->opt.timestep, t[1] = f.com_offset[0], t[2] = f.com_offset[1];
+        t[3] = f.com_height_error, t[4] = f.foot_height[0], t[5] = f.foot_height[1], t[6] = f.feet_apart;
+        t[7] = sr[0], t[8] = sr[1], t[9] = sl[0], t[10] = sl[1];
+        t[11] = d->subtree_com[3 * c->root_body], t[12] = d->subtree_com[3 * c->root_body + 1];
+        t[13] = r;
+      }
+      if (r && !s->fall) {
+        s->fall = r, s->fall_step = step;
+        if (stop_on_fall) return;
+      }
+      ont_character_inputs(c, m, d, ont_objectives_reach_input(&s->o), in);
+      if (t) t[14] = in[ONT_IN_VEL_FORWARD] * ONT_SCALE_VEL, t[15] = in[ONT_IN_VEL_LEFT] * ONT_SCALE_VEL;
+      ont_net_eval(net, 0xFFFFFFFFu, in, value, out);
+      for (int j = 0; j < c->ndof; j++) {
+        double a = ont_output_to_angle(out[j], c->lo[j], c->hi[j]);
+        if (k < offset_frames) {
+          a += offset[(long)k * c->ndof + j];
+          a = a < c->lo[j] ? c->lo[j] : (a > c->hi[j] ? c->hi[j] : a);
+        }
+        s->target[j] = a;
+      }
+    }
+    for (int j = 0; j < c->ndof; j++)
+      tau[j] = ont_pd(task->kp[j], task->kv[j], s->target[j], d->qpos[c->qpos[j]], d->qvel[c->dof[j]], task->tau_max);
+    ont_character_ctrl(c, m, d, tau, d->ctrl);
+    ont_objectives_torque(&s->o, tau, c->ndof);
+    mj_step2(m, d);
+    if (ont_diverged(m, d)) {
+      if (!s->fall) s->fall = ONT_END_DIVERGED, s->fall_step = step;
+      s->step = end; /* nothing after a divergence */
+      return;
+    }
+  }
+}
+
+ont_offset_snapshot* ont_offset_snapshot_make(ont_sim* sim, const ont_task* task, const ont_task* fall_task,
+                                              const ont_net* net, const ont_perturb* perturb, int frame) {
+  const int frames = (task->nstep + task->control_every - 1) / task->control_every;
+  if (ont_perturb_changes_model(perturb) || frame < 0 || frame > frames) return NULL;
+  ont_offset_snapshot* snap = calloc(1, sizeof *snap);
+  double* value = malloc(sizeof(double) * (size_t)(net->nnode > 0 ? net->nnode : 1));
+  if (snap) snap->state.d = mj_makeData(sim->model);
+  if (!snap || !value || !snap->state.d) {
+    free(value);
+    ont_offset_snapshot_free(snap);
+    return NULL;
+  }
+  offset_reset(sim, task, fall_task, &snap->state);
+  /* no offset before the snapshot, and the run goes on past a fall (the episode decides) */
+  offset_run(sim, task, net, perturb, &snap->state, frame * task->control_every, NULL, 0, 0, value, NULL);
+  free(value);
+  return snap;
+}
+
+void ont_offset_snapshot_free(ont_offset_snapshot* s) {
+  if (!s) return;
+  if (s->state.d) mj_deleteData(s->state.d);
+  free(s);
+}
+
+int ont_offset_episode(ont_sim* sim, const ont_task* task, const ont_task* fall_task, const ont_net* net,
+                       const ont_perturb* perturb, const ont_offset_snapshot* from, const double* offset,
+                       int offset_frames, int stop_on_fall, int* fall_step, double* stance, double* trace) {
+  *fall_step = -1;
+  if (ont_perturb_changes_model(perturb)) return -2;
+  offset_state s;
+  double* value = malloc(sizeof(double) * (size_t)(net->nnode > 0 ? net->nnode : 1));
+  s.d = mj_makeData(sim->model);
+  if (!value || !s.d) {
+    free(value);
+    if (s.d) mj_deleteData(s.d);
+    return -1;
+  }
+  if (from) {
+    mjData* d = s.d;
+    s = from->state;
+    s.d = d;
+    mj_copyData(s.d, sim->model, from->state.d);
+    s.o.task = task, s.fo.task = fall_task;
+  } else {
+    offset_reset(sim, task, fall_task, &s);
+  }
+  if (!(s.fall && stop_on_fall))
+    offset_run(sim, task, net, perturb, &s, task->nstep, offset, offset_frames, stop_on_fall, value, trace);
+  if (stance) {
+    stance[0] = s.fo.last.com_offset[0], stance[1] = s.fo.last.com_offset[1];
+    stance[2] = s.fo.last.feet_apart;
+  }
+  *fall_step = s.fall_step;
+  free(value);
+  mj_deleteData(s.d);
+  return s.fall;
+}
