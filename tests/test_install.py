@@ -89,6 +89,8 @@ def test_wheel_has_one_top_level_name_and_ships_the_sources(wheel):
     for needed in ("ontogeny/libontogeny.so", "ontogeny/cli.py", "ontogeny/generator/codegen.py",
                    "ontogeny/models/humanoid27.xml", "ontogeny/specs/standing.toml",
                    "ontogeny/trained/standing/controller.json", "ontogeny/runtime_c/ont_net.h",
+                   "ontogeny/trained/recovery-cma-reflex/reflex-train/forward-band1.json",
+                   "ontogeny/runtime_c/ont_offset.c",
                    "ontogeny/runtime_c/ont_episode.c", "ontogeny/sim_harness/harness.c",
                    "ontogeny/sim_harness/harness_malloc.c"):
         assert needed in names, f"{needed} is not in {wheel.name}"

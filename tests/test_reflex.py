@@ -162,20 +162,24 @@ def test_reflex_is_in_the_hash_and_absent_reflex_keeps_old_hashes(shipped):
     assert shipped.network_json() == base.network_json() and shipped.outputs == base.outputs
 
 
-def test_cli_rebuilds_the_shipped_reflex_bit_for_bit(tmp_path, monkeypatch):
-    """The command in the shipped folder's README, run from the repository root, makes its file."""
-    note = (SHIPPED / "README.md").read_text()
-    args = json.loads(note.split("<!-- reflex args: ")[1].split(" -->")[0])
-    monkeypatch.chdir(REPO_DIR)
+def test_cli_builds_the_shipped_reflex_from_its_bands(tmp_path, shipped):
+    """`python -m ontogeny.reflex` with the trained bands' files and thresholds makes the reflex
+    `ontogeny reflex-train` wrote: one definition of a schedule, whichever command appends it."""
+    args = []
+    for sched in shipped.reflex["schedules"]:
+        args += ["--schedule", f"{sched['direction']}={SHIPPED / sched['source']}@{sched['threshold']!r}"]
     assert reflex.main([str(BASE), str(tmp_path), *args]) == 0
-    assert json.loads((tmp_path / "controller.json").read_text()) == _doc()
+    made = controller.load(tmp_path / "controller.json")
+    strip = [{k: v for k, v in s.items() if k != "source"} for s in made.reflex["schedules"]]
+    assert strip == [{k: v for k, v in s.items() if k != "source"} for s in shipped.reflex["schedules"]]
+    assert made.reflex["arm_s"] == shipped.reflex["arm_s"] and made.reflex["quiet"] == shipped.reflex["quiet"]
 
 
 def test_cli_default_threshold_is_the_smallest_searched_force_per_mass_and_rate(tmp_path):
     """Without @THRESHOLD: the first-frame velocity jump of the schedule's smallest force, F / M / rate."""
     from ontogeny.model import describe, load
 
-    file = SCHEDULES / "robust-backward-small.json"
+    file = SCHEDULES / "robust-backward-small.json"  # a probe.py search's file
     assert reflex.main([str(BASE), str(tmp_path), "--schedule", f"backward={file}", "--arm-s", "0.5",
                         "--quiet", "0.02"]) == 0
     made = controller.load(tmp_path / "controller.json")

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 
 import numpy as np
 import pytest
@@ -88,6 +89,20 @@ def test_trained_reflex_stands_in_the_harness_what_the_trainer_says(trained):
     assert beh["reflex_fired"] == 1 and not beh["fell"]  # the band's own push fires it once, and it stands
     assert not harness.run_json(built, ["--duration", "20"])["behaviour"]["fell"]
     assert report["searches"]["evaluations"] == sum(b["evaluations"] for b in fwd["bands"])
+
+
+def test_the_shipped_reflex_is_its_recorded_bands_to_the_bit(tmp_path):
+    """The shipped folder keeps reflex-train's work folder: run on it again (every band done),
+    the command rebuilds the shipped controller.json and coverage to the bit."""
+    shipped = TRAINED_DIR / "recovery-cma-reflex"
+    shutil.copytree(shipped / "reflex-train", tmp_path / "reflex-train")
+    assert cli.main(["reflex-train", str(BASE), str(tmp_path), "--seed", "1", "--threads", "2", "--quiet"]) == 0
+    assert (tmp_path / "controller.json").read_bytes() == (shipped / "controller.json").read_bytes()
+    report, ours = (json.loads((d / "reflex-train.json").read_text()) for d in (shipped, tmp_path))
+    for d, r in report["directions"].items():
+        assert ours["directions"][d]["coverage"] == r["coverage"]
+        assert r["coverage"]["stood"][40] == "#"  # the issue's 400 N, in every direction
+    assert report["searches"] == ours["searches"]
 
 
 def test_same_seed_same_controller_whatever_the_threads(trained, tmp_path):

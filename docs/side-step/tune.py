@@ -1,6 +1,6 @@
 """Tune ontogeny.stepping_side's numbers with CMA-ES (issue 15): sideways 0.1 s thorax pushes at
 2 s on the shipped recovery (+ the forward stepping prior), 8 s episodes in the harness's loop
-(docs/push-feasibility/probe_episode.c: every module on, the reach state machine, the harness's
+(runtime_c/ont_offset.c, through docs/push-feasibility/probe.py: every module on, the reach state machine, the harness's
 fall rules), maximising pushes stood, then seconds to the fall.
 
     nice -n 10 .venv/bin/python docs/side-step/tune.py search --swing out --seconds 600 --seed 1

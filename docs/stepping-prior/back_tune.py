@@ -2,7 +2,7 @@
 
 Each candidate's numbers make the controller `python -m ontogeny.stepping --back` writes (the
 shipped recovery + the forward prior STEP + the backward reflex); its episodes run in
-docs/push-feasibility/probe_episode.c with no offset, which is the harness's loop (every module,
+runtime_c/ont_offset.c (through docs/push-feasibility/probe.py) with no offset, which is the harness's loop (every module,
 reaching's state machine, the fall rules com_low / foot_high 0.20 m / feet_apart 0.50 m; `probe.py
 verify` checks it against `ontogeny harness`). 0.1 s thorax pushes at 2 s, 8 s episodes.
 

@@ -1,7 +1,7 @@
 """Tune the forward stepping prior (ontogeny.stepping.StepPrior: threshold_m, hip_rad, knee_rad,
 step_m) with CMA-ES on a given base (issue 15; written for the CMA-ES recovery base,
 hierarchies/specs/recovery-cma.toml). Each candidate is the controller `python -m ontogeny.stepping
-BASE OUT --prior RESULT.json` writes; its episodes run in docs/push-feasibility/probe_episode.c
+BASE OUT --prior RESULT.json` writes; its episodes run in runtime_c/ont_offset.c, through docs/push-feasibility/probe.py
 (the harness's loop: every module, reaching's state machine, the fall rules), 0.1 s thorax pushes
 at 2 s, 8 s episodes.
 
