@@ -363,8 +363,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("reflex-train", help="search step schedules and thresholds: a controller with a step reflex",
                        description="For each direction: the forces the controller alone stands, then step schedules "
-                       "searched by CMA-ES from the hardest pushes down (bands), each with the threshold its pushes "
-                       "jump the sensed velocity over; writes OUT/controller.json and OUT/reflex-train.json. "
+                       "searched by CMA-ES band by band from the force it falls at up to --top, each with the threshold "
+                       "its pushes jump the sensed velocity over; writes OUT/controller.json and OUT/reflex-train.json. "
                        "A killed run resumes where it stopped.")
     p.add_argument("base", metavar="BASE", help="a run folder or controller.json (with vel_forward / vel_left inputs)")
     p.add_argument("out", metavar="OUT", help="output folder")

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import ctypes as ct
 import math
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -31,7 +32,7 @@ import numpy as np
 from . import controller, harness, reflex, runtime
 
 PUSH_AT, PUSH_S, WINDOW_S = 2.0, 0.1, 6.0
-DIRECTIONS = {"forward": (1.0, 0.0), "backward": (-1.0, 0.0), "left": (0.0, 1.0), "right": (0.0, -1.0)}
+PUSH_VECTORS = {"forward": (1.0, 0.0), "backward": (-1.0, 0.0), "left": (0.0, 1.0), "right": (0.0, -1.0)}  # world x, y
 # the outputs a schedule drives: the trunk's two bends and both legs' hips, knees and ankles
 DOFS = ("lumbar_flexion", "lumbar_bending", "hip_r_flexion", "hip_r_adduction", "hip_r_rotation", "knee_r_flexion",
         "ankle_r_dorsiflexion", "hip_l_flexion", "hip_l_adduction", "hip_l_rotation", "knee_l_flexion",
@@ -43,6 +44,8 @@ BOUND = 1.2  # rad, the largest offset a knot may take
 STOOD = -WINDOW_S - 5.0  # a force whose objective is below this was stood
 WORST_WEIGHT = 0.2  # see combine
 TRACE = 16  # ont_offset.h's ONT_OFFSET_TRACE
+OFFSET_ERRORS = {-1: "out of memory", -2: "a perturbation that changes the model", -3: "a push before the snapshot",
+                 -4: "a network that is not one output per DoF"}
 REASONS = {2: "com_low", 3: "foot_high", 4: "feet_apart", 6: "diverged"}  # ont_reason
 
 
@@ -58,9 +61,13 @@ class PushRig:
         self.names = self.ctl.output_names
         missing = [d for d in DOFS if d not in self.names]
         if missing:
-            raise ValueError(f"{path}: the controller has no output {missing[0]!r} (a step schedule drives {', '.join(DOFS)})")
+            raise ValueError(f"{path}: key 'outputs': no {missing[0]!r} (a step schedule drives {', '.join(DOFS)})")
         self.lo = [o["lo"] for o in self.ctl.outputs]
         self.hi = [o["hi"] for o in self.ctl.outputs]
+        if tasks.motor_layer is not None:  # the evolved lower motor layer drives the muscles, as in the harness
+            from .motor_layer import MotorLayer
+
+            self.sim.set_motor(MotorLayer.load(tasks.motor_layer))
         main, fall = tasks.task, tasks.fall
         main.duration_s = fall.duration_s = PUSH_AT + WINDOW_S
         self.control_hz = main.control_hz
@@ -68,17 +75,23 @@ class PushRig:
         self.fall_task = fall.to_struct(self.names, self.sim.rest, self.sim.timestep)
         self.net = runtime.NetHandle(self.ctl.net)
         self.ndof = len(self.names)
+        self.cols = [self.names.index(d) for d in DOFS]  # the outputs a schedule drives
         self.nframe = -(-self.task.nstep // self.task.control_every)
         self.onset = int(round(PUSH_AT * self.control_hz))  # the control frame the push starts on
+        if abs(self.onset * self.task.control_every * self.sim.timestep - PUSH_AT) > 1e-9:
+            raise ValueError(f"{path}: key 'rates': the push at {PUSH_AT} s must start on a control frame "
+                             f"(control at {self.control_hz} Hz)")
         self.thorax = self.sim.body_id("thorax")
         self.threads = threads
-        self.evaluations = 0  # episodes run
+        self.evaluations = 0  # episodes run (counted under a lock: episodes run on worker threads)
+        self._count = threading.Lock()
         # the state at the push onset, which no push or offset has touched yet
         self._snapshot = self.lib.ont_offset_snapshot_make(self.sim._ptr, ct.byref(self.task), ct.byref(self.fall_task),
                                                            ct.byref(self.net.struct), ct.byref(self.push(None, 0.0)),
                                                            self.onset)
         if not self._snapshot:
-            raise MemoryError("ont_offset_snapshot_make: could not allocate mjData")
+            raise ValueError(f"{path}: the search cannot run this controller (ont_offset_snapshot_make refused: "
+                             f"out of memory, or a network that is not one output per DoF)")
 
     def __del__(self):
         if getattr(self, "_snapshot", None):
@@ -92,7 +105,7 @@ class PushRig:
         if direction is not None:
             q = p.push[0]
             q.body, q.start, q.end = self.thorax, PUSH_AT, PUSH_AT + PUSH_S
-            ux, uy = DIRECTIONS[direction]
+            ux, uy = PUSH_VECTORS[direction]
             q.force[0], q.force[1], q.force[2] = force * ux, force * uy, 0.0
         return p
 
@@ -104,8 +117,9 @@ class PushRig:
     def offsets(self, knots, delay: int = 0) -> np.ndarray:
         """(frames, ndof) offsets: what reflex.Player adds to the targets when the schedule fires
         on the first frame that feels the push, `delay` control frames later (a controller that
-        notices the push later)."""
-        off = np.zeros((self.nframe, self.ndof))
+        notices the push later); NaN where it adds nothing (ont_offset leaves those targets
+        unclamped, as the player does)."""
+        off = np.full((self.nframe, self.ndof), np.nan)
         if knots is None:
             return off
         player = reflex.Player({"arm_s": 0.0, "quiet": 1.0, "schedules": [self.schedule(knots)]}, self.names,
@@ -117,7 +131,7 @@ class PushRig:
             row = list(zero)
             if player.play(row, self.lo, self.hi, clamp=False) < 0:
                 break
-            off[k] = row
+            off[k, self.cols] = np.asarray(row)[self.cols]
         return off
 
     def run(self, direction: str, force: float, knots=None, delay: int = 0, trace: bool = False, off=None,
@@ -139,8 +153,9 @@ class PushRig:
                                         off.ctypes.data_as(dp), self.nframe, int(stop_on_fall), ct.byref(step),
                                         stance.ctypes.data_as(dp), tr.ctypes.data_as(dp) if trace else None)
         if r < 0:
-            raise MemoryError("ont_offset_episode: could not allocate mjData")
-        self.evaluations += 1
+            raise RuntimeError(f"ont_offset_episode refused ({r}: {OFFSET_ERRORS.get(r, 'unknown')})")
+        with self._count:
+            self.evaluations += 1
         return r, (step.value * self.sim.timestep if r else None), stance, tr
 
     def objective(self, direction: str, force: float, knots, delay: int = 0, off=None) -> float:
@@ -153,11 +168,6 @@ class PushRig:
         """The objective of every (force, delay) pair, forces first."""
         offs = {d: self.offsets(knots, d) for d in delays}
         return [self.objective(direction, f, knots, d, offs[d]) for f in forces for d in delays]
-
-    def stood(self, direction: str, forces, knots) -> list:
-        """Stood (True) or fell, per force, the schedule firing with the push (on `threads` threads)."""
-        with ThreadPoolExecutor(self.threads) as pool:
-            return list(pool.map(lambda f: not self.run(direction, f, knots)[0], forces))
 
 
 def combine(scores, worst_weight: float) -> float:
@@ -175,20 +185,20 @@ def search(rig: PushRig, direction: str, forces, evaluations: int, seed: int, in
     episodes (each candidate costs len(forces) x len(delays)), or after `seconds` (a wall-clock
     budget is not reproducible; an evaluation budget is). `state`, from an earlier call's
     on_generation, resumes a search where it was killed; on_generation(state) is called after
-    each generation (its state pickles: cma's strategy and numpy's generator it draws from, the
-    best so far, the counters)."""
+    each generation (its state pickles: cma's strategy with its generator, the best so far, the
+    counters)."""
     import cma
 
     shape = (len(KNOTS_S), len(DOFS))
     per = len(forces) * len(delays)
     if state is None:
         x0 = np.zeros(shape) if init is None else np.asarray(init, dtype=float).reshape(shape)
-        es = cma.CMAEvolutionStrategy(x0.ravel(), sigma0, {"seed": seed, "bounds": [-BOUND, BOUND], "verbose": -9})
+        # its own generator (the seed's global draws, to the bit), so nothing else in the process changes them
+        es = cma.CMAEvolutionStrategy(x0.ravel(), sigma0, {"seed": seed, "bounds": [-BOUND, BOUND], "verbose": -9,
+                                                           "randn": np.random.RandomState(seed).randn})
         sc = rig.scores(direction, forces, x0, delays)
         state = {"es": es, "best": x0.ravel(), "best_f": combine(sc, worst_weight), "best_scores": sc,
                  "generations": 0, "evaluations": per, "seconds": 0.0}
-    else:  # cma draws from numpy's global generator, which the strategy does not pickle
-        np.random.set_state(state["np_random"])
     es = state["es"]
     t0, s0 = time.time(), state["seconds"]
     with ThreadPoolExecutor(rig.threads) as pool:
@@ -205,7 +215,6 @@ def search(rig: PushRig, direction: str, forces, evaluations: int, seed: int, in
             state["generations"] += 1
             state["evaluations"] += per * len(xs)
             state["seconds"] = round(time.time() - t0 + s0, 1)
-            state["np_random"] = np.random.get_state()
             if on_generation:
                 on_generation(state)
     sc = state["best_scores"]

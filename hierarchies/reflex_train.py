@@ -10,8 +10,8 @@ makes the schedules and their thresholds from the controller alone, per directio
     `per_band` forces over the `window` newtons from the lowest force still uncovered, and swept
     every STEP newtons; it takes over at that force (or the first it stands above it) and covers
     the run of forces it stands from there. The next band starts above that run, from this
-    band's schedule (a harder push wants a bigger step of the same kind, which is a short search
-    from the last one), until `top` is covered or `max_bands` are made. Forces sampled 20 N
+    band's schedule with half the initial step size (a harder push wants a bigger step of the
+    same kind, which is a short search from the last one), until `top` is covered or `max_bands` are made. Forces sampled 20 N
     apart: one schedule searched on forces 30 N apart stood all of them and fell between two.
  3. **Thresholds**: a band fires for pushes whose first-frame jump is over the midpoint of the
     jumps of its first covered force and the force STEP below it; of the bands over, the
@@ -21,7 +21,8 @@ It writes OUT/controller.json (BASE with the reflex), OUT/reflex-train/ (each ba
 settings.json, the search in progress) and OUT/reflex-train.json: per direction F0, the bands,
 what each search cost (generations, evaluations, seconds) and the coverage, stood or fell every
 STEP newtons with the reflex (the rig's verdicts, which are the harness's: the schedule fires on
-the frame the detector does). A killed run resumes where it stopped: finished bands are kept, the
+the frame the detector does). Its `seconds` is the wall clock of every session on OUT, summed
+(`sessions_s`); a band's `seconds` is its search's, over sessions; a direction's, this session's. A killed run resumes where it stopped: finished bands are kept, the
 search in progress goes on from its last generation. The evaluation budget makes it
 reproducible: the same seed and settings give the same controller, whatever `threads`.
 """
@@ -46,7 +47,8 @@ SETTINGS = ("directions", "top", "window", "per_band", "max_bands", "evaluations
             "base_hash")
 DEFAULTS = {"directions": ["forward", "backward", "left", "right"], "top": 440.0, "window": 60.0, "per_band": 4,
             "max_bands": 6, "evaluations": 40000, "seed": 1, "sigma": rs.SIGMA0, "worst_weight": rs.WORST_WEIGHT}
-AXIS = {"forward": (14, 1.0), "backward": (14, -1.0), "left": (15, 1.0), "right": (15, -1.0)}  # trace column, sign
+# the trace column of the sensed velocity along each direction's axis (ont_offset.h: 14 forward, 15 left), and its sign
+AXIS = {d: (14 + axis, sign) for d, (axis, sign) in reflex.DIRECTIONS.items()}
 
 
 class ReflexTrainError(ValueError):
@@ -80,14 +82,21 @@ def scan(rig: rs.PushRig, direction: str, forces, knots=None) -> tuple:
     return [p[0] for p in pairs], [p[1] for p in pairs]
 
 
-def covered_run(forces, stood, anchor: float):
-    """(lo, hi) of the run of stood forces holding `anchor`."""
-    a = b = forces.index(anchor)
-    while a > 0 and stood[a - 1]:
-        a -= 1
-    while b + 1 < len(forces) and stood[b + 1]:
-        b += 1
-    return forces[a], forces[b]
+def covered_to(forces, stood, start: float) -> float:
+    """The last force of the run of stood forces that begins at `start` (stood)."""
+    i = forces.index(start)
+    while i + 1 < len(forces) and stood[i + 1]:
+        i += 1
+    return forces[i]
+
+
+def read(path: Path, what: str, load=json.loads, mode: str = "text"):
+    """A work file, or a refusal naming it."""
+    try:
+        return load(path.read_text() if mode == "text" else path.read_bytes())
+    except Exception as exc:  # noqa: BLE001 - a truncated or foreign file: name it, say what was expected
+        raise ReflexTrainError(f"{path}: unreadable ({type(exc).__name__}); expected {what} written by "
+                               f"ontogeny reflex-train (delete it to redo that step)") from None
 
 
 class _Work:
@@ -98,7 +107,7 @@ class _Work:
         folder.mkdir(parents=True, exist_ok=True)
         path = folder / "settings.json"
         if path.is_file():
-            old = json.loads(path.read_text())
+            old = read(path, "the run's settings")
             for key in SETTINGS:
                 if old.get(key) != settings[key]:
                     raise ReflexTrainError(f"{path}: {key} is {old.get(key)!r} there but {settings[key]!r} now; "
@@ -126,7 +135,7 @@ def train_direction(rig: rs.PushRig, work: _Work, direction: str, st: dict, log)
     f0 = next((f for f, s in zip(forces, alone) if not s), None)
     out = {"direction": direction, "first_fall_alone_N": f0, "bands": [], "scan_seconds": round(time.time() - t0, 1)}
     if f0 is None or f0 > top:
-        log(f"{direction}: stands every force up to {top + 60:g} N alone; no band")
+        log(f"{direction}: stands every force up to {top:g} N alone (--top); no band")
         return out
     lo, init = f0, None
     sweep_forces = grid(f0, top + 60.0)
@@ -135,11 +144,11 @@ def train_direction(rig: rs.PushRig, work: _Work, direction: str, st: dict, log)
             break
         path = work.band(direction, k)
         if path.is_file():
-            band = json.loads(path.read_text())
+            band = read(path, "a finished band")
         else:
             searched = band_forces(lo, top, st["per_band"], st["window"])
             ck = work.checkpoint(direction, k)
-            state = pickle.loads(ck.read_bytes()) if ck.is_file() else None
+            state = read(ck, "a search checkpoint", pickle.loads, "bytes") if ck.is_file() else None
 
             def save(state, ck=ck, k=k, searched=searched):
                 ctlmod.write_atomic(ck, pickle.dumps(state))
@@ -156,9 +165,8 @@ def train_direction(rig: rs.PushRig, work: _Work, direction: str, st: dict, log)
             # the band takes over at `lo`, or at the lowest force it stands above lo
             start = next((f for f, s in zip(sweep_forces, stood) if s and f >= lo), None)
             band = {**res, "sweep_forces_N": sweep_forces, "stood": "".join("#" if s else "." for s in stood),
-                    "covers_N": None if start is None else list(covered_run(sweep_forces, stood, start))}
+                    "covers_N": None if start is None else [start, covered_to(sweep_forces, stood, start)]}
             if start is not None:
-                band["covers_N"][0] = start
                 # fire from `start`: the midpoint of its first-frame jump and the one STEP below
                 band["threshold"] = round(0.5 * (jump[start] + jump[round(start - STEP, 6)]), 6)
             ctlmod.write_atomic(path, json.dumps(band, indent=1) + "\n")
@@ -199,10 +207,14 @@ def train(base, out, settings: dict, threads: int = 1, log=print) -> dict:
     path = controller_path(base)
     ctl = ctlmod.load(path)
     st = {**DEFAULTS, **{k: v for k, v in settings.items() if v is not None}}
-    unknown = [d for d in st["directions"] if d not in rs.DIRECTIONS]
+    unknown = [d for d in st["directions"] if d not in rs.PUSH_VECTORS]
     if unknown:
-        raise ReflexTrainError(f"--directions: {unknown[0]!r} is not a direction (expected some of {', '.join(rs.DIRECTIONS)})")
+        raise ReflexTrainError(f"--directions: {unknown[0]!r} is not a direction (expected some of {', '.join(rs.PUSH_VECTORS)})")
     st["base_hash"] = ctl.hash
+    if len(st["directions"]) * st["max_bands"] > reflex.MAX_SCHEDULES:
+        raise ReflexTrainError(f"--max-bands: {st['max_bands']} bands in each of {len(st['directions'])} directions "
+                               f"could make more schedules than a reflex holds (expected at most "
+                               f"{reflex.MAX_SCHEDULES // len(st['directions'])})")
     if not {"vel_forward", "vel_left"} <= {i["name"] for i in ctl.inputs}:
         raise ReflexTrainError(f"{path}: key 'inputs': a step reflex needs vel_forward and vel_left among them (its "
                                f"detector reads them); train BASE with the recovery inputs")
@@ -221,14 +233,22 @@ def train(base, out, settings: dict, threads: int = 1, log=print) -> dict:
             if b.get("threshold") is not None:
                 schedules.append({**rig.schedule(b["knots_rad"], d, b["threshold"]),
                                   "source": f"reflex-train/{d}-band{k + 1}.json"})
-    report["seconds"] = round(time.time() - t0, 1)
+    # the wall clock of every session on this OUT, summed (a resumed run reports its whole cost)
+    before = out / "reflex-train.json"
+    prior = read(before, "the report").get("sessions_s", []) if before.is_file() else []
+    if before.is_file() and not prior:  # a report from before sessions were listed: one session
+        prior = [read(before, "the report").get("seconds", 0.0)]
+    report["sessions_s"] = [*prior, round(time.time() - t0, 1)]
+    report["seconds"] = round(sum(report["sessions_s"]), 1)
     report["searches"] = {"bands": sum(len(r["bands"]) for r in report["directions"].values()),
                           "generations": sum(b["generations"] for r in report["directions"].values() for b in r["bands"]),
                           "evaluations": sum(b["evaluations"] for r in report["directions"].values() for b in r["bands"])}
     ctlmod.write_atomic(out / "reflex-train.json", json.dumps(report, indent=1) + "\n")
     if not schedules:
-        raise ReflexTrainError(f"{out / 'reflex-train.json'}: no band stood the pushes it was searched on, so there "
-                               f"is no reflex to write (expected a larger --evaluations)")
+        needed = [d for d, r in report["directions"].items() if r["bands"]]
+        why = ("no band stood the pushes it was searched on (expected a larger --evaluations)" if needed else
+               f"the controller stands every push up to --top ({st['top']:g} N) alone: no direction needs a reflex")
+        raise ReflexTrainError(f"{out / 'reflex-train.json'}: {why}, so there is no reflex to write")
     made = reflex.with_reflex(ctl, {"arm_s": reflex.ARM_S, "quiet": reflex.QUIET, "schedules": schedules})
     ctlmod.save(made, out / "controller.json")
     return report

@@ -1,6 +1,7 @@
 /* ont_offset: see ont_offset.h. */
 #include "ont_offset.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -15,7 +16,15 @@ typedef struct offset_state_ {
 
 struct ont_offset_snapshot_ {
   offset_state state;
+  double time; /* s: no push may start before this */
 };
+
+/* 0, or the ont_offset_episode refusal for this net and perturbation. */
+static int offset_check(const ont_sim* sim, const ont_net* net, const ont_perturb* perturb) {
+  if (ont_perturb_changes_model(perturb)) return -2;
+  if (net->noutput != sim->character.ndof || ont_net_check(net, NULL) != ONT_NET_OK) return -4;
+  return 0;
+}
 
 static void offset_reset(ont_sim* sim, const ont_task* task, const ont_task* fall_task, offset_state* s) {
   const ont_character* c = &sim->character;
@@ -64,8 +73,9 @@ static void offset_run(ont_sim* sim, const ont_task* task, const ont_net* net, c
       ont_net_eval(net, 0xFFFFFFFFu, in, value, out);
       for (int j = 0; j < c->ndof; j++) {
         double a = ont_output_to_angle(out[j], c->lo[j], c->hi[j]);
-        if (k < offset_frames) {
-          a += offset[(long)k * c->ndof + j];
+        const double add = k < offset_frames ? offset[(long)k * c->ndof + j] : NAN;
+        if (!isnan(add)) { /* NaN: no offset here, and the network's target is left unclamped */
+          a += add;
           a = a < c->lo[j] ? c->lo[j] : (a > c->hi[j] ? c->hi[j] : a);
         }
         s->target[j] = a;
@@ -73,7 +83,8 @@ static void offset_run(ont_sim* sim, const ont_task* task, const ont_net* net, c
     }
     for (int j = 0; j < c->ndof; j++)
       tau[j] = ont_pd(task->kp[j], task->kv[j], s->target[j], d->qpos[c->qpos[j]], d->qvel[c->dof[j]], task->tau_max);
-    ont_character_ctrl(c, m, d, tau, d->ctrl);
+    if (c->motor) ont_character_motor_ctrl(c, d, s->target, d->ctrl); /* the evolved layer, as ont_episode_run */
+    else ont_character_ctrl(c, m, d, tau, d->ctrl);
     ont_objectives_torque(&s->o, tau, c->ndof);
     mj_step2(m, d);
     if (ont_diverged(m, d)) {
@@ -87,7 +98,7 @@ static void offset_run(ont_sim* sim, const ont_task* task, const ont_net* net, c
 ont_offset_snapshot* ont_offset_snapshot_make(ont_sim* sim, const ont_task* task, const ont_task* fall_task,
                                               const ont_net* net, const ont_perturb* perturb, int frame) {
   const int frames = (task->nstep + task->control_every - 1) / task->control_every;
-  if (ont_perturb_changes_model(perturb) || frame < 0 || frame > frames) return NULL;
+  if (offset_check(sim, net, perturb) || frame < 0 || frame > frames) return NULL;
   ont_offset_snapshot* snap = calloc(1, sizeof *snap);
   double* value = malloc(sizeof(double) * (size_t)(net->nnode > 0 ? net->nnode : 1));
   if (snap) snap->state.d = mj_makeData(sim->model);
@@ -99,6 +110,7 @@ ont_offset_snapshot* ont_offset_snapshot_make(ont_sim* sim, const ont_task* task
   offset_reset(sim, task, fall_task, &snap->state);
   /* no offset before the snapshot, and the run goes on past a fall (the episode decides) */
   offset_run(sim, task, net, perturb, &snap->state, frame * task->control_every, NULL, 0, 0, value, NULL);
+  snap->time = (double)(frame * task->control_every) * sim->model->opt.timestep;
   free(value);
   return snap;
 }
@@ -113,7 +125,11 @@ int ont_offset_episode(ont_sim* sim, const ont_task* task, const ont_task* fall_
                        const ont_perturb* perturb, const ont_offset_snapshot* from, const double* offset,
                        int offset_frames, int stop_on_fall, int* fall_step, double* stance, double* trace) {
   *fall_step = -1;
-  if (ont_perturb_changes_model(perturb)) return -2;
+  const int bad = offset_check(sim, net, perturb);
+  if (bad) return bad;
+  if (from)
+    for (int i = 0; i < perturb->npush; i++)
+      if (perturb->push[i].start < from->time) return -3;
   offset_state s;
   double* value = malloc(sizeof(double) * (size_t)(net->nnode > 0 ? net->nnode : 1));
   s.d = mj_makeData(sim->model);

@@ -2,18 +2,21 @@
  * step schedule search evaluates (ontogeny.reflex_train, docs/push-feasibility/probe.py).
  *
  * The loop is sim_harness/harness_sim.c's hs_step (runtime_c's ont_episode_run operation for
- * operation) with one addition: offset[k * ndof + j], for control frames k < offset_frames, is
- * added to the network's target angle of DoF j, then clamped to the joint range (the targets
- * the network could itself output). Two objective accumulators, as the harness: the
+ * operation, the evolved motor layer included) with one addition: offset[k * ndof + j], for
+ * control frames k < offset_frames, is added to the network's target angle of DoF j, then
+ * clamped to the joint range, as the step reflex's player does on the outputs it drives; NaN
+ * there leaves the network's target as it is (unclamped), as the player leaves the others. Two objective accumulators, as the harness: the
  * controller's task (its reach state machine drives the `reach` input; the run goes on after
  * its failure rules fire, as the harness without --stop-on-failure) and the fall task (the
  * standing module's com_low / foot_high / feet_apart), whose first firing is the verdict.
  *
  * Every candidate of a search shares the seconds before the push: a snapshot holds the state
  * at one control frame, and an episode started from it continues to the bit as the episode
- * from rest would (mj_copyData copies the whole mjData, warm start included).
+ * from rest would (mj_copyData copies the whole mjData, warm start included), as long as no
+ * push starts before that frame (then the snapshot, made without it, would be another run).
  *
- * Pushes only: a perturbation that changes the model (mass or friction scale) is refused. */
+ * Pushes only: a perturbation that changes the model (mass or friction scale) is refused. A
+ * divergence counts as a fall here (ONT_END_DIVERGED); the harness reports it apart. */
 #ifndef ONT_OFFSET_H
 #define ONT_OFFSET_H
 
@@ -30,19 +33,22 @@ extern "C" {
 
 typedef struct ont_offset_snapshot_ ont_offset_snapshot;
 
-/* The state at the start of control frame `frame` of an episode from rest with no offset;
- * NULL if it could not allocate, the perturbation changes the model, or frame is out of
- * 0..frames. Free with ont_offset_snapshot_free. */
+/* The state at the start of control frame `frame` of an episode from rest with no offset,
+ * under perturb's pushes (those starting before that frame; a search passes none); NULL if it
+ * could not allocate, the perturbation changes the model, the net is not the character's
+ * (ont_net_check, one output per DoF) or frame is out of 0..frames. Free with
+ * ont_offset_snapshot_free. */
 ont_offset_snapshot* ont_offset_snapshot_make(ont_sim* sim, const ont_task* task, const ont_task* fall_task,
                                               const ont_net* net, const ont_perturb* perturb, int frame);
 void ont_offset_snapshot_free(ont_offset_snapshot* s);
 
-/* One episode, from rest (from == NULL) or from a snapshot made with the same sim, tasks, net
- * and perturbation. Returns the fall (an ont_reason; 0: stood to the end) and sets *fall_step
+/* One episode, from rest (from == NULL) or from a snapshot made with the same sim, tasks and
+ * net, no push of perturb starting before it. Returns the fall (an ont_reason; 0: stood to the end) and sets *fall_step
  * (the physics step it fired on, -1 if none); stop_on_fall ends the run there. stance[3], if
  * not NULL: the last frame's COM offset from the soles' midpoint (x, y; m) and feet apart (m).
  * trace (frames x ONT_OFFSET_TRACE) may be NULL; frames before a snapshot are left alone.
- * -1: could not allocate; -2: the perturbation changes the model. */
+ * -1: could not allocate; -2: the perturbation changes the model; -3: a push starts before the
+ * snapshot; -4: the net fails ont_net_check or has not one output per DoF. */
 int ont_offset_episode(ont_sim* sim, const ont_task* task, const ont_task* fall_task, const ont_net* net,
                        const ont_perturb* perturb, const ont_offset_snapshot* from, const double* offset,
                        int offset_frames, int stop_on_fall, int* fall_step, double* stance, double* trace);

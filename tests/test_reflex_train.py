@@ -56,8 +56,21 @@ def test_band_forces_and_covered_run():
     forces = rt.grid(300, 360)
     assert forces == [300.0, 310.0, 320.0, 330.0, 340.0, 350.0, 360.0]
     stood = [False, True, True, False, True, True, True]
-    assert rt.covered_run(forces, stood, 310.0) == (310.0, 320.0)
-    assert rt.covered_run(forces, stood, 350.0) == (340.0, 360.0)
+    assert rt.covered_to(forces, stood, 310.0) == 320.0
+    assert rt.covered_to(forces, stood, 350.0) == 360.0
+
+
+@pytest.mark.parametrize("run, push", [("recovery-cma", "backward:300"), ("muscle-standing-evolved", "forward:60"),
+                                       ("muscle-standing-evolved", "forward:0")])
+def test_rig_verdict_is_the_harness_verdict(run, push):
+    """The rig is the harness's loop, the evolved motor layer included (muscle-standing-evolved)."""
+    direction, force = push.split(":")
+    rig = rs.PushRig(TRAINED_DIR / run)
+    r, t_fall, _, _ = rig.run(direction, float(force))
+    ux, uy = rs.PUSH_VECTORS[direction]
+    beh = harness.run_json(harness.build(TRAINED_DIR / run),
+                           ["--duration", "8", "--push", f"thorax:{force}:{ux:g},{uy:g},0:2:0.1"])["behaviour"]
+    assert bool(r) == beh["fell"] and (not r or abs(t_fall - beh["fall_time_s"]) < 1e-9)
 
 
 @pytest.fixture(scope="module")
@@ -141,6 +154,7 @@ def test_resuming_with_other_settings_is_refused_with_file_and_key(trained, caps
     (["--directions", "up"], ["--directions", "'up'"]),
     (["--evaluations", "0"], ["--evaluations", "positive integer"]),
     (["--top", "nan"], ["--top", "positive finite"]),
+    (["--max-bands", "9"], ["--max-bands", "at most 8"]),
 ])
 def test_bad_arguments_are_refused(tmp_path, capsys, args, words):
     try:

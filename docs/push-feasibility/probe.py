@@ -34,7 +34,7 @@ import numpy as np
 
 from ontogeny import harness
 from ontogeny import reflex_search as rs
-from ontogeny.reflex_search import DIRECTIONS, DOFS, PUSH_AT, PUSH_S, REASONS, SIGMA0, WINDOW_S  # noqa: F401
+from ontogeny.reflex_search import PUSH_VECTORS as DIRECTIONS, DOFS, PUSH_AT, PUSH_S, REASONS, SIGMA0, WINDOW_S  # noqa: F401
 
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
