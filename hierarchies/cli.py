@@ -369,10 +369,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("base", metavar="BASE", help="a run folder or controller.json (with vel_forward / vel_left inputs)")
     p.add_argument("out", metavar="OUT", help="output folder")
     p.add_argument("--directions", default=None, metavar="LIST", help="some of forward,backward,left,right (default all)")
-    p.add_argument("--top", type=_positive_float, default=None, metavar="N", help="the largest force a band is searched for (default 440)")
+    p.add_argument("--top", type=_positive_float, default=None, metavar="N", help="the largest force a band is searched for (default 600: 60 N·s)")
     p.add_argument("--window", type=_positive_float, default=None, metavar="N", help="the span of forces one band is searched on (default 60)")
     p.add_argument("--per-band", type=_positive_int, default=None, metavar="K", help="forces searched per band (default 4)")
-    p.add_argument("--max-bands", type=_positive_int, default=None, metavar="K", help="bands per direction at most (default 6)")
+    p.add_argument("--max-bands", type=_positive_int, default=None, metavar="K", help="bands per direction at most (default 8)")
     p.add_argument("--evaluations", type=_positive_int, default=None, metavar="N",
                    help="episodes one band's search may run (default 40000)")
     p.add_argument("--seed", type=_positive_int, default=None, help="CMA-ES's seed (band k uses seed + k - 1; default 1)")

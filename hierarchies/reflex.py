@@ -49,7 +49,7 @@ from .paths import REPO_DIR
 DIRECTIONS = {"forward": (0, 1.0), "backward": (0, -1.0), "left": (1, 1.0), "right": (1, -1.0)}
 KEYS = {"arm_s", "quiet", "schedules"}
 SCHEDULE_KEYS = {"direction", "threshold", "knots_s", "end_s", "outputs", "offsets_rad", "source"}
-MAX_SCHEDULES = 32  # reflex-train makes up to max_bands (6) per direction
+MAX_SCHEDULES = 32  # reflex-train makes up to max_bands (8) in each of 4 directions
 MAX_KNOTS = 64
 ARM_S, QUIET = 1.0, 0.01
 

@@ -45,8 +45,8 @@ from . import reflex, reflex_search as rs
 STEP = 10.0  # N, the force grid of the scans
 SETTINGS = ("directions", "top", "window", "per_band", "max_bands", "evaluations", "seed", "sigma", "worst_weight",
             "base_hash")
-DEFAULTS = {"directions": ["forward", "backward", "left", "right"], "top": 440.0, "window": 60.0, "per_band": 4,
-            "max_bands": 6, "evaluations": 40000, "seed": 1, "sigma": rs.SIGMA0, "worst_weight": rs.WORST_WEIGHT}
+DEFAULTS = {"directions": ["forward", "backward", "left", "right"], "top": 600.0, "window": 60.0, "per_band": 4,
+            "max_bands": 8, "evaluations": 40000, "seed": 1, "sigma": rs.SIGMA0, "worst_weight": rs.WORST_WEIGHT}
 # the trace column of the sensed velocity along each direction's axis (ont_offset.h: 14 forward, 15 left), and its sign
 AXIS = {d: (14 + axis, sign) for d, (axis, sign) in reflex.DIRECTIONS.items()}
 

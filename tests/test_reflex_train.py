@@ -19,7 +19,7 @@ from ontogeny.paths import REPO_DIR, TRAINED_DIR
 BASE = TRAINED_DIR / "recovery-cma"
 SCHEDULE = REPO_DIR / "docs" / "push-feasibility" / "schedules" / "robust-forward.json"
 # a small real budget: two bands forward, a few generations each (about 20 s)
-SMALL = ["--directions", "forward", "--evaluations", "300", "--max-bands", "2", "--quiet"]
+SMALL = ["--directions", "forward", "--top", "440", "--evaluations", "300", "--max-bands", "2", "--quiet"]
 
 
 @pytest.fixture(scope="module")
@@ -114,7 +114,7 @@ def test_the_shipped_reflex_is_its_recorded_bands_to_the_bit(tmp_path):
     report, ours = (json.loads((d / "reflex-train.json").read_text()) for d in (shipped, tmp_path))
     for d, r in report["directions"].items():
         assert ours["directions"][d]["coverage"] == r["coverage"]
-        assert r["coverage"]["stood"][40] == "#"  # the 400 N, in every direction
+        assert r["coverage"]["all_stood_below_N"] > 600  # every 10 N to the 60 N·s, in every direction
     assert report["searches"] == ours["searches"]
 
 
