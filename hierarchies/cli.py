@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -130,7 +131,7 @@ def _reflex_train(args: argparse.Namespace) -> int:
                 "evaluations": args.evaluations, "seed": args.seed}
     log = reflex_train.Log(quiet=args.quiet)
     try:
-        report = reflex_train.train(args.base, args.out, settings, threads=args.threads, log=log)
+        report = reflex_train.train(args.base, args.out, settings, threads=args.threads or os.cpu_count() or 1, log=log)
     finally:
         log.close()
     print(reflex_train.summary(report))
@@ -376,7 +377,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--evaluations", type=_positive_int, default=None, metavar="N",
                    help="episodes one band's search may run (default 40000)")
     p.add_argument("--seed", type=_positive_int, default=None, help="CMA-ES's seed (band k uses seed + k - 1; default 1)")
-    p.add_argument("--threads", type=_positive_int, default=1, help="episodes at a time (default 1; the result does not depend on it)")
+    p.add_argument("--threads", type=_positive_int, default=None,
+                   help="episodes at a time (default: one per CPU; the result does not depend on it)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_reflex_train)
 
