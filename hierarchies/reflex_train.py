@@ -39,6 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import checks
 from . import controller as ctlmod
 from . import reflex, reflex_search as rs
 
@@ -90,13 +91,19 @@ def covered_to(forces, stood, start: float) -> float:
     return forces[i]
 
 
-def read(path: Path, what: str, load=json.loads, mode: str = "text"):
-    """A work file, or a refusal naming it."""
+def read(path: Path, what: str):
+    """A JSON work file (checks.read_json: a refusal naming it)."""
+    return checks.read_json(path, ReflexTrainError, f"expected {what}",
+                            f"; expected {what} written by ontogeny reflex-train (delete it to redo that step)")
+
+
+def read_checkpoint(path: Path) -> dict:
+    """A search checkpoint, or a refusal naming it."""
     try:
-        return load(path.read_text() if mode == "text" else path.read_bytes())
-    except Exception as exc:  # noqa: BLE001 - a truncated or foreign file: name it, say what was expected
-        raise ReflexTrainError(f"{path}: unreadable ({type(exc).__name__}); expected {what} written by "
-                               f"ontogeny reflex-train (delete it to redo that step)") from None
+        return pickle.loads(path.read_bytes())
+    except Exception as exc:  # noqa: BLE001 - a truncated or foreign pickle raises anything
+        raise ReflexTrainError(f"{path}: unreadable ({type(exc).__name__}); expected a search checkpoint written by "
+                               f"ontogeny reflex-train (delete it to restart that band's search)") from None
 
 
 class _Work:
@@ -138,7 +145,6 @@ def train_direction(rig: rs.PushRig, work: _Work, direction: str, st: dict, log)
         log(f"{direction}: stands every force up to {top:g} N alone (--top); no band")
         return out
     lo, init = f0, None
-    sweep_forces = grid(f0, top + 60.0)
     for k in range(st["max_bands"]):
         if lo > top:
             break
@@ -148,7 +154,7 @@ def train_direction(rig: rs.PushRig, work: _Work, direction: str, st: dict, log)
         else:
             searched = band_forces(lo, top, st["per_band"], st["window"])
             ck = work.checkpoint(direction, k)
-            state = read(ck, "a search checkpoint", pickle.loads, "bytes") if ck.is_file() else None
+            state = read_checkpoint(ck) if ck.is_file() else None
 
             def save(state, ck=ck, k=k, searched=searched):
                 ctlmod.write_atomic(ck, pickle.dumps(state))
@@ -161,6 +167,8 @@ def train_direction(rig: rs.PushRig, work: _Work, direction: str, st: dict, log)
                             sigma0=st["sigma"] if init is None else st["sigma"] / 2, worst_weight=st["worst_weight"],
                             state=state, on_generation=save)
             knots = np.array(res["knots_rad"])
+            # from lo up: the band fires only from where it takes over (below, lower bands play)
+            sweep_forces = grid(lo, top + 60.0)
             stood, _ = scan(rig, direction, sweep_forces, knots)
             # the band takes over at `lo`, or at the lowest force it stands above lo
             start = next((f for f, s in zip(sweep_forces, stood) if s and f >= lo), None)
@@ -235,9 +243,8 @@ def train(base, out, settings: dict, threads: int = 1, log=print) -> dict:
                                   "source": f"reflex-train/{d}-band{k + 1}.json"})
     # the wall clock of every session on this OUT, summed (a resumed run reports its whole cost)
     before = out / "reflex-train.json"
-    prior = read(before, "the report").get("sessions_s", []) if before.is_file() else []
-    if before.is_file() and not prior:  # a report from before sessions were listed: one session
-        prior = [read(before, "the report").get("seconds", 0.0)]
+    old = read(before, "the report") if before.is_file() else {}
+    prior = old.get("sessions_s") or ([old["seconds"]] if "seconds" in old else [])  # older reports: one session
     report["sessions_s"] = [*prior, round(time.time() - t0, 1)]
     report["seconds"] = round(sum(report["sessions_s"]), 1)
     report["searches"] = {"bands": sum(len(r["bands"]) for r in report["directions"].values()),

@@ -173,3 +173,10 @@ def test_stop_when_stood_and_the_evaluation_budget(rig):
     assert res["stood"] and res["generations"] == 0  # 250 N is stood without a schedule: nothing to search
     res = rs.search(rig, "forward", [400.0, 430.0], evaluations=100, seed=1)
     assert res["evaluations"] >= 100 and res["generations"] == math.ceil((100 - 2) / (2 * 17))
+
+
+def test_corrupt_work_files_are_refused_with_the_file(tmp_path, capsys):
+    (tmp_path / "reflex-train").mkdir()
+    (tmp_path / "reflex-train" / "settings.json").write_text("{not json")
+    assert cli.main(["reflex-train", str(BASE), str(tmp_path), *SMALL]) == 2
+    assert "settings.json: not valid JSON" in capsys.readouterr().err
