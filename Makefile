@@ -14,8 +14,8 @@ WARN    := -std=c99 -Wall -Wextra -Werror -pedantic
 STAMP   := $(VENV)/.ontogeny-installed
 
 # Read lazily (=), after setup has made the venv.
-MJ_CFLAGS = $(shell $(PY) -m ontogeny.mujoco_build --cflags)
-MJ_LIBS   = $(shell $(PY) -m ontogeny.mujoco_build --libs)
+MJ_CFLAGS = $(shell $(PY) -m ontogeny.core.mujoco_build --cflags)
+MJ_LIBS   = $(shell $(PY) -m ontogeny.core.mujoco_build --libs)
 MODEL     := hierarchies/models/humanoid27.xml
 
 .PHONY: help setup system-packages lib demo test test-c test-py bench-rollout bench-controller harness bench-harness clean
@@ -61,13 +61,13 @@ $(STAMP): pyproject.toml setup.py
 # The C runtime, as the shared library the Python binding loads (no compile at import time),
 # beside the package's sources, where `pip install -e .` (make setup) also builds it. One recipe
 # with its flags (-ffp-contract=off: C and Python agree to the last bit) for make, setup and
-# pip: hierarchies/mujoco_build.py's build_runtime. Rebuilt when a runtime_c source changes.
+# pip: hierarchies/core/mujoco_build.py's build_runtime. Rebuilt when a runtime_c source changes.
 RT_SRC  := $(wildcard runtime_c/*.c)
 RT_HDR  := $(wildcard runtime_c/*.h)
 RT_LIB  := hierarchies/libontogeny.so
 
-$(RT_LIB): $(RT_SRC) $(RT_HDR) hierarchies/mujoco_build.py | $(STAMP)
-	CC="$(CC)" CFLAGS="$(CFLAGS)" $(PY) -m ontogeny.mujoco_build --runtime runtime_c $@
+$(RT_LIB): $(RT_SRC) $(RT_HDR) hierarchies/core/mujoco_build.py | $(STAMP)
+	CC="$(CC)" CFLAGS="$(CFLAGS)" $(PY) -m ontogeny.core.mujoco_build --runtime runtime_c $@
 
 lib: $(RT_LIB)
 

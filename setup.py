@@ -4,7 +4,7 @@ Everything else is in pyproject.toml. The library is a plain shared library that
 ontogeny.runtime loads with ctypes, not a Python extension module: it is declared as an
 Extension so that pip and setuptools build it (in place for `pip install -e .`, into the
 wheel for `pip install .`) and tag the wheel for the platform, but it is compiled by
-hierarchies/mujoco_build.py's build_runtime, the recipe `make lib` also runs: the same
+hierarchies/core/mujoco_build.py's build_runtime, the recipe `make lib` also runs: the same
 flags (-ffp-contract=off among them), linked against the libmujoco.so.<version> of the
 mujoco wheel in the build environment (build-system requires the version the package pins).
 """
@@ -20,8 +20,8 @@ RUNTIME = "ontogeny.libontogeny"
 
 
 def _mujoco_build():
-    """hierarchies/mujoco_build.py, loaded by path: the package itself is not importable yet."""
-    spec = importlib.util.spec_from_file_location("_ontogeny_mujoco_build", HERE / "hierarchies" / "mujoco_build.py")
+    """hierarchies/core/mujoco_build.py, loaded by path: the package itself is not importable yet."""
+    spec = importlib.util.spec_from_file_location("_ontogeny_mujoco_build", HERE / "hierarchies" / "core" / "mujoco_build.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module

@@ -24,7 +24,7 @@ The network and the PD are CasADi SX graphs (ontogeny.generator.casadi_graph, wh
 are kept bit-identical to runtime_c's interpreter); the API around CasADi's functions and the
 tables are written here (ontogeny.generator.templates). Nothing is written to DIR unless every file
 was made: the prefix and DIR are checked first (check_prefix, check_out), a malformed
-controller.json is refused (ontogeny.controller.ControllerError, naming file and key), and
+controller.json is refused (ontogeny.core.controller.ControllerError, naming file and key), and
 the files are staged in a hidden folder and moved into place, all or nothing (write_files).
 """
 
@@ -40,7 +40,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ontogeny import __version__, checks, controller
+from ontogeny import __version__
+from ontogeny.core import checks, controller
 
 from . import casadi_graph, model_contract, templates, templates_build, templates_mujoco, templates_mujoco_examples
 
@@ -188,10 +189,10 @@ def make_spec(c: controller.Controller, prefix: str = DEFAULT_PREFIX, real: str 
 
 
 def _motor_layer(c, source_name, controller_path):
-    from ontogeny import motor_layer
+    from ontogeny.train import controller_task
 
     try:
-        return motor_layer.for_controller(c, controller_path)
+        return controller_task.motor_layer(c, controller_path)
     except Exception as exc:  # noqa: BLE001 - the spec's motor_layer file: say which
         raise CodegenError(f"{controller_path or source_name}: the motor layer it was trained through: {exc}") from None
 

@@ -4,13 +4,13 @@ The numbers the generated sensing, reach state machine and model check carry as 
 the standing COM height and the rest hand position (as runtime_c's ont_character_init
 computes them: the 'rest' keyframe's pelvis-subtree COM height minus the lower sole, and the
 hand site in the pelvis heading frame), the total mass, the reach task and the fall rules of
-the spec the controller was trained on (ontogeny.harness.tasks: the same choice the harness
+the spec the controller was trained on (ontogeny.harness.driver.tasks: the same choice the harness
 makes), passive springs, the model's file and hashes, and what the MuJoCo adapter checks at
 start-up: each body's mass, each joint's axis, armature and stiffness, the integrator, gravity.
 
 They are computed here with MuJoCo's Python bindings (the same libmujoco the runtime links)
 in ont_character_init's operation order, so they equal the C's to the bit;
-tests/test_contract.py checks them against ontogeny.runtime.Simulator.
+tests/test_contract.py checks them against ontogeny.core.runtime.Simulator.
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from ontogeny import contract
-from ontogeny import controller as ctlmod
+from ontogeny.core import contract
+from ontogeny.core import controller as ctlmod
 
 SITE_SOLES = ("foot_r", "foot_l")
 SITE_HAND = "hand_r"
@@ -204,10 +204,11 @@ def _standalone_text(path: Path) -> str | None:
 def for_controller(c: ctlmod.Controller, controller_path: Path | None = None) -> ModelContract:
     """The contract of a controller: its training task (from its spec, as the harness reads it)
     and the constants of the model that task names."""
-    from ontogeny import harness, model as modelmod
+    from ontogeny.core import model as modelmod
+    from ontogeny.train import controller_task
 
     path = Path(controller_path) if controller_path else Path("controller.json")
-    t = harness.tasks(c, path)
+    t = controller_task.tasks(c, path)
     k = model_constants(t.model, [o["name"] for o in c.outputs])
     main, fall = t.task, t.fall
     scale = {i["name"]: float(i.get("scale", 1.0)) for i in c.inputs}

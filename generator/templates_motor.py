@@ -1,7 +1,7 @@
 """One definition of the evolved lower motor layer's evaluation, rendered twice, like the muscle layer.
 
 CORE is the C of one DoF's module and of the whole layer (runtime_c/ont_motor.h says what it
-computes; hierarchies/motor_layer.py is the Python reference, the same bits in double). It is
+computes; hierarchies/core/motor_layer.py is the Python reference, the same bits in double). It is
 rendered into runtime_c/ont_motor.c (prefix `ont`, external linkage; tests/test_motor_layer.py
 fails if it is stale: `python -m ontogeny.generator.templates_motor --write`) and, for a
 controller trained through an evolved layer (its spec's motor_layer), into the generated
@@ -14,11 +14,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..rendered import write_or_check
+from ontogeny.core.motor_layer import ERR_SCALE, NHID, NIN, NPARAM, VEL_SCALE  # noqa: F401 - the C's constants
+from ontogeny.core.rendered import write_or_check
 
-NIN, NHID = 4, 4  # ONT_MOTOR_NIN, ONT_MOTOR_NHID (motor_layer.NIN, NHID)
-NPARAM = NHID * (NIN + 1) + 2 * (NHID + 1)
-ERR_SCALE, VEL_SCALE = 10.0, 0.1
 
 CORE = """\
 static int PFX_motor_finite(double x) { return x * 0.0 == 0.0; }
@@ -73,7 +71,7 @@ def core(prefix: str, static: bool) -> str:
 
 
 def runtime_file() -> Path:
-    from ontogeny.paths import RUNTIME_C_DIR
+    from ontogeny.core.paths import RUNTIME_C_DIR
 
     return RUNTIME_C_DIR / "ont_motor.c"
 
@@ -119,7 +117,7 @@ def header(spec) -> str:
 /* ---- the evolved lower motor layer: target angles -> muscle excitations ----------------------
  *
  * This controller was trained through an evolved lower motor layer (Ontogeny's
- * hierarchies/motor_layer.py: per joint a {NIN}-{NHID}-2 network, {len(layer.params)} weight groups, evolved on a
+ * hierarchies/core/motor_layer.py: per joint a {NIN}-{NHID}-2 network, {len(layer.params)} weight groups, evolved on a
  * fixed-pelvis tracking task) in place of the PD law and {P}_muscle_excitations. Every physics step
  * (instead of {P}_physics_step's torques and {P}_muscle_excitations):
  *

@@ -36,7 +36,7 @@ past its length or velocity limits) gives 1 where force is wanted, else 0.
 It is rendered into runtime_c/ont_muscle.c (prefix `ont`, external linkage; tests/test_muscles.py
 fails if it is stale: `python -m ontogeny.generator.templates_muscle --write`) and into every
 generated controller's <prefix>.c (static, wrapped by public <prefix>_muscle_* functions).
-hierarchies/muscles.py is the Python reference, kept to the same operation order (tested to
+hierarchies/core/muscles.py is the Python reference, kept to the same operation order (tested to
 the bit). Compile with -ffp-contract=off (both sides do).
 """
 
@@ -44,19 +44,11 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from ..rendered import write_or_check
+from ontogeny.core.muscles import COCONTRACTION, SOLVE_AREF, SOLVE_LAMBDA, SOLVE_SWEEPS  # noqa: F401 - the C's constants
+from ontogeny.core.rendered import write_or_check
 
-# The antagonist's activation: enough to keep it taut and its force in the feed-forward, low
-# enough to cost little (see README "Muscles").
-COCONTRACTION = 0.05
+# The layer's constants are defined with its Python reference (ontogeny.core.muscles).
 MINVAL = "1e-15"  # mjMINVAL
-# The general layer (PFX_muscle_solve): sweeps of coordinate descent per physics step (8: the
-# reaching fitness changes < 0.1 % from 8 to 32), the regularisation weight relative to each
-# muscle's squared torque per unit activation (a tie-breaker among muscles that make the same
-# torques; 0.1 % of the torque), and the activation it pulls toward (README "Muscles").
-SOLVE_SWEEPS = 8
-SOLVE_LAMBDA = 0.001
-SOLVE_AREF = 0.0
 MAX_MUSCLE = 128  # the generated workspace's size (ONT_MAX_MUSCLE in runtime_c)
 
 # PFX_ is the prefix, LINK the linkage ("static " in generated code, "" in runtime_c).
@@ -240,7 +232,7 @@ LINKvoid PFX_muscle_solve(const MUSCLE_T* mus, int nmuscle, int ndof, const doub
 
 
 def runtime_file() -> Path:
-    from ontogeny.paths import RUNTIME_C_DIR
+    from ontogeny.core.paths import RUNTIME_C_DIR
 
     return RUNTIME_C_DIR / "ont_muscle.c"
 

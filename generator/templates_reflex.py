@@ -1,14 +1,14 @@
-"""The step reflex in the generated controller (ontogeny.reflex): its tables, its state fields
+"""The step reflex in the generated controller (ontogeny.core.reflex): its tables, its state fields
 and <prefix>_reflex_frame, which <prefix>_control_step runs after the network.
 
-ontogeny.reflex.Player is the reference: the same operations in the same order, in double, so
+ontogeny.core.reflex.Player is the reference: the same operations in the same order, in double, so
 a double build's targets equal the reference's to the last bit (tests/test_reflex.py). A
 controller without a reflex gets none of this (its files are as before).
 """
 
 from __future__ import annotations
 
-from ontogeny import reflex as reflexmod
+from ontogeny.core import reflex as reflexmod
 
 from .templates_contract import _r as _d  # a double literal (the values are validated finite)
 
@@ -37,7 +37,7 @@ def header(spec) -> str:
                     f"{_d(s['end_s'])} s, on {len(s['outputs'])} outputs")
     table = "\n".join(rows)
     return f"""
-/* ==== The step reflex: recorded steps, played when a push is felt (ontogeny.reflex) ==========
+/* ==== The step reflex: recorded steps, played when a push is felt (ontogeny.core.reflex) ==========
  *
  * {P}_control_step runs it after the network, on every good step: the jump of the sensed COM
  * velocity (input[{U}_IN_VEL_FORWARD], input[{U}_IN_VEL_LEFT] times their scale) since the last
@@ -78,7 +78,7 @@ def source(spec) -> str:
     hi = ", ".join(_d(o["hi"]) for o in c.outputs)
     used = ",\n".join("  {" + ", ".join("1" if u else "0" for u in t[5]) + "}" for t in tab)
     return f"""
-/* ---- the step reflex (ontogeny.reflex.Player, operation for operation) -------------------- */
+/* ---- the step reflex (ontogeny.core.reflex.Player, operation for operation) -------------------- */
 
 #define {U}_REFLEX_NTIME {nt}
 static const int {P}_reflex_axis[{U}_NREFLEX] = {{{", ".join(str(t[0]) for t in tab)}}};  /* 0 forward, 1 left */

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from ..rendered import write_or_check
+from ontogeny.core.rendered import write_or_check
 
 # PFX_ is the prefix, LINK the linkage ("static " in generated code, "" in runtime_c).
 CORE = """\
@@ -127,7 +127,7 @@ LINKint PFX_reach_frame(int* state, int* state_frames, double goal[3], const dou
 """
 
 def runtime_file() -> Path:
-    from ontogeny.paths import RUNTIME_C_DIR
+    from ontogeny.core.paths import RUNTIME_C_DIR
 
     return RUNTIME_C_DIR / "ont_sense.c"
 

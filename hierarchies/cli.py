@@ -7,7 +7,7 @@ import os
 import sys
 from pathlib import Path
 
-from . import __version__
+from ontogeny import __version__
 
 
 class CliError(Exception):
@@ -51,13 +51,13 @@ def _positive_float(text: str) -> float:
 
 
 def _model_info(args: argparse.Namespace) -> int:
-    from . import model
+    from ontogeny.core import model
 
     m = model.load(args.model, passive_springs=args.passive_springs)
     info = model.describe(m)
     print(model.format_table(info, Path(args.model or model.DEFAULT_MODEL)))
     if args.muscles:
-        from . import muscles
+        from ontogeny.core import muscles
 
         print()
         print(muscles.format_table(m))
@@ -65,33 +65,33 @@ def _model_info(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from . import bench
+    from ontogeny.harness import bench
 
     if args.what == "rollout":
         print(bench.format_rollout(bench.rollout(threads=args.threads, episodes=args.episodes)))
     elif args.what == "controller":
-        from ontogeny.generator import bench as codegen_bench
+        from ontogeny.harness import bench_controller as codegen_bench
 
         print(codegen_bench.format_controller(codegen_bench.controller()))
     elif args.what == "harness":
-        from . import harness
+        from ontogeny.harness import driver as harness
 
         print(harness.format_bench(harness.bench(args.controller, duration=args.duration)))
     elif args.what == "engines":
-        from . import harness
+        from ontogeny.harness import driver as harness
 
         print(harness.format_bench_engines(harness.bench_engines(args.controller, duration=args.duration)))
     return 0
 
 
 def _harness(args: argparse.Namespace) -> int:
-    from . import harness
+    from ontogeny.harness import driver as harness
 
     return harness.cli(args.run, args.options)
 
 
 def _render(args: argparse.Namespace) -> int:
-    from . import harness
+    from ontogeny.harness import driver as harness
 
     options = list(args.options)  # --out, --fps and --size may come after RUN too
     out = harness.take_option(options, "--out") or args.out
@@ -111,7 +111,7 @@ def _render(args: argparse.Namespace) -> int:
 
 
 def _robustness(args: argparse.Namespace) -> int:
-    from . import robustness, robustness_report, robustness_settings
+    from ontogeny.robustness import command as robustness, report as robustness_report, settings as robustness_settings
 
     s = robustness_settings.settings_from(threads=args.threads, directions=args.directions, durations=args.durations,
                                           variants=args.variants, body=args.body, push_at=args.push_at,
@@ -124,7 +124,7 @@ def _robustness(args: argparse.Namespace) -> int:
 
 
 def _reflex_train(args: argparse.Namespace) -> int:
-    from . import reflex_train
+    from ontogeny.recovery import reflex_train
 
     settings = {"directions": args.directions.split(",") if args.directions else None, "top": args.top,
                 "window": args.window, "per_band": args.per_band, "max_bands": args.max_bands,
@@ -148,7 +148,7 @@ def _codegen(args: argparse.Namespace) -> int:
 
 
 def _train(args: argparse.Namespace) -> int:
-    from . import spec, train
+    from ontogeny.train import spec, trainer as train
 
     if args.spec is None and not args.resume:
         raise CliError("SPEC is required unless --resume continues an existing run folder")
@@ -168,7 +168,8 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def _report(args: argparse.Namespace) -> int:
-    from . import controller, report
+    from ontogeny.core import controller
+    from ontogeny.experiments import report
 
     try:
         path = report.write(args.runs, Path(args.out), with_frames=not args.no_frames, with_rates=not args.no_rates)
@@ -179,7 +180,7 @@ def _report(args: argparse.Namespace) -> int:
 
 
 def _experiment(args: argparse.Namespace) -> int:
-    from . import experiment
+    from ontogeny.experiments import experiment
 
     try:
         result = experiment.run(args.seeds, Path(args.out), threads=args.threads, multiple=args.multiple,
@@ -196,7 +197,7 @@ def _experiment(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from . import sweep
+    from ontogeny.experiments import sweep
 
     states = sweep.run(args.spec, Path(args.out), seeds=args.seeds or (), sets=args.set, address=args.ray_address,
                        runs_per_node=args.runs_per_node, threads=args.threads, resume=args.resume,
@@ -208,7 +209,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _demo(args: argparse.Namespace) -> int:
-    from . import demo
+    from ontogeny.experiments import demo
 
     demo.run(Path(args.out), seed=args.seed, threads=args.threads, seconds=args.seconds, frames=not args.no_frames)
     return 0

@@ -11,7 +11,7 @@
  * u_0 drives the muscle that pulls the angle up (muscle_pos), u_1 the one that pulls it down.
  * It replaces the PD law and the torque -> excitation layer (ont_muscle): the posing network's
  * target angles go straight to it. Weights are evolved on a fixed-pelvis tracking task
- * (hierarchies/motor_layer.py, the Python reference of this file, the same bits in double).
+ * (hierarchies/core/motor_layer.py, the Python reference of this file, the same bits in double).
  * ont_motor.c is rendered from generator/templates_motor.py, whose CORE every controller
  * generated from a run trained through the layer carries too.
  *

@@ -8,7 +8,7 @@
  * (hierarchies/models/humanoid27_muscles_spatial.xml) ont_muscle_solve does the same from the
  * engine's moment arms by a bounded least-squares solve. ont_muscle.c is rendered from generator/templates_muscle.py, whose text every
  * generated controller carries too; its docstring says what the layer does, and
- * hierarchies/muscles.py is its Python reference (the same bits).
+ * hierarchies/core/muscles.py is its Python reference (the same bits).
  */
 #ifndef ONT_MUSCLE_H
 #define ONT_MUSCLE_H

@@ -3,7 +3,7 @@
  * ont_sim_evaluate runs one episode per network through mjb_apply (mjbatch.h): each
  * network's episode starts from mj_resetDataKeyframe and touches only its own result, so a
  * network's result is bit-identical whatever the thread count and the batch order.
- * This is the C API the Python binding (hierarchies/runtime.py) calls through ctypes.
+ * This is the C API the Python binding (hierarchies/core/runtime.py) calls through ctypes.
  */
 #ifndef ONT_SIM_H
 #define ONT_SIM_H

@@ -1,6 +1,6 @@
 /* harness_options.h: the harness's command line (harness_options.c).
  *
- * hierarchies/harness.py checks the same options before it builds (check_options, its
+ * hierarchies/harness/driver.py checks the same options before it builds (check_options, its
  * VALUE_OPTIONS and FLAG_OPTIONS follow hs_parse_args option by option); this parser is the
  * last word, with one-line messages on stderr and exit status 2.
  */

@@ -3,7 +3,8 @@ import subprocess
 
 import pytest
 
-from ontogeny import model, neat_config, network, runtime
+from ontogeny.core import model, network, runtime
+from ontogeny.train import neat_config
 
 CC = os.environ.get("CC", "cc")
 # what the generated C must compile clean under, with the floating point the bit-for-bit checks need
@@ -25,7 +26,7 @@ def assert_same_outputs(net, ref, masks, seed=15, bias_input=None, ref_masks=Non
     interpreter: what an appended module must leave untouched."""
     import numpy as np
 
-    from ontogeny import contract
+    from ontogeny.core import contract
 
     bias = contract.INPUT_NAMES.index("bias") if bias_input is None else bias_input
     rng = np.random.default_rng(seed)
@@ -86,7 +87,7 @@ def merged(config, genomes):
 
 def sample_controller(config, seeds=(11, 12, 13), names=("posing", "standing", "reaching")):
     """A controller.json-ready Controller from random module genomes (no training needed)."""
-    from ontogeny import contract, controller, model
+    from ontogeny.core import contract, controller, model
 
     info = model.describe(model.load())
     genomes = [random_genome(config, s) for s in seeds]
@@ -99,7 +100,7 @@ def sample_controller(config, seeds=(11, 12, 13), names=("posing", "standing", "
 
 @pytest.fixture
 def sample_controller_path(tmp_path, growth_config):
-    from ontogeny import controller
+    from ontogeny.core import controller
 
     path = tmp_path / "controller.json"
     controller.save(sample_controller(growth_config), path)

@@ -23,7 +23,8 @@ import numpy as np
 import pytest
 from conftest import C99, CC, sh
 
-from ontogeny import harness, mujoco_build
+from ontogeny.harness import driver as harness
+from ontogeny.core import mujoco_build
 from ontogeny.generator import codegen
 
 REPO = Path(__file__).resolve().parents[1]

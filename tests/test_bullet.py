@@ -22,7 +22,10 @@ from pathlib import Path
 
 import pytest
 
-from ontogeny import cli, harness, robustness_measure, robustness_settings
+from ontogeny import cli
+from ontogeny.core.paths import MODELS_DIR
+from ontogeny.harness import driver as harness
+from ontogeny.robustness import measure as robustness_measure, settings as robustness_settings
 
 from test_harness import FIXTURE, REACHING, REPORT_KEYS, STANDING, need, start_xvfb
 
@@ -149,7 +152,7 @@ def test_robustness_in_bullet_with_long_pushes_and_variants(tmp_path):
 
 
 MUSCLE_STANDING = harness.TRAINED_DIR / "muscle-standing"
-SPATIAL_MODEL = harness.MODELS_DIR / "humanoid27_muscles_spatial.xml"
+SPATIAL_MODEL = MODELS_DIR / "humanoid27_muscles_spatial.xml"
 
 
 @pytest.fixture(scope="module")

@@ -26,9 +26,10 @@ import numpy as np
 import pytest
 from conftest import C99, CC, sh
 
-from ontogeny import contract, controller, harness, mujoco_build, runtime
+from ontogeny.core import contract, controller, mujoco_build, runtime
+from ontogeny.harness import driver as harness
 from ontogeny.generator import codegen, model_contract, templates_sensing
-from ontogeny.paths import DEFAULT_MODEL
+from ontogeny.core.paths import DEFAULT_MODEL
 
 REPO = Path(__file__).resolve().parents[1]
 TESTS_C = REPO / "tests" / "c"

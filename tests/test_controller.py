@@ -6,7 +6,7 @@ import re
 import numpy as np
 import pytest
 
-from ontogeny import controller, network
+from ontogeny.core import controller, network
 
 
 def test_round_trip_is_exact(sample_controller_path):
@@ -230,7 +230,7 @@ def test_malformed_documents_are_one_line_refusals(tmp_path, capsys, text, fragm
 
 
 def test_ranges_admit_every_shipped_controller():
-    from ontogeny.paths import PACKAGE_DIR
+    from ontogeny.core.paths import PACKAGE_DIR
 
     for path in sorted((PACKAGE_DIR / "trained").glob("*/controller.json")):
         c = controller.load(path)
@@ -239,7 +239,7 @@ def test_ranges_admit_every_shipped_controller():
 
 @pytest.fixture
 def shipped_copy(tmp_path):
-    from ontogeny.paths import PACKAGE_DIR
+    from ontogeny.core.paths import PACKAGE_DIR
 
     path = tmp_path / "controller.json"
     path.write_text((PACKAGE_DIR / "trained" / "reaching" / "controller.json").read_text())

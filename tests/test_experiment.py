@@ -9,7 +9,8 @@ import math
 
 import pytest
 
-from ontogeny import cli, experiment
+from ontogeny import cli
+from ontogeny.experiments import experiment
 
 HIER_RUN = {"modules": [
     {"name": "posing", "evaluations": 12416, "depends_on": []},
@@ -47,7 +48,7 @@ def test_experiment_trains_hierarchy_then_each_baseline_per_seed(monkeypatch, tm
 def test_a_cma_baseline_is_capped_in_its_own_generations(tmp_path):
     """CMA-ES's generation is its own population (19 for the standing baseline's 162 weights), so
     its cap in generations is the same evaluations divided by that, as the trainer really runs it."""
-    from ontogeny import optimizers, spec as specmod, train
+    from ontogeny.train import optimizers, spec as specmod, trainer as train
 
     cap = experiment.baseline_cap("standing-baseline-cma", HIER_RUN, 1.0)
     t = train.Trainer("standing-baseline-cma", tmp_path / "b", seed=1, threads=1, progress=False, max_generations=1)
@@ -82,7 +83,8 @@ def test_cli_refuses_bad_multiple(bad, capsys):
     (["--multiple", "1e300"], "option --multiple should be a finite number > 0 and <= 1000"),
 ])
 def test_experiment_checks_its_numbers_before_training(monkeypatch, tmp_path, capsys, args, fragment):
-    from ontogeny import cli, train
+    from ontogeny import cli
+    from ontogeny.train import trainer as train
 
     monkeypatch.setattr(train.Trainer, "run", lambda *a, **kw: pytest.fail("trained before refusing"))
     assert cli.main(["experiment", "--out", str(tmp_path / "x"), "--quiet", *args]) == 2

@@ -20,7 +20,8 @@ from conftest import run_killed
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from ontogeny import controller, train
+from ontogeny.core import controller
+from ontogeny.train import trainer as train
 
 TINY = '''
 name = "tiny"

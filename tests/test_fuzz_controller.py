@@ -36,7 +36,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from ontogeny import cli, controller
+from ontogeny import cli
+from ontogeny.core import controller
 from test_generator import C99, CC, CXX, CXX17, MUJOCO_CFLAGS, build_equiv, sh, sh_all
 
 REPO = Path(__file__).resolve().parents[1]

@@ -16,8 +16,9 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from ontogeny import controller, harness
-from ontogeny.paths import DEFAULT_MODEL
+from ontogeny.core import controller
+from ontogeny.harness import driver as harness
+from ontogeny.core.paths import DEFAULT_MODEL
 
 FIXTURE = Path(__file__).resolve().parent / "c" / "gen_trained_controller.json"
 NUMBERS = ["0.02", "0.1", "5", "25", "100", "500", "0", "-1", "0.5", "1", "2", "10", "50", "100", "250", "500", "1000", "1e3", "inf", "nan", "-inf", "1e400",

@@ -34,11 +34,13 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from toml_writer import dumps
-from ontogeny import controller, harness, network, perturb, spec, train
+from ontogeny.core import controller, network
+from ontogeny.harness import driver as harness
+from ontogeny.train import perturb, spec, trainer as train
 from ontogeny.generator import codegen
-from ontogeny.neat_thesis import PARAM_RANGES, THESIS_PARAMS
-from ontogeny.paths import SPECS_DIR
-from ontogeny.runtime import FAIL_BITS, OBJECTIVES
+from ontogeny.train.neat_thesis import PARAM_RANGES, THESIS_PARAMS
+from ontogeny.core.paths import SPECS_DIR
+from ontogeny.core.runtime import FAIL_BITS, OBJECTIVES
 
 EXAMPLES = 500
 SHIPPED = {n: tomllib.loads((SPECS_DIR / f"{n}.toml").read_text()) for n in ("standing", "reaching", "recovery")}

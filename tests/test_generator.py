@@ -22,7 +22,9 @@ import pytest
 
 from conftest import sample_controller, sh
 from ontogeny.generator import casadi_graph, codegen, templates
-from ontogeny import cli, controller, model, network, neat_config
+from ontogeny import cli
+from ontogeny.core import controller, model, network
+from ontogeny.train import neat_config
 
 REPO = Path(__file__).resolve().parents[1]
 RUNTIME = REPO / "runtime_c"
@@ -37,7 +39,7 @@ FP = ["-ffp-contract=off"]
 
 
 def _mujoco_cflags():
-    from ontogeny import mujoco_build
+    from ontogeny.core import mujoco_build
 
     return mujoco_build.cflags().split()
 
@@ -83,7 +85,7 @@ def generate(c, out: Path, prefix: str, real: str = "double") -> Path:
 
 
 def standing_controller():
-    from ontogeny import bench
+    from ontogeny.harness import bench
 
     info = model.describe(model.load())
     config = neat_config.make_config()
@@ -276,11 +278,11 @@ def test_state_api_faults_and_no_allocation_in_a_million_steps(tmp_path, control
 
 
 def test_examples_build_with_cmake_and_make_and_run(tmp_path, controllers):
-    from ontogeny import mujoco_build
+    from ontogeny.core import mujoco_build
 
     d = generate(controllers["standing"], tmp_path / "ctl", "standing")
     mujoco_dir = mujoco_build.include_dir().parent
-    from ontogeny.paths import DEFAULT_MODEL as xml
+    from ontogeny.core.paths import DEFAULT_MODEL as xml
     if shutil.which("cmake"):
         build = tmp_path / "build"
         sh(["cmake", "-S", d, "-B", build, "-DCMAKE_BUILD_TYPE=Release", f"-DMUJOCO_DIR={mujoco_dir}"])

@@ -22,8 +22,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ontogeny import cli, harness, runtime
-from ontogeny.paths import DEFAULT_MODEL
+from ontogeny import cli
+from ontogeny.harness import driver as harness
+from ontogeny.core import runtime
+from ontogeny.core.paths import DEFAULT_MODEL
 
 # tests/c's controller (an early standing run that falls): for what needs no trained behaviour
 FIXTURE = Path(__file__).resolve().parent / "c" / "gen_trained_controller.json"
@@ -388,8 +390,8 @@ def test_joints_the_model_lacks_are_refused_before_building(tmp_path, capsys):
     controller.json's own check cannot compare) is refused by the harness, naming the key."""
     import json
 
-    from ontogeny import controller as ctlmod
-    from ontogeny.paths import TRAINED_DIR
+    from ontogeny.core import controller as ctlmod
+    from ontogeny.core.paths import TRAINED_DIR
 
     doc = json.loads((TRAINED_DIR / "standing" / "controller.json").read_text())
     doc["outputs"][3]["name"] = "tail_wag"

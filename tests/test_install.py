@@ -22,7 +22,9 @@ from pathlib import Path
 
 import pytest
 
-from ontogeny import cli, harness, runtime
+from ontogeny import cli
+from ontogeny.harness import driver as harness
+from ontogeny.core import runtime
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -104,7 +106,7 @@ def test_wheel_has_one_top_level_name_and_ships_the_sources(wheel):
 
 
 def test_installed_package_is_the_wheel_not_the_checkout(installed):
-    code = ("import ontogeny, ontogeny.paths as p, ontogeny.runtime as r, json; print(json.dumps(["
+    code = ("import ontogeny, ontogeny.core.paths as p, ontogeny.core.runtime as r, json; print(json.dumps(["
             "ontogeny.__file__, p.IN_CHECKOUT, str(p.RUNTIME_C_DIR), str(p.HARNESS_C_DIR), str(p.build_dir()),"
             " str(r.library_path())]))")
     file, in_checkout, rt_dir, h_dir, build, lib = json.loads(_run([installed["py"], "-c", code], installed["work"],

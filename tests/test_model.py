@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from ontogeny import model as hm
+from ontogeny.core import model as hm
 
 
 @pytest.fixture(scope="module")
@@ -135,7 +135,7 @@ def test_model_info_bad_model_exits_2(tmp_path):
 
 
 def test_mujoco_build_flags_point_at_the_wheel():
-    from ontogeny import mujoco_build
+    from ontogeny.core import mujoco_build
 
     lib = mujoco_build.library_path()
     assert lib.name == f"libmujoco.so.{mujoco.__version__}" and lib.is_file()

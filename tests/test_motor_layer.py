@@ -1,4 +1,4 @@
-"""The evolved lower motor layer (hierarchies/motor_layer.py, runtime_c/ont_motor.c; README
+"""The evolved lower motor layer (hierarchies/core/motor_layer.py, runtime_c/ont_motor.c; README
 "Muscles", "The evolved lower motor layer"):
 
 - runtime_c's ont_motor_excitations and the Python reference agree to the bit on random weights
@@ -24,9 +24,12 @@ import numpy as np
 import pytest
 from conftest import C99, sh
 
-from ontogeny import controller, harness, motor_layer as ml, muscle_model, muscles, runtime, spec as specmod
+from ontogeny.core import controller, motor_layer as ml, muscles, runtime
+from ontogeny.harness import driver as harness
+from ontogeny.muscles import muscle_model
+from ontogeny.train import spec as specmod
 from ontogeny.generator import codegen, templates_motor
-from ontogeny.paths import DEFAULT_MODEL, PACKAGE_DIR, REPO_DIR
+from ontogeny.core.paths import DEFAULT_MODEL, PACKAGE_DIR, REPO_DIR
 
 MUSCLE_MODEL = muscle_model.MUSCLE_MODEL
 LAYER = PACKAGE_DIR / "trained" / "motor-layer" / "layer.json"
@@ -216,7 +219,7 @@ def test_a_run_folder_carries_its_own_motor_layer_and_a_changed_one_is_refused_o
     import hashlib
     import json
 
-    from ontogeny import train
+    from ontogeny.train import trainer as train
 
     text = (PACKAGE_DIR / "specs" / "muscle-standing-evolved.toml").read_text()
     spec = tmp_path / "s.toml"
@@ -240,16 +243,16 @@ def test_a_run_folder_carries_its_own_motor_layer_and_a_changed_one_is_refused_o
 
 
 def test_the_train_and_compare_commands_run_as_the_readme_shows(tmp_path):
-    """`python -m ontogeny.motor_layer train --out FILE ...` writes a layer that loads, and
+    """`python -m ontogeny.core.motor_layer train --out FILE ...` writes a layer that loads, and
     `compare FILE --seeds ...` reports both layers' tracking, as the README's command table says."""
     import sys
 
     out = tmp_path / "layer.json"
-    r = subprocess.run([sys.executable, "-m", "ontogeny.motor_layer", "train", "--out", str(out), "--seed", "3",
+    r = subprocess.run([sys.executable, "-m", "ontogeny.core.motor_layer", "train", "--out", str(out), "--seed", "3",
                         "--generations", "1", "--popsize", "4"], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
     assert ml.MotorLayer.load(out).params
-    r = subprocess.run([sys.executable, "-m", "ontogeny.motor_layer", "compare", str(out), "--seeds", "101"],
+    r = subprocess.run([sys.executable, "-m", "ontogeny.core.motor_layer", "compare", str(out), "--seeds", "101"],
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
     lines = r.stdout.splitlines()

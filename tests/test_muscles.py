@@ -18,9 +18,13 @@ import numpy as np
 import pytest
 from conftest import C99, CC, sh
 
-from ontogeny import cli, controller, harness, model, muscle_model, muscles, runtime, spec as specmod
+from ontogeny import cli
+from ontogeny.core import controller, model, muscles, runtime
+from ontogeny.harness import driver as harness
+from ontogeny.muscles import muscle_model
+from ontogeny.train import spec as specmod
 from ontogeny.generator import codegen, templates_muscle
-from ontogeny.paths import DEFAULT_MODEL, PACKAGE_DIR
+from ontogeny.core.paths import DEFAULT_MODEL, PACKAGE_DIR
 
 REPO = Path(__file__).resolve().parents[1]
 MUSCLE_MODEL = muscle_model.MUSCLE_MODEL
@@ -33,7 +37,7 @@ def mm():
 
 
 def test_the_model_is_the_rendering_with_the_torque_models_skeleton(mm):
-    assert MUSCLE_MODEL.read_text() == muscle_model.render(), "stale: python -m ontogeny.muscle_model --write"
+    assert MUSCLE_MODEL.read_text() == muscle_model.render(), "stale: python -m ontogeny.muscles.muscle_model --write"
     tm = mujoco.MjModel.from_xml_path(str(DEFAULT_MODEL))
     for field in ("body_mass", "body_inertia", "body_pos", "jnt_range", "jnt_axis", "jnt_type", "dof_armature",
                   "geom_size", "geom_friction", "key_qpos"):
@@ -221,7 +225,7 @@ def test_the_shipped_muscle_standing_reevaluates_to_its_recorded_fitness():
 
 
 def test_robustness_takes_the_muscle_model(tmp_path):
-    from ontogeny import robustness_settings
+    from ontogeny.robustness import settings as robustness_settings
 
     s = robustness_settings.settings_from(model=str(MUSCLE_MODEL))
     assert s.model == str(MUSCLE_MODEL.resolve())

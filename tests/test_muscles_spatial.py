@@ -22,9 +22,13 @@ import numpy as np
 import pytest
 from conftest import C99, CC, sh
 
-from ontogeny import cli, controller, harness, model, muscle_paths, muscles, runtime, spec as specmod
+from ontogeny import cli
+from ontogeny.core import controller, model, muscles, runtime
+from ontogeny.harness import driver as harness
+from ontogeny.muscles import muscle_paths
+from ontogeny.train import spec as specmod
 from ontogeny.generator import codegen, templates_muscle
-from ontogeny.paths import DEFAULT_MODEL, PACKAGE_DIR
+from ontogeny.core.paths import DEFAULT_MODEL, PACKAGE_DIR
 
 REPO = Path(__file__).resolve().parents[1]
 SPATIAL = muscle_paths.SPATIAL_MODEL
@@ -52,7 +56,7 @@ def _arm(m, muscle: str, joint: str, angles: dict | None = None) -> float:
 
 
 def test_the_spatial_model_is_the_rendering_with_the_torque_models_skeleton(sm):
-    assert SPATIAL.read_text() == muscle_paths.render(), "stale: python -m ontogeny.muscle_model --write"
+    assert SPATIAL.read_text() == muscle_paths.render(), "stale: python -m ontogeny.muscles.muscle_model --write"
     tm = mujoco.MjModel.from_xml_path(str(DEFAULT_MODEL))
     for field in ("body_mass", "body_inertia", "body_pos", "body_quat", "body_ipos", "body_iquat", "jnt_range",
                   "jnt_axis", "jnt_type", "jnt_pos", "dof_armature", "dof_damping", "key_qpos"):

@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 from conftest import run_killed
 
-from ontogeny import contract, controller, model, runtime, seeds, train
-from ontogeny import spec as specmod
+from ontogeny.core import contract, controller, model, runtime
+from ontogeny.train import seeds, trainer as train
+from ontogeny.train import spec as specmod
 
 BASE = '''
 name = "t"

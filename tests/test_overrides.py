@@ -9,7 +9,8 @@ import tomllib
 
 import pytest
 
-from ontogeny import cli, overrides, spec
+from ontogeny import cli
+from ontogeny.train import overrides, spec
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""Perturbations in training (hierarchies/perturb.py, runtime_c's ont_perturb): spec keys, draws,
+"""Perturbations in training (hierarchies/train/perturb.py, runtime_c's ont_perturb): spec keys, draws,
 determinism across threads, and the same episode in training and in the harness, to the bit."""
 
 from __future__ import annotations
@@ -7,8 +7,10 @@ import numpy as np
 import pytest
 from conftest import run_killed
 
-from ontogeny import controller, harness, perturb, runtime, spec as specmod
-from ontogeny.paths import TRAINED_DIR
+from ontogeny.core import controller, runtime
+from ontogeny.harness import driver as harness
+from ontogeny.train import perturb, spec as specmod
+from ontogeny.core.paths import TRAINED_DIR
 
 STANDING = TRAINED_DIR / "standing" / "controller.json"
 
@@ -168,7 +170,8 @@ def test_training_with_pushes_is_deterministic_resumable_and_keeps_a_settled_bes
     genome is from a generation with the full pushes."""
     import json
 
-    from ontogeny import contract, train
+    from ontogeny.core import contract
+    from ontogeny.train import trainer as train
 
     spec_file = tmp_path / "tiny.toml"
     spec_file.write_text(TINY_PUSHED)
@@ -192,7 +195,7 @@ def test_training_with_pushes_is_deterministic_resumable_and_keeps_a_settled_bes
 def test_the_recovery_controller_reads_15_inputs_and_the_harness_reproduces_training():
     """The shipped recovery controller (15 inputs): the harness's run of its top module's task is
     runtime_c's training rollout to the bit, and so is a pushed run of its recovery module."""
-    from ontogeny import contract
+    from ontogeny.core import contract
 
     path = TRAINED_DIR / "recovery" / "controller.json"
     ctl = controller.load(path)

@@ -1,4 +1,4 @@
-"""The step reflex (ontogeny.reflex; issue 15): the generated C against the Python reference to
+"""The step reflex (ontogeny.core.reflex; issue 15): the generated C against the Python reference to
 the last bit, its validation, and what it does to a pushed character in the harness."""
 
 from __future__ import annotations
@@ -12,9 +12,11 @@ import numpy as np
 import pytest
 
 from conftest import C99, CC, sh
-from ontogeny import controller, harness, reflex
+from ontogeny.core import controller, reflex
+from ontogeny.recovery import reflex_build
+from ontogeny.harness import driver as harness
 from ontogeny.generator import codegen
-from ontogeny.paths import REPO_DIR, TRAINED_DIR
+from ontogeny.core.paths import REPO_DIR, TRAINED_DIR
 
 SCHEDULES = REPO_DIR / "docs" / "push-feasibility" / "schedules"
 SHIPPED = TRAINED_DIR / "recovery-cma-reflex"
@@ -163,12 +165,12 @@ def test_reflex_is_in_the_hash_and_absent_reflex_keeps_old_hashes(shipped):
 
 
 def test_cli_builds_the_shipped_reflex_from_its_bands(tmp_path, shipped):
-    """`python -m ontogeny.reflex` with the trained bands' files and thresholds makes the reflex
+    """`python -m ontogeny.recovery.reflex_build` with the trained bands' files and thresholds makes the reflex
     `ontogeny reflex-train` wrote: one definition of a schedule, whichever command appends it."""
     args = []
     for sched in shipped.reflex["schedules"]:
         args += ["--schedule", f"{sched['direction']}={SHIPPED / sched['source']}@{sched['threshold']!r}"]
-    assert reflex.main([str(BASE), str(tmp_path), *args]) == 0
+    assert reflex_build.main([str(BASE), str(tmp_path), *args]) == 0
     made = controller.load(tmp_path / "controller.json")
     strip = [{k: v for k, v in s.items() if k != "source"} for s in made.reflex["schedules"]]
     assert strip == [{k: v for k, v in s.items() if k != "source"} for s in shipped.reflex["schedules"]]
@@ -177,10 +179,10 @@ def test_cli_builds_the_shipped_reflex_from_its_bands(tmp_path, shipped):
 
 def test_cli_default_threshold_is_the_smallest_searched_force_per_mass_and_rate(tmp_path):
     """Without @THRESHOLD: the first-frame velocity jump of the schedule's smallest force, F / M / rate."""
-    from ontogeny.model import describe, load
+    from ontogeny.core.model import describe, load
 
     file = SCHEDULES / "robust-backward-small.json"  # a probe.py search's file
-    assert reflex.main([str(BASE), str(tmp_path), "--schedule", f"backward={file}", "--arm-s", "0.5",
+    assert reflex_build.main([str(BASE), str(tmp_path), "--schedule", f"backward={file}", "--arm-s", "0.5",
                         "--quiet", "0.02"]) == 0
     made = controller.load(tmp_path / "controller.json")
     forces = json.loads(file.read_text())["forces_N"]
@@ -193,9 +195,9 @@ def test_cli_default_threshold_is_the_smallest_searched_force_per_mass_and_rate(
 
 
 def test_cli_refuses_a_bad_schedule_argument(tmp_path, capsys):
-    assert reflex.main([str(BASE), str(tmp_path), "--schedule", "up=x.json"]) == 2
+    assert reflex_build.main([str(BASE), str(tmp_path), "--schedule", "up=x.json"]) == 2
     assert "--schedule" in capsys.readouterr().err
-    assert reflex.main([str(BASE), str(tmp_path), "--schedule", f"forward={SCHEDULES / 'robust-forward.json'}@x"]) == 2
+    assert reflex_build.main([str(BASE), str(tmp_path), "--schedule", f"forward={SCHEDULES / 'robust-forward.json'}@x"]) == 2
     assert "@THRESHOLD" in capsys.readouterr().err
     assert not (tmp_path / "controller.json").exists()
 

@@ -1,4 +1,4 @@
-"""Training a step reflex (ontogeny.reflex_search, ontogeny.reflex_train; issue 15): the rig's
+"""Training a step reflex (ontogeny.recovery.reflex_search, ontogeny.recovery.reflex_train; issue 15): the rig's
 snapshot continues to the bit, the trainer's verdicts are the generated C's in the harness, and
 a run is reproducible, resumable and refuses bad settings with the file and the key."""
 
@@ -11,10 +11,12 @@ import shutil
 import numpy as np
 import pytest
 
-from ontogeny import cli, controller, harness
-from ontogeny import reflex_search as rs
-from ontogeny import reflex_train as rt
-from ontogeny.paths import REPO_DIR, TRAINED_DIR
+from ontogeny import cli
+from ontogeny.core import controller
+from ontogeny.harness import driver as harness
+from ontogeny.recovery import reflex_search as rs
+from ontogeny.recovery import reflex_train as rt
+from ontogeny.core.paths import REPO_DIR, TRAINED_DIR
 
 BASE = TRAINED_DIR / "recovery-cma"
 SCHEDULE = REPO_DIR / "docs" / "push-feasibility" / "schedules" / "robust-forward.json"

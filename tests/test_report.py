@@ -6,7 +6,8 @@ import shutil
 
 import pytest
 
-from ontogeny import report, train
+from ontogeny.experiments import report
+from ontogeny.train import trainer as train
 
 HIER = '''
 name = "tiny"
@@ -137,7 +138,7 @@ def test_report_refuses_unfinished_runs(tmp_path):
 
 
 def _shipped_copy(tmp_path, name="standing"):
-    from ontogeny.paths import TRAINED_DIR
+    from ontogeny.core.paths import TRAINED_DIR
 
     run = tmp_path / name
     shutil.copytree(TRAINED_DIR / name, run)

@@ -17,10 +17,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ontogeny import cli, harness, report, robustness, robustness_measure, robustness_report
-from ontogeny.paths import DEFAULT_MODEL, TRAINED_DIR
-from ontogeny.robustness_settings import DIRECTIONS, RobustnessError, settings_from
-from ontogeny.robustness_variants import variant_xml
+from ontogeny import cli
+from ontogeny.harness import driver as harness
+from ontogeny.experiments import report
+from ontogeny.robustness import command as robustness, measure as robustness_measure, report as robustness_report
+from ontogeny.core.paths import DEFAULT_MODEL, TRAINED_DIR
+from ontogeny.robustness.settings import DIRECTIONS, RobustnessError, settings_from
+from ontogeny.robustness.variants import variant_xml
 
 STANDING = Path(os.environ.get("ONTOGENY_TEST_STANDING", harness.SHIPPED["standing"]))
 SMALL = dict(directions="forward,left", durations="0.1", variants="nominal,mass-1.1", push_at="1",
@@ -182,7 +185,7 @@ def test_capture_point_geometry_inside_and_outside_the_soles():
     """The bound's geometry on a 0.2 x 0.1 m rectangle: the distance to the edge from inside,
     and no finite distance claimed from outside (capture_bound then gives 0: a stance already
     falling takes no push without a step; a NaN there once broke the polar plot)."""
-    from ontogeny.robustness_capture_point import _hull, _inside, _ray_to_edge
+    from ontogeny.robustness.capture_point import _hull, _inside, _ray_to_edge
 
     hull = _hull([(0.1, 0.05), (-0.1, 0.05), (-0.1, -0.05), (0.1, -0.05), (0.0, 0.0)])
     assert len(hull) == 4

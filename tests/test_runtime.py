@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from conftest import merged, random_genome
-from ontogeny import contract, network, runtime, task
+from ontogeny.core import contract, network, runtime
+from ontogeny.train import task
 
 L = runtime.lib
 
@@ -290,7 +291,7 @@ def population(growth_config, n, seed=0):
 
 @pytest.fixture(scope="module")
 def io_config():
-    from ontogeny import neat_config
+    from ontogeny.train import neat_config
     return neat_config.make_config({"DefaultGenome": {
         "initial_connection": "partial_direct 0.5", "node_add_prob": 0.3, "conn_add_prob": 0.5,
         "weight_init_stdev": 0.3}})
@@ -323,7 +324,7 @@ def test_bad_network_and_divergence_end_only_that_individual(sim, dof_names, io_
     assert np.array_equal(mixed.fitness[[0, 2]], alone.fitness)
 
     # absurd gains with the motors unclamped make the explicit PD blow up
-    from ontogeny.paths import DEFAULT_MODEL
+    from ontogeny.core.paths import DEFAULT_MODEL
     xml = DEFAULT_MODEL.read_text().replace('ctrlrange="-200 200" forcerange="-200 200"', 'ctrllimited="false"')
     unclamped = tmp_path / "unclamped.xml"
     unclamped.write_text(xml)
@@ -352,7 +353,7 @@ def test_new_networks_start_mid_sigmoid(sim, dof_names):
     """The saturation trap: with the initial weight spread of Table A.3 as retuned (0.05) and
     inputs scaled to order one, a new network's outputs sit near the middle of the sigmoid
     (mid-range targets); with a spread of 0.3 many saturate toward the joint limits."""
-    from ontogeny import neat_thesis, spec as specmod, train
+    from ontogeny.train import neat_thesis, spec as specmod, trainer as train
 
     module = specmod.load("standing").module("standing")
     config, _ = train.module_config(module, 32)

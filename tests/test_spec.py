@@ -2,8 +2,8 @@
 
 import pytest
 
-from ontogeny import spec
-from ontogeny.paths import SPECS_DIR
+from ontogeny.train import spec
+from ontogeny.core.paths import SPECS_DIR
 
 
 @pytest.mark.parametrize("name", ["reaching", "reaching-thesis", "reaching-cma", "standing", "standing-baseline", "reaching-baseline"])

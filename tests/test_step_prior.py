@@ -1,4 +1,4 @@
-"""`start = "step_prior"`: a NEAT module that starts from ontogeny.stepping's hand-made stepping
+"""`start = "step_prior"`: a NEAT module that starts from ontogeny.recovery.stepping's hand-made stepping
 module, hidden nodes included. Generation 0's first genome, merged, is exactly the network
 stepping.add_step builds (Python reference and C interpreter); the rest of the population carries
 the same nodes and links around it; CMA-ES takes it as its mean with the nodes fixed; the spec
@@ -13,9 +13,11 @@ import numpy as np
 import pytest
 from conftest import run_killed
 
-from ontogeny import contract, controller, network, optimizers, perturb, runtime, seeds, stepping, train
-from ontogeny import spec as specmod
-from ontogeny.paths import DEFAULT_MODEL, SPECS_DIR
+from ontogeny.core import contract, controller, network, runtime
+from ontogeny.train import optimizers, perturb, step_prior, trainer as train
+from ontogeny.recovery import stepping
+from ontogeny.train import spec as specmod
+from ontogeny.core.paths import DEFAULT_MODEL, SPECS_DIR
 
 # posing and standing in a few tenths of a second, then the stepping module for two generations
 # of 6 on two pushed episodes (forward and back) of 0.6 s
@@ -90,7 +92,7 @@ def test_generation_0_holds_the_prior_exactly_once_and_the_rest_around_it(tmp_pa
     gen0 = seen[(STEPPING, 0)]
     assert len(gen0) == 6
 
-    made = stepping.add_step(base, DEFAULT_MODEL, builds_on="standing")  # the prior as ontogeny.stepping makes it
+    made = stepping.add_step(base, DEFAULT_MODEL, builds_on="standing")  # the prior as ontogeny.recovery.stepping makes it
     assert made.modules[-1]["index"] == STEPPING
     assert _same(gen0[0], made.net)  # bit for bit: node order, links, weights, modules, keys
     assert gen0[0].nhidden == base.net.nhidden + 2
@@ -173,7 +175,7 @@ def test_cma_takes_the_prior_as_its_mean_with_the_hidden_nodes_fixed(tmp_path, m
     links, allowed = t.links["stepping"]
     _, keys = optimizers.module_config(module, 2)
     outputs = [{"name": o["name"], "lo": o["lo"], "rest": o["rest"], "hi": o["hi"]} for o in base.outputs]
-    start = seeds.step_prior_start(links, keys, 300_000, controller.default_inputs(contract.NINPUT), outputs,
+    start = step_prior.start(links, keys, 300_000, controller.default_inputs(contract.NINPUT), outputs,
                                    stepping.omega(DEFAULT_MODEL))
     search = optimizers.make(module, 6, links, allowed, start)
     assert search.links == list(start.weights) and len(search.links) == 27 + 8
@@ -208,12 +210,12 @@ def test_a_tiny_cma_run_from_the_prior_is_deterministic_and_resumes_bit_identica
 
 
 def test_the_prior_start_weights_are_stepping_modules_own():
-    """seeds.step_prior_start is stepping.module's numbers under the genome's keys, in its order."""
+    """step_prior.start is stepping.module's numbers under the genome's keys, in its order."""
     inputs = controller.default_inputs(contract.NINPUT)
     ctl = controller.load(SPECS_DIR.parent / "trained" / "recovery" / "controller.json")
     keys = {name: -(k + 1) for k, name in enumerate(contract.INPUT_NAMES)}
     w = stepping.omega(DEFAULT_MODEL)
-    start = seeds.step_prior_start([(keys["bias"], 3)], keys, 400_000, inputs, ctl.outputs, w)
+    start = step_prior.start([(keys["bias"], 3)], keys, 400_000, inputs, ctl.outputs, w)
     hidden, links = stepping.module(stepping.STEP, inputs, ctl.outputs, w)
     out = {o["name"]: k for k, o in enumerate(ctl.outputs)}
     want = [((keys["bias"], 3), 0.0)]
@@ -298,7 +300,7 @@ def test_below_modules_with_hidden_nodes_reorder_nodes_but_not_one_output_bit(tm
     made = stepping.add_step(below, DEFAULT_MODEL, builds_on="standing")
     links, allowed = t.links["stepping"]
     outputs = [{k: o[k] for k in ("name", "lo", "rest", "hi")} for o in base.outputs]
-    start = seeds.step_prior_start(links, keys, 300_000, controller.default_inputs(contract.NINPUT), outputs,
+    start = step_prior.start(links, keys, 300_000, controller.default_inputs(contract.NINPUT), outputs,
                                    stepping.omega(DEFAULT_MODEL))
     first = optimizers.make(hier.module("stepping"), 6, links, allowed, start).genomes()[0][1]
     merged = network.merge(frozen + [(STEPPING, first)], gc.input_keys, gc.output_keys)

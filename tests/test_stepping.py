@@ -1,4 +1,4 @@
-"""The hand-made stepping prior (hierarchies/stepping.py) and network.append_module: the weights
+"""The hand-made stepping prior (hierarchies/recovery/stepping.py) and network.append_module: the weights
 do what the module's docstring says, the rest of the network is untouched, and on the shipped
 recovery controller it steps through forward pushes that fell recovery alone (README "Push
 recovery", "A stepping prior")."""
@@ -9,8 +9,10 @@ import numpy as np
 import pytest
 from conftest import assert_same_outputs
 
-from ontogeny import contract, controller, harness, network, runtime, stepping
-from ontogeny.paths import DEFAULT_MODEL, REPO_DIR, TRAINED_DIR
+from ontogeny.core import contract, controller, network, runtime
+from ontogeny.harness import driver as harness
+from ontogeny.recovery import stepping
+from ontogeny.core.paths import DEFAULT_MODEL, REPO_DIR, TRAINED_DIR
 
 RECOVERY = TRAINED_DIR / "recovery" / "controller.json"
 DOCS = REPO_DIR / "docs" / "stepping-prior" / "controller.json"
@@ -216,7 +218,7 @@ def test_the_back_module_leaves_the_forward_controller_bit_for_bit_with_its_bit_
 
 
 def test_the_command_with_back_writes_the_docs_back_controller(tmp_path):
-    """`python -m ontogeny.stepping RECOVERY OUT --back` is docs/stepping-back/controller.json."""
+    """`python -m ontogeny.recovery.stepping RECOVERY OUT --back` is docs/stepping-back/controller.json."""
     assert stepping.main([str(TRAINED_DIR / "recovery"), str(tmp_path / "out"), "--back"]) == 0
     built = controller.load(tmp_path / "out" / "controller.json")
     assert built.hash == controller.load(REPO_DIR / "docs" / "stepping-back" / "controller.json").hash

@@ -1,4 +1,4 @@
-"""The hand-made sideways stepping prior (hierarchies/stepping_side.py): its nodes do what the
+"""The hand-made sideways stepping prior (hierarchies/recovery/stepping_side.py): its nodes do what the
 module's docstring says on hand-set inputs, mirrored for left and right pushes, the rest of the
 network is untouched bit for bit, and the command refuses what it cannot build (README "Push
 recovery", "A sideways stepping prior")."""
@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 from conftest import assert_same_outputs
 
-from ontogeny import contract, controller, network, stepping, stepping_side
-from ontogeny.paths import DEFAULT_MODEL, TRAINED_DIR
+from ontogeny.core import contract, controller, network
+from ontogeny.recovery import stepping, stepping_side
+from ontogeny.core.paths import DEFAULT_MODEL, TRAINED_DIR
 
 RECOVERY = TRAINED_DIR / "recovery" / "controller.json"
 IN = {name: i for i, name in enumerate(contract.INPUT_NAMES)}

@@ -18,7 +18,8 @@ from pathlib import Path
 
 import pytest
 
-from ontogeny import cli, report, sweep
+from ontogeny import cli
+from ontogeny.experiments import report, sweep
 
 ray = pytest.importorskip("ray", reason="Ray is missing (the ontogeny[ray] extra; `make setup` installs it)")
 
@@ -176,7 +177,7 @@ def test_resume_refuses_another_plan(tmp_path, capsys):
 def test_experiment_on_ray_caps_baselines_by_the_hierarchy(local_ray, tmp_path):
     """`ontogeny experiment --ray-address`: the hierarchies first, then each baseline under the cap
     its seed's first hierarchy sets, with the commands the serial experiment records."""
-    from ontogeny import experiment
+    from ontogeny.experiments import experiment
 
     out = tmp_path / "exp"
     runs = sweep.experiment_runs([1], out, ["standing"], ["standing-baseline"], 0.5, "local", progress=False)

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from conftest import random_genome, run_killed
-from ontogeny import controller, network, neat_thesis, runtime, train
-from ontogeny import spec as specmod
+from ontogeny.core import controller, network, runtime
+from ontogeny.train import neat_thesis, trainer as train
+from ontogeny.train import spec as specmod
 
 
 @pytest.fixture(scope="module")
@@ -627,8 +628,8 @@ def test_every_neat_parameter_at_its_range_edge_trains(tmp_path, end):
     import tomllib
 
     from toml_writer import dumps
-    from ontogeny.neat_thesis import PARAM_RANGES
-    from ontogeny.paths import SPECS_DIR
+    from ontogeny.train.neat_thesis import PARAM_RANGES
+    from ontogeny.core.paths import SPECS_DIR
 
     doc = tomllib.loads((SPECS_DIR / "standing.toml").read_text())
     neat = {k: v[end] for k, v in PARAM_RANGES.items() if v is not None}
@@ -645,7 +646,7 @@ def test_every_neat_parameter_at_its_range_edge_trains(tmp_path, end):
 
 def test_a_model_with_other_dof_than_the_networks_is_refused_before_training(tmp_path, capsys):
     from ontogeny import cli
-    from ontogeny.paths import DEFAULT_MODEL, SPECS_DIR
+    from ontogeny.core.paths import DEFAULT_MODEL, SPECS_DIR
 
     (tmp_path / "h26.xml").write_text("".join(line for line in DEFAULT_MODEL.read_text().splitlines(keepends=True)
                                               if 'motor name="wrist_l_deviation"' not in line))

@@ -6,8 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from ontogeny import controller, perturb, runtime, spec as specmod, train
-from ontogeny.paths import PACKAGE_DIR
+from ontogeny.core import controller, runtime
+from ontogeny.train import perturb, spec as specmod, trainer as train
+from ontogeny.core.paths import PACKAGE_DIR
 
 TRAINED = PACKAGE_DIR / "trained"
 

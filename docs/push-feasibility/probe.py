@@ -9,7 +9,7 @@ harness's fall rules com_low / foot_high 0.20 m / feet_apart 0.50 m), plus an op
 added to the target angles of a few leg and trunk outputs (then clamped to the joint range):
 piecewise linear in time over knots after the push onset, 0 at the onset and 0 from END_S on.
 CMA-ES (`cma`) searches the knot values per direction and force. The rig, the objective and the
-search are ontogeny.reflex_search's (what `ontogeny reflex-train` runs); this file is the
+search are ontogeny.recovery.reflex_search's (what `ontogeny reflex-train` runs); this file is the
 laboratory around them.
 
     nice -n 10 .venv/bin/python docs/push-feasibility/probe.py verify
@@ -32,9 +32,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ontogeny import harness
-from ontogeny import reflex_search as rs
-from ontogeny.reflex_search import PUSH_VECTORS as DIRECTIONS, DOFS, PUSH_AT, PUSH_S, REASONS, SIGMA0, WINDOW_S  # noqa: F401
+from ontogeny.harness import driver as harness
+from ontogeny.recovery import reflex_search as rs
+from ontogeny.recovery.reflex_search import PUSH_VECTORS as DIRECTIONS, DOFS, PUSH_AT, PUSH_S, REASONS, SIGMA0, WINDOW_S  # noqa: F401
 
 ROOT = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent

@@ -1,4 +1,4 @@
-"""Tune ontogeny.stepping_side's numbers with CMA-ES (issue 15): sideways 0.1 s thorax pushes at
+"""Tune ontogeny.recovery.stepping_side's numbers with CMA-ES (issue 15): sideways 0.1 s thorax pushes at
 2 s on the shipped recovery (+ the forward stepping prior), 8 s episodes in the harness's loop
 (runtime_c/ont_offset.c, through docs/push-feasibility/probe.py: every module on, the reach state machine, the harness's
 fall rules), maximising pushes stood, then seconds to the fall.
@@ -27,8 +27,9 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "push-feasibility"))
 import probe as probemod  # noqa: E402
 
-from ontogeny import runtime, stepping, stepping_side  # noqa: E402
-from ontogeny.paths import DEFAULT_MODEL  # noqa: E402
+from ontogeny.core import runtime  # noqa: E402
+from ontogeny.recovery import stepping, stepping_side
+from ontogeny.core.paths import DEFAULT_MODEL  # noqa: E402
 
 FORCES = (180, 240, 300, 360, 400, 440)
 SWEEP = tuple(range(180, 461, 20))
@@ -109,7 +110,7 @@ def sweep(t: Tuner, prior) -> dict:
 
 def harness_sweep(run) -> dict:
     """The same sweep through `ontogeny harness` (the generated C): {direction: forces stood}."""
-    from ontogeny import harness
+    from ontogeny.harness import driver as harness
 
     b = harness.build(run)
     out = {}

@@ -17,9 +17,9 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from ontogeny import harness
-from ontogeny.robustness_measure import run_name, trial
-from ontogeny.robustness_settings import Settings
+from ontogeny.harness import driver as harness
+from ontogeny.robustness.measure import run_name, trial
+from ontogeny.robustness.settings import Settings
 
 DIRECTIONS = (("forward", 0.0), ("backward", 180.0), ("left", 90.0), ("right", 270.0))
 

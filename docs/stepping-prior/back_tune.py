@@ -1,6 +1,6 @@
-"""Tune the backward reflex (ontogeny.stepping.BackStep) with CMA-ES (issue 15).
+"""Tune the backward reflex (ontogeny.recovery.stepping.BackStep) with CMA-ES (issue 15).
 
-Each candidate's numbers make the controller `python -m ontogeny.stepping --back` writes (the
+Each candidate's numbers make the controller `python -m ontogeny.recovery.stepping --back` writes (the
 shipped recovery + the forward prior STEP + the backward reflex); its episodes run in
 runtime_c/ont_offset.c (through docs/push-feasibility/probe.py) with no offset, which is the harness's loop (every module,
 reaching's state machine, the fall rules com_low / foot_high 0.20 m / feet_apart 0.50 m; `probe.py
@@ -28,8 +28,9 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "docs" / "push-feasibility"))
 import probe as probe_mod  # noqa: E402
 
-from ontogeny import controller, runtime, stepping  # noqa: E402
-from ontogeny.paths import DEFAULT_MODEL, TRAINED_DIR  # noqa: E402
+from ontogeny.core import controller, runtime  # noqa: E402
+from ontogeny.recovery import stepping
+from ontogeny.core.paths import DEFAULT_MODEL, TRAINED_DIR  # noqa: E402
 
 BACK_N = (160, 220, 280, 340, 400, 440)
 FORWARD_N = (200, 260, 320)

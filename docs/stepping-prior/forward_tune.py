@@ -1,6 +1,6 @@
-"""Tune the forward stepping prior (ontogeny.stepping.StepPrior: threshold_m, hip_rad, knee_rad,
+"""Tune the forward stepping prior (ontogeny.recovery.stepping.StepPrior: threshold_m, hip_rad, knee_rad,
 step_m) with CMA-ES on a given base (issue 15; written for the CMA-ES recovery base,
-hierarchies/specs/recovery-cma.toml). Each candidate is the controller `python -m ontogeny.stepping
+hierarchies/specs/recovery-cma.toml). Each candidate is the controller `python -m ontogeny.recovery.stepping
 BASE OUT --prior RESULT.json` writes; its episodes run in runtime_c/ont_offset.c, through docs/push-feasibility/probe.py
 (the harness's loop: every module, reaching's state machine, the fall rules), 0.1 s thorax pushes
 at 2 s, 8 s episodes.
@@ -28,8 +28,9 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "docs" / "push-feasibility"))
 import probe as probe_mod  # noqa: E402
 
-from ontogeny import runtime, stepping  # noqa: E402
-from ontogeny.paths import DEFAULT_MODEL  # noqa: E402
+from ontogeny.core import runtime  # noqa: E402
+from ontogeny.recovery import stepping
+from ontogeny.core.paths import DEFAULT_MODEL  # noqa: E402
 
 FORWARD_N = (260, 300, 340, 380, 420, 460)
 CHECK_N = (("backward", 180), ("left", 240), ("right", 240))

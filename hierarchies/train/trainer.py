@@ -1,0 +1,686 @@
+"""`ontogeny train`: evolve a hierarchy's modules one by one (thesis 3.3.2 and 4.1).
+
+Modules train in dependency order. Each evolves with NEAT (ontogeny.train.neat_thesis) while
+every module it builds on is frozen but active: an individual is evaluated as the merge of
+the frozen modules' best genomes with its own genome, through runtime_c's batched episodes.
+A module stops at its fitness threshold or its generation budget; its best genome is frozen.
+
+The run folder:
+    run.json         the command, seed, spec hash, versions, and state (running, done)
+    spec.toml        the spec as trained (a resumed run must match it)
+    metrics.jsonl    one line per generation (see METRIC_KEYS)
+    checkpoint.pkl   the whole evolutionary state, written atomically every generation
+    controller.json  at the end: the merged network and the per-module results
+
+Nothing is written before everything is checked: the spec (ontogeny.train.spec's validation pass),
+the command's options, and what training builds from them (the C runtime's character and each
+module's task, NEAT configs); a new run folder then appears at once (staged beside --out and
+renamed), and --resume checks checkpoint.pkl, run.json and metrics.jsonl against the spec first.
+
+A killed run continues with --resume and reaches the same controller as an uninterrupted
+run with the same seed: all randomness comes from the `random` module, whose state is in
+the checkpoint, and the checkpoint stores counters as integers (neat-python's own
+checkpointing re-seeds the RNG and advances the id counters when it pickles the config).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import pickle
+import random
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+import tomllib
+from pathlib import Path
+
+from ontogeny import __version__
+from ontogeny.core import checks, contract, controller, model, network, runtime
+from ontogeny.train import neat_config, optimizers, overrides, perturb, seeds
+from ontogeny.train import step_prior
+from ontogeny.train import spec as specmod
+from ontogeny.train.neat_thesis import ThesisGenome, ThesisSpeciesSet
+from ontogeny.train.optimizers import NODE_ID_STRIDE, genome_size, module_config  # noqa: F401 (the trainer's names)
+
+CHECKPOINT_FORMAT = "ontogeny-checkpoint"
+CHECKPOINT_VERSION = 2  # 2: speciation mended (issue 14), optimizer snapshots
+METRIC_KEYS = ("module", "generation", "best_fitness", "best_fraction", "mean_fitness", "median_fitness",
+               "species", "compat_threshold", "best_nodes", "best_links", "eval_s", "reproduce_s",
+               "module_wall_s", "evaluations", "time", "optimizer", "sigma")
+# species and compat_threshold are NEAT's; a CMA-ES module records species 1, compat_threshold
+# null and its step size in sigma (null for NEAT)
+
+
+class TrainError(ValueError):
+    """A run that cannot start or continue; the message names the file and the problem."""
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _write_json(path: Path, doc: dict) -> None:
+    controller.write_atomic(path, json.dumps(doc, indent=1) + "\n")
+
+
+def _write_pickle(path: Path, obj) -> None:
+    controller.write_atomic(path, pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
+
+
+class _CheckpointUnpickler(pickle.Unpickler):
+    """Unpickles only what a checkpoint holds (neat-python's and the thesis's classes, plain
+    containers): a foreign pickle is refused before any of its code could run."""
+
+    BUILTINS = {"float", "int", "bool", "complex", "set", "frozenset", "dict", "list", "tuple", "object", "str", "bytes"}
+
+    def find_class(self, module, name):
+        if module.startswith("hierarchies."):  # checkpoints pickled before the package was named ontogeny
+            module = "ontogeny." + module[len("hierarchies."):]
+        if (module == "neat" or module.startswith("neat.") or module == "ontogeny.train.neat_thesis"
+                or (module == "builtins" and name in self.BUILTINS) or (module, name) in
+                {("itertools", "count"), ("copyreg", "_reconstructor"), ("collections", "OrderedDict")}):
+            return super().find_class(module, name)
+        raise pickle.UnpicklingError(f"it names {module}.{name}, which no checkpoint holds")
+
+
+def load_checkpoint(path: Path) -> dict:
+    """Read a checkpoint and check its envelope; refuse corrupt or foreign files with one line.
+    check_checkpoint checks its contents against the spec."""
+    try:
+        with open(path, "rb") as f:
+            state = _CheckpointUnpickler(f).load()
+    except FileNotFoundError:
+        raise TrainError(f"{path}: no checkpoint to resume from") from None
+    except Exception as exc:  # noqa: BLE001 - truncated, not a pickle, foreign classes, ...
+        msg = checks.show(str(exc).splitlines()[0] if str(exc) else "", 160)
+        raise TrainError(f"{path}: corrupt checkpoint ({type(exc).__name__}: {msg}); nothing was changed") from None
+    if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
+        raise TrainError(f"{path}: not an Ontogeny checkpoint (key 'format' should be {CHECKPOINT_FORMAT!r}); nothing was changed")
+    if state.get("version") != CHECKPOINT_VERSION:
+        raise TrainError(f"{path}: key 'version' should be {CHECKPOINT_VERSION} (what this Ontogeny reads), got {checks.show(state.get('version'))}; nothing was changed")
+    return state
+
+
+CHECKPOINT_KEYS = {"format", "version", "spec_sha256", "seed", "overrides", "completed", "current", "metrics_lines", "rng"}
+COMPLETED_KEYS = {"genome", "generations", "wall_s", "fitness", "fraction", "threshold", "reached", "evaluations",
+                  "best_generation", "population"}
+CURRENT_KEYS = {"module", "generation", "population", "species", "best", "wall_s", "evaluations", "node_next",
+                "genome_next", "tracker", "compat"}  # a NEAT module's (optimizers.NeatSearch.snapshot)
+CMA_CURRENT_KEYS = {"module", "generation", "best", "wall_s", "evaluations", "cma_seed", "cma_fitness"}  # CmaSearch's
+BEST_KEYS = {"genome", "fitness", "fraction", "generation", "reason", "frames"}
+
+
+def _check_genome(g, ndof: int, path, key: str) -> None:
+    """A module genome the merge can use: output nodes 0..ndof-1, links between known nodes, finite weights."""
+    err = TrainError
+    if not isinstance(g, ThesisGenome) or not isinstance(getattr(g, "nodes", None), dict) \
+            or not isinstance(getattr(g, "connections", None), dict):
+        checks.refuse(err, path, key, "a ThesisGenome", got=f"got {type(g).__name__}")
+    for node in g.nodes:
+        if isinstance(node, bool) or not isinstance(node, int) or not 0 <= node <= checks.INT32_MAX:
+            checks.refuse(err, path, f"{key}.nodes", "node ids in 0..2147483647", node)
+    missing = [o for o in range(ndof) if o not in g.nodes]
+    if missing:
+        checks.refuse(err, path, f"{key}.nodes", f"the {ndof} output nodes 0..{ndof - 1}", got=f"output {missing[0]} is missing")
+    for ck, cg in g.connections.items():
+        if not (isinstance(ck, tuple) and len(ck) == 2 and all(isinstance(x, int) and not isinstance(x, bool) for x in ck)
+                and (-contract.NINPUT <= ck[0] < 0 or ck[0] in g.nodes) and ck[1] in g.nodes
+                and ck[1] >= 0 and getattr(cg, "key", None) == ck):
+            checks.refuse(err, path, f"{key}.connections", "links between the genome's inputs and nodes", ck)
+        checks.number(getattr(cg, "weight", None), err, path, f"{key}.connections[{ck}].weight",
+                      lo=-controller.WEIGHT_MAX, hi=controller.WEIGHT_MAX)  # what controller.json admits
+        if not isinstance(getattr(cg, "enabled", None), bool):
+            checks.refuse(err, path, f"{key}.connections[{ck}].enabled", "true or false", getattr(cg, "enabled", None))
+
+
+def _check_keys(doc, keys: set, path, key: str) -> None:
+    if not isinstance(doc, dict):
+        checks.refuse(TrainError, path, key, "a table", got=f"got {type(doc).__name__}")
+    missing, extra = keys - set(doc), set(doc) - keys
+    if missing or extra:
+        what = f"'{sorted(missing)[0]}' is missing" if missing else f"unknown key {checks.show(sorted(map(str, extra))[0])}"
+        checks.refuse(TrainError, path, key, f"a table of {', '.join(sorted(keys))}", got=what)
+
+
+def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metrics_lines: int) -> None:
+    """Every key of a checkpoint against the run's spec: types, ranges, module names, genomes."""
+    err, ndof = TrainError, len(spec.dof_names)
+    _check_keys(state, CHECKPOINT_KEYS, path, "(top level)")
+    sha = state["spec_sha256"]
+    if not isinstance(sha, str) or len(sha) != 64:
+        checks.refuse(err, path, "spec_sha256", "a SHA-256 in hex", sha)
+    checks.integer(state["seed"], err, path, "seed")
+    _check_keys(state["overrides"], {"population", "max_generations"}, path, "overrides")
+    for key in ("population", "max_generations"):
+        lo, hi = specmod.INTEGERS[key]
+        if state["overrides"][key] is not None:
+            checks.integer(state["overrides"][key], err, path, f"overrides.{key}", lo=lo, hi=hi)
+    checks.integer(state["metrics_lines"], err, path, "metrics_lines", lo=0, hi=metrics_lines)
+    try:
+        random.Random().setstate(state["rng"])
+    except Exception:  # noqa: BLE001 - any malformed state
+        checks.refuse(err, path, "rng", "a state of Python's random module", got=f"got {type(state['rng']).__name__}")
+    names = [m.name for m in spec.modules]
+    completed = state["completed"]
+    if not isinstance(completed, dict):
+        checks.refuse(err, path, "completed", "a table of module results", got=f"got {type(completed).__name__}")
+    for name, c in completed.items():
+        key = f"completed.{specmod.key_part(name)}"
+        if name not in names:
+            checks.refuse(err, path, key, f"a module of the spec ({', '.join(names)})", name)
+        missing = [d for d in spec.module(name).builds_on if d not in completed]
+        if missing:
+            checks.refuse(err, path, key, "a module whose dependencies are done", got=f"{missing[0]!r} is not")
+        _check_keys(c, COMPLETED_KEYS, path, key)
+        _check_genome(c["genome"], ndof, path, f"{key}.genome")
+        for k in ("generations", "evaluations", "best_generation", "population"):
+            checks.integer(c[k], err, path, f"{key}.{k}", lo=0)
+        for k in ("wall_s", "fitness", "fraction", "threshold"):
+            checks.number(c[k], err, path, f"{key}.{k}", lo=0.0)
+        if not isinstance(c["reached"], bool):
+            checks.refuse(err, path, f"{key}.reached", "true or false", c["reached"])
+    cur = state["current"]
+    if cur is None:
+        return
+    is_cma = isinstance(cur, dict) and cur.get("module") in names and spec.module(cur["module"]).optimizer == "cma"
+    _check_keys(cur, CMA_CURRENT_KEYS if is_cma else CURRENT_KEYS, path, "current")
+    name = cur["module"]
+    if name not in names or name in completed:
+        checks.refuse(err, path, "current.module", f"a module of the spec not yet done ({', '.join(n for n in names if n not in completed)})", name)
+    missing = [d for d in spec.module(name).builds_on if d not in completed]
+    if missing:
+        checks.refuse(err, path, "current.module", "a module whose dependencies are done", got=f"{missing[0]!r} is not")
+    for k in ("generation", "evaluations"):
+        checks.integer(cur[k], err, path, f"current.{k}", lo=0)
+    checks.number(cur["wall_s"], err, path, "current.wall_s", lo=0.0)
+    if is_cma:
+        _check_cma(cur, path)
+    else:
+        _check_neat(cur, path, spec, ndof)
+    best = cur["best"]
+    if best is not None:
+        _check_keys(best, BEST_KEYS, path, "current.best")
+        _check_genome(best["genome"], ndof, path, "current.best.genome")
+        checks.number(best["fitness"], err, path, "current.best.fitness", lo=0.0)
+        checks.number(best["fraction"], err, path, "current.best.fraction", lo=0.0)
+        checks.integer(best["generation"], err, path, "current.best.generation", lo=0)
+        checks.integer(best["frames"], err, path, "current.best.frames", lo=0)
+        if best["reason"] not in runtime.REASONS:
+            checks.refuse(err, path, "current.best.reason", f"one of {', '.join(runtime.REASONS)}", best["reason"])
+
+
+def _check_neat(cur: dict, path, spec: specmod.HierarchySpec, ndof: int) -> None:
+    """A NEAT module's state: population, species, counters, innovation tracker."""
+    from neat.innovation import InnovationTracker
+    from neat.species import Species
+
+    err, name = TrainError, cur["module"]
+    for k in ("node_next", "genome_next"):
+        checks.integer(cur[k], err, path, f"current.{k}", lo=0)
+    checks.number(cur["compat"], err, path, "current.compat", lo=0.0, lo_open=True)
+    pop = cur["population"]
+    if not isinstance(pop, dict) or not pop:
+        checks.refuse(err, path, "current.population", "a non-empty table of genomes", got=f"got {type(pop).__name__}")
+    for gid, g in pop.items():
+        checks.integer(gid, err, path, "current.population (genome id)", lo=0)
+        _check_genome(g, ndof, path, f"current.population[{gid}]")
+    # the counters go on from here: no new node or genome may reuse an id the population holds
+    module = spec.module(name)
+    first_node = NODE_ID_STRIDE * (module.index + 1)
+    highest = max((k for g in pop.values() for k in g.nodes), default=0)
+    checks.integer(cur["node_next"], err, path, "current.node_next", lo=max(first_node, highest + 1))
+    checks.integer(cur["genome_next"], err, path, "current.genome_next", lo=max(pop) + 1)
+    species = cur["species"]
+    if not isinstance(species, ThesisSpeciesSet) or not isinstance(getattr(species, "species", None), dict) \
+            or not isinstance(getattr(species, "genome_to_species", None), dict):
+        checks.refuse(err, path, "current.species", "a ThesisSpeciesSet", got=f"got {type(species).__name__}")
+    members = set()
+    for sid, s in species.species.items():
+        if not isinstance(s, Species) or not isinstance(getattr(s, "members", None), dict) \
+                or not set(s.members) <= set(pop) or any(pop[g] is not s.members[g] for g in s.members):
+            checks.refuse(err, path, f"current.species.species[{checks.show(sid)}]", "a species of genomes in current.population",
+                          got=f"got {type(s).__name__}")
+        members |= set(s.members)
+    if members != set(pop) or set(species.genome_to_species) != set(pop):
+        checks.refuse(err, path, "current.species", "the species of exactly the genomes in current.population",
+                      got=f"{len(members)} genomes in species, {len(pop)} in the population")
+    if not isinstance(cur["tracker"], InnovationTracker):
+        checks.refuse(err, path, "current.tracker", "an InnovationTracker", got=f"got {type(cur['tracker']).__name__}")
+
+
+def _check_cma(cur: dict, path) -> None:
+    """A CMA-ES module's state: its generator's seed and one list of finite fitness per generation
+    it was told (as many as it ran, each as long as its population)."""
+    err = TrainError
+    checks.integer(cur["cma_seed"], err, path, "current.cma_seed", lo=1, hi=2**31 - 2)
+    hist = cur["cma_fitness"]
+    if not isinstance(hist, list) or len(hist) != cur["generation"]:
+        checks.refuse(err, path, "current.cma_fitness", f"a list of {cur['generation']} generations' fitness (current.generation)",
+                      got=f"got {type(hist).__name__} of {len(hist) if isinstance(hist, list) else '?'}")
+    for g, row in enumerate(hist):
+        if not isinstance(row, list) or len(row) < 2 or len(row) != len(hist[0]):
+            checks.refuse(err, path, f"current.cma_fitness[{g}]", "a list of the population's fitness (all generations alike)",
+                          got=f"got {type(row).__name__}")
+        for k, f in enumerate(row):
+            checks.number(f, err, path, f"current.cma_fitness[{g}][{k}]")
+
+
+def read_run_json(path: Path) -> dict:
+    """run.json of an existing run: a JSON object whose command and resumes are strings."""
+    doc = checks.read_json(path, TrainError, "not a run folder that --resume can continue", "; nothing was changed")
+    if not isinstance(doc, dict):
+        checks.refuse(TrainError, path, "(top level)", "a JSON object", got=f"got {type(doc).__name__}")
+    if doc.get("command") is not None and not isinstance(doc["command"], str):
+        checks.refuse(TrainError, path, "command", "a string", doc["command"])
+    resumed = doc.get("resumed_by", [])
+    if not isinstance(resumed, list) or not all(isinstance(c, str) or c is None for c in resumed):
+        checks.refuse(TrainError, path, "resumed_by", "a list of commands (strings)", resumed)
+    return doc
+
+
+def read_metrics(path: Path, spec: specmod.HierarchySpec) -> int:
+    """metrics.jsonl of an existing run: the number of lines, each before the last a JSON object of
+    METRIC_KEYS (the last may be cut short by a kill; resuming truncates to the checkpoint's count)."""
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except FileNotFoundError:
+        raise TrainError(f"{path}: missing; not a run folder that --resume can continue") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise TrainError(f"{path}: cannot be read as text ({checks.show(str(exc), 120)}); nothing was changed") from None
+    names = {m.name for m in spec.modules}
+    good = 0
+    for k, line in enumerate(lines):
+        try:
+            doc = json.loads(line)
+        except json.JSONDecodeError:
+            doc = None
+        if not isinstance(doc, dict) or not set(METRIC_KEYS) <= set(doc) or doc.get("module") not in names:
+            if k == len(lines) - 1:
+                break
+            raise TrainError(f"{path}: line {k + 1} should be a JSON object of {', '.join(METRIC_KEYS)} for a module of the spec; nothing was changed")
+        good += 1
+    return good
+
+
+THREADS_MAX = 1024
+
+
+def check_options(seed, threads, population, max_generations, only) -> None:
+    """The training command's own numbers and names, as the spec's: one line naming the option."""
+    err = TrainError
+    checks.integer(seed, err, None, "--seed")
+    checks.integer(threads, err, None, "--threads", lo=0, hi=THREADS_MAX)
+    for option, value, key in (("--population", population, "population"), ("--max-generations", max_generations, "max_generations")):
+        if value is not None:
+            lo, hi = specmod.INTEGERS[key]
+            checks.integer(value, err, None, option, lo=lo, hi=hi)
+    for k, name in enumerate(only or []):
+        checks.text(name, err, None, f"--only[{k}]", pattern=specmod.MODULE_NAME, what="a module name")
+
+
+class Trainer:
+    def __init__(self, spec_path, out: Path, seed: int = 1, threads: int = 0, population: int | None = None,
+                 max_generations: int | None = None, progress: bool = True, argv: list | None = None,
+                 only: list | None = None, sets: list | None = None, on_generation=None):
+        check_options(seed, threads, population, max_generations, only)
+        self.spec_arg = spec_path
+        # spec overrides, ["KEY=VALUE", ...] (ontogeny.train.overrides): applied to the spec before
+        # anything is checked; the run folder's spec.toml is the spec they made
+        self.sets = [overrides.split_assignment(a) for a in (sets or [])]
+        self.on_generation = on_generation  # called with each metrics line, after its checkpoint
+        self.out = Path(out)
+        self.seed = seed
+        self.threads = threads
+        self.overrides = {"population": population, "max_generations": max_generations}
+        self.progress = progress
+        self.argv = argv or []
+        self.only = list(only) if only else None  # train just these modules (and what they build on)
+        self.command = " ".join(self.argv) if self.argv else None
+        self.resumed_by: list = []  # a resumed run keeps the command that started it, and lists the resumes
+
+    # --- validation: everything that could fail later, before anything is written -------
+    def validate(self) -> None:
+        """Build what training needs for every module it will train (the C runtime's character
+        and tasks, each module's NEAT config and initial links) from self.spec and the
+        overrides; refuse with one line naming the file and key. Writes nothing."""
+        spec = self.spec
+        modules = spec.modules
+        if self.only:
+            names = [m.name for m in modules]
+            for k, n in enumerate(self.only):
+                if n not in names:
+                    checks.refuse(TrainError, None, f"--only[{k}]", f"a module of {spec.path} ({', '.join(names)})", n)
+            wanted = {m.name for n in self.only for m in spec.closure(n)}
+            modules = [m for m in modules if m.name in wanted]
+        self.modules = modules
+        try:
+            self.sim = runtime.Simulator(spec.model, passive_springs=spec.passive_springs)
+        except (ValueError, OSError) as exc:
+            raise specmod.SpecError(f"{spec.path}: key 'model': the C runtime cannot drive {spec.model}: {checks.show(str(exc), 200)}") from None
+        if spec.motor_layer is not None:  # the evolved lower motor layer drives the muscles
+            from ontogeny.core.motor_layer import MotorLayer
+
+            try:
+                self.sim.set_motor(MotorLayer.load(spec.motor_layer))
+            except ValueError as exc:
+                raise specmod.SpecError(f"{spec.path}: key 'motor_layer': {checks.show(str(exc), 300)}") from None
+        outputs = list(spec.dof_names)
+        if self.sim.ndof != len(outputs):
+            raise specmod.SpecError(f"{spec.path}: key 'model': the C runtime finds {self.sim.ndof} DoF in {spec.model}, MuJoCo {len(outputs)}")
+        self.outputs = outputs
+        self.task_structs, self.links = {}, {}
+        for m in modules:
+            try:
+                ts = m.task.to_struct(outputs, self.sim.rest, self.sim.timestep)
+                self.sim.evaluate(ts, [])  # no episode: ont_task_check alone
+            except (ValueError, runtime.RuntimeError_) as exc:
+                raise specmod.SpecError(f"{spec.path}: key '{m.where}': the C runtime refuses its task: {checks.show(str(exc), 200)}") from None
+            pop, _ = self._budget(m)
+            try:
+                config, input_keys = module_config(m, pop)
+            except Exception as exc:  # noqa: BLE001 - neat-python's own config checks
+                raise specmod.SpecError(f"{spec.path}: key '{m.where}.neat': neat-python refuses the config: {checks.show(str(exc), 200)}") from None
+            if config.genome_config.num_outputs != len(outputs):
+                raise specmod.SpecError(f"{spec.path}: key 'model' should name a model with {config.genome_config.num_outputs} "
+                                        f"actuated hinges (the networks' outputs), {spec.model} has {len(outputs)}")
+            want = m.initial_outputs or outputs
+            self.task_structs[m.name] = ts
+            self.links[m.name] = ([(input_keys[i], outputs.index(o)) for i in m.initial_inputs for o in want],
+                                  [input_keys[i] for i in m.allowed_inputs])
+
+    # --- run folder ---------------------------------------------------------------------
+    def _prepare(self, resume: bool, force: bool) -> dict | None:
+        out = self.out
+        if resume:
+            if not (out / "checkpoint.pkl").is_file():
+                raise TrainError(f"{out}: nothing to resume (no checkpoint.pkl)")
+            state = load_checkpoint(out / "checkpoint.pkl")
+            self.spec = specmod.load(out / "spec.toml")
+            if self.spec_arg is not None:
+                given = overrides.load(self.spec_arg, self.sets)
+                if given.sha256 != self.spec.sha256:
+                    raise TrainError(f"{out}: the run was trained from another spec than {given.path}; resume without SPEC or use a new folder")
+            if state.get("spec_sha256") != self.spec.sha256:
+                checks.refuse(TrainError, out / "checkpoint.pkl", "spec_sha256", f"the SHA-256 of {out / 'spec.toml'} "
+                              "(spec.toml was edited after the run started, or the checkpoint is another run's)",
+                              state.get("spec_sha256"))
+            before = read_run_json(out / "run.json")
+            layer_sha = before.get("motor_layer_sha256")
+            if layer_sha is not None and self.spec.motor_layer is not None:
+                now = hashlib.sha256(self.spec.motor_layer.read_bytes()).hexdigest()
+                if now != layer_sha:
+                    checks.refuse(TrainError, out / "run.json", "motor_layer_sha256",
+                                  f"the SHA-256 of {self.spec.motor_layer} (the motor layer changed after the run started)", layer_sha)
+            lines = read_metrics(out / "metrics.jsonl", self.spec)
+            check_checkpoint(state, out / "checkpoint.pkl", self.spec, lines)
+            for key, value in self.overrides.items():
+                if value is not None and value != state["overrides"][key]:
+                    raise TrainError(f"{out}: --{key.replace('_', '-')} {value} differs from the run's {state['overrides'][key]}")
+            self.overrides = state["overrides"]
+            self.seed = state["seed"]
+            recorded = before.get("set", [])
+            if not isinstance(recorded, list) or not all(isinstance(x, str) for x in recorded):
+                checks.refuse(TrainError, out / "run.json", "set", "a list of KEY=VALUE strings", recorded)
+            given = [f"{k}={v}" for k, v in self.sets]
+            if given and given != recorded:
+                raise TrainError(f"{out}: --set {' '.join(given)} differs from the run's ({' '.join(recorded) or 'none'}); "
+                                 "resume without --set or use a new folder")
+            self.sets = [overrides.split_assignment(x) for x in recorded]
+            self.validate()
+            if before.get("command"):
+                self.resumed_by = list(before.get("resumed_by", [])) + [self.command]
+                self.command = before["command"]
+            self._write_run_json("running")
+            return state
+        self.spec = overrides.load(self.spec_arg, self.sets)
+        if out.exists() and not out.is_dir():
+            raise TrainError(f"{out}: exists and is not a folder; nothing was changed")
+        if out.exists() and any(out.iterdir()):
+            if not force:
+                raise TrainError(f"{out}: folder exists and is not empty; use --resume to continue it or --force to overwrite")
+            if not (out / "run.json").is_file():
+                raise TrainError(f"{out}: --force only overwrites a run folder (one with run.json); this one is not, so nothing was removed")
+        self.validate()
+        self._create_folder()
+        return None
+
+    def _create_folder(self) -> None:
+        """The new run folder, all or nothing: made beside --out under a temporary name with
+        spec.toml, metrics.jsonl and run.json, then renamed into place (an old run that --force
+        replaces is renamed away first and removed last). Modes follow the umask."""
+        out = self.out
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".new", dir=out.parent))
+        old = None
+        try:
+            os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes 0700
+            controller.write_atomic(tmp / "spec.toml", self.spec.text)
+            self._copy_motor_layer(tmp)
+            controller.write_atomic(tmp / "metrics.jsonl", "")
+            self._write_run_json("running", folder=tmp)
+            if out.is_dir() and any(out.iterdir()):  # --force, checked to hold a run
+                old = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=out.parent))
+                os.rename(out, old / "run")
+            elif out.is_dir():
+                out.rmdir()
+            os.rename(tmp, out)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            if old is not None and (old / "run").exists() and not out.exists():
+                os.rename(old / "run", out)
+                old.rmdir()
+            raise
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+
+    def _copy_motor_layer(self, folder: Path) -> None:
+        """The spec's motor layer file, copied into the run folder under the name the spec gives it,
+        so the folder's spec.toml finds its own copy first (spec.motor_layer_path): a layer
+        retrained later changes neither a resumed run nor the C generated from this one."""
+        layer = self.spec.motor_layer
+        if layer is None:
+            return
+        name = Path(tomllib.loads(self.spec.text)["motor_layer"])
+        if name.is_absolute() or ".." in name.parts:
+            return  # outside the folder by the spec's own words; run.json records its SHA-256
+        (folder / name).parent.mkdir(parents=True, exist_ok=True)
+        controller.write_atomic(folder / name, layer.read_text(encoding="utf-8"))
+
+    def _write_run_json(self, state: str, extra: dict | None = None, folder: Path | None = None) -> None:
+        doc = {
+            "command": self.command,
+            "spec": self.spec.name,
+            "spec_sha256": self.spec.sha256,
+            **({"motor_layer_sha256": hashlib.sha256(self.spec.motor_layer.read_bytes()).hexdigest()}
+               if self.spec.motor_layer is not None else {}),
+            "seed": self.seed,
+            "threads": self.threads,
+            "overrides": self.overrides,
+            **({"set": [f"{k}={v}" for k, v in self.sets]} if self.sets else {}),
+            "versions": controller.current_versions(),
+            "state": state,
+        }
+        if self.resumed_by:
+            doc["resumed_by"] = self.resumed_by
+        if extra:
+            doc.update(extra)
+        _write_json((folder or self.out) / "run.json", doc)
+
+    # --- the loop -----------------------------------------------------------------------
+    def run(self, resume: bool = False, force: bool = False) -> controller.Controller:
+        state = self._prepare(resume, force)
+        if state is None:
+            random.seed(self.seed)
+            state = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "spec_sha256": self.spec.sha256,
+                     "seed": self.seed, "overrides": self.overrides, "completed": {}, "current": None,
+                     "metrics_lines": 0, "rng": None}
+        else:
+            random.setstate(state["rng"])
+            self._truncate_metrics(state["metrics_lines"])
+        self.state = state
+        modules = self.modules
+        for module in modules:
+            if module.name in state["completed"]:
+                continue
+            self._train_module(module)
+        return self._finish(modules)
+
+    def _truncate_metrics(self, lines: int) -> None:
+        path = self.out / "metrics.jsonl"
+        kept = path.read_text().splitlines(keepends=True)[:lines] if path.exists() else []
+        controller.write_atomic(path, "".join(kept))
+
+    def _budget(self, module):
+        pop = self.overrides["population"] or module.population
+        gens = self.overrides["max_generations"] or module.max_generations
+        return pop, gens
+
+    def _checkpoint(self) -> None:
+        self.state["rng"] = random.getstate()
+        _write_pickle(self.out / "checkpoint.pkl", self.state)
+
+    def _train_module(self, module: specmod.ModuleSpec) -> None:
+        pop_size, max_gens = self._budget(module)
+        if module.optimizer == "cma":  # its own population option; --population still overrides
+            pop_size = self.overrides["population"] or module.cma["population"]
+        st = self.state
+        cur = st["current"]
+        gc = neat_config.make_config({"DefaultGenome": {"num_inputs": self.spec.ninput}}).genome_config
+        links, allowed = self.links[module.name]
+        start = None  # the module's analytic start genome (spec key start), if any
+        if module.start != "random":
+            _, input_keys = module_config(module, 2)
+            mj_model = model.load(self.spec.model, passive_springs=self.spec.passive_springs)
+            dofs = model.describe(mj_model).dofs
+            reach_angles = None
+            if module.start == "reach_pose":
+                moved = sorted({o for i, o in links if i == input_keys["reach"]})
+                kp = [module.task.kp_of(d.name) for d in dofs]
+                reach_angles = seeds.reach_pose_angles(mj_model, dofs, moved, module.task.reach_offset, kp)
+            if module.start == "step_prior":  # ontogeny.train.step_prior's module, hidden nodes and all
+                outputs = [{"name": d.name, "lo": d.lo, "rest": float(r), "hi": d.hi} for d, r in zip(dofs, self.sim.rest)]
+                start = step_prior.start(links, input_keys, NODE_ID_STRIDE * (module.index + 1),
+                                               controller.default_inputs(self.spec.ninput), outputs,
+                                               step_prior.omega(self.spec.model, self.sim.standing_com_height))
+            else:
+                start = seeds.start_weights(module.start, links, input_keys, [d.lo for d in dofs],
+                                            list(self.sim.rest), [d.hi for d in dofs], reach_angles)
+        frozen = [(m.index, st["completed"][m.name]["genome"]) for m in self.spec.closure(module.name) if m.name != module.name]
+        task_struct = self.task_structs[module.name]
+
+        if cur is None:  # a fresh module
+            search = optimizers.make(module, pop_size, links, allowed, start)
+            cur = {"module": module.name, "generation": 0, "best": None, "wall_s": 0.0, "evaluations": 0}
+            st["current"] = cur
+        else:
+            if cur["module"] != module.name:
+                raise TrainError(f"{self.out}/checkpoint.pkl: checkpoint is inside module {cur['module']!r}, expected {module.name!r}")
+            search = optimizers.make(module, pop_size, links, allowed, start, snapshot=cur)
+
+        bar = None
+        if self.progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=max_gens, initial=cur["generation"], desc=f"{module.name:>10}", unit="gen",
+                       file=sys.stderr, dynamic_ncols=True, leave=True)
+        start_t = time.perf_counter() - cur["wall_s"]
+        done = False
+        while not done:
+            gen = cur["generation"]
+            t0 = time.perf_counter()
+            members = search.genomes()
+            ids = [g for g, _ in members]
+            nets = [network.merge(frozen + [(module.index, genome)], gc.input_keys, gc.output_keys) for _, genome in members]
+            res = perturb.evaluate(self.sim, task_struct, nets, None, module.perturb, module.episodes, self.seed,
+                                   module.index, gen, threads=self.threads)
+            cur["evaluations"] += len(ids) * module.episodes
+            eval_s = time.perf_counter() - t0
+            k = max(range(len(ids)), key=lambda i: (res.fitness[i], -ids[i]))
+            best_now = members[k][1]
+            best_now.fitness = float(res.fitness[k])
+            best_fraction = float(res.fraction[k])
+            # a best from a generation whose pushes were still ramping up is replaced (perturb.settled)
+            if cur["best"] is None or res.fitness[k] > cur["best"]["fitness"] or \
+                    not perturb.settled(module.perturb, cur["best"]["generation"]):
+                cur["best"] = {"genome": best_now, "fitness": float(res.fitness[k]), "fraction": best_fraction,
+                               "generation": gen, "reason": res.reason_names()[k], "frames": int(res.frames[k])}
+            done = (cur["best"]["fraction"] >= module.threshold and perturb.settled(module.perturb, gen)) \
+                or gen + 1 >= max_gens
+            t1 = time.perf_counter()
+            if not done:
+                search.tell(res.fitness.tolist(), gen)
+            else:
+                for (_, genome), f in zip(members, res.fitness):
+                    genome.fitness = float(f)
+            repro_s = time.perf_counter() - t1
+            hidden, nlinks = genome_size(best_now)
+            sm = search.metrics()
+            line = {
+                "module": module.name, "generation": gen, "best_fitness": float(res.fitness[k]),
+                "best_fraction": best_fraction, "mean_fitness": float(res.fitness.mean()),
+                "median_fitness": float(statistics.median(res.fitness.tolist())), "species": sm["species"],
+                "compat_threshold": sm["compat_threshold"], "best_nodes": hidden,
+                "best_links": nlinks, "eval_s": eval_s, "reproduce_s": repro_s,
+                "module_wall_s": time.perf_counter() - start_t, "evaluations": cur["evaluations"], "time": time.time(),
+                "optimizer": module.optimizer, "sigma": sm.get("sigma"),
+            }
+            with open(self.out / "metrics.jsonl", "a") as f:
+                f.write(json.dumps(line) + "\n")
+            st["metrics_lines"] += 1
+            if bar:
+                what = f"{sm['species']} species" if module.optimizer == "neat" else f"sigma {sm['sigma']:.3g}"
+                bar.set_postfix_str(f"best {best_fraction:.3f} of max (target {module.threshold:.2f}), {what}")
+                bar.update(1)
+            cur["generation"] = gen + 1
+            cur["wall_s"] = time.perf_counter() - start_t
+            cur.update(search.snapshot())
+            if done:
+                best = cur["best"]
+                st["completed"][module.name] = {
+                    "genome": best["genome"], "generations": gen + 1, "wall_s": cur["wall_s"],
+                    "fitness": best["fitness"], "fraction": best["fraction"], "threshold": module.threshold,
+                    "reached": best["fraction"] >= module.threshold, "evaluations": cur["evaluations"],
+                    "best_generation": best["generation"], "population": len(ids),
+                }
+                st["current"] = None
+            self._checkpoint()
+            if self.on_generation is not None:
+                self.on_generation(line)
+        if bar:
+            bar.close()
+
+    def _finish(self, trained) -> controller.Controller:
+        st = self.state
+        gc = neat_config.make_config({"DefaultGenome": {"num_inputs": self.spec.ninput}}).genome_config
+        modules = [(m.index, st["completed"][m.name]["genome"]) for m in trained]
+        net = network.merge(modules, gc.input_keys, gc.output_keys)
+        dofs = model.describe(model.load(self.spec.model, passive_springs=self.spec.passive_springs)).dofs
+        first = trained[0].task
+        results = []
+        for m in trained:
+            c = st["completed"][m.name]
+            hidden, links = genome_size(c["genome"])
+            results.append({"name": m.name, "index": m.index, "depends_on": m.builds_on,
+                            "generations": c["generations"], "wall_s": round(c["wall_s"], 3),
+                            "fitness": c["fitness"], "fraction": c["fraction"], "threshold": c["threshold"],
+                            "reached": c["reached"], "evaluations": c["evaluations"], "population": c["population"],
+                            "optimizer": m.optimizer,
+                            "hidden": hidden, "links": links})
+        ctl = controller.build(
+            net, results, [d.name for d in dofs], [d.lo for d in dofs], self.sim.rest, [d.hi for d in dofs],
+            [first.kp_of(d.name) for d in dofs], physics_hz=first.physics_hz, control_hz=first.control_hz,
+            model_file=self.spec.model,
+            spec={"name": self.spec.name, "sha256": self.spec.sha256, "text": self.spec.text},
+        )
+        controller.save(ctl, self.out / "controller.json")
+        total = sum(r["wall_s"] for r in results)
+        self._write_run_json("done", {"modules": results, "total_wall_s": round(total, 3),
+                                      "total_generations": sum(r["generations"] for r in results),
+                                      "ontogeny": __version__})
+        return ctl
