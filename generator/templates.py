@@ -10,11 +10,11 @@ prefix and real type give the same bytes.
 from __future__ import annotations
 
 import math
-import re
 
 import numpy as np
 
 from . import templates_contract, templates_motor, templates_muscle, templates_reflex
+from .c_text import c_comment, c_string, table as _table  # noqa: F401 - templates.c_string, as the harness driver knows it
 
 INPUT_DOC = {
     "com_forward": "COM minus the midpoint of the soles (sites foot_r, foot_l), forward (pelvis heading frame)",
@@ -25,28 +25,6 @@ INPUT_DOC = {
     "reach": "the reach state machine's state: 0 rest, 1 reach",
     "bias": "always 1",
 }
-
-
-def c_string(text) -> str:
-    """A C string literal: printable ASCII kept, quotes and backslashes escaped, the rest octal."""
-    out = []
-    for b in str(text).encode("utf-8"):
-        ch = chr(b)
-        if ch in '"\\':
-            out.append("\\" + ch)
-        elif 32 <= b < 127 and ch != "?":  # '?' escaped: no trigraphs
-            out.append(ch)
-        else:
-            out.append(f"\\{b:03o}")
-    return '"' + "".join(out) + '"'
-
-
-def c_comment(text) -> str:
-    """Text safe inside a /* */ comment, on one line: printable ASCII only, no comment ends or
-    starts, no trigraphs (`??/` would splice lines: a '?' before a '?' gets a space)."""
-    text = "".join(ch if 32 <= ord(ch) < 127 else "?" for ch in str(text))
-    text = re.sub(r"\?(?=\?)", "? ", text)
-    return text.replace("*/", "* /").replace("/*", "/ *")
 
 
 def c_real(x: float, real: str) -> str:
@@ -75,19 +53,6 @@ def _aligned(rows, indent: str = "") -> str:
 
 def _name_bytes(name) -> int:
     return len(str(name).encode("utf-8"))
-
-
-def _table(items, per_line: int, indent: str = "  ") -> str:
-    lines, line = [], []
-    for item in items:
-        line.append(item)
-        if len(line) == per_line:
-            lines.append(indent + ", ".join(line) + ",")
-            line = []
-    if line:
-        lines.append(indent + ", ".join(line) + ",")
-    text = "\n".join(lines)
-    return text[:-1] if text.endswith(",") else text
 
 
 def _names(spec) -> dict:

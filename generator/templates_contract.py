@@ -9,13 +9,9 @@ functions and emits the constants (ontogeny.generator.model_contract) they use.
 from __future__ import annotations
 
 from . import model_contract, templates_sensing
+from .c_text import c_comment, c_string, double as _r, table as _table
 
 FELL_BITS = (("com_low", "COM_LOW", 1), ("foot_high", "FOOT_HIGH", 2), ("feet_apart", "FEET_APART", 4))
-
-
-def _r(x: float) -> str:
-    text = repr(float(x))
-    return text if ("." in text or "e" in text) else text + ".0"
 
 
 def state_fields(spec) -> list:
@@ -251,22 +247,12 @@ unsigned {P}_fallen(const {P}_body* b);
 
 
 def _c(text) -> str:
-    from .templates import c_string
-
     return c_string(text)
-
-
-def c_comment(text) -> str:
-    from .templates import c_comment as cc
-
-    return cc(text)
 
 
 def source(spec) -> str:
     P, U, k = spec.prefix, spec.upper, spec.contract
     scales = ", ".join(_r(s) for s in k.scales)
-    from .templates import _table
-
     lo = _table([_r(o["lo"]) for o in spec.c.outputs], 6)
     hi = _table([_r(o["hi"]) for o in spec.c.outputs], 6)
     body_names = _table([_c(n) for n in k.body_names], 6)

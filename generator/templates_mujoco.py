@@ -19,7 +19,7 @@ where they are stale (tests/test_contract.py's misuse and variant tables).
 from __future__ import annotations
 
 from . import model_contract, templates_mujoco_check, templates_mujoco_muscle
-from .templates_contract import _r
+from .c_text import double as _r, double_table as _table_r
 
 
 def adapter(spec) -> str:
@@ -192,16 +192,9 @@ static inline const char* {P}_mj_status_string(int status) {{
 
 def _r_list(values) -> str:
     vals = sorted(set(float(v) for v in values))
-    from .templates_contract import _r
+    from .c_text import double as _r
 
     return ", ".join(_r(v) for v in vals) if vals else "0"
-
-
-def _table_r(values, per_line=6, indent="    ") -> str:
-    from .templates import _table
-    from .templates_contract import _r
-
-    return _table([_r(v) for v in values], per_line, indent)
 
 
 def _adapter_setup(spec) -> str:
@@ -255,7 +248,7 @@ static inline int {P}_mj_find(const mjModel* m, int type, const char* prefix, co
 def _adapter_reset(spec) -> str:
     """Rest pose and reset."""
     P, U, k = spec.prefix, spec.upper, spec.contract
-    from .templates_contract import _r
+    from .c_text import double as _r
 
     root = ", ".join(_r(v) for v in (k.rest_root or (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)))
     return f"""/* Reset the data to the model's 'rest' keyframe: 0. Without one, mj_resetData (qpos0: the

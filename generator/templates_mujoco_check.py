@@ -8,13 +8,11 @@ templates_mujoco_muscle.init; the rest of the adapter, templates_mujoco.py.
 from __future__ import annotations
 
 from . import templates_mujoco_muscle
-from .templates_contract import _r
+from .c_text import double as _r, double_table as _table_r
 
 
 def init(spec) -> str:
     """Finding the character and checking the model: {P}_mj_init."""
-    from .templates_mujoco import _table_r  # here: templates_mujoco imports this module
-
     P, U, k = spec.prefix, spec.upper, spec.contract
     integrators = ("mjINT_EULER", "mjINT_RK4", "mjINT_IMPLICIT", "mjINT_IMPLICITFAST")
     g = ", ".join(_r(v) for v in k.gravity)

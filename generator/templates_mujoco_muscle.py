@@ -47,7 +47,7 @@ STRUCT_ROWS = (
 
 def constants(spec) -> str:
     """The actuation kinds and the one the controller was trained on."""
-    from .templates import c_comment
+    from .c_text import c_comment
 
     P, U, k = spec.prefix, spec.upper, spec.contract
     trained = KIND_CONSTANTS[k.actuation]
@@ -66,7 +66,7 @@ def init(spec) -> str:
     """<prefix>_mj_init_muscles: the character's muscles, checked as runtime_c checks them."""
     P, U, k = spec.prefix, spec.upper, spec.contract
     layer = spec.motor_layer is not None
-    from .templates import _table, c_comment, c_string
+    from .c_text import c_string, table as _table
 
     pos = _table([c_string(n) for n in k.muscle_pos], 4, "    ") if layer and k.muscle_pos else ""
     neg = _table([c_string(n) for n in k.muscle_neg], 4, "    ") if layer and k.muscle_neg else ""
@@ -314,7 +314,7 @@ static inline void {P}_mj_muscles({P}_mj* c, const mjModel* m, mjData* d, const 
 
 def doc(spec) -> str:
     """The adapter header's paragraph on muscles."""
-    from .templates import c_comment
+    from .c_text import c_comment
 
     P, U, k = spec.prefix, spec.upper, spec.contract
     layer = (f" * This controller was trained through an evolved lower motor layer ({U}_MOTOR_LAYER 1): it needs\n"

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from ontogeny.core import reflex as reflexmod
 
-from .templates_contract import _r as _d  # a double literal (the values are validated finite)
+from .c_text import double as _d  # a double literal (the values are validated finite)
 
 
 def state_fields(spec) -> list:

@@ -180,7 +180,8 @@ def test_experiment_on_ray_caps_baselines_by_the_hierarchy(local_ray, tmp_path):
     from ontogeny.experiments import experiment
 
     out = tmp_path / "exp"
-    runs = sweep.experiment_runs([1], out, ["standing"], ["standing-baseline"], 0.5, "local", progress=False)
+    runs = sweep.experiment_runs([1], out, ["standing"], ["standing-baseline"],
+                                lambda b, h: experiment.baseline_cap(b, h, 0.5), "local", progress=False)
     assert [r.name for r in runs] == ["standing-s1", "standing-baseline-s1"]
     h = json.loads((out / "standing-s1" / "run.json").read_text())
     cap = experiment.baseline_cap("standing-baseline", h, 0.5)

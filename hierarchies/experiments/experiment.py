@@ -80,7 +80,8 @@ def run(seeds, out: Path, threads: int = 0, multiple: float = 3.0, progress: boo
     if ray_address is not None:  # the same runs as Ray tasks, seeds at once (ontogeny.experiments.sweep)
         from ontogeny.experiments import sweep
 
-        runs = sweep.experiment_runs(seeds, out, hierarchies, baselines, multiple, ray_address, threads or None, progress)
+        runs = sweep.experiment_runs(seeds, out, hierarchies, baselines, lambda b, h: baseline_cap(b, h, multiple),
+                                     ray_address, threads or None, progress)
         return report.write(runs, report_dir or out / "report") if write_report else runs
     runs = []
     for seed in seeds:

@@ -34,7 +34,6 @@ import json
 import logging
 import os
 import re
-import shlex
 import shutil
 import sys
 import tempfile
@@ -46,19 +45,15 @@ from pathlib import Path
 from ontogeny.core import checks, controller
 from ontogeny.train import overrides, trainer as train
 from ontogeny.train import spec as specmod
+from ontogeny.experiments import sweep_report
+from ontogeny.experiments.sweep_folder import FORMAT, VERSION, SweepError, describe, finished, read_sweep  # noqa: F401 - sweep.finished, .SweepError as callers know them
 
-FORMAT = "ontogeny-sweep"
-VERSION = 1
 RETRIES = 3  # retries of a run whose worker died (Ray's max_retries); application errors are not retried
 RUN_FILES = ("metrics.jsonl", "spec.toml", "run.json", "checkpoint.pkl", "controller.json")  # the order they land in
 RAY_PIN = "ray==2.61.0"
 MAX_GRID = 10_000
 POLL_S = 0.5
 LOCAL_OBJECT_STORE = 256 * 2**20  # bytes
-
-
-class SweepError(ValueError):
-    """A sweep that cannot start or continue; one line naming the option or file."""
 
 
 def import_ray():
@@ -139,32 +134,6 @@ def _sweep_doc(spec_arg, base, runs, axes, seeds) -> dict:
             "spec_sha256": base.sha256, "seeds": list(seeds), "set": [f"{k}={','.join(v)}" for k, v in axes],
             "axes": [[k, list(v)] for k, v in axes],
             "runs": [{"name": r.name, "seed": r.seed, "set": r.sets, "point": [list(p) for p in r.point]} for r in runs]}
-
-
-def read_sweep(out: Path) -> dict:
-    path = out / "sweep.json"
-    doc = checks.read_json(path, SweepError, "not a sweep folder that --resume can continue")
-    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
-        raise SweepError(f"{path}: key 'format' should be {FORMAT!r}")
-    if doc.get("version") != VERSION:
-        checks.refuse(SweepError, path, "version", str(VERSION), doc.get("version"))
-    for key in ("spec", "seeds", "set", "runs"):
-        if key not in doc:
-            raise SweepError(f"{path}: key {key!r} is missing")
-    checks.printable(doc["spec"], SweepError, path, "spec", max_bytes=4096)
-    checks.array(doc["seeds"], SweepError, path, "seeds", lo=1)
-    checks.array(doc["set"], SweepError, path, "set")
-    for k, s in enumerate(doc["set"]):
-        checks.printable(s, SweepError, path, f"set[{k}]", max_bytes=65536)
-    return doc
-
-
-def finished(folder: Path) -> bool:
-    """A run folder the trainer finished: controller.json and run.json's state done."""
-    try:
-        return (folder / "controller.json").is_file() and json.loads((folder / "run.json").read_text()).get("state") == "done"
-    except (OSError, ValueError, AttributeError):
-        return False
 
 
 # --- the two Ray parts: the driver's file store and the training task ----------------------
@@ -384,17 +353,8 @@ def run(spec_arg, out: Path, seeds=(), sets=(), address: str | None = None, runs
                        for r in runs}}
     controller.write_atomic(out / "status.json", json.dumps(status, indent=1) + "\n")
     if write_report:
-        from ontogeny.experiments import sweep_report
-
         sweep_report.write(out)
     return states
-
-
-def describe(doc: dict) -> str:
-    parts = [doc["spec"], "--seeds", *map(str, doc["seeds"])]
-    for s in doc["set"]:
-        parts += ["--set", s]
-    return "ontogeny sweep " + shlex.join(parts)
 
 
 def execute(runs, out: Path, address=None, runs_per_node=None, threads=None, progress=True, on_poll=None,
@@ -467,13 +427,12 @@ def _execute(ray, specs, out, todo, runs_per_node, threads, progress, on_poll, e
     return states
 
 
-def experiment_runs(seeds, out: Path, hierarchies, baselines, multiple: float, address: str, threads=None,
+def experiment_runs(seeds, out: Path, hierarchies, baselines, budget, address: str, threads=None,
                     progress: bool = True) -> list:
     """`ontogeny experiment --ray-address`: the experiment's runs (ontogeny.experiments.experiment's folders,
     commands and caps) on Ray: every seed's hierarchies at once, then the baselines, whose budgets
-    the first hierarchy of their seed sets. Returns the run folders in the serial order."""
-    from ontogeny.experiments import experiment
-
+    the first hierarchy of their seed sets: budget(baseline, the hierarchy's run.json) generations
+    (experiment.baseline_cap). Returns the run folders in the serial order."""
     out = Path(out)
     import_ray()
     check_address(address)
@@ -489,7 +448,7 @@ def experiment_runs(seeds, out: Path, hierarchies, baselines, multiple: float, a
             if lead is None or states.get(lead.name) != "done":
                 continue
             h = json.loads((lead / "run.json").read_text())
-            second += [Run(f"{b}-s{seed}", seed, [], spec=b, max_generations=experiment.baseline_cap(b, h, multiple))
+            second += [Run(f"{b}-s{seed}", seed, [], spec=b, max_generations=budget(b, h))
                        for b in baselines]
         _, errors = execute(second, out, address, threads=threads, progress=progress, what="experiment")
         failed.update(errors)

@@ -16,7 +16,8 @@ import tempfile
 from pathlib import Path
 
 from ontogeny.core import controller
-from ontogeny.experiments import report, sweep
+from ontogeny.experiments import report
+from ontogeny.experiments.sweep_folder import describe, finished, read_sweep
 
 
 def _results(out: Path, doc: dict) -> tuple[list, dict, list]:
@@ -28,7 +29,7 @@ def _results(out: Path, doc: dict) -> tuple[list, dict, list]:
             points.append(point)
             by_point[point] = []
         folder = out / r["name"]
-        if not sweep.finished(folder):
+        if not finished(folder):
             continue
         meta = json.loads((folder / "run.json").read_text())
         by_point[point].append(meta["modules"])
@@ -117,14 +118,14 @@ def plot(out: Path, doc: dict, path: Path) -> None:
 def write(out: Path) -> Path:
     """DIR/sweep.md (and DIR/sweep.png beside it) from DIR's sweep.json, status.json and runs."""
     out = Path(out)
-    doc = sweep.read_sweep(out)
+    doc = read_sweep(out)
     try:
         status = json.loads((out / "status.json").read_text()).get("runs", {})
     except (OSError, ValueError, AttributeError):
         status = {}
     failed = [(n, s.get("error", "")) for n, s in status.items() if isinstance(s, dict) and s.get("state") == "failed"]
     plot(out, doc, out / "sweep.png")
-    parts = [f"# Sweep of `{doc['spec_name']}`", "", f"`{sweep.describe(doc)}`", "",
+    parts = [f"# Sweep of `{doc['spec_name']}`", "", f"`{describe(doc)}`", "",
              "Evaluations and wall time until each module's threshold, median [min – max] over the seeds; "
              "\"> N\": the run stopped at its budget short of the threshold. Wall times depend on what shared the "
              "cores; evaluations do not.", "", table(out, doc), "", "![evaluations to threshold](sweep.png)", ""]

@@ -26,19 +26,17 @@ The trap: humanoid27.xml's `<default><motor forcerange="-200 200">` sets every a
 default, muscles included (all actuator shortcuts share one default), so this file drops it.
 
 The second model, models/humanoid27_muscles_spatial.xml (muscles on spatial tendons, the
-two-joint leg muscles), is muscle_paths.py's; this module's command writes and checks both.
+two-joint leg muscles), is muscle_paths.py's; `python -m ontogeny.muscles` writes and checks both.
 
-    python -m ontogeny.muscles.muscle_model --write    rewrites models/humanoid27_muscles*.xml
-    python -m ontogeny.muscles.muscle_model --check    exit 1 if one is stale (tests/test_muscles*.py)
+    python -m ontogeny.muscles --write          rewrites models/humanoid27_muscles*.xml
+    python -m ontogeny.muscles --check          exit 1 if one is stale (tests/test_muscles*.py)
 """
 
 from __future__ import annotations
 
 import re
-import sys
 
 from ontogeny.core.paths import DEFAULT_MODEL, MODELS_DIR
-from ontogeny.core.rendered import write_or_check
 
 MUSCLE_MODEL = MODELS_DIR / "humanoid27_muscles.xml"
 
@@ -147,9 +145,11 @@ def render() -> str:
     base = DEFAULT_MODEL.read_text()
     tendons, actuators = fixed_pairs(HINGE.findall(base))
     head, rest = base.split("-->", 1)
+    # The header is part of the model's bytes, and their sha256 is in every controller trained on
+    # it: it keeps the module paths of when it was written (now hierarchies/muscles/, ontogeny.muscles).
     header = ("<!--\n  Ontogeny's muscle-actuated humanoid: humanoid27.xml's skeleton, masses, joints and keyframe\n"
               "  with an antagonist pair of MuJoCo muscles per DoF on fixed tendons (54 muscles).\n"
-              "  Written by hierarchies/muscles/muscle_model.py (python -m ontogeny.muscles.muscle_model, option write): edit that,\n"
+              "  Written by hierarchies/muscle_model.py (python -m ontogeny.muscle_model, option write): edit that,\n"
               "  not this file; its docstring gives the sources of the forces and moment arms.\n"
               "  Muscle <dof>_pos pulls the angle up (coef -r: it shortens as the angle grows), <dof>_neg\n"
               "  pulls it down; ctrl is the excitation in [0, 1], MuJoCo integrates the activation.\n"
@@ -166,15 +166,3 @@ def render() -> str:
     block = ("  <tendon>\n" + "\n".join(tendons) + "\n  </tendon>\n\n  <actuator>\n" + "\n".join(actuators) +
              "\n  </actuator>")
     return header + rest[:start] + block + rest[end:]
-
-
-def main(argv=None) -> int:
-    from ontogeny.muscles import muscle_paths
-
-    a = write_or_check(MUSCLE_MODEL, render(), "ontogeny.muscles.muscle_model", argv)
-    b = write_or_check(muscle_paths.SPATIAL_MODEL, muscle_paths.render(), "ontogeny.muscles.muscle_model", argv)
-    return max(a, b)
-
-
-if __name__ == "__main__":
-    sys.exit(main())
