@@ -113,6 +113,8 @@ def _render(args: argparse.Namespace) -> int:
 def _robustness(args: argparse.Namespace) -> int:
     from ontogeny.robustness import command as robustness, report as robustness_report, settings as robustness_settings
 
+    if args.random is not None or args.seed is not None:
+        return _robustness_random(args)
     s = robustness_settings.settings_from(threads=args.threads, directions=args.directions, durations=args.durations,
                                           variants=args.variants, body=args.body, push_at=args.push_at,
                                           window=args.window, tolerance=args.tolerance, max_force=args.max_force,
@@ -121,6 +123,37 @@ def _robustness(args: argparse.Namespace) -> int:
                                             json_file=args.json, progress=not args.quiet):
         print(robustness_report.summary(result, where))
     return 0
+
+
+def _robustness_random(args: argparse.Namespace) -> int:
+    from ontogeny.robustness import command as robustness, random_pushes, settings as robustness_settings
+
+    if args.random is None:
+        raise CliError("--seed: expected with --random N (the bisections draw nothing)")
+    given = [o for o, v in (("--directions", args.directions), ("--durations", args.durations), ("--body", args.body),
+                            ("--push-at", args.push_at), ("--tolerance", args.tolerance),
+                            ("--max-force", args.max_force)) if v is not None]
+    if given:
+        raise CliError(f"{given[0]}: left out with --random (each push draws its direction, duration, "
+                       "body and onset)")
+    n = _whole(args.random, "--random", 1, random_pushes.MAX_DRAWS)
+    seed = _whole(args.seed, "--seed", 0, 2**63 - 1) if args.seed is not None else 1
+    s = robustness_settings.settings_from(threads=args.threads, variants=args.variants or "nominal", window=args.window,
+                                          engine=args.engine, model=args.model, without=args.without)
+    for result, where in robustness.run_random(args.runs, Path(args.out) if args.out else None, s, n, seed,
+                                               json_file=args.json, progress=not args.quiet):
+        print(random_pushes.summary(result, where))
+    return 0
+
+
+def _whole(text: str, option: str, lo: int, hi: int) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise CliError(f"{option} {text!r}: expected a whole number from {lo} to {hi}") from None
+    if not lo <= value <= hi:
+        raise CliError(f"{option} {text}: expected a whole number from {lo} to {hi}")
+    return value
 
 
 def _reflex_train(args: argparse.Namespace) -> int:
@@ -360,6 +393,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--model", default=None, metavar="FILE",
                    help="MJCF the runs and variants use (default: the controller's; e.g. the muscle humanoid)")
     p.add_argument("--without", default=None, metavar="LIST", help="modules switched off in every run (the harness's --without)")
+    p.add_argument("--random", default=None, metavar="N",
+                   help="instead of bisections: N pushes drawn at random (impulse 0-80 N·s stratified in 10 N·s bins, "
+                        "any direction, 0.05-0.2 s, thorax or pelvis, onset 1.5-4 s), survival per bin (default variants: nominal)")
+    p.add_argument("--seed", default=None, metavar="S", help="the random pushes' seed (default 1; with --random)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_robustness)
 

@@ -122,6 +122,21 @@ def test_every_module_sits_in_a_layer():
     assert not unplaced, f"modules outside the layers {LAYERS}: {unplaced}"
 
 
+def test_side_by_side_parts_import_none_of_each_other():
+    peers = {p for layer in LAYERS if len(layer) > 1 for p in layer}
+    wrong = [f"{n} -> {t}" for n, ts in graph().items() for t in sorted(ts)
+             if part(n) in peers and part(t) in peers and part(n) != part(t)]
+    assert not wrong, "robustness, recovery and muscles import each other:\n  " + "\n  ".join(wrong)
+
+
+def test_the_layering_is_written_where_the_package_starts():
+    import ontogeny
+
+    for layer in LAYERS:
+        for p in layer:
+            assert f"\n    {p} " in ontogeny.__doc__, f"hierarchies/__init__.py does not describe {p}"
+
+
 def test_each_part_imports_only_parts_below_it():
     wrong = []
     for name, targets in graph().items():

@@ -25,6 +25,7 @@ import pytest
 from conftest import C99, sh
 
 from ontogeny.core import controller, motor_layer as ml, muscles, runtime
+from ontogeny.muscles import motor_train as mt
 from ontogeny.harness import driver as harness
 from ontogeny.muscles import muscle_model
 from ontogeny.train import spec as specmod
@@ -105,12 +106,12 @@ def test_the_layer_file_is_checked(tmp_path):
 
 def test_tracking_is_deterministic_and_the_shipped_layer_beats_its_start():
     layer = ml.MotorLayer.load(LAYER)
-    tr = ml.Tracker(MUSCLE_MODEL, seed=layer.meta["seed"])
+    tr = mt.Tracker(MUSCLE_MODEL, seed=layer.meta["seed"])
     a, _ = tr.run(layer.params)
     b, _ = tr.run(layer.params)
     assert a.tobytes() == b.tobytes()
-    start, _ = tr.run([ml._initial()] * len(layer.params))
-    assert ml.fitness_fraction(a).mean() > ml.fitness_fraction(start).mean() + 0.005
+    start, _ = tr.run([mt._initial()] * len(layer.params))
+    assert mt.fitness_fraction(a).mean() > mt.fitness_fraction(start).mean() + 0.005
 
 
 def test_the_shipped_evolved_hierarchy_reevaluates_to_its_recorded_fitness():
@@ -147,9 +148,9 @@ def test_the_harness_drives_the_evolved_layer_as_the_runtime_does():
 
 
 def test_training_is_deterministic_per_seed(tmp_path):
-    a = ml.train(MUSCLE_MODEL, 3, 1, 4, 0.5, tmp_path / "a.json", log=lambda *_: None)
-    b = ml.train(MUSCLE_MODEL, 3, 1, 4, 0.5, tmp_path / "b.json", log=lambda *_: None)
-    c = ml.train(MUSCLE_MODEL, 4, 1, 4, 0.5, tmp_path / "c.json", log=lambda *_: None)
+    a = mt.train(MUSCLE_MODEL, 3, 1, 4, 0.5, tmp_path / "a.json", log=lambda *_: None)
+    b = mt.train(MUSCLE_MODEL, 3, 1, 4, 0.5, tmp_path / "b.json", log=lambda *_: None)
+    c = mt.train(MUSCLE_MODEL, 4, 1, 4, 0.5, tmp_path / "c.json", log=lambda *_: None)
     assert a.params == b.params and a.meta["rms_rad_per_dof"] == b.meta["rms_rad_per_dof"]
     assert a.params != c.params
 
@@ -243,16 +244,16 @@ def test_a_run_folder_carries_its_own_motor_layer_and_a_changed_one_is_refused_o
 
 
 def test_the_train_and_compare_commands_run_as_the_readme_shows(tmp_path):
-    """`python -m ontogeny.core.motor_layer train --out FILE ...` writes a layer that loads, and
+    """`python -m ontogeny.muscles.motor_train train --out FILE ...` writes a layer that loads, and
     `compare FILE --seeds ...` reports both layers' tracking, as the README's command table says."""
     import sys
 
     out = tmp_path / "layer.json"
-    r = subprocess.run([sys.executable, "-m", "ontogeny.core.motor_layer", "train", "--out", str(out), "--seed", "3",
+    r = subprocess.run([sys.executable, "-m", "ontogeny.muscles.motor_train", "train", "--out", str(out), "--seed", "3",
                         "--generations", "1", "--popsize", "4"], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
     assert ml.MotorLayer.load(out).params
-    r = subprocess.run([sys.executable, "-m", "ontogeny.core.motor_layer", "compare", str(out), "--seeds", "101"],
+    r = subprocess.run([sys.executable, "-m", "ontogeny.muscles.motor_train", "compare", str(out), "--seeds", "101"],
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
     lines = r.stdout.splitlines()

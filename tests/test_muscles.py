@@ -37,7 +37,7 @@ def mm():
 
 
 def test_the_model_is_the_rendering_with_the_torque_models_skeleton(mm):
-    assert MUSCLE_MODEL.read_text() == muscle_model.render(), "stale: python -m ontogeny.muscles.muscle_model --write"
+    assert MUSCLE_MODEL.read_text() == muscle_model.render(), "stale: python -m ontogeny.muscles --write"
     tm = mujoco.MjModel.from_xml_path(str(DEFAULT_MODEL))
     for field in ("body_mass", "body_inertia", "body_pos", "jnt_range", "jnt_axis", "jnt_type", "dof_armature",
                   "geom_size", "geom_friction", "key_qpos"):

@@ -56,7 +56,7 @@ def _arm(m, muscle: str, joint: str, angles: dict | None = None) -> float:
 
 
 def test_the_spatial_model_is_the_rendering_with_the_torque_models_skeleton(sm):
-    assert SPATIAL.read_text() == muscle_paths.render(), "stale: python -m ontogeny.muscles.muscle_model --write"
+    assert SPATIAL.read_text() == muscle_paths.render(), "stale: python -m ontogeny.muscles --write"
     tm = mujoco.MjModel.from_xml_path(str(DEFAULT_MODEL))
     for field in ("body_mass", "body_inertia", "body_pos", "body_quat", "body_ipos", "body_iquat", "jnt_range",
                   "jnt_axis", "jnt_type", "jnt_pos", "dof_armature", "dof_damping", "key_qpos"):

@@ -244,7 +244,7 @@ def train(xml: Path, seed: int, generations: int, popsize: int, sigma: float, ou
                   "fitness_per_group": {layer.group_names[k]: round(best[k][0], 5) for k in range(ng)},
                   "rms_rad_per_dof": {layer.dof_names[j]: round(float(rms[j]), 5) for j in range(layer.ndof)},
                   "history": [round(h, 5) for h in history],
-                  "command": f"python -m ontogeny.core.motor_layer train --seed {seed} --generations {generations} "
+                  "command": f"python -m ontogeny.muscles.motor_train train --seed {seed} --generations {generations} "
                              f"--popsize {popsize} --sigma {sigma} --sequences {episodes} --out {out}"}
     layer.save(out)
     return layer

@@ -37,11 +37,8 @@ def default_out(run) -> Path:
     return folder / "robustness"
 
 
-def run_all(runs, out: Path | None, s: Settings, json_file: Path | None = None, progress: bool = True) -> list:
-    """`ontogeny robustness RUN...`: one measurement per RUN (OUT/<name>/ when several), then a
-    combined table and plot in OUT when several share it."""
-    from ontogeny.core.controller import write_atomic
-
+def _outputs(runs, out: Path | None, json_file) -> list:
+    """(RUN, its output folder) for each RUN, after the checks both kinds of measurement share."""
     paths = [harness.controller_path(r) for r in runs]
     if out is not None and out.exists() and not out.is_dir():
         raise RobustnessError(f"--out {out}: expected a folder, it is a file")
@@ -52,14 +49,37 @@ def run_all(runs, out: Path | None, s: Settings, json_file: Path | None = None, 
     names = [run_name(p) for p in paths]
     if len(set(names)) != len(names):
         raise RobustnessError("RUN: two runs have the same name; measure them one at a time with --out")
-    results = []
-    for r, name in zip(runs, names):
-        where = (out / name if len(runs) > 1 else out) if out else default_out(r)
-        results.append((measure(r, where, s, progress=progress), where))
+    return [(r, (out / name if len(runs) > 1 else out) if out else default_out(r)) for r, name in zip(runs, names)]
+
+
+def run_all(runs, out: Path | None, s: Settings, json_file: Path | None = None, progress: bool = True) -> list:
+    """`ontogeny robustness RUN...`: one measurement per RUN (OUT/<name>/ when several), then a
+    combined table and plot in OUT when several share it."""
+    from ontogeny.core.controller import write_atomic
+
+    results = [(measure(r, where, s, progress=progress), where) for r, where in _outputs(runs, out, json_file)]
     if out and len(runs) > 1:
         combine(results, out)
     if json_file:
         doc = results[0][0] if len(results) == 1 else {"format": FORMAT + "-set", "format_version": FORMAT_VERSION,
+                                                       "runs": [r for r, _ in results]}
+        write_atomic(Path(json_file), json.dumps(doc, indent=1) + "\n")
+    return results
+
+
+def run_random(runs, out: Path | None, s: Settings, n: int, seed: int, json_file: Path | None = None,
+               progress: bool = True) -> list:
+    """`ontogeny robustness RUN... --random N --seed S`: the same N drawn pushes on every RUN
+    (random_pushes.py); OUT/<name>/ when several."""
+    from ontogeny.core.controller import write_atomic
+    from ontogeny.robustness import random_pushes
+
+    random_pushes.draws(n, seed)  # a bad N is refused before anything is built
+    results = [(random_pushes.measure_random(r, where, s, n, seed, progress=progress), where)
+               for r, where in _outputs(runs, out, json_file)]
+    if json_file:
+        doc = results[0][0] if len(results) == 1 else {"format": random_pushes.FORMAT + "-set",
+                                                       "format_version": random_pushes.FORMAT_VERSION,
                                                        "runs": [r for r, _ in results]}
         write_atomic(Path(json_file), json.dumps(doc, indent=1) + "\n")
     return results
