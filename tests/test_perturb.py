@@ -215,3 +215,98 @@ def test_the_recovery_controller_reads_15_inputs_and_the_harness_reproduces_trai
         np.testing.assert_array_equal(np.array(rep["final_state"]["qpos"]), qpos)
         np.testing.assert_array_equal(np.array(rep["final_state"]["qvel"]), qvel)
         assert rep["episode"]["fitness"] == res.fitness[0]
+
+
+GAME_PUSHES = 'pushes = { bodies = ["thorax", "pelvis"], direction_range = [0, 360], impulse = [10.0, 60.0], ' \
+              'duration_range_s = [0.05, 0.2], start_s = [0.2, 0.4] }'
+
+
+def test_pushes_drawn_as_a_game_pushes(tmp_path, monkeypatch):
+    """impulse, duration_range_s and bodies (issue 25): each push draws its duration and body,
+    its force is the drawn impulse over that duration; a spec without them draws as before."""
+    text = SPEC.replace(SPEC[SPEC.index("pushes ="):SPEC.index("\nrandomize")], GAME_PUSHES)
+    m = load(tmp_path, text).modules[0]
+    p = m.perturb.pushes
+    assert p.impulse and p.force == (10.0, 60.0) and p.duration_range_s == (0.05, 0.2) and p.bodies == ("thorax", "pelvis")
+    ids = {"thorax": 3, "pelvis": 1}
+    draws = perturb.draw(m.perturb, 64, 7, 0, 0, ids.get)
+    seen_bodies, durations = set(), []
+    for s in draws:
+        q = s.push[0]
+        d = q.end - q.start
+        durations.append(d)
+        impulse = float(np.hypot(q.force[0], q.force[1])) * d
+        assert 0.05 <= d <= 0.2 and 10.0 - 1e-9 <= impulse <= 60.0 + 1e-9 and q.force[2] == 0.0
+        seen_bodies.add(q.body)
+    assert seen_bodies == {1, 3} and max(durations) - min(durations) > 0.1
+    assert [perturb.describe(s) for s in draws] == [perturb.describe(s) for s in perturb.draw(m.perturb, 64, 7, 0, 0, ids.get)]
+    # the old keys draw what they drew before the new ones existed: one force draw per push, no more
+    old = load(tmp_path).modules[0]
+    g = np.random.default_rng(np.random.SeedSequence([perturb.SEED_TAG, 5, 0, 9]))
+    s = perturb.draw(old.perturb, 1, 5, 0, 9, ids.get)[0]
+    mass, fric, start = g.uniform(0.9, 1.1), g.uniform(0.5, 1.5), g.uniform(0.2, 0.4)
+    f0, f1 = g.uniform(100.0, 300.0), g.uniform(100.0, 300.0)
+    assert (s.mass_scale, s.friction_scale, s.push[0].start) == (mass, fric, start)
+    assert (s.push[0].force[0], s.push[1].force[1]) == (f0, f1)  # directions 0 and 90 degrees
+
+
+@pytest.mark.parametrize("edit,key", [
+    ('pushes = { impulse = [10.0, 20.0], force = [1.0, 2.0] }', "module[0].pushes"),
+    ('pushes = { force = [1.0, 2.0], body = "thorax", bodies = ["pelvis"] }', "module[0].pushes"),
+    ('pushes = { force = [1.0, 2.0], bodies = ["tail"] }', "module[0].pushes.bodies[0]"),
+    ('pushes = { force = [1.0, 2.0], bodies = [] }', "module[0].pushes.bodies"),
+    ('pushes = { impulse = [10.0, 20.0], duration_range_s = [0.0, 0.1] }', "module[0].pushes.duration_range_s[0]"),
+    ('pushes = { impulse = [10.0, 20.0], duration_range_s = [0.2, 0.1] }', "module[0].pushes.duration_range_s"),
+    ('pushes = { impulse = [10.0, 20.0], duration_s = 0.1, duration_range_s = [0.1, 0.2] }', "module[0].pushes"),
+    ('pushes = { impulse = [10.0, 1e5], duration_range_s = [1e-6, 0.1] }', "module[0].pushes.impulse"),
+    ('pushes = { impulse = [10.0, 20.0], duration_range_s = [0.1, 0.2], count = 2, interval_s = 0.15 }',
+     "module[0].pushes.interval_s"),
+    ("validation_episodes = -1", "module[0].validation_episodes"),
+    ("validation_episodes = 1.5", "module[0].validation_episodes"),
+])
+def test_bad_game_push_keys_are_refused(tmp_path, edit, key):
+    text = SPEC.replace("episodes = 4\n", "").replace(
+        SPEC[SPEC.index("pushes ="):SPEC.index("\nrandomize")], "").replace(
+        "randomize = { mass_scale = [0.9, 1.1], friction_scale = [0.5, 1.5] }", "") + edit + "\n"
+    with pytest.raises(specmod.SpecError) as e:
+        load(tmp_path, text)
+    msg = str(e.value)
+    assert "s.toml" in msg and key in msg and "\n" not in msg
+
+
+def test_validation_draws_are_their_own_and_fixed(tmp_path):
+    m = load(tmp_path).modules[0]
+    ids = {"thorax": 3}.get
+    a = [perturb.describe(s) for s in perturb.draw_validation(m.perturb, 8, 5, 0, ids)]
+    assert a == [perturb.describe(s) for s in perturb.draw_validation(m.perturb, 8, 5, 0, ids)]
+    assert a != [perturb.describe(s) for s in perturb.draw_validation(m.perturb, 8, 6, 0, ids)]
+    for gen in range(6):  # no generation trains on them
+        assert a[:4] != [perturb.describe(s) for s in perturb.draw(m.perturb, 4, 5, 0, gen, ids)]
+    # at the full range from the start: the curriculum's first generation pushes at most a quarter
+    top = max(abs(p["force"][0]) + abs(p["force"][1]) for d in a for p in d["pushes"])
+    assert top > 300.0 / 4
+
+
+def test_the_threshold_is_judged_on_the_validation_episodes(tmp_path):
+    """validation_episodes: a generation's best that reaches the threshold on its own draws ends
+    the module only if it does on the held-out ones too; the run records the figure."""
+    import json
+
+    from ontogeny.train import trainer as train
+
+    easy = TINY_PUSHED.replace("threshold = 0.01", "threshold = 0.01\nvalidation_episodes = 3")
+    spec_file = tmp_path / "v.toml"
+    spec_file.write_text(easy)
+    a = train.Trainer(spec_file, tmp_path / "a", seed=3, threads=2, progress=False).run()
+    meta = json.loads((tmp_path / "a" / "run.json").read_text())["modules"][0]
+    assert meta["reached"] and meta["validation_fraction"] >= 0.01
+    assert meta["evaluations"] == 2 * 6 * 2 + 3  # two generations, then generation 1's best on the 3 (0 still ramps)
+    assert a.modules[0]["validation_fraction"] == meta["validation_fraction"]
+    lines = [json.loads(x) for x in (tmp_path / "a" / "metrics.jsonl").read_text().splitlines()]
+    assert lines[-1]["validation_fraction"] == meta["validation_fraction"]
+    hard = TINY_PUSHED.replace("threshold = 0.01", "threshold = 0.999\nvalidation_episodes = 3")
+    spec_file.write_text(hard)
+    b = train.Trainer(spec_file, tmp_path / "b", seed=3, threads=2, progress=False).run()
+    meta = json.loads((tmp_path / "b" / "run.json").read_text())["modules"][0]
+    assert not meta["reached"] and meta["generations"] == 3  # the budget, not the threshold
+    assert b.modules[0]["reached"] is False

@@ -22,7 +22,8 @@ listed is refused (except in modules, which may carry further results):
     modules             [{name, index, depends_on, ...results}], 1..32; index 0..31 unique;
                         depends_on names other modules, no cycle; results (optional):
                         generations, evaluations, population, hidden, links (integers >= 0),
-                        wall_s (>= 0), fitness, fraction, threshold (numbers), reached (bool)
+                        wall_s (>= 0), fitness, fraction, threshold, validation_fraction (numbers),
+                        reached (bool)
     spec                {name, sha256, text} (optional): the hierarchy spec it came from
     network             the merged flat network (ontogeny.core.network.FlatNet):
                         ninput, noutput, first_link, link_src, link_w, link_module,
@@ -224,7 +225,7 @@ NETWORK_KEYS = {"ninput", "noutput", "first_link", "link_src", "link_w", "link_m
 MODULE_RESULTS = {
     "generations": "count", "evaluations": "count", "hidden": "count", "links": "count",
     "population": "count", "wall_s": "seconds", "fitness": "real", "fraction": "real",
-    "threshold": "real", "reached": "bool",
+    "threshold": "real", "reached": "bool", "validation_fraction": "real",
 }
 
 

@@ -7,6 +7,18 @@ A module's spec may ask for them (hierarchies/train/spec.py, per module or in [d
                ramp_generations = 10, duration_s = 0.1, start_s = [1.5, 2.0], count = 1, interval_s = 3.0 }
     randomize = { mass_scale = [0.9, 1.1], friction_scale = [0.6, 1.4] }
 
+Pushes drawn as a game would push (issue 25): `impulse = [lo, hi]` N·s in place of force (the
+force is the drawn impulse over the drawn duration), `duration_range_s = [lo, hi]` in place of
+duration_s, `bodies = ["thorax", "pelvis"]` in place of body (one drawn per push, equally likely),
+`direction_range = [0, 360]` for the whole circle:
+
+    pushes = { bodies = ["thorax", "pelvis"], direction_range = [0, 360], impulse = [10.0, 60.0],
+               duration_range_s = [0.05, 0.2], start_s = [1.5, 4.0] }
+
+A module's `validation_episodes = N` (spec.py) judges its threshold on N episodes drawn once, from
+their own seed (VALIDATION_TAG), that no generation trains on: a generation's best that reaches the
+threshold on its own draws ends the module only if it also does on those.
+
 Pushes are horizontal forces in the world frame on a body's centre of mass, as the harness's
 --push and `ontogeny robustness` push: the angle in degrees from +x (forward, where the toes point)
 towards +y (the character's left). Episode k's j-th push takes directions[(k + j) mod n] (so with
@@ -33,9 +45,12 @@ import numpy as np
 
 from ontogeny.core import checks, runtime
 
-PUSH_KEYS = {"body": "a body name of the model", "directions": "a list of angles in degrees",
+PUSH_KEYS = {"body": "a body name of the model", "bodies": "a list of body names, one drawn per push",
+             "directions": "a list of angles in degrees",
              "direction_range": "two angles [lo, hi] in degrees", "force": "two forces [lo, hi] in N",
+             "impulse": "two impulses [lo, hi] in N·s (force = impulse / duration)",
              "ramp_generations": "an integer >= 0", "duration_s": "a duration in s",
+             "duration_range_s": "two durations [lo, hi] in s, one drawn per push",
              "start_s": "two times [lo, hi] in s", "count": "pushes per episode", "interval_s": "s between pushes"}
 RANDOMIZE_KEYS = {"mass_scale": "two scales [lo, hi] > 0", "friction_scale": "two scales [lo, hi] > 0"}
 FORCE_MAX_N = 1e6  # what the harness's --push takes
@@ -44,6 +59,8 @@ SCALE_RANGE = (1e-3, 1e3)
 EPISODES_MAX = 64
 DEFAULT_DIRECTIONS = (0.0, 90.0, 180.0, 270.0)
 SEED_TAG = 15  # issue 15: keeps these draws apart from any other SeedSequence of the same numbers
+VALIDATION_TAG = 25  # issue 25: the validation episodes' own stream, apart from every generation's
+IMPULSE_MAX_NS = 1e5
 
 
 @dataclass(frozen=True)
@@ -51,12 +68,15 @@ class Pushes:
     body: str
     directions: tuple  # degrees; empty when direction_range is used
     direction_range: tuple | None
-    force: tuple  # (lo, hi) N
+    force: tuple  # (lo, hi) N, or (lo, hi) N·s when impulse
     ramp_generations: int
-    duration_s: float
+    duration_s: float  # the longest push's with duration_range_s
     start_s: tuple  # (lo, hi) s
     count: int
     interval_s: float
+    impulse: bool = False  # force is an impulse range: the force is the draw over the duration
+    duration_range_s: tuple | None = None  # (lo, hi) s: drawn per push, in place of duration_s
+    bodies: tuple = ()  # drawn per push, in place of body
 
 
 @dataclass(frozen=True)
@@ -89,10 +109,22 @@ def parse(pushes: dict, randomize: dict, error, path, at_pushes: str, at_randomi
     p = None
     if pushes:
         checks.known_keys(pushes, PUSH_KEYS, error, path, at_pushes + ".")
+        for a, b in (("body", "bodies"), ("force", "impulse"), ("duration_s", "duration_range_s")):
+            if a in pushes and b in pushes:
+                checks.refuse(error, path, at_pushes, f"a table with {a} or {b}, not both", got="got both")
+        shown = ", ".join(bodies[:30])
         body = pushes.get("body", "thorax")
         if not isinstance(body, str) or body not in bodies:
-            shown = ", ".join(bodies[:30])
             checks.refuse(error, path, f"{at_pushes}.body", f"a body of the model ({shown})", body)
+        drawn_bodies = ()
+        if "bodies" in pushes:
+            names = checks.array(pushes["bodies"], error, path, f"{at_pushes}.bodies", lo=1, hi=16,
+                                 what="a list of 1 to 16 body names")
+            for i, name in enumerate(names):
+                if not isinstance(name, str) or name not in bodies:
+                    checks.refuse(error, path, f"{at_pushes}.bodies[{i}]", f"a body of the model ({shown})", name)
+            drawn_bodies = tuple(names)
+            body = drawn_bodies[0]
         if "directions" in pushes and "direction_range" in pushes:
             checks.refuse(error, path, at_pushes, "a table with directions or direction_range, not both",
                           got="got both")
@@ -107,22 +139,37 @@ def parse(pushes: dict, randomize: dict, error, path, at_pushes: str, at_randomi
                              what="a list of 1 to 64 angles in degrees")
             directions = tuple(checks.number(x, error, path, f"{at_pushes}.directions[{i}]", lo=-720.0, hi=720.0)
                                for i, x in enumerate(d))
-        if "force" not in pushes:
-            raise error(f"{path}: key '{at_pushes}.force' is missing; expected two forces [lo, hi] in N")
-        force = _pair(pushes["force"], error, path, f"{at_pushes}.force", 0.0, FORCE_MAX_N, f"N, 0..{FORCE_MAX_N:g}")
+        if "force" not in pushes and "impulse" not in pushes:
+            raise error(f"{path}: key '{at_pushes}.force' is missing; expected two forces [lo, hi] in N "
+                        "(or impulse = [lo, hi] in N·s)")
+        impulse = "impulse" in pushes
+        if impulse:
+            force = _pair(pushes["impulse"], error, path, f"{at_pushes}.impulse", 0.0, IMPULSE_MAX_NS,
+                          f"N·s, 0..{IMPULSE_MAX_NS:g}")
+        else:
+            force = _pair(pushes["force"], error, path, f"{at_pushes}.force", 0.0, FORCE_MAX_N, f"N, 0..{FORCE_MAX_N:g}")
         ramp = checks.integer(pushes.get("ramp_generations", 0), error, path, f"{at_pushes}.ramp_generations",
                               lo=0, hi=1_000_000)
         duration = checks.number(pushes.get("duration_s", 0.1), error, path, f"{at_pushes}.duration_s", lo=0.0,
                                  lo_open=True, hi=TIME_MAX_S)
+        drange_s = None
+        if "duration_range_s" in pushes:
+            drange_s = _pair(pushes["duration_range_s"], error, path, f"{at_pushes}.duration_range_s", 0.0, TIME_MAX_S,
+                             f"s, 0 < lo <= hi <= {TIME_MAX_S:g}", lo_open=True)
+            duration = drange_s[1]
+        if impulse and force[1] / (drange_s[0] if drange_s else duration) > FORCE_MAX_N:
+            checks.refuse(error, path, f"{at_pushes}.impulse", f"at most {FORCE_MAX_N:g} N over the shortest duration",
+                          pushes["impulse"])
         start = _pair(pushes.get("start_s", [1.0, 1.0]), error, path, f"{at_pushes}.start_s", 0.0, TIME_MAX_S,
                       f"s, 0..{TIME_MAX_S:g}")
         count = checks.integer(pushes.get("count", 1), error, path, f"{at_pushes}.count", lo=1, hi=runtime.MAX_PUSH)
         interval = checks.number(pushes.get("interval_s", 0.0), error, path, f"{at_pushes}.interval_s", lo=0.0,
                                  hi=TIME_MAX_S)
         if count > 1 and interval < duration:
-            checks.refuse(error, path, f"{at_pushes}.interval_s", f"at least duration_s ({duration:g} s) when "
+            checks.refuse(error, path, f"{at_pushes}.interval_s", f"at least the longest push ({duration:g} s) when "
                           "count > 1 (one push at a time)", pushes.get("interval_s", 0.0))
-        p = Pushes(body, directions, drange, force, ramp, duration, start, count, interval)
+        p = Pushes(body, directions, drange, force, ramp, duration, start, count, interval,
+                   impulse, drange_s, drawn_bodies)
     scales = {}
     if randomize:
         checks.known_keys(randomize, RANDOMIZE_KEYS, error, path, at_randomize + ".")
@@ -140,7 +187,20 @@ def rng(seed: int, module_index: int, generation: int) -> np.random.Generator:
 
 def draw(spec: Perturbations, episodes: int, seed: int, module_index: int, generation: int, body_id) -> list:
     """One PerturbStruct per episode of this generation, in episode order. body_id: name -> id."""
-    g = rng(seed, module_index, generation)
+    return _draw(rng(seed, module_index, generation), spec, episodes, generation, body_id)
+
+
+def draw_validation(spec: Perturbations, episodes: int, seed: int, module_index: int, body_id) -> list:
+    """The module's validation episodes: drawn once from their own stream (no generation draws
+    them), the pushes at their full range (no curriculum)."""
+    g = np.random.default_rng(np.random.SeedSequence([VALIDATION_TAG, seed & 0xFFFFFFFF, module_index]))
+    return _draw(g, spec, episodes, None, body_id)
+
+
+def _draw(g: np.random.Generator, spec: Perturbations, episodes: int, generation: int | None, body_id) -> list:
+    """The draws in a fixed order: per episode mass, friction, start, then per push direction and
+    magnitude, and only where the spec asks for them duration and body (so a spec without those
+    keys draws what it drew before they existed)."""
     out = []
     for k in range(episodes):
         s = runtime.PerturbStruct()
@@ -149,7 +209,7 @@ def draw(spec: Perturbations, episodes: int, seed: int, module_index: int, gener
         p = spec.pushes
         if p is not None:
             lo, hi = p.force
-            if p.ramp_generations and generation + 1 < p.ramp_generations:
+            if generation is not None and p.ramp_generations and generation + 1 < p.ramp_generations:
                 f = (generation + 1) / p.ramp_generations
                 lo, hi = lo * f, hi * f
             start = g.uniform(*p.start_s)
@@ -157,13 +217,15 @@ def draw(spec: Perturbations, episodes: int, seed: int, module_index: int, gener
             s.npush = p.count
             for j in range(p.count):
                 angle = g.uniform(*p.direction_range) if p.direction_range else p.directions[(k + j) % len(p.directions)]
-                force = g.uniform(lo, hi)
+                magnitude = g.uniform(lo, hi)
+                duration = g.uniform(*p.duration_range_s) if p.duration_range_s else p.duration_s
+                force = magnitude / duration if p.impulse else magnitude
                 q = s.push[j]
-                q.body = body
+                q.body = body_id(p.bodies[int(g.integers(len(p.bodies)))]) if p.bodies else body
                 dx, dy = direction(angle)
                 q.force[0], q.force[1], q.force[2] = force * dx, force * dy, 0.0
                 q.start = start + j * p.interval_s
-                q.end = q.start + p.duration_s
+                q.end = q.start + duration
         out.append(s)
     return out
 
@@ -190,14 +252,15 @@ def describe(s) -> dict:
 
 
 def evaluate(sim, task_struct, nets, masks, spec: Perturbations, episodes: int, seed: int, module_index: int,
-             generation: int, threads: int = 0) -> runtime.Results:
+             generation: int | None, threads: int = 0) -> runtime.Results:
     """Every network on this generation's episodes: one batch of len(nets) * episodes episodes on
-    the C runtime's thread pool. The fitness of a network is the mean of its episodes' (Eq. 4.1
+    the C runtime's thread pool (generation None: the module's validation episodes). The fitness of a network is the mean of its episodes' (Eq. 4.1
     each, summed in episode order); the other figures are its worst episode's (lowest fitness,
     the first such). Without perturbations and with one episode, exactly sim.evaluate."""
     if not spec.any and episodes == 1:
         return sim.evaluate(task_struct, nets, masks=masks, threads=threads)
-    draws = draw(spec, episodes, seed, module_index, generation, sim.body_id)
+    draws = (draw(spec, episodes, seed, module_index, generation, sim.body_id) if generation is not None
+             else draw_validation(spec, episodes, seed, module_index, sim.body_id))
     n = len(nets)
     masks = [0xFFFFFFFF] * n if masks is None else list(masks)
     all_nets = [net for net in nets for _ in range(episodes)]

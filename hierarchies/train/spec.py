@@ -89,7 +89,8 @@ MODULE_KEYS = {
     "cma": (dict, {}, "a table of CMA-ES options: sigma0 (> 0, default 0.05), population (>= 2, default 4 + 3 ln n)"),
     "start": (str, "random", "'random' (NEAT's small random weights), 'rest_pose' (bias weights that put every target at its rest angle), 'reach_pose' (reach-input weights that move the arm to the reach goal) or 'step_prior' (ontogeny.train.step_prior's stepping module, hidden nodes included; CMA-ES keeps them fixed)"),
     "episodes": (int, 1, "episodes per evaluation, each with its own pushes and model parameters; the fitness is their mean"),
-    "pushes": (dict, {}, "a table of pushes during episodes: force = [lo, hi] N, body, directions (degrees) or direction_range, ramp_generations, duration_s, start_s = [lo, hi], count, interval_s"),
+    "pushes": (dict, {}, "a table of pushes during episodes: force = [lo, hi] N or impulse = [lo, hi] N·s, body or bodies (one drawn per push), directions (degrees) or direction_range, ramp_generations, duration_s or duration_range_s = [lo, hi], start_s = [lo, hi], count, interval_s"),
+    "validation_episodes": (int, 0, "episodes drawn once from their own seed that the threshold is judged on as well (0: the generation's own draws alone); each generation's best that reaches the threshold is run on them"),
     "randomize": (dict, {}, "a table of model parameters drawn per episode: mass_scale, friction_scale = [lo, hi]"),
 }
 OPTIMIZERS = ("neat", "cma")
@@ -114,7 +115,8 @@ NUMBERS = {
     "feet_apart": (0.0, 10.0, True),
     "arm_penetration": (0.0, 10.0, True),
 }
-INTEGERS = {"population": (2, 100_000), "max_generations": (1, 1_000_000), "episodes": (1, perturb.EPISODES_MAX)}
+INTEGERS = {"population": (2, 100_000), "max_generations": (1, 1_000_000), "episodes": (1, perturb.EPISODES_MAX),
+            "validation_episodes": (0, perturb.EPISODES_MAX * 4)}
 WEIGHT_MAX = 1e6  # error weights in [0, WEIGHT_MAX]
 SCALE_RANGE = (1e-6, 1e6)  # error units: squared, still a normal double
 KP_MAX = 1e6  # Nm/rad; torques are clamped to tau_max anyway
@@ -148,6 +150,7 @@ class ModuleSpec:
     start: str = "random"  # STARTS: the module's initial genome
     episodes: int = 1  # episodes per evaluation
     perturb: perturb.Perturbations = perturb.NONE  # pushes and model parameters per episode
+    validation_episodes: int = 0  # the threshold's held-out episodes (perturb.draw_validation)
     ninput: int = contract.NINPUT_THESIS  # the hierarchy's network inputs (set by from_dict)
 
 
@@ -463,7 +466,7 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
                       initial_inputs=inputs, initial_outputs=[] if outputs == "all" else list(outputs),
                       allowed_inputs=list(allowed), neat=neat_params, raw=raw, where=where,
                       optimizer=v("optimizer"), cma=cma_opts, start=v("start"), episodes=integers["episodes"],
-                      perturb=perturbations)
+                      perturb=perturbations, validation_episodes=integers["validation_episodes"])
 
 
 def _below(m: ModuleSpec, by_name: dict) -> list:

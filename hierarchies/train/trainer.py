@@ -114,6 +114,7 @@ CURRENT_KEYS = {"module", "generation", "population", "species", "best", "wall_s
                 "genome_next", "tracker", "compat"}  # a NEAT module's (optimizers.NeatSearch.snapshot)
 CMA_CURRENT_KEYS = {"module", "generation", "best", "wall_s", "evaluations", "cma_seed", "cma_fitness"}  # CmaSearch's
 BEST_KEYS = {"genome", "fitness", "fraction", "generation", "reason", "frames"}
+VALIDATED = {"validation_fraction"}  # in completed and current.best where the module has validation_episodes
 
 
 def _check_genome(g, ndof: int, path, key: str) -> None:
@@ -139,10 +140,10 @@ def _check_genome(g, ndof: int, path, key: str) -> None:
             checks.refuse(err, path, f"{key}.connections[{ck}].enabled", "true or false", getattr(cg, "enabled", None))
 
 
-def _check_keys(doc, keys: set, path, key: str) -> None:
+def _check_keys(doc, keys: set, path, key: str, optional: set = frozenset()) -> None:
     if not isinstance(doc, dict):
         checks.refuse(TrainError, path, key, "a table", got=f"got {type(doc).__name__}")
-    missing, extra = keys - set(doc), set(doc) - keys
+    missing, extra = keys - set(doc), set(doc) - keys - optional
     if missing or extra:
         what = f"'{sorted(missing)[0]}' is missing" if missing else f"unknown key {checks.show(sorted(map(str, extra))[0])}"
         checks.refuse(TrainError, path, key, f"a table of {', '.join(sorted(keys))}", got=what)
@@ -177,7 +178,9 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
         missing = [d for d in spec.module(name).builds_on if d not in completed]
         if missing:
             checks.refuse(err, path, key, "a module whose dependencies are done", got=f"{missing[0]!r} is not")
-        _check_keys(c, COMPLETED_KEYS, path, key)
+        _check_keys(c, COMPLETED_KEYS, path, key, VALIDATED)
+        if c.get("validation_fraction") is not None:
+            checks.number(c["validation_fraction"], err, path, f"{key}.validation_fraction", lo=0.0)
         _check_genome(c["genome"], ndof, path, f"{key}.genome")
         for k in ("generations", "evaluations", "best_generation", "population"):
             checks.integer(c[k], err, path, f"{key}.{k}", lo=0)
@@ -205,7 +208,7 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
         _check_neat(cur, path, spec, ndof)
     best = cur["best"]
     if best is not None:
-        _check_keys(best, BEST_KEYS, path, "current.best")
+        _check_keys(best, BEST_KEYS, path, "current.best", VALIDATED)
         _check_genome(best["genome"], ndof, path, "current.best.genome")
         checks.number(best["fitness"], err, path, "current.best.fitness", lo=0.0)
         checks.number(best["fraction"], err, path, "current.best.fraction", lo=0.0)
@@ -610,8 +613,21 @@ class Trainer:
                     not perturb.settled(module.perturb, cur["best"]["generation"]):
                 cur["best"] = {"genome": best_now, "fitness": float(res.fitness[k]), "fraction": best_fraction,
                                "generation": gen, "reason": res.reason_names()[k], "frames": int(res.frames[k])}
-            done = (cur["best"]["fraction"] >= module.threshold and perturb.settled(module.perturb, gen)) \
-                or gen + 1 >= max_gens
+            validation = None
+            if module.validation_episodes and best_fraction >= module.threshold and perturb.settled(module.perturb, gen):
+                # the threshold on draws no generation trains on: this generation's best, run on them
+                v = perturb.evaluate(self.sim, task_struct, [nets[k]], None, module.perturb, module.validation_episodes,
+                                     self.seed, module.index, None, threads=self.threads)
+                cur["evaluations"] += module.validation_episodes
+                validation = float(v.fraction[0])
+                if validation >= module.threshold:  # the module ends with the genome that passed
+                    cur["best"] = {"genome": best_now, "fitness": float(res.fitness[k]), "fraction": best_fraction,
+                                   "generation": gen, "reason": res.reason_names()[k], "frames": int(res.frames[k]),
+                                   "validation_fraction": validation}
+            passed = cur["best"]["fraction"] >= module.threshold and perturb.settled(module.perturb, gen)
+            if module.validation_episodes:
+                passed = cur["best"].get("validation_fraction", -1.0) >= module.threshold
+            done = passed or gen + 1 >= max_gens
             t1 = time.perf_counter()
             if not done:
                 search.tell(res.fitness.tolist(), gen)
@@ -629,6 +645,7 @@ class Trainer:
                 "best_links": nlinks, "eval_s": eval_s, "reproduce_s": repro_s,
                 "module_wall_s": time.perf_counter() - start_t, "evaluations": cur["evaluations"], "time": time.time(),
                 "optimizer": module.optimizer, "sigma": sm.get("sigma"),
+                **({"validation_fraction": validation} if module.validation_episodes else {}),
             }
             with open(self.out / "metrics.jsonl", "a") as f:
                 f.write(json.dumps(line) + "\n")
@@ -645,8 +662,9 @@ class Trainer:
                 st["completed"][module.name] = {
                     "genome": best["genome"], "generations": gen + 1, "wall_s": cur["wall_s"],
                     "fitness": best["fitness"], "fraction": best["fraction"], "threshold": module.threshold,
-                    "reached": best["fraction"] >= module.threshold, "evaluations": cur["evaluations"],
+                    "reached": passed, "evaluations": cur["evaluations"],
                     "best_generation": best["generation"], "population": len(ids),
+                    **({"validation_fraction": best.get("validation_fraction")} if module.validation_episodes else {}),
                 }
                 st["current"] = None
             self._checkpoint()
@@ -671,7 +689,9 @@ class Trainer:
                             "fitness": c["fitness"], "fraction": c["fraction"], "threshold": c["threshold"],
                             "reached": c["reached"], "evaluations": c["evaluations"], "population": c["population"],
                             "optimizer": m.optimizer,
-                            "hidden": hidden, "links": links})
+                            "hidden": hidden, "links": links,
+                            **({"validation_fraction": c["validation_fraction"]}
+                               if c.get("validation_fraction") is not None else {})})
         ctl = controller.build(
             net, results, [d.name for d in dofs], [d.lo for d in dofs], self.sim.rest, [d.hi for d in dofs],
             [first.kp_of(d.name) for d in dofs], physics_hz=first.physics_hz, control_hz=first.control_hz,
