@@ -18,11 +18,12 @@ MJ_CFLAGS = $(shell $(PY) -m ontogeny.mujoco_build --cflags)
 MJ_LIBS   = $(shell $(PY) -m ontogeny.mujoco_build --libs)
 MODEL     := hierarchies/models/humanoid27.xml
 
-.PHONY: help setup system-packages lib demo test test-c test-py bench-rollout bench-controller harness bench-harness clean
+.PHONY: help setup system-packages lib demo test test-c test-py test-docs docs bench-rollout bench-controller harness bench-harness clean
 
 help:
 	@echo "make demo   set up, then run the main job and say what it did"
-	@echo "make test   every test: the C tests, then pytest"
+	@echo "make test   every test: the C tests, pytest, then the docs site built --strict"
+	@echo "make docs   the documentation site (MkDocs) into site/; open site/index.html"
 	@echo "make lib    hierarchies/libontogeny.so, the C runtime the trainer calls (make setup builds it too)"
 	@echo "make setup  .venv with pinned dependencies (idempotent; other targets call it)"
 	@echo "make bench-rollout   C episodes vs plain mj_step vs a Python loop"
@@ -81,7 +82,17 @@ test-c: $(BUILD)/tests/test_model_c
 test-py: setup lib
 	$(PY) -m pytest -q
 
-test: test-c test-py
+# The documentation site: docs/ (mkdocs.yml; the spec and generated-C reference pages are made at
+# build time by docs/hooks/ from the code). --strict: a broken link or a missing page fails.
+# NO_MKDOCS_2_WARNING: mkdocs-material's end-of-life banner, printed on every build, says nothing about ours.
+MKDOCS := NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs
+docs: setup
+	$(MKDOCS) build --strict --site-dir site
+
+test-docs: setup
+	$(MKDOCS) build --strict --site-dir $(BUILD)/site
+
+test: test-c test-py test-docs
 
 demo: setup lib
 	$(VENV)/bin/ontogeny demo
@@ -106,4 +117,4 @@ bench-harness: setup
 	$(VENV)/bin/ontogeny bench harness $(if $(wildcard $(RUN)),--controller $(RUN))
 
 clean:
-	rm -rf $(BUILD) $(RT_LIB)
+	rm -rf $(BUILD) $(RT_LIB) site
