@@ -27,6 +27,12 @@ hooks:
   - docs/hooks/spec_reference.py
   - docs/hooks/c_reference.py
 
+# The records' sub-pages: reached through the links of the pages in the navigation.
+not_in_nav: |
+  */*/robustness.md
+  step-reflex/scan.md
+  step-reflex/fine/scan.md
+
 exclude_docs: |
   hooks/
   *.pyc
