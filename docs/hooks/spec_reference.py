@@ -23,7 +23,7 @@ TOP_DESCRIPTIONS = {
     "name": ("string", "required", "the hierarchy's name: a letter or digit, then up to 63 letters, digits, `_`, `.` or `-`"),
     "description": ("string", '`""`', "free text, at most {DESCRIPTION_MAX_BYTES} bytes"),
     "model": ("string", "`humanoid27.xml`", "the MJCF: a file beside the spec, or one of the shipped models (`hierarchies/models/`)"),
-    "motor_layer": ("string", "none", "an evolved lower motor layer JSON (`ontogeny.motor_layer`), beside the spec or under `hierarchies/trained/`"),
+    "motor_layer": ("string", "none", "an evolved lower motor layer JSON (`ontogeny.core.motor_layer`), beside the spec or under `hierarchies/trained/`"),
     "passive_springs": ("boolean", "`false`", "the 30 Nm/rad joint spring-dampers of the thesis's §5.2.1, applied at load time"),
     "defaults": ("table", "`{}`", "module keys every module inherits (any module key but `name` and `builds_on`); checked on their own too"),
     "module": ("array of tables", "required", "one `[[module]]` table per module, 1 to {MAX_MODULES} (the bits of the module mask)"),
@@ -65,9 +65,8 @@ def _cell(text: str) -> str:
 
 
 def _tables() -> dict:
-    from ontogeny import spec  # the validator; its tables are the reference
+    from ontogeny.train import neat_thesis, perturb, spec  # the validator; its tables are the reference
 
-    perturb = spec.perturb
     out = {}
 
     if set(TOP_DESCRIPTIONS) != set(spec.TOP_KEYS):
@@ -107,9 +106,9 @@ def _tables() -> dict:
 
     rows = ["| key | type | default (experimental column) | baseline (`baseline = true`) | range |",
             "| --- | --- | --- | --- | --- |"]
-    for key, default in spec.THESIS_PARAMS.items():
-        rng = spec.PARAM_RANGES[key]
-        base = spec.BASELINE_OVERRIDES.get(key)
+    for key, default in neat_thesis.THESIS_PARAMS.items():
+        rng = neat_thesis.PARAM_RANGES[key]
+        base = neat_thesis.BASELINE_OVERRIDES.get(key)
         rows.append(f"| `{key}` | {_type_name(type(default))} | {_value(default)} | "
                     f"{_value(base) if base is not None else ''} | {'' if rng is None else _range(*rng)} |")
     out["<!-- spec:neat -->"] = "\n".join(rows)
