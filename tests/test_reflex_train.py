@@ -138,12 +138,12 @@ def test_a_killed_run_resumes_to_the_same_controller(trained, tmp_path, monkeypa
 
     monkeypatch.setattr(rt.Log, "__call__", dies)
     assert cli.main(["reflex-train", str(BASE), str(tmp_path), *SMALL]) == 130
-    assert (tmp_path / "reflex-train" / "forward-band1.search.pickle").is_file()
+    assert (tmp_path / "reflex-train" / "forward-band1.search.json").is_file()
     assert not (tmp_path / "controller.json").exists()
     monkeypatch.setattr(rt.Log, "__call__", real)
     assert cli.main(["reflex-train", str(BASE), str(tmp_path), *SMALL]) == 0
     assert (tmp_path / "controller.json").read_bytes() == (trained / "controller.json").read_bytes()
-    assert not list((tmp_path / "reflex-train").glob("*.pickle"))
+    assert not list((tmp_path / "reflex-train").glob("*.search.json"))
 
 
 def test_resuming_with_other_settings_is_refused_with_file_and_key(trained, capsys):
@@ -182,3 +182,20 @@ def test_corrupt_work_files_are_refused_with_the_file(tmp_path, capsys):
     (tmp_path / "reflex-train" / "settings.json").write_text("{not json")
     assert cli.main(["reflex-train", str(BASE), str(tmp_path), *SMALL]) == 2
     assert "settings.json: not valid JSON" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("content,words", [
+    (b"\x80\x04cos\nsystem\n(S'touch /tmp/pwned'\ntR.", "not valid JSON"),  # a pickle that runs a command
+    (json.dumps({"format": "ontogeny-reflex-search-1"}).encode(), "expected the keys"),
+    (json.dumps({"format": "x"}).encode(), "format"),
+])
+def test_a_crafted_or_damaged_search_checkpoint_is_refused_not_run(trained, tmp_path, capsys, content, words):
+    """The search's work file is JSON read through the same checks as the others: a pickle (which
+    would run code on plain pickle.loads) or a damaged state is refused with the file's name."""
+    work = tmp_path / "reflex-train"
+    work.mkdir()
+    shutil.copy(trained / "reflex-train" / "settings.json", work / "settings.json")
+    (work / "forward-band1.search.json").write_bytes(content)
+    assert cli.main(["reflex-train", str(BASE), str(tmp_path), *SMALL]) == 2
+    err = capsys.readouterr().err
+    assert "forward-band1.search.json" in err and words in err and len(err.strip().splitlines()) == 1, err

@@ -656,3 +656,19 @@ def test_a_model_with_other_dof_than_the_networks_is_refused_before_training(tmp
     err = capsys.readouterr().err
     assert f"{bad}: key 'model' should name a model with 27 actuated hinges" in err and "has 26" in err
     assert not (tmp_path / "run").exists()
+
+
+def test_a_checkpoint_pickled_before_the_layout_by_concern_still_loads():
+    """Checkpoints name ontogeny.neat_thesis (the flat package's) or hierarchies.neat_thesis; the
+    restricted unpickler finds both at ontogeny.train.neat_thesis, and still refuses the rest."""
+    import io
+    import pickle
+
+    params = neat_thesis.ThesisParams({})
+    text = pickle.dumps({"p": params}, protocol=2, fix_imports=False)  # GLOBAL: module names as text
+    assert b"ontogeny.train.neat_thesis" in text
+    for old in (b"ontogeny.neat_thesis", b"hierarchies.neat_thesis"):
+        back = train._CheckpointUnpickler(io.BytesIO(text.replace(b"ontogeny.train.neat_thesis", old))).load()
+        assert back["p"].as_dict() == params.as_dict()
+    with pytest.raises(pickle.UnpicklingError):
+        train._CheckpointUnpickler(io.BytesIO(text.replace(b"ontogeny.train.neat_thesis\nThesisParams", b"os\nsystem"))).load()

@@ -186,21 +186,25 @@ def search(rig: PushRig, direction: str, forces, evaluations: int, seed: int, in
     episodes (each candidate costs len(forces) x len(delays)), or after `seconds` (a wall-clock
     budget is not reproducible; an evaluation budget is). `state`, from an earlier call's
     on_generation, resumes a search where it was killed; on_generation(state) is called after
-    each generation (its state pickles: cma's strategy with its generator, the best so far, the
-    counters)."""
+    each generation (its state is plain data, JSON: the fitnesses of every generation, the best so
+    far, the counters; cma's strategy is not kept but replayed from its seed and those fitnesses,
+    so a resumed search is the uninterrupted one to the bit and its work file holds no code)."""
     import cma
 
     shape = (len(KNOTS_S), len(DOFS))
     per = len(forces) * len(delays)
+    x0 = np.zeros(shape) if init is None else np.asarray(init, dtype=float).reshape(shape)
+    # its own generator (the seed's global draws, to the bit), so nothing else in the process changes them
+    es = cma.CMAEvolutionStrategy(x0.ravel(), sigma0, {"seed": seed, "bounds": [-BOUND, BOUND], "verbose": -9,
+                                                       "randn": np.random.RandomState(seed).randn})
     if state is None:
-        x0 = np.zeros(shape) if init is None else np.asarray(init, dtype=float).reshape(shape)
-        # its own generator (the seed's global draws, to the bit), so nothing else in the process changes them
-        es = cma.CMAEvolutionStrategy(x0.ravel(), sigma0, {"seed": seed, "bounds": [-BOUND, BOUND], "verbose": -9,
-                                                           "randn": np.random.RandomState(seed).randn})
         sc = rig.scores(direction, forces, x0, delays)
-        state = {"es": es, "best": x0.ravel(), "best_f": combine(sc, worst_weight), "best_scores": sc,
-                 "generations": 0, "evaluations": per, "seconds": 0.0}
-    es = state["es"]
+        state = {"format": STATE_FORMAT, "fitness": [], "best": x0.ravel().tolist(), "best_f": combine(sc, worst_weight),
+                 "best_scores": list(sc), "generations": 0, "evaluations": per, "seconds": 0.0}
+    else:
+        check_state(state, len(x0.ravel()))
+        for fs in state["fitness"]:  # the strategy where it was: the same asks, told the same fitnesses
+            es.tell(es.ask(), fs)
     t0, s0 = time.time(), state["seconds"]
     with ThreadPoolExecutor(rig.threads) as pool:
         while not es.stop() and state["evaluations"] < evaluations and time.time() - t0 + s0 < seconds:
@@ -210,9 +214,10 @@ def search(rig: PushRig, direction: str, forces, evaluations: int, seed: int, in
             scs = list(pool.map(lambda x: rig.scores(direction, forces, x.reshape(shape), delays), xs))
             fs = [combine(sc, worst_weight) for sc in scs]
             es.tell(xs, fs)
+            state["fitness"].append([float(f) for f in fs])
             i = int(np.argmin(fs))
             if fs[i] < state["best_f"]:
-                state["best"], state["best_f"], state["best_scores"] = xs[i], fs[i], scs[i]
+                state["best"], state["best_f"], state["best_scores"] = xs[i].tolist(), fs[i], list(scs[i])
             state["generations"] += 1
             state["evaluations"] += per * len(xs)
             state["seconds"] = round(time.time() - t0 + s0, 1)
@@ -225,6 +230,39 @@ def search(rig: PushRig, direction: str, forces, evaluations: int, seed: int, in
             "stood": bool(max(sc) < STOOD), "evaluations": state["evaluations"],
             "generations": state["generations"], "seconds": state["seconds"], "dofs": list(DOFS),
             "knots_s": list(KNOTS_S), "end_s": END_S, "knots_rad": np.asarray(state["best"]).reshape(shape).tolist()}
+
+
+STATE_FORMAT = "ontogeny-reflex-search-1"
+STATE_KEYS = {"format", "fitness", "best", "best_f", "best_scores", "generations", "evaluations", "seconds"}
+
+
+def check_state(state, n: int) -> None:
+    """A search state read back from its work file: ValueError naming the key where it is not one
+    this module wrote for a schedule of n knot values."""
+    if not isinstance(state, dict) or state.get("format") != STATE_FORMAT:
+        raise ValueError(f"format: expected {STATE_FORMAT!r}")
+    if set(state) != STATE_KEYS:
+        raise ValueError(f"expected the keys {', '.join(sorted(STATE_KEYS))}")
+
+    def numbers(x, key, length=None):
+        if not isinstance(x, list) or (length is not None and len(x) != length) or \
+                not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in x):
+            raise ValueError(f"{key}: expected a list of {length or 'some'} finite numbers")
+
+    numbers(state["best"], "best", n)
+    numbers(state["best_scores"], "best_scores")
+    if not isinstance(state["fitness"], list):
+        raise ValueError("fitness: expected a list of generations")
+    for g, fs in enumerate(state["fitness"]):
+        numbers(fs, f"fitness[{g}]")
+    for key in ("generations", "evaluations"):
+        if not isinstance(state[key], int) or isinstance(state[key], bool) or state[key] < 0:
+            raise ValueError(f"{key}: expected a whole number >= 0")
+    if state["generations"] != len(state["fitness"]):
+        raise ValueError("generations: expected the count of fitness rows")
+    for key in ("best_f", "seconds"):
+        if not isinstance(state[key], (int, float)) or isinstance(state[key], bool) or not math.isfinite(state[key]):
+            raise ValueError(f"{key}: expected a finite number")
 
 
 def load_schedule(path: Path) -> np.ndarray:

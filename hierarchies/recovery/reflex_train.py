@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import pickle
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -98,13 +97,15 @@ def read(path: Path, what: str):
                             f"; expected {what} written by ontogeny reflex-train (delete it to redo that step)")
 
 
-def read_checkpoint(path: Path) -> dict:
-    """A search checkpoint, or a refusal naming it."""
+def read_checkpoint(path: Path, n: int) -> dict:
+    """A search checkpoint (JSON, plain data: reflex_search.check_state), or a refusal naming it."""
+    state = read(path, "a search checkpoint")
     try:
-        return pickle.loads(path.read_bytes())
-    except Exception as exc:  # noqa: BLE001 - a truncated or foreign pickle raises anything
-        raise ReflexTrainError(f"{path}: unreadable ({type(exc).__name__}); expected a search checkpoint written by "
-                               f"ontogeny reflex-train (delete it to restart that band's search)") from None
+        rs.check_state(state, n)
+    except ValueError as exc:
+        raise ReflexTrainError(f"{path}: {exc}; expected a search checkpoint written by ontogeny reflex-train "
+                               f"(delete it to restart that band's search)") from None
+    return state
 
 
 class _Work:
@@ -127,7 +128,7 @@ class _Work:
         return self.folder / f"{direction}-band{k + 1}.json"
 
     def checkpoint(self, direction: str, k: int) -> Path:
-        return self.folder / f"{direction}-band{k + 1}.search.pickle"
+        return self.folder / f"{direction}-band{k + 1}.search.json"
 
 
 def train_direction(rig: rs.PushRig, work: _Work, direction: str, st: dict, log) -> dict:
@@ -155,10 +156,10 @@ def train_direction(rig: rs.PushRig, work: _Work, direction: str, st: dict, log)
         else:
             searched = band_forces(lo, top, st["per_band"], st["window"])
             ck = work.checkpoint(direction, k)
-            state = read_checkpoint(ck) if ck.is_file() else None
+            state = read_checkpoint(ck, len(rs.KNOTS_S) * len(rs.DOFS)) if ck.is_file() else None
 
             def save(state, ck=ck, k=k, searched=searched):
-                ctlmod.write_atomic(ck, pickle.dumps(state))
+                ctlmod.write_atomic(ck, json.dumps(state) + "\n")
                 stood = sum(x < rs.STOOD for x in state["best_scores"])
                 log(f"{direction} band {k + 1} ({searched[0]:g}-{searched[-1]:g} N): gen {state['generations']}, "
                     f"{state['evaluations']} episodes, best stands {stood}/{len(searched)}, {state['seconds']:.0f} s",

@@ -82,6 +82,8 @@ class _CheckpointUnpickler(pickle.Unpickler):
     def find_class(self, module, name):
         if module.startswith("hierarchies."):  # checkpoints pickled before the package was named ontogeny
             module = "ontogeny." + module[len("hierarchies."):]
+        if module == "ontogeny.neat_thesis":  # pickled before the package was laid out by concern
+            module = "ontogeny.train.neat_thesis"
         if (module == "neat" or module.startswith("neat.") or module == "ontogeny.train.neat_thesis"
                 or (module == "builtins" and name in self.BUILTINS) or (module, name) in
                 {("itertools", "count"), ("copyreg", "_reconstructor"), ("collections", "OrderedDict")}):
