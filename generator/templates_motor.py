@@ -174,5 +174,7 @@ def main(argv=None) -> int:
     return write_or_check(runtime_file(), runtime_source(), "ontogeny.generator.templates_motor", argv)
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+if __name__ == "__main__":  # one line for a refusal or a bug, as `ontogeny` does
+    from ontogeny.core import front_door
+
+    sys.exit(front_door.guarded("python -m ontogeny.generator.templates_motor", main))

@@ -8,26 +8,12 @@ import sys
 from pathlib import Path
 
 from ontogeny import __version__
+from ontogeny.core import front_door
+from ontogeny.core.front_door import Parser as _Parser
 
 
 class CliError(Exception):
     """A user error: printed as one line, exit status 2."""
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse with its refusals on one line, like every other refusal (exit status 2)."""
-
-    def error(self, message):
-        self.exit(2, f"{self.prog}: {message} (see {self.prog} --help)\n")
-
-
-# What a file-system refusal means for the path the user gave.
-_OS_EXPECTED = {
-    FileExistsError: "is a file where a folder should be made (expected a folder or a new path)",
-    NotADirectoryError: "a part of this path is a file (expected folders)",
-    IsADirectoryError: "is a folder (expected a file)",
-    PermissionError: "permission denied (expected a path this user may write)",
-}
 
 
 def _positive_int(text: str) -> int:
@@ -431,29 +417,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _crash_report(command: str, exc: BaseException) -> Path | None:
-    """Save the full traceback of an unexpected exception; the path, or None if nowhere is writable."""
-    import os
-    import tempfile
-    import time
-    import traceback
-
-    text = (f"ontogeny {__version__}, command: {' '.join(['ontogeny', *sys.argv[1:]])}\n"
-            f"python {sys.version.split()[0]} on {sys.platform}\n\n"
-            + "".join(traceback.format_exception(type(exc), exc, exc.__traceback__)))
-    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "ontogeny" / "crashes"
-    name = f"{command}-{time.strftime('%Y%m%d-%H%M%S')}-{os.getpid()}.txt"
-    for folder in (cache, Path(tempfile.gettempdir())):
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-            path = folder / name
-            path.write_text(text)
-            return path
-        except OSError:
-            continue
-    return None
-
-
 def main(argv: list[str] | None = None) -> int:
     """Run one subcommand. Exit status: 0 done, 2 refused (one line naming file, key and what was
     expected), 1 a bug (one line, the traceback saved to a file; --debug prints it instead)."""
@@ -462,38 +425,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args([a for a in raw if a != "--debug"])
     args.argv = [a for a in raw if a != "--debug"]  # the command as given (run.json records it), also in-process
-    try:
-        return args.func(args)
-    except (CliError, ValueError) as exc:  # validation errors carry file, key and expectation
-        if debug:
-            raise
-        print(f"ontogeny {args.command}: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:  # the file system refused: a path the user gave, a full disk
-        if debug:
-            raise
-        where = f"{exc.filename}: " if exc.filename else ""
-        reason = next((text for kind, text in _OS_EXPECTED.items() if isinstance(exc, kind)), exc.strerror or str(exc))
-        print(f"ontogeny {args.command}: {where}{reason}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"ontogeny {args.command}: interrupted", file=sys.stderr)
-        return 130
-    except Exception as exc:  # noqa: BLE001 - anything else is a bug: say so in one line
-        if debug:
-            raise
-        saved = _crash_report(args.command, exc)
-        where = f"the full traceback is in {saved}" if saved else "no file could be written for the traceback"
-        print(f"ontogeny {args.command}: internal error (a bug in Ontogeny, please report it): "
-              f"{type(exc).__name__}: {_one_line(exc)}; {where}; --debug shows it", file=sys.stderr)
-        return 1
-
-
-def _one_line(exc: BaseException) -> str:
-    """The exception's message on one line (a compiler's output stays readable but unbroken)."""
-    text = str(exc).strip() or type(exc).__name__
-    first, _, rest = text.partition("\n")
-    return first if not rest.strip() else f"{first} [{len(rest.splitlines())} more lines with --debug]"
+    return front_door.guarded(f"ontogeny {args.command}", lambda: args.func(args), debug, refusals=(CliError,),
+                              command=args.command)
 
 
 if __name__ == "__main__":

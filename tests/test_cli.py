@@ -3,6 +3,8 @@ saved traceback, --debug shows the traceback instead."""
 
 from __future__ import annotations
 
+import sys
+
 import pytest
 
 from ontogeny import cli
@@ -99,3 +101,36 @@ def test_a_deeply_nested_spec_is_refused(capsys, tmp_path):
     assert cli.main(["train", str(deep), "--out", str(tmp_path / "r"), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "deep.toml: not valid TOML: nested too deeply" in err and not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize("module,args,words", [
+    ("ontogeny.recovery.reflex_build", [], "the following arguments are required"),
+    ("ontogeny.recovery.reflex_build", ["/nonexistent", "/tmp/x", "--schedule", "forward=/nope.json"], "/nonexistent"),
+    ("ontogeny.muscles.motor_train", ["compare", "/etc"], "/etc"),
+    ("ontogeny.muscles.motor_train", ["compare", "/etc/hostname"], "/etc/hostname"),
+    ("ontogeny.recovery.stepping", ["/nonexistent", "/tmp/x"], "/nonexistent"),
+    ("ontogeny.muscles", ["--bogus"], "--bogus"),
+])
+def test_the_side_tools_refuse_in_one_line_too(module, args, words):
+    """`python -m ontogeny.*` goes through the same front door as `ontogeny` (core/front_door.py):
+    a refusal is one line naming what was wrong, exit 2, never a traceback."""
+    import subprocess
+
+    r = subprocess.run([sys.executable, "-m", module, *args], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and words in r.stderr and "Traceback" not in r.stderr, r.stderr
+
+
+def test_a_side_tool_bug_is_one_line_with_the_traceback_saved(tmp_path, monkeypatch, capsys):
+    from ontogeny.core import front_door
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+
+    def broken():
+        raise KeyError("oops")
+
+    assert front_door.guarded("python -m ontogeny.x", broken) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "internal error" in err and "KeyError" in err
+    saved = list((tmp_path / "ontogeny" / "crashes").glob("*.txt"))
+    assert len(saved) == 1 and "Traceback" in saved[0].read_text()

@@ -118,5 +118,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+if __name__ == "__main__":  # one line for a refusal or a bug, as `ontogeny` does
+    from ontogeny.core import front_door
+
+    sys.exit(front_door.guarded("python -m ontogeny.core.mujoco_build", main))

@@ -353,10 +353,6 @@ def format_controller(r: dict) -> str:
     return "\n".join(lines)
 
 
-if __name__ == "__main__":  # pragma: no cover
-    print(format_controller(controller()))
-
-
 def activation_rates(cases) -> list[dict]:
     """Control steps/s of the generated C (double, float) and the interpreter for each
     (label, Controller): the Table 5.2 column of `ontogeny report`."""
@@ -365,3 +361,7 @@ def activation_rates(cases) -> list[dict]:
         figures = _run_c(cases, inputs, Path(tmp))
     return [{"label": label, "double": figures[(k, "double")], "float": figures[(k, "float")],
              "interpreter": figures[(k, "interpreter")]} for k, (label, _) in enumerate(cases)]
+
+
+if __name__ == "__main__":  # pragma: no cover
+    print(format_controller(controller()))

@@ -700,5 +700,7 @@ def main(argv=None) -> int:
     return 2
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+if __name__ == "__main__":  # one line for a refusal or a bug, as `ontogeny` does
+    from ontogeny.core import front_door
+
+    sys.exit(front_door.guarded("python -m ontogeny.harness.driver", main))

@@ -13,10 +13,16 @@ from ontogeny.muscles import muscle_model, muscle_paths
 
 
 def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv not in (["--write"], ["--check"]):
+        print("usage: python -m ontogeny.muscles --write | --check", file=sys.stderr)
+        return 2
     a = write_or_check(muscle_model.MUSCLE_MODEL, muscle_model.render(), "ontogeny.muscles", argv)
     b = write_or_check(muscle_paths.SPATIAL_MODEL, muscle_paths.render(), "ontogeny.muscles", argv)
     return max(a, b)
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+if __name__ == "__main__":  # one line for a refusal or a bug, as `ontogeny` does
+    from ontogeny.core import front_door
+
+    sys.exit(front_door.guarded("python -m ontogeny.muscles", main))

@@ -24,7 +24,6 @@ reference (the same bits in double, tests/test_motor_layer.py).
 
 from __future__ import annotations
 
-import argparse
 import ctypes as ct
 import sys
 import time
@@ -33,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from ontogeny.core.motor_layer import NHID, NIN, NPARAM, MotorLayer
+from ontogeny.core.front_door import Parser
 
 SEGMENT_S = 0.5  # a new target and load every 0.5 s
 EPISODE_S = 4.0
@@ -264,7 +264,7 @@ def _initial() -> list:
 def main(argv=None) -> int:
     from ontogeny.core.paths import MODELS_DIR
 
-    ap = argparse.ArgumentParser(prog="python -m ontogeny.muscles.motor_train")
+    ap = Parser(prog="python -m ontogeny.muscles.motor_train")
     sub = ap.add_subparsers(dest="cmd", required=True)
     t = sub.add_parser("train", help="evolve the lower motor layer on the fixed-pelvis tracking task")
     t.add_argument("--model", type=Path, default=MODELS_DIR / "humanoid27_muscles.xml")
@@ -304,5 +304,7 @@ def compare(layer: MotorLayer, xml: Path, seeds, log=print) -> dict:
     return out
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+if __name__ == "__main__":  # one line for a refusal or a bug, as `ontogeny` does
+    from ontogeny.core import front_door
+
+    sys.exit(front_door.guarded("python -m ontogeny.muscles.motor_train", main))

@@ -7,13 +7,13 @@ controller (the reflex itself: ontogeny.core.reflex; trained schedules: `ontogen
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 from ontogeny.core import checks
 from ontogeny.core.paths import REPO_DIR
 from ontogeny.core.reflex import ARM_S, DIRECTIONS, QUIET, ReflexError, with_reflex
+from ontogeny.core.front_door import Parser
 
 
 def schedule_from_probe(file: Path, direction: str, threshold) -> dict:
@@ -60,7 +60,7 @@ def main(argv=None) -> int:
     from ontogeny.core.model import describe, load as load_model
     from ontogeny.recovery.stepping import write_appended
 
-    ap = argparse.ArgumentParser(prog="python -m ontogeny.recovery.reflex_build", description=__doc__.split("\n\n")[0])
+    ap = Parser(prog="python -m ontogeny.recovery.reflex_build", description=__doc__.split("\n\n")[0])
     ap.add_argument("base", help="a run folder or controller.json")
     ap.add_argument("out", help="where the controller with the reflex goes (a folder gets controller.json)")
     ap.add_argument("--schedule", action="append", required=True, metavar="DIRECTION=FILE[@THRESHOLD]",
@@ -92,5 +92,7 @@ def main(argv=None) -> int:
                           build)
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+if __name__ == "__main__":  # one line for a refusal or a bug, as `ontogeny` does
+    from ontogeny.core import front_door
+
+    sys.exit(front_door.guarded("python -m ontogeny.recovery.reflex_build", main))

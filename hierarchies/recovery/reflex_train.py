@@ -29,7 +29,6 @@ reproducible: the same seed and settings give the same controller, whatever `thr
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import time

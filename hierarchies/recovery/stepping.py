@@ -12,7 +12,6 @@ which a spec's `start = "step_prior"` also starts from.
 
 from __future__ import annotations
 
-import argparse
 import copy
 import math
 import sys
@@ -23,6 +22,7 @@ from ontogeny.core import controller as ctlmod
 from ontogeny.core import network
 from ontogeny.train.optimizers import NODE_ID_STRIDE
 from ontogeny.train.step_prior import NAME, READS, STEP, WRITES, StepPrior, _moved, module, omega  # noqa: F401 - stepping.STEP, .module, .omega as the tools know them
+from ontogeny.core.front_door import Parser
 
 
 BACK_NAME = "stepping_back"
@@ -156,7 +156,7 @@ def load_prior(path, cls, texts: dict | None = None):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m ontogeny.recovery.stepping", description=__doc__.split("\n\n")[0])
+    ap = Parser(prog="python -m ontogeny.recovery.stepping", description=__doc__.split("\n\n")[0])
     ap.add_argument("base", help="a run folder or controller.json with the recovery inputs")
     ap.add_argument("out", help="the controller.json to write (or a folder for it)")
     ap.add_argument("--builds-on", default="recovery", help="the module the stepping module goes on top of")
@@ -196,5 +196,7 @@ def write_appended(prog: str, base, out, added: str, builds_on: str, build) -> i
     return 0
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+if __name__ == "__main__":  # one line for a refusal or a bug, as `ontogeny` does
+    from ontogeny.core import front_door
+
+    sys.exit(front_door.guarded("python -m ontogeny.recovery.stepping", main))

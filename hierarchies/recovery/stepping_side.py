@@ -35,7 +35,6 @@ under 1e-4 to any sum.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from dataclasses import dataclass
 
@@ -43,6 +42,7 @@ from ontogeny.core import controller as ctlmod
 from ontogeny.train import seeds
 from ontogeny.recovery import stepping
 from ontogeny.recovery.stepping import load_prior, omega
+from ontogeny.core.front_door import Parser
 
 NAME = "side_stepping"
 READS = ("com_left", "vel_left", "feet_left", "spin_forward", "bias")
@@ -135,7 +135,7 @@ def add_side_step(ctl: ctlmod.Controller, model_path, prior: SideStep = SIDE, bu
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m ontogeny.recovery.stepping_side", description=__doc__.split("\n\n")[0])
+    ap = Parser(prog="python -m ontogeny.recovery.stepping_side", description=__doc__.split("\n\n")[0])
     ap.add_argument("base", help="a run folder or controller.json with the recovery inputs")
     ap.add_argument("out", help="the controller.json to write (or a folder for it)")
     ap.add_argument("--builds-on", default="recovery", help="the module the side_stepping module goes on top of")
@@ -151,5 +151,7 @@ def main(argv=None) -> int:
                                    lambda ctl, model: add_side_step(ctl, model, prior=prior, builds_on=a.builds_on))
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+if __name__ == "__main__":  # one line for a refusal or a bug, as `ontogeny` does
+    from ontogeny.core import front_door
+
+    sys.exit(front_door.guarded("python -m ontogeny.recovery.stepping_side", main))
