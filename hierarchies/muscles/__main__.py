@@ -15,7 +15,7 @@ from ontogeny.muscles import muscle_model, muscle_paths
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv not in (["--write"], ["--check"]):
-        print("usage: python -m ontogeny.muscles --write | --check", file=sys.stderr)
+        print(f"python -m ontogeny.muscles: expected --write or --check, got {' '.join(argv) or 'nothing'}", file=sys.stderr)
         return 2
     a = write_or_check(muscle_model.MUSCLE_MODEL, muscle_model.render(), "ontogeny.muscles", argv)
     b = write_or_check(muscle_paths.SPATIAL_MODEL, muscle_paths.render(), "ontogeny.muscles", argv)
