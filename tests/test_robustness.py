@@ -133,6 +133,9 @@ def test_report_section(small, tmp_path):
     (["--max-force", "1e9"], "--max-force"),
     (["--window", "1e6"], "--window"),
     (["--out", __file__], "--out"),
+    (["--tolerance", "1e-300"], "--tolerance"),
+    (["--tolerance", "5e-324"], "--tolerance"),
+    (["--tolerance", "0.02", "--max-force", "100000"], "--tolerance"),
 ])
 def test_refusals(args, option, capsys):
     assert cli.main(["robustness", str(STANDING), "--quiet", *args]) == 2
