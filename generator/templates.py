@@ -335,7 +335,7 @@ def source(spec) -> str:
     has_reflex = c.reflex is not None
     reflex_decl = (f"static void {P}_reflex_reset({P}_state* s);\n"
                    f"static void {P}_reflex_frame({P}_state* s, const {P}_real input[{U}_NINPUT]);\n") if has_reflex else ""
-    reflex_init = f"\n  s->reflex_on = 1;\n  {P}_reflex_reset(s);" if has_reflex else ""
+    reflex_init = f"\n  s->reflex_on = 1;\n  s->reflex_fired = 0;\n  {P}_reflex_reset(s);" if has_reflex else ""
     reflex_step = (f"\n  if (s->status == {U}_OK) {P}_reflex_frame(s, input); /* the step reflex, on the network's targets */"
                    f"\n  else {P}_reflex_reset(s);") if has_reflex else ""
     return f"""\

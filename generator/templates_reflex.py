@@ -23,6 +23,7 @@ def state_fields(spec) -> list:
         ("int reflex_frames;", "control frames since init or a fault, up to the arming time"),
         ("double reflex_prev_vel[2];", "the last frame's sensed COM velocity (forward, left), m/s"),
         ("double reflex_prev_jump;", "the last frame's larger velocity jump, m/s"),
+        ("int reflex_fired;", "schedules fired since init (like reaches; a fault's reset keeps it)"),
     ]
 
 
@@ -47,7 +48,8 @@ def header(spec) -> str:
  * adds its offsets (linear between knots) to the targets it names, clamped to the joint range,
  * for its duration, then arms again {U}_REFLEX_ARM_FRAMES frames later (a step's landing jumps the
  * velocity too). A bad step resets it (armed again {U}_REFLEX_ARM_FRAMES good frames later).
- * s->reflex_on = 0 turns it off; s->reflex_active says which schedule plays.
+ * s->reflex_on = 0 turns it off; s->reflex_active says which schedule plays; s->reflex_fired
+ * counts the schedules fired since {P}_init (a bad step's reset keeps the count, as reaches).
 {table}
  */
 #define {U}_NREFLEX {len(c.reflex['schedules'])}
@@ -124,9 +126,10 @@ static void {P}_reflex_frame({P}_state* s, const {P}_real input[{U}_NINPUT]) {{
       if ({P}_reflex_sign[i] * dv[{P}_reflex_axis[i]] > {P}_reflex_threshold[i] &&
           (pick < 0 || {P}_reflex_threshold[i] > {P}_reflex_threshold[pick]))
         pick = i;
-    if (pick >= 0 && s->reflex_on) {{
+    if (pick >= 0 && s->reflex_on) {{ /* fired (Player.fire) */
       s->reflex_active = pick;
       s->reflex_phase = 0;
+      s->reflex_fired++;
     }}
   }}
   s->reflex_prev_vel[0] = vel[0];

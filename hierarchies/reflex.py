@@ -122,16 +122,20 @@ def table(reflex: dict, output_names: list) -> list:
 class Player:
     """The reference detector and player (the generated <prefix>_reflex_frame, operation for
     operation, in double): frame(vel_forward_mps, vel_left_mps, target, lo, hi) adds the offsets
-    to target (a list, changed in place) and returns the schedule playing or -1."""
+    to target (a list, changed in place) and returns the schedule playing or -1. fired counts
+    the schedules fired since construction (the C state's reflex_fired since <prefix>_init);
+    reset(), a bad step's reset, keeps it."""
 
     def __init__(self, reflex: dict, output_names: list, control_hz: float):
         self.schedules = table(reflex, output_names)
         self.arm_frames = int(math.ceil(float(reflex["arm_s"]) * control_hz - 1e-9))
         self.quiet = float(reflex["quiet"])
         self.control_hz = float(control_hz)
+        self.fired = 0
         self.reset()
 
     def reset(self) -> None:
+        """Stopped, not armed (init, or a bad step): the C's <prefix>_reflex_reset; fired is kept."""
         self.frames, self.active, self.phase = 0, -1, 0
         self.prev_vel, self.prev_jump = [0.0, 0.0], math.inf
 
@@ -156,6 +160,7 @@ class Player:
     def fire(self, schedule: int) -> None:
         """Start a schedule on this frame (frame() does, when the detector fires)."""
         self.active, self.phase = schedule, 0
+        self.fired += 1
 
     def play(self, target: list, lo, hi, clamp: bool = True) -> int:
         """The player's half of frame(): the playing schedule's next frame added to target (clamped

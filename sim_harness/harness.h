@@ -76,7 +76,7 @@ typedef struct hs_sim {
   double hand_travel;       /* m: the furthest the right hand got from its rest position (heading frame) */
   int status;               /* last controller status */
   long bad_status;          /* control ticks whose status was not CTL_OK */
-  long reflex_fired;        /* times the step reflex fired (ontogeny.reflex; 0 without one) */
+  long reflex_fired;        /* times the step reflex fired: ctl.reflex_fired (ontogeny.reflex; 0 without one) */
   /* per-tick timings of the last hs_step, ns */
   uint32_t t_physics, t_sensors, t_network, t_pd, t_controller, t_tick;
   int64_t t_end;            /* when the last hs_step ended (CLOCK_MONOTONIC, ns) */

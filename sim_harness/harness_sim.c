@@ -95,7 +95,7 @@ int hs_step(hs_sim* s, int stop_on_failure) {
     s->status = ctl_control_step(&s->ctl, s->in);
     if (s->status != CTL_OK) s->bad_status++;
 #ifdef CTL_NREFLEX
-    if (s->ctl.reflex_active >= 0 && s->ctl.reflex_phase == 1) s->reflex_fired++;
+    s->reflex_fired = s->ctl.reflex_fired; /* the generated state's counter */
 #endif
     t2 = hs_now();
     s->t_sensors = hs_clamp_ns(ts - t1);

@@ -67,10 +67,10 @@ int main(void) {
     int st = rx_network(inputs[k], s.mask, net);
     rx_control_step(&s, inputs[k]);
     rx_control_step(&off, inputs[k]);
-    printf("%d %d %d", k, st, s.reflex_active);
+    printf("%d %d %d %d", k, st, s.reflex_active, s.reflex_fired);
     for (j = 0; j < RX_NJOINT; j++) {
       printf(" %a %a", net[j], s.target[j]);
-      if (off.target[j] != net[j] || off.reflex_active != -1) off_differs = 1;
+      if (off.target[j] != net[j] || off.reflex_active != -1 || off.reflex_fired != 0) off_differs = 1;
     }
     printf("\n");
   }
@@ -89,7 +89,7 @@ def test_generated_reflex_matches_the_python_reference_to_the_bit(tmp_path, ship
     (tmp_path / "driver.c").write_text(DRIVER)
     sh([CC, *C99, "driver.c", "rx.c", "-o", "driver", "-lm"], cwd=tmp_path)
     out = subprocess.run([str(tmp_path / "driver")], capture_output=True, text=True, check=True).stdout.splitlines()
-    assert out.pop() == "off 0"  # reflex_on = 0: the network's targets, every frame, nothing playing
+    assert out.pop() == "off 0"  # reflex_on = 0: the network's targets, every frame, nothing playing or fired
 
     player = reflex.Player(shipped.reflex, shipped.output_names, shipped.control_hz)
     lo, hi = [o["lo"] for o in shipped.outputs], [o["hi"] for o in shipped.outputs]
@@ -99,9 +99,9 @@ def test_generated_reflex_matches_the_python_reference_to_the_bit(tmp_path, ship
     played = []
     for k, line in enumerate(out):
         words = line.split()
-        status, active = int(words[1]), int(words[2])
-        net = [float.fromhex(w) for w in words[3::2]]
-        got = [float.fromhex(w) for w in words[4::2]]
+        status, active, fired = int(words[1]), int(words[2]), int(words[3])
+        net = [float.fromhex(w) for w in words[4::2]]
+        got = [float.fromhex(w) for w in words[5::2]]
         if status != 0:
             player.reset()
             want, ref_active = net, -1
@@ -109,6 +109,7 @@ def test_generated_reflex_matches_the_python_reference_to_the_bit(tmp_path, ship
             want = list(net)
             ref_active = player.frame(x[k, fi] * sf, x[k, li] * sl, want, lo, hi)
         assert active == ref_active, f"frame {k}"
+        assert fired == player.fired, f"frame {k}: the firing counter"
         assert [v.hex() for v in got] == [v.hex() for v in want], f"frame {k}"
         played.append(active)
     played = np.array(played)
@@ -123,7 +124,9 @@ def test_generated_reflex_matches_the_python_reference_to_the_bit(tmp_path, ship
     assert played.max() < len(direction) and (played[:150] == -1).all()
     # an offset was really added: targets differ from the network's while a schedule plays
     words = out[200].split()
-    assert words[3::2] != words[4::2]
+    assert words[4::2] != words[5::2]
+    # the counter: the forward and the backward firings, kept through the NaN frame's reset
+    assert player.fired == 2 and int(out[-1].split()[3]) == 2 and int(out[299].split()[3]) == int(out[301].split()[3]) == 1
 
 
 def _doc():
@@ -206,5 +209,6 @@ def test_harness_with_the_reflex_stands_40_Ns_forward_where_recovery_cma_falls()
     with_reflex = harness.run_json(harness.build(SHIPPED), push)["behaviour"]
     without = harness.run_json(harness.build(BASE), push)["behaviour"]
     assert without["fell"] and not with_reflex["fell"]
+    assert with_reflex["reflex_fired"] >= 1 and without["reflex_fired"] == 0  # the controller's counter
     quiet = harness.run_json(harness.build(SHIPPED), ["--duration", "20"])["behaviour"]
-    assert not quiet["fell"]
+    assert not quiet["fell"] and quiet["reflex_fired"] == 0
