@@ -57,6 +57,7 @@ class ModelContract:
     fall_rules: tuple
     scales: tuple               # every input's scale, input order (contract.INPUT_NAMES)
     rest_root: tuple = ()       # the 'rest' keyframe's pelvis free joint: x, y, z, qw, qx, qy, qz
+    rest_sole_height: float = 0.0  # m: the lower sole's height (site z) in the 'rest' keyframe
     rest_angles: tuple = ()     # its angle of each controller joint (0 where the model lacks one)
     body_names: tuple = ()      # the bodies of the pelvis's tree (the character), model order, pelvis first
     body_masses: tuple = ()     # kg, each
@@ -164,7 +165,7 @@ def model_constants(model_path: Path, joint_names=()) -> dict:
         "body_masses": tuple(float(m.body_mass[b]) for b in bodies),
         "integrator": "mjINT_" + mujoco.mjtIntegrator(int(m.opt.integrator)).name.removeprefix("mjINT_"),
         "gravity": tuple(float(v) for v in m.opt.gravity), "option_flags": _option_flags(m),
-        "standing_com_height": standing, "rest_hand": tuple(hand),
+        "standing_com_height": standing, "rest_hand": tuple(hand), "rest_sole_height": sole,
         "total_mass": float(m.body_subtreemass[root]), "nbody": int(m.nbody),
         "model_sha256": hashlib.sha256(Path(model_path).read_bytes()).hexdigest(),
         "mjb_sha256": hashlib.sha256(buf.tobytes()).hexdigest(), "mujoco_version": mujoco.__version__,
@@ -221,7 +222,8 @@ def for_controller(c: ctlmod.Controller, controller_path: Path | None = None) ->
         com_drop=float(fall.com_drop), foot_high=float(fall.foot_high), feet_apart=float(fall.feet_apart),
         fall_rules=tuple(fall.fail),
         scales=tuple(scale.get(n, contract.INPUT_UNITS[n][1]) for n in contract.INPUT_NAMES),
-        rest_root=k["rest_root"], rest_angles=k["rest_angles"], body_names=k["body_names"],
+        rest_root=k["rest_root"], rest_sole_height=k["rest_sole_height"], rest_angles=k["rest_angles"],
+        body_names=k["body_names"],
         body_masses=k["body_masses"], joint_axes=k["joint_axes"], joint_armature=k["joint_armature"],
         joint_damping=k["joint_damping"],
         joint_stiffness=tuple(float(modelmod.PASSIVE_SPRING_NM_PER_RAD) if t.passive_springs else v

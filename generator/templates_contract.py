@@ -41,12 +41,28 @@ def _model_section(spec) -> str:
     springs = (f"ON: {_r(k.spring_stiffness)} Nm/rad on every hinge of the character, about its reference "
                "angle") if k.passive_springs else \
         "OFF: the hinges have the MJCF's own stiffness (none in the shipped humanoid)"
+    nbody = len(k.body_names)
+    integrator = k.integrator.removeprefix("mjINT_").capitalize() if k.integrator == "mjINT_EULER" else \
+        k.integrator.removeprefix("mjINT_").lower()
+    flags_on = [name.split("_", 1)[1].lower() for name, disable, _bit, on in k.option_flags if on != bool(disable)]
+    flags_off = [name.split("_", 1)[1].lower() for name, disable, _bit, on in k.option_flags if on == bool(disable)]
+    flags = "; ".join(x for x in (f"on: {', '.join(flags_on)}" if flags_on else "",
+                                  f"off: {', '.join(flags_off)}" if flags_off else "") if x)
+    same = lambda values: len(set(values)) == 1  # noqa: E731
+    armature = f"{_r(k.joint_armature[0])} on every hinge here" if same(k.joint_armature) else "per joint"
+    stiffness = f"{_r(k.joint_stiffness[0])} on every hinge here" if same(k.joint_stiffness) else "per joint"
+    damping = _r(k.joint_damping[0]) if same(k.joint_damping) else \
+        f"{_r(min(k.joint_damping))} to {_r(max(k.joint_damping))}"
+    drop = f"{k.rest_sole_height:.3g}"  # m: the keyframe's lower sole above the floor
+    semi = " (semi-implicit: velocity first,\n *               then the position from the new velocity)" \
+        if k.integrator == "mjINT_EULER" else ""
     return f"""
 /* ==== The contract: what the controller was trained on ======================================
  *
  * Model: {k.model_file}{' (a copy is beside this header)' if k.model_text is not None else ''} (file sha256 {k.model_sha256};
  *   compiled by MuJoCo {k.mujoco_version}: mj_saveModel sha256 {k.mjb_sha256}),
- *   {k.nbody} bodies, {_r(k.total_mass)} kg.
+ *   the character: {nbody} bodies ({U}_NBODY: the pelvis and the {nbody - 1} below it; MuJoCo's m->nbody
+ *   is {k.nbody} for this file: it counts the world body too), {_r(k.total_mass)} kg.
  * Passive springs: {springs}.
  *   {U}_PASSIVE_SPRINGS says which; {P}_mujoco.h's {P}_mj_prepare_model sets the trained stiffness
  *   either way (stiffness alone: the springs add no damping; joint damping is not in the contract).
@@ -60,6 +76,27 @@ def _model_section(spec) -> str:
  *   {P}_control_step_body) on the first physics step after a reset and every {U}_CONTROL_EVERY
  *   ({every}) steps after, before that step's {P}_physics_step; both from the state at the
  *   start of the step. Other rates change the behaviour the gains were trained for.
+ * Reset (training's episode start, `ontogeny harness`, {P}_mujoco.h's {P}_mj_reset_data): the model's
+ *   'rest' keyframe as written and nothing else: the pelvis's free joint at {P}_rest_root (x, y, z in m,
+ *   then qw, qx, qy, qz: upright, facing +x, the lower sole {drop} m above a floor at z 0),
+ *   every joint at {P}_rest_angle (rad), every velocity 0, time 0; then {P}_init. No settling
+ *   and no warm-up: physics step 0 is a control step on exactly that state, and the character
+ *   drops the {drop} m onto the floor under the controller. Push times and the control
+ *   ticks count physics steps from the reset.
+ * Engine settings as trained ({P}_mujoco.h's {P}_mj_init checks each; another engine can match them):
+ *   timestep    {U}_MODEL_TIMESTEP s (1/{U}_PHYSICS_HZ), fixed
+ *   integrator  {U}_MODEL_INTEGRATOR: MuJoCo's {c_comment(k.integrator)}{semi}
+ *   gravity     {P}_model_gravity ({", ".join(_r(v) for v in k.gravity)}) m/s^2, world frame
+ *   armature    {P}_joint_armature[j], kg m^2 ({armature}): rotor inertia added to
+ *               the joint's own (MuJoCo dof_armature, within 1e-9 relative); the explicit PD
+ *               is stable at 1/{U}_PHYSICS_HZ s with it
+ *   stiffness   {P}_joint_stiffness[j], Nm/rad ({stiffness}): a passive spring
+ *               torque -stiffness * theta (MuJoCo jnt_stiffness, exactly; springref the
+ *               reference pose)
+ *   damping     not checked: any >= 0 passes (trained with {damping} Nm s/rad, MuJoCo dof_damping)
+ *   flags       MuJoCo's mjOption flags that switch forces and constraints,
+ *               {c_comment(flags)}
+ *   not checked: friction, contacts, geometry (but through the standing COM height)
  * Start-up checks for any engine (each returns {U}_MODEL_OK or what differs first, with its index):
  *   {P}_check_model        the joint count, each joint range (within 1e-5 rad) and the total mass
  *                          (within {U}_MODEL_MASS_TOLERANCE of {U}_MODEL_MASS, relative);
@@ -70,9 +107,8 @@ def _model_section(spec) -> str:
  *   {P}_check_body_masses  the character's {U}_NBODY bodies ({P}_body_names) and each one's mass
  *                          (within {U}_BODY_MASS_TOLERANCE of the total: the same total with mass
  *                          moved between bodies moves the COM the inputs are measured from).
- * {P}_mujoco.h's {P}_mj_init runs all three and checks what MuJoCo knows besides: each joint's
- * armature and stiffness, the motors, the timestep, the integrator, gravity, and the standing COM
- * height recomputed from the engine's model. Joint damping is not part of the contract.
+ * {P}_mujoco.h's {P}_mj_init runs all three and checks what MuJoCo knows besides: the engine
+ * settings above, the motors, and the standing COM height recomputed from the engine's model.
  */
 #define {U}_MODEL_FILE {_c(k.model_file)}
 #define {U}_MODEL_SHA256 {_c(k.model_sha256)}
@@ -81,12 +117,19 @@ def _model_section(spec) -> str:
 #define {U}_MODEL_MASS_TOLERANCE {_r(0.01)}  /* relative */
 #define {U}_PASSIVE_SPRINGS {int(k.passive_springs)}  /* 1: trained with passive springs on every hinge */
 #define {U}_PASSIVE_SPRING_STIFFNESS {_r(k.spring_stiffness)}  /* Nm/rad, when {U}_PASSIVE_SPRINGS */
-#define {U}_NBODY {len(k.body_names)}  /* the character's bodies: the pelvis and the bodies below it */
+#define {U}_NBODY {nbody}  /* the character's bodies: the pelvis and the bodies below it (no world body) */
 #define {U}_BODY_NAME_MAX {max(len(n) for n in k.body_names) + 1}  /* bytes per {P}_body_names entry, NUL included */
 #define {U}_BODY_MASS_TOLERANCE {_r(model_contract.BODY_MASS_TOLERANCE)}  /* of {U}_MODEL_MASS: each body's mass within this */
 extern const char {P}_body_names[{U}_NBODY][{U}_BODY_NAME_MAX];  /* model order, pelvis first */
 extern const double {P}_body_mass[{U}_NBODY];                    /* kg */
 extern const double {P}_joint_axis[{U}_NJOINT][3];               /* unit axis, the joint's body frame */
+#define {U}_MODEL_TIMESTEP {_r(1.0 / c.physics_hz)}  /* s: 1/{U}_PHYSICS_HZ */
+#define {U}_MODEL_INTEGRATOR {_c(integrator)}  /* MuJoCo's {k.integrator} */
+extern const double {P}_model_gravity[3];                        /* m/s^2, world frame */
+extern const double {P}_joint_armature[{U}_NJOINT];              /* kg m^2, each joint's (MuJoCo dof_armature) */
+extern const double {P}_joint_stiffness[{U}_NJOINT];             /* Nm/rad, each joint's passive spring (MuJoCo jnt_stiffness) */
+extern const double {P}_rest_root[7];                            /* the reset: the pelvis's x, y, z (m), qw, qx, qy, qz */
+extern const double {P}_rest_angle[{U}_NJOINT];                  /* the reset: each joint's angle (rad) */
 
 /* The start-up checks' answers: {U}_MODEL_OK, or what differs first. */
 enum {{
@@ -236,9 +279,22 @@ def _fall_section(spec) -> str:
     """The fall rules."""
     P, U, c, k = spec.prefix, spec.upper, spec.c, spec.contract
     rules = ", ".join(k.fall_rules)
+    reflex = (f" the step reflex may fire on\n * the fall's velocity jumps ({P}_state.reflex_fired counts them)"
+              if c.reflex is not None else "")
     return f"""/* ==== Falling: the standing module's failure rules ({c_comment(rules)}) =================
  * Bits of {P}_fallen, checked on control ticks as training did; 0: standing. A body holding a NaN
- * or an infinity is never standing: {U}_FELL_NOT_FINITE, whatever the rules. */
+ * or an infinity is never standing: {U}_FELL_NOT_FINITE, whatever the rules.
+ * {P}_fallen only reports the body it is given: it keeps no state, and its bits can clear again
+ * (a sole lifted above {U}_FALL_FOOT_HIGH and put down). The first control tick with bits is the
+ * fall: training ended an episode there, before that tick's torques.
+ * After a fall the controller changes nothing: it has no fallen state and does not switch off
+ * or get up. {P}_control_step goes on turning inputs into targets and {P}_physics_step targets
+ * into torques (within {U}_TAU_MAX) for as long as they are called, on a body lying in a pose it
+ * was never trained in; the reach state machine goes on{";" if reflex else "."}{reflex}{"." if reflex else ""}
+ * `ontogeny harness` and {P}_mujoco.h record the first tick's rule (the report's fell,
+ * fall_time_s, fall_rule; ch.fell, ch.fell_step) and keep driving to the end (`ontogeny harness
+ * --stop-on-failure` ends at the training task's first failure instead). To stop: reset (the
+ * keyframe, then {P}_init), or stop calling {P}_physics_step and write zero torques (a ragdoll). */
 #define {U}_FELL_COM_LOW 0x1u     /* com z below {U}_STANDING_COM_HEIGHT - {U}_FALL_COM_DROP */
 #define {U}_FELL_FOOT_HIGH 0x2u   /* a sole higher than {U}_FALL_FOOT_HIGH */
 #define {U}_FELL_FEET_APART 0x4u  /* soles further apart than {U}_FALL_FEET_APART, horizontally */
@@ -311,6 +367,17 @@ const double {P}_body_mass[{U}_NBODY] = {{
 }};
 const double {P}_joint_axis[{U}_NJOINT][3] = {{
 {axes}
+}};
+const double {P}_model_gravity[3] = {{{", ".join(_r(v) for v in k.gravity)}}};
+const double {P}_joint_armature[{U}_NJOINT] = {{
+{_table([_r(v) for v in k.joint_armature], 6)}
+}};
+const double {P}_joint_stiffness[{U}_NJOINT] = {{
+{_table([_r(v) for v in k.joint_stiffness], 6)}
+}};
+const double {P}_rest_root[7] = {{{", ".join(_r(v) for v in (k.rest_root or (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)))}}};
+const double {P}_rest_angle[{U}_NJOINT] = {{
+{_table([_r(v) for v in k.rest_angles], 6)}
 }};
 static const double {P}_check_mass[{U}_NBODY] = {{
 {body_mass}

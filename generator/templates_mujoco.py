@@ -197,13 +197,6 @@ def _r_list(values) -> str:
     return ", ".join(_r(v) for v in vals) if vals else "0"
 
 
-def _table_r(values, per_line=6, indent="    ") -> str:
-    from .templates import _table
-    from .templates_contract import _r
-
-    return _table([_r(v) for v in values], per_line, indent)
-
-
 def _adapter_setup(spec) -> str:
     """Preparing the model and finding the character's parts."""
     P, U, k = spec.prefix, spec.upper, spec.contract
@@ -215,9 +208,7 @@ def _adapter_setup(spec) -> str:
  * Returns what it changed ({U}_MJ_PREPARED_* bits; 0: nothing): a caller that expects its MJCF
  * to be right already can report or refuse a nonzero answer. Call before {P}_mj_init. */
 static inline unsigned {P}_mj_prepare_model(mjModel* m, const char* prefix) {{
-  static const double stiffness[{U}_NJOINT] = {{
-{_table_r(k.joint_stiffness)}
-  }};
+  const double* stiffness = {P}_joint_stiffness; /* {P}.h's trained values */
   char name[256];
   unsigned changed = 0;
   int j, jnt;
@@ -272,7 +263,7 @@ static inline int {P}_mj_reset_data(const mjModel* m, mjData* d) {{
 }}
 
 /* The trained 'rest' keyframe's root: x, y, z (m; z puts the soles just above a floor at z 0),
- * qw, qx, qy, qz. */
+ * qw, qx, qy, qz: {P}_rest_root's values ({P}.h, "Reset"). */
 static const double {P}_mj_rest_root[7] = {{{root}}};
 
 /* The character alone in its rest pose with its root at root[7] (x, y, z in m, then a unit
@@ -281,9 +272,7 @@ static const double {P}_mj_rest_root[7] = {{{root}}};
  * hold each one's rest pose; then mj_forward (or step on) and {P}_mj_reset. The root needs a
  * free joint (without one only the joints are set). */
 static inline void {P}_mj_set_rest_pose_at(const {P}_mj* c, const mjModel* m, mjData* d, const double root[7]) {{
-  static const double angle[{U}_NJOINT] = {{
-{_table_r(k.rest_angles)}
-  }};
+  const double* angle = {P}_rest_angle; /* {P}.h's: the 'rest' keyframe's */
   int j;
   if (c->root_qpos >= 0) {{
     int v = m->jnt_dofadr[m->body_jntadr[c->pelvis]];

@@ -13,25 +13,18 @@ from .templates_contract import _r
 
 def init(spec) -> str:
     """Finding the character and checking the model: {P}_mj_init."""
-    from .templates_mujoco import _table_r  # here: templates_mujoco imports this module
-
     P, U, k = spec.prefix, spec.upper, spec.contract
     integrators = ("mjINT_EULER", "mjINT_RK4", "mjINT_IMPLICIT", "mjINT_IMPLICITFAST")
-    g = ", ".join(_r(v) for v in k.gravity)
     flags = "\n".join(f'    {{{d}, 0x{bit:x}, {int(on)}, "{name}"}},' for name, d, bit, on in k.option_flags) or '    {0, 0, 0, ""},'
     return templates_mujoco_muscle.init(spec) + f"""/* Find the character's parts by name (each name with prefix in front; "" for the model as
  * trained) and check the model against the contract (the list at the top of this file).
  * 0, or -1 with a message in error saying what differs and what was trained. Allocates (one
  * scratch mjData for the COM height) and frees; call {P}_mj_prepare_model first. */
 static inline int {P}_mj_init({P}_mj* c, const mjModel* m, const char* prefix, char* error, int error_sz) {{
-  static const double armature[{U}_NJOINT] = {{
-{_table_r(k.joint_armature)}
-  }};
-  static const double stiffness[{U}_NJOINT] = {{
-{_table_r(k.joint_stiffness)}
-  }};
+  const double* armature = {P}_joint_armature; /* the header's expected values ({P}.h, "Engine settings") */
+  const double* stiffness = {P}_joint_stiffness;
+  const double* gravity = {P}_model_gravity;
   static const char* const integrator[4] = {{"Euler", "RK4", "implicit", "implicitfast"}};
-  static const double gravity[3] = {{{g}}};
   static const struct {{ int disable, bit, trained; const char* name; }} flag[] = {{ /* mjOption flags that change the dynamics */
 {flags}
   }};

@@ -33,7 +33,8 @@ from ontogeny.paths import DEFAULT_MODEL
 REPO = Path(__file__).resolve().parents[1]
 TESTS_C = REPO / "tests" / "c"
 SHIPPED = {"standing": harness.SHIPPED["standing"], "reaching": harness.SHIPPED["reaching"],
-           "recovery": harness.SHIPPED["recovery"]}  # recovery: a network of all 15 inputs
+           "recovery": harness.SHIPPED["recovery"],  # recovery: a network of all 15 inputs
+           "reflex": harness.SHIPPED["recovery"].parents[1] / "recovery-cma-reflex" / "controller.json"}  # a step reflex
 
 
 def shipped(name: str) -> Path:
@@ -251,6 +252,69 @@ def test_header_states_the_contract(tmp_path):
                  "foot_r", "subtree_com", "mj_step1", "hero_check_model", "right-hand rule"):
         assert text in h, text
     assert re.search(r"hero_control_step_body\(hero_state\* s, const hero_body\* b\);", h)
+
+
+SETTINGS_DRIVER = r"""
+#include <stdio.h>
+#include "hero.h"
+static void row(const char* name, const double* v, int n) {
+  int i;
+  printf("%s", name);
+  for (i = 0; i < n; i++) printf(" %a", v[i]);
+  printf("\n");
+}
+int main(void) {
+  row("armature", hero_joint_armature, HERO_NJOINT);
+  row("stiffness", hero_joint_stiffness, HERO_NJOINT);
+  row("gravity", hero_model_gravity, 3);
+  row("rest_root", hero_rest_root, 7);
+  row("rest_angle", hero_rest_angle, HERO_NJOINT);
+  printf("timestep %a\nintegrator %s\nnbody %d\n", HERO_MODEL_TIMESTEP, HERO_MODEL_INTEGRATOR, HERO_NBODY);
+  return 0;
+}
+"""
+
+
+@pytest.mark.parametrize("name", ["reaching", "reflex"])
+def test_header_alone_gives_the_reset_the_engine_settings_and_one_body_count(tmp_path, name):
+    """What the adapter checks and what a reset is, readable by an engine without MuJoCo: hero.h's
+    tables and constants (compiled with hero.c alone) are the trained model's values to the bit;
+    the body count is one count (the character's, without MuJoCo's world body); the reset, the
+    push timing and what follows a fall are written down."""
+    import mujoco
+
+    d = generate(shipped(name), tmp_path / "g", "hero")
+    (d / "settings.c").write_text(SETTINGS_DRIVER)
+    sh([CC, *C99, "settings.c", "hero.c", "-lm", "-o", "settings"], cwd=d)
+    got = {}
+    for line in sh([d / "settings"]).splitlines():
+        key, *values = line.split()
+        got[key] = values
+    m = mujoco.MjModel.from_xml_path(str(d / "humanoid27.xml"))
+    ctl = controller.load(shipped(name))
+    joints = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, o["name"]) for o in ctl.outputs]
+    key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "rest")
+    hexes = lambda values: [float(v).hex() for v in values]  # noqa: E731
+    assert [float.fromhex(v).hex() for v in got["armature"]] == hexes(m.dof_armature[m.jnt_dofadr[joints]])
+    assert [float.fromhex(v).hex() for v in got["stiffness"]] == hexes(m.jnt_stiffness[joints])
+    assert [float.fromhex(v).hex() for v in got["gravity"]] == hexes(m.opt.gravity)
+    assert [float.fromhex(v).hex() for v in got["rest_root"]] == hexes(m.key_qpos[key][:7])
+    assert [float.fromhex(v).hex() for v in got["rest_angle"]] == hexes(m.key_qpos[key][m.jnt_qposadr[joints]])
+    assert not m.key_qvel[key].any() and m.key_time[key] == 0.0  # the reset: zero velocity, time 0
+    assert float.fromhex(got["timestep"][0]) == m.opt.timestep and got["integrator"] == ["Euler"]
+    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_EULER
+    pelvis = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "pelvis")
+    character = sum(m.body_rootid[b] == m.body_rootid[pelvis] for b in range(m.nbody))
+    assert int(got["nbody"][0]) == character == m.nbody - 1  # the world body is not the character's
+    h = (d / "hero.h").read_text()
+    assert f"{character} bodies (HERO_NBODY" in h and f"{m.nbody} bodies" not in h
+    flat = " ".join(re.sub(r"\n \*(?!/)", " ", h).split())  # the comments, line breaks and margins aside
+    for text in ("Reset (", "'rest' keyframe as written", "every velocity 0", "No settling",
+                 "After a fall the controller changes nothing", "keep driving", "HERO_MODEL_TIMESTEP 0.002",
+                 'HERO_MODEL_INTEGRATOR "Euler"'):
+        assert text in flat, text
+    if ctl.reflex is not None:
+        assert "int reflex_fired;" in h
 
 
 def test_several_humanoids_in_one_scene(tmp_path):
