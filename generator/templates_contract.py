@@ -54,6 +54,8 @@ def _model_section(spec) -> str:
     damping = _r(k.joint_damping[0]) if same(k.joint_damping) else \
         f"{_r(min(k.joint_damping))} to {_r(max(k.joint_damping))}"
     drop = f"{k.rest_sole_height:.3g}"  # m: the keyframe's lower sole above the floor
+    steps = [s for s in range(int(3.0 * c.physics_hz)) if 2.0 <= s * (1.0 / c.physics_hz) < 2.0 + 0.1]  # the example
+    push_first, push_last = steps[0], steps[-1]
     semi = " (semi-implicit: velocity first,\n *               then the position from the new velocity)" \
         if k.integrator == "mjINT_EULER" else ""
     return f"""
@@ -83,6 +85,14 @@ def _model_section(spec) -> str:
  *   and no warm-up: physics step 0 is a control step on exactly that state, and the character
  *   drops the {drop} m onto the floor under the controller. Push times and the control
  *   ticks count physics steps from the reset.
+ * Pushes (`ontogeny harness --push BODY:FORCE:DX,DY,DZ:START:DURATION`, training's perturbations,
+ *   {P}_mujoco.h's {P}_mj_apply_pushes): a constant force FORCE * ((DX, DY, DZ) / |(DX, DY, DZ)|) N,
+ *   world frame, acting at the body's centre of mass (MuJoCo: the body's xfrc_applied[0..2],
+ *   which MuJoCo applies at its xipos; no torque), on physics step k (counted from the reset)
+ *   when START <= k * timestep < START + DURATION, in double as written: k times the timestep,
+ *   not an accumulated time, and START + DURATION added once. It is set before the step's
+ *   physics and acts for the whole step. At {_r(c.physics_hz)} Hz a push at 2 s for 0.1 s acts on steps
+ *   {push_first} to {push_last} ({push_last - push_first + 1} steps: an impulse of FORCE * {_r((push_last - push_first + 1) / c.physics_hz)} N s).
  * Engine settings as trained ({P}_mujoco.h's {P}_mj_init checks each; another engine can match them):
  *   timestep    {U}_MODEL_TIMESTEP s (1/{U}_PHYSICS_HZ), fixed
  *   integrator  {U}_MODEL_INTEGRATOR: MuJoCo's {c_comment(k.integrator)}{semi}

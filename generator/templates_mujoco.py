@@ -95,6 +95,9 @@ def _adapter_doc(spec) -> str:
  * mj_step2: the harness's loop, so the trajectory is `ontogeny harness`'s, bit for bit.
  * ch.ctl.mask switches modules (behaviours); ch.ctl.reach_* is the reach state machine
  * ({P}_reach_goal_world for drawing the goal); ch.fell says whether the character fell.
+ * Pushes: {P}_mj_push_init makes one as `ontogeny harness --push` does, {P}_mj_apply_pushes
+ * before each {P}_mj_step applies it as the harness does (the force on the body's centre of mass
+ * on the ticks whose time since {P}_mj_reset is in [start, start + duration); {P}.h, "Pushes").
  *
  * Order within a tick, if you step yourself: mj_step1, then {P}_mj_control (or
  * {P}_mj_control_all), then mj_step2. {P}_mj_control computes what it reads: mj_subtreeVel on
@@ -141,7 +144,8 @@ def _adapter_doc(spec) -> str:
  * have been trained at the same {U}_PHYSICS_HZ (a static_assert on the *_PHYSICS_HZ macros says so).
  *
  * Allocation-free after {P}_mj_init; mjData is only read and d->ctrl written (plus, where its
- * kinematics are stale, the mj_fwdPosition / mj_fwdVelocity / mj_subtreeVel results). */
+ * kinematics are stale, the mj_fwdPosition / mj_fwdVelocity / mj_subtreeVel results, and the
+ * pushed bodies' d->xfrc_applied in {P}_mj_apply_pushes). */
 #ifndef {U}_MUJOCO_H
 #define {U}_MUJOCO_H
 
@@ -434,6 +438,64 @@ static inline int {P}_mj_step({P}_mj* c, const mjModel* m, mjData* d) {{
   status = {P}_mj_control(c, m, d);
   mj_step2(m, d);
   return status;
+}}
+
+/* ---- pushes: `ontogeny harness --push`, from code ({P}.h, "Pushes") -------------------------- */
+
+/* A push: a constant force on a body's centre of mass over a time window since {P}_mj_reset. */
+typedef struct {P}_mj_push {{
+  int body;          /* body id ({P}_mj_push_init finds <prefix>NAME) */
+  double force[3];   /* N, world frame: acts at the body's centre of mass (d->xfrc_applied[0..2]) */
+  double start, end; /* s: acts on the ticks whose ch.step * m->opt.timestep is in [start, end) */
+}} {P}_mj_push;
+
+/* p = FORCE N along (dx, dy, dz) on body <prefix>NAME from START s for DURATION s after
+ * {P}_mj_reset, as `ontogeny harness --push NAME:FORCE:DX,DY,DZ:START:DURATION` makes it (the
+ * direction divided by its length, then times FORCE; end = START + DURATION). 0, or -1 with a
+ * message when the harness would refuse it too: no such body, FORCE < 0, a zero direction,
+ * START < 0, DURATION <= 0, or a value not finite. A push from now on: START = ch.step *
+ * m->opt.timestep. */
+static inline int {P}_mj_push_init({P}_mj_push* p, const mjModel* m, const char* prefix, const char* name, double force,
+                                   double dx, double dy, double dz, double start, double duration, char* error,
+                                   int error_sz) {{
+  double dir[3], nrm;
+  int i;
+  if (!error || error_sz <= 0) error_sz = 0;
+  else error[0] = '\\0';
+  if ((p->body = {P}_mj_find(m, mjOBJ_BODY, prefix, name, "body", error, error_sz)) < 0) return -1;
+  dir[0] = dx;
+  dir[1] = dy;
+  dir[2] = dz;
+  nrm = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+  if (!(nrm > 0) || !(nrm < (double)INFINITY) || !(force >= 0) || !(force < (double)INFINITY) || !(start >= 0) ||
+      !(start < (double)INFINITY) || !(duration > 0) || !(duration < (double)INFINITY)) {{
+    if (error_sz) snprintf(error, (size_t)error_sz, "a push needs a force >= 0 N, a non-zero direction, a start >= 0 s "
+                           "and a duration > 0 s, all finite (got %g N along (%g %g %g), %g s, %g s)", force, dx, dy,
+                           dz, start, duration);
+    return -1;
+  }}
+  for (i = 0; i < 3; i++) p->force[i] = force * (dir[i] / nrm);
+  p->start = start;
+  p->end = start + duration;
+  return 0;
+}}
+
+/* Before a tick's physics (before {P}_mj_step; stepping yourself, before mj_step1): the
+ * xfrc_applied of every push's body zeroed (force and torque), then the force of each push
+ * acting at this tick (start <= ch.step * m->opt.timestep < end) added: runtime_c's
+ * ont_push_apply, which training and `ontogeny harness` call at the same point of the tick, so
+ * the trajectory is the harness's under the same --push, bit for bit. Returns 1 when one acts. */
+static inline int {P}_mj_apply_pushes(const {P}_mj* c, const {P}_mj_push* push, int n, const mjModel* m, mjData* d) {{
+  double t = (double)c->step * m->opt.timestep;
+  int k, i, any = 0;
+  for (k = 0; k < n; k++)
+    for (i = 0; i < 6; i++) d->xfrc_applied[6 * push[k].body + i] = 0.0;
+  for (k = 0; k < n; k++) {{
+    if (t < push[k].start || t >= push[k].end) continue;
+    for (i = 0; i < 3; i++) d->xfrc_applied[6 * push[k].body + i] += push[k].force[i];
+    any = 1;
+  }}
+  return any;
 }}
 
 /* The reach goal in world coordinates for the pelvis as d has it now (for drawing). */

@@ -323,7 +323,17 @@ def build_parser() -> argparse.ArgumentParser:
                        "--duration S, --physics-hz HZ, --control-hz HZ, --realtime, --modules LIST, --without LIST, "
                        "--push BODY:FORCE:DX,DY,DZ:START:DURATION, --model FILE, --json PATH, --stop-on-failure, "
                        "--no-rt, --bench [N], --view [--frames N --screenshot FILE --size WxH], --quiet. "
-                       "Taken here: --rebuild, --build-dir DIR, --record DIR (PNG frames, headless), --record-size WxH.")
+                       "Taken here: --rebuild, --build-dir DIR, --record DIR (PNG frames, headless), --record-size WxH.",
+                       epilog="A push, --push BODY:FORCE:DX,DY,DZ:START:DURATION (repeatable; e.g. "
+                       "thorax:400:-1,0,0:2:0.1): a constant force of FORCE N along the unit vector of (DX, DY, DZ), "
+                       "world frame, at the body's centre of mass (MuJoCo's xfrc_applied of the body; no torque). "
+                       "It acts on physics step k, counted from the reset at 0, when START <= k * timestep < "
+                       "START + DURATION (k times the timestep in double, not an accumulated time), set before the "
+                       "step's physics for the whole step: at 500 Hz, START 2 and DURATION 0.1 are steps 1000 to "
+                       "1049, an impulse of FORCE * 0.1 N s. The reset is the model's 'rest' keyframe as written, "
+                       "every velocity 0, no settling. Training's pushes and the generated MuJoCo adapter's "
+                       "NAME_mj_push_init / NAME_mj_apply_pushes (`ontogeny codegen`) apply them the same way, "
+                       "bit for bit.")
     p.add_argument("run", type=str, help="a run folder or a controller.json")
     p.add_argument("options", nargs=argparse.REMAINDER, help="harness options (see above)")
     p.set_defaults(func=_harness)

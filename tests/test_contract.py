@@ -10,7 +10,9 @@ the model and its check, and a MuJoCo adapter whose example reproduces the harne
 - example_mujoco.c, compiled with only the generated folder and MuJoCo, reproduces
   `ontogeny harness RUN --duration 10` to the last bit for the shipped standing and reaching
   controllers (final qpos and qvel, reaches, returns, fell);
-- the adapter refuses a model that differs, saying what differs.
+- the adapter refuses a model that differs, saying what differs;
+- a push through the adapter (<prefix>_mj_push_init, <prefix>_mj_apply_pushes) is `ontogeny
+  harness --push`'s, to the last bit.
 """
 
 from __future__ import annotations
@@ -310,11 +312,50 @@ def test_header_alone_gives_the_reset_the_engine_settings_and_one_body_count(tmp
     assert f"{character} bodies (HERO_NBODY" in h and f"{m.nbody} bodies" not in h
     flat = " ".join(re.sub(r"\n \*(?!/)", " ", h).split())  # the comments, line breaks and margins aside
     for text in ("Reset (", "'rest' keyframe as written", "every velocity 0", "No settling",
+                 "START <= k * timestep < START + DURATION", "centre of mass", "steps 1000 to 1049",
                  "After a fall the controller changes nothing", "keep driving", "HERO_MODEL_TIMESTEP 0.002",
-                 'HERO_MODEL_INTEGRATOR "Euler"'):
+                 'HERO_MODEL_INTEGRATOR "Euler"', "hero_mj_apply_pushes"):
         assert text in flat, text
     if ctl.reflex is not None:
         assert "int reflex_fired;" in h
+
+
+@pytest.mark.parametrize("name,pushes", [
+    ("reflex", ["thorax:400:-1,0,0:2:0.1"]),  # steps back and stands: the reflex fires
+    ("reflex", ["thorax:900:1,0,0:2:0.1"]),  # too hard: it falls
+    ("reaching", ["pelvis:173.5:0.3,-1,0.2:1.0031:0.0777", "thorax:90:1,0,0:1.5:0.3"]),  # off the step grid, oblique
+])
+def test_a_push_through_the_adapter_is_the_harness_push_to_the_bit(tmp_path, name, pushes):
+    """<prefix>_mj_push_init and <prefix>_mj_apply_pushes (example_mujoco's push arguments) give
+    `ontogeny harness --push`'s trajectory, to the last bit: the same force on the same body's
+    centre of mass on the same physics steps (START <= k * timestep < START + DURATION)."""
+    exe = _example(tmp_path, name, "hero")
+    model = exe.parent / "humanoid27.xml"
+    ours = json.loads(sh([exe, model, 5, *pushes]))
+    args = ["--duration", 5]
+    for p in pushes:
+        args += ["--push", p]
+    rep = harness.run_json(harness.build(shipped(name)), args)
+    fs, beh = rep["final_state"], rep["behaviour"]
+    assert ours["pushes"] == len(pushes) and ours["steps"] == rep["run"]["steps"] == 2500
+    np.testing.assert_array_equal(np.array(ours["qpos"]), np.array(fs["qpos"]), err_msg="final qpos differs")
+    np.testing.assert_array_equal(np.array(ours["qvel"]), np.array(fs["qvel"]), err_msg="final qvel differs")
+    assert (ours["fell"], ours["fell_time_s"]) == (beh["fell"], beh["fall_time_s"])
+    assert (ours["reaches"], ours["returns"], ours["reflex_fired"]) == (beh["reaches"], beh["returns"], beh["reflex_fired"])
+    unpushed = json.loads(sh([exe, model, 5]))
+    assert unpushed["qpos"] != ours["qpos"] and not unpushed["fell"]  # the push did something
+    if name == "reflex":
+        assert ours["reflex_fired"] >= 1 and ours["fell"] == ("900" in pushes[0])
+
+
+def test_the_adapter_refuses_a_push_the_harness_refuses(tmp_path):
+    exe = _example(tmp_path, "standing", "stand")
+    model = exe.parent / "humanoid27.xml"
+    for push, message in (("tail:100:1,0,0:1:0.1", "no body named 'tail'"), ("thorax:100:0,0,0:1:0.1", "non-zero direction"),
+                          ("thorax:-5:1,0,0:1:0.1", "force >= 0"), ("thorax:100:1,0,0:1:0", "duration > 0"),
+                          ("thorax:100:1,0:1:0.1", "expected BODY:FORCE")):
+        r = subprocess.run([str(exe), str(model), "1", push], capture_output=True, text=True, timeout=60)
+        assert r.returncode == 2 and message in r.stderr, (push, r.stderr)
 
 
 def test_several_humanoids_in_one_scene(tmp_path):
