@@ -48,7 +48,7 @@ RUNTIME_DIR = RUNTIME_C_DIR
 # sim_harness/'s C, one file per concern (harness.h lists them); viewer.c, the Bullet backend's
 # C++ and harness_malloc.c are built apart (below).
 SOURCES = ("harness.c", "harness_sim.c", "harness_options.c", "harness_pacing.c", "harness_stats.c",
-           "harness_report.c", "harness_trajectory.c", "harness_bench.c", "harness_mujoco.c",
+           "harness_notes.c", "harness_report.c", "harness_trajectory.c", "harness_bench.c", "harness_mujoco.c",
            "harness_muscle_sim.c")
 RUNTIME_SOURCES = ("ont_character.c", "ont_episode.c", "ont_control.c", "ont_sense.c", "ont_motor.c")
 PREFIX = "ctl"
@@ -175,7 +175,7 @@ def config_source(ctl: ctlmod.Controller, t: Tasks) -> str:
  * The training task of module '{t.module}' and the fall rules ({', '.join(t.fall.fail)}). */
 #include <math.h>
 
-#include "harness.h"
+#include "harness_config.h"
 
 const ont_task harness_task = {{
 {_struct_init(main)}

@@ -24,12 +24,6 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "harness_bench.h"
-#include "harness_options.h"
-#include "harness_pacing.h"
-#include "harness_report.h"
-#include "harness_stats.h"
-#include "harness_trajectory.h"
 #include "ont_sim.h" /* ONT_PASSIVE_SPRING: the trainer's spring constant */
 
 #define HS_VIEW_RING (1L << 18)

@@ -3,9 +3,10 @@
 #ifndef HARNESS_BENCH_H
 #define HARNESS_BENCH_H
 
-#include "harness.h"
 #include "harness_options.h"
 #include "harness_report.h"
+#include "harness_sim.h"
+#include "harness_stats.h"
 
 /* o->bench repeats of the run (as fast as possible, to its length), each followed by plain
  * mj_step on the torques it logged (s->ctrl_log); the best rates of both, the median of the

@@ -10,6 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "harness_config.h" /* harness_model_path */
+
 static const char usage[] =
     "usage: harness [options]   (the generated controller against MuJoCo or Bullet, see README \"Harness\")\n"
     "  --duration S          simulated seconds (default 10; with --view: until the window closes)\n"

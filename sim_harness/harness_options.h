@@ -9,7 +9,7 @@
 
 #include <stdint.h>
 
-#include "harness.h"
+#include "harness_sim.h" /* HS_MAX_PUSH */
 
 /* a --push as given: the body by name, the force in N along a unit direction, over [start, start + duration) */
 typedef struct hs_push_text {

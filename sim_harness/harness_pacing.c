@@ -12,7 +12,8 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "harness_report.h" /* hs_add_note */
+#include "harness_malloc.h"
+#include "harness_notes.h"
 
 /* 256 KiB of stack touched, so the run's first calls do not page-fault */
 static void prefault_stack(void) {

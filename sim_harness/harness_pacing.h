@@ -4,8 +4,9 @@
 #ifndef HARNESS_PACING_H
 #define HARNESS_PACING_H
 
-#include "harness.h"
 #include "harness_options.h"
+#include "harness_sim.h"
+#include "harness_stats.h"
 #include "harness_trajectory.h"
 
 /* what --realtime obtained: SCHED_FIFO, mlockall, the timer slack (-1: not set) */

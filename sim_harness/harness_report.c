@@ -1,4 +1,4 @@
-/* harness_report.c: the report (harness_report.h): the table, the JSON and the notes. */
+/* harness_report.c: the report (harness_report.h): the table and the JSON, with the notes. */
 #include "harness_report.h"
 
 #include <errno.h>
@@ -7,21 +7,14 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "harness_config.h" /* harness_task_module, harness_passive_springs */
+
 #define HS_REPORT_FORMAT "ontogeny-harness-report"
 #define HS_REPORT_VERSION 1
 
 const char* const hs_reason_names[] = {"done", "pose", "com_low", "foot_high", "feet_apart",
                                        "arm", "diverged", "bad_network"};
 static const char* const objective_names[ONT_NOBJ] = {"rest", "rest_end", "com", "feet", "reach", "torque"};
-
-/* notes[n++] = a 400-byte copy of FMT with A and B, while there is room */
-void hs_add_note(char* notes[], int* n, const char* fmt, const char* a, const char* b) {
-  if (*n >= HS_MAX_NOTES) return;
-  char* text = (char*)malloc(400);
-  if (!text) return;
-  snprintf(text, 400, fmt, a, b);
-  notes[(*n)++] = text;
-}
 
 /* S as a JSON string: quotes and backslashes escaped, control characters as \u00XX */
 static void json_string(FILE* f, const char* s) {

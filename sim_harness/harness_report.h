@@ -4,12 +4,11 @@
 #ifndef HARNESS_REPORT_H
 #define HARNESS_REPORT_H
 
-#include "harness.h"
+#include "harness_notes.h"
 #include "harness_options.h"
-#include "harness_pacing.h"
+#include "harness_pacing.h" /* hs_rt_state */
+#include "harness_sim.h"
 #include "harness_stats.h"
-
-#define HS_MAX_NOTES 16
 
 /* ont_reason's names, as the report writes them ("done", "pose", ... "bad_network") */
 extern const char* const hs_reason_names[];
@@ -36,9 +35,6 @@ typedef struct hs_report {
   char** notes;
   int nnotes;
 } hs_report;
-
-/* notes[n++] = FMT with A and B, at most HS_MAX_NOTES (outside the run: it allocates). */
-void hs_add_note(char* notes[], int* n, const char* fmt, const char* a, const char* b);
 
 /* Write the report as JSON into PATH: 0, or -1 after a message. */
 int hs_write_json(const char* path, const hs_report* r, const hs_sim* s);

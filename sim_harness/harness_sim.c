@@ -1,4 +1,4 @@
-/* harness_sim.c: the simulation, one physics step at a time (harness.h: hs_sim, hs_step).
+/* harness_sim.c: the simulation, one physics step at a time (harness_sim.h: hs_sim, hs_step).
  *
  * hs_step is ont_episode_run's loop body, operation for operation, with the generated
  * ctl_control_step / ctl_physics_step in place of the interpreter and the physics behind
@@ -7,7 +7,7 @@
  */
 #define _GNU_SOURCE /* clock_gettime */
 
-#include "harness.h"
+#include "harness_sim.h"
 
 #include <math.h>
 #include <time.h>

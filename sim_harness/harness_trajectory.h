@@ -6,7 +6,7 @@
 #ifndef HARNESS_TRAJECTORY_H
 #define HARNESS_TRAJECTORY_H
 
-#include "harness.h"
+#include "harness_sim.h"
 
 /* --trajectory: rows of time, reach state, mask, goal (3) and qpos (nq), one every every_t s */
 typedef struct hs_trajectory {

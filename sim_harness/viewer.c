@@ -20,7 +20,9 @@
 
 #include <GLFW/glfw3.h>
 
-#include "harness.h"
+#include "harness_config.h" /* harness_task_module */
+#include "harness_malloc.h"
+#include "harness_view.h"
 
 #define PUSH_FORCE 250.0   /* N */
 #define PUSH_TIME 0.2      /* s */

@@ -1,0 +1,95 @@
+/* harness_sim.h: the simulation (harness_sim.c): one character, its generated controller and
+ * runtime_c's objectives, one physics step at a time through the engine of harness_engine.h.
+ *
+ * hs_step is ont_episode_run's loop body, operation for operation, with the generated
+ * ctl_control_step / ctl_physics_step in place of the interpreter, so a run in double
+ * reproduces the training rollout to the last bit. It allocates nothing and calls nothing of
+ * the harness above it (the loop, the report, the viewer): they call it.
+ */
+#ifndef HARNESS_SIM_H
+#define HARNESS_SIM_H
+
+#include <stdint.h>
+
+#include <mujoco/mujoco.h>
+
+#include "ctl.h"
+#include "harness_engine.h"
+#include "ont_episode.h"
+
+#define HS_MAX_PUSH 32
+
+/* --- a scheduled push: a force on a body's centre of mass over [start, end) ------------- */
+typedef ont_push hs_push; /* runtime_c's, applied by ont_push_apply as training applies it */
+
+/* --- the simulation: one character, its controller and its objectives ------------------ */
+typedef struct hs_sim {
+  mjModel* m;
+  mjData* d;                /* the state every engine keeps current (see harness_engine.h) */
+  const hs_engine* engine;  /* the physics backend */
+  void* eng;                /* its state */
+  ont_character c;
+  ont_task task;            /* objectives, reach state machine, training's failure rules */
+  ont_task fall_task;       /* falling: the standing module's rules without the pose limit */
+  ont_objectives obj, fall_obj;
+  ctl_state ctl;
+  uint32_t mask;            /* modules on */
+  int every;                /* physics steps per control tick */
+  double dt;                /* physics step, s */
+  long step;                /* physics steps since the reset */
+  int npush;
+  hs_push push[HS_MAX_PUSH];
+  int pushing;              /* a push acted on the last step */
+  /* what happened */
+  int failure;              /* first ont_reason of the training task's rules (0: none) */
+  long failure_step;
+  int fall;                 /* first ont_reason of the fall rules (0: stood) */
+  long fall_step;
+  int diverged;
+  double hand_travel;       /* m: the furthest the right hand got from its rest position (heading frame) */
+  int status;               /* last controller status */
+  long bad_status;          /* control ticks whose status was not CTL_OK */
+  long reflex_fired;        /* times the step reflex fired: ctl.reflex_fired (ontogeny.reflex; 0 without one) */
+  /* per-tick timings of the last hs_step, ns */
+  uint32_t t_physics, t_sensors, t_network, t_pd, t_controller, t_tick;
+  int64_t t_end;            /* when the last hs_step ended (CLOCK_MONOTONIC, ns) */
+  int control_tick;         /* the last step ran the network */
+  /* buffers */
+  double in[ONT_NINPUT];
+  ont_frame frame;
+  double theta[ONT_MAX_DOF], dtheta[ONT_MAX_DOF], tau[ONT_MAX_DOF];
+  /* a muscle model (c.nmuscle > 0): the generated muscle layer's table, filled from c.muscle */
+  ctl_muscle muscle[ONT_MAX_MUSCLE];
+  double act[ONT_MAX_MUSCLE], excite[ONT_MAX_MUSCLE];
+  /* the general layer (c.muscle_general): the moment arms of each step, its workspace */
+  int mom_rownnz[ONT_MAX_MUSCLE], mom_rowadr[ONT_MAX_MUSCLE], mom_colind[ONT_MAX_MOMENT];
+  double mom[ONT_MAX_MOMENT];
+  ctl_muscle_work muscle_work;
+  double* ctrl_log;         /* if not NULL: the ctrl of every step (step x nu), for the benchmark */
+  long ctrl_log_steps;
+} hs_sim;
+
+/* Nanoseconds on CLOCK_MONOTONIC. */
+int64_t hs_now(void);
+
+/* ns clamped to [0, UINT32_MAX]: one per-tick sample */
+static inline uint32_t hs_clamp_ns(int64_t ns) {
+  return ns < 0 ? 0u : (ns > (int64_t)UINT32_MAX ? UINT32_MAX : (uint32_t)ns);
+}
+
+/* Reset to the rest keyframe: controller, objectives, failure state, step 0. */
+void hs_reset(hs_sim* s);
+
+/* One physics step (a control tick every s->every steps), as ont_episode_run. Returns 0 to
+ * go on, else the ont_reason that a training episode would have ended on (a failure rule
+ * of the task, or ONT_END_DIVERGED). With stop_on_failure the step stops where training
+ * stops (before the torques of the failing frame); otherwise only divergence stops it. */
+int hs_step(hs_sim* s, int stop_on_failure);
+
+/* Toggle the reaching state machine now (the viewer's key): the goal switches. */
+void hs_toggle_reach(hs_sim* s);
+
+/* The current reach goal in world coordinates (for drawing). */
+void hs_goal_world(const hs_sim* s, double out[3]);
+
+#endif /* HARNESS_SIM_H */
