@@ -223,7 +223,8 @@ def header(spec) -> str:
  * {P}_control_step_body(&ctl, &body) instead of {P}_control_step: it runs the reach state
  * machine too. {P}_mujoco.h does all of it for MuJoCo; example_mujoco.c runs one character,
  * example_mujoco_many.cpp many in a game loop. The contract (the model, its joints, rates,
- * springs) is at the end of this header.
+ * springs, what a reset is, how a push is applied, the engine settings to match) follows the
+ * controller's data; what the controller does after a fall is under "Falling".
  *
  * Build: compile {P}.c with any C99 or C++ compiler and link libm; or add_subdirectory()
  * this folder (CMake target {P}); or `make` here (lib{P}.a). Compile {P}.c with
