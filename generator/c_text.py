@@ -47,8 +47,3 @@ def table(items, per_line: int, indent: str = "  ") -> str:
         lines.append(indent + ", ".join(line) + ",")
     text = "\n".join(lines)
     return text[:-1] if text.endswith(",") else text
-
-
-def double_table(values, per_line=6, indent="    ") -> str:
-    """Doubles as the rows of a C initialiser."""
-    return table([double(v) for v in values], per_line, indent)

@@ -188,7 +188,8 @@ def header(spec) -> str:
  * {P}_control_step_body(&ctl, &body) instead of {P}_control_step: it runs the reach state
  * machine too. {P}_mujoco.h does all of it for MuJoCo; example_mujoco.c runs one character,
  * example_mujoco_many.cpp many in a game loop. The contract (the model, its joints, rates,
- * springs) is at the end of this header.
+ * springs, what a reset is, how a push is applied, the engine settings to match) follows the
+ * controller's data; what the controller does after a fall is under "Falling".
  *
  * Build: compile {P}.c with any C99 or C++ compiler and link libm; or add_subdirectory()
  * this folder (CMake target {P}); or `make` here (lib{P}.a). Compile {P}.c with
@@ -300,7 +301,7 @@ def source(spec) -> str:
     has_reflex = c.reflex is not None
     reflex_decl = (f"static void {P}_reflex_reset({P}_state* s);\n"
                    f"static void {P}_reflex_frame({P}_state* s, const {P}_real input[{U}_NINPUT]);\n") if has_reflex else ""
-    reflex_init = f"\n  s->reflex_on = 1;\n  {P}_reflex_reset(s);" if has_reflex else ""
+    reflex_init = f"\n  s->reflex_on = 1;\n  s->reflex_fired = 0;\n  {P}_reflex_reset(s);" if has_reflex else ""
     reflex_step = (f"\n  if (s->status == {U}_OK) {P}_reflex_frame(s, input); /* the step reflex, on the network's targets */"
                    f"\n  else {P}_reflex_reset(s);") if has_reflex else ""
     return f"""\

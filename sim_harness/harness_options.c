@@ -10,6 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "harness_config.h" /* harness_model_path */
+
 static const char usage[] =
     "usage: harness [options]   (the generated controller against MuJoCo or Bullet, see README \"Harness\")\n"
     "  --duration S          simulated seconds (default 10; with --view: until the window closes)\n"
@@ -21,7 +23,10 @@ static const char usage[] =
     "  --modules LIST        modules on, comma-separated names or 'all' (default all)\n"
     "  --without LIST        modules off (after --modules)\n"
     "  --push SPEC           BODY:FORCE:DX,DY,DZ:START:DURATION, e.g. thorax:150:1,0,0:2:0.2 (N, world\n"
-    "                        direction, s, s) on the body's centre of mass; repeatable\n"
+    "                        direction, s, s); repeatable. FORCE N along the unit vector of (DX,DY,DZ)\n"
+    "                        at the body's centre of mass (xfrc_applied; no torque), on physics step k\n"
+    "                        (from the reset at 0) when START <= k * timestep < START + DURATION, set\n"
+    "                        before the step's physics: at 500 Hz, 2 s for 0.1 s is steps 1000-1049\n"
     "  --engine NAME         mujoco (default) or bullet (Bullet's btMultiBody; the harness-bullet build)\n"
     "  --conventions FILE    check the engine's conventions against MuJoCo's (JSON into FILE), then exit\n"
     "  --model FILE          MJCF file (default: the model the controller was trained on)\n"

@@ -10,7 +10,9 @@ the model and its check, and a MuJoCo adapter whose example reproduces the harne
 - example_mujoco.c, compiled with only the generated folder and MuJoCo, reproduces
   `ontogeny harness RUN --duration 10` to the last bit for the shipped standing and reaching
   controllers (final qpos and qvel, reaches, returns, fell);
-- the adapter refuses a model that differs, saying what differs.
+- the adapter refuses a model that differs, saying what differs;
+- a push through the adapter (<prefix>_mj_push_init, <prefix>_mj_apply_pushes) is `ontogeny
+  harness --push`'s, to the last bit.
 """
 
 from __future__ import annotations
@@ -34,7 +36,8 @@ from ontogeny.core.paths import DEFAULT_MODEL
 REPO = Path(__file__).resolve().parents[1]
 TESTS_C = REPO / "tests" / "c"
 SHIPPED = {"standing": harness.SHIPPED["standing"], "reaching": harness.SHIPPED["reaching"],
-           "recovery": harness.SHIPPED["recovery"]}  # recovery: a network of all 15 inputs
+           "recovery": harness.SHIPPED["recovery"],  # recovery: a network of all 15 inputs
+           "reflex": harness.SHIPPED["recovery"].parents[1] / "recovery-cma-reflex" / "controller.json"}  # a step reflex
 
 
 def shipped(name: str) -> Path:
@@ -252,6 +255,108 @@ def test_header_states_the_contract(tmp_path):
                  "foot_r", "subtree_com", "mj_step1", "hero_check_model", "right-hand rule"):
         assert text in h, text
     assert re.search(r"hero_control_step_body\(hero_state\* s, const hero_body\* b\);", h)
+
+
+SETTINGS_DRIVER = r"""
+#include <stdio.h>
+#include "hero.h"
+static void row(const char* name, const double* v, int n) {
+  int i;
+  printf("%s", name);
+  for (i = 0; i < n; i++) printf(" %a", v[i]);
+  printf("\n");
+}
+int main(void) {
+  row("armature", hero_joint_armature, HERO_NJOINT);
+  row("stiffness", hero_joint_stiffness, HERO_NJOINT);
+  row("gravity", hero_model_gravity, 3);
+  row("rest_root", hero_rest_root, 7);
+  row("rest_angle", hero_rest_angle, HERO_NJOINT);
+  printf("timestep %a\nintegrator %s\nnbody %d\n", HERO_MODEL_TIMESTEP, HERO_MODEL_INTEGRATOR, HERO_NBODY);
+  return 0;
+}
+"""
+
+
+@pytest.mark.parametrize("name", ["reaching", "reflex"])
+def test_header_alone_gives_the_reset_the_engine_settings_and_one_body_count(tmp_path, name):
+    """What the adapter checks and what a reset is, readable by an engine without MuJoCo: hero.h's
+    tables and constants (compiled with hero.c alone) are the trained model's values to the bit;
+    the body count is one count (the character's, without MuJoCo's world body); the reset, the
+    push timing and what follows a fall are written down."""
+    import mujoco
+
+    d = generate(shipped(name), tmp_path / "g", "hero")
+    (d / "settings.c").write_text(SETTINGS_DRIVER)
+    sh([CC, *C99, "settings.c", "hero.c", "-lm", "-o", "settings"], cwd=d)
+    got = {}
+    for line in sh([d / "settings"]).splitlines():
+        key, *values = line.split()
+        got[key] = values
+    m = mujoco.MjModel.from_xml_path(str(d / "humanoid27.xml"))
+    ctl = controller.load(shipped(name))
+    joints = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, o["name"]) for o in ctl.outputs]
+    key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "rest")
+    hexes = lambda values: [float(v).hex() for v in values]  # noqa: E731
+    assert [float.fromhex(v).hex() for v in got["armature"]] == hexes(m.dof_armature[m.jnt_dofadr[joints]])
+    assert [float.fromhex(v).hex() for v in got["stiffness"]] == hexes(m.jnt_stiffness[joints])
+    assert [float.fromhex(v).hex() for v in got["gravity"]] == hexes(m.opt.gravity)
+    assert [float.fromhex(v).hex() for v in got["rest_root"]] == hexes(m.key_qpos[key][:7])
+    assert [float.fromhex(v).hex() for v in got["rest_angle"]] == hexes(m.key_qpos[key][m.jnt_qposadr[joints]])
+    assert not m.key_qvel[key].any() and m.key_time[key] == 0.0  # the reset: zero velocity, time 0
+    assert float.fromhex(got["timestep"][0]) == m.opt.timestep and got["integrator"] == ["Euler"]
+    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_EULER
+    pelvis = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "pelvis")
+    character = sum(m.body_rootid[b] == m.body_rootid[pelvis] for b in range(m.nbody))
+    assert int(got["nbody"][0]) == character == m.nbody - 1  # the world body is not the character's
+    h = (d / "hero.h").read_text()
+    assert f"{character} bodies (HERO_NBODY" in h and f"{m.nbody} bodies" not in h
+    flat = " ".join(re.sub(r"\n \*(?!/)", " ", h).split())  # the comments, line breaks and margins aside
+    for text in ("Reset (", "'rest' keyframe as written", "every velocity 0", "No settling",
+                 "START <= k * timestep < START + DURATION", "centre of mass", "steps 1000 to 1049",
+                 "After a fall the controller changes nothing", "keep driving", "HERO_MODEL_TIMESTEP 0.002",
+                 'HERO_MODEL_INTEGRATOR "Euler"', "hero_mj_apply_pushes"):
+        assert text in flat, text
+    if ctl.reflex is not None:
+        assert "int reflex_fired;" in h
+
+
+@pytest.mark.parametrize("name,pushes", [
+    ("reflex", ["thorax:400:-1,0,0:2:0.1"]),  # steps back and stands: the reflex fires
+    ("reflex", ["thorax:900:1,0,0:2:0.1"]),  # too hard: it falls
+    ("reaching", ["pelvis:173.5:0.3,-1,0.2:1.0031:0.0777", "thorax:90:1,0,0:1.5:0.3"]),  # off the step grid, oblique
+])
+def test_a_push_through_the_adapter_is_the_harness_push_to_the_bit(tmp_path, name, pushes):
+    """<prefix>_mj_push_init and <prefix>_mj_apply_pushes (example_mujoco's push arguments) give
+    `ontogeny harness --push`'s trajectory, to the last bit: the same force on the same body's
+    centre of mass on the same physics steps (START <= k * timestep < START + DURATION)."""
+    exe = _example(tmp_path, name, "hero")
+    model = exe.parent / "humanoid27.xml"
+    ours = json.loads(sh([exe, model, 5, *pushes]))
+    args = ["--duration", 5]
+    for p in pushes:
+        args += ["--push", p]
+    rep = harness.run_json(harness.build(shipped(name)), args)
+    fs, beh = rep["final_state"], rep["behaviour"]
+    assert ours["pushes"] == len(pushes) and ours["steps"] == rep["run"]["steps"] == 2500
+    np.testing.assert_array_equal(np.array(ours["qpos"]), np.array(fs["qpos"]), err_msg="final qpos differs")
+    np.testing.assert_array_equal(np.array(ours["qvel"]), np.array(fs["qvel"]), err_msg="final qvel differs")
+    assert (ours["fell"], ours["fell_time_s"]) == (beh["fell"], beh["fall_time_s"])
+    assert (ours["reaches"], ours["returns"], ours["reflex_fired"]) == (beh["reaches"], beh["returns"], beh["reflex_fired"])
+    unpushed = json.loads(sh([exe, model, 5]))
+    assert unpushed["qpos"] != ours["qpos"] and not unpushed["fell"]  # the push did something
+    if name == "reflex":
+        assert ours["reflex_fired"] >= 1 and ours["fell"] == ("900" in pushes[0])
+
+
+def test_the_adapter_refuses_a_push_the_harness_refuses(tmp_path):
+    exe = _example(tmp_path, "standing", "stand")
+    model = exe.parent / "humanoid27.xml"
+    for push, message in (("tail:100:1,0,0:1:0.1", "no body named 'tail'"), ("thorax:100:0,0,0:1:0.1", "non-zero direction"),
+                          ("thorax:-5:1,0,0:1:0.1", "force >= 0"), ("thorax:100:1,0,0:1:0", "duration > 0"),
+                          ("thorax:100:1,0:1:0.1", "expected BODY:FORCE")):
+        r = subprocess.run([str(exe), str(model), "1", push], capture_output=True, text=True, timeout=60)
+        assert r.returncode == 2 and message in r.stderr, (push, r.stderr)
 
 
 def test_several_humanoids_in_one_scene(tmp_path):
