@@ -145,7 +145,7 @@ def _whole(text: str, option: str, lo: int, hi: int) -> int:
 def _reflex_train(args: argparse.Namespace) -> int:
     from ontogeny.recovery import reflex_train
 
-    settings = {"directions": args.directions.split(",") if args.directions else None, "top": args.top,
+    settings = {"directions": args.directions.split(",") if args.directions is not None else None, "top": args.top,
                 "window": args.window, "per_band": args.per_band, "max_bands": args.max_bands,
                 "evaluations": args.evaluations, "seed": args.seed}
     log = reflex_train.Log(quiet=args.quiet)

@@ -157,6 +157,9 @@ def test_resuming_with_other_settings_is_refused_with_file_and_key(trained, caps
     (["--evaluations", "0"], ["--evaluations", "positive integer"]),
     (["--top", "nan"], ["--top", "positive finite"]),
     (["--max-bands", "9"], ["--max-bands", "at most 8"]),
+    (["--directions", ""], ["--directions", "distinct directions"]),
+    (["--directions", "left,left"], ["--directions", "distinct directions"]),
+    (["--directions", "left,"], ["--directions", "distinct directions"]),
 ])
 def test_bad_arguments_are_refused(tmp_path, capsys, args, words):
     try:
@@ -199,3 +202,12 @@ def test_a_crafted_or_damaged_search_checkpoint_is_refused_not_run(trained, tmp_
     assert cli.main(["reflex-train", str(BASE), str(tmp_path), *SMALL]) == 2
     err = capsys.readouterr().err
     assert "forward-band1.search.json" in err and words in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_out_as_base_is_refused(tmp_path, capsys):
+    base = tmp_path / "base"
+    shutil.copytree(BASE, base)
+    before = sorted(p.name for p in base.iterdir())
+    assert cli.main(["reflex-train", str(base), str(base), *SMALL]) == 2
+    assert "BASE's own folder" in capsys.readouterr().err
+    assert sorted(p.name for p in base.iterdir()) == before

@@ -216,6 +216,11 @@ def train(base, out, settings: dict, threads: int = 1, log=print) -> dict:
     path = controller_path(base)
     ctl = ctlmod.load(path)
     st = {**DEFAULTS, **{k: v for k, v in settings.items() if v is not None}}
+    if not all(st["directions"]) or len(set(st["directions"])) != len(st["directions"]):
+        raise ReflexTrainError(f"--directions: {','.join(st['directions'])!r}: expected a comma-separated list of "
+                               f"distinct directions from {', '.join(rs.PUSH_VECTORS)}")
+    if Path(out).resolve() == path.parent.resolve():
+        raise ReflexTrainError(f"OUT {out}: is BASE's own folder; expected another folder (BASE stays as it is)")
     unknown = [d for d in st["directions"] if d not in rs.PUSH_VECTORS]
     if unknown:
         raise ReflexTrainError(f"--directions: {unknown[0]!r} is not a direction (expected some of {', '.join(rs.PUSH_VECTORS)})")
