@@ -197,3 +197,16 @@ def test_capture_point_geometry_inside_and_outside_the_soles():
     assert _ray_to_edge((0.0, 0.0), (1.0, 0.0), hull) == pytest.approx(0.1)
     assert _ray_to_edge((0.05, 0.0), (-1.0, 0.0), hull) == pytest.approx(0.15)
     assert _ray_to_edge((0.0, 0.0), (0.0, 1.0), hull) == pytest.approx(0.05)
+
+
+def test_a_failed_measurement_leaves_nothing(tmp_path, monkeypatch):
+    """All or nothing (issue 27): the bisections write into a staging folder that a failure removes."""
+    out = tmp_path / "out"
+
+    def fails(*a, **k):
+        raise RuntimeError("the harness died")
+
+    monkeypatch.setattr(robustness_measure, "trial", fails)
+    with pytest.raises(RuntimeError):
+        robustness_measure.measure(STANDING, out, settings_from(**SMALL), progress=False)
+    assert not out.exists() and list(tmp_path.iterdir()) == []

@@ -104,3 +104,17 @@ def test_refusals(args, option, capsys):
     assert cli.main(["robustness", str(STANDING), "--quiet", *args]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.startswith("ontogeny robustness: ") and option in err, err
+
+
+def test_a_refused_or_failed_measurement_leaves_nothing(tmp_path, monkeypatch):
+    """All or nothing: a run that fails midway leaves no OUT, no models/, no staging folder."""
+    out = tmp_path / "out"
+
+    def fails(*a, **k):
+        raise RuntimeError("the harness died")
+
+    monkeypatch.setattr(rp, "run_draw", fails)
+    with pytest.raises(RuntimeError):
+        rp.measure_random(STANDING, out, settings_from(variants="nominal,mass-1.1", window="1", threads="1"), 2, 1,
+                          progress=False)
+    assert not out.exists() and list(tmp_path.iterdir()) == []

@@ -28,7 +28,7 @@ from pathlib import Path
 
 from ontogeny.harness import driver as harness
 from ontogeny.robustness.capture_point import capture_bound
-from ontogeny.robustness.report import FORMAT, FORMAT_VERSION, write
+from ontogeny.robustness.report import FORMAT, FORMAT_VERSION, staged, write
 from ontogeny.robustness.settings import DIRECTIONS, MONOTONE_PROBES, RobustnessError, Settings, parse_variant
 from ontogeny.robustness.variants import write_models
 
@@ -103,9 +103,8 @@ def _behaviour_equal(a: dict, b: dict) -> bool:
 
 
 def measure(run, out: Path, s: Settings, progress: bool = True) -> dict:
-    """The whole measurement for one controller; writes OUT/robustness.{json,md,png}, OUT/models/."""
-    from tqdm import tqdm
-
+    """The whole measurement for one controller; writes OUT/robustness.{json,md,png}, OUT/models/
+    (all or nothing: report.staged)."""
     t0 = time.perf_counter()
     path = harness.controller_path(run)
     b = harness.build(path, engine=s.engine)
@@ -119,8 +118,16 @@ def measure(run, out: Path, s: Settings, progress: bool = True) -> dict:
     if bad:
         raise RobustnessError(f"--without {bad[0]!r}: expected modules of {path} ({', '.join(b.controller.module_names)})")
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    models = write_models(base, s.variants, out / "models")
+    with staged(out) as stage:
+        result = _measure(b, path, base, s, out, stage, progress, t0)
+    return result
+
+
+def _measure(b, path: Path, base: Path, s: Settings, out: Path, stage: Path, progress: bool, t0: float) -> dict:
+    """measure's runs, written into the staging folder; paths recorded as they will be in OUT."""
+    from tqdm import tqdm
+
+    models = write_models(base, s.variants, stage / "models")
     cells = [(v, dur, name) for v in s.variants for dur in s.durations for name in s.directions]
     bar = tqdm(total=5 + len(s.variants) + len(cells) * s.max_steps(), unit="run", disable=not progress,
                desc=f"robustness {path.parent.name}", dynamic_ncols=True)
@@ -158,7 +165,7 @@ def measure(run, out: Path, s: Settings, progress: bool = True) -> dict:
         unpushed = dict(zip(s.variants, pool.map(lambda v: run_one(model_of(v)), s.variants)))
         tick(4 + len(s.variants))
         results = list(pool.map(cell, cells))
-        bound = capture_bound(b, s, out)
+        bound = capture_bound(b, s, stage)
         tick()
     except BaseException:
         stop.set()
@@ -186,7 +193,8 @@ def measure(run, out: Path, s: Settings, progress: bool = True) -> dict:
             row["max_survived_Ns"] = None if row["max_survived_N"] is None else row["max_survived_N"] * dur
             rows.append(row)
         variants.append({"name": v, "kind": kind, "value": value,
-                         "model": None if v == "nominal" else _show(models[v]), "unpushed": unpushed[v], "cells": rows})
+                         "model": None if v == "nominal" else _show(out / "models" / models[v].name),
+                         "unpushed": unpushed[v], "cells": rows})
     wall = time.perf_counter() - t0
     result = {"format": FORMAT, "format_version": FORMAT_VERSION, "controller": str(path),
               "controller_hash": b.controller.hash, "name": run_name(path), "model": _show(base),
@@ -194,7 +202,7 @@ def measure(run, out: Path, s: Settings, progress: bool = True) -> dict:
               "capture_point": bound, "nominal_check": nominal_check, "variants": variants,
               "runs": sum(len(r["steps"]) for v in variants for r in v["cells"]) + 4 + len(s.variants) + 1,
               "host": {"cpu": _cpu(), "cpus": os.cpu_count(), "threads": s.threads}, "wall_s": wall}
-    write(result, out)
+    write(result, stage)
     return result
 
 

@@ -36,6 +36,7 @@ import numpy as np
 
 from ontogeny.core.controller import write_atomic
 from ontogeny.harness import driver as harness
+from ontogeny.robustness.report import staged
 from ontogeny.robustness.settings import RobustnessError, Settings
 from ontogeny.robustness.variants import write_models
 
@@ -109,9 +110,8 @@ def rates(rows: list) -> dict:
 
 
 def measure_random(run, out: Path, s: Settings, n: int, seed: int, progress: bool = True) -> dict:
-    """N random pushes on each model variant of s (default: nominal); writes OUT/random.*."""
-    from tqdm import tqdm
-
+    """N random pushes on each model variant of s (default: nominal); writes OUT/random.* (all or
+    nothing: report.staged)."""
     t0 = time.perf_counter()
     pushes = draws(n, seed)
     path = harness.controller_path(run)
@@ -126,9 +126,15 @@ def measure_random(run, out: Path, s: Settings, n: int, seed: int, progress: boo
     bad = [x for x in s.without if x not in b.controller.module_names]
     if bad:
         raise RobustnessError(f"--without {bad[0]!r}: expected modules of {path} ({', '.join(b.controller.module_names)})")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    models = write_models(base, s.variants, out / "models")
+    with staged(Path(out)) as stage:
+        return _measure_random(b, path, base, s, n, seed, pushes, stage, progress, t0)
+
+
+def _measure_random(b, path: Path, base: Path, s: Settings, n: int, seed: int, pushes: list, stage: Path,
+                    progress: bool, t0: float) -> dict:
+    from tqdm import tqdm
+
+    models = write_models(base, s.variants, stage / "models")
     standing = harness.run_json(b, ["--duration", "0.01", "--engine", s.engine], timeout=None)["behaviour"]
     floor = float(standing["standing_com_height_m"]) - float(b.tasks.fall.com_drop)
     jobs = [(v, d) for v in s.variants for d in pushes]
@@ -168,7 +174,7 @@ def measure_random(run, out: Path, s: Settings, n: int, seed: int, progress: boo
                               "bodies": BODIES},
               "variants": variants, "host": {"cpus": os.cpu_count(), "threads": s.threads},
               "wall_s": time.perf_counter() - t0}
-    write(result, out)
+    write(result, stage)
     return result
 
 

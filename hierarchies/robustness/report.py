@@ -4,8 +4,12 @@ OUT/robustness.{json,md,png}, the line it prints, and the section `ontogeny repo
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+import os
+import shutil
+import tempfile
 from pathlib import Path
 
 from ontogeny.robustness.settings import DIRECTIONS
@@ -204,3 +208,28 @@ def report_section(run_path: Path, out: Path) -> list:
         shutil.copyfile(src / "robustness.png", out / name)
         lines += [f"![robustness]({name})", ""]
     return lines
+
+
+@contextlib.contextmanager
+def staged(out: Path):
+    """A hidden folder beside OUT that a measurement writes into; on success its files replace
+    OUT's of the same names (other files in OUT stay), on a refusal, a crash or Ctrl-C it is
+    removed: OUT is all or nothing, as codegen's and train's outputs are. A kill leaves only the
+    hidden folder, which the next measurement of OUT removes."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    for old in out.parent.glob(f".{out.name}.partial-*"):
+        shutil.rmtree(old, ignore_errors=True)
+    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    try:
+        yield stage
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+    out.mkdir(exist_ok=True)
+    for item in sorted(stage.iterdir()):
+        target = out / item.name
+        if target.is_dir() and not target.is_symlink():
+            shutil.rmtree(target)
+        os.replace(item, target)
+    stage.rmdir()
