@@ -135,7 +135,7 @@ def test_report_section(small, tmp_path):
     (["--out", __file__], "--out"),
     (["--tolerance", "1e-300"], "--tolerance"),
     (["--tolerance", "5e-324"], "--tolerance"),
-    (["--tolerance", "0.02", "--max-force", "100000"], "--tolerance"),
+    (["--tolerance", "0.005"], "--tolerance"),
 ])
 def test_refusals(args, option, capsys):
     assert cli.main(["robustness", str(STANDING), "--quiet", *args]) == 2

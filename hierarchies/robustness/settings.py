@@ -26,10 +26,9 @@ DEFAULT_DURATIONS = (0.1, 0.2)
 MONOTONE_PROBES = (0.25, 0.5, 0.75)
 MAX_FORCE_N = harness.PUSH_FORCE_MAX_N  # what the harness takes
 MAX_RUN_S = 86_400.0
-# The bisection's floor and cap: a tolerance below TOLERANCE_MIN_N says nothing the harness can
-# resolve, and no cell runs more than MAX_BISECTION_STEPS halvings (2000 N to 2 N takes 10).
+# The bisection's floor: a tolerance below TOLERANCE_MIN_N says nothing the harness can resolve;
+# with MAX_FORCE_N it bounds a cell to log2(1e6 / 0.01) = 27 halvings (2000 N to 2 N takes 10).
 TOLERANCE_MIN_N = 0.01
-MAX_BISECTION_STEPS = 30
 
 
 class RobustnessError(ValueError):
@@ -159,9 +158,6 @@ def settings_from(threads=None, directions=None, durations=None, variants=None, 
         raise RobustnessError(f"--window {s.window:g}: --push-at + --window should be at most {MAX_RUN_S:g} s")
     if s.max_force <= s.tolerance:
         raise RobustnessError(f"--max-force {s.max_force:g}: expected more than --tolerance ({s.tolerance:g} N)")
-    if s.max_steps() - 1 - len(MONOTONE_PROBES) > MAX_BISECTION_STEPS:
-        raise RobustnessError(f"--tolerance {s.tolerance:g}: expected at least --max-force / 2^{MAX_BISECTION_STEPS} "
-                              f"({s.max_force / 2 ** MAX_BISECTION_STEPS:.3g} N): at most {MAX_BISECTION_STEPS} halvings a cell")
     for d in s.durations:
         if d > s.window:
             raise RobustnessError(f"--durations {d:g}: a push must end inside --window ({s.window:g} s)")
