@@ -5,6 +5,17 @@ import pytest
 
 from ontogeny import model, neat_config, network, runtime
 
+# Under pytest-xdist (`make test` runs two workers) each worker builds the harness into a folder
+# of its own: harness.build caches by a hash of its inputs but takes no lock, so two workers
+# building the same controller into one folder would compile over each other's objects. The
+# environment variable reaches the CLI's subprocesses too. A run without xdist keeps build/.
+_WORKER = os.environ.get("PYTEST_XDIST_WORKER")
+if _WORKER:
+    _BASE = os.environ.get("ONTOGENY_BUILD_DIR") or os.path.join(os.path.dirname(os.path.dirname(
+        os.path.abspath(__file__))), "build")
+    if os.path.basename(_BASE) != f"xdist-{_WORKER}":
+        os.environ["ONTOGENY_BUILD_DIR"] = os.path.join(_BASE, f"xdist-{_WORKER}")
+
 CC = os.environ.get("CC", "cc")
 # what the generated C must compile clean under, with the floating point the bit-for-bit checks need
 C99 = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-ffp-contract=off", "-O2"]
@@ -104,3 +115,26 @@ def sample_controller_path(tmp_path, growth_config):
     path = tmp_path / "controller.json"
     controller.save(sample_controller(growth_config), path)
     return path
+
+
+# `make test` runs pytest-xdist with --dist loadfile: each test module goes to one worker whole,
+# so its module- and session-scoped fixtures (a training, a wheel, a Bullet build, a local Ray)
+# are made once, and tests that read what an earlier one of their module left (test_fuzz_spec)
+# see it. The modules that take longest start first (with --no-loadscope-reorder the queue is in
+# collection order), so neither worker is left running one of them alone at the end. CPU seconds
+# on a 2-core AMD EPYC: the sweeps about 60 in pytest and as much again in Ray's workers,
+# reflex-train, the fuzzers, the Bullet builds and the trainer's tests 60-120 each. A module
+# missing here runs after these, in file order.
+SLOW_FIRST = ("test_sweep", "test_reflex_train", "test_fuzz_controller", "test_bullet", "test_fuzz_spec", "test_train",
+              "test_generator", "test_contract", "test_adapter_muscles", "test_trained", "test_install", "test_report",
+              "test_robustness", "test_harness", "test_reflex", "test_motor_layer")
+
+
+def _slow_rank(item) -> int:
+    module = item.nodeid.split("::")[0].rsplit("/", 1)[-1].removesuffix(".py")
+    return SLOW_FIRST.index(module) if module in SLOW_FIRST else len(SLOW_FIRST)
+
+
+def pytest_collection_modifyitems(config, items):
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        items.sort(key=_slow_rank)  # stable: a module's tests keep their order
