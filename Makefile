@@ -79,7 +79,7 @@ test-c: $(BUILD)/tests/test_model_c
 	$(BUILD)/tests/test_model_c $(MODEL)
 
 test-py: setup lib
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder
 
 test: test-c test-py
 
