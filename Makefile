@@ -80,7 +80,7 @@ test-c: $(BUILD)/tests/test_model_c
 	$(BUILD)/tests/test_model_c $(MODEL)
 
 test-py: setup lib
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder
 
 # The documentation site: docs/ (mkdocs.yml; the spec and generated-C reference pages are made at
 # build time by docs/hooks/ from the code). --strict: a broken link or a missing page fails.
