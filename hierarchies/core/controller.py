@@ -76,6 +76,7 @@ class Controller:
     spec: dict | None = None
     hash: str = ""
     reflex: dict | None = None  # the step reflex (ontogeny.core.reflex), played on top of the network
+    step: dict | None = None  # the stepper (ontogeny.core.stepper), after the network and the reflex
 
     @property
     def output_names(self) -> list[str]:
@@ -121,6 +122,8 @@ class Controller:
         }
         if self.reflex is not None:  # absent from older files: their hashes stay
             core["reflex"] = self.reflex
+        if self.step is not None:  # likewise
+            core["step"] = self.step
         return hashlib.sha256(json.dumps(core, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
     def to_json(self) -> dict:
@@ -143,6 +146,8 @@ class Controller:
             doc["spec"] = self.spec
         if self.reflex is not None:
             doc["reflex"] = self.reflex
+        if self.step is not None:
+            doc["step"] = self.step
         return doc
 
 
@@ -216,7 +221,7 @@ TAU_MIN = 1e-3  # Nm; below this no joint of a character can move
 SPEC_TEXT_MAX_BYTES = 1 << 20
 UNIT_PATTERN = r"[A-Za-z0-9/^*. -]{0,32}"
 TOP_KEYS = {"format", "format_version", "hash", "versions", "model", "rates", "sigmoid_slope", "tau_max", "inputs",
-            "outputs", "modules", "spec", "network", "reflex"}
+            "outputs", "modules", "spec", "network", "reflex", "step"}
 NETWORK_KEYS = {"ninput", "noutput", "first_link", "link_src", "link_w", "link_module", "output_node", "node_module",
                 "node_key"}
 # Optional per-module results, key -> check; modules may carry others (the trainer adds them,
@@ -397,9 +402,15 @@ def from_json(doc, path: Path = Path("<controller>"), *, verify_hash: bool = Tru
             checks.refuse(E, path, "reflex", "on a controller whose inputs include vel_forward and vel_left",
                           got="its inputs lack one (the reflex senses the COM velocity)")
 
+    step = None
+    if "step" in doc:
+        from ontogeny.core.stepper import parse as parse_step
+
+        step = parse_step(doc["step"], outputs, inputs, path, E)
+
     c = Controller(net=net, inputs=inputs, outputs=outputs, modules=modules, physics_hz=physics_hz,
                    control_hz=control_hz, tau_max=tau_max, sigmoid_slope=slope,
-                   versions=versions, model=model_doc, spec=spec, reflex=reflex)
+                   versions=versions, model=model_doc, spec=spec, reflex=reflex, step=step)
     c.hash = c.compute_hash()
     if verify_hash and stored != c.hash:
         raise E(f"{path}: key 'hash' does not match the contents (edited or corrupt file)")

@@ -1,0 +1,334 @@
+"""One definition of the stepper's C (ontogeny.core.stepper), rendered twice.
+
+HEADER is its state struct and parameter indices, CORE its functions: the state machine on the
+eight sensed values (physical units) and a parameter vector, with no controller types, so that
+
+  - runtime_c/ont_step.h and ont_step.c (prefix `ont`, external linkage) are this text, which
+    the trainer's step episodes run (runtime_c/ont_offset.c, ont_offset_episode_step); both files
+    are checked in and tests/test_stepper.py fails if they are not this rendering
+    (`python -m ontogeny.generator.templates_step --write` rewrites them, `--check` says);
+  - every generated controller whose controller.json has a `step` section carries the same
+    text (static, with its prefix), its parameters as a constant table, its state in
+    <prefix>_state.step, run by <prefix>_control_step after the network and the reflex
+    (state_fields, header and source below).
+
+ontogeny.core.stepper.Stepper is the reference, operation for operation in double; with
+-ffp-contract=off on both sides the three agree to the last bit. Only sqrt and fabs from libm
+(correctly rounded or exact everywhere): the envelopes are polynomials. Edit the text here,
+not its renderings.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ontogeny.core import stepper as stepmod
+from ontogeny.core.rendered import write_or_check
+
+from .c_text import double as _d
+
+# PFX_ / UPFX_ are the prefix in lower / upper case, LINK the linkage ("static " or "").
+HEADER = """\
+/* The stepper's parameters: p[UPFX_STEP_<NAME>] (ontogeny.core.stepper.PARAMS) */
+enum {
+PARAM_ENUM
+  UPFX_NSTEP_PARAM
+};
+enum { UPFX_STEP_QUIET = 0, UPFX_STEP_SWING = 1, UPFX_STEP_RETURN = 2 }; /* PFX_step_state.phase */
+#define UPFX_NSTEP_OFF 8 /* offsets: hip flexion, hip adduction, knee flexion, ankle dorsiflexion; right, left */
+
+/* The stepper's state: plain data, reset by PFX_step_reset. */
+typedef struct PFX_step_state_ {
+  int phase;          /* UPFX_STEP_QUIET, _SWING or _RETURN */
+  int swing;          /* the swing foot: 0 right, 1 left; -1 none (QUIET) */
+  int frames;         /* control ticks since this phase (or this step) began */
+  int since;          /* ticks since the reset, up to arm_s */
+  int fade;           /* ticks since the held offsets began to fade */
+  int steps;          /* steps in this sequence (back to 0 in QUIET) */
+  int taken;          /* steps since the reset */
+  double prev_h[2];   /* the last tick's sole heights (right, left), m */
+  double init[2];     /* the swing sole at lift-off, relative to the stance sole: along, outward, m */
+  double target[2];   /* its target there, m */
+  double hold[UPFX_NSTEP_OFF]; /* the offsets held at the last touchdown or lift-off, rad */
+  double off[UPFX_NSTEP_OFF];  /* this tick's offsets, rad */
+} PFX_step_state;
+"""
+
+CORE = """\
+/* Quiet, no step taken, armed again arm_s from now. */
+LINKvoid PFX_step_reset(PFX_step_state* s) {
+  int k;
+  s->phase = UPFX_STEP_QUIET, s->swing = -1, s->frames = 0, s->since = 0, s->fade = 0, s->steps = 0;
+  s->taken = 0;
+  s->prev_h[0] = HUGE_VAL, s->prev_h[1] = HUGE_VAL;
+  s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
+  for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = 0.0, s->off[k] = 0.0;
+}
+
+/* smoothstep on [0, 1] */
+static double PFX_step_smooth(double s) {
+  s = s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s);
+  return s * s * (3.0 - 2.0 * s);
+}
+
+/* The support box (the soles' bounding box, grown by the support margins), from the midpoint:
+ * box = {x0, x1, y0, y1}, m. */
+static void PFX_step_box(const double* p, double fx, double fy, double box[4]) {
+  double rx = 0.5 * fx, ry = 0.5 * fy, lx = -rx, ly = -ry;
+  box[0] = (rx < lx ? rx : lx) - p[UPFX_STEP_SUPPORT_BACK_M];
+  box[1] = (rx > lx ? rx : lx) + p[UPFX_STEP_SUPPORT_FRONT_M];
+  box[2] = (ry < ly ? ry : ly) - p[UPFX_STEP_SUPPORT_SIDE_M];
+  box[3] = (ry > ly ? ry : ly) + p[UPFX_STEP_SUPPORT_SIDE_M];
+}
+
+/* A step begins: swing foot leg, lift-off sole measured, the offsets of now held. */
+static void PFX_step_start(PFX_step_state* s, int leg, double fx, double fy) {
+  double sig = leg == 0 ? 1.0 : -1.0;
+  int k;
+  s->swing = leg;
+  s->phase = UPFX_STEP_SWING, s->frames = 0, s->fade = 0;
+  s->steps++;
+  s->taken++;
+  s->init[0] = sig * fx, s->init[1] = -fy;
+  for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = s->off[k];
+}
+
+/* One control tick: x = the sensed com_forward, com_left, vel_forward, vel_left, feet_forward,
+ * feet_left, sole_r_height, sole_l_height (inputs times their scale: m, m/s), p the parameters,
+ * hz the control rate; writes the eight offsets (rad) to off and s->off; returns the phase. */
+LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const double x[8], double off[UPFX_NSTEP_OFF]) {
+  double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7];
+  double omega, xi_x, xi_y, box[4], ex, ey, t, keep;
+  int contact[2], armed, out, more, k;
+  omega = sqrt(UPFX_STEP_G / p[UPFX_STEP_COM_HEIGHT_M]);
+  xi_x = cx + vx / omega;
+  xi_y = cy + vy / omega;
+  contact[0] = hr < p[UPFX_STEP_CONTACT_HEIGHT_M] && fabs(hr - s->prev_h[0]) * hz < p[UPFX_STEP_CONTACT_SPEED_MPS];
+  contact[1] = hl < p[UPFX_STEP_CONTACT_HEIGHT_M] && fabs(hl - s->prev_h[1]) * hz < p[UPFX_STEP_CONTACT_SPEED_MPS];
+  s->prev_h[0] = hr, s->prev_h[1] = hl;
+  armed = (double)s->since / hz >= p[UPFX_STEP_ARM_S];
+  if (!armed) s->since++;
+  PFX_step_box(p, fx, fy, box);
+  out = xi_x < box[0] || xi_x > box[1] || xi_y < box[2] || xi_y > box[3];
+  more = (double)s->steps < p[UPFX_STEP_MAX_STEPS];
+  if (s->phase == UPFX_STEP_SWING) {
+    s->frames++;
+    t = (double)s->frames / hz;
+    if (t >= p[UPFX_STEP_SWING_MIN_S] && (contact[s->swing] || t >= p[UPFX_STEP_SWING_MAX_S])) { /* touchdown */
+      if (out && more) {
+        PFX_step_start(s, 1 - s->swing, fx, fy); /* a second step, with the other foot */
+      } else {
+        s->phase = UPFX_STEP_RETURN, s->frames = 0, s->fade = 0;
+        for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = s->off[k];
+      }
+    }
+  } else if (armed && out && more) { /* which foot: near for a side step, else the unloaded one */
+    ex = xi_x > box[1] ? xi_x - box[1] : (xi_x < box[0] ? xi_x - box[0] : 0.0);
+    ey = xi_y > box[3] ? xi_y - box[3] : (xi_y < box[2] ? xi_y - box[2] : 0.0);
+    if (fabs(ey) >= fabs(ex)) PFX_step_start(s, ey > 0.0 ? 1 : 0, fx, fy);
+    else PFX_step_start(s, fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1, fx, fy);
+  }
+  if (s->phase != UPFX_STEP_QUIET) s->fade++;
+  keep = 1.0 - PFX_step_smooth((double)s->fade / hz / p[UPFX_STEP_RETURN_S]);
+  for (k = 0; k < UPFX_NSTEP_OFF; k++) off[k] = s->hold[k] * keep;
+  if (s->phase == UPFX_STEP_SWING) {
+    const int leg = s->swing, b = 4 * leg, st = 4 * (1 - leg);
+    const double sig = leg == 0 ? 1.0 : -1.0, reach = p[UPFX_STEP_REACH_MAX_M], fb = p[UPFX_STEP_FEEDBACK_PER_M];
+    double sx, sy, ax, au, tx, tu, sw, lift, mx, mu, hip, add, knee, ankle;
+    sx = -sig * 0.5 * fx, sy = -sig * 0.5 * fy; /* the stance sole, from the midpoint */
+    ax = xi_x - sx;
+    au = -sig * (xi_y - sy);
+    tx = p[UPFX_STEP_GAIN_FORWARD] * ax;
+    tx = tx < -reach ? -reach : (tx > reach ? reach : tx);
+    tu = p[UPFX_STEP_GAIN_SIDE] * au;
+    tu = tu < p[UPFX_STEP_WIDTH_MIN_M] ? p[UPFX_STEP_WIDTH_MIN_M] : (tu > reach ? reach : tu);
+    s->target[0] = tx, s->target[1] = tu;
+    t = (double)s->frames / hz;
+    sw = t / p[UPFX_STEP_SWING_S];
+    sw = sw > 1.0 ? 1.0 : sw;
+    lift = 4.0 * sw * (1.0 - sw);
+    mx = sig * fx, mu = -fy; /* the swing sole, measured */
+    hip = sw * (p[UPFX_STEP_HIP_FLEXION_PER_M] * (tx - s->init[0])) + fb * (tx - mx) + p[UPFX_STEP_LIFT_HIP_RAD] * lift;
+    add = -(sw * (p[UPFX_STEP_HIP_ADDUCTION_PER_M] * (tu - s->init[1])) + fb * (tu - mu));
+    knee = p[UPFX_STEP_LIFT_KNEE_RAD] * lift;
+    ankle = p[UPFX_STEP_ANKLE_LEVEL] * (knee - hip);
+    off[b] = off[b] + hip;
+    off[b + 1] = off[b + 1] + add;
+    off[b + 2] = off[b + 2] + knee;
+    off[b + 3] = off[b + 3] + ankle;
+    off[st + 1] = off[st + 1] + p[UPFX_STEP_STANCE_SHIFT_RAD] * lift;
+  } else if (s->phase == UPFX_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
+    s->phase = UPFX_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1;
+    for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;
+  }
+  for (k = 0; k < UPFX_NSTEP_OFF; k++) s->off[k] = off[k];
+  return s->phase;
+}
+
+/* target[joint[k]] += off[k], clamped to [lo, hi] of that joint, for every k with joint[k] >= 0 */
+LINKvoid PFX_step_add(const double off[UPFX_NSTEP_OFF], const int joint[UPFX_NSTEP_OFF], const double* lo,
+                     const double* hi, double* target) {
+  int k, j;
+  double v;
+  for (k = 0; k < UPFX_NSTEP_OFF; k++) {
+    j = joint[k];
+    if (j < 0) continue;
+    v = target[j] + off[k];
+    target[j] = v < lo[j] ? lo[j] : (v > hi[j] ? hi[j] : v);
+  }
+}
+"""
+
+
+def _param_enum() -> str:
+    rows = []
+    for k, (name, lo, hi, _default, doc) in enumerate(stepmod.PARAMS):
+        rows.append(f"  UPFX_STEP_{name.upper()} = {k}, /* {doc} [{lo:g}, {hi:g}] */")
+    return "\n".join(rows)
+
+
+def render(text: str, prefix: str, static: bool) -> str:
+    """HEADER or CORE with this prefix; static functions for generated code, external for runtime_c."""
+    text = text.replace("PARAM_ENUM", _param_enum())
+    text = text.replace("UPFX_", f"{prefix.upper()}_").replace("PFX_", f"{prefix}_")
+    return text.replace("LINK", "static " if static else "")
+
+
+def runtime_files() -> dict:
+    """{path: text} of runtime_c/ont_step.h and ont_step.c, as they must be checked in."""
+    from ontogeny.core.paths import RUNTIME_C_DIR
+
+    note = (" * rendered from generator/templates_step.py (HEADER, CORE); do not edit here. Every\n"
+            " * generated controller with a `step` section carries the same text (static, with its\n"
+            " * prefix), so training episodes and the generated controller step alike, bit for bit.\n"
+            " * `python -m ontogeny.generator.templates_step --write` rewrites this file;\n"
+            " * tests/test_stepper.py checks that it is current. The state machine: ontogeny.core.stepper. */\n")
+    h = ("/* ont_step.h: the stepper (issue 25), a closed-loop stepping state machine on the sensed body;\n" + note +
+         "#ifndef ONT_STEP_H\n#define ONT_STEP_H\n\n#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n"
+         f"#define ONT_STEP_G {_d(stepmod.G)} /* m/s^2 */\n" + render(HEADER, "ont", False) +
+         "\nvoid ont_step_reset(ont_step_state* s);\n"
+         "int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[8], double off[ONT_NSTEP_OFF]);\n"
+         "void ont_step_add(const double off[ONT_NSTEP_OFF], const int joint[ONT_NSTEP_OFF], const double* lo,\n"
+         "                  const double* hi, double* target);\n"
+         "\n#ifdef __cplusplus\n}\n#endif\n#endif /* ONT_STEP_H */\n")
+    c = "/* ont_step.c: the stepper;\n" + note + "#include \"ont_step.h\"\n\n#include <math.h>\n\n" + render(CORE, "ont", False)
+    return {RUNTIME_C_DIR / "ont_step.h": h, RUNTIME_C_DIR / "ont_step.c": c}
+
+
+# --- the generated controller ------------------------------------------------------------
+
+def state_fields(spec) -> list:
+    if getattr(spec.c, "step", None) is None:
+        return []
+    P = spec.prefix
+    return [
+        ("int step_on;", "1 after init: the stepper may step (0: never; a step under way stops)"),
+        (f"{P}_step_state step;", "the stepper's state machine (see The stepper)"),
+    ]
+
+
+def header_types(spec) -> str:
+    """The stepper's enums and state struct, before <prefix>_state (which holds one)."""
+    if getattr(spec.c, "step", None) is None:
+        return ""
+    return f"\n#define {spec.upper}_STEP_G {_d(stepmod.G)} /* m/s^2 */\n" + render(HEADER, spec.prefix, True) + "\n"
+
+
+def header(spec) -> str:
+    c = spec.c
+    if getattr(c, "step", None) is None:
+        return ""
+    P, U = spec.prefix, spec.upper
+    p = c.step["params"]
+    import textwrap
+
+    driven = "\n * ".join(textwrap.wrap("The offsets add to the targets of " + ", ".join(c.step["outputs"]) +
+                                       ", each sum clamped to its joint's range.", 95))
+    return f"""
+/* ==== The stepper: steps chosen from the capture point, closed loop (ontogeny.core.stepper) ======
+ *
+ * {P}_control_step runs it after the network (and the step reflex), on every good step, from
+ * the inputs alone: com_forward, com_left, vel_forward, vel_left, feet_forward, feet_left,
+ * sole_r_height, sole_l_height (each times {P}_input_scale). What an engine must provide for
+ * contact is in those inputs: the soles' heights above a flat floor at z = 0 (the sole sites
+ * foot_r, foot_l; Sensing), sampled every control tick; a sole is in contact when it is below
+ * contact_height_m = {_d(p['contact_height_m'])} m and moves less than contact_speed_mps = {_d(p['contact_speed_mps'])} m/s.
+ *
+ * Every tick: the capture point xi = c + v / omega (c, v: COM minus the soles' midpoint and its
+ * velocity, heading frame; omega = sqrt({U}_STEP_G / com_height_m), com_height_m = {_d(p['com_height_m'])}).
+ *   QUIET  (s->step.phase {U}_STEP_QUIET) / RETURN: armed ({_d(p['arm_s'])} s after init or a fault) and xi
+ *          outside the support box (the soles' bounding box grown {_d(p['support_front_m'])} m ahead, {_d(p['support_back_m'])} m
+ *          behind, {_d(p['support_side_m'])} m across): a step starts, with the near foot if xi left the box more
+ *          across than along, else the foot farther across from xi. Up to {int(p['max_steps'])} steps in a row.
+ *   SWING  ({U}_STEP_SWING; s->step.swing 0 right, 1 left): the swing sole's target relative to
+ *          the stance sole follows the capture point (gains {_d(p['gain_forward'])} along, {_d(p['gain_side'])} outward;
+ *          at least {_d(p['width_min_m'])} m across, at most {_d(p['reach_max_m'])} m); offsets on the swing hip (flexion,
+ *          adduction: toward the target, closed loop on the measured feet), knee and ankle (a lift
+ *          4 s (1 - s) over {_d(p['swing_s'])} s) and the stance hip's adduction (weight over it).
+ *          Touchdown: the swing sole in contact after {_d(p['swing_min_s'])} s, or at {_d(p['swing_max_s'])} s; then, if xi is
+ *          still outside the new support box, a second step with the other foot, else RETURN.
+ *   RETURN ({U}_STEP_RETURN): the offsets held at touchdown fade to 0 over {_d(p['return_s'])} s (smoothstep),
+ *          then QUIET.
+ * {driven}
+ * A bad step resets it (QUIET, armed again after the arming time). s->step_on = 0 turns it off;
+ * s->step.taken counts the steps taken since init or a fault, s->step.off holds this tick's
+ * offsets. Parameters: {P}_step_param[{U}_STEP_*] (controller.json's step.params).
+ * Falls: a stepping character may stand with its feet wide apart, which the standing module's
+ * feet_apart rule (an early end for training a stance) calls a fall; judge a stepper's falls by
+ * the body (the COM's height), as `ontogeny robustness --random` reports them (fell_body).
+ */
+extern const double {P}_step_param[{U}_NSTEP_PARAM];
+"""
+
+
+def source(spec) -> str:
+    c = spec.c
+    if getattr(c, "step", None) is None:
+        return ""
+    P, U, R = spec.prefix, spec.upper, spec.real
+    vec = stepmod.vector(c.step)
+    joint = stepmod.joints(c.step, c.output_names)
+    scale = {i["name"]: float(i.get("scale", 1.0)) for i in c.inputs}
+    ident = dict(zip([i["name"] for i in c.inputs], spec.input_idents))
+    lo = ", ".join(_d(o["lo"]) for o in c.outputs)
+    hi = ", ".join(_d(o["hi"]) for o in c.outputs)
+    sense = "\n".join(f"  x[{k}] = (double)input[{U}_IN_{ident[n]}] * {_d(scale[n])};"
+                      for k, n in enumerate(stepmod.READS))
+    return f"""
+/* ---- the stepper (ontogeny.core.stepper.Stepper, operation for operation; runtime_c/ont_step.c) -- */
+
+const double {P}_step_param[{U}_NSTEP_PARAM] = {{{", ".join(_d(v) for v in vec)}}};
+/* per offset (right hip flexion, adduction, knee, ankle, then left): the joint it drives, or -1 */
+static const int {P}_step_joint[{U}_NSTEP_OFF] = {{{", ".join(str(j) for j in joint)}}};
+/* the joint ranges in double, as the reference clamps (a float build's {P}_joint_lo is float) */
+static const double {P}_step_lo[{U}_NJOINT] = {{{lo}}};
+static const double {P}_step_hi[{U}_NJOINT] = {{{hi}}};
+
+{render(CORE, P, True)}
+/* One control tick, after the network (and the reflex) wrote s->target (a good step). */
+static void {P}_step_control({P}_state* s, const {P}_real input[{U}_NINPUT]) {{
+  double x[8], off[{U}_NSTEP_OFF], t[{U}_NJOINT];
+  int j;
+  if (!s->step_on) {{
+    {P}_step_reset(&s->step);
+    return;
+  }}
+{sense}
+  {P}_step_frame(&s->step, {P}_step_param, {_d(c.control_hz)}, x, off);
+  for (j = 0; j < {U}_NJOINT; j++) t[j] = (double)s->target[j];
+  {P}_step_add(off, {P}_step_joint, {P}_step_lo, {P}_step_hi, t);
+  for (j = 0; j < {U}_NJOINT; j++) s->target[j] = ({R})t[j];
+}}
+"""
+
+
+def main(argv=None) -> int:
+    rc = 0
+    for path, text in runtime_files().items():
+        rc = max(rc, write_or_check(path, text, "ontogeny.generator.templates_step", argv))
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main())

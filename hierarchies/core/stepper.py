@@ -1,0 +1,307 @@
+"""The stepper (issue 25): a closed-loop stepping controller with state, on top of the network.
+
+A small state machine in the spirit of SIMBICON (Yin, Loken, van de Panne 2007) and Coros,
+Beaudoin, van de Panne 2010, with capture-point foot placement (Pratt et al. 2006). It reads
+only the controller's existing inputs (contract.INPUT_NAMES: com_forward, com_left, vel_forward,
+vel_left, feet_forward, feet_left, sole_r_height, sole_l_height, each times its scale), so every
+engine that fills the sensing runs it. Every control tick, on a good step, after the network
+(and the step reflex, if any):
+
+  - **Sensing.** The capture point xi = c + v / omega (c, v: the COM minus the soles' midpoint
+    and its velocity, heading frame; omega = sqrt(G / com_height_m)); the soles at +-f / 2 of
+    the midpoint (f = feet_forward, feet_left: right minus left); a sole is in contact when its
+    height is below contact_height_m and its change since the last tick, times the control rate,
+    is below contact_speed_mps. The support box is the soles' bounding box grown by
+    support_front_m, support_back_m (along the heading) and support_side_m (across it); xi
+    outside it is what starts a step.
+  - **QUIET** (phase 0) and **RETURN** (phase 2): when armed (arm_s since init or a fault) and
+    xi is outside the support box, a step starts with the near foot when xi left the box more
+    across than along (a side step: xi to the left, the left foot), else with the foot farther
+    across from xi (the unloaded one); up to max_steps in a row.
+  - **SWING** (phase 1), t seconds in, s = min(1, t / swing_s), lift = 4 s (1 - s): the target
+    of the swing sole relative to the stance sole is T = (gain_forward xi_x, gain_side xi_u)
+    with xi relative to the stance sole, x along the heading and u outward (away from the stance
+    foot), clamped to |T_x| <= reach_max_m, width_min_m <= T_u <= reach_max_m. On the swing
+    leg: hip flexion s hip_flexion_per_m (T_x - x0) + feedback_per_m (T_x - x) + lift_hip_rad lift,
+    hip adduction -(s hip_adduction_per_m (T_u - u0) + feedback_per_m (T_u - u)) (x, u: the
+    swing sole now, measured; x0, u0: at lift-off: the loop closes on the measured feet), knee
+    flexion lift_knee_rad lift, ankle dorsiflexion ankle_level (knee - hip flexion: the sole
+    kept level); on the stance leg, hip adduction stance_shift_rad lift (the pelvis over it).
+  - **TOUCHDOWN**, once t >= swing_min_s and the swing sole is in contact (or t >= swing_max_s):
+    if xi is still outside the new support box and fewer than max_steps were taken, the other
+    foot swings next; else RETURN. Either way the offsets of that moment are held and fade to 0
+    over return_s (smoothstep); RETURN ends in QUIET when they are 0.
+  - **Output.** Eight offsets, [hip flexion, hip adduction, knee flexion, ankle dorsiflexion] of
+    the right leg then the left, added to the network's targets of the outputs the section
+    names (`outputs`), each sum clamped to its joint's range, as the reflex does.
+  - **Faults.** A control step with a bad status resets it (QUIET, offsets 0, armed again arm_s
+    after the next good tick).
+
+controller.json's `step` section: {"params": {name: value for every name of PARAMS}, "outputs":
+[names of ROLES it drives], "source": optional text}. This file is the Python reference
+(Stepper, operation for operation in double); the C is one text (ontogeny.generator.templates_step)
+rendered into every generated controller with a step section and into runtime_c/ont_step.c,
+which training episodes run (ont_offset_episode_step); tests/test_stepper.py checks the three
+agree to the last bit. The parameters are searched by CMA-ES under random pushes
+(ontogeny.recovery.step_train).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+
+from ontogeny.core import checks
+
+G = 9.81  # m/s^2, omega = sqrt(G / com_height_m)
+QUIET, SWING, RETURN = 0, 1, 2
+PHASES = ("quiet", "swing", "return")
+# the eight offsets, in this order: right leg, then left (index 4 * leg + k)
+ROLES = ("hip_r_flexion", "hip_r_adduction", "knee_r_flexion", "ankle_r_dorsiflexion",
+         "hip_l_flexion", "hip_l_adduction", "knee_l_flexion", "ankle_l_dorsiflexion")
+NOFF = len(ROLES)
+# the inputs it reads, in the order of the C's x[8] (each input times its scale)
+READS = ("com_forward", "com_left", "vel_forward", "vel_left", "feet_forward", "feet_left", "sole_r_height",
+         "sole_l_height")
+# (name, lo, hi, default, meaning): the parameter vector, in the C's order (p[k])
+PARAMS = (
+    ("com_height_m", 0.3, 3.0, 0.9, "standing COM height: omega = sqrt(G / this)"),
+    ("arm_s", 0.0, 60.0, 1.0, "no step before this long after init or a fault"),
+    ("support_front_m", 0.0, 1.0, 0.10, "the support box reaches this far ahead of the foremost sole"),
+    ("support_back_m", 0.0, 1.0, 0.06, "and this far behind the hindmost"),
+    ("support_side_m", 0.0, 1.0, 0.06, "and this far out beside the outer soles"),
+    ("contact_height_m", 0.0, 1.0, 0.03, "a sole below this height ..."),
+    ("contact_speed_mps", 0.0, 100.0, 0.3, "... moving up or down slower than this is in contact"),
+    ("gain_forward", -5.0, 5.0, 1.0, "swing sole target along the heading per m of capture point past the stance sole"),
+    ("gain_side", -5.0, 5.0, 1.0, "the same across, outward"),
+    ("width_min_m", 0.0, 1.0, 0.12, "the target never closer across to the stance sole than this"),
+    ("reach_max_m", 0.05, 2.0, 0.45, "nor farther along or across than this"),
+    ("hip_flexion_per_m", -20.0, 20.0, 2.0, "rad of swing hip flexion per m of target ahead of lift-off"),
+    ("hip_adduction_per_m", -20.0, 20.0, 2.0, "rad of swing hip abduction per m of target outward of lift-off"),
+    ("feedback_per_m", -20.0, 20.0, 1.0, "rad of both per m between the target and the measured swing sole"),
+    ("lift_knee_rad", -2.5, 2.5, 0.8, "swing knee flexion at mid swing"),
+    ("lift_hip_rad", -2.5, 2.5, 0.4, "swing hip flexion at mid swing"),
+    ("ankle_level", -2.0, 2.0, 1.0, "swing ankle dorsiflexion per rad of (knee - hip flexion)"),
+    ("stance_shift_rad", -1.0, 1.0, 0.1, "stance hip adduction at mid swing"),
+    ("swing_min_s", 0.0, 5.0, 0.15, "a touchdown counts from this long after lift-off"),
+    ("swing_s", 0.02, 5.0, 0.35, "the lift and the placement ramp last this long"),
+    ("swing_max_s", 0.02, 10.0, 0.6, "touchdown by this time at the latest"),
+    ("return_s", 0.01, 10.0, 0.5, "held offsets fade to 0 over this"),
+    ("max_steps", 1.0, 8.0, 2.0, "steps in a row before the offsets must return (a whole number)"),
+)
+PARAM_NAMES = tuple(p[0] for p in PARAMS)
+NPARAM = len(PARAMS)
+IDX = {n: k for k, n in enumerate(PARAM_NAMES)}
+DEFAULTS = {p[0]: p[3] for p in PARAMS}
+KEYS = {"params", "outputs", "source"}
+
+
+class StepError(ValueError):
+    """A step section that is malformed; names file and key."""
+
+
+def parse(doc, outputs: list, inputs: list, path, error=StepError, where: str = "step") -> dict:
+    """Validate a controller's `step` object against its inputs and outputs; the same object, checked."""
+    E = error
+    checks.mapping(doc, E, path, where)
+    checks.known_keys(doc, KEYS, E, path, where + ".")
+    params = checks.mapping(checks.required(doc, "params", E, path, where + "."), E, path, where + ".params")
+    checks.known_keys(params, set(PARAM_NAMES), E, path, where + ".params.")
+    for name, lo, hi, _default, _doc in PARAMS:
+        checks.number(checks.required(params, name, E, path, where + ".params."), E, path, f"{where}.params.{name}",
+                      lo=lo, hi=hi)
+    if float(params["max_steps"]) != int(params["max_steps"]):
+        checks.refuse(E, path, where + ".params.max_steps", "a whole number from 1 to 8", params["max_steps"])
+    if float(params["swing_max_s"]) < float(params["swing_min_s"]):
+        checks.refuse(E, path, where + ".params.swing_max_s", "at least swing_min_s", params["swing_max_s"])
+    names = [o["name"] for o in outputs]
+    outs = checks.array(checks.required(doc, "outputs", E, path, where + "."), E, path, where + ".outputs", lo=1,
+                        hi=NOFF)
+    for k, n in enumerate(outs):
+        if n not in ROLES:
+            checks.refuse(E, path, f"{where}.outputs[{k}]", "one of " + ", ".join(ROLES), n)
+        if n not in names:
+            checks.refuse(E, path, f"{where}.outputs[{k}]", "the name of one of the controller's outputs", n)
+    checks.unique(outs, E, path, where + ".outputs")
+    have = [i["name"] for i in inputs]
+    for n in READS:
+        if n not in have:
+            checks.refuse(E, path, where, "on a controller whose inputs include " + ", ".join(READS),
+                          got=f"its inputs lack {n} (the stepper senses it)")
+    if "source" in doc:
+        checks.printable(doc["source"], E, path, where + ".source", max_bytes=1024)
+    return doc
+
+
+def vector(step: dict) -> list:
+    """The parameter vector p (PARAMS' order) of a step section, as doubles."""
+    return [float(step["params"][n]) for n in PARAM_NAMES]
+
+
+def section(p, outputs=ROLES, source: str | None = None) -> dict:
+    """A step section from a parameter vector (PARAMS' order)."""
+    doc = {"params": {n: float(v) for n, v in zip(PARAM_NAMES, p)}, "outputs": list(outputs)}
+    doc["params"]["max_steps"] = float(int(round(doc["params"]["max_steps"])))
+    if source is not None:
+        doc["source"] = source
+    return doc
+
+
+def joints(step: dict, output_names: list) -> list:
+    """Per role (ROLES' order): the index of the output it drives, or -1 (not driven)."""
+    return [output_names.index(n) if n in step["outputs"] else -1 for n in ROLES]
+
+
+def _smooth(s: float) -> float:
+    """smoothstep on [0, 1]"""
+    s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
+    return s * s * (3.0 - 2.0 * s)
+
+
+class Stepper:
+    """The reference state machine (<prefix>_step_frame / ont_step_frame, operation for operation,
+    in double). frame(x) takes the eight sensed values (READS' order, physical units) and returns
+    the eight offsets; apply(target, lo, hi, x) adds them to the driven targets (in place)."""
+
+    FIELDS = ("phase", "swing", "frames", "since", "fade", "steps", "taken", "prev_h", "init", "target", "hold",
+              "off")
+
+    def __init__(self, p, control_hz: float, joint=None):
+        self.p = [float(v) for v in p]
+        if len(self.p) != NPARAM:
+            raise ValueError(f"a step parameter vector has {NPARAM} numbers, got {len(self.p)}")
+        self.hz = float(control_hz)
+        self.joint = list(joint) if joint is not None else [-1] * NOFF
+        self.reset()
+
+    def reset(self) -> None:
+        self.phase, self.swing, self.frames, self.since, self.fade, self.steps = QUIET, -1, 0, 0, 0, 0
+        self.taken = 0
+        self.prev_h = [float("inf"), float("inf")]
+        self.init, self.target = [0.0, 0.0], [0.0, 0.0]
+        self.hold, self.off = [0.0] * NOFF, [0.0] * NOFF
+
+    def state(self) -> dict:
+        return {f: copy.copy(getattr(self, f)) for f in self.FIELDS}
+
+    def _outside(self, xi_x, xi_y, fx, fy) -> bool:
+        p = self.p
+        rx, ry = 0.5 * fx, 0.5 * fy
+        lx, ly = -rx, -ry
+        x0 = (rx if rx < lx else lx) - p[IDX["support_back_m"]]
+        x1 = (rx if rx > lx else lx) + p[IDX["support_front_m"]]
+        y0 = (ry if ry < ly else ly) - p[IDX["support_side_m"]]
+        y1 = (ry if ry > ly else ly) + p[IDX["support_side_m"]]
+        return xi_x < x0 or xi_x > x1 or xi_y < y0 or xi_y > y1
+
+    def _choose(self, xi_x, xi_y, fx, fy) -> int:
+        """The swing foot (0 right, 1 left) of a step that starts now."""
+        p = self.p
+        rx, ry = 0.5 * fx, 0.5 * fy
+        lx, ly = -rx, -ry
+        x0 = (rx if rx < lx else lx) - p[IDX["support_back_m"]]
+        x1 = (rx if rx > lx else lx) + p[IDX["support_front_m"]]
+        y0 = (ry if ry < ly else ly) - p[IDX["support_side_m"]]
+        y1 = (ry if ry > ly else ly) + p[IDX["support_side_m"]]
+        ex = xi_x - x1 if xi_x > x1 else (xi_x - x0 if xi_x < x0 else 0.0)
+        ey = xi_y - y1 if xi_y > y1 else (xi_y - y0 if xi_y < y0 else 0.0)
+        if abs(ey) >= abs(ex):  # a side step with the near foot
+            return 1 if ey > 0.0 else 0
+        return 0 if abs(xi_y - ry) > abs(xi_y - ly) else 1  # the foot farther across: unloaded
+
+    def _start(self, leg: int, fx: float, fy: float) -> None:
+        sig = 1.0 if leg == 0 else -1.0
+        self.swing = leg
+        self.phase, self.frames, self.fade = SWING, 0, 0
+        self.steps += 1
+        self.taken += 1
+        self.init = [sig * fx, -fy]
+        self.hold = list(self.off)
+
+    def frame(self, x) -> list:
+        p, hz = self.p, self.hz
+        cx, cy, vx, vy, fx, fy, hr, hl = (float(v) for v in x)
+        omega = math.sqrt(G / p[IDX["com_height_m"]])
+        xi_x = cx + vx / omega
+        xi_y = cy + vy / omega
+        contact = [hr < p[IDX["contact_height_m"]] and abs(hr - self.prev_h[0]) * hz < p[IDX["contact_speed_mps"]],
+                   hl < p[IDX["contact_height_m"]] and abs(hl - self.prev_h[1]) * hz < p[IDX["contact_speed_mps"]]]
+        self.prev_h = [hr, hl]
+        armed = self.since / hz >= p[IDX["arm_s"]]
+        if not armed:
+            self.since += 1
+        out = self._outside(xi_x, xi_y, fx, fy)
+        more = self.steps < p[IDX["max_steps"]]
+        if self.phase == SWING:
+            self.frames += 1
+            t = self.frames / hz
+            if t >= p[IDX["swing_min_s"]] and (contact[self.swing] or t >= p[IDX["swing_max_s"]]):
+                if out and more:
+                    self._start(1 - self.swing, fx, fy)
+                else:
+                    self.phase, self.frames, self.fade = RETURN, 0, 0
+                    self.hold = list(self.off)
+        elif armed and out and more:
+            self._start(self._choose(xi_x, xi_y, fx, fy), fx, fy)
+        if self.phase != QUIET:  # the held offsets' clock (bounded: QUIET holds none)
+            self.fade += 1
+        keep = 1.0 - _smooth(self.fade / hz / p[IDX["return_s"]])
+        off = [h * keep for h in self.hold]
+        if self.phase == SWING:
+            leg = self.swing
+            sig = 1.0 if leg == 0 else -1.0
+            sx, sy = -sig * 0.5 * fx, -sig * 0.5 * fy  # the stance sole, from the midpoint
+            ax = xi_x - sx
+            au = -sig * (xi_y - sy)
+            reach = p[IDX["reach_max_m"]]
+            tx = p[IDX["gain_forward"]] * ax
+            tx = -reach if tx < -reach else (reach if tx > reach else tx)
+            tu = p[IDX["gain_side"]] * au
+            tu = p[IDX["width_min_m"]] if tu < p[IDX["width_min_m"]] else (reach if tu > reach else tu)
+            self.target = [tx, tu]
+            t = self.frames / hz
+            s = t / p[IDX["swing_s"]]
+            s = 1.0 if s > 1.0 else s
+            lift = 4.0 * s * (1.0 - s)
+            mx, mu = sig * fx, -fy  # the swing sole, measured
+            fb = p[IDX["feedback_per_m"]]
+            hip = s * (p[IDX["hip_flexion_per_m"]] * (tx - self.init[0])) + fb * (tx - mx) + p[IDX["lift_hip_rad"]] * lift
+            add = -(s * (p[IDX["hip_adduction_per_m"]] * (tu - self.init[1])) + fb * (tu - mu))
+            knee = p[IDX["lift_knee_rad"]] * lift
+            ankle = p[IDX["ankle_level"]] * (knee - hip)
+            b, st = 4 * leg, 4 * (1 - leg)
+            off[b] = off[b] + hip
+            off[b + 1] = off[b + 1] + add
+            off[b + 2] = off[b + 2] + knee
+            off[b + 3] = off[b + 3] + ankle
+            off[st + 1] = off[st + 1] + p[IDX["stance_shift_rad"]] * lift
+        elif self.phase == RETURN and keep <= 0.0:
+            self.phase, self.frames, self.steps, self.swing = QUIET, 0, 0, -1
+            self.hold = [0.0] * NOFF
+            off = [0.0] * NOFF
+        self.off = off
+        return list(off)
+
+    def apply(self, target: list, lo, hi, x) -> int:
+        """One good control tick: the offsets added to the driven targets, clamped; the phase."""
+        off = self.frame(x)
+        for k in range(NOFF):
+            j = self.joint[k]
+            if j < 0:
+                continue
+            v = target[j] + off[k]
+            target[j] = lo[j] if v < lo[j] else (hi[j] if v > hi[j] else v)
+        return self.phase
+
+
+def sensed(ctl, inputs) -> list:
+    """The eight values the stepper reads (READS' order) from one tick's network inputs."""
+    names = [i["name"] for i in ctl.inputs]
+    return [float(inputs[names.index(n)]) * float(ctl.inputs[names.index(n)].get("scale", 1.0)) for n in READS]
+
+
+def with_step(ctl, step: dict, path="step"):
+    """A copy of ctl with this step section (validated against its inputs and outputs)."""
+    made = copy.deepcopy(ctl)
+    made.step = parse(copy.deepcopy(step), made.outputs, made.inputs, path)
+    return made

@@ -1,0 +1,132 @@
+/* ont_step.c: the stepper;
+ * rendered from generator/templates_step.py (HEADER, CORE); do not edit here. Every
+ * generated controller with a `step` section carries the same text (static, with its
+ * prefix), so training episodes and the generated controller step alike, bit for bit.
+ * `python -m ontogeny.generator.templates_step --write` rewrites this file;
+ * tests/test_stepper.py checks that it is current. The state machine: ontogeny.core.stepper. */
+#include "ont_step.h"
+
+#include <math.h>
+
+/* Quiet, no step taken, armed again arm_s from now. */
+void ont_step_reset(ont_step_state* s) {
+  int k;
+  s->phase = ONT_STEP_QUIET, s->swing = -1, s->frames = 0, s->since = 0, s->fade = 0, s->steps = 0;
+  s->taken = 0;
+  s->prev_h[0] = HUGE_VAL, s->prev_h[1] = HUGE_VAL;
+  s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
+  for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = 0.0, s->off[k] = 0.0;
+}
+
+/* smoothstep on [0, 1] */
+static double ont_step_smooth(double s) {
+  s = s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s);
+  return s * s * (3.0 - 2.0 * s);
+}
+
+/* The support box (the soles' bounding box, grown by the support margins), from the midpoint:
+ * box = {x0, x1, y0, y1}, m. */
+static void ont_step_box(const double* p, double fx, double fy, double box[4]) {
+  double rx = 0.5 * fx, ry = 0.5 * fy, lx = -rx, ly = -ry;
+  box[0] = (rx < lx ? rx : lx) - p[ONT_STEP_SUPPORT_BACK_M];
+  box[1] = (rx > lx ? rx : lx) + p[ONT_STEP_SUPPORT_FRONT_M];
+  box[2] = (ry < ly ? ry : ly) - p[ONT_STEP_SUPPORT_SIDE_M];
+  box[3] = (ry > ly ? ry : ly) + p[ONT_STEP_SUPPORT_SIDE_M];
+}
+
+/* A step begins: swing foot leg, lift-off sole measured, the offsets of now held. */
+static void ont_step_start(ont_step_state* s, int leg, double fx, double fy) {
+  double sig = leg == 0 ? 1.0 : -1.0;
+  int k;
+  s->swing = leg;
+  s->phase = ONT_STEP_SWING, s->frames = 0, s->fade = 0;
+  s->steps++;
+  s->taken++;
+  s->init[0] = sig * fx, s->init[1] = -fy;
+  for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = s->off[k];
+}
+
+/* One control tick: x = the sensed com_forward, com_left, vel_forward, vel_left, feet_forward,
+ * feet_left, sole_r_height, sole_l_height (inputs times their scale: m, m/s), p the parameters,
+ * hz the control rate; writes the eight offsets (rad) to off and s->off; returns the phase. */
+int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[8], double off[ONT_NSTEP_OFF]) {
+  double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7];
+  double omega, xi_x, xi_y, box[4], ex, ey, t, keep;
+  int contact[2], armed, out, more, k;
+  omega = sqrt(ONT_STEP_G / p[ONT_STEP_COM_HEIGHT_M]);
+  xi_x = cx + vx / omega;
+  xi_y = cy + vy / omega;
+  contact[0] = hr < p[ONT_STEP_CONTACT_HEIGHT_M] && fabs(hr - s->prev_h[0]) * hz < p[ONT_STEP_CONTACT_SPEED_MPS];
+  contact[1] = hl < p[ONT_STEP_CONTACT_HEIGHT_M] && fabs(hl - s->prev_h[1]) * hz < p[ONT_STEP_CONTACT_SPEED_MPS];
+  s->prev_h[0] = hr, s->prev_h[1] = hl;
+  armed = (double)s->since / hz >= p[ONT_STEP_ARM_S];
+  if (!armed) s->since++;
+  ont_step_box(p, fx, fy, box);
+  out = xi_x < box[0] || xi_x > box[1] || xi_y < box[2] || xi_y > box[3];
+  more = (double)s->steps < p[ONT_STEP_MAX_STEPS];
+  if (s->phase == ONT_STEP_SWING) {
+    s->frames++;
+    t = (double)s->frames / hz;
+    if (t >= p[ONT_STEP_SWING_MIN_S] && (contact[s->swing] || t >= p[ONT_STEP_SWING_MAX_S])) { /* touchdown */
+      if (out && more) {
+        ont_step_start(s, 1 - s->swing, fx, fy); /* a second step, with the other foot */
+      } else {
+        s->phase = ONT_STEP_RETURN, s->frames = 0, s->fade = 0;
+        for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = s->off[k];
+      }
+    }
+  } else if (armed && out && more) { /* which foot: near for a side step, else the unloaded one */
+    ex = xi_x > box[1] ? xi_x - box[1] : (xi_x < box[0] ? xi_x - box[0] : 0.0);
+    ey = xi_y > box[3] ? xi_y - box[3] : (xi_y < box[2] ? xi_y - box[2] : 0.0);
+    if (fabs(ey) >= fabs(ex)) ont_step_start(s, ey > 0.0 ? 1 : 0, fx, fy);
+    else ont_step_start(s, fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1, fx, fy);
+  }
+  if (s->phase != ONT_STEP_QUIET) s->fade++;
+  keep = 1.0 - ont_step_smooth((double)s->fade / hz / p[ONT_STEP_RETURN_S]);
+  for (k = 0; k < ONT_NSTEP_OFF; k++) off[k] = s->hold[k] * keep;
+  if (s->phase == ONT_STEP_SWING) {
+    const int leg = s->swing, b = 4 * leg, st = 4 * (1 - leg);
+    const double sig = leg == 0 ? 1.0 : -1.0, reach = p[ONT_STEP_REACH_MAX_M], fb = p[ONT_STEP_FEEDBACK_PER_M];
+    double sx, sy, ax, au, tx, tu, sw, lift, mx, mu, hip, add, knee, ankle;
+    sx = -sig * 0.5 * fx, sy = -sig * 0.5 * fy; /* the stance sole, from the midpoint */
+    ax = xi_x - sx;
+    au = -sig * (xi_y - sy);
+    tx = p[ONT_STEP_GAIN_FORWARD] * ax;
+    tx = tx < -reach ? -reach : (tx > reach ? reach : tx);
+    tu = p[ONT_STEP_GAIN_SIDE] * au;
+    tu = tu < p[ONT_STEP_WIDTH_MIN_M] ? p[ONT_STEP_WIDTH_MIN_M] : (tu > reach ? reach : tu);
+    s->target[0] = tx, s->target[1] = tu;
+    t = (double)s->frames / hz;
+    sw = t / p[ONT_STEP_SWING_S];
+    sw = sw > 1.0 ? 1.0 : sw;
+    lift = 4.0 * sw * (1.0 - sw);
+    mx = sig * fx, mu = -fy; /* the swing sole, measured */
+    hip = sw * (p[ONT_STEP_HIP_FLEXION_PER_M] * (tx - s->init[0])) + fb * (tx - mx) + p[ONT_STEP_LIFT_HIP_RAD] * lift;
+    add = -(sw * (p[ONT_STEP_HIP_ADDUCTION_PER_M] * (tu - s->init[1])) + fb * (tu - mu));
+    knee = p[ONT_STEP_LIFT_KNEE_RAD] * lift;
+    ankle = p[ONT_STEP_ANKLE_LEVEL] * (knee - hip);
+    off[b] = off[b] + hip;
+    off[b + 1] = off[b + 1] + add;
+    off[b + 2] = off[b + 2] + knee;
+    off[b + 3] = off[b + 3] + ankle;
+    off[st + 1] = off[st + 1] + p[ONT_STEP_STANCE_SHIFT_RAD] * lift;
+  } else if (s->phase == ONT_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
+    s->phase = ONT_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1;
+    for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;
+  }
+  for (k = 0; k < ONT_NSTEP_OFF; k++) s->off[k] = off[k];
+  return s->phase;
+}
+
+/* target[joint[k]] += off[k], clamped to [lo, hi] of that joint, for every k with joint[k] >= 0 */
+void ont_step_add(const double off[ONT_NSTEP_OFF], const int joint[ONT_NSTEP_OFF], const double* lo,
+                     const double* hi, double* target) {
+  int k, j;
+  double v;
+  for (k = 0; k < ONT_NSTEP_OFF; k++) {
+    j = joint[k];
+    if (j < 0) continue;
+    v = target[j] + off[k];
+    target[j] = v < lo[j] ? lo[j] : (v > hi[j] ? hi[j] : v);
+  }
+}
