@@ -12,6 +12,7 @@ typedef struct offset_state_ {
   double target[ONT_MAX_DOF];         /* the targets of the last control frame */
   int step;                           /* the next physics step */
   int fall, fall_step;                /* the first fall rule that fired, and when */
+  ont_step_state stepper;             /* the stepper's state (ont_offset_episode_step) */
 } offset_state;
 
 struct ont_offset_snapshot_ {
@@ -33,13 +34,15 @@ static void offset_reset(ont_sim* sim, const ont_task* task, const ont_task* fal
   mj_resetDataKeyframe(sim->model, s->d, c->rest_key);
   memset(s->target, 0, sizeof s->target);
   s->step = 0, s->fall = 0, s->fall_step = -1;
+  ont_step_reset(&s->stepper);
 }
 
 /* Physics steps from s->step up to (not including) end, or to the fall (stop_on_fall) or a
  * divergence; the offset applies to control frames below offset_frames. value: nnode scratch. */
 static void offset_run(ont_sim* sim, const ont_task* task, const ont_net* net, const ont_perturb* perturb,
-                       offset_state* s, int end, const double* offset, int offset_frames, int stop_on_fall,
-                       double* value, double* trace) {
+                       offset_state* s, int end, const double* offset, int offset_frames,
+                       const ont_step_config* stepper, int stop_on_fall, double* value, double* trace,
+                       double* step_trace) {
   const ont_character* c = &sim->character;
   const mjModel* m = sim->model;
   mjData* d = s->d;
@@ -80,6 +83,22 @@ static void offset_run(ont_sim* sim, const ont_task* task, const ont_net* net, c
         }
         s->target[j] = a;
       }
+      if (stepper) { /* the stepper, after the network: <prefix>_step_control's operations */
+        double x[8], off[ONT_NSTEP_OFF];
+        x[0] = in[ONT_IN_COM_FORWARD] * ONT_SCALE_COM, x[1] = in[ONT_IN_COM_LEFT] * ONT_SCALE_COM;
+        x[2] = in[ONT_IN_VEL_FORWARD] * ONT_SCALE_VEL, x[3] = in[ONT_IN_VEL_LEFT] * ONT_SCALE_VEL;
+        x[4] = in[ONT_IN_FEET_FORWARD] * ONT_SCALE_FEET, x[5] = in[ONT_IN_FEET_LEFT] * ONT_SCALE_FEET;
+        x[6] = in[ONT_IN_SOLE_R_HEIGHT] * ONT_SCALE_SOLE, x[7] = in[ONT_IN_SOLE_L_HEIGHT] * ONT_SCALE_SOLE;
+        ont_step_frame(&s->stepper, stepper->param, stepper->hz, x, off);
+        ont_step_add(off, stepper->joint, c->lo, c->hi, s->target);
+        if (step_trace) {
+          double* u = step_trace + (long)k * ONT_STEP_TRACE;
+          for (int i = 0; i < ONT_NINPUT; i++) u[i] = in[i];
+          for (int i = 0; i < ONT_NSTEP_OFF; i++) u[ONT_NINPUT + i] = off[i];
+          u[ONT_NINPUT + ONT_NSTEP_OFF] = s->stepper.phase, u[ONT_NINPUT + ONT_NSTEP_OFF + 1] = s->stepper.swing;
+          u[ONT_NINPUT + ONT_NSTEP_OFF + 2] = s->stepper.steps, u[ONT_NINPUT + ONT_NSTEP_OFF + 3] = s->stepper.taken;
+        }
+      }
     }
     for (int j = 0; j < c->ndof; j++)
       tau[j] = ont_pd(task->kp[j], task->kv[j], s->target[j], d->qpos[c->qpos[j]], d->qvel[c->dof[j]], task->tau_max);
@@ -109,7 +128,7 @@ ont_offset_snapshot* ont_offset_snapshot_make(ont_sim* sim, const ont_task* task
   }
   offset_reset(sim, task, fall_task, &snap->state);
   /* no offset before the snapshot, and the run goes on past a fall (the episode decides) */
-  offset_run(sim, task, net, perturb, &snap->state, frame * task->control_every, NULL, 0, 0, value, NULL);
+  offset_run(sim, task, net, perturb, &snap->state, frame * task->control_every, NULL, 0, NULL, 0, value, NULL, NULL);
   snap->time = (double)(frame * task->control_every) * sim->model->opt.timestep;
   free(value);
   return snap;
@@ -121,9 +140,10 @@ void ont_offset_snapshot_free(ont_offset_snapshot* s) {
   free(s);
 }
 
-int ont_offset_episode(ont_sim* sim, const ont_task* task, const ont_task* fall_task, const ont_net* net,
-                       const ont_perturb* perturb, const ont_offset_snapshot* from, const double* offset,
-                       int offset_frames, int stop_on_fall, int* fall_step, double* stance, double* trace) {
+static int offset_episode(ont_sim* sim, const ont_task* task, const ont_task* fall_task, const ont_net* net,
+                          const ont_perturb* perturb, const ont_offset_snapshot* from, const double* offset,
+                          int offset_frames, const ont_step_config* step, int stop_on_fall, int* fall_step,
+                          double* stance, double* trace, double* step_trace, int* taken) {
   *fall_step = -1;
   const int bad = offset_check(sim, net, perturb);
   if (bad) return bad;
@@ -148,13 +168,30 @@ int ont_offset_episode(ont_sim* sim, const ont_task* task, const ont_task* fall_
     offset_reset(sim, task, fall_task, &s);
   }
   if (!(s.fall && stop_on_fall))
-    offset_run(sim, task, net, perturb, &s, task->nstep, offset, offset_frames, stop_on_fall, value, trace);
+    offset_run(sim, task, net, perturb, &s, task->nstep, offset, offset_frames, step, stop_on_fall, value, trace,
+               step_trace);
   if (stance) {
     stance[0] = s.fo.last.com_offset[0], stance[1] = s.fo.last.com_offset[1];
     stance[2] = s.fo.last.feet_apart;
   }
   *fall_step = s.fall_step;
+  if (taken) *taken = s.stepper.taken;
   free(value);
   mj_deleteData(s.d);
   return s.fall;
+}
+
+int ont_offset_episode(ont_sim* sim, const ont_task* task, const ont_task* fall_task, const ont_net* net,
+                       const ont_perturb* perturb, const ont_offset_snapshot* from, const double* offset,
+                       int offset_frames, int stop_on_fall, int* fall_step, double* stance, double* trace) {
+  return offset_episode(sim, task, fall_task, net, perturb, from, offset, offset_frames, NULL, stop_on_fall,
+                        fall_step, stance, trace, NULL, NULL);
+}
+
+int ont_offset_episode_step(ont_sim* sim, const ont_task* task, const ont_task* fall_task, const ont_net* net,
+                            const ont_perturb* perturb, const double* offset, int offset_frames,
+                            const ont_step_config* step, int stop_on_fall, int* fall_step, double* stance,
+                            double* trace, double* step_trace, int* taken) {
+  return offset_episode(sim, task, fall_task, net, perturb, NULL, offset, offset_frames, step, stop_on_fall,
+                        fall_step, stance, trace, step_trace, taken);
 }

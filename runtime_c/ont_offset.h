@@ -21,6 +21,7 @@
 #define ONT_OFFSET_H
 
 #include "ont_sim.h"
+#include "ont_step.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -52,6 +53,29 @@ void ont_offset_snapshot_free(ont_offset_snapshot* s);
 int ont_offset_episode(ont_sim* sim, const ont_task* task, const ont_task* fall_task, const ont_net* net,
                        const ont_perturb* perturb, const ont_offset_snapshot* from, const double* offset,
                        int offset_frames, int stop_on_fall, int* fall_step, double* stance, double* trace);
+
+/* The stepper (ont_step.h; ontogeny.core.stepper) in the episode: its parameter vector, the DoF
+ * each of its eight offsets drives (-1: none) and the control rate it runs at (the controller's
+ * control_hz, exactly: the generated controller's constant). */
+typedef struct ont_step_config_ {
+  double param[ONT_NSTEP_PARAM];
+  int joint[ONT_NSTEP_OFF];
+  double hz;
+} ont_step_config;
+
+/* per control frame of a step trace: the network inputs (ONT_NINPUT), the stepper's offsets
+ * (ONT_NSTEP_OFF), then its phase, swing foot, steps in this sequence and steps taken */
+#define ONT_STEP_TRACE (ONT_NINPUT + ONT_NSTEP_OFF + 4)
+
+/* ont_offset_episode from rest with the stepper run on every control frame after the network
+ * and the offset, as the generated controller's <prefix>_control_step runs it after the network
+ * (step may be NULL: none). step_trace (frames x ONT_STEP_TRACE) may be NULL; *taken, if not
+ * NULL, gets the steps taken. The same returns as ont_offset_episode (no snapshot: the stepper
+ * runs from the first frame). */
+int ont_offset_episode_step(ont_sim* sim, const ont_task* task, const ont_task* fall_task, const ont_net* net,
+                            const ont_perturb* perturb, const double* offset, int offset_frames,
+                            const ont_step_config* step, int stop_on_fall, int* fall_step, double* stance,
+                            double* trace, double* step_trace, int* taken);
 
 #ifdef __cplusplus
 }

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ontogeny.core import stepper
 from ontogeny.core.network import FlatNet
 from ontogeny.core.paths import DEFAULT_MODEL, IN_CHECKOUT, RUNTIME_LIBRARY
 
@@ -74,6 +75,39 @@ class TaskStruct(ct.Structure):
         ("reach_hold_frames", ct.c_int),
         ("bonus", ct.c_double),
     ]
+
+
+class StepConfigStruct(ct.Structure):
+    """ont_offset.h's ont_step_config: the stepper's parameters, driven DoFs and control rate."""
+    _fields_ = [
+        ("param", ct.c_double * stepper.NPARAM),
+        ("joint", ct.c_int * stepper.NOFF),
+        ("hz", ct.c_double),
+    ]
+
+
+class StepStateStruct(ct.Structure):
+    """ont_step.h's ont_step_state (ontogeny.core.stepper.Stepper's fields)."""
+    _fields_ = [
+        ("phase", ct.c_int), ("swing", ct.c_int), ("frames", ct.c_int), ("since", ct.c_int), ("fade", ct.c_int),
+        ("steps", ct.c_int), ("taken", ct.c_int), ("prev_h", ct.c_double * 2), ("init", ct.c_double * 2),
+        ("target", ct.c_double * 2), ("hold", ct.c_double * stepper.NOFF), ("off", ct.c_double * stepper.NOFF),
+    ]
+
+
+STEP_TRACE = 15 + stepper.NOFF + 4  # ont_offset.h's ONT_STEP_TRACE
+
+
+def step_config(p, joint, hz: float) -> StepConfigStruct:
+    """An ont_step_config of a parameter vector (stepper.PARAMS' order), the DoF per offset (-1:
+    none) and the control rate."""
+    cfg = StepConfigStruct()
+    for k, v in enumerate(p):
+        cfg.param[k] = float(v)
+    for k, j in enumerate(joint):
+        cfg.joint[k] = int(j)
+    cfg.hz = float(hz)
+    return cfg
 
 
 class ResultStruct(ct.Structure):
@@ -284,6 +318,16 @@ def lib() -> ct.CDLL:
                                          ct.POINTER(NetStruct), ct.POINTER(PerturbStruct), ct.c_void_p,
                                          ct.POINTER(ct.c_double), ct.c_int, ct.c_int, ct.POINTER(ct.c_int),
                                          ct.POINTER(ct.c_double), ct.POINTER(ct.c_double)]
+        L.ont_offset_episode_step.restype = ct.c_int
+        L.ont_offset_episode_step.argtypes = [ct.c_void_p, ct.POINTER(TaskStruct), ct.POINTER(TaskStruct),
+                                              ct.POINTER(NetStruct), ct.POINTER(PerturbStruct),
+                                              ct.POINTER(ct.c_double), ct.c_int, ct.POINTER(StepConfigStruct), ct.c_int,
+                                              ct.POINTER(ct.c_int), ct.POINTER(ct.c_double), ct.POINTER(ct.c_double),
+                                              ct.POINTER(ct.c_double), ct.POINTER(ct.c_int)]
+        L.ont_step_reset.argtypes = [ct.POINTER(StepStateStruct)]
+        L.ont_step_frame.restype = ct.c_int
+        L.ont_step_frame.argtypes = [ct.POINTER(StepStateStruct), ct.POINTER(ct.c_double), ct.c_double,
+                                     ct.POINTER(ct.c_double), ct.POINTER(ct.c_double)]
         _lib = L
     return _lib
 

@@ -1,0 +1,258 @@
+"""`ontogeny step-train BASE OUT --seed S`: the stepper's parameters (ontogeny.core.stepper) searched
+by CMA-ES under random pushes, in runtime_c's episode (issue 25, items 1 and 3).
+
+A `StepRig` is a controller in runtime_c's ont_offset episode (the harness's loop, operation
+for operation) with the stepper run after the network on every control frame
+(ont_offset_episode_step: runtime_c/ont_step.c, the text every generated controller with a
+`step` section carries), so a verdict here is the harness's verdict for the controller that
+`write` makes.
+
+The search (after Wang, Fleet and Hertzmann 2010): each generation draws its own pushes from
+the law of `ontogeny robustness --random` (impulse stratified over the bins up to max_impulse,
+direction anywhere on the circle, 0.05-0.2 s, thorax or pelvis, onset 1.5-4 s); every candidate
+of a generation meets the same draws, so the ranking is fair within it and the optimum is robust
+rather than tuned to one push. A candidate's objective (minimised) is the mean over its pushes of
+-(seconds from the onset to the fall of the body, at most window_s), -10 more for a push stood
+(`objective`). The figure reported is on a fixed validation set of draws (its own seed) that the
+search never sees; the best candidate by that figure, checked every `validate_every` generations,
+is the one written.
+
+Falls are judged by the body (the COM below the standing height minus the fall task's com_drop),
+as `robustness --random`'s fell_body: a character that steps wide and stands has stood.
+"""
+
+from __future__ import annotations
+
+import ctypes as ct
+import json
+import math
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from ontogeny.core import controller, runtime, stepper
+from ontogeny.harness import driver as harness
+
+WINDOW_S = 3.0  # s after the onset a training push is judged on (the harness's robustness: 6)
+STOOD_BONUS = 10.0
+IMPULSE_BINS = tuple((10.0 * k, 10.0 * (k + 1)) for k in range(8))  # N·s, as robustness --random
+DURATION_S, ONSET_S, BODIES = (0.05, 0.2), (1.5, 4.0), ("thorax", "pelvis")
+# the parameters searched (the others keep the prior's values: the character's constants)
+SEARCHED = ("support_front_m", "support_back_m", "support_side_m", "gain_forward", "gain_side", "width_min_m",
+            "reach_max_m", "hip_flexion_per_m", "hip_adduction_per_m", "feedback_per_m", "lift_knee_rad",
+            "lift_hip_rad", "ankle_level", "stance_shift_rad", "swing_min_s", "swing_s", "swing_max_s", "return_s")
+# CMA-ES works on x, p = prior + scale * x (each parameter's scale: about its plausible range)
+SCALE = {"support_front_m": 0.05, "support_back_m": 0.05, "support_side_m": 0.05, "gain_forward": 0.5,
+         "gain_side": 0.5, "width_min_m": 0.05, "reach_max_m": 0.15, "hip_flexion_per_m": 1.5,
+         "hip_adduction_per_m": 1.5, "feedback_per_m": 1.0, "lift_knee_rad": 0.4, "lift_hip_rad": 0.3,
+         "ankle_level": 0.4, "stance_shift_rad": 0.1, "swing_min_s": 0.08, "swing_s": 0.15, "swing_max_s": 0.2,
+         "return_s": 0.3}
+OFFSET_ERRORS = {-1: "out of memory", -2: "a perturbation that changes the model", -4: "a network that is not one "
+                 "output per DoF"}
+
+
+def draws(n: int, seed: int, max_impulse: float = 80.0) -> list[dict]:
+    """n pushes of robustness --random's law (the impulse stratified over the bins below
+    max_impulse), from numpy's PCG64 with this seed."""
+    bins = [b for b in IMPULSE_BINS if b[0] < max_impulse]
+    rng = np.random.Generator(np.random.PCG64(seed))
+    u = rng.random((n, 5))
+    out = []
+    for k in range(n):
+        lo, hi = bins[k % len(bins)]
+        impulse = lo + (min(hi, max_impulse) - lo) * float(u[k, 0])
+        duration = DURATION_S[0] + (DURATION_S[1] - DURATION_S[0]) * float(u[k, 2])
+        out.append({"impulse_Ns": impulse, "angle_deg": 360.0 * float(u[k, 1]), "duration_s": duration,
+                    "force_N": impulse / duration, "body": BODIES[int(u[k, 3] * len(BODIES))],
+                    "onset_s": ONSET_S[0] + (ONSET_S[1] - ONSET_S[0]) * float(u[k, 4])})
+    return out
+
+
+class StepRig:
+    """A controller in runtime_c's episode with the stepper after its network; pushes of any shape."""
+
+    def __init__(self, run, threads: int = 1):
+        path = self.path = harness.controller_path(run)
+        self.ctl = controller.load(path)
+        tasks = harness.tasks(self.ctl, path)
+        self.lib = runtime.lib()
+        self.sim = runtime.Simulator(tasks.model, passive_springs=tasks.passive_springs)
+        if tasks.motor_layer is not None:
+            from ontogeny.core.motor_layer import MotorLayer
+
+            self.sim.set_motor(MotorLayer.load(tasks.motor_layer))
+        missing = [n for n in stepper.READS if n not in [i["name"] for i in self.ctl.inputs]]
+        if missing:
+            raise ValueError(f"{path}: key 'inputs': no {missing[0]!r} (the stepper reads {', '.join(stepper.READS)})")
+        self.names = self.ctl.output_names
+        self.control_hz = float(self.ctl.control_hz)
+        self.main, self.fall = tasks.task, tasks.fall
+        self.fall.fail = ["com_low"]  # a fall of the body (the harness's feet_apart would fell a wide stand)
+        self.net = runtime.NetHandle(self.ctl.net)
+        self.standing_com_height = float(self.sim.standing_com_height)
+        self.joint = stepper.joints({"outputs": list(stepper.ROLES)}, self.names)
+        self.threads = threads
+        self.evaluations = 0
+        self._count = threading.Lock()
+        self._tasks: dict = {}
+
+    def _task_pair(self, duration_s: float):
+        key = round(duration_s, 6)
+        if key not in self._tasks:
+            self.main.duration_s = self.fall.duration_s = key
+            self._tasks[key] = (self.main.to_struct(self.names, self.sim.rest, self.sim.timestep),
+                                self.fall.to_struct(self.names, self.sim.rest, self.sim.timestep))
+        return self._tasks[key]
+
+    def perturb(self, d: dict | None) -> runtime.PerturbStruct:
+        p = runtime.PerturbStruct()
+        p.npush, p.mass_scale, p.friction_scale = 0 if d is None else 1, 1.0, 1.0
+        if d is not None:
+            q = p.push[0]
+            q.body = self.sim.body_id(d["body"])
+            q.start, q.end = d["onset_s"], d["onset_s"] + d["duration_s"]
+            a = math.radians(d["angle_deg"])
+            q.force[0], q.force[1], q.force[2] = d["force_N"] * math.cos(a), d["force_N"] * math.sin(a), 0.0
+        return p
+
+    def run(self, p, d: dict | None, window_s: float = WINDOW_S, duration_s: float | None = None,
+            trace: bool = False, stop_on_fall: bool = True):
+        """(fell: the body, fall time s or None, steps taken, step trace or None) of one episode
+        from rest with the stepper of parameter vector p (None: no stepper), pushed by draw d."""
+        dur = duration_s if duration_s is not None else (d["onset_s"] if d else 0.0) + window_s
+        task, fall = self._task_pair(dur)
+        pert = self.perturb(d)
+        cfg = runtime.step_config(p, self.joint, self.control_hz) if p is not None else None
+        nframe = -(-task.nstep // task.control_every)
+        tr = np.zeros((nframe, runtime.STEP_TRACE)) if trace else None
+        step, taken = ct.c_int(-1), ct.c_int(0)
+        dp = ct.POINTER(ct.c_double)
+        r = self.lib.ont_offset_episode_step(self.sim._ptr, ct.byref(task), ct.byref(fall), ct.byref(self.net.struct),
+                                             ct.byref(pert), None, 0, ct.byref(cfg) if cfg is not None else None,
+                                             int(stop_on_fall), ct.byref(step), None, None,
+                                             tr.ctypes.data_as(dp) if trace else None, ct.byref(taken))
+        if r < 0:
+            raise RuntimeError(f"ont_offset_episode_step refused ({r}: {OFFSET_ERRORS.get(r, 'unknown')})")
+        with self._count:
+            self.evaluations += 1
+        return bool(r), (step.value * self.sim.timestep if r else None), taken.value, tr
+
+    def objective(self, p, d: dict, window_s: float = WINDOW_S) -> float:
+        fell, t_fall, _, _ = self.run(p, d, window_s)
+        if fell:
+            return -min(window_s, max(0.0, t_fall - d["onset_s"]))
+        return -window_s - STOOD_BONUS
+
+
+def params_of(x, prior: dict) -> list:
+    """The full parameter vector of a search point x (SEARCHED' order), clipped to PARAMS' bounds."""
+    p = dict(prior)
+    for name, v in zip(SEARCHED, x):
+        p[name] = prior[name] + SCALE[name] * float(v)
+    for name, lo, hi, _d, _doc in stepper.PARAMS:
+        p[name] = min(hi, max(lo, p[name]))
+    p["swing_max_s"] = max(p["swing_max_s"], p["swing_min_s"])
+    return [p[n] for n in stepper.PARAM_NAMES]
+
+
+def prior_of(rig: StepRig) -> dict:
+    """The prior: PARAMS' defaults, the character's standing COM height."""
+    prior = dict(stepper.DEFAULTS)
+    prior["com_height_m"] = rig.standing_com_height
+    return prior
+
+
+def stood(rig: StepRig, p, ds, window_s: float, pool) -> list:
+    return list(pool.map(lambda d: not rig.run(p, d, window_s)[0], ds))
+
+
+def search(rig: StepRig, seed: int, generations: int, per_generation: int, validation: list, popsize: int = 10,
+           sigma0: float = 0.5, window_s: float = WINDOW_S, max_impulse: float = 60.0, validate_every: int = 5,
+           seconds: float = math.inf, log=print) -> dict:
+    """CMA-ES over SEARCHED; each generation its own per_generation draws; the best by the
+    validation set's survival (checked every validate_every generations) is returned."""
+    import cma
+
+    prior = prior_of(rig)
+    x0 = np.zeros(len(SEARCHED))
+    es = cma.CMAEvolutionStrategy(x0, sigma0, {"seed": seed, "popsize": popsize, "verbose": -9,
+                                               "bounds": [-4.0, 4.0], "randn": np.random.RandomState(seed).randn})
+    t0 = time.time()
+    history = []
+    with ThreadPoolExecutor(rig.threads) as pool:
+        v0 = stood(rig, params_of(x0, prior), validation, window_s, pool)
+        best = {"x": x0.tolist(), "validation_stood": int(sum(v0)), "generation": 0}
+        log(f"prior: validation {sum(v0)}/{len(validation)}")
+        for g in range(1, generations + 1):
+            if time.time() - t0 > seconds:
+                break
+            ds = draws(per_generation, seed * 100_003 + g, max_impulse)
+            xs = es.ask()
+            fs = list(pool.map(lambda x: float(np.mean([rig.objective(params_of(x, prior), d, window_s) for d in ds])),
+                               xs))
+            es.tell(xs, fs)
+            row = {"generation": g, "best_f": min(fs), "median_f": float(np.median(fs)),
+                   "seconds": round(time.time() - t0, 1), "evaluations": rig.evaluations}
+            if g % validate_every == 0 or g == generations:
+                xm = es.result.xfavorite  # the distribution's mean
+                v = stood(rig, params_of(xm, prior), validation, window_s, pool)
+                row["validation_stood"] = int(sum(v))
+                if sum(v) > best["validation_stood"]:
+                    best = {"x": np.asarray(xm).tolist(), "validation_stood": int(sum(v)), "generation": g}
+            history.append(row)
+            log(json.dumps(row))
+    best["params"] = dict(zip(stepper.PARAM_NAMES, params_of(best["x"], prior)))
+    return {"seed": seed, "best": best, "history": history, "validation_n": len(validation),
+            "evaluations": rig.evaluations, "seconds": round(time.time() - t0, 1), "searched": list(SEARCHED),
+            "prior": prior, "window_s": window_s, "max_impulse_Ns": max_impulse, "popsize": popsize,
+            "per_generation": per_generation}
+
+
+def write(base, out: Path, params, source: str) -> Path:
+    """OUT/controller.json: BASE with this step section (every role driven)."""
+    ctl = controller.load(harness.controller_path(base))
+    made = stepper.with_step(ctl, stepper.section([params[n] for n in stepper.PARAM_NAMES], source=source))
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "controller.json"
+    controller.write_atomic(path, json.dumps(made.to_json(), indent=1) + "\n")
+    return path
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m ontogeny.recovery.step_train", description=__doc__.splitlines()[0])
+    ap.add_argument("base")
+    ap.add_argument("out")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--generations", type=int, default=20)
+    ap.add_argument("--per-generation", type=int, default=12, help="random pushes per candidate per generation")
+    ap.add_argument("--popsize", type=int, default=8)
+    ap.add_argument("--validation", type=int, default=32, help="validation draws (seed 7919 + seed)")
+    ap.add_argument("--window", type=float, default=WINDOW_S)
+    ap.add_argument("--max-impulse", type=float, default=60.0)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--seconds", type=float, default=math.inf)
+    a = ap.parse_args(argv)
+    rig = StepRig(a.base, threads=a.threads)
+    validation = draws(a.validation, 7919 + a.seed, a.max_impulse)
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    result = search(rig, a.seed, a.generations, a.per_generation, validation, popsize=a.popsize, window_s=a.window,
+                    max_impulse=a.max_impulse, seconds=a.seconds)
+    (out / "step_train.json").write_text(json.dumps(result, indent=1) + "\n")
+    cmd = f"python -m ontogeny.recovery.step_train {a.base} {a.out} --seed {a.seed} --generations {a.generations} " \
+          f"--per-generation {a.per_generation} --popsize {a.popsize} --validation {a.validation}"
+    write(a.base, out, result["best"]["params"], source=cmd)
+    print(f"wrote {out / 'controller.json'}: validation {result['best']['validation_stood']}/{len(validation)}")
+    return 0
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(main())

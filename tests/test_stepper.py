@@ -1,0 +1,229 @@
+"""The stepper (ontogeny.core.stepper; issue 25): one definition in three places, agreeing to the
+last bit on inputs recorded from pushed runtime episodes: the Python reference, runtime_c's
+ont_step (which training episodes run) and the generated controller's; the rendered runtime_c
+files are current; bad `step` sections are refused with one line naming file and key; the
+generated C with a step section is strict-clean C99 and C++."""
+
+from __future__ import annotations
+
+import copy
+import ctypes as ct
+import json
+import math
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import C99, CC, sh
+from ontogeny.core import controller, runtime, stepper
+from ontogeny.core.paths import TRAINED_DIR
+from ontogeny.generator import codegen, templates_step
+
+BASE = TRAINED_DIR / "recovery-cma"
+CXX = os.environ.get("CXX", "g++")
+NOFF = stepper.NOFF
+
+
+@pytest.fixture(scope="module")
+def base():
+    return controller.load(BASE / "controller.json")
+
+
+@pytest.fixture(scope="module")
+def made(base):
+    p = dict(stepper.DEFAULTS, com_height_m=0.966402357637041)
+    return stepper.with_step(base, stepper.section([p[n] for n in stepper.PARAM_NAMES]))
+
+
+@pytest.fixture(scope="module")
+def recorded(made):
+    """Inputs of runtime episodes with the stepper (its offsets and phases beside them): pushes to
+    the left and backward (thorax, 0.1 s), then a NaN frame (the stepper resets) and a forward push."""
+    from ontogeny.recovery.step_train import StepRig
+
+    rig = StepRig(BASE)
+    p = stepper.vector(made.step)
+    rows = []
+    for ang, force in ((90.0, 300.0), (180.0, 250.0), (0.0, 350.0)):
+        d = {"angle_deg": ang, "force_N": force, "duration_s": 0.1, "body": "thorax", "onset_s": 1.2}
+        fell, _, taken, tr = rig.run(p, d, duration_s=2.6, trace=True, stop_on_fall=False)
+        rows.append(tr)
+    return rows
+
+
+def test_rendered_runtime_files_are_current():
+    for path, text in templates_step.runtime_files().items():
+        assert path.read_text() == text, f"{path} is stale: python -m ontogeny.generator.templates_step --write"
+    assert templates_step.main(["--check"]) == 0
+
+
+def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded):
+    """ont_step_frame through ctypes against Stepper.frame, every state field, every frame."""
+    lib = runtime.lib()
+    p = (ct.c_double * stepper.NPARAM)(*stepper.vector(made.step))
+    st = runtime.StepStateStruct()
+    ref = stepper.Stepper(stepper.vector(made.step), made.control_hz)
+    x = (ct.c_double * 8)()
+    off = (ct.c_double * NOFF)()
+    phases, taken = set(), 0
+    for tr in recorded:  # each episode from a reset, as it ran
+        lib.ont_step_reset(ct.byref(st))
+        ref.reset()
+        for k, row in enumerate(tr):
+            sensed = stepper.sensed(made, row[:15])
+            for i, v in enumerate(sensed):
+                x[i] = v
+            lib.ont_step_frame(ct.byref(st), p, made.control_hz, x, off)
+            want = ref.frame(sensed)
+            assert [v.hex() for v in off] == [v.hex() for v in want], f"frame {k}"
+            assert [v.hex() for v in row[15:15 + NOFF]] == [v.hex() for v in want], f"frame {k}: the episode's"
+            s = ref.state()
+            got = {f: getattr(st, f) for f in ("phase", "swing", "frames", "since", "fade", "steps", "taken")}
+            assert got == {f: s[f] for f in got}, f"frame {k}"
+            for f in ("prev_h", "init", "target", "hold", "off"):
+                assert [float(v).hex() for v in getattr(st, f)] == [v.hex() for v in s[f]], f"frame {k}: {f}"
+            phases.add(s["phase"])
+        taken += ref.taken
+    assert phases == {stepper.QUIET, stepper.SWING, stepper.RETURN} and taken >= 3
+
+
+DRIVER = r"""
+#include <stdio.h>
+#include "sp.h"
+#include "cases.inc"
+static void pr(const double* v, int n) {
+  int i;
+  for (i = 0; i < n; i++) printf(" %a", v[i]);
+}
+int main(void) {
+  sp_state s, off; /* off: the same controller with step_on = 0 */
+  sp_real net[SP_NJOINT];
+  int k, j, off_differs = 0;
+  sp_init(&s);
+  sp_init(&off);
+  off.step_on = 0;
+  for (k = 0; k < NFRAME; k++) {
+    int st = sp_network(inputs[k], s.mask, net);
+    sp_control_step(&s, inputs[k]);
+    sp_control_step(&off, inputs[k]);
+    printf("%d %d %d %d %d %d %d %d", st, s.step.phase, s.step.swing, s.step.frames, s.step.since, s.step.fade,
+           s.step.steps, s.step.taken);
+    pr(s.step.prev_h, 2), pr(s.step.init, 2), pr(s.step.target, 2), pr(s.step.hold, 8), pr(s.step.off, 8);
+    pr(net, SP_NJOINT), pr(s.target, SP_NJOINT);
+    for (j = 0; j < SP_NJOINT; j++)
+      if (off.target[j] != net[j] || off.step.phase != 0) off_differs = 1;
+    printf("\n");
+  }
+  printf("off %d\n", off_differs);
+  return 0;
+}
+"""
+
+
+def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_path, made, recorded):
+    codegen.write_files(codegen.render(made, prefix="sp"), tmp_path)
+    x = np.concatenate([recorded[0], recorded[1], recorded[2]])[:, :15].copy()
+    n0 = len(recorded[0]) + len(recorded[1])
+    n_first = len(recorded[0])  # the generated controller runs the episodes back to back: the first from init
+    x[n0 + 10, 0] = math.nan  # a fault: the stepper resets, armed again arm_s later
+    rows = ",\n".join("{" + ", ".join(repr(float(v)) if math.isfinite(v) else "NAN" for v in r) + "}" for r in x)
+    (tmp_path / "cases.inc").write_text(f"#include <math.h>\n#define NFRAME {len(x)}\n"
+                                        f"static const double inputs[NFRAME][SP_NINPUT] = {{\n{rows}\n}};\n")
+    (tmp_path / "driver.c").write_text(DRIVER)
+    sh([CC, *C99, "driver.c", "sp.c", "-o", "driver", "-lm"], cwd=tmp_path)
+    out = subprocess.run([str(tmp_path / "driver")], capture_output=True, text=True, check=True).stdout.splitlines()
+    assert out.pop() == "off 0"  # step_on = 0: the network's targets, every frame
+
+    ref = stepper.Stepper(stepper.vector(made.step), made.control_hz, stepper.joints(made.step, made.output_names))
+    lo, hi = [o["lo"] for o in made.outputs], [o["hi"] for o in made.outputs]
+    nj = len(made.outputs)
+    runtime_rows = np.concatenate(recorded)
+    ints = ("phase", "swing", "frames", "since", "fade", "steps", "taken")
+    for k, line in enumerate(out):
+        w = line.split()
+        status = int(w[0])
+        got_int = dict(zip(ints, map(int, w[1:8])))
+        v = [float.fromhex(t) for t in w[8:]]
+        got = {"prev_h": v[0:2], "init": v[2:4], "target": v[4:6], "hold": v[6:14], "off": v[14:22]}
+        net, targets = v[22:22 + nj], v[22 + nj:22 + 2 * nj]
+        want = list(net)
+        if status != 0:
+            ref.reset()
+        else:
+            ref.apply(want, lo, hi, stepper.sensed(made, x[k]))
+        s = ref.state()
+        assert got_int == {f: s[f] for f in ints}, f"frame {k}"
+        for f, vals in got.items():
+            assert [a.hex() for a in vals] == [b.hex() for b in s[f]], f"frame {k}: {f}"
+        assert [a.hex() for a in targets] == [b.hex() for b in want], f"frame {k}: targets"
+        if k < n_first:  # the first episode: the runtime's own stepper, the same bits
+            assert [a.hex() for a in got["off"]] == [float(b).hex() for b in runtime_rows[k, 15:15 + NOFF]], f"frame {k}"
+            assert got_int["phase"] == runtime_rows[k, 15 + NOFF] and got_int["taken"] == runtime_rows[k, 18 + NOFF]
+    # a step really moved the targets
+    assert any(line.split()[8 + 22:8 + 22 + nj] != line.split()[8 + 22 + nj:] for line in out)
+
+
+def test_generated_step_section_is_strict_clean_c99_and_cxx(tmp_path, made):
+    for real in ("double", "float"):
+        d = tmp_path / real
+        codegen.write_files(codegen.render(made, prefix="ctl", real=real), d)
+        h = (d / "ctl.h").read_text()
+        assert "The stepper" in h and "ctl_step_state step;" in h and "CTL_STEP_GAIN_FORWARD" in h
+        sh([CC, *C99, "-Wshadow", "-c", "ctl.c", "-o", "c.o"], cwd=d)
+        sh([CXX, "-std=c++17", "-Wall", "-Wextra", "-Werror", "-pedantic", "-x", "c++", "-O1", "-c", "ctl.c", "-o",
+            "cxx.o"], cwd=d)
+
+
+def test_a_controller_without_a_step_section_generates_the_same_files(base):
+    files = codegen.render(base, prefix="ctl")
+    assert base.step is None and "step" not in base.to_json()
+    assert "ctl_step_" not in files["ctl.c"] + files["ctl.h"] and "step_on" not in files["ctl.h"]
+
+
+def test_step_is_in_the_hash_and_absent_step_keeps_old_hashes(base, made):
+    assert json.loads((BASE / "controller.json").read_text())["hash"] == base.compute_hash()
+    assert made.compute_hash() != base.compute_hash()
+    edited = copy.deepcopy(made)
+    edited.step["params"]["gain_side"] += 0.01
+    assert edited.compute_hash() != made.compute_hash()
+    doc = made.to_json()
+    again = controller.from_json(json.loads(json.dumps(doc)), "x.json")
+    assert again.step == made.step and again.hash == made.hash
+
+
+def _doc(made):
+    return json.loads(json.dumps(made.to_json()))
+
+
+@pytest.mark.parametrize("edit, key", [
+    (lambda s: s.__setitem__("gait", 1), "step.gait"),
+    (lambda s: s.pop("params"), "step.params"),
+    (lambda s: s["params"].pop("gain_side"), "step.params.gain_side"),
+    (lambda s: s["params"].__setitem__("speed", 1.0), "step.params.speed"),
+    (lambda s: s["params"].__setitem__("gain_forward", float("nan")), "step.params.gain_forward"),
+    (lambda s: s["params"].__setitem__("swing_s", 0.0), "step.params.swing_s"),
+    (lambda s: s["params"].__setitem__("max_steps", 2.5), "step.params.max_steps"),
+    (lambda s: s["params"].__setitem__("com_height_m", "tall"), "step.params.com_height_m"),
+    (lambda s: s["params"].__setitem__("swing_max_s", 0.01), "step.params.swing_max_s"),
+    (lambda s: s.__setitem__("outputs", []), "step.outputs"),
+    (lambda s: s["outputs"].__setitem__(0, "lumbar_flexion"), "step.outputs[0]"),
+    (lambda s: s["outputs"].__setitem__(1, s["outputs"][0]), "step.outputs"),
+    (lambda s: s.__setitem__("source", 3), "step.source"),
+])
+def test_bad_step_is_refused_with_file_and_key(tmp_path, made, edit, key):
+    doc = _doc(made)
+    edit(doc["step"])
+    path = tmp_path / "controller.json"
+    with pytest.raises(controller.ControllerError) as e:
+        controller.from_json(doc, path, verify_hash=False)
+    msg = str(e.value)
+    assert str(path) in msg and f"'{key}" in msg and "\n" not in msg
+
+
+def test_step_on_a_controller_without_the_inputs_it_reads_is_refused(tmp_path, made):
+    doc = _doc(made)
+    with pytest.raises(controller.ControllerError) as e:
+        stepper.parse(doc["step"], made.outputs, made.inputs[:7], tmp_path / "c.json", controller.ControllerError)
+    assert "'step'" in str(e.value) and "feet_forward" in str(e.value)
