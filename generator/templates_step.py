@@ -116,7 +116,7 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     s->frames++;
     t = (double)s->frames / hz;
     if (t >= p[UPFX_STEP_SWING_MIN_S] && (contact[s->swing] || t >= p[UPFX_STEP_SWING_MAX_S])) { /* touchdown */
-      if (out && more) {
+      if (out && more && contact[s->swing]) {
         PFX_step_start(s, 1 - s->swing, fx, fy); /* a second step, with the other foot */
       } else {
         s->phase = UPFX_STEP_RETURN, s->frames = 0, s->fade = 0;
@@ -126,8 +126,9 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
   } else if (armed && out && more) { /* which foot: near for a side step, else the unloaded one */
     ex = xi_x > box[1] ? xi_x - box[1] : (xi_x < box[0] ? xi_x - box[0] : 0.0);
     ey = xi_y > box[3] ? xi_y - box[3] : (xi_y < box[2] ? xi_y - box[2] : 0.0);
-    if (fabs(ey) >= fabs(ex)) PFX_step_start(s, ey > 0.0 ? 1 : 0, fx, fy);
-    else PFX_step_start(s, fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1, fx, fy);
+    if (fabs(ey) >= fabs(ex)) k = ey > 0.0 ? 1 : 0;
+    else k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
+    if (contact[1 - k]) PFX_step_start(s, k, fx, fy); /* on a stance foot */
   }
   if (s->phase != UPFX_STEP_QUIET) s->fade++;
   keep = 1.0 - PFX_step_smooth((double)s->fade / hz / p[UPFX_STEP_RETURN_S]);
@@ -135,7 +136,7 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
   if (s->phase == UPFX_STEP_SWING) {
     const int leg = s->swing, b = 4 * leg, st = 4 * (1 - leg);
     const double sig = leg == 0 ? 1.0 : -1.0, reach = p[UPFX_STEP_REACH_MAX_M], fb = p[UPFX_STEP_FEEDBACK_PER_M];
-    double sx, sy, ax, au, tx, tu, sw, lift, mx, mu, hip, add, knee, ankle;
+    double sx, sy, ax, au, tx, tu, sw, lift, mx, mu, pf, pa, hip, add, knee, ankle;
     sx = -sig * 0.5 * fx, sy = -sig * 0.5 * fy; /* the stance sole, from the midpoint */
     ax = xi_x - sx;
     au = -sig * (xi_y - sy);
@@ -149,15 +150,18 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     sw = sw > 1.0 ? 1.0 : sw;
     lift = 4.0 * sw * (1.0 - sw);
     mx = sig * fx, mu = -fy; /* the swing sole, measured */
-    hip = sw * (p[UPFX_STEP_HIP_FLEXION_PER_M] * (tx - s->init[0])) + fb * (tx - mx) + p[UPFX_STEP_LIFT_HIP_RAD] * lift;
-    add = -(sw * (p[UPFX_STEP_HIP_ADDUCTION_PER_M] * (tu - s->init[1])) + fb * (tu - mu));
+    pf = sw * (p[UPFX_STEP_HIP_FLEXION_PER_M] * (tx - s->init[0])); /* the placement's share */
+    pa = sw * (p[UPFX_STEP_HIP_ADDUCTION_PER_M] * (tu - s->init[1]));
+    hip = pf + fb * (tx - mx) + p[UPFX_STEP_LIFT_HIP_RAD] * lift;
+    add = -(pa + fb * (tu - mu));
     knee = p[UPFX_STEP_LIFT_KNEE_RAD] * lift;
     ankle = p[UPFX_STEP_ANKLE_LEVEL] * (knee - hip);
     off[b] = off[b] + hip;
     off[b + 1] = off[b + 1] + add;
     off[b + 2] = off[b + 2] + knee;
     off[b + 3] = off[b + 3] + ankle;
-    off[st + 1] = off[st + 1] + p[UPFX_STEP_STANCE_SHIFT_RAD] * lift;
+    off[st] = off[st] - p[UPFX_STEP_STANCE_MIRROR] * pf; /* the legs open as an inverted V */
+    off[st + 1] = off[st + 1] + (p[UPFX_STEP_STANCE_SHIFT_RAD] * lift - p[UPFX_STEP_STANCE_MIRROR] * pa);
   } else if (s->phase == UPFX_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
     s->phase = UPFX_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1;
     for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;
@@ -260,14 +264,17 @@ def header(spec) -> str:
  *   QUIET  (s->step.phase {U}_STEP_QUIET) / RETURN: armed ({_d(p['arm_s'])} s after init or a fault) and xi
  *          outside the support box (the soles' bounding box grown {_d(p['support_front_m'])} m ahead, {_d(p['support_back_m'])} m
  *          behind, {_d(p['support_side_m'])} m across): a step starts, with the near foot if xi left the box more
- *          across than along, else the foot farther across from xi. Up to {int(p['max_steps'])} steps in a row.
+ *          across than along, else the foot farther across from xi, the other foot in contact.
+ *          Up to {int(p['max_steps'])} steps in a row.
  *   SWING  ({U}_STEP_SWING; s->step.swing 0 right, 1 left): the swing sole's target relative to
  *          the stance sole follows the capture point (gains {_d(p['gain_forward'])} along, {_d(p['gain_side'])} outward;
  *          at least {_d(p['width_min_m'])} m across, at most {_d(p['reach_max_m'])} m); offsets on the swing hip (flexion,
  *          adduction: toward the target, closed loop on the measured feet), knee and ankle (a lift
- *          4 s (1 - s) over {_d(p['swing_s'])} s) and the stance hip's adduction (weight over it).
- *          Touchdown: the swing sole in contact after {_d(p['swing_min_s'])} s, or at {_d(p['swing_max_s'])} s; then, if xi is
- *          still outside the new support box, a second step with the other foot, else RETURN.
+ *          4 s (1 - s) over {_d(p['swing_s'])} s), the stance hip's adduction (weight over it) and the
+ *          swing hip's placement mirrored on the stance hip ({_d(p['stance_mirror'])}: the legs open as a V).
+ *          Touchdown: the swing sole in contact after {_d(p['swing_min_s'])} s, or at {_d(p['swing_max_s'])} s; then, if it is
+ *          in contact and xi still outside the new support box, a second step with the other foot,
+ *          else RETURN.
  *   RETURN ({U}_STEP_RETURN): the offsets held at touchdown fade to 0 over {_d(p['return_s'])} s (smoothstep),
  *          then QUIET.
  * {driven}

@@ -68,7 +68,7 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     s->frames++;
     t = (double)s->frames / hz;
     if (t >= p[ONT_STEP_SWING_MIN_S] && (contact[s->swing] || t >= p[ONT_STEP_SWING_MAX_S])) { /* touchdown */
-      if (out && more) {
+      if (out && more && contact[s->swing]) {
         ont_step_start(s, 1 - s->swing, fx, fy); /* a second step, with the other foot */
       } else {
         s->phase = ONT_STEP_RETURN, s->frames = 0, s->fade = 0;
@@ -78,8 +78,9 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
   } else if (armed && out && more) { /* which foot: near for a side step, else the unloaded one */
     ex = xi_x > box[1] ? xi_x - box[1] : (xi_x < box[0] ? xi_x - box[0] : 0.0);
     ey = xi_y > box[3] ? xi_y - box[3] : (xi_y < box[2] ? xi_y - box[2] : 0.0);
-    if (fabs(ey) >= fabs(ex)) ont_step_start(s, ey > 0.0 ? 1 : 0, fx, fy);
-    else ont_step_start(s, fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1, fx, fy);
+    if (fabs(ey) >= fabs(ex)) k = ey > 0.0 ? 1 : 0;
+    else k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
+    if (contact[1 - k]) ont_step_start(s, k, fx, fy); /* on a stance foot */
   }
   if (s->phase != ONT_STEP_QUIET) s->fade++;
   keep = 1.0 - ont_step_smooth((double)s->fade / hz / p[ONT_STEP_RETURN_S]);
@@ -87,7 +88,7 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
   if (s->phase == ONT_STEP_SWING) {
     const int leg = s->swing, b = 4 * leg, st = 4 * (1 - leg);
     const double sig = leg == 0 ? 1.0 : -1.0, reach = p[ONT_STEP_REACH_MAX_M], fb = p[ONT_STEP_FEEDBACK_PER_M];
-    double sx, sy, ax, au, tx, tu, sw, lift, mx, mu, hip, add, knee, ankle;
+    double sx, sy, ax, au, tx, tu, sw, lift, mx, mu, pf, pa, hip, add, knee, ankle;
     sx = -sig * 0.5 * fx, sy = -sig * 0.5 * fy; /* the stance sole, from the midpoint */
     ax = xi_x - sx;
     au = -sig * (xi_y - sy);
@@ -101,15 +102,18 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     sw = sw > 1.0 ? 1.0 : sw;
     lift = 4.0 * sw * (1.0 - sw);
     mx = sig * fx, mu = -fy; /* the swing sole, measured */
-    hip = sw * (p[ONT_STEP_HIP_FLEXION_PER_M] * (tx - s->init[0])) + fb * (tx - mx) + p[ONT_STEP_LIFT_HIP_RAD] * lift;
-    add = -(sw * (p[ONT_STEP_HIP_ADDUCTION_PER_M] * (tu - s->init[1])) + fb * (tu - mu));
+    pf = sw * (p[ONT_STEP_HIP_FLEXION_PER_M] * (tx - s->init[0])); /* the placement's share */
+    pa = sw * (p[ONT_STEP_HIP_ADDUCTION_PER_M] * (tu - s->init[1]));
+    hip = pf + fb * (tx - mx) + p[ONT_STEP_LIFT_HIP_RAD] * lift;
+    add = -(pa + fb * (tu - mu));
     knee = p[ONT_STEP_LIFT_KNEE_RAD] * lift;
     ankle = p[ONT_STEP_ANKLE_LEVEL] * (knee - hip);
     off[b] = off[b] + hip;
     off[b + 1] = off[b + 1] + add;
     off[b + 2] = off[b + 2] + knee;
     off[b + 3] = off[b + 3] + ankle;
-    off[st + 1] = off[st + 1] + p[ONT_STEP_STANCE_SHIFT_RAD] * lift;
+    off[st] = off[st] - p[ONT_STEP_STANCE_MIRROR] * pf; /* the legs open as an inverted V */
+    off[st + 1] = off[st + 1] + (p[ONT_STEP_STANCE_SHIFT_RAD] * lift - p[ONT_STEP_STANCE_MIRROR] * pa);
   } else if (s->phase == ONT_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
     s->phase = ONT_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1;
     for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;

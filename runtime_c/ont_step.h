@@ -32,11 +32,12 @@ enum {
   ONT_STEP_LIFT_HIP_RAD = 15, /* swing hip flexion at mid swing [-2.5, 2.5] */
   ONT_STEP_ANKLE_LEVEL = 16, /* swing ankle dorsiflexion per rad of (knee - hip flexion) [-2, 2] */
   ONT_STEP_STANCE_SHIFT_RAD = 17, /* stance hip adduction at mid swing [-1, 1] */
-  ONT_STEP_SWING_MIN_S = 18, /* a touchdown counts from this long after lift-off [0, 5] */
-  ONT_STEP_SWING_S = 19, /* the lift and the placement ramp last this long [0.02, 5] */
-  ONT_STEP_SWING_MAX_S = 20, /* touchdown by this time at the latest [0.02, 10] */
-  ONT_STEP_RETURN_S = 21, /* held offsets fade to 0 over this [0.01, 10] */
-  ONT_STEP_MAX_STEPS = 22, /* steps in a row before the offsets must return (a whole number) [1, 8] */
+  ONT_STEP_STANCE_MIRROR = 18, /* the stance hip takes this much of the swing hip's placement, mirrored [-2, 2] */
+  ONT_STEP_SWING_MIN_S = 19, /* a touchdown counts from this long after lift-off [0, 5] */
+  ONT_STEP_SWING_S = 20, /* the lift and the placement ramp last this long [0.02, 5] */
+  ONT_STEP_SWING_MAX_S = 21, /* touchdown by this time at the latest [0.02, 10] */
+  ONT_STEP_RETURN_S = 22, /* held offsets fade to 0 over this [0.01, 10] */
+  ONT_STEP_MAX_STEPS = 23, /* steps in a row before the offsets must return (a whole number) [1, 8] */
   ONT_NSTEP_PARAM
 };
 enum { ONT_STEP_QUIET = 0, ONT_STEP_SWING = 1, ONT_STEP_RETURN = 2 }; /* ont_step_state.phase */

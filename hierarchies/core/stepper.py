@@ -17,7 +17,8 @@ engine that fills the sensing runs it. Every control tick, on a good step, after
   - **QUIET** (phase 0) and **RETURN** (phase 2): when armed (arm_s since init or a fault) and
     xi is outside the support box, a step starts with the near foot when xi left the box more
     across than along (a side step: xi to the left, the left foot), else with the foot farther
-    across from xi (the unloaded one); up to max_steps in a row.
+    across from xi (the unloaded one), if the other (the stance foot) is in contact; up to
+    max_steps in a row.
   - **SWING** (phase 1), t seconds in, s = min(1, t / swing_s), lift = 4 s (1 - s): the target
     of the swing sole relative to the stance sole is T = (gain_forward xi_x, gain_side xi_u)
     with xi relative to the stance sole, x along the heading and u outward (away from the stance
@@ -26,10 +27,12 @@ engine that fills the sensing runs it. Every control tick, on a good step, after
     hip adduction -(s hip_adduction_per_m (T_u - u0) + feedback_per_m (T_u - u)) (x, u: the
     swing sole now, measured; x0, u0: at lift-off: the loop closes on the measured feet), knee
     flexion lift_knee_rad lift, ankle dorsiflexion ankle_level (knee - hip flexion: the sole
-    kept level); on the stance leg, hip adduction stance_shift_rad lift (the pelvis over it).
+    kept level); on the stance leg, hip adduction stance_shift_rad lift (the pelvis over it) and
+    stance_mirror times the swing hip's placement terms, mirrored (flexion opposite, abduction
+    alike: the legs open as an inverted V, so the swing sole can reach the floor ahead or aside).
   - **TOUCHDOWN**, once t >= swing_min_s and the swing sole is in contact (or t >= swing_max_s):
-    if xi is still outside the new support box and fewer than max_steps were taken, the other
-    foot swings next; else RETURN. Either way the offsets of that moment are held and fade to 0
+    if the swing sole is in contact, xi still outside the new support box and fewer than max_steps
+    were taken, the other foot swings next; else RETURN. Either way the offsets of that moment are held and fade to 0
     over return_s (smoothstep); RETURN ends in QUIET when they are 0.
   - **Output.** Eight offsets, [hip flexion, hip adduction, knee flexion, ankle dorsiflexion] of
     the right leg then the left, added to the network's targets of the outputs the section
@@ -83,6 +86,7 @@ PARAMS = (
     ("lift_hip_rad", -2.5, 2.5, 0.4, "swing hip flexion at mid swing"),
     ("ankle_level", -2.0, 2.0, 1.0, "swing ankle dorsiflexion per rad of (knee - hip flexion)"),
     ("stance_shift_rad", -1.0, 1.0, 0.1, "stance hip adduction at mid swing"),
+    ("stance_mirror", -2.0, 2.0, 0.5, "the stance hip takes this much of the swing hip's placement, mirrored"),
     ("swing_min_s", 0.0, 5.0, 0.15, "a touchdown counts from this long after lift-off"),
     ("swing_s", 0.02, 5.0, 0.35, "the lift and the placement ramp last this long"),
     ("swing_max_s", 0.02, 10.0, 0.6, "touchdown by this time at the latest"),
@@ -236,13 +240,15 @@ class Stepper:
             self.frames += 1
             t = self.frames / hz
             if t >= p[IDX["swing_min_s"]] and (contact[self.swing] or t >= p[IDX["swing_max_s"]]):
-                if out and more:
+                if out and more and contact[self.swing]:
                     self._start(1 - self.swing, fx, fy)
                 else:
                     self.phase, self.frames, self.fade = RETURN, 0, 0
                     self.hold = list(self.off)
         elif armed and out and more:
-            self._start(self._choose(xi_x, xi_y, fx, fy), fx, fy)
+            leg = self._choose(xi_x, xi_y, fx, fy)
+            if contact[1 - leg]:  # on a stance foot
+                self._start(leg, fx, fy)
         if self.phase != QUIET:  # the held offsets' clock (bounded: QUIET holds none)
             self.fade += 1
         keep = 1.0 - _smooth(self.fade / hz / p[IDX["return_s"]])
@@ -265,8 +271,10 @@ class Stepper:
             lift = 4.0 * s * (1.0 - s)
             mx, mu = sig * fx, -fy  # the swing sole, measured
             fb = p[IDX["feedback_per_m"]]
-            hip = s * (p[IDX["hip_flexion_per_m"]] * (tx - self.init[0])) + fb * (tx - mx) + p[IDX["lift_hip_rad"]] * lift
-            add = -(s * (p[IDX["hip_adduction_per_m"]] * (tu - self.init[1])) + fb * (tu - mu))
+            pf = s * (p[IDX["hip_flexion_per_m"]] * (tx - self.init[0]))  # the placement's share
+            pa = s * (p[IDX["hip_adduction_per_m"]] * (tu - self.init[1]))
+            hip = pf + fb * (tx - mx) + p[IDX["lift_hip_rad"]] * lift
+            add = -(pa + fb * (tu - mu))
             knee = p[IDX["lift_knee_rad"]] * lift
             ankle = p[IDX["ankle_level"]] * (knee - hip)
             b, st = 4 * leg, 4 * (1 - leg)
@@ -274,7 +282,9 @@ class Stepper:
             off[b + 1] = off[b + 1] + add
             off[b + 2] = off[b + 2] + knee
             off[b + 3] = off[b + 3] + ankle
-            off[st + 1] = off[st + 1] + p[IDX["stance_shift_rad"]] * lift
+            mirror = p[IDX["stance_mirror"]]
+            off[st] = off[st] - mirror * pf
+            off[st + 1] = off[st + 1] + (p[IDX["stance_shift_rad"]] * lift - mirror * pa)
         elif self.phase == RETURN and keep <= 0.0:
             self.phase, self.frames, self.steps, self.swing = QUIET, 0, 0, -1
             self.hold = [0.0] * NOFF

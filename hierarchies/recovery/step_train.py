@@ -43,12 +43,12 @@ DURATION_S, ONSET_S, BODIES = (0.05, 0.2), (1.5, 4.0), ("thorax", "pelvis")
 # the parameters searched (the others keep the prior's values: the character's constants)
 SEARCHED = ("support_front_m", "support_back_m", "support_side_m", "gain_forward", "gain_side", "width_min_m",
             "reach_max_m", "hip_flexion_per_m", "hip_adduction_per_m", "feedback_per_m", "lift_knee_rad",
-            "lift_hip_rad", "ankle_level", "stance_shift_rad", "swing_min_s", "swing_s", "swing_max_s", "return_s")
+            "lift_hip_rad", "ankle_level", "stance_shift_rad", "stance_mirror", "swing_min_s", "swing_s", "swing_max_s", "return_s")
 # CMA-ES works on x, p = prior + scale * x (each parameter's scale: about its plausible range)
 SCALE = {"support_front_m": 0.05, "support_back_m": 0.05, "support_side_m": 0.05, "gain_forward": 0.5,
          "gain_side": 0.5, "width_min_m": 0.05, "reach_max_m": 0.15, "hip_flexion_per_m": 1.5,
          "hip_adduction_per_m": 1.5, "feedback_per_m": 1.0, "lift_knee_rad": 0.4, "lift_hip_rad": 0.3,
-         "ankle_level": 0.4, "stance_shift_rad": 0.1, "swing_min_s": 0.08, "swing_s": 0.15, "swing_max_s": 0.2,
+         "ankle_level": 0.4, "stance_shift_rad": 0.1, "stance_mirror": 0.4, "swing_min_s": 0.08, "swing_s": 0.15, "swing_max_s": 0.2,
          "return_s": 0.3}
 OFFSET_ERRORS = {-1: "out of memory", -2: "a perturbation that changes the model", -4: "a network that is not one "
                  "output per DoF"}
@@ -222,34 +222,55 @@ def write(base, out: Path, params, source: str) -> Path:
     return path
 
 
+def train(base, out, seed: int = 1, generations: int = 20, per_generation: int = 12, popsize: int = 8,
+          validation: int = 32, window_s: float = WINDOW_S, max_impulse: float = 60.0, threads: int = 2,
+          seconds: float = math.inf, log=print) -> dict:
+    """The search on BASE; OUT/controller.json (BASE with the best step section) and
+    OUT/step_train.json (the search's record). The validation draws: seed 7919 + seed."""
+    rig = StepRig(base, threads=threads)
+    val = draws(validation, 7919 + seed, max_impulse)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    result = search(rig, seed, generations, per_generation, val, popsize=popsize, window_s=window_s,
+                    max_impulse=max_impulse, seconds=seconds, log=log)
+    result["command"] = (f"ontogeny step-train {base} {out} --seed {seed} --generations {generations} "
+                         f"--per-generation {per_generation} --popsize {popsize} --validation {validation} "
+                         f"--window {window_s:g} --max-impulse {max_impulse:g}")
+    (out / "step_train.json").write_text(json.dumps(result, indent=1) + "\n")
+    write(base, out, result["best"]["params"], source=result["command"])
+    return result
+
+
+def add_arguments(ap) -> None:
+    """step-train's options (the CLI's subcommand and python -m share them)."""
+    ap.add_argument("base", metavar="BASE", help="a run folder or controller.json with the recovery inputs")
+    ap.add_argument("out", metavar="OUT", help="output folder")
+    ap.add_argument("--seed", type=int, default=1, help="CMA-ES's and the draws' seed (default 1)")
+    ap.add_argument("--generations", type=int, default=20, help="CMA-ES generations (default 20)")
+    ap.add_argument("--per-generation", type=int, default=12, help="random pushes per candidate per generation (default 12)")
+    ap.add_argument("--popsize", type=int, default=8, help="candidates per generation (default 8)")
+    ap.add_argument("--validation", type=int, default=32, help="held-out validation draws (default 32)")
+    ap.add_argument("--window", type=float, default=WINDOW_S, help=f"seconds after the onset a push is judged on (default {WINDOW_S:g})")
+    ap.add_argument("--max-impulse", type=float, default=60.0, help="the largest impulse drawn, N·s (default 60)")
+    ap.add_argument("--threads", type=int, default=2, help="episodes at a time (default 2)")
+    ap.add_argument("--seconds", type=float, default=math.inf, help="wall-clock budget (default none)")
+
+
+def run_args(a) -> int:
+    result = train(a.base, a.out, a.seed, a.generations, a.per_generation, a.popsize, a.validation, a.window,
+                   a.max_impulse, a.threads, a.seconds)
+    print(f"step-train: wrote {Path(a.out) / 'controller.json'}: validation {result['best']['validation_stood']}/"
+          f"{result['validation_n']} stood (generation {result['best']['generation']}, {result['evaluations']} episodes, "
+          f"{result['seconds']} s)")
+    return 0
+
+
 def main(argv=None) -> int:
     import argparse
 
     ap = argparse.ArgumentParser(prog="python -m ontogeny.recovery.step_train", description=__doc__.splitlines()[0])
-    ap.add_argument("base")
-    ap.add_argument("out")
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--generations", type=int, default=20)
-    ap.add_argument("--per-generation", type=int, default=12, help="random pushes per candidate per generation")
-    ap.add_argument("--popsize", type=int, default=8)
-    ap.add_argument("--validation", type=int, default=32, help="validation draws (seed 7919 + seed)")
-    ap.add_argument("--window", type=float, default=WINDOW_S)
-    ap.add_argument("--max-impulse", type=float, default=60.0)
-    ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--seconds", type=float, default=math.inf)
-    a = ap.parse_args(argv)
-    rig = StepRig(a.base, threads=a.threads)
-    validation = draws(a.validation, 7919 + a.seed, a.max_impulse)
-    out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
-    result = search(rig, a.seed, a.generations, a.per_generation, validation, popsize=a.popsize, window_s=a.window,
-                    max_impulse=a.max_impulse, seconds=a.seconds)
-    (out / "step_train.json").write_text(json.dumps(result, indent=1) + "\n")
-    cmd = f"python -m ontogeny.recovery.step_train {a.base} {a.out} --seed {a.seed} --generations {a.generations} " \
-          f"--per-generation {a.per_generation} --popsize {a.popsize} --validation {a.validation}"
-    write(a.base, out, result["best"]["params"], source=cmd)
-    print(f"wrote {out / 'controller.json'}: validation {result['best']['validation_stood']}/{len(validation)}")
-    return 0
+    add_arguments(ap)
+    return run_args(ap.parse_args(argv))
 
 
 if __name__ == "__main__":
