@@ -156,6 +156,12 @@ def _whole(text: str, option: str, lo: int, hi: int) -> int:
     return value
 
 
+def _step_train(args: argparse.Namespace) -> int:
+    from ontogeny.recovery import step_train
+
+    return step_train.run_args(args)
+
+
 def _reflex_train(args: argparse.Namespace) -> int:
     from ontogeny.recovery import reflex_train
 
@@ -419,6 +425,24 @@ def build_parser() -> argparse.ArgumentParser:
                    help="episodes at a time (default: one per CPU; the result does not depend on it)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_reflex_train)
+
+    p = sub.add_parser("step-train", help="search the stepper's parameters under random pushes: a controller that steps",
+                       description="CMA-ES over the stepper's parameters (ontogeny.core.stepper) in runtime_c's episode, "
+                       "each generation on its own random pushes, the best chosen on a held-out validation set; writes "
+                       "OUT/controller.json (BASE with a step section) and OUT/step_train.json.")
+    p.add_argument("base", metavar="BASE", help="a run folder or controller.json with the recovery inputs")
+    p.add_argument("out", metavar="OUT", help="output folder")
+    p.add_argument("--seed", type=_positive_int, default=1, help="CMA-ES's and the draws' seed (default 1)")
+    p.add_argument("--generations", type=_positive_int, default=20, help="CMA-ES generations (default 20)")
+    p.add_argument("--per-generation", type=_positive_int, default=12,
+                   help="random pushes per candidate per generation (default 12)")
+    p.add_argument("--popsize", type=_positive_int, default=8, help="candidates per generation (default 8)")
+    p.add_argument("--validation", type=_positive_int, default=32, help="held-out validation draws (default 32)")
+    p.add_argument("--window", type=_positive_float, default=3.0, help="seconds after the onset a push is judged on (default 3)")
+    p.add_argument("--max-impulse", type=_positive_float, default=60.0, help="the largest impulse drawn, N·s (default 60)")
+    p.add_argument("--threads", type=_positive_int, default=2, help="episodes at a time (default 2)")
+    p.add_argument("--seconds", type=_positive_float, default=float("inf"), help="wall-clock budget (default none)")
+    p.set_defaults(func=_step_train)
 
     p = sub.add_parser("codegen", help="controller.json -> allocation-free C (header, source, MuJoCo adapter, examples, CMake, Makefile)")
     p.add_argument("controller", type=str, help="a trained controller.json (RUN/controller.json)")
