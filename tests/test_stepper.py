@@ -227,3 +227,41 @@ def test_step_on_a_controller_without_the_inputs_it_reads_is_refused(tmp_path, m
     with pytest.raises(controller.ControllerError) as e:
         stepper.parse(doc["step"], made.outputs, made.inputs[:7], tmp_path / "c.json", controller.ControllerError)
     assert "'step'" in str(e.value) and "feet_forward" in str(e.value)
+
+
+def test_step_train_rig_writes_a_controller_the_harness_runs_with_the_same_verdicts(tmp_path, made):
+    """The search's episode (runtime_c) and the harness (the generated C) judge a push alike; a
+    quiet stand takes no step; `write` makes a controller that loads with the section given."""
+    from ontogeny.harness import driver as harness
+    from ontogeny.recovery import step_train
+
+    rig = step_train.StepRig(BASE)
+    p = stepper.vector(made.step)
+    fell, _, taken, _ = rig.run(p, None, duration_s=3.0)
+    assert not fell and taken == 0
+    path = step_train.write(BASE, tmp_path, made.step["params"], source="test")
+    again = controller.load(path)
+    assert again.step["params"] == made.step["params"] and again.step["source"] == "test"
+    b = harness.build(path)
+    floor = rig.standing_com_height - rig.fall.com_drop
+    pushes = [{"angle_deg": 90.0, "force_N": 200.0, "duration_s": 0.1, "body": "thorax", "onset_s": 1.5},
+              {"angle_deg": 200.0, "force_N": 450.0, "duration_s": 0.1, "body": "pelvis", "onset_s": 1.7}]
+    verdicts = []
+    for d in pushes:
+        a = math.radians(d["angle_deg"])
+        opt = f"{d['body']}:{d['force_N']!r}:{math.cos(a)!r},{math.sin(a)!r},0:{d['onset_s']!r}:{d['duration_s']!r}"
+        beh = harness.run_json(b, ["--duration", repr(d["onset_s"] + 3.0), "--push", opt])["behaviour"]
+        fell_rig = rig.run(p, d, window_s=3.0)[0]
+        assert (beh["min_com_height_m"] < floor) == fell_rig, d
+        verdicts.append(fell_rig)
+    assert verdicts == [False, True]  # one stood, one fell: the verdicts are not both trivial
+
+
+def test_step_train_draws_follow_the_random_pushes_law():
+    from ontogeny.recovery import step_train
+
+    ds = step_train.draws(40, 3, max_impulse=60.0)
+    assert ds == step_train.draws(40, 3, max_impulse=60.0)
+    assert all(0.0 <= d["impulse_Ns"] < 60.0 and 0.05 <= d["duration_s"] <= 0.2 and 1.5 <= d["onset_s"] <= 4.0
+               and d["body"] in ("thorax", "pelvis") for d in ds)
+    assert [int(d["impulse_Ns"] // 10) for d in ds[:6]] == [0, 1, 2, 3, 4, 5]  # stratified
