@@ -42,6 +42,7 @@ enum { UPFX_STEP_QUIET = 0, UPFX_STEP_SWING = 1, UPFX_STEP_RETURN = 2 }; /* PFX_
 typedef struct PFX_step_state_ {
   int phase;          /* UPFX_STEP_QUIET, _SWING or _RETURN */
   int swing;          /* the swing foot: 0 right, 1 left; -1 none (QUIET) */
+  int cross;          /* 1: this step crosses (its target may pass the stance foot) */
   int frames;         /* control ticks since this phase (or this step) began */
   int since;          /* ticks since the reset, up to arm_s */
   int fade;           /* ticks since the held offsets began to fade */
@@ -60,6 +61,7 @@ CORE = """\
 LINKvoid PFX_step_reset(PFX_step_state* s) {
   int k;
   s->phase = UPFX_STEP_QUIET, s->swing = -1, s->frames = 0, s->since = 0, s->fade = 0, s->steps = 0;
+  s->cross = 0;
   s->taken = 0;
   s->prev_h[0] = HUGE_VAL, s->prev_h[1] = HUGE_VAL;
   s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
@@ -83,10 +85,10 @@ static void PFX_step_box(const double* p, double fx, double fy, double box[4]) {
 }
 
 /* A step begins: swing foot leg, lift-off sole measured, the offsets of now held. */
-static void PFX_step_start(PFX_step_state* s, int leg, double fx, double fy) {
+static void PFX_step_start(PFX_step_state* s, int leg, double fx, double fy, int cross) {
   double sig = leg == 0 ? 1.0 : -1.0;
   int k;
-  s->swing = leg;
+  s->swing = leg, s->cross = cross;
   s->phase = UPFX_STEP_SWING, s->frames = 0, s->fade = 0;
   s->steps++;
   s->taken++;
@@ -117,18 +119,23 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     t = (double)s->frames / hz;
     if (t >= p[UPFX_STEP_SWING_MIN_S] && (contact[s->swing] || t >= p[UPFX_STEP_SWING_MAX_S])) { /* touchdown */
       if (out && more && contact[s->swing]) {
-        PFX_step_start(s, 1 - s->swing, fx, fy); /* a second step, with the other foot */
+        PFX_step_start(s, 1 - s->swing, fx, fy, 0); /* a second step, with the other foot */
       } else {
         s->phase = UPFX_STEP_RETURN, s->frames = 0, s->fade = 0;
         for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = s->off[k];
       }
     }
-  } else if (armed && out && more) { /* which foot: near for a side step, else the unloaded one */
+  } else if (armed && out && more) { /* which foot: across, near (side step) or far (crossing); else unloaded */
+    int cross = 0;
     ex = xi_x > box[1] ? xi_x - box[1] : (xi_x < box[0] ? xi_x - box[0] : 0.0);
     ey = xi_y > box[3] ? xi_y - box[3] : (xi_y < box[2] ? xi_y - box[2] : 0.0);
-    if (fabs(ey) >= fabs(ex)) k = ey > 0.0 ? 1 : 0;
-    else k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
-    if (contact[1 - k]) PFX_step_start(s, k, fx, fy); /* on a stance foot */
+    if (fabs(ey) >= fabs(ex)) {
+      if (p[UPFX_STEP_SIDE_NEAR] > 0.0) k = ey > 0.0 ? 1 : 0;
+      else k = ey > 0.0 ? 0 : 1, cross = 1;
+    } else {
+      k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
+    }
+    if (contact[1 - k]) PFX_step_start(s, k, fx, fy, cross); /* on a stance foot */
   }
   if (s->phase != UPFX_STEP_QUIET) s->fade++;
   keep = 1.0 - PFX_step_smooth((double)s->fade / hz / p[UPFX_STEP_RETURN_S]);
@@ -136,14 +143,15 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
   if (s->phase == UPFX_STEP_SWING) {
     const int leg = s->swing, b = 4 * leg, st = 4 * (1 - leg);
     const double sig = leg == 0 ? 1.0 : -1.0, reach = p[UPFX_STEP_REACH_MAX_M], fb = p[UPFX_STEP_FEEDBACK_PER_M];
-    double sx, sy, ax, au, tx, tu, sw, lift, mx, mu, pf, pa, hip, add, knee, ankle;
+    double sx, sy, ax, au, tx, tu, least, sw, lift, mx, mu, pf, pa, hip, add, knee, ankle;
     sx = -sig * 0.5 * fx, sy = -sig * 0.5 * fy; /* the stance sole, from the midpoint */
     ax = xi_x - sx;
     au = -sig * (xi_y - sy);
     tx = p[UPFX_STEP_GAIN_FORWARD] * ax;
     tx = tx < -reach ? -reach : (tx > reach ? reach : tx);
     tu = p[UPFX_STEP_GAIN_SIDE] * au;
-    tu = tu < p[UPFX_STEP_WIDTH_MIN_M] ? p[UPFX_STEP_WIDTH_MIN_M] : (tu > reach ? reach : tu);
+    least = s->cross ? -reach : p[UPFX_STEP_WIDTH_MIN_M]; /* a crossing may pass the stance foot */
+    tu = tu < least ? least : (tu > reach ? reach : tu);
     s->target[0] = tx, s->target[1] = tu;
     t = (double)s->frames / hz;
     sw = t / p[UPFX_STEP_SWING_S];
@@ -163,7 +171,7 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     off[st] = off[st] - p[UPFX_STEP_STANCE_MIRROR] * pf; /* the legs open as an inverted V */
     off[st + 1] = off[st + 1] + (p[UPFX_STEP_STANCE_SHIFT_RAD] * lift - p[UPFX_STEP_STANCE_MIRROR] * pa);
   } else if (s->phase == UPFX_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
-    s->phase = UPFX_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1;
+    s->phase = UPFX_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1, s->cross = 0;
     for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;
   }
   for (k = 0; k < UPFX_NSTEP_OFF; k++) s->off[k] = off[k];
@@ -263,8 +271,9 @@ def header(spec) -> str:
  * velocity, heading frame; omega = sqrt({U}_STEP_G / com_height_m), com_height_m = {_d(p['com_height_m'])}).
  *   QUIET  (s->step.phase {U}_STEP_QUIET) / RETURN: armed ({_d(p['arm_s'])} s after init or a fault) and xi
  *          outside the support box (the soles' bounding box grown {_d(p['support_front_m'])} m ahead, {_d(p['support_back_m'])} m
- *          behind, {_d(p['support_side_m'])} m across): a step starts, with the near foot if xi left the box more
- *          across than along, else the foot farther across from xi, the other foot in contact.
+ *          behind, {_d(p['support_side_m'])} m across): a step starts. If xi left the box more across than
+ *          along, with the {'near foot (a side step)' if p['side_near'] > 0 else 'far foot (a crossing: s->step.cross)'}; else with the foot farther across
+ *          from xi (the unloaded one); always from the other foot in contact.
  *          Up to {int(p['max_steps'])} steps in a row.
  *   SWING  ({U}_STEP_SWING; s->step.swing 0 right, 1 left): the swing sole's target relative to
  *          the stance sole follows the capture point (gains {_d(p['gain_forward'])} along, {_d(p['gain_side'])} outward;

@@ -12,6 +12,7 @@
 void ont_step_reset(ont_step_state* s) {
   int k;
   s->phase = ONT_STEP_QUIET, s->swing = -1, s->frames = 0, s->since = 0, s->fade = 0, s->steps = 0;
+  s->cross = 0;
   s->taken = 0;
   s->prev_h[0] = HUGE_VAL, s->prev_h[1] = HUGE_VAL;
   s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
@@ -35,10 +36,10 @@ static void ont_step_box(const double* p, double fx, double fy, double box[4]) {
 }
 
 /* A step begins: swing foot leg, lift-off sole measured, the offsets of now held. */
-static void ont_step_start(ont_step_state* s, int leg, double fx, double fy) {
+static void ont_step_start(ont_step_state* s, int leg, double fx, double fy, int cross) {
   double sig = leg == 0 ? 1.0 : -1.0;
   int k;
-  s->swing = leg;
+  s->swing = leg, s->cross = cross;
   s->phase = ONT_STEP_SWING, s->frames = 0, s->fade = 0;
   s->steps++;
   s->taken++;
@@ -69,18 +70,23 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     t = (double)s->frames / hz;
     if (t >= p[ONT_STEP_SWING_MIN_S] && (contact[s->swing] || t >= p[ONT_STEP_SWING_MAX_S])) { /* touchdown */
       if (out && more && contact[s->swing]) {
-        ont_step_start(s, 1 - s->swing, fx, fy); /* a second step, with the other foot */
+        ont_step_start(s, 1 - s->swing, fx, fy, 0); /* a second step, with the other foot */
       } else {
         s->phase = ONT_STEP_RETURN, s->frames = 0, s->fade = 0;
         for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = s->off[k];
       }
     }
-  } else if (armed && out && more) { /* which foot: near for a side step, else the unloaded one */
+  } else if (armed && out && more) { /* which foot: across, near (side step) or far (crossing); else unloaded */
+    int cross = 0;
     ex = xi_x > box[1] ? xi_x - box[1] : (xi_x < box[0] ? xi_x - box[0] : 0.0);
     ey = xi_y > box[3] ? xi_y - box[3] : (xi_y < box[2] ? xi_y - box[2] : 0.0);
-    if (fabs(ey) >= fabs(ex)) k = ey > 0.0 ? 1 : 0;
-    else k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
-    if (contact[1 - k]) ont_step_start(s, k, fx, fy); /* on a stance foot */
+    if (fabs(ey) >= fabs(ex)) {
+      if (p[ONT_STEP_SIDE_NEAR] > 0.0) k = ey > 0.0 ? 1 : 0;
+      else k = ey > 0.0 ? 0 : 1, cross = 1;
+    } else {
+      k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
+    }
+    if (contact[1 - k]) ont_step_start(s, k, fx, fy, cross); /* on a stance foot */
   }
   if (s->phase != ONT_STEP_QUIET) s->fade++;
   keep = 1.0 - ont_step_smooth((double)s->fade / hz / p[ONT_STEP_RETURN_S]);
@@ -88,14 +94,15 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
   if (s->phase == ONT_STEP_SWING) {
     const int leg = s->swing, b = 4 * leg, st = 4 * (1 - leg);
     const double sig = leg == 0 ? 1.0 : -1.0, reach = p[ONT_STEP_REACH_MAX_M], fb = p[ONT_STEP_FEEDBACK_PER_M];
-    double sx, sy, ax, au, tx, tu, sw, lift, mx, mu, pf, pa, hip, add, knee, ankle;
+    double sx, sy, ax, au, tx, tu, least, sw, lift, mx, mu, pf, pa, hip, add, knee, ankle;
     sx = -sig * 0.5 * fx, sy = -sig * 0.5 * fy; /* the stance sole, from the midpoint */
     ax = xi_x - sx;
     au = -sig * (xi_y - sy);
     tx = p[ONT_STEP_GAIN_FORWARD] * ax;
     tx = tx < -reach ? -reach : (tx > reach ? reach : tx);
     tu = p[ONT_STEP_GAIN_SIDE] * au;
-    tu = tu < p[ONT_STEP_WIDTH_MIN_M] ? p[ONT_STEP_WIDTH_MIN_M] : (tu > reach ? reach : tu);
+    least = s->cross ? -reach : p[ONT_STEP_WIDTH_MIN_M]; /* a crossing may pass the stance foot */
+    tu = tu < least ? least : (tu > reach ? reach : tu);
     s->target[0] = tx, s->target[1] = tu;
     t = (double)s->frames / hz;
     sw = t / p[ONT_STEP_SWING_S];
@@ -115,7 +122,7 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     off[st] = off[st] - p[ONT_STEP_STANCE_MIRROR] * pf; /* the legs open as an inverted V */
     off[st + 1] = off[st + 1] + (p[ONT_STEP_STANCE_SHIFT_RAD] * lift - p[ONT_STEP_STANCE_MIRROR] * pa);
   } else if (s->phase == ONT_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
-    s->phase = ONT_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1;
+    s->phase = ONT_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1, s->cross = 0;
     for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;
   }
   for (k = 0; k < ONT_NSTEP_OFF; k++) s->off[k] = off[k];

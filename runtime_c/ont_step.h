@@ -23,21 +23,22 @@ enum {
   ONT_STEP_CONTACT_SPEED_MPS = 6, /* ... moving up or down slower than this is in contact [0, 100] */
   ONT_STEP_GAIN_FORWARD = 7, /* swing sole target along the heading per m of capture point past the stance sole [-5, 5] */
   ONT_STEP_GAIN_SIDE = 8, /* the same across, outward [-5, 5] */
-  ONT_STEP_WIDTH_MIN_M = 9, /* the target never closer across to the stance sole than this [0, 1] */
-  ONT_STEP_REACH_MAX_M = 10, /* nor farther along or across than this [0.05, 2] */
-  ONT_STEP_HIP_FLEXION_PER_M = 11, /* rad of swing hip flexion per m of target ahead of lift-off [-20, 20] */
-  ONT_STEP_HIP_ADDUCTION_PER_M = 12, /* rad of swing hip abduction per m of target outward of lift-off [-20, 20] */
-  ONT_STEP_FEEDBACK_PER_M = 13, /* rad of both per m between the target and the measured swing sole [-20, 20] */
-  ONT_STEP_LIFT_KNEE_RAD = 14, /* swing knee flexion at mid swing [-2.5, 2.5] */
-  ONT_STEP_LIFT_HIP_RAD = 15, /* swing hip flexion at mid swing [-2.5, 2.5] */
-  ONT_STEP_ANKLE_LEVEL = 16, /* swing ankle dorsiflexion per rad of (knee - hip flexion) [-2, 2] */
-  ONT_STEP_STANCE_SHIFT_RAD = 17, /* stance hip adduction at mid swing [-1, 1] */
-  ONT_STEP_STANCE_MIRROR = 18, /* the stance hip takes this much of the swing hip's placement, mirrored [-2, 2] */
-  ONT_STEP_SWING_MIN_S = 19, /* a touchdown counts from this long after lift-off [0, 5] */
-  ONT_STEP_SWING_S = 20, /* the lift and the placement ramp last this long [0.02, 5] */
-  ONT_STEP_SWING_MAX_S = 21, /* touchdown by this time at the latest [0.02, 10] */
-  ONT_STEP_RETURN_S = 22, /* held offsets fade to 0 over this [0.01, 10] */
-  ONT_STEP_MAX_STEPS = 23, /* steps in a row before the offsets must return (a whole number) [1, 8] */
+  ONT_STEP_SIDE_NEAR = 9, /* a side step with the near foot if > 0, else a crossing with the far foot [-1, 1] */
+  ONT_STEP_WIDTH_MIN_M = 10, /* the target never closer across to the stance sole than this [0, 1] */
+  ONT_STEP_REACH_MAX_M = 11, /* nor farther along or across than this [0.05, 2] */
+  ONT_STEP_HIP_FLEXION_PER_M = 12, /* rad of swing hip flexion per m of target ahead of lift-off [-20, 20] */
+  ONT_STEP_HIP_ADDUCTION_PER_M = 13, /* rad of swing hip abduction per m of target outward of lift-off [-20, 20] */
+  ONT_STEP_FEEDBACK_PER_M = 14, /* rad of both per m between the target and the measured swing sole [-20, 20] */
+  ONT_STEP_LIFT_KNEE_RAD = 15, /* swing knee flexion at mid swing [-2.5, 2.5] */
+  ONT_STEP_LIFT_HIP_RAD = 16, /* swing hip flexion at mid swing [-2.5, 2.5] */
+  ONT_STEP_ANKLE_LEVEL = 17, /* swing ankle dorsiflexion per rad of (knee - hip flexion) [-2, 2] */
+  ONT_STEP_STANCE_SHIFT_RAD = 18, /* stance hip adduction at mid swing [-1, 1] */
+  ONT_STEP_STANCE_MIRROR = 19, /* the stance hip takes this much of the swing hip's placement, mirrored [-2, 2] */
+  ONT_STEP_SWING_MIN_S = 20, /* a touchdown counts from this long after lift-off [0, 5] */
+  ONT_STEP_SWING_S = 21, /* the lift and the placement ramp last this long [0.02, 5] */
+  ONT_STEP_SWING_MAX_S = 22, /* touchdown by this time at the latest [0.02, 10] */
+  ONT_STEP_RETURN_S = 23, /* held offsets fade to 0 over this [0.01, 10] */
+  ONT_STEP_MAX_STEPS = 24, /* steps in a row before the offsets must return (a whole number) [1, 8] */
   ONT_NSTEP_PARAM
 };
 enum { ONT_STEP_QUIET = 0, ONT_STEP_SWING = 1, ONT_STEP_RETURN = 2 }; /* ont_step_state.phase */
@@ -47,6 +48,7 @@ enum { ONT_STEP_QUIET = 0, ONT_STEP_SWING = 1, ONT_STEP_RETURN = 2 }; /* ont_ste
 typedef struct ont_step_state_ {
   int phase;          /* ONT_STEP_QUIET, _SWING or _RETURN */
   int swing;          /* the swing foot: 0 right, 1 left; -1 none (QUIET) */
+  int cross;          /* 1: this step crosses (its target may pass the stance foot) */
   int frames;         /* control ticks since this phase (or this step) began */
   int since;          /* ticks since the reset, up to arm_s */
   int fade;           /* ticks since the held offsets began to fade */

@@ -33,7 +33,7 @@ def base():
 
 @pytest.fixture(scope="module")
 def made(base):
-    p = dict(stepper.DEFAULTS, com_height_m=0.966402357637041)
+    p = dict(stepper.DEFAULTS, com_height_m=0.966402357637041, side_near=-1.0)  # lateral pushes: crossings
     return stepper.with_step(base, stepper.section([p[n] for n in stepper.PARAM_NAMES]))
 
 
@@ -67,7 +67,7 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
     ref = stepper.Stepper(stepper.vector(made.step), made.control_hz)
     x = (ct.c_double * 8)()
     off = (ct.c_double * NOFF)()
-    phases, taken = set(), 0
+    phases, taken, crossed = set(), 0, False
     for tr in recorded:  # each episode from a reset, as it ran
         lib.ont_step_reset(ct.byref(st))
         ref.reset()
@@ -80,13 +80,14 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
             assert [v.hex() for v in off] == [v.hex() for v in want], f"frame {k}"
             assert [v.hex() for v in row[15:15 + NOFF]] == [v.hex() for v in want], f"frame {k}: the episode's"
             s = ref.state()
-            got = {f: getattr(st, f) for f in ("phase", "swing", "frames", "since", "fade", "steps", "taken")}
+            got = {f: getattr(st, f) for f in ("phase", "swing", "cross", "frames", "since", "fade", "steps", "taken")}
             assert got == {f: s[f] for f in got}, f"frame {k}"
             for f in ("prev_h", "init", "target", "hold", "off"):
                 assert [float(v).hex() for v in getattr(st, f)] == [v.hex() for v in s[f]], f"frame {k}: {f}"
             phases.add(s["phase"])
+            crossed |= s["cross"] == 1
         taken += ref.taken
-    assert phases == {stepper.QUIET, stepper.SWING, stepper.RETURN} and taken >= 3
+    assert phases == {stepper.QUIET, stepper.SWING, stepper.RETURN} and taken >= 3 and crossed
 
 
 DRIVER = r"""
@@ -108,8 +109,8 @@ int main(void) {
     int st = sp_network(inputs[k], s.mask, net);
     sp_control_step(&s, inputs[k]);
     sp_control_step(&off, inputs[k]);
-    printf("%d %d %d %d %d %d %d %d", st, s.step.phase, s.step.swing, s.step.frames, s.step.since, s.step.fade,
-           s.step.steps, s.step.taken);
+    printf("%d %d %d %d %d %d %d %d %d", st, s.step.phase, s.step.swing, s.step.cross, s.step.frames, s.step.since,
+           s.step.fade, s.step.steps, s.step.taken);
     pr(s.step.prev_h, 2), pr(s.step.init, 2), pr(s.step.target, 2), pr(s.step.hold, 8), pr(s.step.off, 8);
     pr(net, SP_NJOINT), pr(s.target, SP_NJOINT);
     for (j = 0; j < SP_NJOINT; j++)
@@ -140,12 +141,12 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
     lo, hi = [o["lo"] for o in made.outputs], [o["hi"] for o in made.outputs]
     nj = len(made.outputs)
     runtime_rows = np.concatenate(recorded)
-    ints = ("phase", "swing", "frames", "since", "fade", "steps", "taken")
+    ints = ("phase", "swing", "cross", "frames", "since", "fade", "steps", "taken")
     for k, line in enumerate(out):
         w = line.split()
         status = int(w[0])
-        got_int = dict(zip(ints, map(int, w[1:8])))
-        v = [float.fromhex(t) for t in w[8:]]
+        got_int = dict(zip(ints, map(int, w[1:9])))
+        v = [float.fromhex(t) for t in w[9:]]
         got = {"prev_h": v[0:2], "init": v[2:4], "target": v[4:6], "hold": v[6:14], "off": v[14:22]}
         net, targets = v[22:22 + nj], v[22 + nj:22 + 2 * nj]
         want = list(net)
@@ -162,7 +163,7 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
             assert [a.hex() for a in got["off"]] == [float(b).hex() for b in runtime_rows[k, 15:15 + NOFF]], f"frame {k}"
             assert got_int["phase"] == runtime_rows[k, 15 + NOFF] and got_int["taken"] == runtime_rows[k, 18 + NOFF]
     # a step really moved the targets
-    assert any(line.split()[8 + 22:8 + 22 + nj] != line.split()[8 + 22 + nj:] for line in out)
+    assert any(line.split()[9 + 22:9 + 22 + nj] != line.split()[9 + 22 + nj:] for line in out)
 
 
 def test_generated_step_section_is_strict_clean_c99_and_cxx(tmp_path, made):

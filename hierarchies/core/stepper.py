@@ -16,13 +16,15 @@ engine that fills the sensing runs it. Every control tick, on a good step, after
     outside it is what starts a step.
   - **QUIET** (phase 0) and **RETURN** (phase 2): when armed (arm_s since init or a fault) and
     xi is outside the support box, a step starts with the near foot when xi left the box more
-    across than along (a side step: xi to the left, the left foot), else with the foot farther
+    across than along (side_near > 0: a side step, xi to the left, the left foot; else a crossing
+    with the far foot, whose target may then pass the stance foot), else with the foot farther
     across from xi (the unloaded one), if the other (the stance foot) is in contact; up to
     max_steps in a row.
   - **SWING** (phase 1), t seconds in, s = min(1, t / swing_s), lift = 4 s (1 - s): the target
     of the swing sole relative to the stance sole is T = (gain_forward xi_x, gain_side xi_u)
     with xi relative to the stance sole, x along the heading and u outward (away from the stance
-    foot), clamped to |T_x| <= reach_max_m, width_min_m <= T_u <= reach_max_m. On the swing
+    foot), clamped to |T_x| <= reach_max_m, width_min_m <= T_u <= reach_max_m (a crossing:
+    -reach_max_m <= T_u). On the swing
     leg: hip flexion s hip_flexion_per_m (T_x - x0) + feedback_per_m (T_x - x) + lift_hip_rad lift,
     hip adduction -(s hip_adduction_per_m (T_u - u0) + feedback_per_m (T_u - u)) (x, u: the
     swing sole now, measured; x0, u0: at lift-off: the loop closes on the measured feet), knee
@@ -77,6 +79,7 @@ PARAMS = (
     ("contact_speed_mps", 0.0, 100.0, 0.3, "... moving up or down slower than this is in contact"),
     ("gain_forward", -5.0, 5.0, 1.0, "swing sole target along the heading per m of capture point past the stance sole"),
     ("gain_side", -5.0, 5.0, 1.0, "the same across, outward"),
+    ("side_near", -1.0, 1.0, 1.0, "a side step with the near foot if > 0, else a crossing with the far foot"),
     ("width_min_m", 0.0, 1.0, 0.12, "the target never closer across to the stance sole than this"),
     ("reach_max_m", 0.05, 2.0, 0.45, "nor farther along or across than this"),
     ("hip_flexion_per_m", -20.0, 20.0, 2.0, "rad of swing hip flexion per m of target ahead of lift-off"),
@@ -167,7 +170,7 @@ class Stepper:
     in double). frame(x) takes the eight sensed values (READS' order, physical units) and returns
     the eight offsets; apply(target, lo, hi, x) adds them to the driven targets (in place)."""
 
-    FIELDS = ("phase", "swing", "frames", "since", "fade", "steps", "taken", "prev_h", "init", "target", "hold",
+    FIELDS = ("phase", "swing", "cross", "frames", "since", "fade", "steps", "taken", "prev_h", "init", "target", "hold",
               "off")
 
     def __init__(self, p, control_hz: float, joint=None):
@@ -180,6 +183,7 @@ class Stepper:
 
     def reset(self) -> None:
         self.phase, self.swing, self.frames, self.since, self.fade, self.steps = QUIET, -1, 0, 0, 0, 0
+        self.cross = 0
         self.taken = 0
         self.prev_h = [float("inf"), float("inf")]
         self.init, self.target = [0.0, 0.0], [0.0, 0.0]
@@ -198,8 +202,8 @@ class Stepper:
         y1 = (ry if ry > ly else ly) + p[IDX["support_side_m"]]
         return xi_x < x0 or xi_x > x1 or xi_y < y0 or xi_y > y1
 
-    def _choose(self, xi_x, xi_y, fx, fy) -> int:
-        """The swing foot (0 right, 1 left) of a step that starts now."""
+    def _choose(self, xi_x, xi_y, fx, fy) -> tuple:
+        """The swing foot (0 right, 1 left) of a step that starts now, and whether it crosses."""
         p = self.p
         rx, ry = 0.5 * fx, 0.5 * fy
         lx, ly = -rx, -ry
@@ -209,13 +213,15 @@ class Stepper:
         y1 = (ry if ry > ly else ly) + p[IDX["support_side_m"]]
         ex = xi_x - x1 if xi_x > x1 else (xi_x - x0 if xi_x < x0 else 0.0)
         ey = xi_y - y1 if xi_y > y1 else (xi_y - y0 if xi_y < y0 else 0.0)
-        if abs(ey) >= abs(ex):  # a side step with the near foot
-            return 1 if ey > 0.0 else 0
-        return 0 if abs(xi_y - ry) > abs(xi_y - ly) else 1  # the foot farther across: unloaded
+        if abs(ey) >= abs(ex):  # across: a side step with the near foot, or a crossing with the far one
+            if p[IDX["side_near"]] > 0.0:
+                return (1 if ey > 0.0 else 0), 0
+            return (0 if ey > 0.0 else 1), 1
+        return (0 if abs(xi_y - ry) > abs(xi_y - ly) else 1), 0  # the foot farther across: unloaded
 
-    def _start(self, leg: int, fx: float, fy: float) -> None:
+    def _start(self, leg: int, fx: float, fy: float, cross: int = 0) -> None:
         sig = 1.0 if leg == 0 else -1.0
-        self.swing = leg
+        self.swing, self.cross = leg, cross
         self.phase, self.frames, self.fade = SWING, 0, 0
         self.steps += 1
         self.taken += 1
@@ -246,9 +252,9 @@ class Stepper:
                     self.phase, self.frames, self.fade = RETURN, 0, 0
                     self.hold = list(self.off)
         elif armed and out and more:
-            leg = self._choose(xi_x, xi_y, fx, fy)
+            leg, cross = self._choose(xi_x, xi_y, fx, fy)
             if contact[1 - leg]:  # on a stance foot
-                self._start(leg, fx, fy)
+                self._start(leg, fx, fy, cross)
         if self.phase != QUIET:  # the held offsets' clock (bounded: QUIET holds none)
             self.fade += 1
         keep = 1.0 - _smooth(self.fade / hz / p[IDX["return_s"]])
@@ -263,7 +269,8 @@ class Stepper:
             tx = p[IDX["gain_forward"]] * ax
             tx = -reach if tx < -reach else (reach if tx > reach else tx)
             tu = p[IDX["gain_side"]] * au
-            tu = p[IDX["width_min_m"]] if tu < p[IDX["width_min_m"]] else (reach if tu > reach else tu)
+            least = -reach if self.cross else p[IDX["width_min_m"]]  # a crossing may pass the stance foot
+            tu = least if tu < least else (reach if tu > reach else tu)
             self.target = [tx, tu]
             t = self.frames / hz
             s = t / p[IDX["swing_s"]]
@@ -286,7 +293,7 @@ class Stepper:
             off[st] = off[st] - mirror * pf
             off[st + 1] = off[st + 1] + (p[IDX["stance_shift_rad"]] * lift - mirror * pa)
         elif self.phase == RETURN and keep <= 0.0:
-            self.phase, self.frames, self.steps, self.swing = QUIET, 0, 0, -1
+            self.phase, self.frames, self.steps, self.swing, self.cross = QUIET, 0, 0, -1, 0
             self.hold = [0.0] * NOFF
             off = [0.0] * NOFF
         self.off = off
