@@ -43,6 +43,7 @@ typedef struct PFX_step_state_ {
   int phase;          /* UPFX_STEP_QUIET, _SWING or _RETURN */
   int swing;          /* the swing foot: 0 right, 1 left; -1 none (QUIET) */
   int cross;          /* 1: this step crosses (its target may pass the stance foot) */
+  int lifted;         /* 1: the swing sole has left contact since lift-off */
   int frames;         /* control ticks since this phase (or this step) began */
   int since;          /* ticks since the reset, up to arm_s */
   int fade;           /* ticks since the held offsets began to fade */
@@ -61,7 +62,7 @@ CORE = """\
 LINKvoid PFX_step_reset(PFX_step_state* s) {
   int k;
   s->phase = UPFX_STEP_QUIET, s->swing = -1, s->frames = 0, s->since = 0, s->fade = 0, s->steps = 0;
-  s->cross = 0;
+  s->cross = 0, s->lifted = 0;
   s->taken = 0;
   s->prev_h[0] = HUGE_VAL, s->prev_h[1] = HUGE_VAL;
   s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
@@ -88,7 +89,7 @@ static void PFX_step_box(const double* p, double fx, double fy, double box[4]) {
 static void PFX_step_start(PFX_step_state* s, int leg, double fx, double fy, int cross) {
   double sig = leg == 0 ? 1.0 : -1.0;
   int k;
-  s->swing = leg, s->cross = cross;
+  s->swing = leg, s->cross = cross, s->lifted = 0;
   s->phase = UPFX_STEP_SWING, s->frames = 0, s->fade = 0;
   s->steps++;
   s->taken++;
@@ -102,7 +103,7 @@ static void PFX_step_start(PFX_step_state* s, int leg, double fx, double fy, int
 LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const double x[8], double off[UPFX_NSTEP_OFF]) {
   double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7];
   double omega, xi_x, xi_y, box[4], ex, ey, t, keep;
-  int contact[2], armed, out, more, k;
+  int contact[2], armed, out, more, landed, k;
   omega = sqrt(UPFX_STEP_G / p[UPFX_STEP_COM_HEIGHT_M]);
   xi_x = cx + vx / omega;
   xi_y = cy + vy / omega;
@@ -117,8 +118,10 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
   if (s->phase == UPFX_STEP_SWING) {
     s->frames++;
     t = (double)s->frames / hz;
-    if (t >= p[UPFX_STEP_SWING_MIN_S] && (contact[s->swing] || t >= p[UPFX_STEP_SWING_MAX_S])) { /* touchdown */
-      if (out && more && contact[s->swing]) {
+    if (!contact[s->swing]) s->lifted = 1;
+    landed = s->lifted && contact[s->swing];
+    if (t >= p[UPFX_STEP_SWING_MIN_S] && (landed || t >= p[UPFX_STEP_SWING_MAX_S])) { /* touchdown */
+      if (out && more && landed) {
         PFX_step_start(s, 1 - s->swing, fx, fy, 0); /* a second step, with the other foot */
       } else {
         s->phase = UPFX_STEP_RETURN, s->frames = 0, s->fade = 0;
@@ -281,9 +284,9 @@ def header(spec) -> str:
  *          adduction: toward the target, closed loop on the measured feet), knee and ankle (a lift
  *          4 s (1 - s) over {_d(p['swing_s'])} s), the stance hip's adduction (weight over it) and the
  *          swing hip's placement mirrored on the stance hip ({_d(p['stance_mirror'])}: the legs open as a V).
- *          Touchdown: the swing sole in contact after {_d(p['swing_min_s'])} s, or at {_d(p['swing_max_s'])} s; then, if it is
- *          in contact and xi still outside the new support box, a second step with the other foot,
- *          else RETURN.
+ *          Touchdown: the swing sole back in contact (after leaving it) after {_d(p['swing_min_s'])} s, or at
+ *          {_d(p['swing_max_s'])} s; then, if it landed and xi is still outside the new support box, a second step
+ *          with the other foot, else RETURN.
  *   RETURN ({U}_STEP_RETURN): the offsets held at touchdown fade to 0 over {_d(p['return_s'])} s (smoothstep),
  *          then QUIET.
  * {driven}

@@ -12,7 +12,7 @@
 void ont_step_reset(ont_step_state* s) {
   int k;
   s->phase = ONT_STEP_QUIET, s->swing = -1, s->frames = 0, s->since = 0, s->fade = 0, s->steps = 0;
-  s->cross = 0;
+  s->cross = 0, s->lifted = 0;
   s->taken = 0;
   s->prev_h[0] = HUGE_VAL, s->prev_h[1] = HUGE_VAL;
   s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
@@ -39,7 +39,7 @@ static void ont_step_box(const double* p, double fx, double fy, double box[4]) {
 static void ont_step_start(ont_step_state* s, int leg, double fx, double fy, int cross) {
   double sig = leg == 0 ? 1.0 : -1.0;
   int k;
-  s->swing = leg, s->cross = cross;
+  s->swing = leg, s->cross = cross, s->lifted = 0;
   s->phase = ONT_STEP_SWING, s->frames = 0, s->fade = 0;
   s->steps++;
   s->taken++;
@@ -53,7 +53,7 @@ static void ont_step_start(ont_step_state* s, int leg, double fx, double fy, int
 int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[8], double off[ONT_NSTEP_OFF]) {
   double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7];
   double omega, xi_x, xi_y, box[4], ex, ey, t, keep;
-  int contact[2], armed, out, more, k;
+  int contact[2], armed, out, more, landed, k;
   omega = sqrt(ONT_STEP_G / p[ONT_STEP_COM_HEIGHT_M]);
   xi_x = cx + vx / omega;
   xi_y = cy + vy / omega;
@@ -68,8 +68,10 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
   if (s->phase == ONT_STEP_SWING) {
     s->frames++;
     t = (double)s->frames / hz;
-    if (t >= p[ONT_STEP_SWING_MIN_S] && (contact[s->swing] || t >= p[ONT_STEP_SWING_MAX_S])) { /* touchdown */
-      if (out && more && contact[s->swing]) {
+    if (!contact[s->swing]) s->lifted = 1;
+    landed = s->lifted && contact[s->swing];
+    if (t >= p[ONT_STEP_SWING_MIN_S] && (landed || t >= p[ONT_STEP_SWING_MAX_S])) { /* touchdown */
+      if (out && more && landed) {
         ont_step_start(s, 1 - s->swing, fx, fy, 0); /* a second step, with the other foot */
       } else {
         s->phase = ONT_STEP_RETURN, s->frames = 0, s->fade = 0;

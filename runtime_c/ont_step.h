@@ -49,6 +49,7 @@ typedef struct ont_step_state_ {
   int phase;          /* ONT_STEP_QUIET, _SWING or _RETURN */
   int swing;          /* the swing foot: 0 right, 1 left; -1 none (QUIET) */
   int cross;          /* 1: this step crosses (its target may pass the stance foot) */
+  int lifted;         /* 1: the swing sole has left contact since lift-off */
   int frames;         /* control ticks since this phase (or this step) began */
   int since;          /* ticks since the reset, up to arm_s */
   int fade;           /* ticks since the held offsets began to fade */

@@ -80,7 +80,8 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
             assert [v.hex() for v in off] == [v.hex() for v in want], f"frame {k}"
             assert [v.hex() for v in row[15:15 + NOFF]] == [v.hex() for v in want], f"frame {k}: the episode's"
             s = ref.state()
-            got = {f: getattr(st, f) for f in ("phase", "swing", "cross", "frames", "since", "fade", "steps", "taken")}
+            got = {f: getattr(st, f) for f in ("phase", "swing", "cross", "lifted", "frames", "since", "fade", "steps",
+                                             "taken")}
             assert got == {f: s[f] for f in got}, f"frame {k}"
             for f in ("prev_h", "init", "target", "hold", "off"):
                 assert [float(v).hex() for v in getattr(st, f)] == [v.hex() for v in s[f]], f"frame {k}: {f}"
@@ -109,8 +110,8 @@ int main(void) {
     int st = sp_network(inputs[k], s.mask, net);
     sp_control_step(&s, inputs[k]);
     sp_control_step(&off, inputs[k]);
-    printf("%d %d %d %d %d %d %d %d %d", st, s.step.phase, s.step.swing, s.step.cross, s.step.frames, s.step.since,
-           s.step.fade, s.step.steps, s.step.taken);
+    printf("%d %d %d %d %d %d %d %d %d %d", st, s.step.phase, s.step.swing, s.step.cross, s.step.lifted, s.step.frames,
+           s.step.since, s.step.fade, s.step.steps, s.step.taken);
     pr(s.step.prev_h, 2), pr(s.step.init, 2), pr(s.step.target, 2), pr(s.step.hold, 8), pr(s.step.off, 8);
     pr(net, SP_NJOINT), pr(s.target, SP_NJOINT);
     for (j = 0; j < SP_NJOINT; j++)
@@ -141,12 +142,12 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
     lo, hi = [o["lo"] for o in made.outputs], [o["hi"] for o in made.outputs]
     nj = len(made.outputs)
     runtime_rows = np.concatenate(recorded)
-    ints = ("phase", "swing", "cross", "frames", "since", "fade", "steps", "taken")
+    ints = ("phase", "swing", "cross", "lifted", "frames", "since", "fade", "steps", "taken")
     for k, line in enumerate(out):
         w = line.split()
         status = int(w[0])
-        got_int = dict(zip(ints, map(int, w[1:9])))
-        v = [float.fromhex(t) for t in w[9:]]
+        got_int = dict(zip(ints, map(int, w[1:10])))
+        v = [float.fromhex(t) for t in w[10:]]
         got = {"prev_h": v[0:2], "init": v[2:4], "target": v[4:6], "hold": v[6:14], "off": v[14:22]}
         net, targets = v[22:22 + nj], v[22 + nj:22 + 2 * nj]
         want = list(net)
@@ -163,7 +164,7 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
             assert [a.hex() for a in got["off"]] == [float(b).hex() for b in runtime_rows[k, 15:15 + NOFF]], f"frame {k}"
             assert got_int["phase"] == runtime_rows[k, 15 + NOFF] and got_int["taken"] == runtime_rows[k, 18 + NOFF]
     # a step really moved the targets
-    assert any(line.split()[9 + 22:9 + 22 + nj] != line.split()[9 + 22 + nj:] for line in out)
+    assert any(line.split()[10 + 22:10 + 22 + nj] != line.split()[10 + 22 + nj:] for line in out)
 
 
 def test_generated_step_section_is_strict_clean_c99_and_cxx(tmp_path, made):

@@ -32,7 +32,8 @@ engine that fills the sensing runs it. Every control tick, on a good step, after
     kept level); on the stance leg, hip adduction stance_shift_rad lift (the pelvis over it) and
     stance_mirror times the swing hip's placement terms, mirrored (flexion opposite, abduction
     alike: the legs open as an inverted V, so the swing sole can reach the floor ahead or aside).
-  - **TOUCHDOWN**, once t >= swing_min_s and the swing sole is in contact (or t >= swing_max_s):
+  - **TOUCHDOWN**, once t >= swing_min_s and the swing sole, lifted out of contact since lift-off,
+    is back in contact (or t >= swing_max_s):
     if the swing sole is in contact, xi still outside the new support box and fewer than max_steps
     were taken, the other foot swings next; else RETURN. Either way the offsets of that moment are held and fade to 0
     over return_s (smoothstep); RETURN ends in QUIET when they are 0.
@@ -170,7 +171,7 @@ class Stepper:
     in double). frame(x) takes the eight sensed values (READS' order, physical units) and returns
     the eight offsets; apply(target, lo, hi, x) adds them to the driven targets (in place)."""
 
-    FIELDS = ("phase", "swing", "cross", "frames", "since", "fade", "steps", "taken", "prev_h", "init", "target", "hold",
+    FIELDS = ("phase", "swing", "cross", "lifted", "frames", "since", "fade", "steps", "taken", "prev_h", "init", "target", "hold",
               "off")
 
     def __init__(self, p, control_hz: float, joint=None):
@@ -183,7 +184,7 @@ class Stepper:
 
     def reset(self) -> None:
         self.phase, self.swing, self.frames, self.since, self.fade, self.steps = QUIET, -1, 0, 0, 0, 0
-        self.cross = 0
+        self.cross, self.lifted = 0, 0
         self.taken = 0
         self.prev_h = [float("inf"), float("inf")]
         self.init, self.target = [0.0, 0.0], [0.0, 0.0]
@@ -221,7 +222,7 @@ class Stepper:
 
     def _start(self, leg: int, fx: float, fy: float, cross: int = 0) -> None:
         sig = 1.0 if leg == 0 else -1.0
-        self.swing, self.cross = leg, cross
+        self.swing, self.cross, self.lifted = leg, cross, 0
         self.phase, self.frames, self.fade = SWING, 0, 0
         self.steps += 1
         self.taken += 1
@@ -245,8 +246,11 @@ class Stepper:
         if self.phase == SWING:
             self.frames += 1
             t = self.frames / hz
-            if t >= p[IDX["swing_min_s"]] and (contact[self.swing] or t >= p[IDX["swing_max_s"]]):
-                if out and more and contact[self.swing]:
+            if not contact[self.swing]:
+                self.lifted = 1
+            landed = self.lifted and contact[self.swing]
+            if t >= p[IDX["swing_min_s"]] and (landed or t >= p[IDX["swing_max_s"]]):
+                if out and more and landed:
                     self._start(1 - self.swing, fx, fy)
                 else:
                     self.phase, self.frames, self.fade = RETURN, 0, 0
