@@ -267,3 +267,19 @@ def test_step_train_draws_follow_the_random_pushes_law():
     assert all(0.0 <= d["impulse_Ns"] < 60.0 and 0.05 <= d["duration_s"] <= 0.2 and 1.5 <= d["onset_s"] <= 4.0
                and d["body"] in ("thorax", "pelvis") for d in ds)
     assert [int(d["impulse_Ns"] // 10) for d in ds[:6]] == [0, 1, 2, 3, 4, 5]  # stratified
+
+
+def test_step_train_command_writes_a_controller_and_its_record(tmp_path):
+    """`ontogeny step-train` on a tiny budget: OUT/controller.json with a step section that loads,
+    OUT/step_train.json with the command, the validation figure and the evaluations."""
+    from ontogeny import cli
+
+    out = tmp_path / "stepping"
+    assert cli.main(["step-train", str(BASE), str(out), "--seed", "3", "--generations", "1", "--per-generation", "2",
+                     "--popsize", "2", "--validation", "2", "--window", "1"]) == 0
+    made = controller.load(out / "controller.json")
+    record = json.loads((out / "step_train.json").read_text())
+    assert made.step is not None and made.step["source"] == record["command"]
+    assert record["validation_n"] == 2 and 0 <= record["best"]["validation_stood"] <= 2
+    assert record["evaluations"] == 2 + 2 * 2 + 2  # validation of the prior, one generation, validation at its end
+    assert made.network_json() == controller.load(BASE / "controller.json").network_json()

@@ -170,7 +170,7 @@ def stood(rig: StepRig, p, ds, window_s: float, pool) -> list:
 
 
 def search(rig: StepRig, seed: int, generations: int, per_generation: int, validation: list, popsize: int = 10,
-           sigma0: float = 0.5, window_s: float = WINDOW_S, max_impulse: float = 60.0, validate_every: int = 5,
+           sigma0: float = 1.0, window_s: float = WINDOW_S, max_impulse: float = 60.0, validate_every: int = 5,
            seconds: float = math.inf, log=print) -> dict:
     """CMA-ES over SEARCHED; each generation its own per_generation draws; the best by the
     validation set's survival (checked every validate_every generations) is returned."""
