@@ -283,3 +283,34 @@ def test_step_train_command_writes_a_controller_and_its_record(tmp_path):
     assert record["validation_n"] == 2 and 0 <= record["best"]["validation_stood"] <= 2
     assert record["evaluations"] == 2 + 2 * 2 + 2  # validation of the prior, one generation, validation at its end
     assert made.network_json() == controller.load(BASE / "controller.json").network_json()
+
+
+def test_fuzzed_step_sections_are_accepted_or_refused_in_one_line(tmp_path, made):
+    """Any value in any key of a step section: the controller loads, or one line naming file and a
+    step key refuses it (never another exception)."""
+    from hypothesis import given, settings, strategies as hs
+
+    values = hs.one_of(hs.none(), hs.booleans(), hs.integers(-10**20, 10**20), hs.floats(allow_nan=True),
+                       hs.text(max_size=5), hs.lists(hs.integers(0, 3), max_size=3), hs.dictionaries(hs.text(max_size=3),
+                                                                                                   hs.integers(), max_size=2))
+    keys = list(stepper.PARAM_NAMES) + ["outputs", "source", "extra"]
+    path = tmp_path / "controller.json"
+    base_doc = _doc(made)
+
+    @settings(max_examples=150, deadline=None, database=None)
+    @given(hs.sampled_from(keys), values)
+    def check(key, value):
+        doc = copy.deepcopy(base_doc)
+        if key in stepper.PARAM_NAMES:
+            doc["step"]["params"][key] = value
+        else:
+            doc["step"][key] = value
+        try:
+            c = controller.from_json(doc, path, verify_hash=False)
+        except controller.ControllerError as e:
+            msg = str(e)
+            assert str(path) in msg and "'step" in msg and "\n" not in msg
+        else:
+            assert c.step is not None and len(stepper.vector(c.step)) == stepper.NPARAM
+
+    check()
