@@ -440,6 +440,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--validation", type=_positive_int, default=32, help="held-out validation draws (default 32)")
     p.add_argument("--window", type=_positive_float, default=3.0, help="seconds after the onset a push is judged on (default 3)")
     p.add_argument("--max-impulse", type=_positive_float, default=60.0, help="the largest impulse drawn, N·s (default 60)")
+    p.add_argument("--min-impulse", type=float, default=0.0, help="the smallest 10 N·s bin drawn from, N·s (default 0)")
     p.add_argument("--threads", type=_positive_int, default=2, help="episodes at a time (default 2)")
     p.add_argument("--seconds", type=_positive_float, default=float("inf"), help="wall-clock budget (default none)")
     p.set_defaults(func=_step_train)

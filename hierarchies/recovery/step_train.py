@@ -54,10 +54,10 @@ OFFSET_ERRORS = {-1: "out of memory", -2: "a perturbation that changes the model
                  "output per DoF"}
 
 
-def draws(n: int, seed: int, max_impulse: float = 80.0) -> list[dict]:
-    """n pushes of robustness --random's law (the impulse stratified over the bins below
-    max_impulse), from numpy's PCG64 with this seed."""
-    bins = [b for b in IMPULSE_BINS if b[0] < max_impulse]
+def draws(n: int, seed: int, max_impulse: float = 80.0, min_impulse: float = 0.0) -> list[dict]:
+    """n pushes of robustness --random's law (the impulse stratified over the bins from
+    min_impulse to max_impulse), from numpy's PCG64 with this seed."""
+    bins = [b for b in IMPULSE_BINS if min_impulse <= b[0] < max_impulse]
     rng = np.random.Generator(np.random.PCG64(seed))
     u = rng.random((n, 5))
     out = []
@@ -171,7 +171,7 @@ def stood(rig: StepRig, p, ds, window_s: float, pool) -> list:
 
 def search(rig: StepRig, seed: int, generations: int, per_generation: int, validation: list, popsize: int = 10,
            sigma0: float = 1.0, window_s: float = WINDOW_S, max_impulse: float = 60.0, validate_every: int = 5,
-           seconds: float = math.inf, log=print) -> dict:
+           seconds: float = math.inf, log=print, min_impulse: float = 0.0) -> dict:
     """CMA-ES over SEARCHED; each generation its own per_generation draws; the best by the
     validation set's survival (checked every validate_every generations) is returned."""
     import cma
@@ -189,7 +189,7 @@ def search(rig: StepRig, seed: int, generations: int, per_generation: int, valid
         for g in range(1, generations + 1):
             if time.time() - t0 > seconds:
                 break
-            ds = draws(per_generation, seed * 100_003 + g, max_impulse)
+            ds = draws(per_generation, seed * 100_003 + g, max_impulse, min_impulse)
             xs = es.ask()
             fs = list(pool.map(lambda x: float(np.mean([rig.objective(params_of(x, prior), d, window_s) for d in ds])),
                                xs))
@@ -207,7 +207,8 @@ def search(rig: StepRig, seed: int, generations: int, per_generation: int, valid
     best["params"] = dict(zip(stepper.PARAM_NAMES, params_of(best["x"], prior)))
     return {"seed": seed, "best": best, "history": history, "validation_n": len(validation),
             "evaluations": rig.evaluations, "seconds": round(time.time() - t0, 1), "searched": list(SEARCHED),
-            "prior": prior, "window_s": window_s, "max_impulse_Ns": max_impulse, "popsize": popsize,
+            "prior": prior, "window_s": window_s, "max_impulse_Ns": max_impulse, "min_impulse_Ns": min_impulse,
+            "popsize": popsize,
             "per_generation": per_generation}
 
 
@@ -224,18 +225,18 @@ def write(base, out: Path, params, source: str) -> Path:
 
 def train(base, out, seed: int = 1, generations: int = 20, per_generation: int = 12, popsize: int = 8,
           validation: int = 32, window_s: float = WINDOW_S, max_impulse: float = 60.0, threads: int = 2,
-          seconds: float = math.inf, log=print) -> dict:
+          seconds: float = math.inf, log=print, min_impulse: float = 0.0) -> dict:
     """The search on BASE; OUT/controller.json (BASE with the best step section) and
     OUT/step_train.json (the search's record). The validation draws: seed 7919 + seed."""
     rig = StepRig(base, threads=threads)
-    val = draws(validation, 7919 + seed, max_impulse)
+    val = draws(validation, 7919 + seed, max_impulse, min_impulse)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     result = search(rig, seed, generations, per_generation, val, popsize=popsize, window_s=window_s,
-                    max_impulse=max_impulse, seconds=seconds, log=log)
+                    max_impulse=max_impulse, seconds=seconds, log=log, min_impulse=min_impulse)
     result["command"] = (f"ontogeny step-train {base} {out} --seed {seed} --generations {generations} "
                          f"--per-generation {per_generation} --popsize {popsize} --validation {validation} "
-                         f"--window {window_s:g} --max-impulse {max_impulse:g}")
+                         f"--window {window_s:g} --max-impulse {max_impulse:g} --min-impulse {min_impulse:g}")
     (out / "step_train.json").write_text(json.dumps(result, indent=1) + "\n")
     write(base, out, result["best"]["params"], source=result["command"])
     return result
@@ -252,13 +253,14 @@ def add_arguments(ap) -> None:
     ap.add_argument("--validation", type=int, default=32, help="held-out validation draws (default 32)")
     ap.add_argument("--window", type=float, default=WINDOW_S, help=f"seconds after the onset a push is judged on (default {WINDOW_S:g})")
     ap.add_argument("--max-impulse", type=float, default=60.0, help="the largest impulse drawn, N·s (default 60)")
+    ap.add_argument("--min-impulse", type=float, default=0.0, help="the smallest bin drawn from, N·s (default 0)")
     ap.add_argument("--threads", type=int, default=2, help="episodes at a time (default 2)")
     ap.add_argument("--seconds", type=float, default=math.inf, help="wall-clock budget (default none)")
 
 
 def run_args(a) -> int:
     result = train(a.base, a.out, a.seed, a.generations, a.per_generation, a.popsize, a.validation, a.window,
-                   a.max_impulse, a.threads, a.seconds)
+                   a.max_impulse, a.threads, a.seconds, min_impulse=a.min_impulse)
     print(f"step-train: wrote {Path(a.out) / 'controller.json'}: validation {result['best']['validation_stood']}/"
           f"{result['validation_n']} stood (generation {result['best']['generation']}, {result['evaluations']} episodes, "
           f"{result['seconds']} s)")
