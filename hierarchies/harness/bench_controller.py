@@ -39,7 +39,7 @@ from ontogeny.train import neat_config
 from ontogeny.core import controller as controller_json
 from ontogeny.core.paths import RUNTIME_C_DIR, TRAINED_DIR
 
-from ontogeny import codegen
+from ontogeny.generator import codegen
 
 THESIS_ACTIVATIONS_PER_S = 913.9  # Table 5.2
 TARGET_STANDING_DOUBLE = 5e6
