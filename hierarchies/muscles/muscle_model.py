@@ -149,7 +149,7 @@ def render() -> str:
     # it: it keeps the module paths of when it was written (now hierarchies/muscles/, ontogeny.muscles).
     header = ("<!--\n  Ontogeny's muscle-actuated humanoid: humanoid27.xml's skeleton, masses, joints and keyframe\n"
               "  with an antagonist pair of MuJoCo muscles per DoF on fixed tendons (54 muscles).\n"
-              "  Written by hierarchies/muscles/muscle_model.py (python -m ontogeny.muscle_model, option write): edit that,\n"
+              "  Written by hierarchies/muscle_model.py (python -m ontogeny.muscle_model, option write): edit that,\n"
               "  not this file; its docstring gives the sources of the forces and moment arms.\n"
               "  Muscle <dof>_pos pulls the angle up (coef -r: it shortens as the angle grows), <dof>_neg\n"
               "  pulls it down; ctrl is the excitation in [0, 1], MuJoCo integrates the activation.\n"

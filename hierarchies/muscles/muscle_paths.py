@@ -138,7 +138,7 @@ _HEADER = """<!--
   the legs' muscles on spatial tendons (sites, wrapping cylinders at the knees and ankles) with
   moment arms that change with the angle, the two-joint hamstrings, rectus femoris and
   gastrocnemius among them; the other DoF keep humanoid27_muscles.xml's fixed-tendon pairs.
-  Written by hierarchies/muscles/muscle_paths.py (python -m ontogeny.muscle_model, option write): edit that,
+  Written by hierarchies/muscle_paths.py (python -m ontogeny.muscle_model, option write): edit that,
   not this file; its docstring gives the design and the sources. F_max: OpenSim gait2392
   (Delp et al. 1990) for the legs and trunk, Holzbaur et al. 2005 for the arms, named per muscle.
   ctrl is the excitation in [0, 1]; each actuator is a <general> with MuJoCo's muscle dynamics,
