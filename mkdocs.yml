@@ -75,6 +75,9 @@ nav:
       - Robustness, recovery and the 1bac647 standing: robustness-recovery/robustness.md
       - Robustness, recovery-cma: robustness-recovery-cma/robustness.md
       - Robustness, recovery-cma-reflex: robustness-recovery-cma-reflex/robustness.md
+      - Random pushes, recovery-cma-reflex: robustness-random/recovery-cma-reflex/random.md
+      - Random pushes, reaching: robustness-random/reaching/random.md
+      - The closed-loop stepper (work in progress): stepper/README.md
       - The step reflex: step-reflex/README.md
       - Push feasibility probe: push-feasibility/README.md
       - Experiment (old trainer) report: experiment/report.md

@@ -6,14 +6,15 @@ functions too):
 
     core         paths, checks, the input/output contract, the model, the network and its
                  runtime (runtime_c through ctypes), controller.json, and the definitions that
-                 the generated C repeats: the reflex player, the muscle and motor layers
+                 the generated C repeats: the reflex player, the stepper, the muscle and motor
+                 layers
     train        specs, tasks, perturbations, NEAT and CMA-ES, start genomes, the trainer;
                  controller_task reads back what a controller was trained on
     generator    controller.json -> allocation-free C through CasADi (the generator/ folder)
     harness      the C harness driver (build, run, render) and the benchmarks
     robustness   `ontogeny robustness`: pushes survived, through the harness
-    recovery     push recovery: the step reflex's training (`reflex-train`) and the stepping
-                 prototypes it grew from
+    recovery     push recovery: the step reflex's training (`reflex-train`), the stepper's
+                 (`step-train`), and the stepping prototypes the reflex grew from
     muscles      the muscle models' writers and the motor layer's training
     experiments  the thesis experiment, Ray sweeps, the report, the demo
     cli          the `ontogeny` command, on top
