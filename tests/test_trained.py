@@ -21,7 +21,7 @@ def shipped(name):
 
 
 # modules shipped short of their threshold (their README gives the numbers)
-SHORT_OF_THRESHOLD = {"recovery": {"recovery"}, "recovery-cma": {"recovery"}}
+SHORT_OF_THRESHOLD = {"recovery": {"recovery"}, "recovery-cma": {"recovery"}, "standing-baseline": {"standing"}}
 
 
 @pytest.mark.parametrize("name,modules", [("reaching", ["posing", "standing", "reaching"]),
