@@ -56,6 +56,19 @@ def test_spec_keys_parse(tmp_path):
     ("randomize = { mass_scale = [0.0, 1.0] }", "module[0].randomize.mass_scale[0]"),
     ("randomize = { gravity = [1.0, 2.0] }", "module[0].randomize.gravity"),
     ("episodes = 0", "module[0].episodes"),
+    # pushes drawn as a game pushes (issue 25) and the validation episodes
+    ('pushes = { impulse = [10.0, 20.0], force = [1.0, 2.0] }', "module[0].pushes"),
+    ('pushes = { force = [1.0, 2.0], body = "thorax", bodies = ["pelvis"] }', "module[0].pushes"),
+    ('pushes = { force = [1.0, 2.0], bodies = ["tail"] }', "module[0].pushes.bodies[0]"),
+    ('pushes = { force = [1.0, 2.0], bodies = [] }', "module[0].pushes.bodies"),
+    ('pushes = { impulse = [10.0, 20.0], duration_range_s = [0.0, 0.1] }', "module[0].pushes.duration_range_s[0]"),
+    ('pushes = { impulse = [10.0, 20.0], duration_range_s = [0.2, 0.1] }', "module[0].pushes.duration_range_s"),
+    ('pushes = { impulse = [10.0, 20.0], duration_s = 0.1, duration_range_s = [0.1, 0.2] }', "module[0].pushes"),
+    ('pushes = { impulse = [10.0, 1e5], duration_range_s = [1e-6, 0.1] }', "module[0].pushes.impulse"),
+    ('pushes = { impulse = [10.0, 20.0], duration_range_s = [0.1, 0.2], count = 2, interval_s = 0.15 }',
+     "module[0].pushes.interval_s"),
+    ("validation_episodes = -1", "module[0].validation_episodes"),
+    ("validation_episodes = 1.5", "module[0].validation_episodes"),
 ])
 def test_bad_keys_are_refused_naming_file_and_key(tmp_path, edit, key):
     text = SPEC.replace("episodes = 4\n", "").replace(
@@ -248,30 +261,6 @@ def test_pushes_drawn_as_a_game_pushes(tmp_path, monkeypatch):
     f0, f1 = g.uniform(100.0, 300.0), g.uniform(100.0, 300.0)
     assert (s.mass_scale, s.friction_scale, s.push[0].start) == (mass, fric, start)
     assert (s.push[0].force[0], s.push[1].force[1]) == (f0, f1)  # directions 0 and 90 degrees
-
-
-@pytest.mark.parametrize("edit,key", [
-    ('pushes = { impulse = [10.0, 20.0], force = [1.0, 2.0] }', "module[0].pushes"),
-    ('pushes = { force = [1.0, 2.0], body = "thorax", bodies = ["pelvis"] }', "module[0].pushes"),
-    ('pushes = { force = [1.0, 2.0], bodies = ["tail"] }', "module[0].pushes.bodies[0]"),
-    ('pushes = { force = [1.0, 2.0], bodies = [] }', "module[0].pushes.bodies"),
-    ('pushes = { impulse = [10.0, 20.0], duration_range_s = [0.0, 0.1] }', "module[0].pushes.duration_range_s[0]"),
-    ('pushes = { impulse = [10.0, 20.0], duration_range_s = [0.2, 0.1] }', "module[0].pushes.duration_range_s"),
-    ('pushes = { impulse = [10.0, 20.0], duration_s = 0.1, duration_range_s = [0.1, 0.2] }', "module[0].pushes"),
-    ('pushes = { impulse = [10.0, 1e5], duration_range_s = [1e-6, 0.1] }', "module[0].pushes.impulse"),
-    ('pushes = { impulse = [10.0, 20.0], duration_range_s = [0.1, 0.2], count = 2, interval_s = 0.15 }',
-     "module[0].pushes.interval_s"),
-    ("validation_episodes = -1", "module[0].validation_episodes"),
-    ("validation_episodes = 1.5", "module[0].validation_episodes"),
-])
-def test_bad_game_push_keys_are_refused(tmp_path, edit, key):
-    text = SPEC.replace("episodes = 4\n", "").replace(
-        SPEC[SPEC.index("pushes ="):SPEC.index("\nrandomize")], "").replace(
-        "randomize = { mass_scale = [0.9, 1.1], friction_scale = [0.5, 1.5] }", "") + edit + "\n"
-    with pytest.raises(specmod.SpecError) as e:
-        load(tmp_path, text)
-    msg = str(e.value)
-    assert "s.toml" in msg and key in msg and "\n" not in msg
 
 
 def test_validation_draws_are_their_own_and_fixed(tmp_path):

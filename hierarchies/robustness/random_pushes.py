@@ -36,6 +36,7 @@ import numpy as np
 
 from ontogeny.core.controller import write_atomic
 from ontogeny.harness import driver as harness
+from ontogeny.robustness.measure import run_name
 from ontogeny.robustness.report import staged
 from ontogeny.robustness.settings import RobustnessError, Settings
 from ontogeny.robustness.variants import write_models
@@ -167,7 +168,7 @@ def _measure_random(b, path: Path, base: Path, s: Settings, n: int, seed: int, p
         vr = [r for (jv, _), r in zip(jobs, rows) if jv == v]
         variants.append({"name": v, "rates": rates(vr), "draws": vr})
     result = {"format": FORMAT, "format_version": FORMAT_VERSION, "controller": str(path),
-              "controller_hash": b.controller.hash, "name": path.parent.name if path.name == "controller.json" else path.stem,
+              "controller_hash": b.controller.hash, "name": run_name(path),
               "engine": s.engine, "n": n, "seed": seed, "window_s": s.window, "without": list(s.without),
               "body_floor_m": floor, "fall_rules": list(b.tasks.fall.fail),
               "draw_ranges": {"impulse_bins_Ns": IMPULSE_BINS, "duration_s": DURATION_S, "onset_s": ONSET_S,
