@@ -53,7 +53,8 @@ typedef struct PFX_step_state_ {
   double init[2];     /* the swing sole at lift-off, relative to the stance sole: along, outward, m */
   double target[2];   /* its target there, m */
   double hold[UPFX_NSTEP_OFF]; /* the offsets held at the last touchdown or lift-off, rad */
-  double off[UPFX_NSTEP_OFF];  /* this tick's offsets, rad */
+  double off[UPFX_NSTEP_OFF];  /* this tick's step offsets (what a touchdown holds), rad */
+  double out[UPFX_NSTEP_OFF];  /* this tick's offsets, the balance feedback's included: what is added, rad */
 } PFX_step_state;
 """
 
@@ -66,7 +67,7 @@ LINKvoid PFX_step_reset(PFX_step_state* s) {
   s->taken = 0;
   s->prev_h[0] = HUGE_VAL, s->prev_h[1] = HUGE_VAL;
   s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
-  for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = 0.0, s->off[k] = 0.0;
+  for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = 0.0, s->off[k] = 0.0, s->out[k] = 0.0;
 }
 
 /* smoothstep on [0, 1] */
@@ -97,6 +98,28 @@ static void PFX_step_start(PFX_step_state* s, int leg, double fx, double fy, int
   for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = s->off[k];
 }
 
+/* The stance legs' balance feedback (ankle and hip strategies), added to this tick's offsets
+ * (not held). Both feet down: both legs, xi from the midpoint; in a swing: the stance leg, xi
+ * along from the stance sole. */
+static void PFX_step_balance(const PFX_step_state* s, const double* p, double xi_x, double xi_y, double fx,
+                             double off[UPFX_NSTEP_OFF]) {
+  const double ka = p[UPFX_STEP_ANKLE_FB_PER_M], kh = p[UPFX_STEP_HIP_FB_PER_M], ks = p[UPFX_STEP_SIDE_FB_PER_M];
+  if (s->phase == UPFX_STEP_SWING) {
+    const int st = 4 * (1 - s->swing);
+    const double sig = s->swing == 0 ? 1.0 : -1.0, ax = xi_x - -sig * 0.5 * fx;
+    off[st] = off[st] + kh * ax;
+    off[st + 3] = off[st + 3] + ka * ax;
+  } else {
+    int st;
+    for (st = 0; st <= 4; st += 4) {
+      off[st] = off[st] + kh * xi_x;
+      off[st + 3] = off[st + 3] + ka * xi_x;
+    }
+    off[1] = off[1] + ks * xi_y;
+    off[5] = off[5] - ks * xi_y;
+  }
+}
+
 /* One control tick: x = the sensed com_forward, com_left, vel_forward, vel_left, feet_forward,
  * feet_left, sole_r_height, sole_l_height (inputs times their scale: m, m/s), p the parameters,
  * hz the control rate; writes the eight offsets (rad) to off and s->off; returns the phase. */
@@ -117,8 +140,8 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
   more = (double)s->steps < p[UPFX_STEP_MAX_STEPS];
   if (s->phase == UPFX_STEP_SWING) {
     s->frames++;
-    t = (double)s->frames / hz;
-    if (!contact[s->swing]) s->lifted = 1;
+    t = (double)s->frames / hz - p[UPFX_STEP_SHIFT_S]; /* since lift-off (negative: the weight still moving) */
+    if (t > 0.0 && !contact[s->swing]) s->lifted = 1;
     landed = s->lifted && contact[s->swing];
     if (t >= p[UPFX_STEP_SWING_MIN_S] && (landed || t >= p[UPFX_STEP_SWING_MAX_S])) { /* touchdown */
       if (out && more && landed) {
@@ -146,25 +169,30 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
   if (s->phase == UPFX_STEP_SWING) {
     const int leg = s->swing, b = 4 * leg, st = 4 * (1 - leg);
     const double sig = leg == 0 ? 1.0 : -1.0, reach = p[UPFX_STEP_REACH_MAX_M], fb = p[UPFX_STEP_FEEDBACK_PER_M];
-    double sx, sy, ax, au, tx, tu, least, sw, lift, mx, mu, pf, pa, hip, add, knee, ankle;
+    double sx, sy, ax, au, tx, tu, least, sw, lift, mx, mu, pf, pa, hip, add, knee, ankle, ts, w, tl, gain, shift;
     sx = -sig * 0.5 * fx, sy = -sig * 0.5 * fy; /* the stance sole, from the midpoint */
     ax = xi_x - sx;
     au = -sig * (xi_y - sy);
-    tx = p[UPFX_STEP_GAIN_FORWARD] * ax;
+    tx = s->init[0] + p[UPFX_STEP_GAIN_FORWARD] * (ax - 0.5 * s->init[0]);
     tx = tx < -reach ? -reach : (tx > reach ? reach : tx);
-    tu = p[UPFX_STEP_GAIN_SIDE] * au;
+    tu = s->init[1] + p[UPFX_STEP_GAIN_SIDE] * (au - 0.5 * s->init[1]);
     least = s->cross ? -reach : p[UPFX_STEP_WIDTH_MIN_M]; /* a crossing may pass the stance foot */
     tu = tu < least ? least : (tu > reach ? reach : tu);
     s->target[0] = tx, s->target[1] = tu;
     t = (double)s->frames / hz;
-    sw = t / p[UPFX_STEP_SWING_S];
-    sw = sw > 1.0 ? 1.0 : sw;
+    ts = p[UPFX_STEP_SHIFT_S];
+    w = ts > 0.0 ? PFX_step_smooth(t / ts) : 1.0; /* the weight shift's share */
+    tl = t - ts;
+    sw = tl / p[UPFX_STEP_SWING_S];
+    sw = sw < 0.0 ? 0.0 : (sw > 1.0 ? 1.0 : sw);
     lift = 4.0 * sw * (1.0 - sw);
     mx = sig * fx, mu = -fy; /* the swing sole, measured */
+    gain = tl > 0.0 ? fb : 0.0;
     pf = sw * (p[UPFX_STEP_HIP_FLEXION_PER_M] * (tx - s->init[0])); /* the placement's share */
     pa = sw * (p[UPFX_STEP_HIP_ADDUCTION_PER_M] * (tu - s->init[1]));
-    hip = pf + fb * (tx - mx) + p[UPFX_STEP_LIFT_HIP_RAD] * lift;
-    add = -(pa + fb * (tu - mu));
+    shift = p[UPFX_STEP_STANCE_SHIFT_RAD] * w;
+    hip = pf + gain * (tx - mx) + p[UPFX_STEP_LIFT_HIP_RAD] * lift;
+    add = -(pa + gain * (tu - mu)) - shift * (1.0 - sw);
     knee = p[UPFX_STEP_LIFT_KNEE_RAD] * lift;
     ankle = p[UPFX_STEP_ANKLE_LEVEL] * (knee - hip);
     off[b] = off[b] + hip;
@@ -172,12 +200,14 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     off[b + 2] = off[b + 2] + knee;
     off[b + 3] = off[b + 3] + ankle;
     off[st] = off[st] - p[UPFX_STEP_STANCE_MIRROR] * pf; /* the legs open as an inverted V */
-    off[st + 1] = off[st + 1] + (p[UPFX_STEP_STANCE_SHIFT_RAD] * lift - p[UPFX_STEP_STANCE_MIRROR] * pa);
+    off[st + 1] = off[st + 1] + (shift - p[UPFX_STEP_STANCE_MIRROR] * pa);
   } else if (s->phase == UPFX_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
     s->phase = UPFX_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1, s->cross = 0;
     for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;
   }
   for (k = 0; k < UPFX_NSTEP_OFF; k++) s->off[k] = off[k];
+  PFX_step_balance(s, p, xi_x, xi_y, fx, off);
+  for (k = 0; k < UPFX_NSTEP_OFF; k++) s->out[k] = off[k];
   return s->phase;
 }
 
@@ -291,8 +321,8 @@ def header(spec) -> str:
  *          then QUIET.
  * {driven}
  * A bad step resets it (QUIET, armed again after the arming time). s->step_on = 0 turns it off;
- * s->step.taken counts the steps taken since init or a fault, s->step.off holds this tick's
- * offsets. Parameters: {P}_step_param[{U}_STEP_*] (controller.json's step.params).
+ * s->step.taken counts the steps taken since init or a fault, s->step.out holds this tick's
+ * offsets (s->step.off: the step's share, without the balance feedback). Parameters: {P}_step_param[{U}_STEP_*] (controller.json's step.params).
  * Falls: a stepping character may stand with its feet wide apart, which the standing module's
  * feet_apart rule (an early end for training a stance) calls a fall; judge a stepper's falls by
  * the body (the COM's height), as `ontogeny robustness --random` reports them (fell_body).

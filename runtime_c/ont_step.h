@@ -32,13 +32,17 @@ enum {
   ONT_STEP_LIFT_KNEE_RAD = 15, /* swing knee flexion at mid swing [-2.5, 2.5] */
   ONT_STEP_LIFT_HIP_RAD = 16, /* swing hip flexion at mid swing [-2.5, 2.5] */
   ONT_STEP_ANKLE_LEVEL = 17, /* swing ankle dorsiflexion per rad of (knee - hip flexion) [-2, 2] */
-  ONT_STEP_STANCE_SHIFT_RAD = 18, /* stance hip adduction at mid swing [-1, 1] */
+  ONT_STEP_STANCE_SHIFT_RAD = 18, /* stance hip adduction (swing hip: minus) once the weight has moved; the swing's share fades [-1, 1] */
   ONT_STEP_STANCE_MIRROR = 19, /* the stance hip takes this much of the swing hip's placement, mirrored [-2, 2] */
-  ONT_STEP_SWING_MIN_S = 20, /* a touchdown counts from this long after lift-off [0, 5] */
-  ONT_STEP_SWING_S = 21, /* the lift and the placement ramp last this long [0.02, 5] */
-  ONT_STEP_SWING_MAX_S = 22, /* touchdown by this time at the latest [0.02, 10] */
-  ONT_STEP_RETURN_S = 23, /* held offsets fade to 0 over this [0.01, 10] */
-  ONT_STEP_MAX_STEPS = 24, /* steps in a row before the offsets must return (a whole number) [1, 8] */
+  ONT_STEP_SHIFT_S = 20, /* the weight moves onto the stance foot over this long before the swing sole lifts [0, 2] */
+  ONT_STEP_ANKLE_FB_PER_M = 21, /* stance ankle dorsiflexion per m of capture point ahead (of the midpoint; in a swing, of the stance sole) [-20, 20] */
+  ONT_STEP_HIP_FB_PER_M = 22, /* stance hip flexion per m of capture point ahead (the same) [-20, 20] */
+  ONT_STEP_SIDE_FB_PER_M = 23, /* hip adduction, right plus and left minus, per m of capture point to the left (both feet down) [-20, 20] */
+  ONT_STEP_SWING_MIN_S = 24, /* a touchdown counts from this long after lift-off (shift_s after the step began) [0, 5] */
+  ONT_STEP_SWING_S = 25, /* the lift and the placement ramp last this long [0.02, 5] */
+  ONT_STEP_SWING_MAX_S = 26, /* touchdown by this long after lift-off at the latest [0.02, 10] */
+  ONT_STEP_RETURN_S = 27, /* held offsets fade to 0 over this [0.01, 10] */
+  ONT_STEP_MAX_STEPS = 28, /* steps in a row before the offsets must return (a whole number) [1, 8] */
   ONT_NSTEP_PARAM
 };
 enum { ONT_STEP_QUIET = 0, ONT_STEP_SWING = 1, ONT_STEP_RETURN = 2 }; /* ont_step_state.phase */
@@ -59,7 +63,8 @@ typedef struct ont_step_state_ {
   double init[2];     /* the swing sole at lift-off, relative to the stance sole: along, outward, m */
   double target[2];   /* its target there, m */
   double hold[ONT_NSTEP_OFF]; /* the offsets held at the last touchdown or lift-off, rad */
-  double off[ONT_NSTEP_OFF];  /* this tick's offsets, rad */
+  double off[ONT_NSTEP_OFF];  /* this tick's step offsets (what a touchdown holds), rad */
+  double out[ONT_NSTEP_OFF];  /* this tick's offsets, the balance feedback's included: what is added, rad */
 } ont_step_state;
 
 void ont_step_reset(ont_step_state* s);

@@ -33,7 +33,9 @@ def base():
 
 @pytest.fixture(scope="module")
 def made(base):
-    p = dict(stepper.DEFAULTS, com_height_m=0.966402357637041, side_near=-1.0)  # lateral pushes: crossings
+    # lateral pushes: crossings; the balance feedback on (its default is off) so that it is checked too
+    p = dict(stepper.DEFAULTS, com_height_m=0.966402357637041, side_near=-1.0, ankle_fb_per_m=0.5, hip_fb_per_m=-0.3,
+             side_fb_per_m=0.4)
     return stepper.with_step(base, stepper.section([p[n] for n in stepper.PARAM_NAMES]))
 
 
@@ -83,7 +85,7 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
             got = {f: getattr(st, f) for f in ("phase", "swing", "cross", "lifted", "frames", "since", "fade", "steps",
                                              "taken")}
             assert got == {f: s[f] for f in got}, f"frame {k}"
-            for f in ("prev_h", "init", "target", "hold", "off"):
+            for f in ("prev_h", "init", "target", "hold", "off", "out"):
                 assert [float(v).hex() for v in getattr(st, f)] == [v.hex() for v in s[f]], f"frame {k}: {f}"
             phases.add(s["phase"])
             crossed |= s["cross"] == 1
@@ -112,7 +114,7 @@ int main(void) {
     sp_control_step(&off, inputs[k]);
     printf("%d %d %d %d %d %d %d %d %d %d", st, s.step.phase, s.step.swing, s.step.cross, s.step.lifted, s.step.frames,
            s.step.since, s.step.fade, s.step.steps, s.step.taken);
-    pr(s.step.prev_h, 2), pr(s.step.init, 2), pr(s.step.target, 2), pr(s.step.hold, 8), pr(s.step.off, 8);
+    pr(s.step.prev_h, 2), pr(s.step.init, 2), pr(s.step.target, 2), pr(s.step.hold, 8), pr(s.step.off, 8), pr(s.step.out, 8);
     pr(net, SP_NJOINT), pr(s.target, SP_NJOINT);
     for (j = 0; j < SP_NJOINT; j++)
       if (off.target[j] != net[j] || off.step.phase != 0) off_differs = 1;
@@ -148,8 +150,8 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
         status = int(w[0])
         got_int = dict(zip(ints, map(int, w[1:10])))
         v = [float.fromhex(t) for t in w[10:]]
-        got = {"prev_h": v[0:2], "init": v[2:4], "target": v[4:6], "hold": v[6:14], "off": v[14:22]}
-        net, targets = v[22:22 + nj], v[22 + nj:22 + 2 * nj]
+        got = {"prev_h": v[0:2], "init": v[2:4], "target": v[4:6], "hold": v[6:14], "off": v[14:22], "out": v[22:30]}
+        net, targets = v[30:30 + nj], v[30 + nj:30 + 2 * nj]
         want = list(net)
         if status != 0:
             ref.reset()
@@ -161,10 +163,10 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
             assert [a.hex() for a in vals] == [b.hex() for b in s[f]], f"frame {k}: {f}"
         assert [a.hex() for a in targets] == [b.hex() for b in want], f"frame {k}: targets"
         if k < n_first:  # the first episode: the runtime's own stepper, the same bits
-            assert [a.hex() for a in got["off"]] == [float(b).hex() for b in runtime_rows[k, 15:15 + NOFF]], f"frame {k}"
+            assert [a.hex() for a in got["out"]] == [float(b).hex() for b in runtime_rows[k, 15:15 + NOFF]], f"frame {k}"
             assert got_int["phase"] == runtime_rows[k, 15 + NOFF] and got_int["taken"] == runtime_rows[k, 18 + NOFF]
     # a step really moved the targets
-    assert any(line.split()[10 + 22:10 + 22 + nj] != line.split()[10 + 22 + nj:] for line in out)
+    assert any(line.split()[10 + 30:10 + 30 + nj] != line.split()[10 + 30 + nj:] for line in out)
 
 
 def test_generated_step_section_is_strict_clean_c99_and_cxx(tmp_path, made):

@@ -89,11 +89,15 @@ PARAMS = (
     ("lift_knee_rad", -2.5, 2.5, 0.8, "swing knee flexion at mid swing"),
     ("lift_hip_rad", -2.5, 2.5, 0.4, "swing hip flexion at mid swing"),
     ("ankle_level", -2.0, 2.0, 1.0, "swing ankle dorsiflexion per rad of (knee - hip flexion)"),
-    ("stance_shift_rad", -1.0, 1.0, 0.1, "stance hip adduction at mid swing"),
+    ("stance_shift_rad", -1.0, 1.0, 0.1, "stance hip adduction (swing hip: minus) once the weight has moved; the swing's share fades"),
     ("stance_mirror", -2.0, 2.0, 0.5, "the stance hip takes this much of the swing hip's placement, mirrored"),
-    ("swing_min_s", 0.0, 5.0, 0.15, "a touchdown counts from this long after lift-off"),
+    ("shift_s", 0.0, 2.0, 0.15, "the weight moves onto the stance foot over this long before the swing sole lifts"),
+    ("ankle_fb_per_m", -20.0, 20.0, 0.0, "stance ankle dorsiflexion per m of capture point ahead (of the midpoint; in a swing, of the stance sole)"),
+    ("hip_fb_per_m", -20.0, 20.0, 0.0, "stance hip flexion per m of capture point ahead (the same)"),
+    ("side_fb_per_m", -20.0, 20.0, 0.0, "hip adduction, right plus and left minus, per m of capture point to the left (both feet down)"),
+    ("swing_min_s", 0.0, 5.0, 0.15, "a touchdown counts from this long after lift-off (shift_s after the step began)"),
     ("swing_s", 0.02, 5.0, 0.35, "the lift and the placement ramp last this long"),
-    ("swing_max_s", 0.02, 10.0, 0.6, "touchdown by this time at the latest"),
+    ("swing_max_s", 0.02, 10.0, 0.6, "touchdown by this long after lift-off at the latest"),
     ("return_s", 0.01, 10.0, 0.5, "held offsets fade to 0 over this"),
     ("max_steps", 1.0, 8.0, 2.0, "steps in a row before the offsets must return (a whole number)"),
 )
@@ -172,7 +176,7 @@ class Stepper:
     the eight offsets; apply(target, lo, hi, x) adds them to the driven targets (in place)."""
 
     FIELDS = ("phase", "swing", "cross", "lifted", "frames", "since", "fade", "steps", "taken", "prev_h", "init", "target", "hold",
-              "off")
+              "off", "out")
 
     def __init__(self, p, control_hz: float, joint=None):
         self.p = [float(v) for v in p]
@@ -188,7 +192,7 @@ class Stepper:
         self.taken = 0
         self.prev_h = [float("inf"), float("inf")]
         self.init, self.target = [0.0, 0.0], [0.0, 0.0]
-        self.hold, self.off = [0.0] * NOFF, [0.0] * NOFF
+        self.hold, self.off, self.out = [0.0] * NOFF, [0.0] * NOFF, [0.0] * NOFF
 
     def state(self) -> dict:
         return {f: copy.copy(getattr(self, f)) for f in self.FIELDS}
@@ -245,11 +249,11 @@ class Stepper:
         more = self.steps < p[IDX["max_steps"]]
         if self.phase == SWING:
             self.frames += 1
-            t = self.frames / hz
-            if not contact[self.swing]:
+            tl = self.frames / hz - p[IDX["shift_s"]]  # since lift-off (negative: the weight still moving)
+            if tl > 0.0 and not contact[self.swing]:
                 self.lifted = 1
             landed = self.lifted and contact[self.swing]
-            if t >= p[IDX["swing_min_s"]] and (landed or t >= p[IDX["swing_max_s"]]):
+            if tl >= p[IDX["swing_min_s"]] and (landed or tl >= p[IDX["swing_max_s"]]):
                 if out and more and landed:
                     self._start(1 - self.swing, fx, fy)
                 else:
@@ -270,22 +274,26 @@ class Stepper:
             ax = xi_x - sx
             au = -sig * (xi_y - sy)
             reach = p[IDX["reach_max_m"]]
-            tx = p[IDX["gain_forward"]] * ax
+            tx = self.init[0] + p[IDX["gain_forward"]] * (ax - 0.5 * self.init[0])
             tx = -reach if tx < -reach else (reach if tx > reach else tx)
-            tu = p[IDX["gain_side"]] * au
+            tu = self.init[1] + p[IDX["gain_side"]] * (au - 0.5 * self.init[1])
             least = -reach if self.cross else p[IDX["width_min_m"]]  # a crossing may pass the stance foot
             tu = least if tu < least else (reach if tu > reach else tu)
             self.target = [tx, tu]
             t = self.frames / hz
-            s = t / p[IDX["swing_s"]]
-            s = 1.0 if s > 1.0 else s
+            ts = p[IDX["shift_s"]]
+            w = _smooth(t / ts) if ts > 0.0 else 1.0  # the weight shift's share
+            tl = t - ts
+            s = tl / p[IDX["swing_s"]]
+            s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
             lift = 4.0 * s * (1.0 - s)
             mx, mu = sig * fx, -fy  # the swing sole, measured
-            fb = p[IDX["feedback_per_m"]]
+            fb = p[IDX["feedback_per_m"]] if tl > 0.0 else 0.0
             pf = s * (p[IDX["hip_flexion_per_m"]] * (tx - self.init[0]))  # the placement's share
             pa = s * (p[IDX["hip_adduction_per_m"]] * (tu - self.init[1]))
+            shift = p[IDX["stance_shift_rad"]] * w
             hip = pf + fb * (tx - mx) + p[IDX["lift_hip_rad"]] * lift
-            add = -(pa + fb * (tu - mu))
+            add = -(pa + fb * (tu - mu)) - shift * (1.0 - s)
             knee = p[IDX["lift_knee_rad"]] * lift
             ankle = p[IDX["ankle_level"]] * (knee - hip)
             b, st = 4 * leg, 4 * (1 - leg)
@@ -295,13 +303,34 @@ class Stepper:
             off[b + 3] = off[b + 3] + ankle
             mirror = p[IDX["stance_mirror"]]
             off[st] = off[st] - mirror * pf
-            off[st + 1] = off[st + 1] + (p[IDX["stance_shift_rad"]] * lift - mirror * pa)
+            off[st + 1] = off[st + 1] + (shift - mirror * pa)
         elif self.phase == RETURN and keep <= 0.0:
             self.phase, self.frames, self.steps, self.swing, self.cross = QUIET, 0, 0, -1, 0
             self.hold = [0.0] * NOFF
             off = [0.0] * NOFF
         self.off = off
-        return list(off)
+        self.out = self._balance(list(off), xi_x, xi_y, fx)
+        return list(self.out)
+
+    def _balance(self, out: list, xi_x: float, xi_y: float, fx: float) -> list:
+        """The stance legs' balance feedback (ankle and hip strategies) on the step's offsets
+        (not held: each tick's own). Both feet down: on both legs, xi from the midpoint; in a
+        swing: on the stance leg, xi along from the stance sole."""
+        p = self.p
+        ka, kh, ks = p[IDX["ankle_fb_per_m"]], p[IDX["hip_fb_per_m"]], p[IDX["side_fb_per_m"]]
+        if self.phase == SWING:
+            st = 4 * (1 - self.swing)
+            sig = 1.0 if self.swing == 0 else -1.0
+            ax = xi_x - -sig * 0.5 * fx
+            out[st] = out[st] + kh * ax
+            out[st + 3] = out[st + 3] + ka * ax
+        else:
+            for st in (0, 4):
+                out[st] = out[st] + kh * xi_x
+                out[st + 3] = out[st + 3] + ka * xi_x
+            out[1] = out[1] + ks * xi_y
+            out[5] = out[5] - ks * xi_y
+        return out
 
     def apply(self, target: list, lo, hi, x) -> int:
         """One good control tick: the offsets added to the driven targets, clamped; the phase."""
