@@ -218,6 +218,7 @@ def test_every_kind_of_bad_value_is_refused_naming_file_and_key(shipped_copy, tm
     ("[]", "not a JSON object"),
     ('{"format": "ontogeny-controller", "format_version": ' + "9" * 5000 + "}", "not valid JSON"),
     (b"\xff\xfe{}", "not UTF-8"),
+    ('{"format": "ontogeny-controller", "format": "ontogeny-controller"}', "key 'format' given twice"),
 ])
 def test_malformed_documents_are_one_line_refusals(tmp_path, capsys, text, fragment):
     from ontogeny import cli

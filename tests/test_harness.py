@@ -306,6 +306,9 @@ def test_bad_arguments(fixture, tmp_path, capsys):
     # a missing controller, through the command line
     assert cli.main(["harness", str(tmp_path / "nothing")]) == 2
     assert "controller file not found" in capsys.readouterr().err
+    # a device is not "not found"
+    assert cli.main(["harness", "/dev/zero"]) == 2
+    assert "/dev/zero: should be a run folder or a controller.json file, got a device" in capsys.readouterr().err
 
 
 def test_cli_harness_runs(tmp_path):
@@ -354,6 +357,11 @@ BAD_OPTIONS = [
     (["stray"], "option 'stray' should be an option"),
     (["--duration"], "option --duration should be followed by a value"),
     (["--model", "/nonexistent.xml"], "option --model should be an MJCF file"),
+    (["--without", "all"], "option --without should be a list that leaves at least one module of --modules on"),
+    (["--modules", "posing", "--without", "posing"], "mask 0, every module off"),
+    (["--duration", "3", "--push", "thorax:100:1,0,0:3:0.1"], "should be a start before the run ends (--duration 3 s)"),
+    (["--json", "/dev/null"], "option --json should be a regular file path (not a device"),
+    (["--json", "DANGLING"], "option --json should be a file in a folder that exists and is writable"),
 ]
 
 
@@ -364,6 +372,9 @@ def test_bad_options_refused_before_building(tmp_path, monkeypatch, capsys, args
         raise AssertionError("built the harness for options that should have been refused")
 
     monkeypatch.setattr(harness, "build", no_build)
+    if "DANGLING" in args:  # a link into a missing folder: the file written is its target
+        (tmp_path / "r.json").symlink_to(tmp_path / "missing" / "r.json")
+        args = [str(tmp_path / "r.json") if a == "DANGLING" else a for a in args]
     assert cli.main(["harness", str(FIXTURE), *args]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and fragment in err, err

@@ -97,11 +97,57 @@ def test_a_bad_layer_or_model_is_refused():
     sim.set_motor(None)
 
 
-def test_the_layer_file_is_checked(tmp_path):
+def _edit(doc, key, value):
+    import copy
+
+    d = copy.deepcopy(doc)
+    if value is _DROP:
+        del d[key]
+    elif callable(value):
+        d[key] = value(d[key])
+    else:
+        d[key] = value
+    return d
+
+
+_DROP = object()
+BAD_LAYERS = [  # (what is done to the shipped layer, the key the refusal names)
+    (("format", "something else"), "'format'"),
+    (("format", _DROP), "'format'"),
+    (("nin", 4.0), "'nin'"),
+    (("group_names", lambda g: g[:2]), "'group_names'"),  # 2 of its 15 groups
+    (("params", lambda p: p[:2]), "'params'"),
+    (("params", lambda p: [p[0][:-1]] + p[1:]), r"'params\[0\]'"),
+    (("params", lambda p: [[float("nan")] + p[0][1:]] + p[1:]), r"'params\[0\]\[0\]'"),
+    (("groups", lambda g: [g[1]] + g[1:]), r"'groups\[0\]'"),
+    (("dof_names", lambda n: [n[0]] + n[:-1]), r"'dof_names\[1\]'"),
+    (("extra", 1), "'extra'"),
+    (("meta", [1]), "'meta'"),
+]
+
+
+@pytest.mark.parametrize("edit,key", BAD_LAYERS, ids=[f"{e[0]}-{k}" for k, (e, _) in enumerate(BAD_LAYERS)])
+def test_a_malformed_layer_file_is_refused_naming_file_and_key(tmp_path, edit, key):
+    import json
+
+    doc = json.loads(LAYER.read_text())
     p = tmp_path / "layer.json"
-    p.write_text('{"format": "something else"}')
-    with pytest.raises(ValueError, match="format: expected"):
+    p.write_text(json.dumps(_edit(doc, *edit), allow_nan=True))
+    with pytest.raises(ml.MotorLayerError, match=f"{p}: .*{key}"):
         ml.MotorLayer.load(p)
+
+
+@pytest.mark.parametrize("text,why", [('{"format": 1, "format": 2}', "given twice"), ("[1, 2]", "an object"),
+                                      (b"\xe9\xff", "not valid JSON"), (None, "missing")])
+def test_a_layer_file_that_is_not_one_is_refused_in_one_line(tmp_path, text, why):
+    p = tmp_path / "layer.json"
+    if isinstance(text, bytes):
+        p.write_bytes(text)
+    elif text is not None:
+        p.write_text(text)
+    with pytest.raises(ml.MotorLayerError, match=why) as e:
+        ml.MotorLayer.load(p)
+    assert "\n" not in str(e.value) and str(p) in str(e.value)
 
 
 def test_tracking_is_deterministic_and_the_shipped_layer_beats_its_start():

@@ -99,15 +99,38 @@ def read_text(path, error) -> str:
         raise error(f"{path}: cannot be read: {exc.strerror or exc}") from None
 
 
+class DuplicateKey(ValueError):
+    """A JSON object that names one key twice (json.loads would keep the last silently)."""
+
+
+def _no_duplicates(pairs):
+    doc = {}
+    for k, v in pairs:
+        if k in doc:
+            raise DuplicateKey(f"key {show(k)} given twice in one object (which one is meant?)")
+        doc[k] = v
+    return doc
+
+
+def json_loads(text: str):
+    """json.loads that refuses an object naming a key twice (DuplicateKey, a ValueError)."""
+    import json
+
+    return json.loads(text, object_pairs_hook=_no_duplicates)
+
+
 def read_json(path, error, missing: str, invalid_suffix: str = ""):
-    """A JSON file's document, or one line: MISSING when there is no file, else why it is not JSON."""
+    """A JSON file's document, or one line: MISSING when there is no file, else why it is not JSON
+    (a key given twice in one object included)."""
     import json
 
     try:
-        return json.loads(open(path, encoding="utf-8").read())
+        return json_loads(open(path, encoding="utf-8").read())
     except FileNotFoundError:
         raise error(f"{path}: missing; {missing}") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
+    except DuplicateKey as exc:
+        raise error(f"{path}: {exc}{invalid_suffix}") from None
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
         raise error(f"{path}: not valid JSON ({show(str(exc), 120)}){invalid_suffix}") from None
 
 

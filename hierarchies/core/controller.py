@@ -511,7 +511,9 @@ def load(path) -> Controller:
         raise ControllerError(f"{path}: should be a controller.json file, got a folder or a device")
     text = checks.read_text(path, ControllerError)
     try:
-        doc = json.loads(text)
+        doc = checks.json_loads(text)
+    except checks.DuplicateKey as exc:
+        raise ControllerError(f"{path}: {exc}") from None
     except json.JSONDecodeError as exc:
         raise ControllerError(f"{path}: not valid JSON: {exc}") from None
     except RecursionError:

@@ -73,6 +73,10 @@ def group_of(dof_name: str) -> str:
     return re.sub(r"_[rl]_", "_", dof_name)
 
 
+class MotorLayerError(ValueError):
+    """A motor layer file that is malformed; names file and key."""
+
+
 @dataclass
 class MotorLayer:
     dof_names: list
@@ -106,16 +110,38 @@ class MotorLayer:
 
     @classmethod
     def load(cls, path: Path) -> "MotorLayer":
-        try:
-            d = json.loads(Path(path).read_text())
-        except (OSError, json.JSONDecodeError) as e:
-            raise ValueError(f"{path}: cannot read the motor layer: {e}") from None
-        if d.get("format") != FORMAT or d.get("nin") != NIN or d.get("nhid") != NHID:
-            raise ValueError(f"{path}: format: expected {FORMAT!r} with nin {NIN}, nhid {NHID}")
-        params = d["params"]
-        if any(len(p) != NPARAM or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in p) for p in params):
-            raise ValueError(f"{path}: params: expected {len(d['group_names'])} lists of {NPARAM} finite numbers")
-        return cls(d["dof_names"], d["group_names"], d["groups"], params, d.get("meta", {}))
+        """Read and validate a motor layer file (MotorLayerError, a ValueError, names file and key)."""
+        from ontogeny.core import checks
+
+        E = MotorLayerError
+        d = checks.mapping(checks.read_json(path, E, "a motor layer file (ontogeny.muscles.motor_train writes one)"),
+                           E, path, "(the document)")
+        checks.known_keys(d, {"format", "nin", "nhid", "dof_names", "group_names", "groups", "params", "meta"}, E, path)
+        for key, want in (("format", FORMAT), ("nin", NIN), ("nhid", NHID)):
+            if checks.required(d, key, E, path) != want or type(d[key]) is not type(want):
+                checks.refuse(E, path, key, repr(want) + " (this build's motor layer)", d[key])
+        dofs = checks.array(checks.required(d, "dof_names", E, path), E, path, "dof_names", lo=1, hi=256)
+        for k, n in enumerate(dofs):
+            checks.text(n, E, path, f"dof_names[{k}]")
+        checks.unique(dofs, E, path, "dof_names")
+        want_names = list(dict.fromkeys(group_of(n) for n in dofs))  # one group per joint DoF, left and right
+        names = checks.array(checks.required(d, "group_names", E, path), E, path, "group_names", lo=1, hi=256)
+        if names != want_names:
+            checks.refuse(E, path, "group_names", f"the {len(want_names)} groups of its DoF in order "
+                          f"({checks.show(', '.join(want_names), 80)})", got=f"got {len(names)}: {checks.show(names, 80)}")
+        groups = checks.array(checks.required(d, "groups", E, path), E, path, "groups", lo=len(dofs), hi=len(dofs),
+                              what=f"a list of {len(dofs)} group indices (one per DoF)")
+        for k, g in enumerate(groups):
+            if g != names.index(group_of(dofs[k])) or type(g) is not int:
+                checks.refuse(E, path, f"groups[{k}]", f"{names.index(group_of(dofs[k]))} (the group of {dofs[k]})", g)
+        params = checks.array(checks.required(d, "params", E, path), E, path, "params", lo=len(names), hi=len(names),
+                              what=f"a list of {len(names)} parameter lists (one per group)")
+        for g, p in enumerate(params):
+            checks.array(p, E, path, f"params[{g}]", lo=NPARAM, hi=NPARAM, what=f"a list of {NPARAM} numbers")
+            for k, v in enumerate(p):
+                checks.number(v, E, path, f"params[{g}][{k}]")
+        meta = checks.mapping(d.get("meta", {}), E, path, "meta")
+        return cls(dofs, names, groups, params, meta)
 
     @classmethod
     def for_model(cls, dof_names, params=None) -> "MotorLayer":

@@ -89,7 +89,7 @@ PARAMS = (
     ("lift_knee_rad", -2.5, 2.5, 0.8, "swing knee flexion at mid swing"),
     ("lift_hip_rad", -2.5, 2.5, 0.4, "swing hip flexion at mid swing"),
     ("ankle_level", -2.0, 2.0, 1.0, "swing ankle dorsiflexion per rad of (knee - hip flexion)"),
-    ("stance_shift_rad", -1.0, 1.0, 0.1, "stance hip adduction (swing hip: minus) once the weight has moved; the swing's share fades"),
+    ("stance_shift_rad", -1.0, 1.0, -0.2, "stance hip adduction (swing hip: minus) once the weight has moved; the swing's share fades"),
     ("stance_mirror", -2.0, 2.0, 0.5, "the stance hip takes this much of the swing hip's placement, mirrored"),
     ("shift_s", 0.0, 2.0, 0.15, "the weight moves onto the stance foot over this long before the swing sole lifts"),
     ("ankle_fb_per_m", -20.0, 20.0, 0.0, "stance ankle dorsiflexion per m of capture point ahead (of the midpoint; in a swing, of the stance sole)"),

@@ -77,6 +77,9 @@ def controller_path(run) -> Path:
     p = Path(run)
     if p.is_dir():
         p = p / "controller.json"
+    if p.exists() and not p.is_file():
+        raise HarnessError(f"{p}: should be a run folder or a controller.json file, got a device or another "
+                           "special file")
     if not p.is_file():
         raise HarnessError(f"{p}: controller file not found (give a run folder or a controller.json)")
     return p
@@ -374,6 +377,10 @@ def _option_path(text: str, option: str) -> None:
     p = Path(text)
     if not text or "\0" in text or p.is_dir():
         checks.refuse(HarnessError, None, option, "a file path (not a folder)", text)
+    if p.is_symlink():  # the file written is the link's target: its folder must exist
+        p = Path(os.path.realpath(p))
+    elif p.exists() and not p.is_file():
+        checks.refuse(HarnessError, None, option, "a regular file path (not a device or another special file)", text)
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
         checks.refuse(HarnessError, None, option, "a file in a folder that exists and is writable", text)
@@ -480,8 +487,11 @@ def check_options(args, ctl: ctlmod.Controller, t: Tasks) -> None:
         comps = [_option_number(c, "--push (DX,DY,DZ)", lo=-1e6, hi=1e6) for c in direction.split(",")]
         if not sum(c * c for c in comps) > 0:
             checks.refuse(HarnessError, None, "--push (DX,DY,DZ)", "a non-zero direction", direction)
-        _option_number(start, "--push (START, s)", lo=0.0, hi=DURATION_MAX_S)
+        t0 = _option_number(start, "--push (START, s)", lo=0.0, hi=DURATION_MAX_S)
         _option_number(length, "--push (DURATION, s)", lo=0.0, hi=DURATION_MAX_S, lo_open=True)
+        if t0 >= duration:
+            checks.refuse(HarnessError, None, "--push (START, s)", f"a start before the run ends (--duration {duration:g} s)",
+                          got=f"got {checks.show(start)} in {checks.show(value)}: the push would never act")
     for name, value in opts:
         if name in ("--modules", "--without"):
             _option_modules(value, name, ctl.module_names)
@@ -499,6 +509,13 @@ def check_options(args, ctl: ctlmod.Controller, t: Tasks) -> None:
             m = re.fullmatch(r"(\d{1,5})x(\d{1,5})", value)
             if not m or not all(16 <= int(x) <= 8192 for x in m.groups()):
                 checks.refuse(HarnessError, None, name, "WIDTHxHEIGHT, each 16..8192, e.g. 1280x800", value)
+    if "--without" in last:  # the harness: --modules (default all), then --without; the last of each counts
+        on = ctl.module_names if last.get("--modules", "all") == "all" else last["--modules"].split(",")
+        off = ctl.module_names if last["--without"] == "all" else last["--without"].split(",")
+        if not [m for m in on if m not in off]:
+            checks.refuse(HarnessError, None, "--without", "a list that leaves at least one module of --modules on",
+                          got=f"got {checks.show(last['--without'])} with --modules {checks.show(last.get('--modules', 'all'))}: "
+                          "mask 0, every module off")
     if "--bench" in given and last.get("--engine", "mujoco") != "mujoco":
         checks.refuse(HarnessError, None, "--bench", "left out with --engine bullet (it replays the torques through "
                       "plain mj_step; the report's physics_ns times any engine)", got="got both")
