@@ -153,6 +153,10 @@ def test_bad_key_is_refused_before_anything_starts(tmp_path, capsys):
     assert not out.exists() and time.monotonic() - t0 < 10  # nothing written, no Ray started
     rc = cli.main(["sweep", "standing", "--out", str(out), "--set", "stand.population=8"])
     assert rc == 2 and "unknown key 'stand'" in capsys.readouterr().err and not out.exists()
+    for values, twice in (("8,8", "'8'"), ("8,16,8.0", "'8.0'")):  # one value twice: two runs alike
+        rc = cli.main(["sweep", "standing", "--out", str(out), "--set", f"population={values}"])
+        err = capsys.readouterr().err
+        assert rc == 2 and f"option --set population: value {twice} given twice" in err and not out.exists(), err
 
 
 def test_missing_ray_is_one_line(tmp_path, capsys, monkeypatch):

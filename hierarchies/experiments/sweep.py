@@ -98,7 +98,17 @@ def plan(spec_arg, seeds, set_options) -> tuple[specmod.HierarchySpec, list, lis
         if any(key == a for a, _ in axes):
             raise SweepError(f"option --set {key}: given twice; list its values once, separated by commas")
         overrides.check_key(base.text, base.path, key)
-        axes.append((key, overrides.split_values(values, key)))
+        vals = overrides.split_values(values, key)
+        seen = {}
+        for k, v in enumerate(vals):  # 8 and 8.0 are one value: two runs alike under two names
+            x = overrides.parse_value(v)
+            same = json.dumps(float(x) if isinstance(x, (int, float)) and not isinstance(x, bool) else x, sort_keys=True,
+                              default=str)
+            if same in seen:
+                raise SweepError(f"option --set {key}: value {checks.show(v)} given twice (also {checks.show(vals[seen[same]])}); "
+                                 "list each value once")
+            seen[same] = k
+        axes.append((key, vals))
     size = len(seeds)
     for _, vals in axes:
         size *= len(vals)
