@@ -464,8 +464,19 @@ def _hostile(c):
     for m in c.modules:
         m["depends_on"] = []
     c.versions = {"ontogeny": "0.1.0??/", "mujoco": "*/ ??= x", "neat_python": "??/"}
-    c.model = {"file": "elsewhere.xml", "sha256": "0" * 64}
+    c.model = {"file": "humanoid27.xml", "sha256": "0" * 64}  # a model file not there is refused (the next test)
     return c
+
+
+def test_a_model_file_that_is_not_there_is_refused_naming_the_key(tmp_path, sample_controller_path, capsys):
+    c = controller.load(sample_controller_path)
+    c.model = {"file": "elsewhere.xml", "sha256": "0" * 64}
+    path = tmp_path / "elsewhere.json"
+    controller.save(c, path)
+    assert cli.main(["codegen", str(path), "--out", str(tmp_path / "g")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "key 'model.file' should name a model of" in err and "'elsewhere.xml'" in err, err
+    assert not (tmp_path / "g").exists()
 
 
 @pytest.mark.parametrize("real", ["double", "float"])

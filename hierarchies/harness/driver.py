@@ -546,6 +546,8 @@ def check_run(run_arg, args) -> None:
     path = controller_path(run_arg)
     ctl = ctlmod.load(path)
     t = tasks(ctl, path)
+    if t.note:
+        print(f"ontogeny harness: note: {path}: {t.note}", file=sys.stderr)
     check_joints(ctl, path, t.model)
     check_options(args, ctl, t)
 

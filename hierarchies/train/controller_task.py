@@ -55,14 +55,22 @@ def tasks(ctl: ctlmod.Controller, path: Path) -> Tasks:
         standing = by_name["standing"].task if "standing" in by_name else taskmod.standing()
         model, springs, note, main = hier.model, hier.passive_springs, "", top.task
         module = top.name
+        file = (ctl.model or {}).get("file")
+        if file and file != Path(model).name:
+            raise ControllerTaskError(f"{path}: key 'model.file' should be its spec's model {Path(model).name!r} "
+                                      f"(the one it was trained on), got {file!r}")
     else:
         module = names[-1]
         main = taskmod.reaching() if "reaching" in names else taskmod.standing()
         main.physics_hz, main.control_hz = ctl.physics_hz, ctl.control_hz
         standing = taskmod.standing()
         file = (ctl.model or {}).get("file")
-        model = MODELS_DIR / file if file and (MODELS_DIR / file).is_file() else DEFAULT_MODEL
-        springs, note = False, "the controller has no spec: the thesis's default tasks"
+        if file and not (MODELS_DIR / file).is_file():
+            raise ControllerTaskError(f"{path}: key 'model.file' should name a model of {MODELS_DIR} "
+                                      f"({', '.join(sorted(p.name for p in MODELS_DIR.glob('*.xml')))}), got {file!r}: no such file")
+        model = MODELS_DIR / file if file else DEFAULT_MODEL
+        springs, note = False, (f"no 'spec' in the controller: run with the thesis's default {module} task "
+                                f"({main.duration_s:g} s, {'reach goals' if main.reach else 'standing'}) and its fall rules")
     fall = taskmod.Task(**{**standing.__dict__})
     fall.fail = tuple(r for r in standing.fail if r in FALL_RULES) or FALL_RULES
     fall.reach = False
