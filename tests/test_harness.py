@@ -362,6 +362,8 @@ BAD_OPTIONS = [
     (["--duration", "3", "--push", "thorax:100:1,0,0:3:0.1"], "should be a start before the run ends (--duration 3 s)"),
     (["--json", "/dev/null"], "option --json should be a regular file path (not a device"),
     (["--json", "DANGLING"], "option --json should be a file in a folder that exists and is writable"),
+    (["--engine", "bullet", "--model", str(DEFAULT_MODEL.parent / "humanoid27_muscles_spatial.xml")],
+     "option --engine bullet should be run on a model whose muscles pull fixed tendons"),
 ]
 
 

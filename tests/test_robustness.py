@@ -136,6 +136,7 @@ def test_report_section(small, tmp_path):
     (["--tolerance", "1e-300"], "--tolerance"),
     (["--tolerance", "5e-324"], "--tolerance"),
     (["--tolerance", "0.005"], "--tolerance"),
+    (["--engine", "bullet", "--model", str(DEFAULT_MODEL.parent / "humanoid27_muscles_spatial.xml")], "--model"),
 ])
 def test_refusals(args, option, capsys):
     assert cli.main(["robustness", str(STANDING), "--quiet", *args]) == 2

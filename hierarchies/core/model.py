@@ -105,6 +105,20 @@ class ModelInfo:
         return shares
 
 
+def muscles_on_general_tendons(model) -> bool:
+    """Whether an actuator pulls a tendon that is not one hinge's fixed tendon (a spatial path,
+    or a fixed tendon of several joints): runtime_c/ont_character.c's muscle_general, which the
+    Bullet backend refuses (it simulates fixed tendons only)."""
+    import mujoco
+
+    for a in range(model.nu):
+        t = int(model.actuator_trnid[a, 0])
+        if model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_TENDON and (
+                model.tendon_num[t] != 1 or model.wrap_type[model.tendon_adr[t]] != mujoco.mjtWrap.mjWRAP_JOINT):
+            return True
+    return False
+
+
 def describe(model) -> ModelInfo:
     """Bodies, DoF in actuator order, mass and rest height; refuses a model that lacks them."""
     import mujoco

@@ -465,6 +465,12 @@ def check_options(args, ctl: ctlmod.Controller, t: Tasks) -> None:
             checks.refuse(HarnessError, None, "--model", f"a model whose actuated joints are the controller's ({len(ctl.output_names)}, "
                           f"in its order)", got=f"{model_path} differs at joint {diff}")
         bodies = [b for b, _ in info.bodies]
+    if last.get("--engine") == "bullet":  # what the binary refuses, refused before a 20 s build
+        from ontogeny.core import model as modelmod
+
+        if modelmod.muscles_on_general_tendons(modelmod.load(model_path)):
+            checks.refuse(HarnessError, None, "--engine bullet", "run on a model whose muscles pull fixed tendons (the "
+                          "Bullet backend simulates those only)", got=f"{model_path.name} has muscles on spatial tendons")
     for name, value in opts:  # training's randomize ranges (ontogeny.train.perturb.SCALE_RANGE)
         if name in ("--mass-scale", "--friction-scale"):
             _option_number(value, name, lo=1e-3, hi=1e3)

@@ -154,6 +154,9 @@ def settings_from(threads=None, directions=None, durations=None, variants=None, 
             raise RobustnessError(f"--model {model}: expected an MJCF file of a humanoid MuJoCo loads: "
                                   f"{str(exc).splitlines()[0]}") from None
         s.model = str(Path(model).resolve())
+        if s.engine == "bullet" and modelmod.muscles_on_general_tendons(modelmod.load(model)):
+            raise RobustnessError(f"--model {model}: has muscles on spatial tendons; --engine bullet simulates muscles on "
+                                  "fixed tendons only (measure it with --engine mujoco)")
     if s.push_at + s.window > MAX_RUN_S:
         raise RobustnessError(f"--window {s.window:g}: --push-at + --window should be at most {MAX_RUN_S:g} s")
     if s.max_force <= s.tolerance:
