@@ -211,3 +211,31 @@ def test_out_as_base_is_refused(tmp_path, capsys):
     assert cli.main(["reflex-train", str(base), str(base), *SMALL]) == 2
     assert "BASE's own folder" in capsys.readouterr().err
     assert sorted(p.name for p in base.iterdir()) == before
+
+
+def test_out_inside_base_is_refused_and_nothing_is_written(tmp_path, capsys):
+    base = tmp_path / "base"
+    shutil.copytree(BASE, base)
+    before = sorted(p.name for p in base.iterdir())
+    assert cli.main(["reflex-train", str(base), str(base / "with-reflex"), *SMALL]) == 2
+    assert "is inside BASE's folder" in capsys.readouterr().err
+    assert sorted(p.name for p in base.iterdir()) == before
+
+
+def test_a_refusal_after_the_scan_leaves_no_out_folder(tmp_path, capsys):
+    """--top 20: the controller stands every push to 20 N alone, which the scan finds (runs made,
+    a work folder written); the refusal then removes the folder this run made."""
+    out = tmp_path / "out"
+    assert cli.main(["reflex-train", str(BASE), str(out), "--directions", "forward", "--top", "20", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "stands every push up to --top (20 N) alone" in err and "nothing written" in err, err
+    assert not out.exists()
+
+
+def test_an_out_with_a_controller_reflex_train_did_not_make_is_refused(tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    shutil.copy(BASE / "controller.json", out / "controller.json")
+    assert cli.main(["reflex-train", str(BASE), str(out), *SMALL]) == 2
+    assert "holds a controller.json that reflex-train did not make" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == ["controller.json"]

@@ -221,6 +221,9 @@ def train(base, out, settings: dict, threads: int = 1, log=print) -> dict:
                                f"distinct directions from {', '.join(rs.PUSH_VECTORS)}")
     if Path(out).resolve() == path.parent.resolve():
         raise ReflexTrainError(f"OUT {out}: is BASE's own folder; expected another folder (BASE stays as it is)")
+    if path.parent.resolve() in Path(out).resolve().parents:
+        raise ReflexTrainError(f"OUT {out}: is inside BASE's folder {path.parent}; expected a folder outside it "
+                               "(BASE stays as it is)")
     unknown = [d for d in st["directions"] if d not in rs.PUSH_VECTORS]
     if unknown:
         raise ReflexTrainError(f"--directions: {unknown[0]!r} is not a direction (expected some of {', '.join(rs.PUSH_VECTORS)})")
@@ -236,6 +239,21 @@ def train(base, out, settings: dict, threads: int = 1, log=print) -> dict:
     rig = rs.PushRig(path, threads=threads)
     zero = rig.schedule(np.zeros((len(rs.KNOTS_S), len(rs.DOFS))))
     reflex.with_reflex(ctl, {"arm_s": reflex.ARM_S, "quiet": reflex.QUIET, "schedules": [zero]}, path)  # before hours of search
+    if (out / "controller.json").exists() and not (out / "reflex-train").is_dir():
+        raise ReflexTrainError(f"OUT {out}: holds a controller.json that reflex-train did not make; expected a new folder "
+                               "or one a reflex-train run left")
+    created = not out.exists()
+    try:
+        return _train(ctl, base, out, rig, st, threads, log)
+    except ReflexTrainError:
+        if created:  # a refusal leaves nothing behind in a folder this run made (a kill leaves the work: resume)
+            import shutil
+
+            shutil.rmtree(out, ignore_errors=True)
+        raise
+
+
+def _train(ctl, base, out: Path, rig, st: dict, threads: int, log) -> dict:
     work = _Work(out / "reflex-train", st)
     t0 = time.time()
     report = {"base": str(base), "settings": {k: st[k] for k in SETTINGS}, "threads": threads, "directions": {}}
@@ -256,13 +274,15 @@ def train(base, out, settings: dict, threads: int = 1, log=print) -> dict:
     report["searches"] = {"bands": sum(len(r["bands"]) for r in report["directions"].values()),
                           "generations": sum(b["generations"] for r in report["directions"].values() for b in r["bands"]),
                           "evaluations": sum(b["evaluations"] for r in report["directions"].values() for b in r["bands"])}
-    ctlmod.write_atomic(out / "reflex-train.json", json.dumps(report, indent=1) + "\n")
     if not schedules:
         needed = [d for d, r in report["directions"].items() if r["bands"]]
-        why = ("no band stood the pushes it was searched on (expected a larger --evaluations)" if needed else
+        why = (f"no band of {', '.join(needed)} stood the pushes it was searched on after "
+               f"{report['searches']['evaluations']} evaluations (expected a larger --evaluations)" if needed else
                f"the controller stands every push up to --top ({st['top']:g} N) alone: no direction needs a reflex")
-        raise ReflexTrainError(f"{out / 'reflex-train.json'}: {why}, so there is no reflex to write")
+        raise ReflexTrainError(f"OUT {out}: {why}, so there is no reflex to write; nothing written")
     made = reflex.with_reflex(ctl, {"arm_s": reflex.ARM_S, "quiet": reflex.QUIET, "schedules": schedules})
+    # the report, then the controller (its presence says the run is done; a kill between: a resume rewrites both)
+    ctlmod.write_atomic(out / "reflex-train.json", json.dumps(report, indent=1) + "\n")
     ctlmod.save(made, out / "controller.json")
     return report
 
