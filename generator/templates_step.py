@@ -37,6 +37,7 @@ PARAM_ENUM
 };
 enum { UPFX_STEP_QUIET = 0, UPFX_STEP_SWING = 1, UPFX_STEP_RETURN = 2 }; /* PFX_step_state.phase */
 #define UPFX_NSTEP_OFF 8 /* offsets: hip flexion, hip adduction, knee flexion, ankle dorsiflexion; right, left */
+#define UPFX_NSTEP_READ NREAD_VALUE /* the sensed values it reads (ontogeny.core.stepper.READS) */
 
 /* The stepper's state: plain data, reset by PFX_step_reset. */
 typedef struct PFX_step_state_ {
@@ -52,7 +53,7 @@ typedef struct PFX_step_state_ {
   double prev_h[2];   /* the last tick's sole heights (right, left), m */
   double init[2];     /* the swing sole at lift-off, relative to the stance sole: along, outward, m */
   double target[2];   /* its target there, m */
-  double hold[UPFX_NSTEP_OFF]; /* the offsets held at the last touchdown or lift-off, rad */
+  double hold[UPFX_NSTEP_OFF]; /* the targets held at the last touchdown or lift-off, rad */
   double off[UPFX_NSTEP_OFF];  /* this tick's step offsets (what a touchdown holds), rad */
   double out[UPFX_NSTEP_OFF];  /* this tick's offsets, the balance feedback's included: what is added, rad */
 } PFX_step_state;
@@ -87,7 +88,7 @@ static void PFX_step_box(const double* p, double fx, double fy, double box[4]) {
 }
 
 /* A step begins: swing foot leg, lift-off sole measured, the offsets of now held. */
-static void PFX_step_start(PFX_step_state* s, int leg, double fx, double fy, int cross) {
+static void PFX_step_start(PFX_step_state* s, int leg, double fx, double fy, int cross, const double* net) {
   double sig = leg == 0 ? 1.0 : -1.0;
   int k;
   s->swing = leg, s->cross = cross, s->lifted = 0;
@@ -95,7 +96,7 @@ static void PFX_step_start(PFX_step_state* s, int leg, double fx, double fy, int
   s->steps++;
   s->taken++;
   s->init[0] = sig * fx, s->init[1] = -fy;
-  for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = s->off[k];
+  for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = net[k] + s->off[k]; /* the targets of now, held */
 }
 
 /* The stance legs' balance feedback (ankle and hip strategies), added to this tick's offsets
@@ -121,10 +122,13 @@ static void PFX_step_balance(const PFX_step_state* s, const double* p, double xi
 }
 
 /* One control tick: x = the sensed com_forward, com_left, vel_forward, vel_left, feet_forward,
- * feet_left, sole_r_height, sole_l_height (inputs times their scale: m, m/s), p the parameters,
- * hz the control rate; writes the eight offsets (rad) to off and s->off; returns the phase. */
-LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const double x[8], double off[UPFX_NSTEP_OFF]) {
-  double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7];
+ * feet_left, sole_r_height, sole_l_height, tilt_forward, tilt_left (inputs times their scale: m,
+ * m/s, the pelvis's up axis), net = the network's targets of the eight roles (0 where a role
+ * drives no joint), p the parameters, hz the control rate; writes the eight offsets (rad) to off
+ * and s->out (s->off: the step's share); returns the phase. */
+LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const double x[UPFX_NSTEP_READ],
+                      const double net[UPFX_NSTEP_OFF], double off[UPFX_NSTEP_OFF]) {
+  double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
   double omega, xi_x, xi_y, box[4], ex, ey, t, keep;
   int contact[2], armed, out, more, landed, k;
   omega = sqrt(UPFX_STEP_G / p[UPFX_STEP_COM_HEIGHT_M]);
@@ -145,10 +149,10 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     landed = s->lifted && contact[s->swing];
     if (t >= p[UPFX_STEP_SWING_MIN_S] && (landed || t >= p[UPFX_STEP_SWING_MAX_S])) { /* touchdown */
       if (out && more && landed) {
-        PFX_step_start(s, 1 - s->swing, fx, fy, 0); /* a second step, with the other foot */
+        PFX_step_start(s, 1 - s->swing, fx, fy, 0, net); /* a second step, with the other foot */
       } else {
         s->phase = UPFX_STEP_RETURN, s->frames = 0, s->fade = 0;
-        for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = s->off[k];
+        for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = net[k] + s->off[k];
       }
     }
   } else if (armed && out && more) { /* which foot: across, near (side step) or far (crossing); else unloaded */
@@ -161,15 +165,17 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     } else {
       k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
     }
-    if (contact[1 - k]) PFX_step_start(s, k, fx, fy, cross); /* on a stance foot */
+    if (contact[1 - k]) PFX_step_start(s, k, fx, fy, cross, net); /* on a stance foot */
   }
   if (s->phase != UPFX_STEP_QUIET) s->fade++;
   keep = 1.0 - PFX_step_smooth((double)s->fade / hz / p[UPFX_STEP_RETURN_S]);
-  for (k = 0; k < UPFX_NSTEP_OFF; k++) off[k] = s->hold[k] * keep;
+  /* the held targets (the network's drift after a step kept out), fading to the network's */
+  for (k = 0; k < UPFX_NSTEP_OFF; k++) off[k] = s->phase != UPFX_STEP_QUIET ? keep * (s->hold[k] - net[k]) : 0.0;
   if (s->phase == UPFX_STEP_SWING) {
     const int leg = s->swing, b = 4 * leg, st = 4 * (1 - leg);
-    const double sig = leg == 0 ? 1.0 : -1.0, reach = p[UPFX_STEP_REACH_MAX_M], fb = p[UPFX_STEP_FEEDBACK_PER_M];
-    double sx, sy, ax, au, tx, tu, least, sw, lift, mx, mu, pf, pa, hip, add, knee, ankle, ts, w, tl, gain, shift;
+    const double sig = leg == 0 ? 1.0 : -1.0, reach = p[UPFX_STEP_REACH_MAX_M], L = p[UPFX_STEP_LEG_LENGTH_M];
+    double sx, sy, ax, au, tx, tu, least, sw, lift, a, mx, mu, fb, lean, hx, hu, leg_x, leg_u, knee, thigh, want[4], ts, w,
+        tl, shift, torso;
     sx = -sig * 0.5 * fx, sy = -sig * 0.5 * fy; /* the stance sole, from the midpoint */
     ax = xi_x - sx;
     au = -sig * (xi_y - sy);
@@ -186,21 +192,25 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     sw = tl / p[UPFX_STEP_SWING_S];
     sw = sw < 0.0 ? 0.0 : (sw > 1.0 ? 1.0 : sw);
     lift = 4.0 * sw * (1.0 - sw);
+    a = p[UPFX_STEP_AUTHORITY] * PFX_step_smooth(2.0 * sw); /* the swing leg's share of the stepper's targets */
     mx = sig * fx, mu = -fy; /* the swing sole, measured */
-    gain = tl > 0.0 ? fb : 0.0;
-    pf = sw * (p[UPFX_STEP_HIP_FLEXION_PER_M] * (tx - s->init[0])); /* the placement's share */
-    pa = sw * (p[UPFX_STEP_HIP_ADDUCTION_PER_M] * (tu - s->init[1]));
-    shift = p[UPFX_STEP_STANCE_SHIFT_RAD] * w;
-    hip = pf + gain * (tx - mx) + p[UPFX_STEP_LIFT_HIP_RAD] * lift;
-    add = -(pa + gain * (tu - mu)) - shift * (1.0 - sw);
+    fb = tl > 0.0 ? p[UPFX_STEP_FEEDBACK_PER_M] : 0.0;
+    lean = -sig * roll; /* the pelvis leaning toward the swing side */
+    hx = cx - sx; /* the swing hip over the stance sole: the COM, hip_half_m outward of it */
+    hu = -sig * (cy - sy) + p[UPFX_STEP_HIP_HALF_M];
+    leg_x = (tx - hx) / L + fb * (tx - mx); /* the leg's angles wanted, world frame */
+    leg_u = (tu - hu) / L + fb * (tu - mu);
     knee = p[UPFX_STEP_LIFT_KNEE_RAD] * lift;
-    ankle = p[UPFX_STEP_ANKLE_LEVEL] * (knee - hip);
-    off[b] = off[b] + hip;
-    off[b + 1] = off[b + 1] + add;
-    off[b + 2] = off[b + 2] + knee;
-    off[b + 3] = off[b + 3] + ankle;
-    off[st] = off[st] - p[UPFX_STEP_STANCE_MIRROR] * pf; /* the legs open as an inverted V */
-    off[st + 1] = off[st + 1] + (shift - p[UPFX_STEP_STANCE_MIRROR] * pa);
+    thigh = leg_x + p[UPFX_STEP_LIFT_HIP_RAD] * lift;
+    want[0] = thigh + pitch, want[1] = -(leg_u + lean), want[2] = knee;
+    want[3] = p[UPFX_STEP_ANKLE_LEVEL] * (knee - thigh);
+    shift = p[UPFX_STEP_STANCE_SHIFT_RAD] * w;
+    for (k = 0; k < 4; k++) off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k]);
+    off[b + 1] = off[b + 1] - shift * (1.0 - a);
+    torso = p[UPFX_STEP_TORSO_GAIN];
+    off[st] = off[st] - torso * pitch;
+    off[st + 1] = off[st + 1] + (shift - torso * lean);
+    off[st + 2] = off[st + 2] + p[UPFX_STEP_STANCE_KNEE_RAD] * sw;
   } else if (s->phase == UPFX_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
     s->phase = UPFX_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1, s->cross = 0;
     for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;
@@ -235,7 +245,7 @@ def _param_enum() -> str:
 
 def render(text: str, prefix: str, static: bool) -> str:
     """HEADER or CORE with this prefix; static functions for generated code, external for runtime_c."""
-    text = text.replace("PARAM_ENUM", _param_enum())
+    text = text.replace("PARAM_ENUM", _param_enum()).replace("NREAD_VALUE", str(stepmod.NREAD))
     text = text.replace("UPFX_", f"{prefix.upper()}_").replace("PFX_", f"{prefix}_")
     return text.replace("LINK", "static " if static else "")
 
@@ -253,7 +263,8 @@ def runtime_files() -> dict:
          "#ifndef ONT_STEP_H\n#define ONT_STEP_H\n\n#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n"
          f"#define ONT_STEP_G {_d(stepmod.G)} /* m/s^2 */\n" + render(HEADER, "ont", False) +
          "\nvoid ont_step_reset(ont_step_state* s);\n"
-         "int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[8], double off[ONT_NSTEP_OFF]);\n"
+         "int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[ONT_NSTEP_READ],\n"
+         "                   const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]);\n"
          "void ont_step_add(const double off[ONT_NSTEP_OFF], const int joint[ONT_NSTEP_OFF], const double* lo,\n"
          "                  const double* hi, double* target);\n"
          "\n#ifdef __cplusplus\n}\n#endif\n#endif /* ONT_STEP_H */\n")
@@ -308,17 +319,22 @@ def header(spec) -> str:
  *          along, with the {'near foot (a side step)' if p['side_near'] > 0 else 'far foot (a crossing: s->step.cross)'}; else with the foot farther across
  *          from xi (the unloaded one); always from the other foot in contact.
  *          Up to {int(p['max_steps'])} steps in a row.
- *   SWING  ({U}_STEP_SWING; s->step.swing 0 right, 1 left): the swing sole's target relative to
- *          the stance sole follows the capture point (gains {_d(p['gain_forward'])} along, {_d(p['gain_side'])} outward;
- *          at least {_d(p['width_min_m'])} m across, at most {_d(p['reach_max_m'])} m); offsets on the swing hip (flexion,
- *          adduction: toward the target, closed loop on the measured feet), knee and ankle (a lift
- *          4 s (1 - s) over {_d(p['swing_s'])} s), the stance hip's adduction (weight over it) and the
- *          swing hip's placement mirrored on the stance hip ({_d(p['stance_mirror'])}: the legs open as a V).
- *          Touchdown: the swing sole back in contact (after leaving it) after {_d(p['swing_min_s'])} s, or at
- *          {_d(p['swing_max_s'])} s; then, if it landed and xi is still outside the new support box, a second step
+ *   SWING  ({U}_STEP_SWING; s->step.swing 0 right, 1 left): first the weight moves onto the
+ *          stance foot for {_d(p['shift_s'])} s (stance hip adduction {_d(p['stance_shift_rad'])} rad); then the swing sole lifts (knee
+ *          {_d(p['lift_knee_rad'])} rad, hip {_d(p['lift_hip_rad'])} rad at mid swing, over {_d(p['swing_s'])} s) toward its target: relative to the
+ *          stance sole, its lift-off place moved by the capture point (gains {_d(p['gain_forward'])} along, {_d(p['gain_side'])} outward;
+ *          at least {_d(p['width_min_m'])} m across, at most {_d(p['reach_max_m'])} m). The swing leg's angle to the target is
+ *          set in the world frame (the pelvis's tilt, tilt_forward and tilt_left, taken out), closed
+ *          loop on the measured sole, and the swing leg's targets move {_d(p['authority'])} of the way from the
+ *          network's to these. The stance leg: its knee flexes {_d(p['stance_knee_rad'])} rad by the end of the swing, its
+ *          hip holds the pelvis ({_d(p['torso_gain'])} rad per unit of tilt).
+ *          Touchdown: the swing sole back in contact (after leaving it) from {_d(p['swing_min_s'])} s after lift-off, or
+ *          at {_d(p['swing_max_s'])} s; then, if it landed and xi is still outside the new support box, a second step
  *          with the other foot, else RETURN.
  *   RETURN ({U}_STEP_RETURN): the offsets held at touchdown fade to 0 over {_d(p['return_s'])} s (smoothstep),
  *          then QUIET.
+ *   Always: the stance legs' balance feedback on the capture point (ankle {_d(p['ankle_fb_per_m'])}, hip {_d(p['hip_fb_per_m'])} rad per m
+ *          ahead; hips {_d(p['side_fb_per_m'])} rad per m across with both feet down).
  * {driven}
  * A bad step resets it (QUIET, armed again after the arming time). s->step_on = 0 turns it off;
  * s->step.taken counts the steps taken since init or a fault, s->step.out holds this tick's
@@ -357,15 +373,16 @@ static const double {P}_step_hi[{U}_NJOINT] = {{{hi}}};
 {render(CORE, P, True)}
 /* One control tick, after the network (and the reflex) wrote s->target (a good step). */
 static void {P}_step_control({P}_state* s, const {P}_real input[{U}_NINPUT]) {{
-  double x[8], off[{U}_NSTEP_OFF], t[{U}_NJOINT];
+  double x[{U}_NSTEP_READ], net[{U}_NSTEP_OFF], off[{U}_NSTEP_OFF], t[{U}_NJOINT];
   int j;
   if (!s->step_on) {{
     {P}_step_reset(&s->step);
     return;
   }}
 {sense}
-  {P}_step_frame(&s->step, {P}_step_param, {_d(c.control_hz)}, x, off);
   for (j = 0; j < {U}_NJOINT; j++) t[j] = (double)s->target[j];
+  for (j = 0; j < {U}_NSTEP_OFF; j++) net[j] = {P}_step_joint[j] >= 0 ? t[{P}_step_joint[j]] : 0.0;
+  {P}_step_frame(&s->step, {P}_step_param, {_d(c.control_hz)}, x, net, off);
   {P}_step_add(off, {P}_step_joint, {P}_step_lo, {P}_step_hi, t);
   for (j = 0; j < {U}_NJOINT; j++) s->target[j] = ({R})t[j];
 }}

@@ -84,12 +84,14 @@ static void offset_run(ont_sim* sim, const ont_task* task, const ont_net* net, c
         s->target[j] = a;
       }
       if (stepper) { /* the stepper, after the network: <prefix>_step_control's operations */
-        double x[8], off[ONT_NSTEP_OFF];
+        double x[ONT_NSTEP_READ], net[ONT_NSTEP_OFF], off[ONT_NSTEP_OFF];
         x[0] = in[ONT_IN_COM_FORWARD] * ONT_SCALE_COM, x[1] = in[ONT_IN_COM_LEFT] * ONT_SCALE_COM;
         x[2] = in[ONT_IN_VEL_FORWARD] * ONT_SCALE_VEL, x[3] = in[ONT_IN_VEL_LEFT] * ONT_SCALE_VEL;
         x[4] = in[ONT_IN_FEET_FORWARD] * ONT_SCALE_FEET, x[5] = in[ONT_IN_FEET_LEFT] * ONT_SCALE_FEET;
         x[6] = in[ONT_IN_SOLE_R_HEIGHT] * ONT_SCALE_SOLE, x[7] = in[ONT_IN_SOLE_L_HEIGHT] * ONT_SCALE_SOLE;
-        ont_step_frame(&s->stepper, stepper->param, stepper->hz, x, off);
+        x[8] = in[ONT_IN_TILT_FORWARD] * ONT_SCALE_TILT, x[9] = in[ONT_IN_TILT_LEFT] * ONT_SCALE_TILT;
+        for (int i = 0; i < ONT_NSTEP_OFF; i++) net[i] = stepper->joint[i] >= 0 ? s->target[stepper->joint[i]] : 0.0;
+        ont_step_frame(&s->stepper, stepper->param, stepper->hz, x, net, off);
         ont_step_add(off, stepper->joint, c->lo, c->hi, s->target);
         if (step_trace) {
           double* u = step_trace + (long)k * ONT_STEP_TRACE;
@@ -97,6 +99,7 @@ static void offset_run(ont_sim* sim, const ont_task* task, const ont_net* net, c
           for (int i = 0; i < ONT_NSTEP_OFF; i++) u[ONT_NINPUT + i] = off[i];
           u[ONT_NINPUT + ONT_NSTEP_OFF] = s->stepper.phase, u[ONT_NINPUT + ONT_NSTEP_OFF + 1] = s->stepper.swing;
           u[ONT_NINPUT + ONT_NSTEP_OFF + 2] = s->stepper.steps, u[ONT_NINPUT + ONT_NSTEP_OFF + 3] = s->stepper.taken;
+          for (int i = 0; i < ONT_NSTEP_OFF; i++) u[ONT_NINPUT + ONT_NSTEP_OFF + 4 + i] = net[i];
         }
       }
     }

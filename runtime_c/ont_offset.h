@@ -64,8 +64,9 @@ typedef struct ont_step_config_ {
 } ont_step_config;
 
 /* per control frame of a step trace: the network inputs (ONT_NINPUT), the stepper's offsets
- * (ONT_NSTEP_OFF), then its phase, swing foot, steps in this sequence and steps taken */
-#define ONT_STEP_TRACE (ONT_NINPUT + ONT_NSTEP_OFF + 4)
+ * (ONT_NSTEP_OFF), then its phase, swing foot, steps in this sequence and steps taken, then the
+ * network's targets of its eight roles (0 where a role drives no joint) */
+#define ONT_STEP_TRACE (ONT_NINPUT + ONT_NSTEP_OFF + 4 + ONT_NSTEP_OFF)
 
 /* ont_offset_episode from rest with the stepper run on every control frame after the network
  * and the offset, as the generated controller's <prefix>_control_step runs it after the network

@@ -36,7 +36,7 @@ static void ont_step_box(const double* p, double fx, double fy, double box[4]) {
 }
 
 /* A step begins: swing foot leg, lift-off sole measured, the offsets of now held. */
-static void ont_step_start(ont_step_state* s, int leg, double fx, double fy, int cross) {
+static void ont_step_start(ont_step_state* s, int leg, double fx, double fy, int cross, const double* net) {
   double sig = leg == 0 ? 1.0 : -1.0;
   int k;
   s->swing = leg, s->cross = cross, s->lifted = 0;
@@ -44,7 +44,7 @@ static void ont_step_start(ont_step_state* s, int leg, double fx, double fy, int
   s->steps++;
   s->taken++;
   s->init[0] = sig * fx, s->init[1] = -fy;
-  for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = s->off[k];
+  for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = net[k] + s->off[k]; /* the targets of now, held */
 }
 
 /* The stance legs' balance feedback (ankle and hip strategies), added to this tick's offsets
@@ -70,10 +70,13 @@ static void ont_step_balance(const ont_step_state* s, const double* p, double xi
 }
 
 /* One control tick: x = the sensed com_forward, com_left, vel_forward, vel_left, feet_forward,
- * feet_left, sole_r_height, sole_l_height (inputs times their scale: m, m/s), p the parameters,
- * hz the control rate; writes the eight offsets (rad) to off and s->off; returns the phase. */
-int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[8], double off[ONT_NSTEP_OFF]) {
-  double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7];
+ * feet_left, sole_r_height, sole_l_height, tilt_forward, tilt_left (inputs times their scale: m,
+ * m/s, the pelvis's up axis), net = the network's targets of the eight roles (0 where a role
+ * drives no joint), p the parameters, hz the control rate; writes the eight offsets (rad) to off
+ * and s->out (s->off: the step's share); returns the phase. */
+int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[ONT_NSTEP_READ],
+                      const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]) {
+  double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
   double omega, xi_x, xi_y, box[4], ex, ey, t, keep;
   int contact[2], armed, out, more, landed, k;
   omega = sqrt(ONT_STEP_G / p[ONT_STEP_COM_HEIGHT_M]);
@@ -94,10 +97,10 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     landed = s->lifted && contact[s->swing];
     if (t >= p[ONT_STEP_SWING_MIN_S] && (landed || t >= p[ONT_STEP_SWING_MAX_S])) { /* touchdown */
       if (out && more && landed) {
-        ont_step_start(s, 1 - s->swing, fx, fy, 0); /* a second step, with the other foot */
+        ont_step_start(s, 1 - s->swing, fx, fy, 0, net); /* a second step, with the other foot */
       } else {
         s->phase = ONT_STEP_RETURN, s->frames = 0, s->fade = 0;
-        for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = s->off[k];
+        for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = net[k] + s->off[k];
       }
     }
   } else if (armed && out && more) { /* which foot: across, near (side step) or far (crossing); else unloaded */
@@ -110,15 +113,17 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     } else {
       k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
     }
-    if (contact[1 - k]) ont_step_start(s, k, fx, fy, cross); /* on a stance foot */
+    if (contact[1 - k]) ont_step_start(s, k, fx, fy, cross, net); /* on a stance foot */
   }
   if (s->phase != ONT_STEP_QUIET) s->fade++;
   keep = 1.0 - ont_step_smooth((double)s->fade / hz / p[ONT_STEP_RETURN_S]);
-  for (k = 0; k < ONT_NSTEP_OFF; k++) off[k] = s->hold[k] * keep;
+  /* the held targets (the network's drift after a step kept out), fading to the network's */
+  for (k = 0; k < ONT_NSTEP_OFF; k++) off[k] = s->phase != ONT_STEP_QUIET ? keep * (s->hold[k] - net[k]) : 0.0;
   if (s->phase == ONT_STEP_SWING) {
     const int leg = s->swing, b = 4 * leg, st = 4 * (1 - leg);
-    const double sig = leg == 0 ? 1.0 : -1.0, reach = p[ONT_STEP_REACH_MAX_M], fb = p[ONT_STEP_FEEDBACK_PER_M];
-    double sx, sy, ax, au, tx, tu, least, sw, lift, mx, mu, pf, pa, hip, add, knee, ankle, ts, w, tl, gain, shift;
+    const double sig = leg == 0 ? 1.0 : -1.0, reach = p[ONT_STEP_REACH_MAX_M], L = p[ONT_STEP_LEG_LENGTH_M];
+    double sx, sy, ax, au, tx, tu, least, sw, lift, a, mx, mu, fb, lean, hx, hu, leg_x, leg_u, knee, thigh, want[4], ts, w,
+        tl, shift, torso;
     sx = -sig * 0.5 * fx, sy = -sig * 0.5 * fy; /* the stance sole, from the midpoint */
     ax = xi_x - sx;
     au = -sig * (xi_y - sy);
@@ -135,21 +140,25 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     sw = tl / p[ONT_STEP_SWING_S];
     sw = sw < 0.0 ? 0.0 : (sw > 1.0 ? 1.0 : sw);
     lift = 4.0 * sw * (1.0 - sw);
+    a = p[ONT_STEP_AUTHORITY] * ont_step_smooth(2.0 * sw); /* the swing leg's share of the stepper's targets */
     mx = sig * fx, mu = -fy; /* the swing sole, measured */
-    gain = tl > 0.0 ? fb : 0.0;
-    pf = sw * (p[ONT_STEP_HIP_FLEXION_PER_M] * (tx - s->init[0])); /* the placement's share */
-    pa = sw * (p[ONT_STEP_HIP_ADDUCTION_PER_M] * (tu - s->init[1]));
-    shift = p[ONT_STEP_STANCE_SHIFT_RAD] * w;
-    hip = pf + gain * (tx - mx) + p[ONT_STEP_LIFT_HIP_RAD] * lift;
-    add = -(pa + gain * (tu - mu)) - shift * (1.0 - sw);
+    fb = tl > 0.0 ? p[ONT_STEP_FEEDBACK_PER_M] : 0.0;
+    lean = -sig * roll; /* the pelvis leaning toward the swing side */
+    hx = cx - sx; /* the swing hip over the stance sole: the COM, hip_half_m outward of it */
+    hu = -sig * (cy - sy) + p[ONT_STEP_HIP_HALF_M];
+    leg_x = (tx - hx) / L + fb * (tx - mx); /* the leg's angles wanted, world frame */
+    leg_u = (tu - hu) / L + fb * (tu - mu);
     knee = p[ONT_STEP_LIFT_KNEE_RAD] * lift;
-    ankle = p[ONT_STEP_ANKLE_LEVEL] * (knee - hip);
-    off[b] = off[b] + hip;
-    off[b + 1] = off[b + 1] + add;
-    off[b + 2] = off[b + 2] + knee;
-    off[b + 3] = off[b + 3] + ankle;
-    off[st] = off[st] - p[ONT_STEP_STANCE_MIRROR] * pf; /* the legs open as an inverted V */
-    off[st + 1] = off[st + 1] + (shift - p[ONT_STEP_STANCE_MIRROR] * pa);
+    thigh = leg_x + p[ONT_STEP_LIFT_HIP_RAD] * lift;
+    want[0] = thigh + pitch, want[1] = -(leg_u + lean), want[2] = knee;
+    want[3] = p[ONT_STEP_ANKLE_LEVEL] * (knee - thigh);
+    shift = p[ONT_STEP_STANCE_SHIFT_RAD] * w;
+    for (k = 0; k < 4; k++) off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k]);
+    off[b + 1] = off[b + 1] - shift * (1.0 - a);
+    torso = p[ONT_STEP_TORSO_GAIN];
+    off[st] = off[st] - torso * pitch;
+    off[st + 1] = off[st + 1] + (shift - torso * lean);
+    off[st + 2] = off[st + 2] + p[ONT_STEP_STANCE_KNEE_RAD] * sw;
   } else if (s->phase == ONT_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
     s->phase = ONT_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1, s->cross = 0;
     for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;

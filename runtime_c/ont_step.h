@@ -26,27 +26,30 @@ enum {
   ONT_STEP_SIDE_NEAR = 9, /* a side step with the near foot if > 0, else a crossing with the far foot [-1, 1] */
   ONT_STEP_WIDTH_MIN_M = 10, /* the target never closer across to the stance sole than this [0, 1] */
   ONT_STEP_REACH_MAX_M = 11, /* nor farther along or across than this [0.05, 2] */
-  ONT_STEP_HIP_FLEXION_PER_M = 12, /* rad of swing hip flexion per m of target ahead of lift-off [-20, 20] */
-  ONT_STEP_HIP_ADDUCTION_PER_M = 13, /* rad of swing hip abduction per m of target outward of lift-off [-20, 20] */
-  ONT_STEP_FEEDBACK_PER_M = 14, /* rad of both per m between the target and the measured swing sole [-20, 20] */
-  ONT_STEP_LIFT_KNEE_RAD = 15, /* swing knee flexion at mid swing [-2.5, 2.5] */
-  ONT_STEP_LIFT_HIP_RAD = 16, /* swing hip flexion at mid swing [-2.5, 2.5] */
-  ONT_STEP_ANKLE_LEVEL = 17, /* swing ankle dorsiflexion per rad of (knee - hip flexion) [-2, 2] */
-  ONT_STEP_STANCE_SHIFT_RAD = 18, /* stance hip adduction (swing hip: minus) once the weight has moved; the swing's share fades [-1, 1] */
-  ONT_STEP_STANCE_MIRROR = 19, /* the stance hip takes this much of the swing hip's placement, mirrored [-2, 2] */
-  ONT_STEP_SHIFT_S = 20, /* the weight moves onto the stance foot over this long before the swing sole lifts [0, 2] */
-  ONT_STEP_ANKLE_FB_PER_M = 21, /* stance ankle dorsiflexion per m of capture point ahead (of the midpoint; in a swing, of the stance sole) [-20, 20] */
-  ONT_STEP_HIP_FB_PER_M = 22, /* stance hip flexion per m of capture point ahead (the same) [-20, 20] */
-  ONT_STEP_SIDE_FB_PER_M = 23, /* hip adduction, right plus and left minus, per m of capture point to the left (both feet down) [-20, 20] */
-  ONT_STEP_SWING_MIN_S = 24, /* a touchdown counts from this long after lift-off (shift_s after the step began) [0, 5] */
-  ONT_STEP_SWING_S = 25, /* the lift and the placement ramp last this long [0.02, 5] */
-  ONT_STEP_SWING_MAX_S = 26, /* touchdown by this long after lift-off at the latest [0.02, 10] */
-  ONT_STEP_RETURN_S = 27, /* held offsets fade to 0 over this [0.01, 10] */
-  ONT_STEP_MAX_STEPS = 28, /* steps in a row before the offsets must return (a whole number) [1, 8] */
+  ONT_STEP_AUTHORITY = 12, /* in a swing, the swing leg's targets move this share of the way from the network's to the stepper's [0, 1] */
+  ONT_STEP_LEG_LENGTH_M = 13, /* hip to sole: the swing leg's angle to its target is (target - hip) / this [0.3, 2] */
+  ONT_STEP_HIP_HALF_M = 14, /* the swing hip's joint, this far outward of the COM [0, 0.5] */
+  ONT_STEP_FEEDBACK_PER_M = 15, /* rad of swing leg angle per m between the target and the measured swing sole [-20, 20] */
+  ONT_STEP_LIFT_KNEE_RAD = 16, /* swing knee flexion at mid swing [-2.5, 2.5] */
+  ONT_STEP_LIFT_HIP_RAD = 17, /* swing hip flexion at mid swing (toe clearance) [-2.5, 2.5] */
+  ONT_STEP_ANKLE_LEVEL = 18, /* swing ankle dorsiflexion per rad of (knee flexion - the leg's forward angle): the sole level [-2, 2] */
+  ONT_STEP_STANCE_SHIFT_RAD = 19, /* stance hip adduction (swing hip: minus) once the weight has moved [-1, 1] */
+  ONT_STEP_STANCE_KNEE_RAD = 20, /* stance knee flexion at the end of the swing: the hip lowers, the swing sole lands [-1, 1] */
+  ONT_STEP_TORSO_GAIN = 21, /* stance hip flexion and adduction against the pelvis's tilt (rad per unit of tilt) [-5, 5] */
+  ONT_STEP_SHIFT_S = 22, /* the weight moves onto the stance foot over this long before the swing sole lifts [0, 2] */
+  ONT_STEP_ANKLE_FB_PER_M = 23, /* stance ankle dorsiflexion per m of capture point ahead (of the midpoint; in a swing, of the stance sole) [-20, 20] */
+  ONT_STEP_HIP_FB_PER_M = 24, /* stance hip flexion per m of capture point ahead (the same) [-20, 20] */
+  ONT_STEP_SIDE_FB_PER_M = 25, /* hip adduction, right plus and left minus, per m of capture point to the left (both feet down) [-20, 20] */
+  ONT_STEP_SWING_MIN_S = 26, /* a touchdown counts from this long after lift-off (shift_s after the step began) [0, 5] */
+  ONT_STEP_SWING_S = 27, /* the lift and the placement ramp last this long [0.02, 5] */
+  ONT_STEP_SWING_MAX_S = 28, /* touchdown by this long after lift-off at the latest [0.02, 10] */
+  ONT_STEP_RETURN_S = 29, /* held offsets fade to 0 over this [0.01, 10] */
+  ONT_STEP_MAX_STEPS = 30, /* steps in a row before the offsets must return (a whole number) [1, 8] */
   ONT_NSTEP_PARAM
 };
 enum { ONT_STEP_QUIET = 0, ONT_STEP_SWING = 1, ONT_STEP_RETURN = 2 }; /* ont_step_state.phase */
 #define ONT_NSTEP_OFF 8 /* offsets: hip flexion, hip adduction, knee flexion, ankle dorsiflexion; right, left */
+#define ONT_NSTEP_READ 10 /* the sensed values it reads (ontogeny.core.stepper.READS) */
 
 /* The stepper's state: plain data, reset by ont_step_reset. */
 typedef struct ont_step_state_ {
@@ -62,13 +65,14 @@ typedef struct ont_step_state_ {
   double prev_h[2];   /* the last tick's sole heights (right, left), m */
   double init[2];     /* the swing sole at lift-off, relative to the stance sole: along, outward, m */
   double target[2];   /* its target there, m */
-  double hold[ONT_NSTEP_OFF]; /* the offsets held at the last touchdown or lift-off, rad */
+  double hold[ONT_NSTEP_OFF]; /* the targets held at the last touchdown or lift-off, rad */
   double off[ONT_NSTEP_OFF];  /* this tick's step offsets (what a touchdown holds), rad */
   double out[ONT_NSTEP_OFF];  /* this tick's offsets, the balance feedback's included: what is added, rad */
 } ont_step_state;
 
 void ont_step_reset(ont_step_state* s);
-int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[8], double off[ONT_NSTEP_OFF]);
+int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[ONT_NSTEP_READ],
+                   const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]);
 void ont_step_add(const double off[ONT_NSTEP_OFF], const int joint[ONT_NSTEP_OFF], const double* lo,
                   const double* hi, double* target);
 

@@ -33,9 +33,9 @@ def base():
 
 @pytest.fixture(scope="module")
 def made(base):
-    # lateral pushes: crossings; the balance feedback on (its default is off) so that it is checked too
+    # lateral pushes: crossings; the feedback terms on (their defaults are off) so that they are checked too
     p = dict(stepper.DEFAULTS, com_height_m=0.966402357637041, side_near=-1.0, ankle_fb_per_m=0.5, hip_fb_per_m=-0.3,
-             side_fb_per_m=0.4)
+             side_fb_per_m=0.4, torso_gain=0.3, stance_knee_rad=0.1)
     return stepper.with_step(base, stepper.section([p[n] for n in stepper.PARAM_NAMES]))
 
 
@@ -67,7 +67,8 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
     p = (ct.c_double * stepper.NPARAM)(*stepper.vector(made.step))
     st = runtime.StepStateStruct()
     ref = stepper.Stepper(stepper.vector(made.step), made.control_hz)
-    x = (ct.c_double * 8)()
+    x = (ct.c_double * stepper.NREAD)()
+    net = (ct.c_double * NOFF)()
     off = (ct.c_double * NOFF)()
     phases, taken, crossed = set(), 0, False
     for tr in recorded:  # each episode from a reset, as it ran
@@ -77,8 +78,11 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
             sensed = stepper.sensed(made, row[:15])
             for i, v in enumerate(sensed):
                 x[i] = v
-            lib.ont_step_frame(ct.byref(st), p, made.control_hz, x, off)
-            want = ref.frame(sensed)
+            nets = [float(v) for v in row[15 + NOFF + 4:15 + NOFF + 4 + NOFF]]  # the network's targets, as it ran
+            for i, v in enumerate(nets):
+                net[i] = v
+            lib.ont_step_frame(ct.byref(st), p, made.control_hz, x, net, off)
+            want = ref.frame(sensed, nets)
             assert [v.hex() for v in off] == [v.hex() for v in want], f"frame {k}"
             assert [v.hex() for v in row[15:15 + NOFF]] == [v.hex() for v in want], f"frame {k}: the episode's"
             s = ref.state()

@@ -96,7 +96,7 @@ class StepStateStruct(ct.Structure):
     ]
 
 
-STEP_TRACE = 15 + stepper.NOFF + 4  # ont_offset.h's ONT_STEP_TRACE
+STEP_TRACE = 15 + stepper.NOFF + 4 + stepper.NOFF  # ont_offset.h's ONT_STEP_TRACE
 
 
 def step_config(p, joint, hz: float) -> StepConfigStruct:
@@ -328,7 +328,7 @@ def lib() -> ct.CDLL:
         L.ont_step_reset.argtypes = [ct.POINTER(StepStateStruct)]
         L.ont_step_frame.restype = ct.c_int
         L.ont_step_frame.argtypes = [ct.POINTER(StepStateStruct), ct.POINTER(ct.c_double), ct.c_double,
-                                     ct.POINTER(ct.c_double), ct.POINTER(ct.c_double)]
+                                     ct.POINTER(ct.c_double), ct.POINTER(ct.c_double), ct.POINTER(ct.c_double)]
         _lib = L
     return _lib
 

@@ -66,9 +66,10 @@ PHASES = ("quiet", "swing", "return")
 ROLES = ("hip_r_flexion", "hip_r_adduction", "knee_r_flexion", "ankle_r_dorsiflexion",
          "hip_l_flexion", "hip_l_adduction", "knee_l_flexion", "ankle_l_dorsiflexion")
 NOFF = len(ROLES)
-# the inputs it reads, in the order of the C's x[8] (each input times its scale)
+# the inputs it reads, in the order of the C's x[NREAD] (each input times its scale)
 READS = ("com_forward", "com_left", "vel_forward", "vel_left", "feet_forward", "feet_left", "sole_r_height",
-         "sole_l_height")
+         "sole_l_height", "tilt_forward", "tilt_left")
+NREAD = len(READS)
 # (name, lo, hi, default, meaning): the parameter vector, in the C's order (p[k])
 PARAMS = (
     ("com_height_m", 0.3, 3.0, 0.9, "standing COM height: omega = sqrt(G / this)"),
@@ -83,14 +84,16 @@ PARAMS = (
     ("side_near", -1.0, 1.0, 1.0, "a side step with the near foot if > 0, else a crossing with the far foot"),
     ("width_min_m", 0.0, 1.0, 0.12, "the target never closer across to the stance sole than this"),
     ("reach_max_m", 0.05, 2.0, 0.45, "nor farther along or across than this"),
-    ("hip_flexion_per_m", -20.0, 20.0, 2.0, "rad of swing hip flexion per m of target ahead of lift-off"),
-    ("hip_adduction_per_m", -20.0, 20.0, 2.0, "rad of swing hip abduction per m of target outward of lift-off"),
-    ("feedback_per_m", -20.0, 20.0, 1.0, "rad of both per m between the target and the measured swing sole"),
+    ("authority", 0.0, 1.0, 0.8, "in a swing, the swing leg's targets move this share of the way from the network's to the stepper's"),
+    ("leg_length_m", 0.3, 2.0, 0.9, "hip to sole: the swing leg's angle to its target is (target - hip) / this"),
+    ("hip_half_m", 0.0, 0.5, 0.09, "the swing hip's joint, this far outward of the COM"),
+    ("feedback_per_m", -20.0, 20.0, 1.0, "rad of swing leg angle per m between the target and the measured swing sole"),
     ("lift_knee_rad", -2.5, 2.5, 0.8, "swing knee flexion at mid swing"),
-    ("lift_hip_rad", -2.5, 2.5, 0.4, "swing hip flexion at mid swing"),
-    ("ankle_level", -2.0, 2.0, 1.0, "swing ankle dorsiflexion per rad of (knee - hip flexion)"),
-    ("stance_shift_rad", -1.0, 1.0, -0.2, "stance hip adduction (swing hip: minus) once the weight has moved; the swing's share fades"),
-    ("stance_mirror", -2.0, 2.0, 0.5, "the stance hip takes this much of the swing hip's placement, mirrored"),
+    ("lift_hip_rad", -2.5, 2.5, 0.3, "swing hip flexion at mid swing (toe clearance)"),
+    ("ankle_level", -2.0, 2.0, 1.0, "swing ankle dorsiflexion per rad of (knee flexion - the leg's forward angle): the sole level"),
+    ("stance_shift_rad", -1.0, 1.0, -0.2, "stance hip adduction (swing hip: minus) once the weight has moved"),
+    ("stance_knee_rad", -1.0, 1.0, 0.0, "stance knee flexion at the end of the swing: the hip lowers, the swing sole lands"),
+    ("torso_gain", -5.0, 5.0, 0.0, "stance hip flexion and adduction against the pelvis's tilt (rad per unit of tilt)"),
     ("shift_s", 0.0, 2.0, 0.15, "the weight moves onto the stance foot over this long before the swing sole lifts"),
     ("ankle_fb_per_m", -20.0, 20.0, 0.0, "stance ankle dorsiflexion per m of capture point ahead (of the midpoint; in a swing, of the stance sole)"),
     ("hip_fb_per_m", -20.0, 20.0, 0.0, "stance hip flexion per m of capture point ahead (the same)"),
@@ -172,7 +175,8 @@ def _smooth(s: float) -> float:
 
 class Stepper:
     """The reference state machine (<prefix>_step_frame / ont_step_frame, operation for operation,
-    in double). frame(x) takes the eight sensed values (READS' order, physical units) and returns
+    in double). frame(x, net) takes the NREAD sensed values (READS' order, physical units) and the
+    network's targets of the eight roles, and returns
     the eight offsets; apply(target, lo, hi, x) adds them to the driven targets (in place)."""
 
     FIELDS = ("phase", "swing", "cross", "lifted", "frames", "since", "fade", "steps", "taken", "prev_h", "init", "target", "hold",
@@ -224,18 +228,21 @@ class Stepper:
             return (0 if ey > 0.0 else 1), 1
         return (0 if abs(xi_y - ry) > abs(xi_y - ly) else 1), 0  # the foot farther across: unloaded
 
-    def _start(self, leg: int, fx: float, fy: float, cross: int = 0) -> None:
+    def _start(self, leg: int, fx: float, fy: float, cross: int, net: list) -> None:
         sig = 1.0 if leg == 0 else -1.0
         self.swing, self.cross, self.lifted = leg, cross, 0
         self.phase, self.frames, self.fade = SWING, 0, 0
         self.steps += 1
         self.taken += 1
         self.init = [sig * fx, -fy]
-        self.hold = list(self.off)
+        self.hold = [n + o for n, o in zip(net, self.off)]  # the targets of now, held
 
-    def frame(self, x) -> list:
+    def frame(self, x, net=None) -> list:
+        """x: the NREAD sensed values (READS' order); net: the network's targets of the eight roles
+        (0 where a role drives no output; None: all 0). The eight offsets."""
         p, hz = self.p, self.hz
-        cx, cy, vx, vy, fx, fy, hr, hl = (float(v) for v in x)
+        cx, cy, vx, vy, fx, fy, hr, hl, pitch, roll = (float(v) for v in x)
+        net = [0.0] * NOFF if net is None else [float(v) for v in net]
         omega = math.sqrt(G / p[IDX["com_height_m"]])
         xi_x = cx + vx / omega
         xi_y = cy + vy / omega
@@ -255,18 +262,19 @@ class Stepper:
             landed = self.lifted and contact[self.swing]
             if tl >= p[IDX["swing_min_s"]] and (landed or tl >= p[IDX["swing_max_s"]]):
                 if out and more and landed:
-                    self._start(1 - self.swing, fx, fy)
+                    self._start(1 - self.swing, fx, fy, 0, net)
                 else:
                     self.phase, self.frames, self.fade = RETURN, 0, 0
-                    self.hold = list(self.off)
+                    self.hold = [n + o for n, o in zip(net, self.off)]
         elif armed and out and more:
             leg, cross = self._choose(xi_x, xi_y, fx, fy)
             if contact[1 - leg]:  # on a stance foot
-                self._start(leg, fx, fy, cross)
+                self._start(leg, fx, fy, cross, net)
         if self.phase != QUIET:  # the held offsets' clock (bounded: QUIET holds none)
             self.fade += 1
         keep = 1.0 - _smooth(self.fade / hz / p[IDX["return_s"]])
-        off = [h * keep for h in self.hold]
+        # the held targets (the network's drift after a step kept out), fading to the network's
+        off = [keep * (h - n) for h, n in zip(self.hold, net)] if self.phase != QUIET else [0.0] * NOFF
         if self.phase == SWING:
             leg = self.swing
             sig = 1.0 if leg == 0 else -1.0
@@ -287,23 +295,26 @@ class Stepper:
             s = tl / p[IDX["swing_s"]]
             s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
             lift = 4.0 * s * (1.0 - s)
+            a = p[IDX["authority"]] * _smooth(2.0 * s)  # the swing leg's share of the stepper's targets
             mx, mu = sig * fx, -fy  # the swing sole, measured
             fb = p[IDX["feedback_per_m"]] if tl > 0.0 else 0.0
-            pf = s * (p[IDX["hip_flexion_per_m"]] * (tx - self.init[0]))  # the placement's share
-            pa = s * (p[IDX["hip_adduction_per_m"]] * (tu - self.init[1]))
-            shift = p[IDX["stance_shift_rad"]] * w
-            hip = pf + fb * (tx - mx) + p[IDX["lift_hip_rad"]] * lift
-            add = -(pa + fb * (tu - mu)) - shift * (1.0 - s)
+            lean = -sig * roll  # the pelvis leaning toward the swing side
+            hx = cx - sx  # the swing hip over the stance sole: the COM, hip_half_m outward of it
+            hu = -sig * (cy - sy) + p[IDX["hip_half_m"]]
+            leg_x = (tx - hx) / p[IDX["leg_length_m"]] + fb * (tx - mx)  # the leg's angles wanted, world frame
+            leg_u = (tu - hu) / p[IDX["leg_length_m"]] + fb * (tu - mu)
             knee = p[IDX["lift_knee_rad"]] * lift
-            ankle = p[IDX["ankle_level"]] * (knee - hip)
+            thigh = leg_x + p[IDX["lift_hip_rad"]] * lift
+            want = [thigh + pitch, -(leg_u + lean), knee, p[IDX["ankle_level"]] * (knee - thigh)]
+            shift = p[IDX["stance_shift_rad"]] * w
             b, st = 4 * leg, 4 * (1 - leg)
-            off[b] = off[b] + hip
-            off[b + 1] = off[b + 1] + add
-            off[b + 2] = off[b + 2] + knee
-            off[b + 3] = off[b + 3] + ankle
-            mirror = p[IDX["stance_mirror"]]
-            off[st] = off[st] - mirror * pf
-            off[st + 1] = off[st + 1] + (shift - mirror * pa)
+            for k in range(4):
+                off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k])
+            off[b + 1] = off[b + 1] - shift * (1.0 - a)
+            torso = p[IDX["torso_gain"]]
+            off[st] = off[st] - torso * pitch
+            off[st + 1] = off[st + 1] + (shift - torso * lean)
+            off[st + 2] = off[st + 2] + p[IDX["stance_knee_rad"]] * s
         elif self.phase == RETURN and keep <= 0.0:
             self.phase, self.frames, self.steps, self.swing, self.cross = QUIET, 0, 0, -1, 0
             self.hold = [0.0] * NOFF
@@ -334,7 +345,7 @@ class Stepper:
 
     def apply(self, target: list, lo, hi, x) -> int:
         """One good control tick: the offsets added to the driven targets, clamped; the phase."""
-        off = self.frame(x)
+        off = self.frame(x, [target[j] if j >= 0 else 0.0 for j in self.joint])
         for k in range(NOFF):
             j = self.joint[k]
             if j < 0:
@@ -345,7 +356,7 @@ class Stepper:
 
 
 def sensed(ctl, inputs) -> list:
-    """The eight values the stepper reads (READS' order) from one tick's network inputs."""
+    """The NREAD values the stepper reads (READS' order) from one tick's network inputs."""
     names = [i["name"] for i in ctl.inputs]
     return [float(inputs[names.index(n)]) * float(ctl.inputs[names.index(n)].get("scale", 1.0)) for n in READS]
 
