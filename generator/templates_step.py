@@ -175,7 +175,7 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     const int leg = s->swing, b = 4 * leg, st = 4 * (1 - leg);
     const double sig = leg == 0 ? 1.0 : -1.0, reach = p[UPFX_STEP_REACH_MAX_M], L = p[UPFX_STEP_LEG_LENGTH_M];
     double sx, sy, ax, au, tx, tu, least, sw, lift, a, mx, mu, fb, lean, hx, hu, leg_x, leg_u, knee, thigh, want[4], ts, w,
-        tl, shift, torso;
+        tl, shift, torso, m, px, pu;
     sx = -sig * 0.5 * fx, sy = -sig * 0.5 * fy; /* the stance sole, from the midpoint */
     ax = xi_x - sx;
     au = -sig * (xi_y - sy);
@@ -198,8 +198,11 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     lean = -sig * roll; /* the pelvis leaning toward the swing side */
     hx = cx - sx; /* the swing hip over the stance sole: the COM, hip_half_m outward of it */
     hu = -sig * (cy - sy) + p[UPFX_STEP_HIP_HALF_M];
-    leg_x = (tx - hx) / L + fb * (tx - mx); /* the leg's angles wanted, world frame */
-    leg_u = (tu - hu) / L + fb * (tu - mu);
+    m = PFX_step_smooth(sw); /* the sole's way from lift-off to the target */
+    px = s->init[0] + m * (tx - s->init[0]);
+    pu = s->init[1] + m * (tu - s->init[1]);
+    leg_x = (px - hx) / L + fb * (px - mx); /* the leg's angles wanted, world frame */
+    leg_u = (pu - hu) / L + fb * (pu - mu);
     knee = p[UPFX_STEP_LIFT_KNEE_RAD] * lift;
     thigh = leg_x + p[UPFX_STEP_LIFT_HIP_RAD] * lift;
     want[0] = thigh + pitch, want[1] = -(leg_u + lean), want[2] = knee;

@@ -43,7 +43,7 @@ enum {
   ONT_STEP_SWING_MIN_S = 26, /* a touchdown counts from this long after lift-off (shift_s after the step began) [0, 5] */
   ONT_STEP_SWING_S = 27, /* the lift and the placement ramp last this long [0.02, 5] */
   ONT_STEP_SWING_MAX_S = 28, /* touchdown by this long after lift-off at the latest [0.02, 10] */
-  ONT_STEP_RETURN_S = 29, /* held offsets fade to 0 over this [0.01, 10] */
+  ONT_STEP_RETURN_S = 29, /* the targets held at touchdown fade to the network's over this [0.01, 10] */
   ONT_STEP_MAX_STEPS = 30, /* steps in a row before the offsets must return (a whole number) [1, 8] */
   ONT_NSTEP_PARAM
 };

@@ -92,7 +92,7 @@ PARAMS = (
     ("lift_hip_rad", -2.5, 2.5, 0.3, "swing hip flexion at mid swing (toe clearance)"),
     ("ankle_level", -2.0, 2.0, 1.0, "swing ankle dorsiflexion per rad of (knee flexion - the leg's forward angle): the sole level"),
     ("stance_shift_rad", -1.0, 1.0, -0.2, "stance hip adduction (swing hip: minus) once the weight has moved"),
-    ("stance_knee_rad", -1.0, 1.0, 0.0, "stance knee flexion at the end of the swing: the hip lowers, the swing sole lands"),
+    ("stance_knee_rad", -1.0, 1.0, 0.2, "stance knee flexion at the end of the swing: the hip lowers, the swing sole lands"),
     ("torso_gain", -5.0, 5.0, 2.0, "stance hip flexion and adduction against the pelvis's tilt (rad per unit of tilt)"),
     ("shift_s", 0.0, 2.0, 0.05, "the weight moves onto the stance foot over this long before the swing sole lifts"),
     ("ankle_fb_per_m", -20.0, 20.0, 0.0, "stance ankle dorsiflexion per m of capture point ahead (of the midpoint; in a swing, of the stance sole)"),
@@ -301,8 +301,11 @@ class Stepper:
             lean = -sig * roll  # the pelvis leaning toward the swing side
             hx = cx - sx  # the swing hip over the stance sole: the COM, hip_half_m outward of it
             hu = -sig * (cy - sy) + p[IDX["hip_half_m"]]
-            leg_x = (tx - hx) / p[IDX["leg_length_m"]] + fb * (tx - mx)  # the leg's angles wanted, world frame
-            leg_u = (tu - hu) / p[IDX["leg_length_m"]] + fb * (tu - mu)
+            m = _smooth(s)  # the sole's way from lift-off to the target
+            px = self.init[0] + m * (tx - self.init[0])
+            pu = self.init[1] + m * (tu - self.init[1])
+            leg_x = (px - hx) / p[IDX["leg_length_m"]] + fb * (px - mx)  # the leg's angles wanted, world frame
+            leg_u = (pu - hu) / p[IDX["leg_length_m"]] + fb * (pu - mu)
             knee = p[IDX["lift_knee_rad"]] * lift
             thigh = leg_x + p[IDX["lift_hip_rad"]] * lift
             want = [thigh + pitch, -(leg_u + lean), knee, p[IDX["ankle_level"]] * (knee - thigh)]
