@@ -165,6 +165,11 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
   } else if (s->phase == ONT_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
     s->phase = ONT_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1, s->cross = 0;
     for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;
+  } else if (s->phase == ONT_STEP_RETURN) { /* both feet down: both hips hold the pelvis, fading */
+    const double hold = p[ONT_STEP_TORSO_GAIN] * keep;
+    for (k = 0; k <= 4; k += 4) off[k] = off[k] - hold * pitch;
+    off[1] = off[1] + hold * roll;
+    off[5] = off[5] - hold * roll;
   }
   for (k = 0; k < ONT_NSTEP_OFF; k++) s->off[k] = off[k];
   ont_step_balance(s, p, xi_x, xi_y, fx, off);

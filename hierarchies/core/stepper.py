@@ -322,6 +322,12 @@ class Stepper:
             self.phase, self.frames, self.steps, self.swing, self.cross = QUIET, 0, 0, -1, 0
             self.hold = [0.0] * NOFF
             off = [0.0] * NOFF
+        elif self.phase == RETURN:  # both feet down: both hips hold the pelvis, fading with the held targets
+            hold = p[IDX["torso_gain"]] * keep
+            for st in (0, 4):
+                off[st] = off[st] - hold * pitch
+            off[1] = off[1] + hold * roll
+            off[5] = off[5] - hold * roll
         self.off = off
         self.out = self._balance(list(off), xi_x, xi_y, fx)
         return list(self.out)
