@@ -107,6 +107,41 @@ def read_checkpoint(path: Path, n: int) -> dict:
     return state
 
 
+def read_band(path: Path) -> dict:
+    """A finished band's JSON (what train_direction writes), checked key by key, or a refusal naming it."""
+    band = checks.mapping(read(path, "a finished band"), ReflexTrainError, path, "(the document)")
+    E, redo = ReflexTrainError, "; delete it to redo that band"
+    try:
+        for key in ("knots_rad", "forces_N", "sweep_forces_N", "stood", "covers_N", "generations", "evaluations", "seconds"):
+            checks.required(band, key, E, path)
+        knots = checks.array(band["knots_rad"], E, path, "knots_rad", lo=len(rs.KNOTS_S), hi=len(rs.KNOTS_S),
+                             what=f"a list of {len(rs.KNOTS_S)} rows")
+        for i, row in enumerate(knots):
+            checks.array(row, E, path, f"knots_rad[{i}]", lo=len(rs.DOFS), hi=len(rs.DOFS),
+                         what=f"a list of {len(rs.DOFS)} numbers")
+            for j, v in enumerate(row):
+                checks.number(v, E, path, f"knots_rad[{i}][{j}]", lo=-rs.BOUND, hi=rs.BOUND)
+        for key in ("forces_N", "sweep_forces_N"):
+            for i, v in enumerate(checks.array(band[key], E, path, key, lo=1, hi=100_000)):
+                checks.number(v, E, path, f"{key}[{i}]", lo=0.0)
+        stood = band["stood"]
+        if not isinstance(stood, str) or len(stood) != len(band["sweep_forces_N"]) or set(stood) - {"#", "."}:
+            checks.refuse(E, path, "stood", f"a string of '#' and '.', one per sweep force ({len(band['sweep_forces_N'])})",
+                          stood)
+        if band["covers_N"] is not None:
+            lo, hi = checks.array(band["covers_N"], E, path, "covers_N", lo=2, hi=2, what="null or [from, to] in N")
+            if checks.number(lo, E, path, "covers_N[0]", lo=0.0) > checks.number(hi, E, path, "covers_N[1]", lo=0.0):
+                checks.refuse(E, path, "covers_N", "[from, to] with from <= to", band["covers_N"])
+        if "threshold" in band:
+            checks.number(band["threshold"], E, path, "threshold")
+        for key in ("generations", "evaluations"):
+            checks.integer(band[key], E, path, key, lo=0)
+        checks.number(band["seconds"], E, path, "seconds", lo=0.0)
+    except ReflexTrainError as exc:
+        raise ReflexTrainError(f"{exc}{redo}") from None
+    return band
+
+
 class _Work:
     """OUT/reflex-train/: settings.json, a finished band's JSON, the search in progress."""
 
@@ -115,7 +150,7 @@ class _Work:
         folder.mkdir(parents=True, exist_ok=True)
         path = folder / "settings.json"
         if path.is_file():
-            old = read(path, "the run's settings")
+            old = checks.mapping(read(path, "the run's settings"), ReflexTrainError, path, "(the document)")
             for key in SETTINGS:
                 if old.get(key) != settings[key]:
                     raise ReflexTrainError(f"{path}: {key} is {old.get(key)!r} there but {settings[key]!r} now; "
@@ -151,7 +186,7 @@ def train_direction(rig: rs.PushRig, work: _Work, direction: str, st: dict, log)
             break
         path = work.band(direction, k)
         if path.is_file():
-            band = read(path, "a finished band")
+            band = read_band(path)
         else:
             searched = band_forces(lo, top, st["per_band"], st["window"])
             ck = work.checkpoint(direction, k)
