@@ -68,8 +68,9 @@ def test_refusals_name_the_override_and_the_key(standing, key, value, message):
 
 
 def test_train_set_records_a_command_that_reproduces_the_run(tmp_path):
-    sets = ["population=8", "standing.duration_s=0.5", "standing.max_generations=2", "standing.threshold=1",
-            "standing.neat.weight_mutate_power=0.5"]
+    sets = ["population=8", "standing.duration_s=0.5", ('standing.pushes={ body = "thorax", directions = [0, 120, 240], force = [40.0, 100.0], duration_s = 0.1, '
+                                                   'start_s = [0.1, 0.3] }'), "standing.max_generations=2",
+            "standing.threshold=1", "standing.neat.weight_mutate_power=0.5"]
     argv = ["train", "standing", "--out", str(tmp_path / "a"), "--quiet"] + [x for s in sets for x in ("--set", s)]
     assert cli.main(argv) == 0
     run = json.loads((tmp_path / "a" / "run.json").read_text())

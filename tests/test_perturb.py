@@ -67,6 +67,8 @@ def test_spec_keys_parse(tmp_path):
     ('pushes = { impulse = [10.0, 1e5], duration_range_s = [1e-6, 0.1] }', "module[0].pushes.impulse"),
     ('pushes = { impulse = [10.0, 20.0], duration_range_s = [0.1, 0.2], count = 2, interval_s = 0.15 }',
      "module[0].pushes.interval_s"),
+    ("pushes = { force = [1.0, 2.0], start_s = [0.5, 1.0] }", "module[0].pushes.start_s"),  # duration_s 1: never acts
+    ("pushes = { force = [1.0, 2.0], start_s = [0.2, 0.4], count = 3, interval_s = 0.3 }", "module[0].pushes.start_s"),
     ("validation_episodes = -1", "module[0].validation_episodes"),
     ("validation_episodes = 1.5", "module[0].validation_episodes"),
 ])

@@ -182,7 +182,7 @@ BAD_SPECS = [
     (mutated("standing", (M0 + ("neat",), {"dropoff_age": 2**31})), "module[0].neat.dropoff_age", "integer in 0..2147483647"),
     (mutated("standing", (M0 + ("neat",), {"compat_threshold": INF})), "module[0].neat.compat_threshold", "finite number"),
     (mutated("standing", (M0 + ("neat",), {"normalize": 1})), "module[0].neat.normalize", "true or false"),
-    (defaults_everywhere("duration_s", INF, 2.0), "defaults.duration_s", "finite number"),
+    (defaults_everywhere("duration_s", INF, 6.0), "defaults.duration_s", "finite number"),
     # names: charset, length, against the model, unique after every transformation
     (mutated("standing", (("name",), "my spec")), "name", "hierarchy name"),
     (mutated("standing", (M0 + ("name",), "pos ing")), "module[0].name", "module name"),

@@ -25,7 +25,10 @@ ray = pytest.importorskip("ray", reason="Ray is missing (the ontogeny[ray] extra
 
 # tiny runs: posing (seeded) passes in its first generation; standing cannot reach a threshold of
 # 1.0, so it runs its whole budget of 1 s episodes
-TINY = ["population=8", "standing.duration_s=1", "standing.threshold=1"]
+# 1 s episodes, and the standing spec's pushes moved inside them (a push after the end is refused)
+TINY = ["population=8", "standing.duration_s=1", "standing.threshold=1",
+        'standing.pushes={ body = "thorax", directions = [0, 120, 240], force = [40.0, 100.0], duration_s = 0.1, '
+        'start_s = [0.2, 0.5] }']
 WALL_KEYS = ("eval_s", "reproduce_s", "module_wall_s", "time")
 
 

@@ -636,6 +636,7 @@ def test_every_neat_parameter_at_its_range_edge_trains(tmp_path, end):
     neat["normalize"] = neat["delta_coding"] = bool(end)
     for m in doc["module"]:
         m.pop("start", None)  # from scratch: a seeded posing would meet its threshold in generation 1
+        m.pop("pushes", None)  # 0.2 s episodes: the pushes (from 1.5 s) would never act, which the spec refuses
         m.update(neat=neat, duration_s=0.2)
     doc["defaults"]["population"] = specmod.INTEGERS["population"][end]
     path = tmp_path / "edges.toml"

@@ -171,7 +171,9 @@ def check_key(spec_text: str, spec_path, key: str) -> None:
 
 def apply(spec_text: str, spec_path, spec_name: str, assignments) -> str:
     """The spec's text with each (KEY, VALUE-text) applied in order, validated after each; the
-    overrides listed in comment lines on top. Raises OverrideError naming the first that fails."""
+    overrides listed in comment lines on top. A spec the whole list makes valid is valid in any
+    order (duration_s=0.5 before the pushes' start_s that fits it); where the whole list leaves it
+    invalid, OverrideError names the first assignment after which it was."""
     import tomlkit
 
     assignments = [(str(k), str(v)) for k, v in assignments]
@@ -181,17 +183,22 @@ def apply(spec_text: str, spec_path, spec_name: str, assignments) -> str:
     # comments hold no control characters in TOML: each override as a JSON string's inside
     header = "".join(f"# --set {json.dumps(f'{k}={v}')[1:-1]}\n" for k, v in assignments)
     header = f"# {spec_name} with these overrides (ontogeny train/sweep --set):\n{header}"
+    first, valid = None, True
     for k, v in assignments:
         kind, where, mkey, sub = resolve(tomllib.loads(tomlkit.dumps(tdoc)), k, spec_path)
         _set(tdoc, kind, where, mkey, sub, parse_value(v))
         text = header + tomlkit.dumps(tdoc)
         try:
             specmod.from_dict(tomllib.loads(text), spec_path, text)
+            valid = True
         except specmod.SpecError as exc:
-            raise OverrideError(f"option --set {checks.show(f'{k}={v}', 200)[1:-1]}: {exc}") from None
+            valid = False
+            first = first or OverrideError(f"option --set {checks.show(f'{k}={v}', 200)[1:-1]}: {exc}")
         except tomllib.TOMLDecodeError as exc:  # what tomlkit wrote, tomllib cannot read: refuse, never guess
             raise OverrideError(f"option --set {checks.show(f'{k}={v}', 200)[1:-1]}: the spec it makes is not "
                                 f"valid TOML ({checks.show(str(exc), 120)})") from None
+    if not valid:
+        raise first
     return text
 
 

@@ -461,6 +461,14 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
         raise SpecError(f"{path}: key '{where}': its episode task is refused: {checks.show(str(exc), 200)}") from None
     perturbations = perturb.parse(v("pushes"), v("randomize"), SpecError, path, at("pushes"), at("randomize"),
                                   list(facts.bodies))
+    pushes = perturbations.pushes
+    if pushes is not None:  # a push that starts after the episode ends never acts: a spec that says nothing
+        last = pushes.start_s[1] + (pushes.count - 1) * pushes.interval_s
+        if last >= t.duration_s:
+            more = f" and {pushes.count} pushes {pushes.interval_s:g} s apart" if pushes.count > 1 else ""
+            checks.refuse(SpecError, path, f"{at('pushes')}.start_s", f"pushes that start before the episode ends "
+                          f"(duration_s {t.duration_s:g} s)", got=f"got start_s up to {pushes.start_s[1]:g} s{more}: "
+                          f"a push from {last:g} s never acts")
     return ModuleSpec(name=name, index=index, builds_on=list(builds_on), threshold=numbers["threshold"],
                       task=t, population=integers["population"], max_generations=integers["max_generations"],
                       initial_inputs=inputs, initial_outputs=[] if outputs == "all" else list(outputs),

@@ -30,6 +30,7 @@ import json
 import os
 import pickle
 import random
+import shlex
 import shutil
 import statistics
 import sys
@@ -346,7 +347,7 @@ class Trainer:
         self.progress = progress
         self.argv = argv or []
         self.only = list(only) if only else None  # train just these modules (and what they build on)
-        self.command = " ".join(self.argv) if self.argv else None
+        self.command = shlex.join(self.argv) if self.argv else None  # quoted: a --set value with spaces reproduces
         self.resumed_by: list = []  # a resumed run keeps the command that started it, and lists the resumes
 
     # --- validation: everything that could fail later, before anything is written -------
