@@ -11,6 +11,7 @@ import ctypes as ct
 import json
 import math
 import os
+import shutil
 import subprocess
 
 import numpy as np
@@ -289,6 +290,29 @@ def test_step_train_command_writes_a_controller_and_its_record(tmp_path):
     assert record["validation_n"] == 2 and 0 <= record["best"]["validation_stood"] <= 2
     assert record["evaluations"] == 2 + 2 * 2 + 2  # validation of the prior, one generation, validation at its end
     assert made.network_json() == controller.load(BASE / "controller.json").network_json()
+
+
+@pytest.mark.parametrize("args,words", [
+    (["--min-impulse", "15"], "--min-impulse 15, --max-impulse 60: expected a bin edge"),
+    (["--min-impulse", "60", "--max-impulse", "60"], "expected a bin edge"),
+    (["--min-impulse", "nan"], "expected a bin edge"),
+    (["--generations", "0"], "--generations"),
+    ([], "is or is inside BASE's folder"),  # OUT inside BASE (below)
+])
+def test_step_train_refusals_write_nothing(tmp_path, capsys, args, words):
+    from ontogeny import cli
+
+    base = tmp_path / "base"
+    shutil.copytree(BASE, base)
+    out = base / "stepping" if not args else tmp_path / "stepping"
+    try:
+        rc = cli.main(["step-train", str(base), str(out), *args])
+    except SystemExit as exc:  # argparse's own refusals
+        rc = exc.code
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert err.count("\n") == 1 and words in err, err
+    assert not out.exists() and sorted(p.name for p in base.iterdir()) == sorted(p.name for p in BASE.iterdir())
 
 
 def test_fuzzed_step_sections_are_accepted_or_refused_in_one_line(tmp_path, made):

@@ -1,5 +1,6 @@
 """`ontogeny step-train BASE OUT --seed S`: the stepper's parameters (ontogeny.core.stepper) searched
-by CMA-ES under random pushes, in runtime_c's episode (issue 25, items 1 and 3).
+by CMA-ES under random pushes, in runtime_c's episode (issue 25, items 1 and 3). The CLI is its
+only way in (it checks the options).
 
 A `StepRig` is a controller in runtime_c's ont_offset episode (the harness's loop, operation
 for operation) with the stepper run after the network on every control frame
@@ -230,34 +231,26 @@ def train(base, out, seed: int = 1, generations: int = 20, per_generation: int =
           seconds: float = math.inf, log=print, min_impulse: float = 0.0) -> dict:
     """The search on BASE; OUT/controller.json (BASE with the best step section) and
     OUT/step_train.json (the search's record). The validation draws: seed 7919 + seed."""
+    if not (0.0 <= min_impulse < max_impulse <= IMPULSE_BINS[-1][1]) or min_impulse != 10.0 * int(min_impulse / 10.0):
+        raise ValueError(f"--min-impulse {min_impulse:g}, --max-impulse {max_impulse:g}: expected a bin edge 0, 10, ..., 70 "
+                         f"below the largest impulse, itself at most {IMPULSE_BINS[-1][1]:g} N·s")
     rig = StepRig(base, threads=threads)
-    val = draws(validation, 7919 + seed, max_impulse, min_impulse)
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    if out.resolve() == rig.path.parent.resolve() or rig.path.parent.resolve() in out.resolve().parents:
+        raise ValueError(f"OUT {out}: is or is inside BASE's folder {rig.path.parent}; expected a folder outside it")
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"OUT {out}: is a file; expected a folder (made if missing)")
+    val = draws(validation, 7919 + seed, max_impulse, min_impulse)
     result = search(rig, seed, generations, per_generation, val, popsize=popsize, window_s=window_s,
                     max_impulse=max_impulse, seconds=seconds, log=log, min_impulse=min_impulse)
     result["command"] = (f"ontogeny step-train {base} {out} --seed {seed} --generations {generations} "
                          f"--per-generation {per_generation} --popsize {popsize} --validation {validation} "
                          f"--window {window_s:g} --max-impulse {max_impulse:g} --min-impulse {min_impulse:g}")
-    (out / "step_train.json").write_text(json.dumps(result, indent=1) + "\n")
+    # nothing is written before the search is over: the record, then the controller (its presence says done)
+    out.mkdir(parents=True, exist_ok=True)
+    controller.write_atomic(out / "step_train.json", json.dumps(result, indent=1) + "\n")
     write(base, out, result["best"]["params"], source=result["command"])
     return result
-
-
-def add_arguments(ap) -> None:
-    """step-train's options (the CLI's subcommand and python -m share them)."""
-    ap.add_argument("base", metavar="BASE", help="a run folder or controller.json with the recovery inputs")
-    ap.add_argument("out", metavar="OUT", help="output folder")
-    ap.add_argument("--seed", type=int, default=1, help="CMA-ES's and the draws' seed (default 1)")
-    ap.add_argument("--generations", type=int, default=20, help="CMA-ES generations (default 20)")
-    ap.add_argument("--per-generation", type=int, default=12, help="random pushes per candidate per generation (default 12)")
-    ap.add_argument("--popsize", type=int, default=8, help="candidates per generation (default 8)")
-    ap.add_argument("--validation", type=int, default=32, help="held-out validation draws (default 32)")
-    ap.add_argument("--window", type=float, default=WINDOW_S, help=f"seconds after the onset a push is judged on (default {WINDOW_S:g})")
-    ap.add_argument("--max-impulse", type=float, default=60.0, help="the largest impulse drawn, N·s (default 60)")
-    ap.add_argument("--min-impulse", type=float, default=0.0, help="the smallest bin drawn from, N·s (default 0)")
-    ap.add_argument("--threads", type=int, default=2, help="episodes at a time (default 2)")
-    ap.add_argument("--seconds", type=float, default=math.inf, help="wall-clock budget (default none)")
 
 
 def run_args(a) -> int:
@@ -267,17 +260,3 @@ def run_args(a) -> int:
           f"{result['validation_n']} stood (generation {result['best']['generation']}, {result['evaluations']} episodes, "
           f"{result['seconds']} s)")
     return 0
-
-
-def main(argv=None) -> int:
-    import argparse
-
-    ap = argparse.ArgumentParser(prog="python -m ontogeny.recovery.step_train", description=__doc__.splitlines()[0])
-    add_arguments(ap)
-    return run_args(ap.parse_args(argv))
-
-
-if __name__ == "__main__":
-    import sys
-
-    sys.exit(main())
