@@ -314,7 +314,8 @@ def header(spec) -> str:
  *
  * {P}_control_step runs it after the network (and the step reflex), on every good step, from
  * the inputs alone: com_forward, com_left, vel_forward, vel_left, feet_forward, feet_left,
- * sole_r_height, sole_l_height (each times {P}_input_scale). What an engine must provide for
+ * sole_r_height, sole_l_height, tilt_forward, tilt_left (each times {P}_input_scale), and the
+ * network's targets of the joints it drives. What an engine must provide for
  * contact is in those inputs: the soles' heights above a flat floor at z = 0 (the sole sites
  * foot_r, foot_l; Sensing), sampled every control tick; a sole is in contact when it is below
  * contact_height_m = {_d(p['contact_height_m'])} m and moves less than contact_speed_mps = {_d(p['contact_speed_mps'])} m/s.
@@ -339,14 +340,16 @@ def header(spec) -> str:
  *          Touchdown: the swing sole back in contact (after leaving it) from {_d(p['swing_min_s'])} s after lift-off, or
  *          at {_d(p['swing_max_s'])} s; then, if it landed and xi is still outside the new support box, a second step
  *          with the other foot, else RETURN.
- *   RETURN ({U}_STEP_RETURN): the offsets held at touchdown fade to 0 over {_d(p['return_s'])} s (smoothstep),
- *          then QUIET.
+ *   RETURN ({U}_STEP_RETURN): the leg targets of the touchdown are held (the network's drift kept
+ *          out) and fade to the network's over {_d(p['return_s'])} s (smoothstep), both hips holding the
+ *          pelvis; then QUIET.
  *   Always: the stance legs' balance feedback on the capture point (ankle {_d(p['ankle_fb_per_m'])}, hip {_d(p['hip_fb_per_m'])} rad per m
  *          ahead; hips {_d(p['side_fb_per_m'])} rad per m across with both feet down).
  * {driven}
  * A bad step resets it (QUIET, armed again after the arming time). s->step_on = 0 turns it off;
  * s->step.taken counts the steps taken since init or a fault, s->step.out holds this tick's
- * offsets (s->step.off: the step's share, without the balance feedback). Parameters: {P}_step_param[{U}_STEP_*] (controller.json's step.params).
+ * offsets (s->step.off: the step's share, without the balance feedback). Parameters:
+ * {P}_step_param[{U}_STEP_*] (controller.json's step.params).
  * Falls: a stepping character may stand with its feet wide apart, which the standing module's
  * feet_apart rule (an early end for training a stance) calls a fall; judge a stepper's falls by
  * the body (the COM's height), as `ontogeny robustness --random` reports them (fell_body).
