@@ -24,7 +24,7 @@ import sys
 from pathlib import Path
 
 from ontogeny.core import stepper as stepmod
-from ontogeny.core.rendered import write_or_check
+from ontogeny.core.rendered import write_or_check_all
 
 from .c_text import double as _d
 
@@ -401,10 +401,7 @@ static void {P}_step_control({P}_state* s, const {P}_real input[{U}_NINPUT]) {{
 
 
 def main(argv=None) -> int:
-    rc = 0
-    for path, text in runtime_files().items():
-        rc = max(rc, write_or_check(path, text, "ontogeny.generator.templates_step", argv))
-    return rc
+    return write_or_check_all(runtime_files(), "ontogeny.generator.templates_step", argv)
 
 
 if __name__ == "__main__":
