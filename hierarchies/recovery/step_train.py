@@ -189,9 +189,9 @@ def search(rig: StepRig, seed: int, generations: int, per_generation: int, valid
         v0 = stood(rig, params_of(x0, prior), validation, window_s, pool)
         best = {"x": x0.tolist(), "validation_stood": int(sum(v0)), "generation": 0}
         log(f"prior: validation {sum(v0)}/{len(validation)}")
+        run = 0
         for g in range(1, generations + 1):
-            if time.time() - t0 > seconds:
-                break
+            run = g
             ds = draws(per_generation, seed * 100_003 + g, max_impulse, min_impulse)
             xs = es.ask()
             fs = list(pool.map(lambda x: float(np.mean([rig.objective(params_of(x, prior), d, window_s) for d in ds])),
@@ -199,7 +199,10 @@ def search(rig: StepRig, seed: int, generations: int, per_generation: int, valid
             es.tell(xs, fs)
             row = {"generation": g, "best_f": min(fs), "median_f": float(np.median(fs)),
                    "seconds": round(time.time() - t0, 1), "evaluations": rig.evaluations}
-            if g % validate_every == 0 or g == generations:
+            # the budget spent: this generation is the last, validated as the last of --generations is,
+            # so that `--generations <generations_run>` (the command recorded) makes the same controller
+            last = g == generations or time.time() - t0 > seconds
+            if g % validate_every == 0 or last:
                 xm = es.result.xfavorite  # the distribution's mean
                 v = stood(rig, params_of(xm, prior), validation, window_s, pool)
                 row["validation_stood"] = int(sum(v))
@@ -207,8 +210,10 @@ def search(rig: StepRig, seed: int, generations: int, per_generation: int, valid
                     best = {"x": np.asarray(xm).tolist(), "validation_stood": int(sum(v)), "generation": g}
             history.append(row)
             log(json.dumps(row))
+            if last:
+                break
     best["params"] = dict(zip(stepper.PARAM_NAMES, params_of(best["x"], prior)))
-    return {"seed": seed, "best": best, "history": history, "validation_n": len(validation),
+    return {"seed": seed, "best": best, "history": history, "validation_n": len(validation), "generations_run": run,
             "evaluations": rig.evaluations, "seconds": round(time.time() - t0, 1), "searched": list(SEARCHED),
             "prior": prior, "window_s": window_s, "max_impulse_Ns": max_impulse, "min_impulse_Ns": min_impulse,
             "popsize": popsize,
@@ -243,7 +248,7 @@ def train(base, out, seed: int = 1, generations: int = 20, per_generation: int =
     val = draws(validation, 7919 + seed, max_impulse, min_impulse)
     result = search(rig, seed, generations, per_generation, val, popsize=popsize, window_s=window_s,
                     max_impulse=max_impulse, seconds=seconds, log=log, min_impulse=min_impulse)
-    result["command"] = (f"ontogeny step-train {base} {out} --seed {seed} --generations {generations} "
+    result["command"] = (f"ontogeny step-train {base} {out} --seed {seed} --generations {result['generations_run']} "
                          f"--per-generation {per_generation} --popsize {popsize} --validation {validation} "
                          f"--window {window_s:g} --max-impulse {max_impulse:g} --min-impulse {min_impulse:g}")
     # nothing is written before the search is over: the record, then the controller (its presence says done)
