@@ -154,7 +154,8 @@ int hs_write_json(const char* path, const hs_report* r, const hs_sim* s) {
   json_num(f, e->error[ONT_OBJ_REACH] * s->task.scale[ONT_OBJ_REACH]);
   fprintf(f, ", \"hand_travel_max_m\": ");
   json_num(f, s->hand_travel);
-  fprintf(f, ", \"controller_faults\": %ld, \"reflex_fired\": %ld},\n", s->bad_status, s->reflex_fired);
+  fprintf(f, ", \"controller_faults\": %ld, \"reflex_fired\": %ld, \"steps_taken\": %ld},\n", s->bad_status,
+          s->reflex_fired, s->steps_taken);
   fprintf(f, " \"episode\": {\"fitness\": %.17g, \"fitness_max\": %.17g, \"fraction\": %.17g, \"frames\": %d, "
           "\"frames_target\": %d, \"reason\": \"%s\", \"reaches\": %d, \"returns\": %d, \"min_com_height\": %.17g, "
           "\"max_foot_height\": %.17g, \"max_feet_apart\": %.17g, \"hand_error\": %.17g, \"error\": {",

@@ -33,6 +33,7 @@ void hs_reset(hs_sim* s) {
   s->status = CTL_OK;
   s->bad_status = 0;
   s->reflex_fired = 0;
+  s->steps_taken = 0, s->step_taken_last = 0;
   s->hand_travel = 0.0;
   s->pushing = 0;
 }
@@ -96,6 +97,12 @@ int hs_step(hs_sim* s, int stop_on_failure) {
     if (s->status != CTL_OK) s->bad_status++;
 #ifdef CTL_NREFLEX
     s->reflex_fired = s->ctl.reflex_fired; /* the generated state's counter */
+#endif
+#ifdef CTL_NSTEP_OFF /* a controller with a stepper */
+    if (s->ctl.step.taken != s->step_taken_last) { /* a new step, or a reset (taken back to 0) */
+      if (s->ctl.step.taken > s->step_taken_last) s->steps_taken += s->ctl.step.taken - s->step_taken_last;
+      s->step_taken_last = s->ctl.step.taken;
+    }
 #endif
     t2 = hs_now();
     s->t_sensors = hs_clamp_ns(ts - t1);

@@ -50,6 +50,8 @@ typedef struct hs_sim {
   int status;               /* last controller status */
   long bad_status;          /* control ticks whose status was not CTL_OK */
   long reflex_fired;        /* times the step reflex fired: ctl.reflex_fired (ontogeny.reflex; 0 without one) */
+  long steps_taken;         /* steps the stepper took (ontogeny.core.stepper; 0 without one), over its resets */
+  int step_taken_last;      /* ctl.step.taken at the last tick (it restarts from 0 after a fault) */
   /* per-tick timings of the last hs_step, ns */
   uint32_t t_physics, t_sensors, t_network, t_pd, t_controller, t_tick;
   int64_t t_end;            /* when the last hs_step ended (CLOCK_MONOTONIC, ns) */

@@ -194,6 +194,25 @@ def test_muscle_standing_stands_in_bullet(muscle_bullet):
 
 
 @needs_bullet
+def test_a_stepping_controller_steps_in_bullet(tmp_path):
+    """The stepper reads only the sensed inputs, so the generated controller steps in Bullet
+    unchanged: a sideways push at the thorax, steps taken in both engines, nothing diverges."""
+    from ontogeny.core import controller, stepper
+    from ontogeny.core.paths import TRAINED_DIR
+
+    base = controller.load(TRAINED_DIR / "recovery-cma" / "controller.json")
+    p = dict(stepper.DEFAULTS, com_height_m=0.966402357637041)
+    path = tmp_path / "controller.json"
+    controller.save(stepper.with_step(base, stepper.section([p[n] for n in stepper.PARAM_NAMES])), path)
+    b = harness.build(path, engine="bullet")
+    push = ["--duration", 4, "--push", "thorax:400:0,1,0:1.5:0.1"]
+    runs = {e: harness.run_json(b, ["--engine", e, *push]) for e in ("mujoco", "bullet")}
+    for engine, rep in runs.items():
+        assert rep["engine"] == engine and not rep["behaviour"]["diverged"], engine
+        assert rep["behaviour"]["steps_taken"] >= 1, (engine, rep["behaviour"])
+
+
+@needs_bullet
 def test_spatial_muscles_refused_in_bullet(muscle_bullet):
     r = harness.run(muscle_bullet, ["--engine", "bullet", "--duration", 0.1, "--model", SPATIAL_MODEL], capture=True,
                     timeout=60)

@@ -255,7 +255,7 @@ def test_step_train_rig_writes_a_controller_the_harness_runs_with_the_same_verdi
     floor = rig.standing_com_height - rig.fall.com_drop
     pushes = [{"angle_deg": 90.0, "force_N": 200.0, "duration_s": 0.1, "body": "thorax", "onset_s": 1.5},
               {"angle_deg": 200.0, "force_N": 450.0, "duration_s": 0.1, "body": "pelvis", "onset_s": 1.7}]
-    verdicts = []
+    verdicts, steps = [], []
     for d in pushes:
         a = math.radians(d["angle_deg"])
         opt = f"{d['body']}:{d['force_N']!r}:{math.cos(a)!r},{math.sin(a)!r},0:{d['onset_s']!r}:{d['duration_s']!r}"
@@ -263,7 +263,11 @@ def test_step_train_rig_writes_a_controller_the_harness_runs_with_the_same_verdi
         fell_rig = rig.run(p, d, window_s=3.0)[0]
         assert (beh["min_com_height_m"] < floor) == fell_rig, d
         verdicts.append(fell_rig)
+        # the harness counts the generated stepper's steps as the episode counts runtime_c's
+        assert beh["steps_taken"] == rig.run(p, d, window_s=3.0, stop_on_fall=False)[2], d
+        steps.append(beh["steps_taken"])
     assert verdicts == [False, True]  # one stood, one fell: the verdicts are not both trivial
+    assert max(steps) >= 1  # and the count is not trivially 0
 
 
 def test_step_train_draws_follow_the_random_pushes_law():
