@@ -145,6 +145,14 @@ def _whole(text: str, option: str, lo: int, hi: int) -> int:
 def _step_train(args: argparse.Namespace) -> int:
     from ontogeny.recovery import step_train
 
+    for option, value, lo, hi in (("--generations", args.generations, 1, 100_000),
+                                  ("--per-generation", args.per_generation, 1, 10_000),
+                                  ("--popsize", args.popsize, 2, 1_000), ("--validation", args.validation, 1, 100_000),
+                                  ("--threads", args.threads, 1, 256)):  # bounded work: a cap on every count
+        _whole(str(value), option, lo, hi)
+    if args.window > 60.0:
+        raise CliError(f"--window {args.window:g}: expected at most 60 s after the onset")
+
     return step_train.run_args(args)
 
 

@@ -301,6 +301,9 @@ def test_step_train_command_writes_a_controller_and_its_record(tmp_path):
     (["--min-impulse", "60", "--max-impulse", "60"], "expected a bin edge"),
     (["--min-impulse", "nan"], "expected a bin edge"),
     (["--generations", "0"], "--generations"),
+    (["--generations", "1000000"], "--generations 1000000: expected a whole number from 1 to 100000"),
+    (["--popsize", "1"], "--popsize 1: expected a whole number from 2 to 1000"),
+    (["--window", "100"], "--window 100: expected at most 60 s"),
     ([], "is or is inside BASE's folder"),  # OUT inside BASE (below)
 ])
 def test_step_train_refusals_write_nothing(tmp_path, capsys, args, words):
