@@ -87,9 +87,18 @@ def _write(folder: Path, name: str, text) -> Path:
     return path
 
 
-def _one_line_naming(exc: BaseException, path) -> None:
-    message = str(exc)
-    assert "\n" not in message and str(path) in message and len(message) < 600, message
+def _read(load, error, path, kind: str):
+    """load()'s value where it accepts the file, None where it refuses it in one line naming it
+    (any other exception fails the example)."""
+    try:
+        value = load()
+    except error as exc:
+        message = str(exc)
+        assert "\n" not in message and str(path) in message and len(message) < 600, message
+        event(f"{kind}: refused")
+        return None
+    event(f"{kind}: accepted")
+    return value
 
 
 @FUZZ
@@ -98,13 +107,9 @@ def test_motor_layer_files(data):
     text, kind = data.draw(mutated_text(json.loads(LAYER.read_text())))
     with tempfile.TemporaryDirectory() as tmp:
         path = _write(Path(tmp), "layer.json", text)
-        try:
-            layer = ml.MotorLayer.load(path)
-        except ml.MotorLayerError as exc:
-            _one_line_naming(exc, path)
-            event(f"{kind}: refused")
+        layer = _read(lambda: ml.MotorLayer.load(path), ml.MotorLayerError, path, kind)
+        if layer is None:
             return
-        event(f"{kind}: accepted")
         assert len(layer.params) == len(layer.group_names) and len(layer.groups) == layer.ndof
         assert all(len(p) == ml.NPARAM and all(math.isfinite(v) for v in p) for p in layer.params)
 
@@ -115,13 +120,9 @@ def test_reflex_train_band_files(data):
     text, kind = data.draw(mutated_text(json.loads(BAND.read_text())))
     with tempfile.TemporaryDirectory() as tmp:
         path = _write(Path(tmp), "forward-band1.json", text)
-        try:
-            band = rt.read_band(path)
-        except rt.ReflexTrainError as exc:
-            _one_line_naming(exc, path)
-            event(f"{kind}: refused")
+        band = _read(lambda: rt.read_band(path), rt.ReflexTrainError, path, kind)
+        if band is None:
             return
-        event(f"{kind}: accepted")
         assert len(band["stood"]) == len(band["sweep_forces_N"])  # what train_direction reads is there
         assert all(abs(v) <= rs.BOUND for row in band["knots_rad"] for v in row)
 
@@ -138,13 +139,9 @@ def test_reflex_train_search_checkpoints(data):
     text, kind = data.draw(mutated_text(_checkpoint(n)))
     with tempfile.TemporaryDirectory() as tmp:
         path = _write(Path(tmp), "forward-band1.search.json", text)
-        try:
-            state = rt.read_checkpoint(path, n)
-        except rt.ReflexTrainError as exc:
-            _one_line_naming(exc, path)
-            event(f"{kind}: refused")
+        state = _read(lambda: rt.read_checkpoint(path, n), rt.ReflexTrainError, path, kind)
+        if state is None:
             return
-        event(f"{kind}: accepted")
         assert len(state["best"]) == n and state["generations"] == len(state["fitness"])
 
 
@@ -157,13 +154,8 @@ def test_reflex_train_settings_files(data):
         work = Path(tmp) / "reflex-train"
         work.mkdir()
         path = _write(work, "settings.json", text)
-        try:
-            rt._Work(work, good)
-        except rt.ReflexTrainError as exc:
-            _one_line_naming(exc, path)
-            event(f"{kind}: refused")
+        if _read(lambda: rt._Work(work, good), rt.ReflexTrainError, path, kind) is None:
             return
-        event(f"{kind}: accepted")
         old = json.loads(path.read_text())  # accepted: the file holds these very settings
         assert all(old.get(k) == good[k] for k in rt.SETTINGS)
 
@@ -190,13 +182,9 @@ def test_reflex_schedules_in_a_controller(reflex_doc, data):
                 pass  # load refuses it for the same reason
             text = json.dumps(doc, allow_nan=True)
         path = _write(Path(tmp), "controller.json", text)
-        try:
-            ctl = controller.load(path)
-        except controller.ControllerError as exc:
-            _one_line_naming(exc, path)
-            event(f"{kind}: refused")
+        ctl = _read(lambda: controller.load(path), controller.ControllerError, path, kind)
+        if ctl is None:
             return
-        event(f"{kind}: accepted")
         assert ctl.reflex is not None
         reflex.Player(ctl.reflex, ctl.output_names, ctl.control_hz)  # what was accepted plays
 

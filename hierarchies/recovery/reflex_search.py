@@ -244,9 +244,16 @@ def check_state(state, n: int) -> None:
     if set(state) != STATE_KEYS:
         raise ValueError(f"expected the keys {', '.join(sorted(STATE_KEYS))}")
 
+    def finite(v) -> bool:
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            return False
+        try:
+            return math.isfinite(float(v))
+        except OverflowError:  # an integer past double's range
+            return False
+
     def numbers(x, key, length=None):
-        if not isinstance(x, list) or (length is not None and len(x) != length) or \
-                not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in x):
+        if not isinstance(x, list) or (length is not None and len(x) != length) or not all(finite(v) for v in x):
             raise ValueError(f"{key}: expected a list of {length or 'some'} finite numbers")
 
     numbers(state["best"], "best", n)
@@ -261,7 +268,7 @@ def check_state(state, n: int) -> None:
     if state["generations"] != len(state["fitness"]):
         raise ValueError("generations: expected the count of fitness rows")
     for key in ("best_f", "seconds"):
-        if not isinstance(state[key], (int, float)) or isinstance(state[key], bool) or not math.isfinite(state[key]):
+        if not finite(state[key]):
             raise ValueError(f"{key}: expected a finite number")
 
 
