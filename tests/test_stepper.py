@@ -351,3 +351,26 @@ def test_fuzzed_step_sections_are_accepted_or_refused_in_one_line(tmp_path, made
             assert c.step is not None and len(stepper.vector(c.step)) == stepper.NPARAM
 
     check()
+
+
+SHIPPED = TRAINED_DIR / "stepping"
+
+
+def test_the_shipped_stepper_is_its_recorded_search_to_the_bit():
+    """hierarchies/trained/stepping: recovery-cma's network to the bit with the step section its
+    step_train.json chose, made by the command recorded there; that section stands the recorded
+    number of the held-out validation draws again (runtime_c's episode, deterministic)."""
+    from ontogeny.recovery import step_train
+
+    made = controller.load(SHIPPED / "controller.json")
+    record = json.loads((SHIPPED / "step_train.json").read_text())
+    assert made.network_json() == controller.load(BASE / "controller.json").network_json()
+    assert made.step["source"] == record["command"]
+    assert record["command"].startswith("ontogeny step-train hierarchies/trained/recovery-cma hierarchies/trained/stepping ")
+    assert f"--seed {record['seed']} --generations {record['generations_run']} " in record["command"]
+    assert made.step["params"] == stepper.section([record["best"]["params"][n] for n in stepper.PARAM_NAMES])["params"]
+    rig = step_train.StepRig(SHIPPED)
+    val = step_train.draws(record["validation_n"], 7919 + record["seed"], record["max_impulse_Ns"], record["min_impulse_Ns"])
+    p = stepper.vector(made.step)
+    assert sum(not rig.run(p, d, record["window_s"])[0] for d in val) == record["best"]["validation_stood"]
+    assert (SHIPPED / "README.md").read_text().count(record["command"]) == 1
