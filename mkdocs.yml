@@ -77,6 +77,8 @@ nav:
       - Robustness, recovery-cma-reflex: robustness-recovery-cma-reflex/robustness.md
       - Random pushes, recovery-cma-reflex: robustness-random/recovery-cma-reflex/random.md
       - Random pushes, reaching: robustness-random/reaching/random.md
+      - Random pushes, recovery-cma: robustness-random/recovery-cma/random.md
+      - Random pushes, stepping: robustness-random/stepping/random.md
       - The closed-loop stepper (work in progress): stepper/README.md
       - The step reflex: step-reflex/README.md
       - Push feasibility probe: push-feasibility/README.md
