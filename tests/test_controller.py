@@ -2,6 +2,7 @@
 
 import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -52,6 +53,21 @@ def test_not_json_and_missing(tmp_path):
         controller.load(bad)
     with pytest.raises(controller.ControllerError, match="not found"):
         controller.load(tmp_path / "missing.json")
+
+
+def test_atomic_write_refuses_to_replace_a_device_and_writes_through_a_link(tmp_path):
+    from ontogeny.core.controller import write_atomic
+
+    (tmp_path / "dev").symlink_to("/dev/null")
+    with pytest.raises(OSError, match="not a regular file"):
+        write_atomic(tmp_path / "dev", "x")
+    with pytest.raises(OSError, match="not a regular file"):
+        write_atomic(Path("/dev/null"), "x")
+    assert Path("/dev/null").is_char_device() and (tmp_path / "dev").is_symlink()
+    (tmp_path / "file").write_text("old")
+    (tmp_path / "link").symlink_to(tmp_path / "file")
+    write_atomic(tmp_path / "link", "new")
+    assert (tmp_path / "link").is_symlink() and (tmp_path / "file").read_text() == "new"
 
 
 def test_atomic_write_leaves_no_temporary(tmp_path):

@@ -362,6 +362,7 @@ BAD_OPTIONS = [
     (["--duration", "3", "--push", "thorax:100:1,0,0:3:0.1"], "should be a start before the run ends (--duration 3 s)"),
     (["--json", "/dev/null"], "option --json should be a regular file path (not a device"),
     (["--json", "DANGLING"], "option --json should be a file in a folder that exists and is writable"),
+    (["--json", "DEVLINK"], "option --json should be a regular file path (not a device"),
     (["--engine", "bullet", "--model", str(DEFAULT_MODEL.parent / "humanoid27_muscles_spatial.xml")],
      "option --engine bullet should be run on a model whose muscles pull fixed tendons"),
 ]
@@ -377,6 +378,9 @@ def test_bad_options_refused_before_building(tmp_path, monkeypatch, capsys, args
     if "DANGLING" in args:  # a link into a missing folder: the file written is its target
         (tmp_path / "r.json").symlink_to(tmp_path / "missing" / "r.json")
         args = [str(tmp_path / "r.json") if a == "DANGLING" else a for a in args]
+    if "DEVLINK" in args:  # a link to a device
+        (tmp_path / "r.json").symlink_to("/dev/null")
+        args = [str(tmp_path / "r.json") if a == "DEVLINK" else a for a in args]
     assert cli.main(["harness", str(FIXTURE), *args]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and fragment in err, err

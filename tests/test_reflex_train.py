@@ -222,14 +222,18 @@ def test_out_inside_base_is_refused_and_nothing_is_written(tmp_path, capsys):
     assert sorted(p.name for p in base.iterdir()) == before
 
 
-def test_a_refusal_after_the_scan_leaves_no_out_folder(tmp_path, capsys):
+@pytest.mark.parametrize("before", ["nothing", "an empty OUT", "an empty OUT/reflex-train"])
+def test_a_refusal_after_the_scan_leaves_nothing_it_made(tmp_path, capsys, before):
     """--top 20: the controller stands every push to 20 N alone, which the scan finds (runs made,
-    a work folder written); the refusal then removes the folder this run made."""
+    a work folder written); the refusal then removes what this run made, and only that."""
     out = tmp_path / "out"
+    if before != "nothing":
+        (out / "reflex-train" if "reflex-train" in before else out).mkdir(parents=True)
     assert cli.main(["reflex-train", str(BASE), str(out), "--directions", "forward", "--top", "20", "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "stands every push up to --top (20 N) alone" in err and "nothing written" in err, err
-    assert not out.exists()
+    left = sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*"))
+    assert left == {"nothing": [], "an empty OUT": ["out"], "an empty OUT/reflex-train": ["out", "out/reflex-train"]}[before]
 
 
 def test_an_out_with_a_controller_reflex_train_did_not_make_is_refused(tmp_path, capsys):

@@ -130,6 +130,7 @@ def test_report_section(small, tmp_path):
     (["--durations", "3", "--window", "2"], "--durations"),
     (["--body", "tail"], "--body"),
     (["--json", "/nonexistent-folder/r.json"], "--json"),
+    (["--json", "/dev/null"], "--json"),  # a device: the atomic write would replace it with a file
     (["--max-force", "1e9"], "--max-force"),
     (["--window", "1e6"], "--window"),
     (["--out", __file__], "--out"),

@@ -41,6 +41,7 @@ computes the same bits as the one that was trained.
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import json
 import os
@@ -166,8 +167,14 @@ def current_versions() -> dict:
 
 
 def write_atomic(path: Path, data: str | bytes) -> None:
-    """Write text or bytes to path atomically: a temporary file in the same folder, then rename."""
+    """Write text or bytes to path atomically: a temporary file in the same folder, then rename.
+    A path that is (or links to) a device, a folder or another special file is refused: the rename
+    would replace it (as root, /dev/full itself)."""
     path = Path(path)
+    real = Path(os.path.realpath(path))
+    if real.exists() and not real.is_file():
+        raise OSError(errno.EINVAL, "not a regular file (a device, a folder or another special file): refusing to replace it", str(path))
+    path = real  # a link is written through, not replaced
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:

@@ -377,9 +377,8 @@ def _option_path(text: str, option: str) -> None:
     p = Path(text)
     if not text or "\0" in text or p.is_dir():
         checks.refuse(HarnessError, None, option, "a file path (not a folder)", text)
-    if p.is_symlink():  # the file written is the link's target: its folder must exist
-        p = Path(os.path.realpath(p))
-    elif p.exists() and not p.is_file():
+    p = Path(os.path.realpath(p))  # a link: the file written is its target, whose folder must exist
+    if p.exists() and not p.is_file():
         checks.refuse(HarnessError, None, option, "a regular file path (not a device or another special file)", text)
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):

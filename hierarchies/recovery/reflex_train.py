@@ -277,14 +277,16 @@ def train(base, out, settings: dict, threads: int = 1, log=print) -> dict:
     if (out / "controller.json").exists() and not (out / "reflex-train").is_dir():
         raise ReflexTrainError(f"OUT {out}: holds a controller.json that reflex-train did not make; expected a new folder "
                                "or one a reflex-train run left")
-    created = not out.exists()
+    # what this run makes, removed again after a refusal (a kill leaves the work: resume)
+    made = [p for p in (out, out / "reflex-train", out / "reflex-train" / "settings.json") if not p.exists()]
     try:
         return _train(ctl, base, out, rig, st, threads, log)
     except ReflexTrainError:
-        if created:  # a refusal leaves nothing behind in a folder this run made (a kill leaves the work: resume)
-            import shutil
+        import shutil
 
-            shutil.rmtree(out, ignore_errors=True)
+        if made:
+            first = made[0]  # the outermost path this run made: everything in it is this run's
+            shutil.rmtree(first, ignore_errors=True) if first.is_dir() else first.unlink(missing_ok=True)
         raise
 
 

@@ -44,7 +44,11 @@ def _outputs(runs, out: Path | None, json_file) -> list:
         raise RobustnessError(f"--out {out}: expected a folder, it is a file")
     if json_file is not None:
         jf = Path(json_file)
-        if jf.is_dir() or not jf.parent.is_dir() or not os.access(jf.parent, os.W_OK):
+        real = Path(os.path.realpath(jf))  # a link: its target is what gets written
+        if real.exists() and not real.is_file():
+            raise RobustnessError(f"--json {jf}: expected a regular file path, it is a folder, a device or another "
+                                  "special file")
+        if not real.parent.is_dir() or not os.access(real.parent, os.W_OK):
             raise RobustnessError(f"--json {jf}: expected a file in a folder that exists and is writable")
     names = [run_name(p) for p in paths]
     if len(set(names)) != len(names):
