@@ -363,6 +363,8 @@ BAD_OPTIONS = [
     (["--json", "/dev/null"], "option --json should be a regular file path (not a device"),
     (["--json", "DANGLING"], "option --json should be a file in a folder that exists and is writable"),
     (["--json", "DEVLINK"], "option --json should be a regular file path (not a device"),
+    (["--duration", "1", "--duration", "2"], "option --duration should be given once (--push may repeat), got it 2 times"),
+    (["--model", "/dev/null"], "not an MJCF file (a folder, a device or another special file)"),
     (["--engine", "bullet", "--model", str(DEFAULT_MODEL.parent / "humanoid27_muscles_spatial.xml")],
      "option --engine bullet should be run on a model whose muscles pull fixed tendons"),
 ]
@@ -421,3 +423,23 @@ def test_joints_the_model_lacks_are_refused_before_building(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "key 'outputs[3].name'" in err and "'tail_wag'" in err, err
     assert not build.exists()
+
+
+def test_a_build_folder_that_cannot_be_made_is_named(capsys):
+    assert cli.main(["harness", str(FIXTURE), "--build-dir", "/proc/ontogeny-nope", "--duration", "0.1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--build-dir /proc/ontogeny-nope: cannot be made" in err, err
+
+
+def test_a_model_changed_since_training_is_noted(tmp_path, monkeypatch, capsys):
+    """model.sha256 not the model file's: the run goes on (the model is at hand), with a note."""
+    from ontogeny.core import controller as ctlmod
+
+    doc = json.loads(FIXTURE.read_text())
+    doc["model"]["sha256"] = "0" * 64
+    doc["hash"] = ctlmod.from_json(json.loads(json.dumps(doc)), tmp_path / "c.json", verify_hash=False).hash
+    path = tmp_path / "controller.json"
+    path.write_text(json.dumps(doc))
+    harness.check_run(path, ["--duration", "0.1"])
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "note:" in err and "model.sha256 is not humanoid27.xml's" in err, err

@@ -59,12 +59,24 @@ def test_values_are_toml_or_bare_words(standing):
     ("standing.neat.add_node_prob", "2", "key 'module[1].neat.add_node_prob' should be a finite number >= 0 and <= 1, got 2"),
     ("optimizer", "cmaa", "key 'module[0].optimizer' should be one of neat, cma"),
     ("standing.kp.hip", "450", "all modules share one PD loop"),
+    ("standing.pushes.start_s", "[1, 2]", "has no sub-key 'start_s' (set the whole value: pushes={ ... })"),
 ])
 def test_refusals_name_the_override_and_the_key(standing, key, value, message):
     with pytest.raises(overrides.OverrideError) as exc:
         _apply(standing, f"{key}={value}")
     text = str(exc.value)
     assert text.startswith(f"option --set {key}") and message in text and "\n" not in text
+
+
+def test_a_key_set_twice_is_refused_and_order_does_not_matter(standing):
+    with pytest.raises(overrides.OverrideError, match="option --set population: given twice"):
+        _apply(standing, "population=4", "population=8")
+    # 0.5 s episodes are refused while the pushes start later, whichever of the two comes first
+    pushes = 'standing.pushes={ body = "thorax", force = [40.0, 100.0], duration_s = 0.1, start_s = [0.1, 0.3] }'
+    assert _apply(standing, "standing.duration_s=0.5", pushes).count("0.5") >= 1
+    assert _apply(standing, pushes, "standing.duration_s=0.5").count("0.5") >= 1
+    with pytest.raises(overrides.OverrideError, match="option --set standing.duration_s=0.5: .*pushes.start_s"):
+        _apply(standing, "standing.duration_s=0.5")
 
 
 def test_train_set_records_a_command_that_reproduces_the_run(tmp_path):

@@ -304,6 +304,8 @@ def test_step_train_command_writes_a_controller_and_its_record(tmp_path):
     (["--generations", "1000000"], "--generations 1000000: expected a whole number from 1 to 100000"),
     (["--popsize", "1"], "--popsize 1: expected a whole number from 2 to 1000"),
     (["--window", "100"], "--window 100: expected at most 60 s"),
+    (["--seed", "99999999999999999999"], "argument --seed: expected a whole number from 0 to 4294967295"),
+    (["OUT-TAKEN"], "holds a controller.json already"),
     ([], "is or is inside BASE's folder"),  # OUT inside BASE (below)
 ])
 def test_step_train_refusals_write_nothing(tmp_path, capsys, args, words):
@@ -312,6 +314,10 @@ def test_step_train_refusals_write_nothing(tmp_path, capsys, args, words):
     base = tmp_path / "base"
     shutil.copytree(BASE, base)
     out = base / "stepping" if not args else tmp_path / "stepping"
+    if args == ["OUT-TAKEN"]:  # an OUT that holds a controller already
+        out.mkdir()
+        shutil.copy(BASE / "controller.json", out / "controller.json")
+        args = []
     try:
         rc = cli.main(["step-train", str(base), str(out), *args])
     except SystemExit as exc:  # argparse's own refusals
@@ -319,7 +325,8 @@ def test_step_train_refusals_write_nothing(tmp_path, capsys, args, words):
     err = capsys.readouterr().err
     assert rc == 2
     assert err.count("\n") == 1 and words in err, err
-    assert not out.exists() and sorted(p.name for p in base.iterdir()) == sorted(p.name for p in BASE.iterdir())
+    assert (sorted(p.name for p in out.iterdir()) == ["controller.json"] if "already" in words else not out.exists())
+    assert sorted(p.name for p in base.iterdir()) == sorted(p.name for p in BASE.iterdir())
 
 
 def test_fuzzed_step_sections_are_accepted_or_refused_in_one_line(tmp_path, made):

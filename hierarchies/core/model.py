@@ -52,6 +52,8 @@ def load(path: str | Path | None = None, passive_springs: bool = False):
     import mujoco
 
     path = Path(path) if path is not None else DEFAULT_MODEL
+    if path.exists() and not path.is_file():  # a device or a folder: MuJoCo would log a warning file for it
+        raise ModelError(f"{path}: not an MJCF file (a folder, a device or another special file)")
     if not path.is_file():
         raise ModelError(f"{path}: model file not found")
     try:

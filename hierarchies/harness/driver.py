@@ -338,7 +338,15 @@ def cli(run_arg: str, args: list) -> int:
     if record:
         check_output_folder(record, "--record")
         parse_size(size)
+    if build_at:
+        check_output_folder(build_at, "--build-dir")
     check_run(run_arg, args)
+    if build_at:
+        try:  # a cache folder, made once every check passed: a place it cannot be is named as the option
+            Path(build_at).mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise HarnessError(f"--build-dir {build_at}: cannot be made ({exc.strerror or exc}); expected a folder in "
+                               "a place this user can write") from None
     b = build(run_arg, out=Path(build_at) if build_at else None, force=rebuild, view=view, engine=engine_of(args))
     if record:
         return record_frames(b, Path(record), args, size=size)
@@ -497,6 +505,10 @@ def check_options(args, ctl: ctlmod.Controller, t: Tasks) -> None:
         if t0 >= duration:
             checks.refuse(HarnessError, None, "--push (START, s)", f"a start before the run ends (--duration {duration:g} s)",
                           got=f"got {checks.show(start)} in {checks.show(value)}: the push would never act")
+    for name in sorted({n for n, _ in opts}):  # the binary takes the last of each: a second one is a mistake
+        if name != "--push" and sum(n == name for n, _ in opts) > 1:
+            checks.refuse(HarnessError, None, name, "given once (--push may repeat)", got=f"got it "
+                          f"{sum(n == name for n, _ in opts)} times")
     for name, value in opts:
         if name in ("--modules", "--without"):
             _option_modules(value, name, ctl.module_names)
@@ -551,10 +563,10 @@ def check_run(run_arg, args) -> None:
     path = controller_path(run_arg)
     ctl = ctlmod.load(path)
     t = tasks(ctl, path)
-    if t.note:
-        print(f"ontogeny harness: note: {path}: {t.note}", file=sys.stderr)
     check_joints(ctl, path, t.model)
     check_options(args, ctl, t)
+    if t.note:  # after the checks: a refusal stays one line
+        print(f"ontogeny harness: note: {path}: {t.note}", file=sys.stderr)
 
 
 # --- rendering ---------------------------------------------------------------------------

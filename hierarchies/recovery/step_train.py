@@ -245,6 +245,8 @@ def train(base, out, seed: int = 1, generations: int = 20, per_generation: int =
         raise ValueError(f"OUT {out}: is or is inside BASE's folder {rig.path.parent}; expected a folder outside it")
     if out.exists() and not out.is_dir():
         raise ValueError(f"OUT {out}: is a file; expected a folder (made if missing)")
+    if (out / "controller.json").exists():
+        raise ValueError(f"OUT {out}: holds a controller.json already; expected a new folder (delete it to redo)")
     val = draws(validation, 7919 + seed, max_impulse, min_impulse)
     result = search(rig, seed, generations, per_generation, val, popsize=popsize, window_s=window_s,
                     max_impulse=max_impulse, seconds=seconds, log=log, min_impulse=min_impulse)

@@ -6,6 +6,7 @@ run a controller on this; a controller without a spec gets the thesis's default 
 
 from __future__ import annotations
 
+import hashlib
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -71,6 +72,10 @@ def tasks(ctl: ctlmod.Controller, path: Path) -> Tasks:
         model = MODELS_DIR / file if file else DEFAULT_MODEL
         springs, note = False, (f"no 'spec' in the controller: run with the thesis's default {module} task "
                                 f"({main.duration_s:g} s, {'reach goals' if main.reach else 'standing'}) and its fall rules")
+    want = (ctl.model or {}).get("sha256")
+    if want and Path(model).is_file() and hashlib.sha256(Path(model).read_bytes()).hexdigest() != want:
+        note = "; ".join(x for x in (note, f"model.sha256 is not {Path(model).name}'s: the model changed since this "
+                                           "controller was trained (it may not behave as it did)") if x)
     fall = taskmod.Task(**{**standing.__dict__})
     fall.fail = tuple(r for r in standing.fail if r in FALL_RULES) or FALL_RULES
     fall.reach = False

@@ -111,8 +111,10 @@ def resolve(doc: dict, key: str, spec_path=None) -> tuple[str, list, str, str | 
     sub = None
     if len(rest) > 1:
         if mkey not in SUBKEYS or len(rest) > 2:
+            whole = (f" (set the whole value: {mkey}={{ ... }})" if mkey in ("pushes", "randomize")
+                     else " (it is not a table)")
             _fail(key, f"key {mkey!r} has no sub-key {'.'.join(rest[1:])!r}" +
-                  (f"; expected {mkey}.KEY" if mkey in SUBKEYS else " (it is not a table)"))
+                  (f"; expected {mkey}.KEY" if mkey in SUBKEYS else whole))
         sub = rest[1]
         known = SUBKEYS[mkey]
         if known is None:  # kp: a joint group, an anatomical joint or a DoF of the spec's model
@@ -179,6 +181,10 @@ def apply(spec_text: str, spec_path, spec_name: str, assignments) -> str:
     assignments = [(str(k), str(v)) for k, v in assignments]
     if not assignments:
         return spec_text
+    keys = [k for k, _ in assignments]
+    for i, k in enumerate(keys):  # the last would win silently: one key, one value (sweep lists its values)
+        if k in keys[:i]:
+            raise OverrideError(f"option --set {k}: given twice; give each key once")
     tdoc = tomlkit.parse(spec_text)
     # comments hold no control characters in TOML: each override as a JSON string's inside
     header = "".join(f"# --set {json.dumps(f'{k}={v}')[1:-1]}\n" for k, v in assignments)
