@@ -37,17 +37,6 @@ def _seed(text: str) -> int:
     return value
 
 
-def _threads(text: str) -> int:
-    """Threads: 0 (one per CPU) to 256."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected 0 (one per CPU) or a thread count up to 256, got {text!r}") from None
-    if not 0 <= value <= 256:
-        raise argparse.ArgumentTypeError(f"expected 0 (one per CPU) or a thread count up to 256, got {value}")
-    return value
-
-
 def _positive_float(text: str) -> float:
     try:
         value = float(text)
@@ -290,8 +279,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("train", help="evolve a hierarchy's modules one by one")
     p.add_argument("spec", nargs="?", default=None, help="spec file or shipped spec name (reaching, standing, ...)")
     p.add_argument("--out", required=True, help="run folder")
-    p.add_argument("--seed", type=_seed, default=1, help="random seed (default 1)")
-    p.add_argument("--threads", type=_threads, default=0, help="evaluation threads (default: one per CPU)")
+    p.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
+    p.add_argument("--threads", type=int, default=0, help="evaluation threads (default: one per CPU)")
     p.add_argument("--resume", action="store_true", help="continue a killed run in --out")
     p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
     p.add_argument("--max-generations", type=_positive_int, default=None, help="override every module's budget")
@@ -306,8 +295,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("demo", help="train, generate C, run the harness, write the report (make demo)")
     p.add_argument("--out", default="runs/demo", help="run folder (default runs/demo; reused when finished)")
-    p.add_argument("--seed", type=_seed, default=1, help="random seed (default 1)")
-    p.add_argument("--threads", type=_threads, default=0, help="evaluation threads (default: one per CPU)")
+    p.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
+    p.add_argument("--threads", type=int, default=0, help="evaluation threads (default: one per CPU)")
     p.add_argument("--seconds", type=_positive_float, default=5.0, help="real-time harness run length (default 5)")
     p.add_argument("--no-frames", action="store_true", help="skip rendering the character")
     p.set_defaults(func=_demo)
