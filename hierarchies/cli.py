@@ -188,6 +188,14 @@ def _codegen(args: argparse.Namespace) -> int:
 
     written = codegen.generate(args.controller, args.out, prefix=args.prefix, real=args.real)
     print(f"codegen: wrote {len(written)} files into {args.out}: {', '.join(p.name for p in written)}")
+    from ontogeny.core import controller
+    from ontogeny.harness.driver import controller_path
+    from ontogeny.train.controller_task import tasks
+
+    path = controller_path(args.controller)
+    note = tasks(controller.load(path), path).note  # what the harness would note too (a changed model, no spec)
+    if note:
+        print(f"ontogeny codegen: note: {path}: {note}", file=sys.stderr)
     return 0
 
 

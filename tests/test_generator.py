@@ -468,6 +468,21 @@ def _hostile(c):
     return c
 
 
+def test_codegen_notes_a_model_changed_since_training(tmp_path, capsys):
+    import json as _json
+
+    from ontogeny.core.paths import TRAINED_DIR
+
+    doc = _json.loads((TRAINED_DIR / "standing" / "controller.json").read_text())
+    doc["model"]["sha256"] = "0" * 64
+    doc["hash"] = controller.from_json(_json.loads(_json.dumps(doc)), tmp_path / "c.json", verify_hash=False).hash
+    path = tmp_path / "controller.json"
+    path.write_text(_json.dumps(doc))
+    assert cli.main(["codegen", str(path), "--out", str(tmp_path / "g")]) == 0
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "ontogeny codegen: note:" in err and "model.sha256 is not humanoid27.xml's" in err
+
+
 def test_a_model_file_that_is_not_there_is_refused_naming_the_key(tmp_path, sample_controller_path, capsys):
     c = controller.load(sample_controller_path)
     c.model = {"file": "elsewhere.xml", "sha256": "0" * 64}

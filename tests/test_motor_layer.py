@@ -19,6 +19,7 @@ import math
 import os
 import subprocess
 import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -305,3 +306,13 @@ def test_the_train_and_compare_commands_run_as_the_readme_shows(tmp_path):
     lines = r.stdout.splitlines()
     assert any(line.strip().startswith("evolved: fitness") for line in lines), r.stdout
     assert any(line.strip().startswith("hand-written: fitness") for line in lines), r.stdout
+
+
+def test_a_device_as_the_tracking_model_is_refused_and_leaves_no_log(tmp_path, monkeypatch):
+    """MuJoCo writes MUJOCO_LOG.TXT for a model it cannot decode: refused before it is asked."""
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ValueError, match="/dev/null: not an MJCF file"):
+        mt.welded_model(Path("/dev/null"))
+    with pytest.raises(ValueError, match="/dev/null: not an MJCF file"):
+        runtime.Simulator("/dev/null")
+    assert not list(tmp_path.iterdir())

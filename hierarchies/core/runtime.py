@@ -415,6 +415,8 @@ class Simulator:
 
     def __init__(self, model_path: str | Path | None = None, passive_springs: bool = False):
         self.model_path = Path(model_path) if model_path is not None else DEFAULT_MODEL
+        if not self.model_path.is_file():  # a device or folder: MuJoCo would leave a MUJOCO_LOG.TXT about it
+            raise ValueError(f"{self.model_path}: not an MJCF file (missing, a folder, a device or another special file)")
         err = ct.create_string_buffer(1024)
         self._ptr = lib().ont_sim_load(str(self.model_path).encode(), int(passive_springs), err, len(err))
         if not self._ptr:

@@ -49,6 +49,8 @@ def welded_model(xml: Path, lift: float = 1.0):
     """The muscle model with the pelvis welded `lift` m above its rest height (free joint removed)."""
     import mujoco
 
+    if not Path(xml).is_file():  # a device or folder: MuJoCo would leave a MUJOCO_LOG.TXT about it
+        raise ValueError(f"{xml}: not an MJCF file (missing, a folder, a device or another special file)")
     spec = mujoco.MjSpec.from_file(str(xml))
     model0 = spec.compile()
     data0 = mujoco.MjData(model0)
