@@ -145,6 +145,7 @@ def _doc():
     (lambda r: r["schedules"][0].__setitem__("end_s", 0.5), "reflex.schedules[0].end_s"),
     (lambda r: r.__setitem__("speed", 1), "reflex.speed"),
     (lambda r: r.__setitem__("schedules", []), "reflex.schedules"),
+    (lambda r: r["schedules"].append(dict(r["schedules"][0])), "reflex.schedules["),  # a copy that never fires
 ])
 def test_bad_reflex_is_refused_with_file_and_key(tmp_path, edit, key):
     doc = _doc()

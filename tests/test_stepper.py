@@ -306,6 +306,7 @@ def test_step_train_command_writes_a_controller_and_its_record(tmp_path):
     (["--window", "100"], "--window 100: expected at most 60 s"),
     (["--seed", "99999999999999999999"], "argument --seed: expected a whole number from 0 to 4294967295"),
     (["OUT-TAKEN"], "holds a controller.json already"),
+    (["BASE-STEPS"], "key 'step': BASE has a stepper already"),
     ([], "is or is inside BASE's folder"),  # OUT inside BASE (below)
 ])
 def test_step_train_refusals_write_nothing(tmp_path, capsys, args, words):
@@ -314,6 +315,9 @@ def test_step_train_refusals_write_nothing(tmp_path, capsys, args, words):
     base = tmp_path / "base"
     shutil.copytree(BASE, base)
     out = base / "stepping" if not args else tmp_path / "stepping"
+    if args == ["BASE-STEPS"]:  # a base that has a stepper already
+        shutil.copy(SHIPPED / "controller.json", base / "controller.json")
+        args = ["--generations", "1"]
     if args == ["OUT-TAKEN"]:  # an OUT that holds a controller already
         out.mkdir()
         shutil.copy(BASE / "controller.json", out / "controller.json")
@@ -325,7 +329,7 @@ def test_step_train_refusals_write_nothing(tmp_path, capsys, args, words):
     err = capsys.readouterr().err
     assert rc == 2
     assert err.count("\n") == 1 and words in err, err
-    assert (sorted(p.name for p in out.iterdir()) == ["controller.json"] if "already" in words else not out.exists())
+    assert (sorted(p.name for p in out.iterdir()) == ["controller.json"] if "holds a controller" in words else not out.exists())
     assert sorted(p.name for p in base.iterdir()) == sorted(p.name for p in BASE.iterdir())
 
 

@@ -93,6 +93,10 @@ def parse(doc, outputs: list, path, error=ReflexError, where: str = "reflex") ->
                 checks.number(v, E, path, f"{w}.offsets_rad[{k}][{j}]", lo=-2 * math.pi, hi=2 * math.pi)
         if "source" in s:
             checks.printable(s["source"], E, path, w + ".source", max_bytes=1024)
+    # the detector plays the largest threshold over the jump: a second schedule of one direction and
+    # threshold could never fire
+    checks.unique([(s["direction"], float(s["threshold"])) for s in scheds], E, path, where + ".schedules",
+                  what="schedules of distinct (direction, threshold): the second of two alike never fires")
     return doc
 
 

@@ -240,6 +240,9 @@ def train(base, out, seed: int = 1, generations: int = 20, per_generation: int =
         raise ValueError(f"--min-impulse {min_impulse:g}, --max-impulse {max_impulse:g}: expected a bin edge 0, 10, ..., 70 "
                          f"below the largest impulse, itself at most {IMPULSE_BINS[-1][1]:g} N·s")
     rig = StepRig(base, threads=threads)
+    if rig.ctl.step is not None:
+        raise ValueError(f"{rig.path}: key 'step': BASE has a stepper already; expected the controller it was made "
+                         "on (a search starts from the network alone)")
     out = Path(out)
     if out.resolve() == rig.path.parent.resolve() or rig.path.parent.resolve() in out.resolve().parents:
         raise ValueError(f"OUT {out}: is or is inside BASE's folder {rig.path.parent}; expected a folder outside it")
