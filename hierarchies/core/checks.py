@@ -211,3 +211,21 @@ def known_keys(doc: dict, allowed, error, path, where: str = "") -> None:
     for key in doc:
         if key not in allowed:
             refuse(error, path, f"{where}{key}", f"absent: not a key here (known: {', '.join(sorted(allowed))})")
+
+
+def output_file_problem(text: str) -> str | None:
+    """Why TEXT cannot be a file a command writes (None: it can): 'folder', 'special' (a device, a
+    fifo, or a link to one: an atomic write would replace it) or 'place' (its folder, after links,
+    is missing or not writable). One definition for every --json-like option."""
+    import os
+    from pathlib import Path
+
+    if not text or "\0" in text or Path(text).is_dir():
+        return "folder"
+    real = Path(os.path.realpath(text))  # a link: the file written is its target
+    if real.exists() and not real.is_file():
+        return "special"
+    parent = real.parent if str(real.parent) else Path(".")
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        return "place"
+    return None

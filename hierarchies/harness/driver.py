@@ -381,16 +381,12 @@ def _option_int(text: str, option: str, lo: int, hi: int) -> int:
 
 
 def _option_path(text: str, option: str) -> None:
-    """A file the harness will write: not a folder, in a folder that exists and is writable."""
-    p = Path(text)
-    if not text or "\0" in text or p.is_dir():
-        checks.refuse(HarnessError, None, option, "a file path (not a folder)", text)
-    p = Path(os.path.realpath(p))  # a link: the file written is its target, whose folder must exist
-    if p.exists() and not p.is_file():
-        checks.refuse(HarnessError, None, option, "a regular file path (not a device or another special file)", text)
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
-        checks.refuse(HarnessError, None, option, "a file in a folder that exists and is writable", text)
+    """A file the harness will write: not a folder nor a device, in a folder that exists and is writable."""
+    expected = {"folder": "a file path (not a folder)", "special": "a regular file path (not a device or another "
+                "special file)", "place": "a file in a folder that exists and is writable"}
+    problem = checks.output_file_problem(text)
+    if problem:
+        checks.refuse(HarnessError, None, option, expected[problem], text)
 
 
 def _option_modules(text: str, option: str, names: list) -> None:

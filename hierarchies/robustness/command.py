@@ -17,9 +17,9 @@ the report's section); this file: the command over several RUNs.
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
+from ontogeny.core import checks
 from ontogeny.harness import driver as harness
 from ontogeny.core.paths import TRAINED_DIR
 from ontogeny.robustness.measure import measure, run_name
@@ -43,13 +43,12 @@ def _outputs(runs, out: Path | None, json_file) -> list:
     if out is not None and out.exists() and not out.is_dir():
         raise RobustnessError(f"--out {out}: expected a folder, it is a file")
     if json_file is not None:
-        jf = Path(json_file)
-        real = Path(os.path.realpath(jf))  # a link: its target is what gets written
-        if real.exists() and not real.is_file():
-            raise RobustnessError(f"--json {jf}: expected a regular file path, it is a folder, a device or another "
-                                  "special file")
-        if not real.parent.is_dir() or not os.access(real.parent, os.W_OK):
-            raise RobustnessError(f"--json {jf}: expected a file in a folder that exists and is writable")
+        problem = checks.output_file_problem(str(json_file))
+        if problem in ("folder", "special"):
+            raise RobustnessError(f"--json {json_file}: expected a regular file path, it is a folder, a device or "
+                                  "another special file")
+        if problem:
+            raise RobustnessError(f"--json {json_file}: expected a file in a folder that exists and is writable")
     names = [run_name(p) for p in paths]
     if len(set(names)) != len(names):
         raise RobustnessError("RUN: two runs have the same name; measure them one at a time with --out")
