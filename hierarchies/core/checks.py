@@ -122,8 +122,6 @@ def json_loads(text: str):
 def read_json(path, error, missing: str, invalid_suffix: str = ""):
     """A JSON file's document, or one line: MISSING when there is no file, else why it is not JSON
     (a key given twice in one object included)."""
-    import json
-
     try:
         return json_loads(open(path, encoding="utf-8").read())
     except FileNotFoundError:
