@@ -212,10 +212,12 @@ def _train(args: argparse.Namespace) -> int:
     except (spec.SpecError, train.TrainError) as exc:
         raise CliError(str(exc)) from None
     print(f"trained {trainer.spec.name} -> {Path(args.out) / 'controller.json'}")
-    for m in ctl.modules:
+    for m in trainer.results():
         state = "reached" if m["reached"] else "NOT reached"
+        what = (f"validation {m['validation_stood']}/{m['validation_n']} pushes stood" if m["optimizer"] == "stepper"
+                else f"best {m['fraction']:.3f} of max")
         print(f"  {m['name']:<12} {m['generations']:>4} generations {m['wall_s']:>8.1f} s  "
-              f"best {m['fraction']:.3f} of max, threshold {m['threshold']:.2f} {state}")
+              f"{what}, threshold {m['threshold']:.2f} {state}")
     return 0
 
 

@@ -15,6 +15,7 @@ from mkdocs.exceptions import PluginError
 
 PAGE = "spec-reference.md"
 MARKERS = ("<!-- spec:top-keys -->", "<!-- spec:module-keys -->", "<!-- spec:neat -->", "<!-- spec:cma -->",
+           "<!-- spec:stepper -->",
            "<!-- spec:pushes -->", "<!-- spec:limits -->")
 
 # The top-level keys have no description table in the code (spec.from_dict checks each by hand);
@@ -89,6 +90,7 @@ def _tables() -> dict:
         "name": f"`{spec.MODULE_NAME}`, not " + ", ".join(f"`{n}`" for n in sorted(spec.RESERVED_MODULE_NAMES)),
         "neat": "see [NEAT parameters](#neat-parameters)",
         "cma": "see [CMA-ES options](#cma-es-options)",
+        "stepper": "see [Stepper modules](#stepper-modules)",
         "pushes": "see [Pushes and randomize](#pushes-and-randomize)",
         "randomize": "see [Pushes and randomize](#pushes-and-randomize)",
     }
@@ -116,6 +118,13 @@ def _tables() -> dict:
     rows = ["| key | expected |", "| --- | --- |"]
     rows += [f"| `{k}` | {_cell(v)} |" for k, v in spec.CMA_KEYS.items()]
     out["<!-- spec:cma -->"] = "\n".join(rows)
+
+    rows = ["| key | default | range |", "| --- | --- | --- |"]
+    rows += [f"| `{k}` | {_value(d)} | {_range(lo, hi, isinstance(d, float))}{' (integer)' if isinstance(d, int) else ''} |"
+             for k, (lo, hi, d) in spec.STEPPER_KEYS.items()]
+    out["<!-- spec:stepper -->"] = ("Its keys (any other module key is refused on it): "
+                                    + ", ".join(f"`{k}`" for k in spec.STEPPER_MODULE_KEYS) + ".\n\n"
+                                    + "The `stepper` table:\n\n" + "\n".join(rows))
 
     rows = ["| table | key | expected |", "| --- | --- | --- |"]
     rows += [f"| `pushes` | `{k}` | {_cell(v)} |" for k, v in perturb.PUSH_KEYS.items()]

@@ -2,54 +2,42 @@
 
 A small state machine in the spirit of SIMBICON (Yin, Loken, van de Panne 2007) and Coros,
 Beaudoin, van de Panne 2010, with capture-point foot placement (Pratt et al. 2006). It reads
-only the controller's existing inputs (contract.INPUT_NAMES: com_forward, com_left, vel_forward,
-vel_left, feet_forward, feet_left, sole_r_height, sole_l_height, each times its scale), so every
-engine that fills the sensing runs it. Every control tick, on a good step, after the network
-(and the step reflex, if any):
+only the controller's existing inputs (READS, each times its scale: the COM and its velocity
+from the soles' midpoint, the feet, the sole heights, the pelvis's tilt), so every engine that
+fills the sensing runs it, and the network's targets of the eight leg roles (ROLES). Every good
+control tick, after the network (and the step reflex, if any):
 
-  - **Sensing.** The capture point xi = c + v / omega (c, v: the COM minus the soles' midpoint
-    and its velocity, heading frame; omega = sqrt(G / com_height_m)); the soles at +-f / 2 of
-    the midpoint (f = feet_forward, feet_left: right minus left); a sole is in contact when its
-    height is below contact_height_m and its change since the last tick, times the control rate,
-    is below contact_speed_mps. The support box is the soles' bounding box grown by
-    support_front_m, support_back_m (along the heading) and support_side_m (across it); xi
-    outside it is what starts a step.
-  - **QUIET** (phase 0) and **RETURN** (phase 2): when armed (arm_s since init or a fault) and
-    xi is outside the support box, a step starts with the near foot when xi left the box more
-    across than along (side_near > 0: a side step, xi to the left, the left foot; else a crossing
-    with the far foot, whose target may then pass the stance foot), else with the foot farther
-    across from xi (the unloaded one), if the other (the stance foot) is in contact; up to
-    max_steps in a row.
-  - **SWING** (phase 1), t seconds in, s = min(1, t / swing_s), lift = 4 s (1 - s): the target
-    of the swing sole relative to the stance sole is T = (gain_forward xi_x, gain_side xi_u)
-    with xi relative to the stance sole, x along the heading and u outward (away from the stance
-    foot), clamped to |T_x| <= reach_max_m, width_min_m <= T_u <= reach_max_m (a crossing:
-    -reach_max_m <= T_u). On the swing
-    leg: hip flexion s hip_flexion_per_m (T_x - x0) + feedback_per_m (T_x - x) + lift_hip_rad lift,
-    hip adduction -(s hip_adduction_per_m (T_u - u0) + feedback_per_m (T_u - u)) (x, u: the
-    swing sole now, measured; x0, u0: at lift-off: the loop closes on the measured feet), knee
-    flexion lift_knee_rad lift, ankle dorsiflexion ankle_level (knee - hip flexion: the sole
-    kept level); on the stance leg, hip adduction stance_shift_rad lift (the pelvis over it) and
-    stance_mirror times the swing hip's placement terms, mirrored (flexion opposite, abduction
-    alike: the legs open as an inverted V, so the swing sole can reach the floor ahead or aside).
-  - **TOUCHDOWN**, once t >= swing_min_s and the swing sole, lifted out of contact since lift-off,
-    is back in contact (or t >= swing_max_s):
-    if the swing sole is in contact, xi still outside the new support box and fewer than max_steps
-    were taken, the other foot swings next; else RETURN. Either way the offsets of that moment are held and fade to 0
-    over return_s (smoothstep); RETURN ends in QUIET when they are 0.
-  - **Output.** Eight offsets, [hip flexion, hip adduction, knee flexion, ankle dorsiflexion] of
-    the right leg then the left, added to the network's targets of the outputs the section
-    names (`outputs`), each sum clamped to its joint's range, as the reflex does.
-  - **Faults.** A control step with a bad status resets it (QUIET, offsets 0, armed again arm_s
-    after the next good tick).
+  - **Sensing.** The capture point xi = c + v / omega, omega = sqrt(G / com_height_m); the soles
+    at +-f / 2 of their midpoint; a sole is in contact below contact_height_m, moving slower
+    than contact_speed_mps. xi outside the support box (the soles' bounding box grown by
+    support_front_m, support_back_m, support_side_m) starts a step.
+  - **QUIET / RETURN -> SWING** when armed: across, the near foot (side_near > 0) or the far one
+    (a crossing); along, the unloaded foot; only from a stance foot in contact; up to max_steps
+    in a row. The targets of that moment are held.
+  - **SWING.** First the weight shift (shift_s: stance hip adduction stance_shift_rad), then the
+    swing (swing_s): the sole's target relative to the stance sole is init + gain * (xi - init/2)
+    (gain_forward along, gain_side outward; width_min_m <= outward, every way <= reach_max_m),
+    reached on a smoothstep path. The swing leg's angle to the path point is set in the world
+    frame ((point - hip) / leg_length_m, the pelvis's tilt taken out, feedback_per_m on the
+    measured sole), with a lift 4s(1-s) on knee and hip and the sole kept level; the swing
+    leg's targets move `authority` of the way from the network's to these. The stance knee
+    flexes stance_knee_rad by the end, the stance hip holds the pelvis (torso_gain).
+  - **TOUCHDOWN** (the swing sole back in contact, from swing_min_s, at the latest swing_max_s):
+    xi still outside the new box, a second step with the other foot; else RETURN: the targets
+    of that moment held, fading to the network's over return_s, both hips holding the pelvis.
+  - **Always** the stance legs' balance feedback on the capture point (ankle_fb_per_m,
+    hip_fb_per_m; side_fb_per_m with both feet down).
+  - **Output.** Eight offsets added to the network's targets of the outputs the section names,
+    each sum clamped to its joint's range. A control step with a bad status resets it.
 
-controller.json's `step` section: {"params": {name: value for every name of PARAMS}, "outputs":
-[names of ROLES it drives], "source": optional text}. This file is the Python reference
-(Stepper, operation for operation in double); the C is one text (ontogeny.generator.templates_step)
-rendered into every generated controller with a step section and into runtime_c/ont_step.c,
-which training episodes run (ont_offset_episode_step); tests/test_stepper.py checks the three
-agree to the last bit. The parameters are searched by CMA-ES under random pushes
-(ontogeny.recovery.step_train).
+docs/stepper/README.md says why each part is there. controller.json's `step` section:
+{"params": {name: value for every name of PARAMS}, "outputs": [names of ROLES it drives],
+"source": optional text}. This file is the Python reference (Stepper, operation for operation
+in double); the C is one text (ontogeny.generator.templates_step) rendered into every generated
+controller with a step section and into runtime_c/ont_step.c, which training episodes run
+(ont_offset_episode_step); tests/test_stepper.py checks the three agree to the last bit. The
+parameters are searched by CMA-ES under random pushes (ontogeny.recovery.step_train: `ontogeny
+step-train`, or a spec's module with optimizer = "stepper").
 """
 
 from __future__ import annotations

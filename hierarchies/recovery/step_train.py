@@ -77,9 +77,11 @@ def draws(n: int, seed: int, max_impulse: float = 80.0, min_impulse: float = 0.0
 class StepRig:
     """A controller in runtime_c's episode with the stepper after its network; pushes of any shape."""
 
-    def __init__(self, run, threads: int = 1):
-        path = self.path = harness.controller_path(run)
-        self.ctl = controller.load(path)
+    def __init__(self, run, threads: int = 1, ctl: controller.Controller | None = None):
+        """run: a run folder or controller.json; or, with ctl (a controller in memory, as the
+        trainer builds one from its modules), the controller.json path it stands for."""
+        path = self.path = Path(run) if ctl is not None else harness.controller_path(run)
+        self.ctl = ctl if ctl is not None else controller.load(path)
         tasks = harness.tasks(self.ctl, path)
         self.lib = runtime.lib()
         self.sim = runtime.Simulator(tasks.model, passive_springs=tasks.passive_springs)
@@ -110,7 +112,11 @@ class StepRig:
                                 self.fall.to_struct(self.names, self.sim.rest, self.sim.timestep))
         return self._tasks[key]
 
-    def perturb(self, d: dict | None) -> runtime.PerturbStruct:
+    def perturb(self, d) -> runtime.PerturbStruct:
+        """The episode's perturbation: a draw of `draws` (a dict), or a PerturbStruct as
+        ontogeny.train.perturb draws them for a spec's pushes (used as it is)."""
+        if isinstance(d, runtime.PerturbStruct):
+            return d
         p = runtime.PerturbStruct()
         p.npush, p.mass_scale, p.friction_scale = 0 if d is None else 1, 1.0, 1.0
         if d is not None:
@@ -125,7 +131,7 @@ class StepRig:
             trace: bool = False, stop_on_fall: bool = True):
         """(fell: the body, fall time s or None, steps taken, step trace or None) of one episode
         from rest with the stepper of parameter vector p (None: no stepper), pushed by draw d."""
-        dur = duration_s if duration_s is not None else (d["onset_s"] if d else 0.0) + window_s
+        dur = duration_s if duration_s is not None else onset_of(d) + window_s
         task, fall = self._task_pair(dur)
         pert = self.perturb(d)
         cfg = runtime.step_config(p, self.joint, self.control_hz) if p is not None else None
@@ -143,11 +149,24 @@ class StepRig:
             self.evaluations += 1
         return bool(r), (step.value * self.sim.timestep if r else None), taken.value, tr
 
-    def objective(self, p, d: dict, window_s: float = WINDOW_S) -> float:
-        fell, t_fall, _, _ = self.run(p, d, window_s)
+    def objective(self, p, d, window_s: float = WINDOW_S, duration_s: float | None = None) -> float:
+        """Minimised: -(s from the onset to the fall, at most the window), -STOOD_BONUS more for
+        a push stood. The window: window_s after the onset, or up to duration_s when given."""
+        fell, t_fall, _, _ = self.run(p, d, window_s, duration_s)
+        onset = onset_of(d)
+        window = window_s if duration_s is None else duration_s - onset
         if fell:
-            return -min(window_s, max(0.0, t_fall - d["onset_s"]))
-        return -window_s - STOOD_BONUS
+            return -min(window, max(0.0, t_fall - onset))
+        return -window - STOOD_BONUS
+
+
+def onset_of(d) -> float:
+    """When a draw's (first) push starts: a `draws` dict, a PerturbStruct, or None (no push)."""
+    if d is None:
+        return 0.0
+    if isinstance(d, runtime.PerturbStruct):
+        return float(d.push[0].start) if d.npush else 0.0
+    return d["onset_s"]
 
 
 def params_of(x, prior: dict) -> list:
@@ -168,8 +187,64 @@ def prior_of(rig: StepRig) -> dict:
     return prior
 
 
-def stood(rig: StepRig, p, ds, window_s: float, pool) -> list:
-    return list(pool.map(lambda d: not rig.run(p, d, window_s)[0], ds))
+def stood(rig: StepRig, p, ds, window_s: float, pool, duration_s: float | None = None) -> list:
+    return list(pool.map(lambda d: not rig.run(p, d, window_s, duration_s)[0], ds))
+
+
+class StepSearch:
+    """CMA-ES over SEARCHED, one generation at a time, and the best by validation survival.
+
+    x is the search point (p = prior + SCALE * x, params_of); each generation asks the
+    distribution for popsize points, scores each by its mean objective on that generation's
+    draws and tells CMA-ES. `validate` runs the distribution's mean on the validation draws and
+    keeps it when it stands more than the best so far. The state is plain data (`snapshot`: the
+    seed, every generation's told objectives, the best, the history): built from it, CMA-ES
+    replays its generations (its own arithmetic only, no episodes) and stands where it stood,
+    bit for bit, so a killed training resumes to the same controller."""
+
+    def __init__(self, rig: StepRig, seed: int, popsize: int = 10, sigma0: float = 1.0, snapshot: dict | None = None):
+        import cma
+
+        self.rig = rig
+        self.prior = prior_of(rig)
+        x0 = np.zeros(len(SEARCHED))
+        self.es = cma.CMAEvolutionStrategy(x0, sigma0, {"seed": seed, "popsize": popsize, "verbose": -9,
+                                                        "bounds": [-4.0, 4.0],
+                                                        "randn": np.random.RandomState(seed).randn})
+        self.told: list = []  # every generation's objectives, in ask order
+        self.history: list = []
+        self.best: dict | None = None  # {"x", "validation_stood", "generation"}
+        for fs in (snapshot or {}).get("told", []):
+            self.es.tell(self.es.ask(), [float(f) for f in fs])
+            self.told.append([float(f) for f in fs])
+        if snapshot:
+            self.best, self.history = snapshot["best"], list(snapshot["history"])
+
+    def params(self, x) -> list:
+        return params_of(x, self.prior)
+
+    def validate(self, x, validation: list, generation: int, pool, window_s: float = WINDOW_S,
+                 duration_s: float | None = None) -> int:
+        """x's survival on the validation draws; kept as the best when it beats it (the first always)."""
+        v = int(sum(stood(self.rig, self.params(x), validation, window_s, pool, duration_s)))
+        if self.best is None or v > self.best["validation_stood"]:
+            self.best = {"x": np.asarray(x, dtype=float).tolist(), "validation_stood": v, "generation": generation}
+        return v
+
+    def generation(self, ds: list, pool, window_s: float = WINDOW_S, duration_s: float | None = None) -> list:
+        """One generation on the draws ds: every candidate's mean objective (minimised), told."""
+        xs = self.es.ask()
+        fs = list(pool.map(lambda x: float(np.mean([self.rig.objective(self.params(x), d, window_s, duration_s)
+                                                    for d in ds])), xs))
+        self.es.tell(xs, fs)
+        self.told.append(fs)
+        return fs
+
+    def mean(self):
+        return self.es.result.xfavorite  # the distribution's mean
+
+    def snapshot(self) -> dict:
+        return {"told": [list(f) for f in self.told], "best": self.best, "history": list(self.history)}
 
 
 def search(rig: StepRig, seed: int, generations: int, per_generation: int, validation: list, popsize: int = 10,
@@ -177,45 +252,31 @@ def search(rig: StepRig, seed: int, generations: int, per_generation: int, valid
            seconds: float = math.inf, log=print, min_impulse: float = 0.0) -> dict:
     """CMA-ES over SEARCHED; each generation its own per_generation draws; the best by the
     validation set's survival (checked every validate_every generations) is returned."""
-    import cma
-
-    prior = prior_of(rig)
-    x0 = np.zeros(len(SEARCHED))
-    es = cma.CMAEvolutionStrategy(x0, sigma0, {"seed": seed, "popsize": popsize, "verbose": -9,
-                                               "bounds": [-4.0, 4.0], "randn": np.random.RandomState(seed).randn})
+    s = StepSearch(rig, seed, popsize, sigma0)
     t0 = time.time()
-    history = []
     with ThreadPoolExecutor(rig.threads) as pool:
-        v0 = stood(rig, params_of(x0, prior), validation, window_s, pool)
-        best = {"x": x0.tolist(), "validation_stood": int(sum(v0)), "generation": 0}
-        log(f"prior: validation {sum(v0)}/{len(validation)}")
+        v0 = s.validate(np.zeros(len(SEARCHED)), validation, 0, pool, window_s)
+        log(f"prior: validation {v0}/{len(validation)}")
         run = 0
         for g in range(1, generations + 1):
             run = g
-            ds = draws(per_generation, seed * 100_003 + g, max_impulse, min_impulse)
-            xs = es.ask()
-            fs = list(pool.map(lambda x: float(np.mean([rig.objective(params_of(x, prior), d, window_s) for d in ds])),
-                               xs))
-            es.tell(xs, fs)
+            fs = s.generation(draws(per_generation, seed * 100_003 + g, max_impulse, min_impulse), pool, window_s)
             row = {"generation": g, "best_f": min(fs), "median_f": float(np.median(fs)),
                    "seconds": round(time.time() - t0, 1), "evaluations": rig.evaluations}
             # the budget spent: this generation is the last, validated as the last of --generations is,
             # so that `--generations <generations_run>` (the command recorded) makes the same controller
             last = g == generations or time.time() - t0 > seconds
             if g % validate_every == 0 or last:
-                xm = es.result.xfavorite  # the distribution's mean
-                v = stood(rig, params_of(xm, prior), validation, window_s, pool)
-                row["validation_stood"] = int(sum(v))
-                if sum(v) > best["validation_stood"]:
-                    best = {"x": np.asarray(xm).tolist(), "validation_stood": int(sum(v)), "generation": g}
-            history.append(row)
+                row["validation_stood"] = s.validate(s.mean(), validation, g, pool, window_s)
+            s.history.append(row)
             log(json.dumps(row))
             if last:
                 break
-    best["params"] = dict(zip(stepper.PARAM_NAMES, params_of(best["x"], prior)))
-    return {"seed": seed, "best": best, "history": history, "validation_n": len(validation), "generations_run": run,
+    best = dict(s.best)
+    best["params"] = dict(zip(stepper.PARAM_NAMES, s.params(best["x"])))
+    return {"seed": seed, "best": best, "history": s.history, "validation_n": len(validation), "generations_run": run,
             "evaluations": rig.evaluations, "seconds": round(time.time() - t0, 1), "searched": list(SEARCHED),
-            "prior": prior, "window_s": window_s, "max_impulse_Ns": max_impulse, "min_impulse_Ns": min_impulse,
+            "prior": s.prior, "window_s": window_s, "max_impulse_Ns": max_impulse, "min_impulse_Ns": min_impulse,
             "popsize": popsize,
             "per_generation": per_generation}
 

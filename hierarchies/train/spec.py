@@ -85,15 +85,25 @@ MODULE_KEYS = {
     "kp": (dict, {}, "a table of proportional gains by anatomical joint or DoF name"),
     "neat": (dict, {}, f"a table of NEAT parameters over {', '.join(THESIS_PARAMS)}"),
     "baseline": (bool, False, "true for Table A.3's baseline column (fewer structural mutations)"),
-    "optimizer": (str, "neat", "'neat' (the thesis's) or 'cma' (CMA-ES on the weights of the initial topology)"),
+    "optimizer": (str, "neat", "'neat' (the thesis's), 'cma' (CMA-ES on the weights of the initial topology) or 'stepper' (CMA-ES on the stepper's parameters: ontogeny.core.stepper, no network)"),
     "cma": (dict, {}, "a table of CMA-ES options: sigma0 (> 0, default 0.05), population (>= 2, default 4 + 3 ln n)"),
     "start": (str, "random", "'random' (NEAT's small random weights), 'rest_pose' (bias weights that put every target at its rest angle), 'reach_pose' (reach-input weights that move the arm to the reach goal) or 'step_prior' (ontogeny.train.step_prior's stepping module, hidden nodes included; CMA-ES keeps them fixed)"),
     "episodes": (int, 1, "episodes per evaluation, each with its own pushes and model parameters; the fitness is their mean"),
     "pushes": (dict, {}, "a table of pushes during episodes: force = [lo, hi] N or impulse = [lo, hi] N·s, body or bodies (one drawn per push), directions (degrees) or direction_range, ramp_generations, duration_s or duration_range_s = [lo, hi], start_s = [lo, hi], count, interval_s"),
     "validation_episodes": (int, 0, "episodes drawn once from their own seed that the threshold is judged on as well (0: the generation's own draws alone); each generation's best that reaches the threshold is run on them"),
     "randomize": (dict, {}, "a table of model parameters drawn per episode: mass_scale, friction_scale = [lo, hi]"),
+    "stepper": (dict, {}, "a table of the stepper search's options: popsize (2..1000, default 8), sigma0 (in (0, 4], default 1), validate_every (generations, default 5)"),
 }
-OPTIMIZERS = ("neat", "cma")
+OPTIMIZERS = ("neat", "cma", "stepper")
+# A stepper module (optimizer = "stepper", issue 25) adds no network: CMA-ES searches the stepper's
+# parameters (ontogeny.recovery.step_train) on the merged network of the modules it builds on,
+# under its pushes, and the controller gets its `step` section. These are its keys (of the
+# [defaults], it inherits those it has; the others are the network modules'), and its falls are
+# the body's (com_low, com_drop below the standing height): a character that steps wide stands.
+STEPPER_MODULE_KEYS = ("name", "builds_on", "optimizer", "threshold", "max_generations", "episodes",
+                       "validation_episodes", "pushes", "duration_s", "physics_hz", "control_hz", "kp", "com_drop",
+                       "stepper")
+STEPPER_KEYS = {"popsize": (2, 1000, 8), "sigma0": (0.0, 4.0, 1.0), "validate_every": (1, 1000, 5)}
 STARTS = ("random", "rest_pose", "reach_pose", "step_prior")
 CMA_KEYS = {"sigma0": "a finite number > 0", "population": "an integer >= 2"}
 DEFAULTABLE = set(MODULE_KEYS) - {"name", "builds_on"}
@@ -151,6 +161,7 @@ class ModuleSpec:
     episodes: int = 1  # episodes per evaluation
     perturb: perturb.Perturbations = perturb.NONE  # pushes and model parameters per episode
     validation_episodes: int = 0  # the threshold's held-out episodes (perturb.draw_validation)
+    stepper: dict = field(default_factory=dict)  # a stepper module's search options (STEPPER_KEYS)
     ninput: int = contract.NINPUT_THESIS  # the hierarchy's network inputs (set by from_dict)
 
 
@@ -272,7 +283,53 @@ def model_facts(model_path: Path, path: Path) -> ModelFacts:
     return facts
 
 
+def _stepper_module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts: ModelFacts) -> ModuleSpec:
+    """A stepper module (optimizer = 'stepper'): its own keys, checked as every module's are, a task
+    whose only fall rule is the body's, and the stepper's reads as its inputs."""
+    from ontogeny.core import stepper as stepmod
+
+    for key in raw:
+        if key in MODULE_KEYS and key not in STEPPER_MODULE_KEYS:
+            raise SpecError(f"{path}: key '{where}.{key_part(key)}' does not apply to a stepper module (optimizer = "
+                            f"'stepper': no network, falls of the body); expected only {', '.join(STEPPER_MODULE_KEYS)}")
+    fixed = {"weights": {"com": 1.0}, "fail": ["com_low"], "optimizer": "neat",
+             "topology": {"connect": "none", "inputs": list(stepmod.READS)}}
+    m = _module({**{k: v for k, v in raw.items() if k != "stepper"}, **fixed},
+                {k: v for k, v in defaults.items() if k in STEPPER_MODULE_KEYS and k not in ("optimizer", "stepper")},
+                where, path, index, facts)
+    if not m.builds_on:
+        raise SpecError(f"{path}: key '{where}.builds_on' is missing; a stepper module steps a standing body: "
+                        "expected the module(s) whose network it runs on")
+    if m.perturb.pushes is None:
+        raise SpecError(f"{path}: key '{where}.pushes' is missing; a stepper module is searched under pushes "
+                        "(e.g. impulse = [10.0, 60.0], direction_range = [0, 360])")
+    if m.validation_episodes < 1:
+        raise SpecError(f"{path}: key '{where}.validation_episodes' should be at least 1: the stepper's threshold and "
+                        "its choice of candidate are judged on held-out pushes")
+    table = raw.get("stepper", defaults.get("stepper", {}))
+    at = f"{where}.stepper" if "stepper" in raw else "defaults.stepper"
+    _check_type(table, dict, at, path)
+    opts = {}
+    for key, value in table.items():
+        if key not in STEPPER_KEYS:
+            raise SpecError(f"{path}: unknown key '{at}.{key_part(key)}'; expected one of {', '.join(STEPPER_KEYS)}")
+    for key, (lo, hi, default) in STEPPER_KEYS.items():
+        value = table.get(key, default)
+        if isinstance(default, int):
+            opts[key] = checks.integer(value, SpecError, path, f"{at}.{key}", lo=lo, hi=hi)
+        else:
+            opts[key] = checks.number(value, SpecError, path, f"{at}.{key}", lo=lo, lo_open=True, hi=hi)
+    m.optimizer, m.stepper, m.raw = "stepper", opts, raw
+    m.population = opts["popsize"]
+    return m
+
+
 def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts: ModelFacts) -> ModuleSpec:
+    if raw.get("optimizer", defaults.get("optimizer")) == "stepper":
+        if "optimizer" not in raw:
+            raise SpecError(f"{path}: key 'defaults.optimizer' 'stepper' is for one module; set it in that module "
+                            "(a stepper module runs on the networks of the modules it builds on)")
+        return _stepper_module(raw, defaults, where, path, index, facts)
     for key in raw:
         if key not in MODULE_KEYS:
             raise SpecError(f"{path}: unknown key '{where}.{key_part(key)}'; expected one of {', '.join(MODULE_KEYS)}")
@@ -385,6 +442,8 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
             cma_opts[key] = checks.integer(value, SpecError, path, where_c, lo=2, hi=100_000)
     if "cma" in raw and v("optimizer") != "cma":
         bad("cma", "is set but the module's optimizer is not 'cma'")
+    if "stepper" in raw:
+        bad("stepper", "is set but the module's optimizer is not 'stepper'")
 
     topo = v("topology")
     for key in topo:
@@ -605,6 +664,18 @@ def from_dict(doc: dict, path: Path, text: str = "") -> HierarchySpec:
         done.add(m.name)
         pending.remove(m)
     by_name = {m.name: m for m in ordered}
+    steppers = [m for m in ordered if m.optimizer == "stepper"]
+    if len(steppers) > 1:
+        raise SpecError(f"{path}: key '{steppers[1].where}.optimizer': a second stepper module; a controller has one "
+                        f"stepper ({steppers[0].name!r})")
+    for m in ordered:  # a stepper adds no network: a module on it would train without it
+        for k, dep in enumerate(m.builds_on):
+            if by_name[dep].optimizer == "stepper":
+                raise SpecError(f"{path}: key '{m.where}.builds_on[{k}]' names stepper module {dep!r}; a stepper adds "
+                                "no network and runs after every module's, so build on the modules it builds on")
+        if m.optimizer == "stepper" and not any(b.task.weights.get("com", 0.0) > 0 for b in _below(m, by_name)):
+            raise SpecError(f"{path}: key '{m.where}.builds_on': a stepper steps a standing body: it must build on a "
+                            f"module that balances (com in its weights); {', '.join(m.builds_on)} and below have none")
     for m in ordered:  # the stepping prior steps a body that a module below already balances
         if m.start == "step_prior" and not any(b.task.weights.get("com", 0.0) > 0
                                                for b in _below(m, by_name)):

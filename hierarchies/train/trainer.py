@@ -40,7 +40,7 @@ import tomllib
 from pathlib import Path
 
 from ontogeny import __version__
-from ontogeny.core import checks, contract, controller, model, network, runtime
+from ontogeny.core import checks, contract, controller, model, network, runtime, stepper
 from ontogeny.train import neat_config, optimizers, overrides, perturb, seeds
 from ontogeny.train import step_prior
 from ontogeny.train import spec as specmod
@@ -116,6 +116,8 @@ COMPLETED_KEYS = {"genome", "generations", "wall_s", "fitness", "fraction", "thr
 CURRENT_KEYS = {"module", "generation", "population", "species", "best", "wall_s", "evaluations", "node_next",
                 "genome_next", "tracker", "compat"}  # a NEAT module's (optimizers.NeatSearch.snapshot)
 CMA_CURRENT_KEYS = {"module", "generation", "best", "wall_s", "evaluations", "cma_seed", "cma_fitness"}  # CmaSearch's
+STEPPER_CURRENT_KEYS = {"module", "generation", "wall_s", "evaluations", "cma_seed", "step_search"}  # _train_stepper's
+STEPPER_COMPLETED_KEYS = (COMPLETED_KEYS - {"genome"}) | {"params", "validation_stood", "validation_fraction"}
 BEST_KEYS = {"genome", "fitness", "fraction", "generation", "reason", "frames"}
 VALIDATED = {"validation_fraction"}  # in completed and current.best where the module has validation_episodes
 
@@ -181,10 +183,16 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
         missing = [d for d in spec.module(name).builds_on if d not in completed]
         if missing:
             checks.refuse(err, path, key, "a module whose dependencies are done", got=f"{missing[0]!r} is not")
-        _check_keys(c, COMPLETED_KEYS, path, key, VALIDATED)
+        if spec.module(name).optimizer == "stepper":
+            _check_keys(c, STEPPER_COMPLETED_KEYS, path, key)
+            _check_step_params(c["params"], path, f"{key}.params")
+            checks.integer(c["validation_stood"], err, path, f"{key}.validation_stood", lo=0,
+                           hi=spec.module(name).validation_episodes)
+        else:
+            _check_keys(c, COMPLETED_KEYS, path, key, VALIDATED)
+            _check_genome(c["genome"], ndof, path, f"{key}.genome")
         if c.get("validation_fraction") is not None:
             checks.number(c["validation_fraction"], err, path, f"{key}.validation_fraction", lo=0.0)
-        _check_genome(c["genome"], ndof, path, f"{key}.genome")
         for k in ("generations", "evaluations", "best_generation", "population"):
             checks.integer(c[k], err, path, f"{key}.{k}", lo=0)
         for k in ("wall_s", "fitness", "fraction", "threshold"):
@@ -194,8 +202,10 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
     cur = state["current"]
     if cur is None:
         return
-    is_cma = isinstance(cur, dict) and cur.get("module") in names and spec.module(cur["module"]).optimizer == "cma"
-    _check_keys(cur, CMA_CURRENT_KEYS if is_cma else CURRENT_KEYS, path, "current")
+    optimizer = spec.module(cur["module"]).optimizer if isinstance(cur, dict) and cur.get("module") in names else None
+    is_cma = optimizer == "cma"
+    _check_keys(cur, {"cma": CMA_CURRENT_KEYS, "stepper": STEPPER_CURRENT_KEYS}.get(optimizer, CURRENT_KEYS), path,
+                "current")
     name = cur["module"]
     if name not in names or name in completed:
         checks.refuse(err, path, "current.module", f"a module of the spec not yet done ({', '.join(n for n in names if n not in completed)})", name)
@@ -205,6 +215,9 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
     for k in ("generation", "evaluations"):
         checks.integer(cur[k], err, path, f"current.{k}", lo=0)
     checks.number(cur["wall_s"], err, path, "current.wall_s", lo=0.0)
+    if optimizer == "stepper":
+        _check_stepper(cur, path, spec.module(name))
+        return
     if is_cma:
         _check_cma(cur, path)
     else:
@@ -275,6 +288,51 @@ def _check_cma(cur: dict, path) -> None:
                           got=f"got {type(row).__name__}")
         for k, f in enumerate(row):
             checks.number(f, err, path, f"current.cma_fitness[{g}][{k}]")
+
+
+def _check_step_params(params, path, key: str) -> None:
+    """A stepper's parameters: every name of stepper.PARAMS, each finite and inside its bounds."""
+    if not isinstance(params, dict) or set(params) != set(stepper.PARAM_NAMES):
+        checks.refuse(TrainError, path, key, f"a table of the stepper's {stepper.NPARAM} parameters",
+                      got=f"got {type(params).__name__}")
+    for name, lo, hi, _d, _doc in stepper.PARAMS:
+        checks.number(params[name], TrainError, path, f"{key}.{name}", lo=lo, hi=hi)
+
+
+def _check_stepper(cur: dict, path, module) -> None:
+    """A stepper module's state: its CMA-ES seed and StepSearch's snapshot (every told generation's
+    objectives, one per candidate; the best so far; the history)."""
+    from ontogeny.recovery import step_train
+
+    err = TrainError
+    checks.integer(cur["cma_seed"], err, path, "current.cma_seed", lo=1, hi=2**31 - 2)
+    snap = cur["step_search"]
+    if snap is None:
+        if cur["generation"]:
+            checks.refuse(err, path, "current.step_search", "the search's snapshot after a generation", snap)
+        return
+    _check_keys(snap, {"told", "best", "history"}, path, "current.step_search")
+    told = snap["told"]
+    if not isinstance(told, list) or len(told) != cur["generation"]:
+        checks.refuse(err, path, "current.step_search.told", f"a list of {cur['generation']} generations' objectives",
+                      got=f"got {type(told).__name__}")
+    for g, row in enumerate(told):
+        if not isinstance(row, list) or len(row) < 2 or len(row) != len(told[0]):
+            checks.refuse(err, path, f"current.step_search.told[{g}]", "a list of one objective per candidate",
+                          got=f"got {type(row).__name__}")
+        for k, f in enumerate(row):
+            checks.number(f, err, path, f"current.step_search.told[{g}][{k}]")
+    best = snap["best"]
+    _check_keys(best, {"x", "validation_stood", "generation"}, path, "current.step_search.best")
+    x = checks.array(best["x"], err, path, "current.step_search.best.x", lo=len(step_train.SEARCHED),
+                     hi=len(step_train.SEARCHED), what=f"{len(step_train.SEARCHED)} numbers")
+    for k, v in enumerate(x):
+        checks.number(v, err, path, f"current.step_search.best.x[{k}]")
+    checks.integer(best["validation_stood"], err, path, "current.step_search.best.validation_stood", lo=0,
+                   hi=module.validation_episodes)
+    checks.integer(best["generation"], err, path, "current.step_search.best.generation", lo=0, hi=cur["generation"])
+    if not isinstance(snap["history"], list):
+        checks.refuse(err, path, "current.step_search.history", "a list", got=f"got {type(snap['history']).__name__}")
 
 
 def read_run_json(path: Path) -> dict:
@@ -387,6 +445,9 @@ class Trainer:
                 self.sim.evaluate(ts, [])  # no episode: ont_task_check alone
             except (ValueError, runtime.RuntimeError_) as exc:
                 raise specmod.SpecError(f"{spec.path}: key '{m.where}': the C runtime refuses its task: {checks.show(str(exc), 200)}") from None
+            if m.optimizer == "stepper":  # no network: CMA-ES on the stepper's parameters (_train_stepper)
+                self.task_structs[m.name] = ts
+                continue
             pop, _ = self._budget(m)
             try:
                 config, input_keys = module_config(m, pop)
@@ -552,6 +613,8 @@ class Trainer:
         _write_pickle(self.out / "checkpoint.pkl", self.state)
 
     def _train_module(self, module: specmod.ModuleSpec) -> None:
+        if module.optimizer == "stepper":
+            return self._train_stepper(module)
         pop_size, max_gens = self._budget(module)
         if module.optimizer == "cma":  # its own population option; --population still overrides
             pop_size = self.overrides["population"] or module.cma["population"]
@@ -676,32 +739,155 @@ class Trainer:
         if bar:
             bar.close()
 
-    def _finish(self, trained) -> controller.Controller:
+    def _train_stepper(self, module: specmod.ModuleSpec) -> None:
+        """A stepper module: CMA-ES on the stepper's parameters (ontogeny.recovery.step_train's
+        StepSearch) with the merged network of the modules it builds on, in runtime_c's episode.
+        Every candidate of a generation meets that generation's pushes (perturb.draw, the module's
+        `episodes`); the distribution's mean is run on the held-out validation pushes
+        (perturb.draw_validation) every stepper.validate_every generations and at the end, and the
+        best of those is the module's result. It ends when that best stands `threshold` of the
+        validation pushes or at max_generations. A checkpoint after every generation holds the
+        search's plain-data snapshot, so a killed run resumes to the same controller."""
+        from concurrent.futures import ThreadPoolExecutor
+
+        import numpy as np
+
+        from ontogeny.recovery import step_train
+
+        st, opts = self.state, module.stepper
+        popsize = self.overrides["population"] or opts["popsize"]
+        max_gens = self.overrides["max_generations"] or module.max_generations
+        base = self._controller([m for m in self.spec.closure(module.name) if m.name != module.name])
+        threads = self.threads or os.cpu_count() or 1
+        rig = step_train.StepRig(self.out / "controller.json", threads=threads, ctl=base)
+        rig.fall.com_drop = module.task.com_drop  # the module's own fall of the body
+        duration = module.task.duration_s
+        body_id = rig.sim.body_id
+        validation = perturb.draw_validation(module.perturb, module.validation_episodes, self.seed, module.index, body_id)
+        cur = st["current"]
+        if cur is None:
+            cma_seed = int(np.random.SeedSequence([perturb.VALIDATION_TAG, self.seed & 0xFFFFFFFF,
+                                                   module.index]).generate_state(1)[0]) % (2**31 - 2) + 1
+            cur = {"module": module.name, "generation": 0, "wall_s": 0.0, "evaluations": 0, "cma_seed": cma_seed,
+                   "step_search": None}
+            st["current"] = cur
+        elif cur["module"] != module.name:
+            raise TrainError(f"{self.out}/checkpoint.pkl: checkpoint is inside module {cur['module']!r}, expected {module.name!r}")
+        search = step_train.StepSearch(rig, cur["cma_seed"], popsize, opts["sigma0"], snapshot=cur["step_search"])
+        bar = None
+        if self.progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=max_gens, initial=cur["generation"], desc=f"{module.name:>10}", unit="gen",
+                       file=sys.stderr, dynamic_ncols=True, leave=True)
+        start_t = time.perf_counter() - cur["wall_s"]
+        n_val = module.validation_episodes
+        with ThreadPoolExecutor(threads) as pool:
+            if search.best is None:  # the prior first: the result never stands fewer than it
+                search.validate(np.zeros(len(step_train.SEARCHED)), validation, 0, pool, duration_s=duration)
+                cur["evaluations"] += n_val
+            done = False
+            while not done:
+                gen = cur["generation"]
+                t0 = time.perf_counter()
+                ds = perturb.draw(module.perturb, module.episodes, self.seed, module.index, gen, body_id)
+                fs = search.generation(ds, pool, duration_s=duration)
+                cur["evaluations"] += len(fs) * module.episodes
+                validated = None
+                last = gen + 1 >= max_gens
+                if (gen + 1) % opts["validate_every"] == 0 or last:
+                    validated = search.validate(search.mean(), validation, gen + 1, pool, duration_s=duration) / n_val
+                    cur["evaluations"] += n_val
+                best_fraction = search.best["validation_stood"] / n_val
+                passed = best_fraction >= module.threshold
+                done = passed or last
+                eval_s = time.perf_counter() - t0
+                line = {"module": module.name, "generation": gen, "best_fitness": -float(min(fs)),
+                        "best_fraction": best_fraction, "mean_fitness": -float(np.mean(fs)),
+                        "median_fitness": -float(np.median(fs)), "species": 1, "compat_threshold": None,
+                        "best_nodes": 0, "best_links": 0, "eval_s": eval_s, "reproduce_s": 0.0,
+                        "module_wall_s": time.perf_counter() - start_t, "evaluations": cur["evaluations"],
+                        "time": time.time(), "optimizer": "stepper", "sigma": float(search.es.sigma),
+                        "validation_fraction": validated}
+                search.history.append({"generation": gen + 1, "best_f": float(min(fs)),
+                                       "median_f": float(np.median(fs)), "evaluations": cur["evaluations"],
+                                       **({"validation_stood": round(validated * n_val)} if validated is not None
+                                          else {})})
+                with open(self.out / "metrics.jsonl", "a") as f:
+                    f.write(json.dumps(line) + "\n")
+                st["metrics_lines"] += 1
+                if bar:
+                    bar.set_postfix_str(f"validation {search.best['validation_stood']}/{n_val} stood "
+                                        f"(target {module.threshold:.2f}), sigma {search.es.sigma:.3g}")
+                    bar.update(1)
+                cur["generation"] = gen + 1
+                cur["wall_s"] = time.perf_counter() - start_t
+                cur["step_search"] = search.snapshot()
+                if done:
+                    best = search.best
+                    st["completed"][module.name] = {
+                        "params": dict(zip(stepper.PARAM_NAMES, search.params(best["x"]))),
+                        "validation_stood": best["validation_stood"], "generations": gen + 1,
+                        "wall_s": cur["wall_s"], "fitness": best_fraction, "fraction": best_fraction,
+                        "threshold": module.threshold, "reached": passed, "evaluations": cur["evaluations"],
+                        "best_generation": best["generation"], "population": popsize,
+                        "validation_fraction": best_fraction,
+                    }
+                    st["current"] = None
+                self._checkpoint()
+                if self.on_generation is not None:
+                    self.on_generation(line)
+        if bar:
+            bar.close()
+
+    def _controller(self, trained) -> controller.Controller:
+        """The controller of these network modules (trained, in training order): their merged
+        network and the character's joints; a stepper module among them gives its step section."""
         st = self.state
+        nets = [m for m in trained if m.optimizer != "stepper"]
         gc = neat_config.make_config({"DefaultGenome": {"num_inputs": self.spec.ninput}}).genome_config
-        modules = [(m.index, st["completed"][m.name]["genome"]) for m in trained]
-        net = network.merge(modules, gc.input_keys, gc.output_keys)
+        net = network.merge([(m.index, st["completed"][m.name]["genome"]) for m in nets], gc.input_keys, gc.output_keys)
         dofs = model.describe(model.load(self.spec.model, passive_springs=self.spec.passive_springs)).dofs
-        first = trained[0].task
-        results = []
-        for m in trained:
-            c = st["completed"][m.name]
-            hidden, links = genome_size(c["genome"])
-            results.append({"name": m.name, "index": m.index, "depends_on": m.builds_on,
-                            "generations": c["generations"], "wall_s": round(c["wall_s"], 3),
-                            "fitness": c["fitness"], "fraction": c["fraction"], "threshold": c["threshold"],
-                            "reached": c["reached"], "evaluations": c["evaluations"], "population": c["population"],
-                            "optimizer": m.optimizer,
-                            "hidden": hidden, "links": links,
-                            **({"validation_fraction": c["validation_fraction"]}
-                               if c.get("validation_fraction") is not None else {})})
+        first = nets[0].task
         ctl = controller.build(
-            net, results, [d.name for d in dofs], [d.lo for d in dofs], self.sim.rest, [d.hi for d in dofs],
-            [first.kp_of(d.name) for d in dofs], physics_hz=first.physics_hz, control_hz=first.control_hz,
-            model_file=self.spec.model,
+            net, [self._result(m) for m in nets], [d.name for d in dofs], [d.lo for d in dofs], self.sim.rest,
+            [d.hi for d in dofs], [first.kp_of(d.name) for d in dofs], physics_hz=first.physics_hz,
+            control_hz=first.control_hz, model_file=self.spec.model,
             spec={"name": self.spec.name, "sha256": self.spec.sha256, "text": self.spec.text},
         )
+        for m in trained:
+            if m.optimizer == "stepper":
+                c = st["completed"][m.name]
+                source = (f"module {m.name!r} of spec {self.spec.name!r} (CMA-ES under random pushes, generation "
+                          f"{c['best_generation']}, validation {c['validation_stood']}/{m.validation_episodes} stood)"
+                          + (f", trained by: {self.command}" if self.command else ""))
+                ctl = stepper.with_step(ctl, stepper.section([c["params"][n] for n in stepper.PARAM_NAMES],
+                                                             source=source))
+        return ctl
+
+    def _result(self, m) -> dict:
+        """A trained module's entry in controller.json's and run.json's modules."""
+        c = self.state["completed"][m.name]
+        hidden, links = genome_size(c["genome"]) if m.optimizer != "stepper" else (0, 0)
+        return {"name": m.name, "index": m.index, "depends_on": m.builds_on,
+                "generations": c["generations"], "wall_s": round(c["wall_s"], 3),
+                "fitness": c["fitness"], "fraction": c["fraction"], "threshold": c["threshold"],
+                "reached": c["reached"], "evaluations": c["evaluations"], "population": c["population"],
+                "optimizer": m.optimizer,
+                "hidden": hidden, "links": links,
+                **({"validation_fraction": c["validation_fraction"]}
+                   if c.get("validation_fraction") is not None else {}),
+                **({"validation_stood": c["validation_stood"], "validation_n": m.validation_episodes}
+                   if m.optimizer == "stepper" else {})}
+
+    def results(self) -> list:
+        """Every trained module's entry (run.json's modules), in training order."""
+        return [self._result(m) for m in self.modules if m.name in self.state["completed"]]
+
+    def _finish(self, trained) -> controller.Controller:
+        ctl = self._controller(trained)
         controller.save(ctl, self.out / "controller.json")
+        results = [self._result(m) for m in trained]
         total = sum(r["wall_s"] for r in results)
         self._write_run_json("done", {"modules": results, "total_wall_s": round(total, 3),
                                       "total_generations": sum(r["generations"] for r in results),
