@@ -1,7 +1,8 @@
 """Property-based fuzzing of hierarchy specs (Hypothesis, pinned in the dev extra).
 
-Each example takes a shipped spec (standing.toml, reaching.toml or recovery.toml, whose pushes,
-randomize and episodes keys and recovery inputs get mutated too) as parsed by tomllib, applies
+Each example takes a shipped spec (standing.toml, reaching.toml, recovery.toml, whose pushes,
+randomize and episodes keys and recovery inputs get mutated too, or stepping.toml, whose stepper
+module's keys and `stepper` table do) as parsed by tomllib, applies
 one to three mutations (a value replaced by a hostile one, a key added or removed, a number
 nudged, a module copied), writes it back as TOML (tests/toml_writer.py) and loads it. Exactly
 one of two things must happen:
@@ -43,18 +44,18 @@ from ontogeny.core.paths import SPECS_DIR
 from ontogeny.core.runtime import FAIL_BITS, OBJECTIVES
 
 EXAMPLES = 500
-SHIPPED = {n: tomllib.loads((SPECS_DIR / f"{n}.toml").read_text()) for n in ("standing", "reaching", "recovery")}
+SHIPPED = {n: tomllib.loads((SPECS_DIR / f"{n}.toml").read_text()) for n in ("standing", "reaching", "recovery", "stepping")}
 DOFS = ["hip_r_flexion", "elbow_r_flexion", "lumbar_rotation", "mtp_l_flexion"]
 JOINTS = ["hip_r", "elbow_r", "lumbar", "wrist_l", "shoulder_r"]
 NAMES = ["posing", "standing", "reaching", "tail", "all", "POSING", "tail_wag", "bias", "reach", "com_height",
          "pose", "com_low", "arm", "hip", "thorax", "tilt_forward", "sole_l_height", *DOFS, *JOINTS]
 KEYS = [*spec.MODULE_KEYS, *OBJECTIVES, *THESIS_PARAMS, *FAIL_BITS, "connect", "inputs", "outputs", "hip", "knee",
-        *JOINTS, *DOFS, *perturb.PUSH_KEYS, *perturb.RANDOMIZE_KEYS, "tail", "model", "description", "passive_springs",
+        *JOINTS, *DOFS, *perturb.PUSH_KEYS, *perturb.RANDOMIZE_KEYS, *spec.STEPPER_KEYS, "tail", "model", "description", "passive_springs",
         "colour", "a b", "x\ny"]
 
 HOSTILE = st.one_of(
     st.sampled_from([math.nan, math.inf, -math.inf, 0, -1, 1, 2, 0.5, 1.5, 2**31, 2**31 - 1, -2**31 - 1, 2**63,
-                     1e-300, 1e300, -0.0, True, False, "", "tail", "all", "balance", "none", "p" * 300, [], {},
+                     1e-300, 1e300, -0.0, True, False, "", "tail", "all", "balance", "none", "stepper", "cma", "p" * 300, [], {},
                      [math.nan, 0, 0], [0.3, 0.0, 0.2], ["tail"], {"tail": 1}, {"hip": math.nan}, {"rest": 1.0},
                      [0.5, 2.0], [2.0, 0.5], [0, 1e6], {"force": [10.0, 20.0]}, {"mass_scale": [0.9, 1.1]}]),
     st.floats(allow_nan=True, allow_infinity=True),
@@ -152,6 +153,12 @@ def usable(hier: spec.HierarchySpec, path: Path, full_run: bool, tmp: Path) -> s
     assert not (tmp / "run").exists()
     frozen = []
     for m in hier.modules:
+        if m.optimizer == "stepper":  # no network: its options in range, its task built for the C runtime
+            assert m.builds_on and m.perturb.pushes is not None and m.validation_episodes >= 1
+            for key, (lo, hi, _d) in spec.STEPPER_KEYS.items():
+                assert lo <= m.stepper[key] <= hi, (key, m.stepper)
+            assert m.name in t.task_structs and m.task.fail == ("com_low",)
+            continue
         config, _ = train.module_config(m, 2)
         gc = config.genome_config
         from itertools import count
@@ -176,7 +183,9 @@ def usable(hier: spec.HierarchySpec, path: Path, full_run: bool, tmp: Path) -> s
         assert (res.fraction <= 1 + 1e-12).all(), res.fraction
         frozen.append((m.index, genomes[0]))
     steps = sum(m.task.nstep for m in hier.modules)
-    if not full_run or steps > 30_000:
+    # a stepper module's search runs its validation pushes at least twice (tens of seconds even at
+    # population 2): tests/test_stepper_module.py trains one end to end instead
+    if not full_run or steps > 30_000 or any(m.optimizer == "stepper" for m in hier.modules):
         return "accepted"
     ctl = train.Trainer(path, tmp / "run", seed=7, threads=1, population=2, max_generations=2, progress=False).run()
     again = controller.load(tmp / "run" / "controller.json")
