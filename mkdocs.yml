@@ -79,6 +79,7 @@ nav:
       - Random pushes, reaching: robustness-random/reaching/random.md
       - Random pushes, recovery-cma: robustness-random/recovery-cma/random.md
       - Random pushes, stepping: robustness-random/stepping/random.md
+      - Random pushes, stepping, model variants: robustness-random/stepping-variants/random.md
       - The closed-loop stepper (work in progress): stepper/README.md
       - The step reflex: step-reflex/README.md
       - Push feasibility probe: push-feasibility/README.md

@@ -367,21 +367,27 @@ def test_fuzzed_step_sections_are_accepted_or_refused_in_one_line(tmp_path, made
 SHIPPED = TRAINED_DIR / "stepping"
 
 
-def test_the_shipped_stepper_is_its_recorded_search_to_the_bit():
-    """hierarchies/trained/stepping: recovery-cma's network to the bit with the step section its
-    step_train.json chose, made by the command recorded there; that section stands the recorded
-    number of the held-out validation draws again (runtime_c's episode, deterministic)."""
+def test_the_shipped_stepper_is_its_spec_run_to_the_bit():
+    """hierarchies/trained/stepping: the run folder of `ontogeny train hierarchies/specs/stepping.toml
+    --seed 1` (its run.json's command, its README's): the shipped spec; the step section is the
+    checkpoint's stepping result; and it stands the recorded number of the module's held-out
+    validation pushes again (runtime_c's episode, deterministic)."""
+    from ontogeny.core.paths import SPECS_DIR
     from ontogeny.recovery import step_train
+    from ontogeny.train import perturb, spec as specmod, trainer as train
 
     made = controller.load(SHIPPED / "controller.json")
-    record = json.loads((SHIPPED / "step_train.json").read_text())
-    assert made.network_json() == controller.load(BASE / "controller.json").network_json()
-    assert made.step["source"] == record["command"]
-    assert record["command"].startswith("ontogeny step-train hierarchies/trained/recovery-cma hierarchies/trained/stepping ")
-    assert f"--seed {record['seed']} --generations {record['generations_run']} " in record["command"]
-    assert made.step["params"] == stepper.section([record["best"]["params"][n] for n in stepper.PARAM_NAMES])["params"]
+    meta = json.loads((SHIPPED / "run.json").read_text())
+    assert meta["state"] == "done" and meta["command"].startswith("ontogeny train hierarchies/specs/stepping.toml ")
+    assert f"--seed {meta['seed']}" in meta["command"] and meta["command"] in made.step["source"]
+    assert (SHIPPED / "spec.toml").read_text() == (SPECS_DIR / "stepping.toml").read_text() == made.spec["text"]
+    assert made.module_names == ["posing", "standing", "recovery"]
+    done = train.load_checkpoint(SHIPPED / "checkpoint.pkl")["completed"]["stepping"]
+    assert made.step["params"] == stepper.section([done["params"][n] for n in stepper.PARAM_NAMES])["params"]
+    m = specmod.load(SHIPPED / "spec.toml").module("stepping")
     rig = step_train.StepRig(SHIPPED)
-    val = step_train.draws(record["validation_n"], 7919 + record["seed"], record["max_impulse_Ns"], record["min_impulse_Ns"])
+    val = perturb.draw_validation(m.perturb, m.validation_episodes, meta["seed"], m.index, rig.sim.body_id)
     p = stepper.vector(made.step)
-    assert sum(not rig.run(p, d, record["window_s"])[0] for d in val) == record["best"]["validation_stood"]
-    assert (SHIPPED / "README.md").read_text().count(record["command"]) == 1
+    stood = sum(not rig.run(p, d, duration_s=m.task.duration_s)[0] for d in val)
+    assert stood == done["validation_stood"] == meta["modules"][-1]["validation_stood"]
+    assert (SHIPPED / "README.md").read_text().count(meta["command"]) == 1
