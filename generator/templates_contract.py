@@ -287,7 +287,9 @@ def _fall_section(spec) -> str:
     rules = ", ".join(k.fall_rules)
     reflex = (f" the step reflex may fire on\n * the fall's velocity jumps ({P}_state.reflex_fired counts them)"
               if c.reflex is not None else "")
-    return f"""/* ==== Falling: the standing module's failure rules ({c_comment(rules)}) =================
+    whose = ("the body's alone, the stepper's (" if getattr(c, "step", None) is not None
+             else "the standing module's failure rules (")
+    return f"""/* ==== Falling: {whose}{c_comment(rules)}) =================
  * Bits of {P}_fallen, checked on control ticks as training did; 0: standing. A body holding a NaN
  * or an infinity is never standing: {U}_FELL_NOT_FINITE, whatever the rules.
  * {P}_fallen only reports the body it is given: it keeps no state, and its bits can clear again

@@ -350,9 +350,10 @@ def header(spec) -> str:
  * s->step.taken counts the steps taken since init or a fault, s->step.out holds this tick's
  * offsets (s->step.off: the step's share, without the balance feedback). Parameters:
  * {P}_step_param[{U}_STEP_*] (controller.json's step.params).
- * Falls: a stepping character may stand with its feet wide apart, which the standing module's
- * feet_apart rule (an early end for training a stance) calls a fall; judge a stepper's falls by
- * the body (the COM's height), as `ontogeny robustness --random` reports them (fell_body).
+ * Falls: a stepping character may stand with its feet wide apart or a foot lifted, which the
+ * standing module's feet_apart and foot_high rules (an early end for training a stance) call a
+ * fall; so this controller's fall rules are the body's alone ({U}_FELL_COM_LOW: the COM below its
+ * standing height by {U}_FALL_COM_DROP), in the harness, `ontogeny robustness` and {P}_fallen.
  */
 extern const double {P}_step_param[{U}_NSTEP_PARAM];
 """

@@ -69,7 +69,16 @@ def _bench(args: argparse.Namespace) -> int:
     elif args.what == "controller":
         from ontogeny.harness import bench_controller as codegen_bench
 
+        from ontogeny.harness import driver as harness
+
+        try:  # the stepper's cost: a controller with a step section, the shipped stepping by default
+            path = codegen_bench.STEPPING if args.controller is None else harness.controller_path(args.controller)
+            cost = codegen_bench.stepper_cost(path)
+        except ValueError as exc:
+            raise CliError(f"bench controller --controller: {exc}") from None
         print(codegen_bench.format_controller(codegen_bench.controller()))
+        print()
+        print(codegen_bench.format_stepper(cost))
     elif args.what == "harness":
         from ontogeny.harness import driver as harness
 
@@ -366,7 +375,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--threads", type=_positive_int, default=2, help="threads for the batched runs (default 2)")
     p.add_argument("--episodes", type=_positive_int, default=16, help="episodes per batch (default 16)")
     p.add_argument("--controller", type=str, default=None,
-                   help="harness, engines: the run folder or controller.json (default: the shipped standing controller)")
+                   help="harness, engines: the run folder or controller.json (default: the shipped standing controller); "
+                        "controller: one with a stepper, whose cost it measures (default: the shipped stepping)")
     p.add_argument("--duration", type=_positive_float, default=4.0,
                    help="harness: simulated seconds per run (default 4; the best of 15 interleaved runs counts); "
                    "engines: per run (5 pairs)")

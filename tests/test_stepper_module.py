@@ -14,13 +14,14 @@ from pathlib import Path
 import pytest
 
 from ontogeny.core import controller, stepper
-from ontogeny.core.paths import SPECS_DIR
+from ontogeny.core.paths import SPECS_DIR, TRAINED_DIR
 from ontogeny.recovery import step_train
 from ontogeny.train import perturb, spec, trainer as train
 from toml_writer import dumps
 
 SPEC = SPECS_DIR / "stepping.toml"
 SMALL = ["posing.max_generations=1", "standing.max_generations=1", "recovery.max_generations=1",
+         "posing.population=8", "standing.population=8",
          "recovery.cma.population=4", "stepping.max_generations=2", "stepping.episodes=2",
          "stepping.validation_episodes=3", "stepping.stepper.popsize=4", "stepping.stepper.validate_every=1"]
 
@@ -155,3 +156,17 @@ def test_a_stepping_spec_trains_end_to_end_and_a_killed_run_resumes_to_the_same_
     again = controller.load(killed / "controller.json")
     assert again.hash == ctl.hash and again.network_json() == ctl.network_json()  # the C's inputs, to the bit
     assert json.dumps(again.step, sort_keys=True) == json.dumps(ctl.step, sort_keys=True)
+
+
+def test_bench_controller_measures_the_stepper_side_by_side(tmp_path):
+    """`ontogeny bench controller`'s stepper rows: the shipped stepping controller's generated C
+    with the stepper on and off in one run, on a pushed episode's inputs (a short run here; the
+    bound is generous: the goal is 2x, a test on a shared machine only checks it is not absurd)."""
+    from ontogeny.harness import bench_controller
+
+    r = bench_controller.stepper_cost(seconds=0.2)
+    assert r["steps_taken"] >= 1 and r["frames"] == 200 and r["on"] > 0 and r["off"] > 0
+    assert 0.5 < r["cost_ratio"] < 10, r
+    assert "costs" in bench_controller.format_stepper(r)
+    with pytest.raises(ValueError, match="key 'step' is missing"):
+        bench_controller.stepper_cost(TRAINED_DIR / "recovery-cma" / "controller.json")

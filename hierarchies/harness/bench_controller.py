@@ -363,5 +363,69 @@ def activation_rates(cases) -> list[dict]:
              "interpreter": figures[(k, "interpreter")]} for k, (label, _) in enumerate(cases)]
 
 
+STEPPING = TRAINED_DIR / "stepping" / "controller.json"
+STEP_PUSH = {"impulse_Ns": 30.0, "angle_deg": 180.0, "duration_s": 0.1, "force_N": 300.0, "body": "thorax",
+             "onset_s": 2.0}  # a 30 N*s backward push: the stepper steps (QUIET, SWING, RETURN all run)
+
+
+def stepper_cost(path: Path = STEPPING, seconds: float = 4.0) -> dict:
+    """A controller with a stepper (issue 25's goal: its control step costs at most 2x the one
+    without): <prefix>_control_step of its generated C (double) with the stepper on and with
+    step_on = 0, side by side in one run, on the inputs of a pushed episode (runtime_c's, the
+    first 2 s after STEP_PUSH's onset, in a cycle)."""
+    from ontogeny.core import stepper
+    from ontogeny.recovery import step_train
+
+    c = controller_json.load(path)
+    if c.step is None:
+        raise ValueError(f"{path}: key 'step' is missing; expected a controller with a stepper")
+    rig = step_train.StepRig(path)
+    _, _, taken, trace = rig.run(stepper.vector(c.step), STEP_PUSH, window_s=2.0, trace=True, stop_on_fall=False)
+    first = int(round(STEP_PUSH["onset_s"] * rig.control_hz))
+    rows = trace[first:, :c.net.ninput]
+    ninput, nframe = c.net.ninput, len(rows)
+    with tempfile.TemporaryDirectory(prefix="ontogeny-bench-") as tmp:
+        work = Path(tmp)
+        files = codegen.render(c, prefix="sc", real="double")
+        (work / "sc.h").write_text(files["sc.h"])
+        (work / "sc.c").write_text(files["sc.c"])
+        data = [_c_array("double", "inputs_d", [float(v) for row in rows for v in row]),
+                f"#define NIN {ninput}\n#define NFRAME {nframe}\n#define TOTAL_SECONDS {float(seconds)!r}\n", '#include "sc.h"\n']
+        (work / "bench_data.h").write_text("".join(data))
+        body = "\n".join(f"""
+static double step_{name}(long n) {{
+  sc_state s;
+  double acc = 0;
+  sc_init(&s);
+  s.step_on = {on};
+  for (long i = 0; i < n; i++) {{
+    sc_control_step(&s, inputs_d + (i % NFRAME) * NIN);
+    acc += s.target[i % SC_NJOINT];
+  }}
+  return acc;
+}}""" for name, on in (("on", 1), ("off", 0)))
+        body += '\nstatic const bench_fn fns[] = {step_on, step_off};\nstatic const char* const names[] = {"0 on", "0 off"};\n'
+        (work / "bench.c").write_text(DRIVER.replace("BENCH_FUNCTIONS", body))
+        exe = work / "bench"
+        cmd = [os.environ.get("CC", "cc"), "-std=c99", "-O2", "-ffp-contract=off", f"-I{work}", f"-I{RUNTIME_C_DIR}",
+               str(work / "bench.c"), str(work / "sc.c"), "-lm", "-o", str(exe)]
+        subprocess.run(cmd, check=True, capture_output=True, text=True)
+        out = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
+    rate = {m.group(1): float(m.group(2)) for m in re.finditer(r"0 (on|off) ([\d.]+)", out)}
+    return {"controller": str(path), "frames": nframe, "steps_taken": taken, "on": rate["on"], "off": rate["off"],
+            "cost_ratio": rate["off"] / rate["on"], "cpu": _cpu(), "cc": _cc_version()}
+
+
+def format_stepper(r: dict) -> str:
+    return "\n".join([
+        f"stepper cost: {r['controller']}'s generated C (double), control steps/s, one thread, side by side",
+        f"  on the inputs of a pushed episode ({r['frames']} control ticks, {r['steps_taken']} steps taken); "
+        f"{r['cpu']}; {r['cc']}",
+        f"  stepper on  {r['on']:>14,.0f}",
+        f"  stepper off {r['off']:>14,.0f}  (step_on = 0: the network and the reflex alone)",
+        f"  a control step with the stepper costs {r['cost_ratio']:.2f}x one without (goal: at most 2x)",
+    ])
+
+
 if __name__ == "__main__":  # pragma: no cover
     print(format_controller(controller()))

@@ -1,5 +1,6 @@
 """What a controller was trained on, read back from the spec inside its controller.json: the task
-of its top module, what falling means (the standing module's rules), the model, and the evolved
+of its top module, what falling means (the standing module's rules; the body's alone, the COM's
+height, for a controller with a stepper), the model, and the evolved
 motor layer it drives. The harness, the generator's model contract and the recovery search all
 run a controller on this; a controller without a spec gets the thesis's default tasks.
 """
@@ -18,6 +19,7 @@ from ontogeny.train import spec as specmod
 from ontogeny.train import task as taskmod
 
 FALL_RULES = ("com_low", "foot_high", "feet_apart")  # the standing rules that mean falling
+STEPPER_FALL_RULES = ("com_low",)  # a controller with a stepper: the COM's height alone
 
 
 class ControllerTaskError(ValueError):
@@ -78,6 +80,8 @@ def tasks(ctl: ctlmod.Controller, path: Path) -> Tasks:
                                            "controller was trained (it may not behave as it did)") if x)
     fall = taskmod.Task(**{**standing.__dict__})
     fall.fail = tuple(r for r in standing.fail if r in FALL_RULES) or FALL_RULES
+    if getattr(ctl, "step", None) is not None:  # a stepper may stand with its feet wide or one lifted:
+        fall.fail = STEPPER_FALL_RULES  # a fall is the body's (issue 25), for the harness, robustness and the C
     fall.reach = False
     fall.physics_hz, fall.control_hz = main.physics_hz, main.control_hz
     return Tasks(module, main, fall, Path(model).resolve(), springs, note, hier.motor_layer if hier is not None else None)
