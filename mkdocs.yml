@@ -80,6 +80,7 @@ nav:
       - Random pushes, recovery-cma: robustness-random/recovery-cma/random.md
       - Random pushes, stepping: robustness-random/stepping/random.md
       - Random pushes, stepping, model variants: robustness-random/stepping-variants/random.md
+      - Random pushes, stepping, Bullet: robustness-random/stepping-bullet/random.md
       - The closed-loop stepper (work in progress): stepper/README.md
       - The step reflex: step-reflex/README.md
       - Push feasibility probe: push-feasibility/README.md
