@@ -8,8 +8,8 @@ functions too):
                  runtime (runtime_c through ctypes), controller.json, and the definitions that
                  the generated C repeats: the reflex player, the stepper, the muscle and motor
                  layers
-    train        specs, tasks, perturbations, NEAT and CMA-ES, start genomes, the trainer;
-                 controller_task reads back what a controller was trained on
+    train        specs, tasks, perturbations, NEAT and CMA-ES, start genomes, the stepper's
+                 search, the trainer; controller_task reads back what a controller was trained on
     generator    controller.json -> allocation-free C through CasADi (the generator/ folder)
     harness      the C harness driver (build, run, render) and the benchmarks
     robustness   `ontogeny robustness`: pushes survived, through the harness

@@ -44,7 +44,7 @@ def made(base):
 def recorded(made):
     """Inputs of runtime episodes with the stepper (its offsets and phases beside them): pushes to
     the left and backward (thorax, 0.1 s), then a NaN frame (the stepper resets) and a forward push."""
-    from ontogeny.recovery.step_train import StepRig
+    from ontogeny.train.step_search import StepRig
 
     rig = StepRig(BASE)
     p = stepper.vector(made.step)
@@ -243,8 +243,9 @@ def test_step_train_rig_writes_a_controller_the_harness_runs_with_the_same_verdi
     quiet stand takes no step; `write` makes a controller that loads with the section given."""
     from ontogeny.harness import driver as harness
     from ontogeny.recovery import step_train
+    from ontogeny.train import step_search
 
-    rig = step_train.StepRig(BASE)
+    rig = step_search.StepRig(BASE)
     p = stepper.vector(made.step)
     fell, _, taken, _ = rig.run(p, None, duration_s=3.0)
     assert not fell and taken == 0
@@ -271,10 +272,10 @@ def test_step_train_rig_writes_a_controller_the_harness_runs_with_the_same_verdi
 
 
 def test_step_train_draws_follow_the_random_pushes_law():
-    from ontogeny.recovery import step_train
+    from ontogeny.train import step_search
 
-    ds = step_train.draws(40, 3, max_impulse=60.0)
-    assert ds == step_train.draws(40, 3, max_impulse=60.0)
+    ds = step_search.draws(40, 3, max_impulse=60.0)
+    assert ds == step_search.draws(40, 3, max_impulse=60.0)
     assert all(0.0 <= d["impulse_Ns"] < 60.0 and 0.05 <= d["duration_s"] <= 0.2 and 1.5 <= d["onset_s"] <= 4.0
                and d["body"] in ("thorax", "pelvis") for d in ds)
     assert [int(d["impulse_Ns"] // 10) for d in ds[:6]] == [0, 1, 2, 3, 4, 5]  # stratified
@@ -373,8 +374,7 @@ def test_the_shipped_stepper_is_its_spec_run_to_the_bit():
     checkpoint's stepping result; and it stands the recorded number of the module's held-out
     validation pushes again (runtime_c's episode, deterministic)."""
     from ontogeny.core.paths import SPECS_DIR
-    from ontogeny.recovery import step_train
-    from ontogeny.train import perturb, spec as specmod, trainer as train
+    from ontogeny.train import perturb, spec as specmod, step_search, trainer as train
 
     made = controller.load(SHIPPED / "controller.json")
     meta = json.loads((SHIPPED / "run.json").read_text())
@@ -385,7 +385,7 @@ def test_the_shipped_stepper_is_its_spec_run_to_the_bit():
     done = train.load_checkpoint(SHIPPED / "checkpoint.pkl")["completed"]["stepping"]
     assert made.step["params"] == stepper.section([done["params"][n] for n in stepper.PARAM_NAMES])["params"]
     m = specmod.load(SHIPPED / "spec.toml").module("stepping")
-    rig = step_train.StepRig(SHIPPED)
+    rig = step_search.StepRig(SHIPPED)
     val = perturb.draw_validation(m.perturb, m.validation_episodes, meta["seed"], m.index, rig.sim.body_id)
     p = stepper.vector(made.step)
     stood = sum(not rig.run(p, d, duration_s=m.task.duration_s)[0] for d in val)

@@ -15,8 +15,7 @@ import pytest
 
 from ontogeny.core import controller, stepper
 from ontogeny.core.paths import SPECS_DIR, TRAINED_DIR
-from ontogeny.recovery import step_train
-from ontogeny.train import perturb, spec, trainer as train
+from ontogeny.train import perturb, spec, step_search, trainer as train
 from toml_writer import dumps
 
 SPEC = SPECS_DIR / "stepping.toml"
@@ -129,7 +128,7 @@ def test_a_stepping_spec_trains_end_to_end_and_a_killed_run_resumes_to_the_same_
 
     hier = spec.load(whole / "spec.toml")
     m = hier.module("stepping")
-    rig = step_train.StepRig(whole)
+    rig = step_search.StepRig(whole)
     val = perturb.draw_validation(m.perturb, m.validation_episodes, 5, m.index, rig.sim.body_id)
     stood = sum(not rig.run(stepper.vector(ctl.step), d, duration_s=m.task.duration_s)[0] for d in val)
     assert stood == entry["validation_stood"]

@@ -36,8 +36,8 @@ docs/stepper/README.md says why each part is there. controller.json's `step` sec
 in double); the C is one text (ontogeny.generator.templates_step) rendered into every generated
 controller with a step section and into runtime_c/ont_step.c, which training episodes run
 (ont_offset_episode_step); tests/test_stepper.py checks the three agree to the last bit. The
-parameters are searched by CMA-ES under random pushes (ontogeny.recovery.step_train: `ontogeny
-step-train`, or a spec's module with optimizer = "stepper").
+parameters are searched by CMA-ES under random pushes (ontogeny.train.step_search: a spec's module
+with optimizer = "stepper", or `ontogeny step-train` on a trained controller).
 """
 
 from __future__ import annotations

@@ -374,12 +374,12 @@ def stepper_cost(path: Path = STEPPING, seconds: float = 4.0) -> dict:
     step_on = 0, side by side in one run, on the inputs of a pushed episode (runtime_c's, the
     first 2 s after STEP_PUSH's onset, in a cycle)."""
     from ontogeny.core import stepper
-    from ontogeny.recovery import step_train
+    from ontogeny.train import step_search
 
     c = controller_json.load(path)
     if c.step is None:
         raise ValueError(f"{path}: key 'step' is missing; expected a controller with a stepper")
-    rig = step_train.StepRig(path)
+    rig = step_search.StepRig(path)
     _, _, taken, trace = rig.run(stepper.vector(c.step), STEP_PUSH, window_s=2.0, trace=True, stop_on_fall=False)
     first = int(round(STEP_PUSH["onset_s"] * rig.control_hz))
     rows = trace[first:, :c.net.ninput]

@@ -96,7 +96,7 @@ MODULE_KEYS = {
 }
 OPTIMIZERS = ("neat", "cma", "stepper")
 # A stepper module (optimizer = "stepper", issue 25) adds no network: CMA-ES searches the stepper's
-# parameters (ontogeny.recovery.step_train) on the merged network of the modules it builds on,
+# parameters (ontogeny.train.step_search) on the merged network of the modules it builds on,
 # under its pushes, and the controller gets its `step` section. These are its keys (of the
 # [defaults], it inherits those it has; the others are the network modules'), and its falls are
 # the body's (com_low, com_drop below the standing height): a character that steps wide stands.

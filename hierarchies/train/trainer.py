@@ -302,7 +302,7 @@ def _check_step_params(params, path, key: str) -> None:
 def _check_stepper(cur: dict, path, module) -> None:
     """A stepper module's state: its CMA-ES seed and StepSearch's snapshot (every told generation's
     objectives, one per candidate; the best so far; the history)."""
-    from ontogeny.recovery import step_train
+    from ontogeny.train import step_search
 
     err = TrainError
     checks.integer(cur["cma_seed"], err, path, "current.cma_seed", lo=1, hi=2**31 - 2)
@@ -324,8 +324,8 @@ def _check_stepper(cur: dict, path, module) -> None:
             checks.number(f, err, path, f"current.step_search.told[{g}][{k}]")
     best = snap["best"]
     _check_keys(best, {"x", "validation_stood", "generation"}, path, "current.step_search.best")
-    x = checks.array(best["x"], err, path, "current.step_search.best.x", lo=len(step_train.SEARCHED),
-                     hi=len(step_train.SEARCHED), what=f"{len(step_train.SEARCHED)} numbers")
+    x = checks.array(best["x"], err, path, "current.step_search.best.x", lo=len(step_search.SEARCHED),
+                     hi=len(step_search.SEARCHED), what=f"{len(step_search.SEARCHED)} numbers")
     for k, v in enumerate(x):
         checks.number(v, err, path, f"current.step_search.best.x[{k}]")
     checks.integer(best["validation_stood"], err, path, "current.step_search.best.validation_stood", lo=0,
@@ -740,7 +740,7 @@ class Trainer:
             bar.close()
 
     def _train_stepper(self, module: specmod.ModuleSpec) -> None:
-        """A stepper module: CMA-ES on the stepper's parameters (ontogeny.recovery.step_train's
+        """A stepper module: CMA-ES on the stepper's parameters (ontogeny.train.step_search's
         StepSearch) with the merged network of the modules it builds on, in runtime_c's episode.
         Every candidate of a generation meets that generation's pushes (perturb.draw, the module's
         `episodes`); the distribution's mean is run on the held-out validation pushes
@@ -752,14 +752,14 @@ class Trainer:
 
         import numpy as np
 
-        from ontogeny.recovery import step_train
+        from ontogeny.train import step_search
 
         st, opts = self.state, module.stepper
         popsize = self.overrides["population"] or opts["popsize"]
         max_gens = self.overrides["max_generations"] or module.max_generations
         base = self._controller([m for m in self.spec.closure(module.name) if m.name != module.name])
         threads = self.threads or os.cpu_count() or 1
-        rig = step_train.StepRig(self.out / "controller.json", threads=threads, ctl=base)
+        rig = step_search.StepRig(self.out / "controller.json", threads=threads, ctl=base)
         rig.fall.com_drop = module.task.com_drop  # the module's own fall of the body
         duration = module.task.duration_s
         body_id = rig.sim.body_id
@@ -773,7 +773,7 @@ class Trainer:
             st["current"] = cur
         elif cur["module"] != module.name:
             raise TrainError(f"{self.out}/checkpoint.pkl: checkpoint is inside module {cur['module']!r}, expected {module.name!r}")
-        search = step_train.StepSearch(rig, cur["cma_seed"], popsize, opts["sigma0"], snapshot=cur["step_search"])
+        search = step_search.StepSearch(rig, cur["cma_seed"], popsize, opts["sigma0"], snapshot=cur["step_search"])
         bar = None
         if self.progress:
             from tqdm import tqdm
@@ -784,7 +784,7 @@ class Trainer:
         n_val = module.validation_episodes
         with ThreadPoolExecutor(threads) as pool:
             if search.best is None:  # the prior first: the result never stands fewer than it
-                search.validate(np.zeros(len(step_train.SEARCHED)), validation, 0, pool, duration_s=duration)
+                search.validate(np.zeros(len(step_search.SEARCHED)), validation, 0, pool, duration_s=duration)
                 cur["evaluations"] += n_val
             done = False
             while not done:
