@@ -52,7 +52,7 @@ typedef struct PFX_step_state_ {
   int taken;          /* steps since the reset */
   double prev_h[2];   /* the last tick's sole heights (right, left), m */
   double init[2];     /* the swing sole at lift-off, relative to the stance sole: along, outward, m */
-  double target[2];   /* its target there, m */
+  double target[2];   /* the swing thigh's world angles wanted: forward, to the left, rad */
   double hold[UPFX_NSTEP_OFF]; /* the targets held at the last touchdown or lift-off, rad */
   double off[UPFX_NSTEP_OFF];  /* this tick's step offsets (what a touchdown holds), rad */
   double out[UPFX_NSTEP_OFF];  /* this tick's offsets, the balance feedback's included: what is added, rad */
@@ -122,13 +122,14 @@ static void PFX_step_balance(const PFX_step_state* s, const double* p, double xi
 }
 
 /* One control tick: x = the sensed com_forward, com_left, vel_forward, vel_left, feet_forward,
- * feet_left, sole_r_height, sole_l_height, tilt_forward, tilt_left (inputs times their scale: m,
- * m/s, the pelvis's up axis), net = the network's targets of the eight roles (0 where a role
- * drives no joint), p the parameters, hz the control rate; writes the eight offsets (rad) to off
- * and s->out (s->off: the step's share); returns the phase. */
+ * feet_left, sole_r_height, sole_l_height, tilt_forward, tilt_left, spin_forward, spin_left
+ * (inputs times their scale: m, m/s, the pelvis's up axis, rad/s), net = the network's targets
+ * of the eight roles (0 where a role drives no joint), p the parameters, hz the control rate;
+ * writes the eight offsets (rad) to off and s->out (s->off: the step's share); returns the phase. */
 LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const double x[UPFX_NSTEP_READ],
                       const double net[UPFX_NSTEP_OFF], double off[UPFX_NSTEP_OFF]) {
-  double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
+  double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9],
+         spin_f = x[10], spin_l = x[11];
   double omega, xi_x, xi_y, box[4], ex, ey, t, keep;
   int contact[2], armed, out, more, landed, k;
   omega = sqrt(UPFX_STEP_G / p[UPFX_STEP_COM_HEIGHT_M]);
@@ -144,12 +145,12 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
   more = (double)s->steps < p[UPFX_STEP_MAX_STEPS];
   if (s->phase == UPFX_STEP_SWING) {
     s->frames++;
-    t = (double)s->frames / hz - p[UPFX_STEP_SHIFT_S]; /* since lift-off (negative: the weight still moving) */
-    if (t > 0.0 && !contact[s->swing]) s->lifted = 1;
+    t = (double)s->frames / hz; /* since lift-off */
+    if (!contact[s->swing]) s->lifted = 1;
     landed = s->lifted && contact[s->swing];
     if (t >= p[UPFX_STEP_SWING_MIN_S] && (landed || t >= p[UPFX_STEP_SWING_MAX_S])) { /* touchdown */
       if (out && more && landed) {
-        PFX_step_start(s, 1 - s->swing, fx, fy, 0, net); /* a second step, with the other foot */
+        PFX_step_start(s, 1 - s->swing, fx, fy, 0, net); /* the next step, with the other foot */
       } else {
         s->phase = UPFX_STEP_RETURN, s->frames = 0, s->fade = 0;
         for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = net[k] + s->off[k];
@@ -173,47 +174,31 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
   for (k = 0; k < UPFX_NSTEP_OFF; k++) off[k] = s->phase != UPFX_STEP_QUIET ? keep * (s->hold[k] - net[k]) : 0.0;
   if (s->phase == UPFX_STEP_SWING) {
     const int leg = s->swing, b = 4 * leg, st = 4 * (1 - leg);
-    const double sig = leg == 0 ? 1.0 : -1.0, reach = p[UPFX_STEP_REACH_MAX_M], L = p[UPFX_STEP_LEG_LENGTH_M];
-    double sx, sy, ax, au, tx, tu, least, sw, lift, a, mx, mu, fb, lean, hx, hu, leg_x, leg_u, knee, thigh, want[4], ts, w,
-        tl, shift, torso, m, px, pu;
+    const double sig = leg == 0 ? 1.0 : -1.0, L = p[UPFX_STEP_LEG_LENGTH_M], a = p[UPFX_STEP_AUTHORITY];
+    const int lift = (double)s->frames / hz < p[UPFX_STEP_SWING_S]; /* SIMBICON's first state; then the reach */
+    double sx, sy, dx, dy, tx, ty, want[4], kt, kd, lag, qx, qy, hold_x, hold_y, stance[3];
     sx = -sig * 0.5 * fx, sy = -sig * 0.5 * fy; /* the stance sole, from the midpoint */
-    ax = xi_x - sx;
-    au = -sig * (xi_y - sy);
-    tx = s->init[0] + p[UPFX_STEP_GAIN_FORWARD] * (ax - 0.5 * s->init[0]);
-    tx = tx < -reach ? -reach : (tx > reach ? reach : tx);
-    tu = s->init[1] + p[UPFX_STEP_GAIN_SIDE] * (au - 0.5 * s->init[1]);
-    least = s->cross ? -reach : p[UPFX_STEP_WIDTH_MIN_M]; /* a crossing may pass the stance foot */
-    tu = tu < least ? least : (tu > reach ? reach : tu);
-    s->target[0] = tx, s->target[1] = tu;
-    t = (double)s->frames / hz;
-    ts = p[UPFX_STEP_SHIFT_S];
-    w = ts > 0.0 ? PFX_step_smooth(t / ts) : 1.0; /* the weight shift's share */
-    tl = t - ts;
-    sw = tl / p[UPFX_STEP_SWING_S];
-    sw = sw < 0.0 ? 0.0 : (sw > 1.0 ? 1.0 : sw);
-    lift = 4.0 * sw * (1.0 - sw);
-    a = p[UPFX_STEP_AUTHORITY] * PFX_step_smooth(2.0 * sw); /* the swing leg's share of the stepper's targets */
-    mx = sig * fx, mu = -fy; /* the swing sole, measured */
-    fb = tl > 0.0 ? p[UPFX_STEP_FEEDBACK_PER_M] : 0.0;
-    lean = -sig * roll; /* the pelvis leaning toward the swing side */
-    hx = cx - sx; /* the swing hip over the stance sole: the COM, hip_half_m outward of it */
-    hu = -sig * (cy - sy) + p[UPFX_STEP_HIP_HALF_M];
-    m = PFX_step_smooth(sw); /* the sole's way from lift-off to the target */
-    px = s->init[0] + m * (tx - s->init[0]);
-    pu = s->init[1] + m * (tu - s->init[1]);
-    leg_x = (px - hx) / L + fb * (px - mx); /* the leg's angles wanted, world frame */
-    leg_u = (pu - hu) / L + fb * (pu - mu);
-    knee = p[UPFX_STEP_LIFT_KNEE_RAD] * lift;
-    thigh = leg_x + p[UPFX_STEP_LIFT_HIP_RAD] * lift;
-    want[0] = thigh + pitch, want[1] = -(leg_u + lean), want[2] = knee;
-    want[3] = p[UPFX_STEP_ANKLE_LEVEL] * (knee - thigh);
-    shift = p[UPFX_STEP_STANCE_SHIFT_RAD] * w;
+    dx = cx - sx, dy = cy - sy;                  /* the COM from the stance sole */
+    /* the swing thigh's world angles wanted (forward, to the left): the balance law */
+    tx = (lift ? p[UPFX_STEP_SWING_HIP_A_RAD] : p[UPFX_STEP_SWING_HIP_B_RAD]) + p[UPFX_STEP_PLACE_D] * dx +
+         p[UPFX_STEP_PLACE_V] * vx;
+    ty = -sig * p[UPFX_STEP_SWING_OUT_RAD] + p[UPFX_STEP_PLACE_D_SIDE] * dy + p[UPFX_STEP_PLACE_V_SIDE] * vy;
+    s->target[0] = tx, s->target[1] = ty;
+    want[0] = tx + pitch, want[1] = sig * (ty + roll);
+    want[2] = lift ? p[UPFX_STEP_SWING_KNEE_A_RAD] : p[UPFX_STEP_SWING_KNEE_B_RAD];
+    want[3] = lift ? p[UPFX_STEP_SWING_ANKLE_A_RAD] : p[UPFX_STEP_SWING_ANKLE_B_RAD];
+    /* the stance hip turns the pelvis to torso_pitch_rad and upright (SIMBICON's torso control,
+     * as targets): its angles and speeds estimated from the COM over the stance sole */
+    kt = p[UPFX_STEP_TORSO_KP], kd = p[UPFX_STEP_TORSO_KD_S], lag = p[UPFX_STEP_HIP_LAG_S];
+    qx = -dx / L + pitch;
+    qy = -sig * ((-dy - sig * p[UPFX_STEP_HIP_HALF_M]) / L + roll);
+    hold_x = kt * (p[UPFX_STEP_TORSO_PITCH_RAD] - pitch) - kd * spin_l;
+    hold_y = kt * (0.0 - roll) - kd * -spin_f;
+    stance[0] = qx + hold_x + lag * (-vx / L + spin_l);
+    stance[1] = qy - sig * hold_y + lag * -sig * (-vy / L + -spin_f);
+    stance[2] = p[UPFX_STEP_STANCE_KNEE_RAD];
     for (k = 0; k < 4; k++) off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k]);
-    off[b + 1] = off[b + 1] - shift * (1.0 - a);
-    torso = p[UPFX_STEP_TORSO_GAIN];
-    off[st] = off[st] - torso * pitch;
-    off[st + 1] = off[st + 1] + (shift - torso * lean);
-    off[st + 2] = off[st + 2] + p[UPFX_STEP_STANCE_KNEE_RAD] * sw;
+    for (k = 0; k < 3; k++) off[st + k] = (1.0 - a) * off[st + k] + a * (stance[k] - net[st + k]);
   } else if (s->phase == UPFX_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
     s->phase = UPFX_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1, s->cross = 0;
     for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;
@@ -314,11 +299,11 @@ def header(spec) -> str:
  *
  * {P}_control_step runs it after the network (and the step reflex), on every good step, from
  * the inputs alone: com_forward, com_left, vel_forward, vel_left, feet_forward, feet_left,
- * sole_r_height, sole_l_height, tilt_forward, tilt_left (each times {P}_input_scale), and the
- * network's targets of the joints it drives. What an engine must provide for
- * contact is in those inputs: the soles' heights above a flat floor at z = 0 (the sole sites
- * foot_r, foot_l; Sensing), sampled every control tick; a sole is in contact when it is below
- * contact_height_m = {_d(p['contact_height_m'])} m and moves less than contact_speed_mps = {_d(p['contact_speed_mps'])} m/s.
+ * sole_r_height, sole_l_height, tilt_forward, tilt_left, spin_forward, spin_left (each times
+ * {P}_input_scale), and the network's targets of the joints it drives. What an engine must
+ * provide for contact is in those inputs: the soles' heights above a flat floor at z = 0 (the
+ * sole sites foot_r, foot_l; Sensing), sampled every control tick; a sole is in contact when it
+ * is below contact_height_m = {_d(p['contact_height_m'])} m and moves less than contact_speed_mps = {_d(p['contact_speed_mps'])} m/s.
  *
  * Every tick: the capture point xi = c + v / omega (c, v: COM minus the soles' midpoint and its
  * velocity, heading frame; omega = sqrt({U}_STEP_G / com_height_m), com_height_m = {_d(p['com_height_m'])}).
@@ -328,21 +313,24 @@ def header(spec) -> str:
  *          along, with the {'near foot (a side step)' if p['side_near'] > 0 else 'far foot (a crossing: s->step.cross)'}; else with the foot farther across
  *          from xi (the unloaded one); always from the other foot in contact.
  *          Up to {int(p['max_steps'])} steps in a row.
- *   SWING  ({U}_STEP_SWING; s->step.swing 0 right, 1 left): first the weight moves onto the
- *          stance foot for {_d(p['shift_s'])} s (stance hip adduction {_d(p['stance_shift_rad'])} rad); then the swing sole lifts (knee
- *          {_d(p['lift_knee_rad'])} rad, hip {_d(p['lift_hip_rad'])} rad at mid swing, over {_d(p['swing_s'])} s) toward its target: relative to the
- *          stance sole, its lift-off place moved by the capture point (gains {_d(p['gain_forward'])} along, {_d(p['gain_side'])} outward;
- *          at least {_d(p['width_min_m'])} m across, at most {_d(p['reach_max_m'])} m). The swing leg's angle to the target is
- *          set in the world frame (the pelvis's tilt, tilt_forward and tilt_left, taken out), closed
- *          loop on the measured sole, and the swing leg's targets move {_d(p['authority'])} of the way from the
- *          network's to these. The stance leg: its knee flexes {_d(p['stance_knee_rad'])} rad by the end of the swing, its
- *          hip holds the pelvis ({_d(p['torso_gain'])} rad per unit of tilt).
+ *   SWING  ({U}_STEP_SWING; s->step.swing 0 right, 1 left), SIMBICON's swing (Yin, Loken, van
+ *          de Panne 2007): for {_d(p['swing_s'])} s the lift (swing thigh {_d(p['swing_hip_a_rad'])} rad forward of vertical,
+ *          knee {_d(p['swing_knee_a_rad'])}, ankle {_d(p['swing_ankle_a_rad'])}), then the reach (thigh {_d(p['swing_hip_b_rad'])}, knee {_d(p['swing_knee_b_rad'])}, ankle {_d(p['swing_ankle_b_rad'])}).
+ *          The balance law moves the thigh, in the world frame (the pelvis's tilt taken out):
+ *          {_d(p['place_d'])} rad per m of COM ahead of the stance sole and {_d(p['place_v'])} per m/s; across,
+ *          {_d(p['swing_out_rad'])} rad outward, {_d(p['place_d_side'])} per m and {_d(p['place_v_side'])} per m/s (s->step.target: the
+ *          thigh's angles wanted, forward and to the left). The stance hip holds the pelvis at
+ *          {_d(p['torso_pitch_rad'])} rad of lean and upright: its target is its angle, estimated from the COM
+ *          over the stance sole, plus {_d(p['torso_kp'])} x the tilt error minus {_d(p['torso_kd_s'])} x the spin, leading by
+ *          {_d(p['hip_lag_s'])} s of its estimated speed: SIMBICON's torso torque given as a PD target. The
+ *          stance knee: {_d(p['stance_knee_rad'])} rad. The legs' targets move {_d(p['authority'])} of the way from the
+ *          network's to these.
  *          Touchdown: the swing sole back in contact (after leaving it) from {_d(p['swing_min_s'])} s after lift-off, or
- *          at {_d(p['swing_max_s'])} s; then, if it landed and xi is still outside the new support box, a second step
+ *          at {_d(p['swing_max_s'])} s; then, if it landed and xi is still outside the new support box, the next step
  *          with the other foot, else RETURN.
  *   RETURN ({U}_STEP_RETURN): the leg targets of the touchdown are held (the network's drift kept
  *          out) and fade to the network's over {_d(p['return_s'])} s (smoothstep), both hips holding the
- *          pelvis; then QUIET.
+ *          pelvis ({_d(p['torso_gain'])} rad per unit of tilt); then QUIET.
  *   Always: the stance legs' balance feedback on the capture point (ankle {_d(p['ankle_fb_per_m'])}, hip {_d(p['hip_fb_per_m'])} rad per m
  *          ahead; hips {_d(p['side_fb_per_m'])} rad per m across with both feet down).
  * {driven}

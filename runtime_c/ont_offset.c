@@ -90,6 +90,7 @@ static void offset_run(ont_sim* sim, const ont_task* task, const ont_net* net, c
         x[4] = in[ONT_IN_FEET_FORWARD] * ONT_SCALE_FEET, x[5] = in[ONT_IN_FEET_LEFT] * ONT_SCALE_FEET;
         x[6] = in[ONT_IN_SOLE_R_HEIGHT] * ONT_SCALE_SOLE, x[7] = in[ONT_IN_SOLE_L_HEIGHT] * ONT_SCALE_SOLE;
         x[8] = in[ONT_IN_TILT_FORWARD] * ONT_SCALE_TILT, x[9] = in[ONT_IN_TILT_LEFT] * ONT_SCALE_TILT;
+        x[10] = in[ONT_IN_SPIN_FORWARD] * ONT_SCALE_SPIN, x[11] = in[ONT_IN_SPIN_LEFT] * ONT_SCALE_SPIN;
         for (int i = 0; i < ONT_NSTEP_OFF; i++) net[i] = stepper->joint[i] >= 0 ? s->target[stepper->joint[i]] : 0.0;
         ont_step_frame(&s->stepper, stepper->param, stepper->hz, x, net, off);
         ont_step_add(off, stepper->joint, c->lo, c->hi, s->target);

@@ -70,13 +70,14 @@ static void ont_step_balance(const ont_step_state* s, const double* p, double xi
 }
 
 /* One control tick: x = the sensed com_forward, com_left, vel_forward, vel_left, feet_forward,
- * feet_left, sole_r_height, sole_l_height, tilt_forward, tilt_left (inputs times their scale: m,
- * m/s, the pelvis's up axis), net = the network's targets of the eight roles (0 where a role
- * drives no joint), p the parameters, hz the control rate; writes the eight offsets (rad) to off
- * and s->out (s->off: the step's share); returns the phase. */
+ * feet_left, sole_r_height, sole_l_height, tilt_forward, tilt_left, spin_forward, spin_left
+ * (inputs times their scale: m, m/s, the pelvis's up axis, rad/s), net = the network's targets
+ * of the eight roles (0 where a role drives no joint), p the parameters, hz the control rate;
+ * writes the eight offsets (rad) to off and s->out (s->off: the step's share); returns the phase. */
 int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[ONT_NSTEP_READ],
                       const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]) {
-  double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
+  double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9],
+         spin_f = x[10], spin_l = x[11];
   double omega, xi_x, xi_y, box[4], ex, ey, t, keep;
   int contact[2], armed, out, more, landed, k;
   omega = sqrt(ONT_STEP_G / p[ONT_STEP_COM_HEIGHT_M]);
@@ -92,12 +93,12 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
   more = (double)s->steps < p[ONT_STEP_MAX_STEPS];
   if (s->phase == ONT_STEP_SWING) {
     s->frames++;
-    t = (double)s->frames / hz - p[ONT_STEP_SHIFT_S]; /* since lift-off (negative: the weight still moving) */
-    if (t > 0.0 && !contact[s->swing]) s->lifted = 1;
+    t = (double)s->frames / hz; /* since lift-off */
+    if (!contact[s->swing]) s->lifted = 1;
     landed = s->lifted && contact[s->swing];
     if (t >= p[ONT_STEP_SWING_MIN_S] && (landed || t >= p[ONT_STEP_SWING_MAX_S])) { /* touchdown */
       if (out && more && landed) {
-        ont_step_start(s, 1 - s->swing, fx, fy, 0, net); /* a second step, with the other foot */
+        ont_step_start(s, 1 - s->swing, fx, fy, 0, net); /* the next step, with the other foot */
       } else {
         s->phase = ONT_STEP_RETURN, s->frames = 0, s->fade = 0;
         for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = net[k] + s->off[k];
@@ -121,47 +122,31 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
   for (k = 0; k < ONT_NSTEP_OFF; k++) off[k] = s->phase != ONT_STEP_QUIET ? keep * (s->hold[k] - net[k]) : 0.0;
   if (s->phase == ONT_STEP_SWING) {
     const int leg = s->swing, b = 4 * leg, st = 4 * (1 - leg);
-    const double sig = leg == 0 ? 1.0 : -1.0, reach = p[ONT_STEP_REACH_MAX_M], L = p[ONT_STEP_LEG_LENGTH_M];
-    double sx, sy, ax, au, tx, tu, least, sw, lift, a, mx, mu, fb, lean, hx, hu, leg_x, leg_u, knee, thigh, want[4], ts, w,
-        tl, shift, torso, m, px, pu;
+    const double sig = leg == 0 ? 1.0 : -1.0, L = p[ONT_STEP_LEG_LENGTH_M], a = p[ONT_STEP_AUTHORITY];
+    const int lift = (double)s->frames / hz < p[ONT_STEP_SWING_S]; /* SIMBICON's first state; then the reach */
+    double sx, sy, dx, dy, tx, ty, want[4], kt, kd, lag, qx, qy, hold_x, hold_y, stance[3];
     sx = -sig * 0.5 * fx, sy = -sig * 0.5 * fy; /* the stance sole, from the midpoint */
-    ax = xi_x - sx;
-    au = -sig * (xi_y - sy);
-    tx = s->init[0] + p[ONT_STEP_GAIN_FORWARD] * (ax - 0.5 * s->init[0]);
-    tx = tx < -reach ? -reach : (tx > reach ? reach : tx);
-    tu = s->init[1] + p[ONT_STEP_GAIN_SIDE] * (au - 0.5 * s->init[1]);
-    least = s->cross ? -reach : p[ONT_STEP_WIDTH_MIN_M]; /* a crossing may pass the stance foot */
-    tu = tu < least ? least : (tu > reach ? reach : tu);
-    s->target[0] = tx, s->target[1] = tu;
-    t = (double)s->frames / hz;
-    ts = p[ONT_STEP_SHIFT_S];
-    w = ts > 0.0 ? ont_step_smooth(t / ts) : 1.0; /* the weight shift's share */
-    tl = t - ts;
-    sw = tl / p[ONT_STEP_SWING_S];
-    sw = sw < 0.0 ? 0.0 : (sw > 1.0 ? 1.0 : sw);
-    lift = 4.0 * sw * (1.0 - sw);
-    a = p[ONT_STEP_AUTHORITY] * ont_step_smooth(2.0 * sw); /* the swing leg's share of the stepper's targets */
-    mx = sig * fx, mu = -fy; /* the swing sole, measured */
-    fb = tl > 0.0 ? p[ONT_STEP_FEEDBACK_PER_M] : 0.0;
-    lean = -sig * roll; /* the pelvis leaning toward the swing side */
-    hx = cx - sx; /* the swing hip over the stance sole: the COM, hip_half_m outward of it */
-    hu = -sig * (cy - sy) + p[ONT_STEP_HIP_HALF_M];
-    m = ont_step_smooth(sw); /* the sole's way from lift-off to the target */
-    px = s->init[0] + m * (tx - s->init[0]);
-    pu = s->init[1] + m * (tu - s->init[1]);
-    leg_x = (px - hx) / L + fb * (px - mx); /* the leg's angles wanted, world frame */
-    leg_u = (pu - hu) / L + fb * (pu - mu);
-    knee = p[ONT_STEP_LIFT_KNEE_RAD] * lift;
-    thigh = leg_x + p[ONT_STEP_LIFT_HIP_RAD] * lift;
-    want[0] = thigh + pitch, want[1] = -(leg_u + lean), want[2] = knee;
-    want[3] = p[ONT_STEP_ANKLE_LEVEL] * (knee - thigh);
-    shift = p[ONT_STEP_STANCE_SHIFT_RAD] * w;
+    dx = cx - sx, dy = cy - sy;                  /* the COM from the stance sole */
+    /* the swing thigh's world angles wanted (forward, to the left): the balance law */
+    tx = (lift ? p[ONT_STEP_SWING_HIP_A_RAD] : p[ONT_STEP_SWING_HIP_B_RAD]) + p[ONT_STEP_PLACE_D] * dx +
+         p[ONT_STEP_PLACE_V] * vx;
+    ty = -sig * p[ONT_STEP_SWING_OUT_RAD] + p[ONT_STEP_PLACE_D_SIDE] * dy + p[ONT_STEP_PLACE_V_SIDE] * vy;
+    s->target[0] = tx, s->target[1] = ty;
+    want[0] = tx + pitch, want[1] = sig * (ty + roll);
+    want[2] = lift ? p[ONT_STEP_SWING_KNEE_A_RAD] : p[ONT_STEP_SWING_KNEE_B_RAD];
+    want[3] = lift ? p[ONT_STEP_SWING_ANKLE_A_RAD] : p[ONT_STEP_SWING_ANKLE_B_RAD];
+    /* the stance hip turns the pelvis to torso_pitch_rad and upright (SIMBICON's torso control,
+     * as targets): its angles and speeds estimated from the COM over the stance sole */
+    kt = p[ONT_STEP_TORSO_KP], kd = p[ONT_STEP_TORSO_KD_S], lag = p[ONT_STEP_HIP_LAG_S];
+    qx = -dx / L + pitch;
+    qy = -sig * ((-dy - sig * p[ONT_STEP_HIP_HALF_M]) / L + roll);
+    hold_x = kt * (p[ONT_STEP_TORSO_PITCH_RAD] - pitch) - kd * spin_l;
+    hold_y = kt * (0.0 - roll) - kd * -spin_f;
+    stance[0] = qx + hold_x + lag * (-vx / L + spin_l);
+    stance[1] = qy - sig * hold_y + lag * -sig * (-vy / L + -spin_f);
+    stance[2] = p[ONT_STEP_STANCE_KNEE_RAD];
     for (k = 0; k < 4; k++) off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k]);
-    off[b + 1] = off[b + 1] - shift * (1.0 - a);
-    torso = p[ONT_STEP_TORSO_GAIN];
-    off[st] = off[st] - torso * pitch;
-    off[st + 1] = off[st + 1] + (shift - torso * lean);
-    off[st + 2] = off[st + 2] + p[ONT_STEP_STANCE_KNEE_RAD] * sw;
+    for (k = 0; k < 3; k++) off[st + k] = (1.0 - a) * off[st + k] + a * (stance[k] - net[st + k]);
   } else if (s->phase == ONT_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
     s->phase = ONT_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1, s->cross = 0;
     for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;

@@ -21,35 +21,40 @@ enum {
   ONT_STEP_SUPPORT_SIDE_M = 4, /* and this far out beside the outer soles [0, 1] */
   ONT_STEP_CONTACT_HEIGHT_M = 5, /* a sole below this height ... [0, 1] */
   ONT_STEP_CONTACT_SPEED_MPS = 6, /* ... moving up or down slower than this is in contact [0, 100] */
-  ONT_STEP_GAIN_FORWARD = 7, /* swing sole target along the heading per m of capture point past the stance sole [-5, 5] */
-  ONT_STEP_GAIN_SIDE = 8, /* the same across, outward [-5, 5] */
-  ONT_STEP_SIDE_NEAR = 9, /* a side step with the near foot if > 0, else a crossing with the far foot [-1, 1] */
-  ONT_STEP_WIDTH_MIN_M = 10, /* the target never closer across to the stance sole than this [0, 1] */
-  ONT_STEP_REACH_MAX_M = 11, /* nor farther along or across than this [0.05, 2] */
-  ONT_STEP_AUTHORITY = 12, /* in a swing, the swing leg's targets move this share of the way from the network's to the stepper's [0, 1] */
-  ONT_STEP_LEG_LENGTH_M = 13, /* hip to sole: the swing leg's angle to its target is (target - hip) / this [0.3, 2] */
-  ONT_STEP_HIP_HALF_M = 14, /* the swing hip's joint, this far outward of the COM [0, 0.5] */
-  ONT_STEP_FEEDBACK_PER_M = 15, /* rad of swing leg angle per m between the target and the measured swing sole [-20, 20] */
-  ONT_STEP_LIFT_KNEE_RAD = 16, /* swing knee flexion at mid swing [-2.5, 2.5] */
-  ONT_STEP_LIFT_HIP_RAD = 17, /* swing hip flexion at mid swing (toe clearance) [-2.5, 2.5] */
-  ONT_STEP_ANKLE_LEVEL = 18, /* swing ankle dorsiflexion per rad of (knee flexion - the leg's forward angle): the sole level [-2, 2] */
-  ONT_STEP_STANCE_SHIFT_RAD = 19, /* stance hip adduction (swing hip: minus) once the weight has moved [-1, 1] */
-  ONT_STEP_STANCE_KNEE_RAD = 20, /* stance knee flexion at the end of the swing: the hip lowers, the swing sole lands [-1, 1] */
-  ONT_STEP_TORSO_GAIN = 21, /* stance hip flexion and adduction against the pelvis's tilt (rad per unit of tilt) [-5, 5] */
-  ONT_STEP_SHIFT_S = 22, /* the weight moves onto the stance foot over this long before the swing sole lifts [0, 2] */
-  ONT_STEP_ANKLE_FB_PER_M = 23, /* stance ankle dorsiflexion per m of capture point ahead (of the midpoint; in a swing, of the stance sole) [-20, 20] */
-  ONT_STEP_HIP_FB_PER_M = 24, /* stance hip flexion per m of capture point ahead (the same) [-20, 20] */
-  ONT_STEP_SIDE_FB_PER_M = 25, /* hip adduction, right plus and left minus, per m of capture point to the left (both feet down) [-20, 20] */
-  ONT_STEP_SWING_MIN_S = 26, /* a touchdown counts from this long after lift-off (shift_s after the step began) [0, 5] */
-  ONT_STEP_SWING_S = 27, /* the lift and the placement ramp last this long [0.02, 5] */
-  ONT_STEP_SWING_MAX_S = 28, /* touchdown by this long after lift-off at the latest [0.02, 10] */
-  ONT_STEP_RETURN_S = 29, /* the targets held at touchdown fade to the network's over this [0.01, 10] */
-  ONT_STEP_MAX_STEPS = 30, /* steps in a row before the offsets must return (a whole number) [1, 8] */
+  ONT_STEP_SIDE_NEAR = 7, /* a side step with the near foot if > 0, else a crossing with the far foot [-1, 1] */
+  ONT_STEP_AUTHORITY = 8, /* in a swing, the legs' targets move this share of the way from the network's to the stepper's [0, 1] */
+  ONT_STEP_LEG_LENGTH_M = 9, /* hip to sole: the stance hip's angles are estimated from the COM over the stance sole [0.3, 2] */
+  ONT_STEP_HIP_HALF_M = 10, /* the hips' joints, this far outward of the COM [0, 0.5] */
+  ONT_STEP_SWING_HIP_A_RAD = 11, /* swing thigh forward of vertical (world frame), first part of the swing: the lift [-2.5, 2.5] */
+  ONT_STEP_SWING_KNEE_A_RAD = 12, /* swing knee flexion, the lift [-2.5, 2.5] */
+  ONT_STEP_SWING_ANKLE_A_RAD = 13, /* swing ankle dorsiflexion, the lift [-2, 2] */
+  ONT_STEP_SWING_HIP_B_RAD = 14, /* swing thigh forward of vertical, second part: the leg reaches for the floor [-2.5, 2.5] */
+  ONT_STEP_SWING_KNEE_B_RAD = 15, /* swing knee flexion, the reach [-2.5, 2.5] */
+  ONT_STEP_SWING_ANKLE_B_RAD = 16, /* swing ankle dorsiflexion, the reach [-2, 2] */
+  ONT_STEP_PLACE_D = 17, /* rad of swing thigh angle per m of COM ahead of the stance sole (SIMBICON's c_d) [-5, 5] */
+  ONT_STEP_PLACE_V = 18, /* rad per m/s of COM velocity (SIMBICON's c_v) [-5, 5] */
+  ONT_STEP_PLACE_D_SIDE = 19, /* the same across: rad of swing thigh angle to the left per m of COM left of the stance sole [-5, 5] */
+  ONT_STEP_PLACE_V_SIDE = 20, /* rad per m/s of COM velocity to the left [-5, 5] */
+  ONT_STEP_SWING_OUT_RAD = 21, /* swing thigh outward of vertical (world frame) [-1, 1] */
+  ONT_STEP_STANCE_KNEE_RAD = 22, /* stance knee flexion in a swing [-1, 2] */
+  ONT_STEP_TORSO_KP = 23, /* stance hip: rad of target per rad of pelvis tilt (a torque on the pelvis of kp x this) [0, 20] */
+  ONT_STEP_TORSO_KD_S = 24, /* stance hip: rad of target per rad/s of pelvis spin [0, 5] */
+  ONT_STEP_HIP_LAG_S = 25, /* stance hip: the PD's kv / kp, which the target leads by the estimated hip speed [0, 1] */
+  ONT_STEP_TORSO_PITCH_RAD = 26, /* the pelvis's forward lean the stance hip holds in a swing [-1, 1] */
+  ONT_STEP_TORSO_GAIN = 27, /* after touchdown: both hips' flexion and adduction against the pelvis's tilt (rad per unit) [-5, 5] */
+  ONT_STEP_ANKLE_FB_PER_M = 28, /* stance ankle dorsiflexion per m of capture point ahead (of the midpoint; in a swing, of the stance sole) [-20, 20] */
+  ONT_STEP_HIP_FB_PER_M = 29, /* stance hip flexion per m of capture point ahead (the same) [-20, 20] */
+  ONT_STEP_SIDE_FB_PER_M = 30, /* hip adduction, right plus and left minus, per m of capture point to the left (both feet down) [-20, 20] */
+  ONT_STEP_SWING_MIN_S = 31, /* a touchdown counts from this long after lift-off [0, 5] */
+  ONT_STEP_SWING_S = 32, /* the lift lasts this long, then the reach [0.02, 5] */
+  ONT_STEP_SWING_MAX_S = 33, /* touchdown by this long after lift-off at the latest [0.02, 10] */
+  ONT_STEP_RETURN_S = 34, /* the targets held at touchdown fade to the network's over this [0.01, 10] */
+  ONT_STEP_MAX_STEPS = 35, /* steps in a row before the offsets must return (a whole number) [1, 16] */
   ONT_NSTEP_PARAM
 };
 enum { ONT_STEP_QUIET = 0, ONT_STEP_SWING = 1, ONT_STEP_RETURN = 2 }; /* ont_step_state.phase */
 #define ONT_NSTEP_OFF 8 /* offsets: hip flexion, hip adduction, knee flexion, ankle dorsiflexion; right, left */
-#define ONT_NSTEP_READ 10 /* the sensed values it reads (ontogeny.core.stepper.READS) */
+#define ONT_NSTEP_READ 12 /* the sensed values it reads (ontogeny.core.stepper.READS) */
 
 /* The stepper's state: plain data, reset by ont_step_reset. */
 typedef struct ont_step_state_ {
@@ -64,7 +69,7 @@ typedef struct ont_step_state_ {
   int taken;          /* steps since the reset */
   double prev_h[2];   /* the last tick's sole heights (right, left), m */
   double init[2];     /* the swing sole at lift-off, relative to the stance sole: along, outward, m */
-  double target[2];   /* its target there, m */
+  double target[2];   /* the swing thigh's world angles wanted: forward, to the left, rad */
   double hold[ONT_NSTEP_OFF]; /* the targets held at the last touchdown or lift-off, rad */
   double off[ONT_NSTEP_OFF];  /* this tick's step offsets (what a touchdown holds), rad */
   double out[ONT_NSTEP_OFF];  /* this tick's offsets, the balance feedback's included: what is added, rad */

@@ -35,8 +35,10 @@ def base():
 @pytest.fixture(scope="module")
 def made(base):
     # lateral pushes: crossings; the feedback terms on (their defaults are off) so that they are checked too
+    # and two steps at most, from a wider box, so that every episode returns within its 1.4 s
     p = dict(stepper.DEFAULTS, com_height_m=0.966402357637041, side_near=-1.0, ankle_fb_per_m=0.5, hip_fb_per_m=-0.3,
-             side_fb_per_m=0.4, torso_gain=0.3, stance_knee_rad=0.1)
+             side_fb_per_m=0.4, torso_gain=0.3, stance_knee_rad=0.1, max_steps=2.0, support_front_m=0.1,
+             support_back_m=0.06, support_side_m=0.06)
     return stepper.with_step(base, stepper.section([p[n] for n in stepper.PARAM_NAMES]))
 
 
@@ -179,7 +181,7 @@ def test_generated_step_section_is_strict_clean_c99_and_cxx(tmp_path, made):
         d = tmp_path / real
         codegen.write_files(codegen.render(made, prefix="ctl", real=real), d)
         h = (d / "ctl.h").read_text()
-        assert "The stepper" in h and "ctl_step_state step;" in h and "CTL_STEP_GAIN_FORWARD" in h
+        assert "The stepper" in h and "ctl_step_state step;" in h and "CTL_STEP_PLACE_D" in h
         sh([CC, *C99, "-Wshadow", "-c", "ctl.c", "-o", "c.o"], cwd=d)
         sh([CXX, "-std=c++17", "-Wall", "-Wextra", "-Werror", "-pedantic", "-x", "c++", "-O1", "-c", "ctl.c", "-o",
             "cxx.o"], cwd=d)
@@ -195,7 +197,7 @@ def test_step_is_in_the_hash_and_absent_step_keeps_old_hashes(base, made):
     assert json.loads((BASE / "controller.json").read_text())["hash"] == base.compute_hash()
     assert made.compute_hash() != base.compute_hash()
     edited = copy.deepcopy(made)
-    edited.step["params"]["gain_side"] += 0.01
+    edited.step["params"]["place_v_side"] += 0.01
     assert edited.compute_hash() != made.compute_hash()
     doc = made.to_json()
     again = controller.from_json(json.loads(json.dumps(doc)), "x.json")
@@ -209,9 +211,9 @@ def _doc(made):
 @pytest.mark.parametrize("edit, key", [
     (lambda s: s.__setitem__("gait", 1), "step.gait"),
     (lambda s: s.pop("params"), "step.params"),
-    (lambda s: s["params"].pop("gain_side"), "step.params.gain_side"),
+    (lambda s: s["params"].pop("place_v_side"), "step.params.place_v_side"),
     (lambda s: s["params"].__setitem__("speed", 1.0), "step.params.speed"),
-    (lambda s: s["params"].__setitem__("gain_forward", float("nan")), "step.params.gain_forward"),
+    (lambda s: s["params"].__setitem__("place_d", float("nan")), "step.params.place_d"),
     (lambda s: s["params"].__setitem__("swing_s", 0.0), "step.params.swing_s"),
     (lambda s: s["params"].__setitem__("max_steps", 2.5), "step.params.max_steps"),
     (lambda s: s["params"].__setitem__("com_height_m", "tall"), "step.params.com_height_m"),

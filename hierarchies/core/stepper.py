@@ -1,11 +1,13 @@
 """The stepper (issue 25): a closed-loop stepping controller with state, on top of the network.
 
-A small state machine in the spirit of SIMBICON (Yin, Loken, van de Panne 2007) and Coros,
-Beaudoin, van de Panne 2010, with capture-point foot placement (Pratt et al. 2006). It reads
-only the controller's existing inputs (READS, each times its scale: the COM and its velocity
-from the soles' midpoint, the feet, the sole heights, the pelvis's tilt), so every engine that
-fills the sensing runs it, and the network's targets of the eight leg roles (ROLES). Every good
-control tick, after the network (and the step reflex, if any):
+A state machine whose swing is SIMBICON's (Yin, Loken, van de Panne 2007): a lift, then a
+reach, the swing thigh's angle set in the world frame by one balance law on the COM's position
+and velocity over the stance foot, and the pelvis held upright by the stance hip. It starts when
+the capture point (Pratt et al. 2006) leaves the support box and steps again while it stays out.
+It reads only the controller's inputs (READS, each times its scale: the COM and its velocity
+from the soles' midpoint, the feet, the sole heights, the pelvis's tilt and spin), so every
+engine that fills the sensing runs it, and the network's targets of the eight leg roles (ROLES).
+Every good control tick, after the network (and the step reflex, if any):
 
   - **Sensing.** The capture point xi = c + v / omega, omega = sqrt(G / com_height_m); the soles
     at +-f / 2 of their midpoint; a sole is in contact below contact_height_m, moving slower
@@ -14,16 +16,17 @@ control tick, after the network (and the step reflex, if any):
   - **QUIET / RETURN -> SWING** when armed: across, the near foot (side_near > 0) or the far one
     (a crossing); along, the unloaded foot; only from a stance foot in contact; up to max_steps
     in a row. The targets of that moment are held.
-  - **SWING.** First the weight shift (shift_s: stance hip adduction stance_shift_rad), then the
-    swing (swing_s): the sole's target relative to the stance sole is init + gain * (xi - init/2)
-    (gain_forward along, gain_side outward; width_min_m <= outward, every way <= reach_max_m),
-    reached on a smoothstep path. The swing leg's angle to the path point is set in the world
-    frame ((point - hip) / leg_length_m, the pelvis's tilt taken out, feedback_per_m on the
-    measured sole), with a lift 4s(1-s) on knee and hip and the sole kept level; the swing
-    leg's targets move `authority` of the way from the network's to these. The stance knee
-    flexes stance_knee_rad by the end, the stance hip holds the pelvis (torso_gain).
+  - **SWING.** For swing_s the lift (swing_hip_a_rad, swing_knee_a_rad, swing_ankle_a_rad), then
+    the reach (the _b_ angles). The swing thigh's world angle is that angle plus place_d x d +
+    place_v x v (d, v: the COM from the stance sole and its velocity; across: swing_out_rad,
+    place_d_side, place_v_side), the pelvis's tilt taken out. The stance hip holds the pelvis at
+    torso_pitch_rad and upright: its target is its angle (estimated from the COM over the stance
+    sole, leg_length_m, hip_half_m) plus torso_kp x the tilt error minus torso_kd_s x the spin,
+    leading by hip_lag_s x its estimated speed (the PD's kv / kp): SIMBICON's torso torque,
+    given as a target. The stance knee is stance_knee_rad. The legs' targets move `authority` of
+    the way from the network's to these.
   - **TOUCHDOWN** (the swing sole back in contact, from swing_min_s, at the latest swing_max_s):
-    xi still outside the new box, a second step with the other foot; else RETURN: the targets
+    xi still outside the new box, the next step with the other foot; else RETURN: the targets
     of that moment held, fading to the network's over return_s, both hips holding the pelvis.
   - **Always** the stance legs' balance feedback on the capture point (ankle_fb_per_m,
     hip_fb_per_m; side_fb_per_m with both feet down).
@@ -56,41 +59,46 @@ ROLES = ("hip_r_flexion", "hip_r_adduction", "knee_r_flexion", "ankle_r_dorsifle
 NOFF = len(ROLES)
 # the inputs it reads, in the order of the C's x[NREAD] (each input times its scale)
 READS = ("com_forward", "com_left", "vel_forward", "vel_left", "feet_forward", "feet_left", "sole_r_height",
-         "sole_l_height", "tilt_forward", "tilt_left")
+         "sole_l_height", "tilt_forward", "tilt_left", "spin_forward", "spin_left")
 NREAD = len(READS)
 # (name, lo, hi, default, meaning): the parameter vector, in the C's order (p[k])
 PARAMS = (
     ("com_height_m", 0.3, 3.0, 0.9, "standing COM height: omega = sqrt(G / this)"),
     ("arm_s", 0.0, 60.0, 1.0, "no step before this long after init or a fault"),
-    ("support_front_m", 0.0, 1.0, 0.10, "the support box reaches this far ahead of the foremost sole"),
-    ("support_back_m", 0.0, 1.0, 0.06, "and this far behind the hindmost"),
-    ("support_side_m", 0.0, 1.0, 0.06, "and this far out beside the outer soles"),
+    ("support_front_m", 0.0, 1.0, 0.02, "the support box reaches this far ahead of the foremost sole"),
+    ("support_back_m", 0.0, 1.0, 0.02, "and this far behind the hindmost"),
+    ("support_side_m", 0.0, 1.0, 0.02, "and this far out beside the outer soles"),
     ("contact_height_m", 0.0, 1.0, 0.03, "a sole below this height ..."),
     ("contact_speed_mps", 0.0, 100.0, 0.3, "... moving up or down slower than this is in contact"),
-    ("gain_forward", -5.0, 5.0, 1.5, "swing sole target along the heading per m of capture point past the stance sole"),
-    ("gain_side", -5.0, 5.0, 1.0, "the same across, outward"),
     ("side_near", -1.0, 1.0, 1.0, "a side step with the near foot if > 0, else a crossing with the far foot"),
-    ("width_min_m", 0.0, 1.0, 0.12, "the target never closer across to the stance sole than this"),
-    ("reach_max_m", 0.05, 2.0, 0.45, "nor farther along or across than this"),
-    ("authority", 0.0, 1.0, 1.0, "in a swing, the swing leg's targets move this share of the way from the network's to the stepper's"),
-    ("leg_length_m", 0.3, 2.0, 0.9, "hip to sole: the swing leg's angle to its target is (target - hip) / this"),
-    ("hip_half_m", 0.0, 0.5, 0.09, "the swing hip's joint, this far outward of the COM"),
-    ("feedback_per_m", -20.0, 20.0, 1.0, "rad of swing leg angle per m between the target and the measured swing sole"),
-    ("lift_knee_rad", -2.5, 2.5, 0.8, "swing knee flexion at mid swing"),
-    ("lift_hip_rad", -2.5, 2.5, 0.3, "swing hip flexion at mid swing (toe clearance)"),
-    ("ankle_level", -2.0, 2.0, 1.0, "swing ankle dorsiflexion per rad of (knee flexion - the leg's forward angle): the sole level"),
-    ("stance_shift_rad", -1.0, 1.0, -0.2, "stance hip adduction (swing hip: minus) once the weight has moved"),
-    ("stance_knee_rad", -1.0, 1.0, 0.2, "stance knee flexion at the end of the swing: the hip lowers, the swing sole lands"),
-    ("torso_gain", -5.0, 5.0, 2.0, "stance hip flexion and adduction against the pelvis's tilt (rad per unit of tilt)"),
-    ("shift_s", 0.0, 2.0, 0.05, "the weight moves onto the stance foot over this long before the swing sole lifts"),
+    ("authority", 0.0, 1.0, 1.0, "in a swing, the legs' targets move this share of the way from the network's to the stepper's"),
+    ("leg_length_m", 0.3, 2.0, 0.9, "hip to sole: the stance hip's angles are estimated from the COM over the stance sole"),
+    ("hip_half_m", 0.0, 0.5, 0.09, "the hips' joints, this far outward of the COM"),
+    ("swing_hip_a_rad", -2.5, 2.5, 0.5, "swing thigh forward of vertical (world frame), first part of the swing: the lift"),
+    ("swing_knee_a_rad", -2.5, 2.5, 1.1, "swing knee flexion, the lift"),
+    ("swing_ankle_a_rad", -2.0, 2.0, 0.3, "swing ankle dorsiflexion, the lift"),
+    ("swing_hip_b_rad", -2.5, 2.5, -0.1, "swing thigh forward of vertical, second part: the leg reaches for the floor"),
+    ("swing_knee_b_rad", -2.5, 2.5, 0.05, "swing knee flexion, the reach"),
+    ("swing_ankle_b_rad", -2.0, 2.0, 0.0, "swing ankle dorsiflexion, the reach"),
+    ("place_d", -5.0, 5.0, 0.5, "rad of swing thigh angle per m of COM ahead of the stance sole (SIMBICON's c_d)"),
+    ("place_v", -5.0, 5.0, 0.2, "rad per m/s of COM velocity (SIMBICON's c_v)"),
+    ("place_d_side", -5.0, 5.0, 0.5, "the same across: rad of swing thigh angle to the left per m of COM left of the stance sole"),
+    ("place_v_side", -5.0, 5.0, 0.2, "rad per m/s of COM velocity to the left"),
+    ("swing_out_rad", -1.0, 1.0, 0.0, "swing thigh outward of vertical (world frame)"),
+    ("stance_knee_rad", -1.0, 2.0, 0.15, "stance knee flexion in a swing"),
+    ("torso_kp", 0.0, 20.0, 2.0, "stance hip: rad of target per rad of pelvis tilt (a torque on the pelvis of kp x this)"),
+    ("torso_kd_s", 0.0, 5.0, 0.2, "stance hip: rad of target per rad/s of pelvis spin"),
+    ("hip_lag_s", 0.0, 1.0, 0.0894, "stance hip: the PD's kv / kp, which the target leads by the estimated hip speed"),
+    ("torso_pitch_rad", -1.0, 1.0, 0.0, "the pelvis's forward lean the stance hip holds in a swing"),
+    ("torso_gain", -5.0, 5.0, 2.0, "after touchdown: both hips' flexion and adduction against the pelvis's tilt (rad per unit)"),
     ("ankle_fb_per_m", -20.0, 20.0, 0.0, "stance ankle dorsiflexion per m of capture point ahead (of the midpoint; in a swing, of the stance sole)"),
     ("hip_fb_per_m", -20.0, 20.0, 0.0, "stance hip flexion per m of capture point ahead (the same)"),
     ("side_fb_per_m", -20.0, 20.0, 0.0, "hip adduction, right plus and left minus, per m of capture point to the left (both feet down)"),
-    ("swing_min_s", 0.0, 5.0, 0.15, "a touchdown counts from this long after lift-off (shift_s after the step began)"),
-    ("swing_s", 0.02, 5.0, 0.25, "the lift and the placement ramp last this long"),
-    ("swing_max_s", 0.02, 10.0, 0.6, "touchdown by this long after lift-off at the latest"),
+    ("swing_min_s", 0.0, 5.0, 0.25, "a touchdown counts from this long after lift-off"),
+    ("swing_s", 0.02, 5.0, 0.25, "the lift lasts this long, then the reach"),
+    ("swing_max_s", 0.02, 10.0, 0.9, "touchdown by this long after lift-off at the latest"),
     ("return_s", 0.01, 10.0, 2.0, "the targets held at touchdown fade to the network's over this"),
-    ("max_steps", 1.0, 8.0, 2.0, "steps in a row before the offsets must return (a whole number)"),
+    ("max_steps", 1.0, 16.0, 16.0, "steps in a row before the offsets must return (a whole number)"),
 )
 PARAM_NAMES = tuple(p[0] for p in PARAMS)
 NPARAM = len(PARAMS)
@@ -114,7 +122,7 @@ def parse(doc, outputs: list, inputs: list, path, error=StepError, where: str = 
         checks.number(checks.required(params, name, E, path, where + ".params."), E, path, f"{where}.params.{name}",
                       lo=lo, hi=hi)
     if float(params["max_steps"]) != int(params["max_steps"]):
-        checks.refuse(E, path, where + ".params.max_steps", "a whole number from 1 to 8", params["max_steps"])
+        checks.refuse(E, path, where + ".params.max_steps", "a whole number from 1 to 16", params["max_steps"])
     if float(params["swing_max_s"]) < float(params["swing_min_s"]):
         checks.refuse(E, path, where + ".params.swing_max_s", "at least swing_min_s", params["swing_max_s"])
     names = [o["name"] for o in outputs]
@@ -229,7 +237,7 @@ class Stepper:
         """x: the NREAD sensed values (READS' order); net: the network's targets of the eight roles
         (0 where a role drives no output; None: all 0). The eight offsets."""
         p, hz = self.p, self.hz
-        cx, cy, vx, vy, fx, fy, hr, hl, pitch, roll = (float(v) for v in x)
+        cx, cy, vx, vy, fx, fy, hr, hl, pitch, roll, spin_f, spin_l = (float(v) for v in x)
         net = [0.0] * NOFF if net is None else [float(v) for v in net]
         omega = math.sqrt(G / p[IDX["com_height_m"]])
         xi_x = cx + vx / omega
@@ -244,8 +252,8 @@ class Stepper:
         more = self.steps < p[IDX["max_steps"]]
         if self.phase == SWING:
             self.frames += 1
-            tl = self.frames / hz - p[IDX["shift_s"]]  # since lift-off (negative: the weight still moving)
-            if tl > 0.0 and not contact[self.swing]:
+            tl = self.frames / hz  # since lift-off
+            if not contact[self.swing]:
                 self.lifted = 1
             landed = self.lifted and contact[self.swing]
             if tl >= p[IDX["swing_min_s"]] and (landed or tl >= p[IDX["swing_max_s"]]):
@@ -265,47 +273,32 @@ class Stepper:
         off = [keep * (h - n) for h, n in zip(self.hold, net)] if self.phase != QUIET else [0.0] * NOFF
         if self.phase == SWING:
             leg = self.swing
-            sig = 1.0 if leg == 0 else -1.0
+            sig = 1.0 if leg == 0 else -1.0  # the swing side: right +1
             sx, sy = -sig * 0.5 * fx, -sig * 0.5 * fy  # the stance sole, from the midpoint
-            ax = xi_x - sx
-            au = -sig * (xi_y - sy)
-            reach = p[IDX["reach_max_m"]]
-            tx = self.init[0] + p[IDX["gain_forward"]] * (ax - 0.5 * self.init[0])
-            tx = -reach if tx < -reach else (reach if tx > reach else tx)
-            tu = self.init[1] + p[IDX["gain_side"]] * (au - 0.5 * self.init[1])
-            least = -reach if self.cross else p[IDX["width_min_m"]]  # a crossing may pass the stance foot
-            tu = least if tu < least else (reach if tu > reach else tu)
-            self.target = [tx, tu]
-            t = self.frames / hz
-            ts = p[IDX["shift_s"]]
-            w = _smooth(t / ts) if ts > 0.0 else 1.0  # the weight shift's share
-            tl = t - ts
-            s = tl / p[IDX["swing_s"]]
-            s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
-            lift = 4.0 * s * (1.0 - s)
-            a = p[IDX["authority"]] * _smooth(2.0 * s)  # the swing leg's share of the stepper's targets
-            mx, mu = sig * fx, -fy  # the swing sole, measured
-            fb = p[IDX["feedback_per_m"]] if tl > 0.0 else 0.0
-            lean = -sig * roll  # the pelvis leaning toward the swing side
-            hx = cx - sx  # the swing hip over the stance sole: the COM, hip_half_m outward of it
-            hu = -sig * (cy - sy) + p[IDX["hip_half_m"]]
-            m = _smooth(s)  # the sole's way from lift-off to the target
-            px = self.init[0] + m * (tx - self.init[0])
-            pu = self.init[1] + m * (tu - self.init[1])
-            leg_x = (px - hx) / p[IDX["leg_length_m"]] + fb * (px - mx)  # the leg's angles wanted, world frame
-            leg_u = (pu - hu) / p[IDX["leg_length_m"]] + fb * (pu - mu)
-            knee = p[IDX["lift_knee_rad"]] * lift
-            thigh = leg_x + p[IDX["lift_hip_rad"]] * lift
-            want = [thigh + pitch, -(leg_u + lean), knee, p[IDX["ankle_level"]] * (knee - thigh)]
-            shift = p[IDX["stance_shift_rad"]] * w
+            dx, dy = cx - sx, cy - sy  # the COM from the stance sole
+            L, a = p[IDX["leg_length_m"]], p[IDX["authority"]]
+            lift = self.frames / hz < p[IDX["swing_s"]]  # SIMBICON's first state; then the reach
+            # the swing thigh's world angles wanted (forward, to the left): the balance law
+            tx = (p[IDX["swing_hip_a_rad"]] if lift else p[IDX["swing_hip_b_rad"]]) + p[IDX["place_d"]] * dx + \
+                p[IDX["place_v"]] * vx
+            ty = -sig * p[IDX["swing_out_rad"]] + p[IDX["place_d_side"]] * dy + p[IDX["place_v_side"]] * vy
+            self.target = [tx, ty]
+            want = [tx + pitch, sig * (ty + roll), p[IDX["swing_knee_a_rad"]] if lift else p[IDX["swing_knee_b_rad"]],
+                    p[IDX["swing_ankle_a_rad"]] if lift else p[IDX["swing_ankle_b_rad"]]]
+            # the stance hip turns the pelvis to torso_pitch_rad and upright (SIMBICON's torso
+            # control, as targets): its angles and speeds estimated from the COM over the stance sole
+            kt, kd, lag = p[IDX["torso_kp"]], p[IDX["torso_kd_s"]], p[IDX["hip_lag_s"]]
+            qx = -dx / L + pitch
+            qy = -sig * ((-dy - sig * p[IDX["hip_half_m"]]) / L + roll)
+            hold_x = kt * (p[IDX["torso_pitch_rad"]] - pitch) - kd * spin_l
+            hold_y = kt * (0.0 - roll) - kd * -spin_f
+            stance = [qx + hold_x + lag * (-vx / L + spin_l),
+                      qy - sig * hold_y + lag * -sig * (-vy / L + -spin_f), p[IDX["stance_knee_rad"]]]
             b, st = 4 * leg, 4 * (1 - leg)
             for k in range(4):
                 off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k])
-            off[b + 1] = off[b + 1] - shift * (1.0 - a)
-            torso = p[IDX["torso_gain"]]
-            off[st] = off[st] - torso * pitch
-            off[st + 1] = off[st + 1] + (shift - torso * lean)
-            off[st + 2] = off[st + 2] + p[IDX["stance_knee_rad"]] * s
+            for k in range(3):
+                off[st + k] = (1.0 - a) * off[st + k] + a * (stance[k] - net[st + k])
         elif self.phase == RETURN and keep <= 0.0:
             self.phase, self.frames, self.steps, self.swing, self.cross = QUIET, 0, 0, -1, 0
             self.hold = [0.0] * NOFF
