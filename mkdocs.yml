@@ -79,8 +79,12 @@ nav:
       - Random pushes, reaching: robustness-random/reaching/random.md
       - Random pushes, recovery-cma: robustness-random/recovery-cma/random.md
       - Random pushes, stepping: robustness-random/stepping/random.md
+      - Random pushes, stepping, 12 s: robustness-random/stepping-12s/random.md
       - Random pushes, stepping, model variants: robustness-random/stepping-variants/random.md
       - Random pushes, stepping, Bullet: robustness-random/stepping-bullet/random.md
+      - Random pushes, stepping (the sole-path law): robustness-random/stepping-sole-path/random.md
+      - Random pushes, stepping (the sole-path law), model variants: robustness-random/stepping-sole-path-variants/random.md
+      - Random pushes, stepping (the sole-path law), Bullet: robustness-random/stepping-sole-path-bullet/random.md
       - The closed-loop stepper (work in progress): stepper/README.md
       - The step reflex: step-reflex/README.md
       - Push feasibility probe: push-feasibility/README.md

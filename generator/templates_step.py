@@ -44,6 +44,7 @@ typedef struct PFX_step_state_ {
   int phase;          /* UPFX_STEP_QUIET, _SWING or _RETURN */
   int swing;          /* the swing foot: 0 right, 1 left; -1 none (QUIET) */
   int cross;          /* 1: this step crosses (its target may pass the stance foot) */
+  int close;          /* 1: a closing step (captured, the soles back to their quiet place) */
   int lifted;         /* 1: the swing sole has left contact since lift-off */
   int frames;         /* control ticks since this phase (or this step) began */
   int since;          /* ticks since the reset, up to arm_s */
@@ -64,7 +65,7 @@ CORE = """\
 LINKvoid PFX_step_reset(PFX_step_state* s) {
   int k;
   s->phase = UPFX_STEP_QUIET, s->swing = -1, s->frames = 0, s->since = 0, s->fade = 0, s->steps = 0;
-  s->cross = 0, s->lifted = 0;
+  s->cross = 0, s->close = 0, s->lifted = 0;
   s->taken = 0;
   s->prev_h[0] = HUGE_VAL, s->prev_h[1] = HUGE_VAL;
   s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
@@ -91,7 +92,7 @@ static void PFX_step_box(const double* p, double fx, double fy, double box[4]) {
 static void PFX_step_start(PFX_step_state* s, int leg, double fx, double fy, int cross, const double* net) {
   double sig = leg == 0 ? 1.0 : -1.0;
   int k;
-  s->swing = leg, s->cross = cross, s->lifted = 0;
+  s->swing = leg, s->cross = cross, s->close = 0, s->lifted = 0;
   s->phase = UPFX_STEP_SWING, s->frames = 0, s->fade = 0;
   s->steps++;
   s->taken++;
@@ -131,7 +132,7 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
   double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9],
          spin_f = x[10], spin_l = x[11];
   double omega, xi_x, xi_y, box[4], ex, ey, t, keep;
-  int contact[2], armed, out, more, landed, k;
+  int contact[2], armed, out, more, apart, landed, k;
   omega = sqrt(UPFX_STEP_G / p[UPFX_STEP_COM_HEIGHT_M]);
   xi_x = cx + vx / omega;
   xi_y = cy + vy / omega;
@@ -143,6 +144,8 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
   PFX_step_box(p, fx, fy, box);
   out = xi_x < box[0] || xi_x > box[1] || xi_y < box[2] || xi_y > box[3];
   more = (double)s->steps < p[UPFX_STEP_MAX_STEPS];
+  ex = fx - 0.0, ey = fy + p[UPFX_STEP_STANCE_WIDTH_M]; /* the soles from their quiet place */
+  apart = ex * ex + ey * ey > p[UPFX_STEP_CLOSE_TOL_M] * p[UPFX_STEP_CLOSE_TOL_M];
   if (s->phase == UPFX_STEP_SWING) {
     s->frames++;
     t = (double)s->frames / hz; /* since lift-off */
@@ -156,17 +159,25 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
         for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = net[k] + s->off[k];
       }
     }
-  } else if (armed && out && more) { /* which foot: across, near (side step) or far (crossing); else unloaded */
+  } else if (armed && more && (out || apart)) { /* which foot: across, near (side step) or far (crossing); else unloaded */
     int cross = 0;
-    ex = xi_x > box[1] ? xi_x - box[1] : (xi_x < box[0] ? xi_x - box[0] : 0.0);
-    ey = xi_y > box[3] ? xi_y - box[3] : (xi_y < box[2] ? xi_y - box[2] : 0.0);
-    if (fabs(ey) >= fabs(ex)) {
-      if (p[UPFX_STEP_SIDE_NEAR] > 0.0) k = ey > 0.0 ? 1 : 0;
-      else k = ey > 0.0 ? 0 : 1, cross = 1;
-    } else {
-      k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
+    if (out) {
+      ex = xi_x > box[1] ? xi_x - box[1] : (xi_x < box[0] ? xi_x - box[0] : 0.0);
+      ey = xi_y > box[3] ? xi_y - box[3] : (xi_y < box[2] ? xi_y - box[2] : 0.0);
+      if (fabs(ey) >= fabs(ex)) {
+        if (p[UPFX_STEP_SIDE_NEAR] > 0.0) k = ey > 0.0 ? 1 : 0;
+        else k = ey > 0.0 ? 0 : 1, cross = 1;
+      } else {
+        k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
+      }
+    } else { /* captured, the soles apart: the sole farther from xi closes up */
+      const double rx = xi_x - 0.5 * fx, ry = xi_y - 0.5 * fy, lx = xi_x + 0.5 * fx, ly = xi_y + 0.5 * fy;
+      k = rx * rx + ry * ry > lx * lx + ly * ly ? 0 : 1;
     }
-    if (contact[1 - k]) PFX_step_start(s, k, fx, fy, cross, net); /* on a stance foot */
+    if (contact[1 - k]) { /* on a stance foot */
+      PFX_step_start(s, k, fx, fy, cross, net);
+      s->close = out ? 0 : 1;
+    }
   }
   if (s->phase != UPFX_STEP_QUIET) s->fade++;
   keep = 1.0 - PFX_step_smooth((double)s->fade / hz / p[UPFX_STEP_RETURN_S]);
@@ -176,13 +187,19 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     const int leg = s->swing, b = 4 * leg, st = 4 * (1 - leg);
     const double sig = leg == 0 ? 1.0 : -1.0, L = p[UPFX_STEP_LEG_LENGTH_M], a = p[UPFX_STEP_AUTHORITY];
     const int lift = (double)s->frames / hz < p[UPFX_STEP_SWING_S]; /* SIMBICON's first state; then the reach */
-    double sx, sy, dx, dy, tx, ty, want[4], kt, kd, lag, qx, qy, hold_x, hold_y, stance[3];
+    double sx, sy, dx, dy, tx, ty, want[4], kt, kd, lag, qx, qy, hold_x, hold_y, stance[4];
     sx = -sig * 0.5 * fx, sy = -sig * 0.5 * fy; /* the stance sole, from the midpoint */
     dx = cx - sx, dy = cy - sy;                  /* the COM from the stance sole */
-    /* the swing thigh's world angles wanted (forward, to the left): the balance law */
-    tx = (lift ? p[UPFX_STEP_SWING_HIP_A_RAD] : p[UPFX_STEP_SWING_HIP_B_RAD]) + p[UPFX_STEP_PLACE_D] * dx +
-         p[UPFX_STEP_PLACE_V] * vx;
-    ty = -sig * p[UPFX_STEP_SWING_OUT_RAD] + p[UPFX_STEP_PLACE_D_SIDE] * dy + p[UPFX_STEP_PLACE_V_SIDE] * vy;
+    /* the swing thigh's world angles wanted (forward, to the left): the balance law; or, closing
+     * up, the sole beside the stance sole at stance_width_m (the hip: over the COM) */
+    if (s->close) {
+      tx = (lift ? p[UPFX_STEP_SWING_HIP_A_RAD] - p[UPFX_STEP_SWING_HIP_B_RAD] : 0.0) + (0.0 - dx) / L;
+      ty = (-sig * p[UPFX_STEP_STANCE_WIDTH_M] - (dy - sig * p[UPFX_STEP_HIP_HALF_M])) / L;
+    } else {
+      tx = (lift ? p[UPFX_STEP_SWING_HIP_A_RAD] : p[UPFX_STEP_SWING_HIP_B_RAD]) + p[UPFX_STEP_PLACE_D] * dx +
+           p[UPFX_STEP_PLACE_V] * vx;
+      ty = -sig * p[UPFX_STEP_SWING_OUT_RAD] + p[UPFX_STEP_PLACE_D_SIDE] * dy + p[UPFX_STEP_PLACE_V_SIDE] * vy;
+    }
     s->target[0] = tx, s->target[1] = ty;
     want[0] = tx + pitch, want[1] = sig * (ty + roll);
     want[2] = lift ? p[UPFX_STEP_SWING_KNEE_A_RAD] : p[UPFX_STEP_SWING_KNEE_B_RAD];
@@ -196,17 +213,27 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     hold_y = kt * (0.0 - roll) - kd * -spin_f;
     stance[0] = qx + hold_x + lag * (-vx / L + spin_l);
     stance[1] = qy - sig * hold_y + lag * -sig * (-vy / L + -spin_f);
-    stance[2] = p[UPFX_STEP_STANCE_KNEE_RAD];
+    stance[2] = p[UPFX_STEP_STANCE_KNEE_RAD], stance[3] = p[UPFX_STEP_STANCE_ANKLE_RAD];
     for (k = 0; k < 4; k++) off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k]);
-    for (k = 0; k < 3; k++) off[st + k] = (1.0 - a) * off[st + k] + a * (stance[k] - net[st + k]);
+    for (k = 0; k < 4; k++) off[st + k] = (1.0 - a) * off[st + k] + a * (stance[k] - net[st + k]);
   } else if (s->phase == UPFX_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
-    s->phase = UPFX_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1, s->cross = 0;
+    s->phase = UPFX_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1, s->cross = 0, s->close = 0;
     for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;
-  } else if (s->phase == UPFX_STEP_RETURN) { /* both feet down: both hips hold the pelvis, fading */
-    const double hold = p[UPFX_STEP_TORSO_GAIN] * keep;
-    for (k = 0; k <= 4; k += 4) off[k] = off[k] - hold * pitch;
-    off[1] = off[1] + hold * roll;
-    off[5] = off[5] - hold * roll;
+  } else if (s->phase == UPFX_STEP_RETURN) { /* both feet down: the hips hold the legs where they are and
+                                               * share the pelvis's hold (not the touchdown's targets: the
+                                               * stance hip's was a torque), fading */
+    const double L = p[UPFX_STEP_LEG_LENGTH_M], kt = p[UPFX_STEP_TORSO_KP], kd = p[UPFX_STEP_TORSO_KD_S],
+                 lag = p[UPFX_STEP_HIP_LAG_S];
+    const double hold_x = kt * (p[UPFX_STEP_TORSO_PITCH_RAD] - pitch) - kd * spin_l, hold_y = kt * (0.0 - roll) - kd * -spin_f;
+    int leg;
+    for (leg = 0; leg < 2; leg++) {
+      const double sg = leg == 0 ? 1.0 : -1.0; /* this leg's side: right +1 */
+      const double dx = cx - sg * 0.5 * fx, dy = cy - sg * 0.5 * fy; /* the COM from its sole */
+      const double qx = -dx / L + pitch + 0.5 * hold_x + lag * (-vx / L + spin_l);
+      const double qy = sg * ((-dy + sg * p[UPFX_STEP_HIP_HALF_M]) / L + roll) + sg * 0.5 * hold_y + lag * sg * (-vy / L + -spin_f);
+      off[4 * leg] = keep * (qx - net[4 * leg]);
+      off[4 * leg + 1] = keep * (qy - net[4 * leg + 1]);
+    }
   }
   for (k = 0; k < UPFX_NSTEP_OFF; k++) s->off[k] = off[k];
   PFX_step_balance(s, p, xi_x, xi_y, fx, off);
@@ -311,7 +338,9 @@ def header(spec) -> str:
  *          outside the support box (the soles' bounding box grown {_d(p['support_front_m'])} m ahead, {_d(p['support_back_m'])} m
  *          behind, {_d(p['support_side_m'])} m across): a step starts. If xi left the box more across than
  *          along, with the {'near foot (a side step)' if p['side_near'] > 0 else 'far foot (a crossing: s->step.cross)'}; else with the foot farther across
- *          from xi (the unloaded one); always from the other foot in contact.
+ *          from xi (the unloaded one); always from the other foot in contact. Or, xi inside
+ *          but the soles more than {_d(p['close_tol_m'])} m from their quiet place ({_d(p['stance_width_m'])} m apart across): a closing
+ *          step (s->step.close) with the sole farther from xi, placed beside the other at that width.
  *          Up to {int(p['max_steps'])} steps in a row.
  *   SWING  ({U}_STEP_SWING; s->step.swing 0 right, 1 left), SIMBICON's swing (Yin, Loken, van
  *          de Panne 2007): for {_d(p['swing_s'])} s the lift (swing thigh {_d(p['swing_hip_a_rad'])} rad forward of vertical,
@@ -323,14 +352,15 @@ def header(spec) -> str:
  *          {_d(p['torso_pitch_rad'])} rad of lean and upright: its target is its angle, estimated from the COM
  *          over the stance sole, plus {_d(p['torso_kp'])} x the tilt error minus {_d(p['torso_kd_s'])} x the spin, leading by
  *          {_d(p['hip_lag_s'])} s of its estimated speed: SIMBICON's torso torque given as a PD target. The
- *          stance knee: {_d(p['stance_knee_rad'])} rad. The legs' targets move {_d(p['authority'])} of the way from the
- *          network's to these.
+ *          stance knee: {_d(p['stance_knee_rad'])} rad, the stance ankle {_d(p['stance_ankle_rad'])} rad. The legs' targets move
+ *          {_d(p['authority'])} of the way from the network's to these.
  *          Touchdown: the swing sole back in contact (after leaving it) from {_d(p['swing_min_s'])} s after lift-off, or
  *          at {_d(p['swing_max_s'])} s; then, if it landed and xi is still outside the new support box, the next step
  *          with the other foot, else RETURN.
- *   RETURN ({U}_STEP_RETURN): the leg targets of the touchdown are held (the network's drift kept
- *          out) and fade to the network's over {_d(p['return_s'])} s (smoothstep), both hips holding the
- *          pelvis ({_d(p['torso_gain'])} rad per unit of tilt); then QUIET.
+ *   RETURN ({U}_STEP_RETURN): the knee and ankle targets of the touchdown are held (the network's
+ *          drift kept out) and fade to the network's over {_d(p['return_s'])} s (smoothstep); the hips hold the legs where
+ *          they are (their angles estimated as the stance hip's) and share the pelvis's hold, fading
+ *          alike; then QUIET.
  *   Always: the stance legs' balance feedback on the capture point (ankle {_d(p['ankle_fb_per_m'])}, hip {_d(p['hip_fb_per_m'])} rad per m
  *          ahead; hips {_d(p['side_fb_per_m'])} rad per m across with both feet down).
  * {driven}

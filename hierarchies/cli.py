@@ -473,7 +473,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="random pushes per candidate per generation (default 12)")
     p.add_argument("--popsize", type=_positive_int, default=8, help="candidates per generation (default 8)")
     p.add_argument("--validation", type=_positive_int, default=32, help="held-out validation draws (default 32)")
-    p.add_argument("--window", type=_positive_float, default=3.0, help="seconds after the onset a push is judged on (default 3)")
+    p.add_argument("--window", type=_positive_float, default=10.0,  # ontogeny.train.step_search.WINDOW_S
+                   help="seconds after the onset a push is judged on (default 10)")
     p.add_argument("--max-impulse", type=_positive_float, default=60.0, help="the largest impulse drawn, N·s (default 60)")
     p.add_argument("--min-impulse", type=float, default=0.0, help="the smallest 10 N·s bin drawn from, N·s (default 0)")
     p.add_argument("--threads", type=_positive_int, default=2, help="episodes at a time (default 2)")

@@ -37,19 +37,21 @@ enum {
   ONT_STEP_PLACE_V_SIDE = 20, /* rad per m/s of COM velocity to the left [-5, 5] */
   ONT_STEP_SWING_OUT_RAD = 21, /* swing thigh outward of vertical (world frame) [-1, 1] */
   ONT_STEP_STANCE_KNEE_RAD = 22, /* stance knee flexion in a swing [-1, 2] */
-  ONT_STEP_TORSO_KP = 23, /* stance hip: rad of target per rad of pelvis tilt (a torque on the pelvis of kp x this) [0, 20] */
-  ONT_STEP_TORSO_KD_S = 24, /* stance hip: rad of target per rad/s of pelvis spin [0, 5] */
-  ONT_STEP_HIP_LAG_S = 25, /* stance hip: the PD's kv / kp, which the target leads by the estimated hip speed [0, 1] */
-  ONT_STEP_TORSO_PITCH_RAD = 26, /* the pelvis's forward lean the stance hip holds in a swing [-1, 1] */
-  ONT_STEP_TORSO_GAIN = 27, /* after touchdown: both hips' flexion and adduction against the pelvis's tilt (rad per unit) [-5, 5] */
+  ONT_STEP_STANCE_ANKLE_RAD = 23, /* stance ankle dorsiflexion in a swing (before the balance feedback) [-1, 1] */
+  ONT_STEP_TORSO_KP = 24, /* stance hip: rad of target per rad of pelvis tilt (a torque on the pelvis of kp x this) [0, 20] */
+  ONT_STEP_TORSO_KD_S = 25, /* stance hip: rad of target per rad/s of pelvis spin [0, 5] */
+  ONT_STEP_HIP_LAG_S = 26, /* stance hip: the PD's kv / kp, which the target leads by the estimated hip speed [0, 1] */
+  ONT_STEP_TORSO_PITCH_RAD = 27, /* the pelvis's forward lean the stance hip holds in a swing [-1, 1] */
   ONT_STEP_ANKLE_FB_PER_M = 28, /* stance ankle dorsiflexion per m of capture point ahead (of the midpoint; in a swing, of the stance sole) [-20, 20] */
   ONT_STEP_HIP_FB_PER_M = 29, /* stance hip flexion per m of capture point ahead (the same) [-20, 20] */
   ONT_STEP_SIDE_FB_PER_M = 30, /* hip adduction, right plus and left minus, per m of capture point to the left (both feet down) [-20, 20] */
-  ONT_STEP_SWING_MIN_S = 31, /* a touchdown counts from this long after lift-off [0, 5] */
-  ONT_STEP_SWING_S = 32, /* the lift lasts this long, then the reach [0.02, 5] */
-  ONT_STEP_SWING_MAX_S = 33, /* touchdown by this long after lift-off at the latest [0.02, 10] */
-  ONT_STEP_RETURN_S = 34, /* the targets held at touchdown fade to the network's over this [0.01, 10] */
-  ONT_STEP_MAX_STEPS = 35, /* steps in a row before the offsets must return (a whole number) [1, 16] */
+  ONT_STEP_STANCE_WIDTH_M = 31, /* the soles' quiet distance across (the right sole to the right of the left), m [0, 1] */
+  ONT_STEP_CLOSE_TOL_M = 32, /* captured with the soles farther than this from their quiet place: a closing step [0, 2] */
+  ONT_STEP_SWING_MIN_S = 33, /* a touchdown counts from this long after lift-off [0, 5] */
+  ONT_STEP_SWING_S = 34, /* the lift lasts this long, then the reach [0.02, 5] */
+  ONT_STEP_SWING_MAX_S = 35, /* touchdown by this long after lift-off at the latest [0.02, 10] */
+  ONT_STEP_RETURN_S = 36, /* the targets held at touchdown fade to the network's over this [0.01, 10] */
+  ONT_STEP_MAX_STEPS = 37, /* steps in a row before the offsets must return (a whole number) [1, 1000] */
   ONT_NSTEP_PARAM
 };
 enum { ONT_STEP_QUIET = 0, ONT_STEP_SWING = 1, ONT_STEP_RETURN = 2 }; /* ont_step_state.phase */
@@ -61,6 +63,7 @@ typedef struct ont_step_state_ {
   int phase;          /* ONT_STEP_QUIET, _SWING or _RETURN */
   int swing;          /* the swing foot: 0 right, 1 left; -1 none (QUIET) */
   int cross;          /* 1: this step crosses (its target may pass the stance foot) */
+  int close;          /* 1: a closing step (captured, the soles back to their quiet place) */
   int lifted;         /* 1: the swing sole has left contact since lift-off */
   int frames;         /* control ticks since this phase (or this step) began */
   int since;          /* ticks since the reset, up to arm_s */

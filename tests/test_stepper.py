@@ -37,7 +37,7 @@ def made(base):
     # lateral pushes: crossings; the feedback terms on (their defaults are off) so that they are checked too
     # and two steps at most, from a wider box, so that every episode returns within its 1.4 s
     p = dict(stepper.DEFAULTS, com_height_m=0.966402357637041, side_near=-1.0, ankle_fb_per_m=0.5, hip_fb_per_m=-0.3,
-             side_fb_per_m=0.4, torso_gain=0.3, stance_knee_rad=0.1, max_steps=2.0, support_front_m=0.1,
+             side_fb_per_m=0.4, torso_kp=1.5, stance_knee_rad=0.1, max_steps=2.0, support_front_m=0.1,
              support_back_m=0.06, support_side_m=0.06)
     return stepper.with_step(base, stepper.section([p[n] for n in stepper.PARAM_NAMES]))
 
@@ -89,7 +89,7 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
             assert [v.hex() for v in off] == [v.hex() for v in want], f"frame {k}"
             assert [v.hex() for v in row[15:15 + NOFF]] == [v.hex() for v in want], f"frame {k}: the episode's"
             s = ref.state()
-            got = {f: getattr(st, f) for f in ("phase", "swing", "cross", "lifted", "frames", "since", "fade", "steps",
+            got = {f: getattr(st, f) for f in ("phase", "swing", "cross", "close", "lifted", "frames", "since", "fade", "steps",
                                              "taken")}
             assert got == {f: s[f] for f in got}, f"frame {k}"
             for f in ("prev_h", "init", "target", "hold", "off", "out"):
@@ -119,7 +119,8 @@ int main(void) {
     int st = sp_network(inputs[k], s.mask, net);
     sp_control_step(&s, inputs[k]);
     sp_control_step(&off, inputs[k]);
-    printf("%d %d %d %d %d %d %d %d %d %d", st, s.step.phase, s.step.swing, s.step.cross, s.step.lifted, s.step.frames,
+    printf("%d %d %d %d %d %d %d %d %d %d %d", st, s.step.phase, s.step.swing, s.step.cross, s.step.close, s.step.lifted,
+           s.step.frames,
            s.step.since, s.step.fade, s.step.steps, s.step.taken);
     pr(s.step.prev_h, 2), pr(s.step.init, 2), pr(s.step.target, 2), pr(s.step.hold, 8), pr(s.step.off, 8), pr(s.step.out, 8);
     pr(net, SP_NJOINT), pr(s.target, SP_NJOINT);
@@ -151,12 +152,12 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
     lo, hi = [o["lo"] for o in made.outputs], [o["hi"] for o in made.outputs]
     nj = len(made.outputs)
     runtime_rows = np.concatenate(recorded)
-    ints = ("phase", "swing", "cross", "lifted", "frames", "since", "fade", "steps", "taken")
+    ints = ("phase", "swing", "cross", "close", "lifted", "frames", "since", "fade", "steps", "taken")
     for k, line in enumerate(out):
         w = line.split()
         status = int(w[0])
-        got_int = dict(zip(ints, map(int, w[1:10])))
-        v = [float.fromhex(t) for t in w[10:]]
+        got_int = dict(zip(ints, map(int, w[1:11])))
+        v = [float.fromhex(t) for t in w[11:]]
         got = {"prev_h": v[0:2], "init": v[2:4], "target": v[4:6], "hold": v[6:14], "off": v[14:22], "out": v[22:30]}
         net, targets = v[30:30 + nj], v[30 + nj:30 + 2 * nj]
         want = list(net)
@@ -256,8 +257,8 @@ def test_step_train_rig_writes_a_controller_the_harness_runs_with_the_same_verdi
     assert again.step["params"] == made.step["params"] and again.step["source"] == "test"
     b = harness.build(path)
     floor = rig.standing_com_height - rig.fall.com_drop
-    pushes = [{"angle_deg": 90.0, "force_N": 200.0, "duration_s": 0.1, "body": "thorax", "onset_s": 1.5},
-              {"angle_deg": 200.0, "force_N": 450.0, "duration_s": 0.1, "body": "pelvis", "onset_s": 1.7}]
+    pushes = [{"angle_deg": 315.0, "force_N": 450.0, "duration_s": 0.1, "body": "pelvis", "onset_s": 1.5},
+              {"angle_deg": 90.0, "force_N": 200.0, "duration_s": 0.1, "body": "thorax", "onset_s": 1.5}]
     verdicts, steps = [], []
     for d in pushes:
         a = math.radians(d["angle_deg"])

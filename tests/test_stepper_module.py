@@ -90,7 +90,7 @@ def _on_posing(doc, m):
     (_set("stepper", {"sigma": 1.0}), "module[3].stepper.sigma", "expected one of popsize, sigma0, validate_every"),
     (_set("stepper", [1]), "module[3].stepper", "a table"),
     (_set("threshold", 1.5), "module[3].threshold", ""),
-    (_set("pushes", {"impulse": [10.0, 60.0], "start_s": [1.5, 7.0]}), "module[3].pushes.start_s", "before the episode ends"),
+    (_set("pushes", {"impulse": [10.0, 60.0], "start_s": [1.5, 13.0]}), "module[3].pushes.start_s", "before the episode ends"),
     (_builds_on_stepper, "module[4].builds_on[0]", "names stepper module 'stepping'"),
     (_second_stepper, "module[4].optimizer", "a second stepper module"),
     (_stepper_default, "defaults.optimizer", "is for one module"),

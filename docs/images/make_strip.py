@@ -1,10 +1,10 @@
-"""Draw docs/images/push-strip.png: the shipped step-reflex controller pushed, stepping, standing.
+"""Draw docs/images/push-strip.png: the shipped stepping controller pushed, stepping, standing.
 
     .venv/bin/python docs/images/make_strip.py            # about a minute (two renders)
 
-Top row: hierarchies/trained/recovery-cma-reflex, a 400 N, 0.1 s push backward on the thorax
-at 2 s (40 N·s): the reflex fires, it steps back and stands. Bottom row: the same push on
-hierarchies/trained/recovery-cma (the same network without the reflex): it falls. Each frame
+Top row: hierarchies/trained/stepping, a 400 N, 0.1 s push backward on the thorax at 2 s
+(40 N·s): the closed-loop stepper steps back and stands. Bottom row: the same push on
+hierarchies/trained/recovery-cma (the same networks without the stepper): it falls. Each frame
 is drawn by the project's own `ontogeny render` (the headless harness, then mujoco.Renderer);
 this script only crops the frames and lays them side by side with Pillow.
 """
@@ -25,8 +25,8 @@ FPS = 20
 TIMES = (1.9, 2.1, 2.3, 2.5, 2.7, 2.9, 3.2, 4.0, 5.0)  # s; the push acts for 2.0 <= t < 2.1
 SIZE = (320, 400)  # what ontogeny render draws
 CROP = (50, 20, 270, 400)  # the tracking camera keeps the pelvis in the middle
-ROWS = (("recovery-cma-reflex", "recovery-cma-reflex: steps back, stands"),
-        ("recovery-cma", "recovery-cma (no reflex): falls"))
+ROWS = (("stepping", "stepping: steps back, stands"),
+        ("recovery-cma", "recovery-cma (no stepper): falls"))
 
 
 def render(name: str, out: Path) -> None:

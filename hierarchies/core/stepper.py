@@ -15,7 +15,9 @@ Every good control tick, after the network (and the step reflex, if any):
     support_front_m, support_back_m, support_side_m) starts a step.
   - **QUIET / RETURN -> SWING** when armed: across, the near foot (side_near > 0) or the far one
     (a crossing); along, the unloaded foot; only from a stance foot in contact; up to max_steps
-    in a row. The targets of that moment are held.
+    in a row. The targets of that moment are held. Or, xi inside but the soles farther than
+    close_tol_m from their quiet place (stance_width_m apart across): a closing step with the
+    sole farther from xi, placed beside the other at stance_width_m.
   - **SWING.** For swing_s the lift (swing_hip_a_rad, swing_knee_a_rad, swing_ankle_a_rad), then
     the reach (the _b_ angles). The swing thigh's world angle is that angle plus place_d x d +
     place_v x v (d, v: the COM from the stance sole and its velocity; across: swing_out_rad,
@@ -23,11 +25,13 @@ Every good control tick, after the network (and the step reflex, if any):
     torso_pitch_rad and upright: its target is its angle (estimated from the COM over the stance
     sole, leg_length_m, hip_half_m) plus torso_kp x the tilt error minus torso_kd_s x the spin,
     leading by hip_lag_s x its estimated speed (the PD's kv / kp): SIMBICON's torso torque,
-    given as a target. The stance knee is stance_knee_rad. The legs' targets move `authority` of
-    the way from the network's to these.
+    given as a target. The stance knee is stance_knee_rad, the stance ankle stance_ankle_rad.
+    The legs' targets move `authority` of the way from the network's to these.
   - **TOUCHDOWN** (the swing sole back in contact, from swing_min_s, at the latest swing_max_s):
     xi still outside the new box, the next step with the other foot; else RETURN: the targets
-    of that moment held, fading to the network's over return_s, both hips holding the pelvis.
+    of that moment held for the knees and ankles, fading to the network's over return_s; the hips
+    hold the legs where they are (their angles estimated as the stance hip's) and share the
+    pelvis's hold, fading alike.
   - **Always** the stance legs' balance feedback on the capture point (ankle_fb_per_m,
     hip_fb_per_m; side_fb_per_m with both feet down).
   - **Output.** Eight offsets added to the network's targets of the outputs the section names,
@@ -86,19 +90,21 @@ PARAMS = (
     ("place_v_side", -5.0, 5.0, 0.2, "rad per m/s of COM velocity to the left"),
     ("swing_out_rad", -1.0, 1.0, 0.0, "swing thigh outward of vertical (world frame)"),
     ("stance_knee_rad", -1.0, 2.0, 0.15, "stance knee flexion in a swing"),
+    ("stance_ankle_rad", -1.0, 1.0, 0.0, "stance ankle dorsiflexion in a swing (before the balance feedback)"),
     ("torso_kp", 0.0, 20.0, 2.0, "stance hip: rad of target per rad of pelvis tilt (a torque on the pelvis of kp x this)"),
     ("torso_kd_s", 0.0, 5.0, 0.2, "stance hip: rad of target per rad/s of pelvis spin"),
     ("hip_lag_s", 0.0, 1.0, 0.0894, "stance hip: the PD's kv / kp, which the target leads by the estimated hip speed"),
     ("torso_pitch_rad", -1.0, 1.0, 0.0, "the pelvis's forward lean the stance hip holds in a swing"),
-    ("torso_gain", -5.0, 5.0, 2.0, "after touchdown: both hips' flexion and adduction against the pelvis's tilt (rad per unit)"),
     ("ankle_fb_per_m", -20.0, 20.0, 0.0, "stance ankle dorsiflexion per m of capture point ahead (of the midpoint; in a swing, of the stance sole)"),
     ("hip_fb_per_m", -20.0, 20.0, 0.0, "stance hip flexion per m of capture point ahead (the same)"),
     ("side_fb_per_m", -20.0, 20.0, 0.0, "hip adduction, right plus and left minus, per m of capture point to the left (both feet down)"),
+    ("stance_width_m", 0.0, 1.0, 0.18, "the soles' quiet distance across (the right sole to the right of the left), m"),
+    ("close_tol_m", 0.0, 2.0, 0.06, "captured with the soles farther than this from their quiet place: a closing step"),
     ("swing_min_s", 0.0, 5.0, 0.25, "a touchdown counts from this long after lift-off"),
     ("swing_s", 0.02, 5.0, 0.25, "the lift lasts this long, then the reach"),
     ("swing_max_s", 0.02, 10.0, 0.9, "touchdown by this long after lift-off at the latest"),
     ("return_s", 0.01, 10.0, 2.0, "the targets held at touchdown fade to the network's over this"),
-    ("max_steps", 1.0, 16.0, 16.0, "steps in a row before the offsets must return (a whole number)"),
+    ("max_steps", 1.0, 1000.0, 1000.0, "steps in a row before the offsets must return (a whole number)"),
 )
 PARAM_NAMES = tuple(p[0] for p in PARAMS)
 NPARAM = len(PARAMS)
@@ -122,7 +128,7 @@ def parse(doc, outputs: list, inputs: list, path, error=StepError, where: str = 
         checks.number(checks.required(params, name, E, path, where + ".params."), E, path, f"{where}.params.{name}",
                       lo=lo, hi=hi)
     if float(params["max_steps"]) != int(params["max_steps"]):
-        checks.refuse(E, path, where + ".params.max_steps", "a whole number from 1 to 16", params["max_steps"])
+        checks.refuse(E, path, where + ".params.max_steps", "a whole number from 1 to 1000", params["max_steps"])
     if float(params["swing_max_s"]) < float(params["swing_min_s"]):
         checks.refuse(E, path, where + ".params.swing_max_s", "at least swing_min_s", params["swing_max_s"])
     names = [o["name"] for o in outputs]
@@ -175,8 +181,8 @@ class Stepper:
     network's targets of the eight roles, and returns
     the eight offsets; apply(target, lo, hi, x) adds them to the driven targets (in place)."""
 
-    FIELDS = ("phase", "swing", "cross", "lifted", "frames", "since", "fade", "steps", "taken", "prev_h", "init", "target", "hold",
-              "off", "out")
+    FIELDS = ("phase", "swing", "cross", "close", "lifted", "frames", "since", "fade", "steps", "taken", "prev_h",
+              "init", "target", "hold", "off", "out")
 
     def __init__(self, p, control_hz: float, joint=None):
         self.p = [float(v) for v in p]
@@ -188,7 +194,7 @@ class Stepper:
 
     def reset(self) -> None:
         self.phase, self.swing, self.frames, self.since, self.fade, self.steps = QUIET, -1, 0, 0, 0, 0
-        self.cross, self.lifted = 0, 0
+        self.cross, self.close, self.lifted = 0, 0, 0
         self.taken = 0
         self.prev_h = [float("inf"), float("inf")]
         self.init, self.target = [0.0, 0.0], [0.0, 0.0]
@@ -226,7 +232,7 @@ class Stepper:
 
     def _start(self, leg: int, fx: float, fy: float, cross: int, net: list) -> None:
         sig = 1.0 if leg == 0 else -1.0
-        self.swing, self.cross, self.lifted = leg, cross, 0
+        self.swing, self.cross, self.close, self.lifted = leg, cross, 0, 0
         self.phase, self.frames, self.fade = SWING, 0, 0
         self.steps += 1
         self.taken += 1
@@ -250,6 +256,8 @@ class Stepper:
             self.since += 1
         out = self._outside(xi_x, xi_y, fx, fy)
         more = self.steps < p[IDX["max_steps"]]
+        ex, ey = fx - 0.0, fy + p[IDX["stance_width_m"]]  # the soles from their quiet place
+        apart = ex * ex + ey * ey > p[IDX["close_tol_m"]] * p[IDX["close_tol_m"]]
         if self.phase == SWING:
             self.frames += 1
             tl = self.frames / hz  # since lift-off
@@ -262,10 +270,16 @@ class Stepper:
                 else:
                     self.phase, self.frames, self.fade = RETURN, 0, 0
                     self.hold = [n + o for n, o in zip(net, self.off)]
-        elif armed and out and more:
-            leg, cross = self._choose(xi_x, xi_y, fx, fy)
+        elif armed and more and (out or apart):
+            if out:
+                leg, cross = self._choose(xi_x, xi_y, fx, fy)
+            else:  # captured, the soles apart: the sole farther from xi closes up
+                rx, ry = xi_x - 0.5 * fx, xi_y - 0.5 * fy
+                lx, ly = xi_x + 0.5 * fx, xi_y + 0.5 * fy
+                leg, cross = (0 if rx * rx + ry * ry > lx * lx + ly * ly else 1), 0
             if contact[1 - leg]:  # on a stance foot
                 self._start(leg, fx, fy, cross, net)
+                self.close = 0 if out else 1
         if self.phase != QUIET:  # the held offsets' clock (bounded: QUIET holds none)
             self.fade += 1
         keep = 1.0 - _smooth(self.fade / hz / p[IDX["return_s"]])
@@ -278,10 +292,15 @@ class Stepper:
             dx, dy = cx - sx, cy - sy  # the COM from the stance sole
             L, a = p[IDX["leg_length_m"]], p[IDX["authority"]]
             lift = self.frames / hz < p[IDX["swing_s"]]  # SIMBICON's first state; then the reach
-            # the swing thigh's world angles wanted (forward, to the left): the balance law
-            tx = (p[IDX["swing_hip_a_rad"]] if lift else p[IDX["swing_hip_b_rad"]]) + p[IDX["place_d"]] * dx + \
-                p[IDX["place_v"]] * vx
-            ty = -sig * p[IDX["swing_out_rad"]] + p[IDX["place_d_side"]] * dy + p[IDX["place_v_side"]] * vy
+            # the swing thigh's world angles wanted (forward, to the left): the balance law; or,
+            # closing up, the sole beside the stance sole at stance_width_m (hip: over the COM)
+            if self.close:
+                tx = (p[IDX["swing_hip_a_rad"]] - p[IDX["swing_hip_b_rad"]] if lift else 0.0) + (0.0 - dx) / L
+                ty = (-sig * p[IDX["stance_width_m"]] - (dy - sig * p[IDX["hip_half_m"]])) / L
+            else:
+                tx = (p[IDX["swing_hip_a_rad"]] if lift else p[IDX["swing_hip_b_rad"]]) + p[IDX["place_d"]] * dx + \
+                    p[IDX["place_v"]] * vx
+                ty = -sig * p[IDX["swing_out_rad"]] + p[IDX["place_d_side"]] * dy + p[IDX["place_v_side"]] * vy
             self.target = [tx, ty]
             want = [tx + pitch, sig * (ty + roll), p[IDX["swing_knee_a_rad"]] if lift else p[IDX["swing_knee_b_rad"]],
                     p[IDX["swing_ankle_a_rad"]] if lift else p[IDX["swing_ankle_b_rad"]]]
@@ -293,22 +312,29 @@ class Stepper:
             hold_x = kt * (p[IDX["torso_pitch_rad"]] - pitch) - kd * spin_l
             hold_y = kt * (0.0 - roll) - kd * -spin_f
             stance = [qx + hold_x + lag * (-vx / L + spin_l),
-                      qy - sig * hold_y + lag * -sig * (-vy / L + -spin_f), p[IDX["stance_knee_rad"]]]
+                      qy - sig * hold_y + lag * -sig * (-vy / L + -spin_f), p[IDX["stance_knee_rad"]],
+                      p[IDX["stance_ankle_rad"]]]
             b, st = 4 * leg, 4 * (1 - leg)
             for k in range(4):
                 off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k])
-            for k in range(3):
+            for k in range(4):
                 off[st + k] = (1.0 - a) * off[st + k] + a * (stance[k] - net[st + k])
         elif self.phase == RETURN and keep <= 0.0:
-            self.phase, self.frames, self.steps, self.swing, self.cross = QUIET, 0, 0, -1, 0
+            self.phase, self.frames, self.steps, self.swing, self.cross, self.close = QUIET, 0, 0, -1, 0, 0
             self.hold = [0.0] * NOFF
             off = [0.0] * NOFF
-        elif self.phase == RETURN:  # both feet down: both hips hold the pelvis, fading with the held targets
-            hold = p[IDX["torso_gain"]] * keep
-            for st in (0, 4):
-                off[st] = off[st] - hold * pitch
-            off[1] = off[1] + hold * roll
-            off[5] = off[5] - hold * roll
+        elif self.phase == RETURN:  # both feet down: the hips hold the legs where they are and share
+            # the pelvis's hold (not the touchdown's targets: the stance hip's was a torque), fading
+            L, kt, kd, lag = p[IDX["leg_length_m"]], p[IDX["torso_kp"]], p[IDX["torso_kd_s"]], p[IDX["hip_lag_s"]]
+            hold_x = kt * (p[IDX["torso_pitch_rad"]] - pitch) - kd * spin_l
+            hold_y = kt * (0.0 - roll) - kd * -spin_f
+            for leg in (0, 1):
+                sg = 1.0 if leg == 0 else -1.0  # this leg's side: right +1
+                dx, dy = cx - sg * 0.5 * fx, cy - sg * 0.5 * fy  # the COM from its sole
+                qx = -dx / L + pitch + 0.5 * hold_x + lag * (-vx / L + spin_l)
+                qy = sg * ((-dy + sg * p[IDX["hip_half_m"]]) / L + roll) + sg * 0.5 * hold_y + lag * sg * (-vy / L + -spin_f)
+                off[4 * leg] = keep * (qx - net[4 * leg])
+                off[4 * leg + 1] = keep * (qy - net[4 * leg + 1])
         self.off = off
         self.out = self._balance(list(off), xi_x, xi_y, fx)
         return list(self.out)

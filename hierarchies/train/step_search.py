@@ -31,23 +31,26 @@ import numpy as np
 from ontogeny.core import controller, runtime, stepper
 from ontogeny.train.controller_task import tasks as controller_tasks
 
-WINDOW_S = 3.0  # s after the onset a training push is judged on (the harness's robustness: 6)
+# s after the onset a training push is judged on: a stepper that steps for a few seconds and
+# falls when it stops has not stood (with 3 s, and 6, searches found exactly that)
+WINDOW_S = 10.0
 STOOD_BONUS = 10.0
 IMPULSE_BINS = tuple((10.0 * k, 10.0 * (k + 1)) for k in range(8))  # N·s, as robustness --random
 DURATION_S, ONSET_S, BODIES = (0.05, 0.2), (1.5, 4.0), ("thorax", "pelvis")
 # the parameters searched (the others keep the prior's values: the character's constants)
 SEARCHED = ("support_front_m", "support_back_m", "support_side_m", "side_near", "authority", "swing_hip_a_rad",
-            "swing_knee_a_rad", "swing_ankle_a_rad", "swing_hip_b_rad", "swing_knee_b_rad", "swing_ankle_b_rad", "place_d",
-            "place_v", "place_d_side", "place_v_side", "swing_out_rad", "stance_knee_rad", "torso_kp", "torso_kd_s",
-            "torso_pitch_rad", "torso_gain", "ankle_fb_per_m", "hip_fb_per_m", "side_fb_per_m", "swing_min_s", "swing_s",
-            "swing_max_s", "return_s")
+            "swing_knee_a_rad", "swing_ankle_a_rad", "swing_hip_b_rad", "swing_knee_b_rad", "swing_ankle_b_rad",
+            "place_d", "place_v", "place_d_side", "place_v_side", "swing_out_rad", "stance_knee_rad",
+            "stance_ankle_rad", "torso_kp", "torso_kd_s", "torso_pitch_rad", "ankle_fb_per_m", "hip_fb_per_m",
+            "side_fb_per_m", "close_tol_m", "swing_min_s", "swing_s", "swing_max_s", "return_s")
 # CMA-ES works on x, p = prior + scale * x (each parameter's scale: about its plausible range)
 SCALE = {"support_front_m": 0.02, "support_back_m": 0.02, "support_side_m": 0.02, "side_near": 0.5, "authority": 0.05,
          "swing_hip_a_rad": 0.05, "swing_knee_a_rad": 0.1, "swing_ankle_a_rad": 0.1, "swing_hip_b_rad": 0.05,
          "swing_knee_b_rad": 0.05, "swing_ankle_b_rad": 0.05, "place_d": 0.1, "place_v": 0.05, "place_d_side": 0.1,
-         "place_v_side": 0.05, "swing_out_rad": 0.03, "stance_knee_rad": 0.05, "torso_kp": 0.2, "torso_kd_s": 0.02,
-         "torso_pitch_rad": 0.02, "torso_gain": 0.3, "ankle_fb_per_m": 0.3, "hip_fb_per_m": 0.3, "side_fb_per_m": 0.3,
-         "swing_min_s": 0.02, "swing_s": 0.02, "swing_max_s": 0.05, "return_s": 0.2}
+         "place_v_side": 0.05, "swing_out_rad": 0.03, "stance_knee_rad": 0.05, "stance_ankle_rad": 0.05,
+         "torso_kp": 0.2, "torso_kd_s": 0.02, "torso_pitch_rad": 0.02, "ankle_fb_per_m": 0.3, "hip_fb_per_m": 0.3,
+         "side_fb_per_m": 0.3, "close_tol_m": 0.03, "swing_min_s": 0.02, "swing_s": 0.02, "swing_max_s": 0.05,
+         "return_s": 0.2}
 # (the scales are small: the prior stands; a swing 0.05 s shorter falls from most pushes it stood)
 OFFSET_ERRORS = {-1: "out of memory", -2: "a perturbation that changes the model", -4: "a network that is not one "
                  "output per DoF"}
