@@ -311,12 +311,18 @@ def header_types(spec) -> str:
     return f"\n#define {spec.upper}_STEP_G {_d(stepmod.G)} /* m/s^2 */\n" + render(HEADER, spec.prefix, True) + "\n"
 
 
+def _short(v: float) -> str:
+    """A parameter in the header's prose, to 3 significant digits (the table has every digit)."""
+    return f"{float(v):.3g}"
+
+
 def header(spec) -> str:
     c = spec.c
     if getattr(c, "step", None) is None:
         return ""
     P, U = spec.prefix, spec.upper
     p = c.step["params"]
+    _s = _short
     import textwrap
 
     driven = "\n * ".join(textwrap.wrap("The offsets add to the targets of " + ", ".join(c.step["outputs"]) +
@@ -330,39 +336,39 @@ def header(spec) -> str:
  * {P}_input_scale), and the network's targets of the joints it drives. What an engine must
  * provide for contact is in those inputs: the soles' heights above a flat floor at z = 0 (the
  * sole sites foot_r, foot_l; Sensing), sampled every control tick; a sole is in contact when it
- * is below contact_height_m = {_d(p['contact_height_m'])} m and moves less than contact_speed_mps = {_d(p['contact_speed_mps'])} m/s.
+ * is below contact_height_m = {_s(p['contact_height_m'])} m and moves less than contact_speed_mps = {_s(p['contact_speed_mps'])} m/s.
  *
  * Every tick: the capture point xi = c + v / omega (c, v: COM minus the soles' midpoint and its
- * velocity, heading frame; omega = sqrt({U}_STEP_G / com_height_m), com_height_m = {_d(p['com_height_m'])}).
- *   QUIET  (s->step.phase {U}_STEP_QUIET) / RETURN: armed ({_d(p['arm_s'])} s after init or a fault) and xi
- *          outside the support box (the soles' bounding box grown {_d(p['support_front_m'])} m ahead, {_d(p['support_back_m'])} m
- *          behind, {_d(p['support_side_m'])} m across): a step starts. If xi left the box more across than
+ * velocity, heading frame; omega = sqrt({U}_STEP_G / com_height_m), com_height_m = {_s(p['com_height_m'])}).
+ *   QUIET  (s->step.phase {U}_STEP_QUIET) / RETURN: armed ({_s(p['arm_s'])} s after init or a fault) and xi
+ *          outside the support box (the soles' bounding box grown {_s(p['support_front_m'])} m ahead, {_s(p['support_back_m'])} m
+ *          behind, {_s(p['support_side_m'])} m across): a step starts. If xi left the box more across than
  *          along, with the {'near foot (a side step)' if p['side_near'] > 0 else 'far foot (a crossing: s->step.cross)'}; else with the foot farther across
  *          from xi (the unloaded one); always from the other foot in contact. Or, xi inside
- *          but the soles more than {_d(p['close_tol_m'])} m from their quiet place ({_d(p['stance_width_m'])} m apart across): a closing
+ *          but the soles more than {_s(p['close_tol_m'])} m from their quiet place ({_s(p['stance_width_m'])} m apart across): a closing
  *          step (s->step.close) with the sole farther from xi, placed beside the other at that width.
  *          Up to {int(p['max_steps'])} steps in a row.
  *   SWING  ({U}_STEP_SWING; s->step.swing 0 right, 1 left), SIMBICON's swing (Yin, Loken, van
- *          de Panne 2007): for {_d(p['swing_s'])} s the lift (swing thigh {_d(p['swing_hip_a_rad'])} rad forward of vertical,
- *          knee {_d(p['swing_knee_a_rad'])}, ankle {_d(p['swing_ankle_a_rad'])}), then the reach (thigh {_d(p['swing_hip_b_rad'])}, knee {_d(p['swing_knee_b_rad'])}, ankle {_d(p['swing_ankle_b_rad'])}).
+ *          de Panne 2007): for {_s(p['swing_s'])} s the lift (swing thigh {_s(p['swing_hip_a_rad'])} rad forward of vertical,
+ *          knee {_s(p['swing_knee_a_rad'])}, ankle {_s(p['swing_ankle_a_rad'])}), then the reach (thigh {_s(p['swing_hip_b_rad'])}, knee {_s(p['swing_knee_b_rad'])}, ankle {_s(p['swing_ankle_b_rad'])}).
  *          The balance law moves the thigh, in the world frame (the pelvis's tilt taken out):
- *          {_d(p['place_d'])} rad per m of COM ahead of the stance sole and {_d(p['place_v'])} per m/s; across,
- *          {_d(p['swing_out_rad'])} rad outward, {_d(p['place_d_side'])} per m and {_d(p['place_v_side'])} per m/s (s->step.target: the
+ *          {_s(p['place_d'])} rad per m of COM ahead of the stance sole and {_s(p['place_v'])} per m/s; across,
+ *          {_s(p['swing_out_rad'])} rad outward, {_s(p['place_d_side'])} per m and {_s(p['place_v_side'])} per m/s (s->step.target: the
  *          thigh's angles wanted, forward and to the left). The stance hip holds the pelvis at
- *          {_d(p['torso_pitch_rad'])} rad of lean and upright: its target is its angle, estimated from the COM
- *          over the stance sole, plus {_d(p['torso_kp'])} x the tilt error minus {_d(p['torso_kd_s'])} x the spin, leading by
- *          {_d(p['hip_lag_s'])} s of its estimated speed: SIMBICON's torso torque given as a PD target. The
- *          stance knee: {_d(p['stance_knee_rad'])} rad, the stance ankle {_d(p['stance_ankle_rad'])} rad. The legs' targets move
- *          {_d(p['authority'])} of the way from the network's to these.
- *          Touchdown: the swing sole back in contact (after leaving it) from {_d(p['swing_min_s'])} s after lift-off, or
- *          at {_d(p['swing_max_s'])} s; then, if it landed and xi is still outside the new support box, the next step
+ *          {_s(p['torso_pitch_rad'])} rad of lean and upright: its target is its angle, estimated from the COM
+ *          over the stance sole, plus {_s(p['torso_kp'])} x the tilt error minus {_s(p['torso_kd_s'])} x the spin, leading by
+ *          {_s(p['hip_lag_s'])} s of its estimated speed: SIMBICON's torso torque given as a PD target. The
+ *          stance knee: {_s(p['stance_knee_rad'])} rad, the stance ankle {_s(p['stance_ankle_rad'])} rad. The legs' targets move
+ *          {_s(p['authority'])} of the way from the network's to these.
+ *          Touchdown: the swing sole back in contact (after leaving it) from {_s(p['swing_min_s'])} s after lift-off, or
+ *          at {_s(p['swing_max_s'])} s; then, if it landed and xi is still outside the new support box, the next step
  *          with the other foot, else RETURN.
  *   RETURN ({U}_STEP_RETURN): the knee and ankle targets of the touchdown are held (the network's
- *          drift kept out) and fade to the network's over {_d(p['return_s'])} s (smoothstep); the hips hold the legs where
+ *          drift kept out) and fade to the network's over {_s(p['return_s'])} s (smoothstep); the hips hold the legs where
  *          they are (their angles estimated as the stance hip's) and share the pelvis's hold, fading
  *          alike; then QUIET.
- *   Always: the stance legs' balance feedback on the capture point (ankle {_d(p['ankle_fb_per_m'])}, hip {_d(p['hip_fb_per_m'])} rad per m
- *          ahead; hips {_d(p['side_fb_per_m'])} rad per m across with both feet down).
+ *   Always: the stance legs' balance feedback on the capture point (ankle {_s(p['ankle_fb_per_m'])}, hip {_s(p['hip_fb_per_m'])} rad per m
+ *          ahead; hips {_s(p['side_fb_per_m'])} rad per m across with both feet down).
  * {driven}
  * A bad step resets it (QUIET, armed again after the arming time). s->step_on = 0 turns it off;
  * s->step.taken counts the steps taken since init or a fault, s->step.out holds this tick's
