@@ -47,6 +47,20 @@ static void ont_step_start(ont_step_state* s, int leg, double fx, double fy, int
   for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = net[k] + s->off[k]; /* the targets of now, held */
 }
 
+/* A hip's targets q = {flexion, adduction} that hold its leg where it is and put share of
+ * SIMBICON's torso torque (the pelvis to torso_pitch_rad and upright) on the pelvis, as PD
+ * targets: the hip's angles estimated from the COM (dx, dy from its sole; vx, vy) and the
+ * pelvis's tilt (x[8], x[9]), leading by hip_lag_s x their speed (spin: x[10], x[11]). sg: the
+ * leg's side, right +1. */
+static void ont_step_hip_hold(const double* p, double sg, double share, double dx, double dy, double vx, double vy,
+                              const double* x, double q[2]) {
+  const double pitch = x[8], roll = x[9], spin_f = x[10], spin_l = x[11], L = p[ONT_STEP_LEG_LENGTH_M];
+  const double kt = p[ONT_STEP_TORSO_KP], kd = p[ONT_STEP_TORSO_KD_S], lag = p[ONT_STEP_HIP_LAG_S];
+  const double hold_x = kt * (p[ONT_STEP_TORSO_PITCH_RAD] - pitch) - kd * spin_l, hold_y = kt * (0.0 - roll) - kd * -spin_f;
+  q[0] = -dx / L + pitch + share * hold_x + lag * (-vx / L + spin_l);
+  q[1] = sg * ((-dy + sg * p[ONT_STEP_HIP_HALF_M]) / L + roll) + sg * share * hold_y + lag * sg * (-vy / L + -spin_f);
+}
+
 /* The stance legs' balance feedback (ankle and hip strategies), added to this tick's offsets
  * (not held). Both feet down: both legs, xi from the midpoint; in a swing: the stance leg, xi
  * along from the stance sole. */
@@ -76,8 +90,7 @@ static void ont_step_balance(const ont_step_state* s, const double* p, double xi
  * writes the eight offsets (rad) to off and s->out (s->off: the step's share); returns the phase. */
 int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[ONT_NSTEP_READ],
                       const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]) {
-  double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9],
-         spin_f = x[10], spin_l = x[11];
+  double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
   double omega, xi_x, xi_y, box[4], ex, ey, t, keep;
   int contact[2], armed, out, more, apart, landed, k;
   omega = sqrt(ONT_STEP_G / p[ONT_STEP_COM_HEIGHT_M]);
@@ -134,7 +147,7 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     const int leg = s->swing, b = 4 * leg, st = 4 * (1 - leg);
     const double sig = leg == 0 ? 1.0 : -1.0, L = p[ONT_STEP_LEG_LENGTH_M], a = p[ONT_STEP_AUTHORITY];
     const int lift = (double)s->frames / hz < p[ONT_STEP_SWING_S]; /* SIMBICON's first state; then the reach */
-    double sx, sy, dx, dy, tx, ty, want[4], kt, kd, lag, qx, qy, hold_x, hold_y, stance[4];
+    double sx, sy, dx, dy, tx, ty, want[4], stance[4];
     sx = -sig * 0.5 * fx, sy = -sig * 0.5 * fy; /* the stance sole, from the midpoint */
     dx = cx - sx, dy = cy - sy;                  /* the COM from the stance sole */
     /* the swing thigh's world angles wanted (forward, to the left): the balance law; or, closing
@@ -151,15 +164,7 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     want[0] = tx + pitch, want[1] = sig * (ty + roll);
     want[2] = lift ? p[ONT_STEP_SWING_KNEE_A_RAD] : p[ONT_STEP_SWING_KNEE_B_RAD];
     want[3] = lift ? p[ONT_STEP_SWING_ANKLE_A_RAD] : p[ONT_STEP_SWING_ANKLE_B_RAD];
-    /* the stance hip turns the pelvis to torso_pitch_rad and upright (SIMBICON's torso control,
-     * as targets): its angles and speeds estimated from the COM over the stance sole */
-    kt = p[ONT_STEP_TORSO_KP], kd = p[ONT_STEP_TORSO_KD_S], lag = p[ONT_STEP_HIP_LAG_S];
-    qx = -dx / L + pitch;
-    qy = -sig * ((-dy - sig * p[ONT_STEP_HIP_HALF_M]) / L + roll);
-    hold_x = kt * (p[ONT_STEP_TORSO_PITCH_RAD] - pitch) - kd * spin_l;
-    hold_y = kt * (0.0 - roll) - kd * -spin_f;
-    stance[0] = qx + hold_x + lag * (-vx / L + spin_l);
-    stance[1] = qy - sig * hold_y + lag * -sig * (-vy / L + -spin_f);
+    ont_step_hip_hold(p, -sig, 1.0, dx, dy, vx, vy, x, stance); /* the stance hip holds the pelvis, alone */
     stance[2] = p[ONT_STEP_STANCE_KNEE_RAD], stance[3] = p[ONT_STEP_STANCE_ANKLE_RAD];
     for (k = 0; k < 4; k++) off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k]);
     for (k = 0; k < 4; k++) off[st + k] = (1.0 - a) * off[st + k] + a * (stance[k] - net[st + k]);
@@ -169,17 +174,13 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
   } else if (s->phase == ONT_STEP_RETURN) { /* both feet down: the hips hold the legs where they are and
                                                * share the pelvis's hold (not the touchdown's targets: the
                                                * stance hip's was a torque), fading */
-    const double L = p[ONT_STEP_LEG_LENGTH_M], kt = p[ONT_STEP_TORSO_KP], kd = p[ONT_STEP_TORSO_KD_S],
-                 lag = p[ONT_STEP_HIP_LAG_S];
-    const double hold_x = kt * (p[ONT_STEP_TORSO_PITCH_RAD] - pitch) - kd * spin_l, hold_y = kt * (0.0 - roll) - kd * -spin_f;
     int leg;
     for (leg = 0; leg < 2; leg++) {
       const double sg = leg == 0 ? 1.0 : -1.0; /* this leg's side: right +1 */
-      const double dx = cx - sg * 0.5 * fx, dy = cy - sg * 0.5 * fy; /* the COM from its sole */
-      const double qx = -dx / L + pitch + 0.5 * hold_x + lag * (-vx / L + spin_l);
-      const double qy = sg * ((-dy + sg * p[ONT_STEP_HIP_HALF_M]) / L + roll) + sg * 0.5 * hold_y + lag * sg * (-vy / L + -spin_f);
-      off[4 * leg] = keep * (qx - net[4 * leg]);
-      off[4 * leg + 1] = keep * (qy - net[4 * leg + 1]);
+      double q[2];
+      ont_step_hip_hold(p, sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x, q);
+      off[4 * leg] = keep * (q[0] - net[4 * leg]);
+      off[4 * leg + 1] = keep * (q[1] - net[4 * leg + 1]);
     }
   }
   for (k = 0; k < ONT_NSTEP_OFF; k++) s->off[k] = off[k];

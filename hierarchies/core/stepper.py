@@ -243,7 +243,7 @@ class Stepper:
         """x: the NREAD sensed values (READS' order); net: the network's targets of the eight roles
         (0 where a role drives no output; None: all 0). The eight offsets."""
         p, hz = self.p, self.hz
-        cx, cy, vx, vy, fx, fy, hr, hl, pitch, roll, spin_f, spin_l = (float(v) for v in x)
+        cx, cy, vx, vy, fx, fy, hr, hl, pitch, roll = (float(v) for v in x[:10])  # x[10:12]: the spin (_hip_hold)
         net = [0.0] * NOFF if net is None else [float(v) for v in net]
         omega = math.sqrt(G / p[IDX["com_height_m"]])
         xi_x = cx + vx / omega
@@ -304,16 +304,8 @@ class Stepper:
             self.target = [tx, ty]
             want = [tx + pitch, sig * (ty + roll), p[IDX["swing_knee_a_rad"]] if lift else p[IDX["swing_knee_b_rad"]],
                     p[IDX["swing_ankle_a_rad"]] if lift else p[IDX["swing_ankle_b_rad"]]]
-            # the stance hip turns the pelvis to torso_pitch_rad and upright (SIMBICON's torso
-            # control, as targets): its angles and speeds estimated from the COM over the stance sole
-            kt, kd, lag = p[IDX["torso_kp"]], p[IDX["torso_kd_s"]], p[IDX["hip_lag_s"]]
-            qx = -dx / L + pitch
-            qy = -sig * ((-dy - sig * p[IDX["hip_half_m"]]) / L + roll)
-            hold_x = kt * (p[IDX["torso_pitch_rad"]] - pitch) - kd * spin_l
-            hold_y = kt * (0.0 - roll) - kd * -spin_f
-            stance = [qx + hold_x + lag * (-vx / L + spin_l),
-                      qy - sig * hold_y + lag * -sig * (-vy / L + -spin_f), p[IDX["stance_knee_rad"]],
-                      p[IDX["stance_ankle_rad"]]]
+            # the stance hip turns the pelvis to torso_pitch_rad and upright, alone
+            stance = self._hip_hold(-sig, 1.0, dx, dy, vx, vy, x) + [p[IDX["stance_knee_rad"]], p[IDX["stance_ankle_rad"]]]
             b, st = 4 * leg, 4 * (1 - leg)
             for k in range(4):
                 off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k])
@@ -325,19 +317,27 @@ class Stepper:
             off = [0.0] * NOFF
         elif self.phase == RETURN:  # both feet down: the hips hold the legs where they are and share
             # the pelvis's hold (not the touchdown's targets: the stance hip's was a torque), fading
-            L, kt, kd, lag = p[IDX["leg_length_m"]], p[IDX["torso_kp"]], p[IDX["torso_kd_s"]], p[IDX["hip_lag_s"]]
-            hold_x = kt * (p[IDX["torso_pitch_rad"]] - pitch) - kd * spin_l
-            hold_y = kt * (0.0 - roll) - kd * -spin_f
             for leg in (0, 1):
                 sg = 1.0 if leg == 0 else -1.0  # this leg's side: right +1
-                dx, dy = cx - sg * 0.5 * fx, cy - sg * 0.5 * fy  # the COM from its sole
-                qx = -dx / L + pitch + 0.5 * hold_x + lag * (-vx / L + spin_l)
-                qy = sg * ((-dy + sg * p[IDX["hip_half_m"]]) / L + roll) + sg * 0.5 * hold_y + lag * sg * (-vy / L + -spin_f)
+                qx, qy = self._hip_hold(sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x)
                 off[4 * leg] = keep * (qx - net[4 * leg])
                 off[4 * leg + 1] = keep * (qy - net[4 * leg + 1])
         self.off = off
         self.out = self._balance(list(off), xi_x, xi_y, fx)
         return list(self.out)
+
+    def _hip_hold(self, sg: float, share: float, dx: float, dy: float, vx: float, vy: float, x) -> list:
+        """A hip's targets (flexion, adduction) that hold its leg where it is and put share of
+        SIMBICON's torso torque (the pelvis to torso_pitch_rad and upright) on the pelvis, as PD
+        targets: the hip's angles estimated from the COM (dx, dy from its sole; vx, vy) and the
+        pelvis's tilt, leading by hip_lag_s x their speed. sg: the leg's side, right +1."""
+        p = self.p
+        pitch, roll, spin_f, spin_l = (float(v) for v in x[8:12])
+        L, kt, kd, lag = p[IDX["leg_length_m"]], p[IDX["torso_kp"]], p[IDX["torso_kd_s"]], p[IDX["hip_lag_s"]]
+        hold_x = kt * (p[IDX["torso_pitch_rad"]] - pitch) - kd * spin_l
+        hold_y = kt * (0.0 - roll) - kd * -spin_f
+        return [-dx / L + pitch + share * hold_x + lag * (-vx / L + spin_l),
+                sg * ((-dy + sg * p[IDX["hip_half_m"]]) / L + roll) + sg * share * hold_y + lag * sg * (-vy / L + -spin_f)]
 
     def _balance(self, out: list, xi_x: float, xi_y: float, fx: float) -> list:
         """The stance legs' balance feedback (ankle and hip strategies) on the step's offsets

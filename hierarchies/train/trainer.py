@@ -278,16 +278,22 @@ def _check_cma(cur: dict, path) -> None:
     it was told (as many as it ran, each as long as its population)."""
     err = TrainError
     checks.integer(cur["cma_seed"], err, path, "current.cma_seed", lo=1, hi=2**31 - 2)
-    hist = cur["cma_fitness"]
-    if not isinstance(hist, list) or len(hist) != cur["generation"]:
-        checks.refuse(err, path, "current.cma_fitness", f"a list of {cur['generation']} generations' fitness (current.generation)",
-                      got=f"got {type(hist).__name__} of {len(hist) if isinstance(hist, list) else '?'}")
-    for g, row in enumerate(hist):
-        if not isinstance(row, list) or len(row) < 2 or len(row) != len(hist[0]):
-            checks.refuse(err, path, f"current.cma_fitness[{g}]", "a list of the population's fitness (all generations alike)",
-                          got=f"got {type(row).__name__}")
+    _check_told(cur["cma_fitness"], cur["generation"], path, "current.cma_fitness",
+                f"a list of {cur['generation']} generations' fitness (current.generation)",
+                "a list of the population's fitness (all generations alike)")
+
+
+def _check_told(rows, generations: int, path, key: str, whole: str, each: str) -> None:
+    """What an optimizer was told: one list per generation run, all of one length (at least 2),
+    of finite numbers (CMA-ES modules' fitness, the stepper's objectives)."""
+    if not isinstance(rows, list) or len(rows) != generations:
+        checks.refuse(TrainError, path, key, whole,
+                      got=f"got {type(rows).__name__} of {len(rows) if isinstance(rows, list) else '?'}")
+    for g, row in enumerate(rows):
+        if not isinstance(row, list) or len(row) < 2 or len(row) != len(rows[0]):
+            checks.refuse(TrainError, path, f"{key}[{g}]", each, got=f"got {type(row).__name__}")
         for k, f in enumerate(row):
-            checks.number(f, err, path, f"current.cma_fitness[{g}][{k}]")
+            checks.number(f, TrainError, path, f"{key}[{g}][{k}]")
 
 
 def _check_step_params(params, path, key: str) -> None:
@@ -312,16 +318,8 @@ def _check_stepper(cur: dict, path, module) -> None:
             checks.refuse(err, path, "current.step_search", "the search's snapshot after a generation", snap)
         return
     _check_keys(snap, {"told", "best", "history"}, path, "current.step_search")
-    told = snap["told"]
-    if not isinstance(told, list) or len(told) != cur["generation"]:
-        checks.refuse(err, path, "current.step_search.told", f"a list of {cur['generation']} generations' objectives",
-                      got=f"got {type(told).__name__}")
-    for g, row in enumerate(told):
-        if not isinstance(row, list) or len(row) < 2 or len(row) != len(told[0]):
-            checks.refuse(err, path, f"current.step_search.told[{g}]", "a list of one objective per candidate",
-                          got=f"got {type(row).__name__}")
-        for k, f in enumerate(row):
-            checks.number(f, err, path, f"current.step_search.told[{g}][{k}]")
+    _check_told(snap["told"], cur["generation"], path, "current.step_search.told",
+                f"a list of {cur['generation']} generations' objectives", "a list of one objective per candidate")
     best = snap["best"]
     _check_keys(best, {"x", "validation_stood", "generation"}, path, "current.step_search.best")
     x = checks.array(best["x"], err, path, "current.step_search.best.x", lo=len(step_search.SEARCHED),
