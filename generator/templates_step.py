@@ -101,15 +101,15 @@ static void PFX_step_start(PFX_step_state* s, int leg, double fx, double fy, int
 }
 
 /* A hip's targets q = {flexion, adduction} that hold its leg where it is and put share of
- * SIMBICON's torso torque (the pelvis to torso_pitch_rad and upright) on the pelvis, as PD
+ * SIMBICON's torso torque (the pelvis to lean, rad forward, and upright) on the pelvis, as PD
  * targets: the hip's angles estimated from the COM (dx, dy from its sole; vx, vy) and the
  * pelvis's tilt (x[8], x[9]), leading by hip_lag_s x their speed (spin: x[10], x[11]). sg: the
  * leg's side, right +1. */
 static void PFX_step_hip_hold(const double* p, double sg, double share, double dx, double dy, double vx, double vy,
-                              const double* x, double q[2]) {
+                              const double* x, double lean, double q[2]) {
   const double pitch = x[8], roll = x[9], spin_f = x[10], spin_l = x[11], L = p[UPFX_STEP_LEG_LENGTH_M];
   const double kt = p[UPFX_STEP_TORSO_KP], kd = p[UPFX_STEP_TORSO_KD_S], lag = p[UPFX_STEP_HIP_LAG_S];
-  const double hold_x = kt * (p[UPFX_STEP_TORSO_PITCH_RAD] - pitch) - kd * spin_l, hold_y = kt * (0.0 - roll) - kd * -spin_f;
+  const double hold_x = kt * (lean - pitch) - kd * spin_l, hold_y = kt * (0.0 - roll) - kd * -spin_f;
   q[0] = -dx / L + pitch + share * hold_x + lag * (-vx / L + spin_l);
   q[1] = sg * ((-dy + sg * p[UPFX_STEP_HIP_HALF_M]) / L + roll) + sg * share * hold_y + lag * sg * (-vy / L + -spin_f);
 }
@@ -138,17 +138,22 @@ static void PFX_step_balance(const PFX_step_state* s, const double* p, double xi
 
 /* One control tick: x = the sensed com_forward, com_left, vel_forward, vel_left, feet_forward,
  * feet_left, sole_r_height, sole_l_height, tilt_forward, tilt_left, spin_forward, spin_left
- * (inputs times their scale: m, m/s, the pelvis's up axis, rad/s), net = the network's targets
+ * (inputs times their scale: m, m/s, the pelvis's up axis, rad/s), cmd = the commanded
+ * velocity (forward, to the left, m/s, heading frame; 0, 0: stand), net = the network's targets
  * of the eight roles (0 where a role drives no joint), p the parameters, hz the control rate;
  * writes the eight offsets (rad) to off and s->out (s->off: the step's share); returns the phase. */
 LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const double x[UPFX_NSTEP_READ],
-                      const double net[UPFX_NSTEP_OFF], double off[UPFX_NSTEP_OFF]) {
+                      const double cmd[2], const double net[UPFX_NSTEP_OFF], double off[UPFX_NSTEP_OFF]) {
   double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
+  const double kx = cmd[0], ky = cmd[1];
+  const int walk = kx != 0.0 || ky != 0.0; /* walking: a step after every step */
+  const double ux = vx - kx, uy = vy - ky;  /* the velocity xi and the balance law see: from the commanded one */
+  const double lean = p[UPFX_STEP_TORSO_PITCH_RAD] + (walk ? p[UPFX_STEP_WALK_LEAN_RAD] + p[UPFX_STEP_WALK_LEAN_PER_MPS] * kx : 0.0);
   double omega, xi_x, xi_y, box[4], ex, ey, t, keep;
   int contact[2], armed, out, more, apart, landed, k;
   omega = sqrt(UPFX_STEP_G / p[UPFX_STEP_COM_HEIGHT_M]);
-  xi_x = cx + vx / omega;
-  xi_y = cy + vy / omega;
+  xi_x = cx + ux / omega;
+  xi_y = cy + uy / omega;
   contact[0] = hr < p[UPFX_STEP_CONTACT_HEIGHT_M] && fabs(hr - s->prev_h[0]) * hz < p[UPFX_STEP_CONTACT_SPEED_MPS];
   contact[1] = hl < p[UPFX_STEP_CONTACT_HEIGHT_M] && fabs(hl - s->prev_h[1]) * hz < p[UPFX_STEP_CONTACT_SPEED_MPS];
   s->prev_h[0] = hr, s->prev_h[1] = hl;
@@ -156,7 +161,7 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
   if (!armed) s->since++;
   PFX_step_box(p, fx, fy, box);
   out = xi_x < box[0] || xi_x > box[1] || xi_y < box[2] || xi_y > box[3];
-  more = (double)s->steps < p[UPFX_STEP_MAX_STEPS];
+  more = walk || (double)s->steps < p[UPFX_STEP_MAX_STEPS]; /* max_steps bounds a recovery, not a walk */
   ex = fx - 0.0, ey = fy + p[UPFX_STEP_STANCE_WIDTH_M]; /* the soles from their quiet place */
   apart = ex * ex + ey * ey > p[UPFX_STEP_CLOSE_TOL_M] * p[UPFX_STEP_CLOSE_TOL_M];
   if (s->phase == UPFX_STEP_SWING) {
@@ -165,14 +170,14 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     if (!contact[s->swing]) s->lifted = 1;
     landed = s->lifted && contact[s->swing];
     if (t >= p[UPFX_STEP_SWING_MIN_S] && (landed || t >= p[UPFX_STEP_SWING_MAX_S])) { /* touchdown */
-      if (out && more && landed) {
+      if ((out || walk) && more && landed) {
         PFX_step_start(s, 1 - s->swing, fx, fy, 0, net); /* the next step, with the other foot */
       } else {
         s->phase = UPFX_STEP_RETURN, s->frames = 0, s->fade = 0;
         for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = net[k] + s->off[k];
       }
     }
-  } else if (armed && more && (out || apart)) { /* which foot: across, near (side step) or far (crossing); else unloaded */
+  } else if (armed && more && (out || walk || apart)) { /* which foot: across, near (side step) or far (crossing); else unloaded */
     int cross = 0;
     if (out) {
       ex = xi_x > box[1] ? xi_x - box[1] : (xi_x < box[0] ? xi_x - box[0] : 0.0);
@@ -183,13 +188,15 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
       } else {
         k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
       }
+    } else if (walk) { /* walking on speed: the foot farther across from xi (the unloaded one) */
+      k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
     } else { /* captured, the soles apart: the sole farther from xi closes up */
       const double rx = xi_x - 0.5 * fx, ry = xi_y - 0.5 * fy, lx = xi_x + 0.5 * fx, ly = xi_y + 0.5 * fy;
       k = rx * rx + ry * ry > lx * lx + ly * ly ? 0 : 1;
     }
     if (contact[1 - k]) { /* on a stance foot */
       PFX_step_start(s, k, fx, fy, cross, net);
-      s->close = out ? 0 : 1;
+      s->close = out || walk ? 0 : 1;
     }
   }
   if (s->phase != UPFX_STEP_QUIET) s->fade++;
@@ -209,15 +216,20 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
       tx = (lift ? p[UPFX_STEP_SWING_HIP_A_RAD] - p[UPFX_STEP_SWING_HIP_B_RAD] : 0.0) + (0.0 - dx) / L;
       ty = (-sig * p[UPFX_STEP_STANCE_WIDTH_M] - (dy - sig * p[UPFX_STEP_HIP_HALF_M])) / L;
     } else {
-      tx = (lift ? p[UPFX_STEP_SWING_HIP_A_RAD] : p[UPFX_STEP_SWING_HIP_B_RAD]) + p[UPFX_STEP_PLACE_D] * dx +
-           p[UPFX_STEP_PLACE_V] * vx;
-      ty = -sig * p[UPFX_STEP_SWING_OUT_RAD] + p[UPFX_STEP_PLACE_D_SIDE] * dy + p[UPFX_STEP_PLACE_V_SIDE] * vy;
+      const double gv = walk ? p[UPFX_STEP_WALK_PLACE_V] : p[UPFX_STEP_PLACE_V];
+      const double gvs = walk ? p[UPFX_STEP_WALK_PLACE_V_SIDE] : p[UPFX_STEP_PLACE_V_SIDE];
+      tx = (lift ? p[UPFX_STEP_SWING_HIP_A_RAD] : p[UPFX_STEP_SWING_HIP_B_RAD]) + p[UPFX_STEP_PLACE_D] * dx + gv * ux;
+      ty = -sig * p[UPFX_STEP_SWING_OUT_RAD] + p[UPFX_STEP_PLACE_D_SIDE] * dy + gvs * uy;
+      if (walk) { /* the stride of the speed wanted (Raibert's neutral point moves with it) */
+        tx = tx + p[UPFX_STEP_WALK_PLACE_PER_MPS] * kx;
+        ty = ty + p[UPFX_STEP_WALK_PLACE_SIDE_PER_MPS] * ky;
+      }
     }
     s->target[0] = tx, s->target[1] = ty;
     want[0] = tx + pitch, want[1] = sig * (ty + roll);
     want[2] = lift ? p[UPFX_STEP_SWING_KNEE_A_RAD] : p[UPFX_STEP_SWING_KNEE_B_RAD];
     want[3] = lift ? p[UPFX_STEP_SWING_ANKLE_A_RAD] : p[UPFX_STEP_SWING_ANKLE_B_RAD];
-    PFX_step_hip_hold(p, -sig, 1.0, dx, dy, vx, vy, x, stance); /* the stance hip holds the pelvis, alone */
+    PFX_step_hip_hold(p, -sig, 1.0, dx, dy, vx, vy, x, lean, stance); /* the stance hip holds the pelvis, alone */
     stance[2] = p[UPFX_STEP_STANCE_KNEE_RAD], stance[3] = p[UPFX_STEP_STANCE_ANKLE_RAD];
     for (k = 0; k < 4; k++) off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k]);
     for (k = 0; k < 4; k++) off[st + k] = (1.0 - a) * off[st + k] + a * (stance[k] - net[st + k]);
@@ -231,7 +243,7 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     for (leg = 0; leg < 2; leg++) {
       const double sg = leg == 0 ? 1.0 : -1.0; /* this leg's side: right +1 */
       double q[2];
-      PFX_step_hip_hold(p, sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x, q);
+      PFX_step_hip_hold(p, sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x, lean, q);
       off[4 * leg] = keep * (q[0] - net[4 * leg]);
       off[4 * leg + 1] = keep * (q[1] - net[4 * leg + 1]);
     }
@@ -285,7 +297,7 @@ def runtime_files() -> dict:
          f"#define ONT_STEP_G {_d(stepmod.G)} /* m/s^2 */\n" + render(HEADER, "ont", False) +
          "\nvoid ont_step_reset(ont_step_state* s);\n"
          "int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[ONT_NSTEP_READ],\n"
-         "                   const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]);\n"
+         "                   const double cmd[2], const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]);\n"
          "void ont_step_add(const double off[ONT_NSTEP_OFF], const int joint[ONT_NSTEP_OFF], const double* lo,\n"
          "                  const double* hi, double* target);\n"
          "\n#ifdef __cplusplus\n}\n#endif\n#endif /* ONT_STEP_H */\n")
@@ -302,6 +314,7 @@ def state_fields(spec) -> list:
     return [
         ("int step_on;", "1 after init: the stepper may step (0: never; a step under way stops)"),
         (f"{P}_step_state step;", "the stepper's state machine (see The stepper)"),
+        ("double command[2];", f"the commanded velocity, forward and to the left, m/s ({P}_set_command; 0, 0: stand)"),
     ]
 
 
@@ -379,8 +392,18 @@ def header(spec) -> str:
  * standing module's feet_apart and foot_high rules (an early end for training a stance) call a
  * fall; so this controller's fall rules are the body's alone ({U}_FELL_COM_LOW: the COM below its
  * standing height by {U}_FALL_COM_DROP), in the harness, `ontogeny robustness` and {P}_fallen.
+ * Walking: {P}_set_command(s, forward, left) sets the velocity wanted (m/s, heading frame:
+ * the frame the inputs are in). While it is not 0, 0 the stepper steps after every step and
+ * sees the velocity from the commanded one (the capture point and the balance law on v - the
+ * command: SIMBICON's speed regulation), and the stance hip leans the pelvis {_s(p.get('walk_lean_rad', stepmod.DEFAULTS['walk_lean_rad']))} rad more (plus
+ * {_s(p.get('walk_lean_per_mps', stepmod.DEFAULTS['walk_lean_per_mps']))} rad per m/s forward); back to 0, 0 it steps until captured and stands. {P}_init
+ * sets 0, 0; a fault keeps the command. No turning yet.
  */
 extern const double {P}_step_param[{U}_NSTEP_PARAM];
+#define {U}_COMMAND_MAX 2.0 /* m/s: a command's components are clamped to +-this */
+/* The velocity wanted: forward and to the left, m/s in the heading frame (0, 0: stand). Each is
+ * clamped to +-{U}_COMMAND_MAX; NaN or infinite: the command becomes 0, 0 and this returns -1 (else 0). */
+int {P}_set_command({P}_state* s, double forward_mps, double left_mps);
 """
 
 
@@ -408,6 +431,16 @@ static const double {P}_step_lo[{U}_NJOINT] = {{{lo}}};
 static const double {P}_step_hi[{U}_NJOINT] = {{{hi}}};
 
 {render(CORE, P, True)}
+int {P}_set_command({P}_state* s, double forward_mps, double left_mps) {{
+  if (!(forward_mps - forward_mps == 0.0) || !(left_mps - left_mps == 0.0)) {{ /* NaN or infinite */
+    s->command[0] = 0.0, s->command[1] = 0.0;
+    return -1;
+  }}
+  s->command[0] = forward_mps < -{U}_COMMAND_MAX ? -{U}_COMMAND_MAX : (forward_mps > {U}_COMMAND_MAX ? {U}_COMMAND_MAX : forward_mps);
+  s->command[1] = left_mps < -{U}_COMMAND_MAX ? -{U}_COMMAND_MAX : (left_mps > {U}_COMMAND_MAX ? {U}_COMMAND_MAX : left_mps);
+  return 0;
+}}
+
 /* One control tick, after the network (and the reflex) wrote s->target (a good step). */
 static void {P}_step_control({P}_state* s, const {P}_real input[{U}_NINPUT]) {{
   double x[{U}_NSTEP_READ], net[{U}_NSTEP_OFF], off[{U}_NSTEP_OFF], t[{U}_NJOINT];
@@ -419,7 +452,7 @@ static void {P}_step_control({P}_state* s, const {P}_real input[{U}_NINPUT]) {{
 {sense}
   for (j = 0; j < {U}_NJOINT; j++) t[j] = (double)s->target[j];
   for (j = 0; j < {U}_NSTEP_OFF; j++) net[j] = {P}_step_joint[j] >= 0 ? t[{P}_step_joint[j]] : 0.0;
-  {P}_step_frame(&s->step, {P}_step_param, {_d(c.control_hz)}, x, net, off);
+  {P}_step_frame(&s->step, {P}_step_param, {_d(c.control_hz)}, x, s->command, net, off);
   {P}_step_add(off, {P}_step_joint, {P}_step_lo, {P}_step_hi, t);
   for (j = 0; j < {U}_NJOINT; j++) s->target[j] = ({R})t[j];
 }}

@@ -91,8 +91,12 @@ static void offset_run(ont_sim* sim, const ont_task* task, const ont_net* net, c
         x[6] = in[ONT_IN_SOLE_R_HEIGHT] * ONT_SCALE_SOLE, x[7] = in[ONT_IN_SOLE_L_HEIGHT] * ONT_SCALE_SOLE;
         x[8] = in[ONT_IN_TILT_FORWARD] * ONT_SCALE_TILT, x[9] = in[ONT_IN_TILT_LEFT] * ONT_SCALE_TILT;
         x[10] = in[ONT_IN_SPIN_FORWARD] * ONT_SCALE_SPIN, x[11] = in[ONT_IN_SPIN_LEFT] * ONT_SCALE_SPIN;
+        double cmd[2] = {0.0, 0.0}; /* the schedule's command of now */
+        for (int i = 0; i < stepper->ncommand && i < ONT_NCOMMAND; i++)
+          if (stepper->command[i][0] <= (double)step * m->opt.timestep)
+            cmd[0] = stepper->command[i][1], cmd[1] = stepper->command[i][2];
         for (int i = 0; i < ONT_NSTEP_OFF; i++) net[i] = stepper->joint[i] >= 0 ? s->target[stepper->joint[i]] : 0.0;
-        ont_step_frame(&s->stepper, stepper->param, stepper->hz, x, net, off);
+        ont_step_frame(&s->stepper, stepper->param, stepper->hz, x, cmd, net, off);
         ont_step_add(off, stepper->joint, c->lo, c->hi, s->target);
         if (step_trace) {
           double* u = step_trace + (long)k * ONT_STEP_TRACE;
@@ -101,6 +105,7 @@ static void offset_run(ont_sim* sim, const ont_task* task, const ont_net* net, c
           u[ONT_NINPUT + ONT_NSTEP_OFF] = s->stepper.phase, u[ONT_NINPUT + ONT_NSTEP_OFF + 1] = s->stepper.swing;
           u[ONT_NINPUT + ONT_NSTEP_OFF + 2] = s->stepper.steps, u[ONT_NINPUT + ONT_NSTEP_OFF + 3] = s->stepper.taken;
           for (int i = 0; i < ONT_NSTEP_OFF; i++) u[ONT_NINPUT + ONT_NSTEP_OFF + 4 + i] = net[i];
+          u[ONT_NINPUT + 2 * ONT_NSTEP_OFF + 4] = cmd[0], u[ONT_NINPUT + 2 * ONT_NSTEP_OFF + 5] = cmd[1];
         }
       }
     }

@@ -48,15 +48,15 @@ static void ont_step_start(ont_step_state* s, int leg, double fx, double fy, int
 }
 
 /* A hip's targets q = {flexion, adduction} that hold its leg where it is and put share of
- * SIMBICON's torso torque (the pelvis to torso_pitch_rad and upright) on the pelvis, as PD
+ * SIMBICON's torso torque (the pelvis to lean, rad forward, and upright) on the pelvis, as PD
  * targets: the hip's angles estimated from the COM (dx, dy from its sole; vx, vy) and the
  * pelvis's tilt (x[8], x[9]), leading by hip_lag_s x their speed (spin: x[10], x[11]). sg: the
  * leg's side, right +1. */
 static void ont_step_hip_hold(const double* p, double sg, double share, double dx, double dy, double vx, double vy,
-                              const double* x, double q[2]) {
+                              const double* x, double lean, double q[2]) {
   const double pitch = x[8], roll = x[9], spin_f = x[10], spin_l = x[11], L = p[ONT_STEP_LEG_LENGTH_M];
   const double kt = p[ONT_STEP_TORSO_KP], kd = p[ONT_STEP_TORSO_KD_S], lag = p[ONT_STEP_HIP_LAG_S];
-  const double hold_x = kt * (p[ONT_STEP_TORSO_PITCH_RAD] - pitch) - kd * spin_l, hold_y = kt * (0.0 - roll) - kd * -spin_f;
+  const double hold_x = kt * (lean - pitch) - kd * spin_l, hold_y = kt * (0.0 - roll) - kd * -spin_f;
   q[0] = -dx / L + pitch + share * hold_x + lag * (-vx / L + spin_l);
   q[1] = sg * ((-dy + sg * p[ONT_STEP_HIP_HALF_M]) / L + roll) + sg * share * hold_y + lag * sg * (-vy / L + -spin_f);
 }
@@ -85,17 +85,22 @@ static void ont_step_balance(const ont_step_state* s, const double* p, double xi
 
 /* One control tick: x = the sensed com_forward, com_left, vel_forward, vel_left, feet_forward,
  * feet_left, sole_r_height, sole_l_height, tilt_forward, tilt_left, spin_forward, spin_left
- * (inputs times their scale: m, m/s, the pelvis's up axis, rad/s), net = the network's targets
+ * (inputs times their scale: m, m/s, the pelvis's up axis, rad/s), cmd = the commanded
+ * velocity (forward, to the left, m/s, heading frame; 0, 0: stand), net = the network's targets
  * of the eight roles (0 where a role drives no joint), p the parameters, hz the control rate;
  * writes the eight offsets (rad) to off and s->out (s->off: the step's share); returns the phase. */
 int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[ONT_NSTEP_READ],
-                      const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]) {
+                      const double cmd[2], const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]) {
   double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
+  const double kx = cmd[0], ky = cmd[1];
+  const int walk = kx != 0.0 || ky != 0.0; /* walking: a step after every step */
+  const double ux = vx - kx, uy = vy - ky;  /* the velocity xi and the balance law see: from the commanded one */
+  const double lean = p[ONT_STEP_TORSO_PITCH_RAD] + (walk ? p[ONT_STEP_WALK_LEAN_RAD] + p[ONT_STEP_WALK_LEAN_PER_MPS] * kx : 0.0);
   double omega, xi_x, xi_y, box[4], ex, ey, t, keep;
   int contact[2], armed, out, more, apart, landed, k;
   omega = sqrt(ONT_STEP_G / p[ONT_STEP_COM_HEIGHT_M]);
-  xi_x = cx + vx / omega;
-  xi_y = cy + vy / omega;
+  xi_x = cx + ux / omega;
+  xi_y = cy + uy / omega;
   contact[0] = hr < p[ONT_STEP_CONTACT_HEIGHT_M] && fabs(hr - s->prev_h[0]) * hz < p[ONT_STEP_CONTACT_SPEED_MPS];
   contact[1] = hl < p[ONT_STEP_CONTACT_HEIGHT_M] && fabs(hl - s->prev_h[1]) * hz < p[ONT_STEP_CONTACT_SPEED_MPS];
   s->prev_h[0] = hr, s->prev_h[1] = hl;
@@ -103,7 +108,7 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
   if (!armed) s->since++;
   ont_step_box(p, fx, fy, box);
   out = xi_x < box[0] || xi_x > box[1] || xi_y < box[2] || xi_y > box[3];
-  more = (double)s->steps < p[ONT_STEP_MAX_STEPS];
+  more = walk || (double)s->steps < p[ONT_STEP_MAX_STEPS]; /* max_steps bounds a recovery, not a walk */
   ex = fx - 0.0, ey = fy + p[ONT_STEP_STANCE_WIDTH_M]; /* the soles from their quiet place */
   apart = ex * ex + ey * ey > p[ONT_STEP_CLOSE_TOL_M] * p[ONT_STEP_CLOSE_TOL_M];
   if (s->phase == ONT_STEP_SWING) {
@@ -112,14 +117,14 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     if (!contact[s->swing]) s->lifted = 1;
     landed = s->lifted && contact[s->swing];
     if (t >= p[ONT_STEP_SWING_MIN_S] && (landed || t >= p[ONT_STEP_SWING_MAX_S])) { /* touchdown */
-      if (out && more && landed) {
+      if ((out || walk) && more && landed) {
         ont_step_start(s, 1 - s->swing, fx, fy, 0, net); /* the next step, with the other foot */
       } else {
         s->phase = ONT_STEP_RETURN, s->frames = 0, s->fade = 0;
         for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = net[k] + s->off[k];
       }
     }
-  } else if (armed && more && (out || apart)) { /* which foot: across, near (side step) or far (crossing); else unloaded */
+  } else if (armed && more && (out || walk || apart)) { /* which foot: across, near (side step) or far (crossing); else unloaded */
     int cross = 0;
     if (out) {
       ex = xi_x > box[1] ? xi_x - box[1] : (xi_x < box[0] ? xi_x - box[0] : 0.0);
@@ -130,13 +135,15 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
       } else {
         k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
       }
+    } else if (walk) { /* walking on speed: the foot farther across from xi (the unloaded one) */
+      k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
     } else { /* captured, the soles apart: the sole farther from xi closes up */
       const double rx = xi_x - 0.5 * fx, ry = xi_y - 0.5 * fy, lx = xi_x + 0.5 * fx, ly = xi_y + 0.5 * fy;
       k = rx * rx + ry * ry > lx * lx + ly * ly ? 0 : 1;
     }
     if (contact[1 - k]) { /* on a stance foot */
       ont_step_start(s, k, fx, fy, cross, net);
-      s->close = out ? 0 : 1;
+      s->close = out || walk ? 0 : 1;
     }
   }
   if (s->phase != ONT_STEP_QUIET) s->fade++;
@@ -156,15 +163,20 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
       tx = (lift ? p[ONT_STEP_SWING_HIP_A_RAD] - p[ONT_STEP_SWING_HIP_B_RAD] : 0.0) + (0.0 - dx) / L;
       ty = (-sig * p[ONT_STEP_STANCE_WIDTH_M] - (dy - sig * p[ONT_STEP_HIP_HALF_M])) / L;
     } else {
-      tx = (lift ? p[ONT_STEP_SWING_HIP_A_RAD] : p[ONT_STEP_SWING_HIP_B_RAD]) + p[ONT_STEP_PLACE_D] * dx +
-           p[ONT_STEP_PLACE_V] * vx;
-      ty = -sig * p[ONT_STEP_SWING_OUT_RAD] + p[ONT_STEP_PLACE_D_SIDE] * dy + p[ONT_STEP_PLACE_V_SIDE] * vy;
+      const double gv = walk ? p[ONT_STEP_WALK_PLACE_V] : p[ONT_STEP_PLACE_V];
+      const double gvs = walk ? p[ONT_STEP_WALK_PLACE_V_SIDE] : p[ONT_STEP_PLACE_V_SIDE];
+      tx = (lift ? p[ONT_STEP_SWING_HIP_A_RAD] : p[ONT_STEP_SWING_HIP_B_RAD]) + p[ONT_STEP_PLACE_D] * dx + gv * ux;
+      ty = -sig * p[ONT_STEP_SWING_OUT_RAD] + p[ONT_STEP_PLACE_D_SIDE] * dy + gvs * uy;
+      if (walk) { /* the stride of the speed wanted (Raibert's neutral point moves with it) */
+        tx = tx + p[ONT_STEP_WALK_PLACE_PER_MPS] * kx;
+        ty = ty + p[ONT_STEP_WALK_PLACE_SIDE_PER_MPS] * ky;
+      }
     }
     s->target[0] = tx, s->target[1] = ty;
     want[0] = tx + pitch, want[1] = sig * (ty + roll);
     want[2] = lift ? p[ONT_STEP_SWING_KNEE_A_RAD] : p[ONT_STEP_SWING_KNEE_B_RAD];
     want[3] = lift ? p[ONT_STEP_SWING_ANKLE_A_RAD] : p[ONT_STEP_SWING_ANKLE_B_RAD];
-    ont_step_hip_hold(p, -sig, 1.0, dx, dy, vx, vy, x, stance); /* the stance hip holds the pelvis, alone */
+    ont_step_hip_hold(p, -sig, 1.0, dx, dy, vx, vy, x, lean, stance); /* the stance hip holds the pelvis, alone */
     stance[2] = p[ONT_STEP_STANCE_KNEE_RAD], stance[3] = p[ONT_STEP_STANCE_ANKLE_RAD];
     for (k = 0; k < 4; k++) off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k]);
     for (k = 0; k < 4; k++) off[st + k] = (1.0 - a) * off[st + k] + a * (stance[k] - net[st + k]);
@@ -178,7 +190,7 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     for (leg = 0; leg < 2; leg++) {
       const double sg = leg == 0 ? 1.0 : -1.0; /* this leg's side: right +1 */
       double q[2];
-      ont_step_hip_hold(p, sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x, q);
+      ont_step_hip_hold(p, sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x, lean, q);
       off[4 * leg] = keep * (q[0] - net[4 * leg]);
       off[4 * leg + 1] = keep * (q[1] - net[4 * leg + 1]);
     }

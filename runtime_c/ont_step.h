@@ -52,6 +52,12 @@ enum {
   ONT_STEP_SWING_MAX_S = 35, /* touchdown by this long after lift-off at the latest [0.02, 10] */
   ONT_STEP_RETURN_S = 36, /* the targets held at touchdown fade to the network's over this [0.01, 10] */
   ONT_STEP_MAX_STEPS = 37, /* steps in a row before the offsets must return (a whole number) [1, 1000] */
+  ONT_STEP_WALK_LEAN_RAD = 38, /* walking (a velocity commanded): the pelvis's lean the stance hip holds, added to torso_pitch_rad [-1, 1] */
+  ONT_STEP_WALK_LEAN_PER_MPS = 39, /* walking: more lean per m/s of forward speed commanded, rad [-1, 1] */
+  ONT_STEP_WALK_PLACE_V = 40, /* walking: place_v's role, rad per m/s of COM velocity from the commanded one [-5, 5] */
+  ONT_STEP_WALK_PLACE_V_SIDE = 41, /* walking: place_v_side's role, across [-5, 5] */
+  ONT_STEP_WALK_PLACE_PER_MPS = 42, /* walking: swing thigh forward per m/s commanded forward, rad [-5, 5] */
+  ONT_STEP_WALK_PLACE_SIDE_PER_MPS = 43, /* walking: swing thigh to the left per m/s commanded to the left, rad [-5, 5] */
   ONT_NSTEP_PARAM
 };
 enum { ONT_STEP_QUIET = 0, ONT_STEP_SWING = 1, ONT_STEP_RETURN = 2 }; /* ont_step_state.phase */
@@ -80,7 +86,7 @@ typedef struct ont_step_state_ {
 
 void ont_step_reset(ont_step_state* s);
 int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[ONT_NSTEP_READ],
-                   const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]);
+                   const double cmd[2], const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]);
 void ont_step_add(const double off[ONT_NSTEP_OFF], const int joint[ONT_NSTEP_OFF], const double* lo,
                   const double* hi, double* target);
 

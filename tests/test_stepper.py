@@ -45,7 +45,9 @@ def made(base):
 @pytest.fixture(scope="module")
 def recorded(made):
     """Inputs of runtime episodes with the stepper (its offsets and phases beside them): pushes to
-    the left and backward (thorax, 0.1 s), then a NaN frame (the stepper resets) and a forward push."""
+    the left and backward (thorax, 0.1 s), then a NaN frame (the stepper resets) and a forward
+    push; then an unpushed episode walking under a schedule of commands (forward, then to the
+    left, then stand)."""
     from ontogeny.train.step_search import StepRig
 
     rig = StepRig(BASE)
@@ -55,7 +57,14 @@ def recorded(made):
         d = {"angle_deg": ang, "force_N": force, "duration_s": 0.1, "body": "thorax", "onset_s": 1.2}
         fell, _, taken, tr = rig.run(p, d, duration_s=2.6, trace=True, stop_on_fall=False)
         rows.append(tr)
+    fell, _, taken, tr = rig.run(p, None, duration_s=2.6, trace=True, stop_on_fall=False,
+                                 commands=[(0.4, 0.6, 0.0), (1.4, 0.0, 0.3), (2.2, 0.0, 0.0)])
+    assert taken >= 3, "walking: a step after every step"
+    rows.append(tr)
     return rows
+
+
+CMD = slice(15 + 2 * NOFF + 4, 15 + 2 * NOFF + 6)  # a step trace's command columns
 
 
 def test_rendered_runtime_files_are_current():
@@ -73,7 +82,7 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
     x = (ct.c_double * stepper.NREAD)()
     net = (ct.c_double * NOFF)()
     off = (ct.c_double * NOFF)()
-    phases, taken, crossed = set(), 0, False
+    phases, taken, crossed, commanded = set(), 0, False, set()
     for tr in recorded:  # each episode from a reset, as it ran
         lib.ont_step_reset(ct.byref(st))
         ref.reset()
@@ -84,8 +93,9 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
             nets = [float(v) for v in row[15 + NOFF + 4:15 + NOFF + 4 + NOFF]]  # the network's targets, as it ran
             for i, v in enumerate(nets):
                 net[i] = v
-            lib.ont_step_frame(ct.byref(st), p, made.control_hz, x, net, off)
-            want = ref.frame(sensed, nets)
+            cmd = [float(v) for v in row[CMD]]
+            lib.ont_step_frame(ct.byref(st), p, made.control_hz, x, (ct.c_double * 2)(*cmd), net, off)
+            want = ref.frame(sensed, nets, cmd)
             assert [v.hex() for v in off] == [v.hex() for v in want], f"frame {k}"
             assert [v.hex() for v in row[15:15 + NOFF]] == [v.hex() for v in want], f"frame {k}: the episode's"
             s = ref.state()
@@ -96,8 +106,10 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
                 assert [float(v).hex() for v in getattr(st, f)] == [v.hex() for v in s[f]], f"frame {k}: {f}"
             phases.add(s["phase"])
             crossed |= s["cross"] == 1
+            commanded.add(tuple(cmd))
         taken += ref.taken
-    assert phases == {stepper.QUIET, stepper.SWING, stepper.RETURN} and taken >= 3 and crossed
+    assert phases == {stepper.QUIET, stepper.SWING, stepper.RETURN} and taken >= 6 and crossed
+    assert commanded == {(0.0, 0.0), (0.6, 0.0), (0.0, 0.3)}
 
 
 DRIVER = r"""
@@ -117,6 +129,7 @@ int main(void) {
   off.step_on = 0;
   for (k = 0; k < NFRAME; k++) {
     int st = sp_network(inputs[k], s.mask, net);
+    if (sp_set_command(&s, commands[k][0], commands[k][1]) != 0) return 1;
     sp_control_step(&s, inputs[k]);
     sp_control_step(&off, inputs[k]);
     printf("%d %d %d %d %d %d %d %d %d %d %d", st, s.step.phase, s.step.swing, s.step.cross, s.step.close, s.step.lifted,
@@ -129,6 +142,13 @@ int main(void) {
     printf("\n");
   }
   printf("off %d\n", off_differs);
+  /* the command's edges: clamped to +-SP_COMMAND_MAX; NaN or infinite: 0, 0 and -1 */
+  k = sp_set_command(&s, 5.0, -5.0); /* (a call before the printf: argument order is unspecified) */
+  printf("clamp %d %a %a\n", k, s.command[0], s.command[1]);
+  k = sp_set_command(&s, NAN, 0.5);
+  printf("nan %d %a %a\n", k, s.command[0], s.command[1]);
+  k = sp_set_command(&s, 0.5, -HUGE_VAL);
+  printf("inf %d %a %a\n", k, s.command[0], s.command[1]);
   return 0;
 }
 """
@@ -136,16 +156,22 @@ int main(void) {
 
 def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_path, made, recorded):
     codegen.write_files(codegen.render(made, prefix="sp"), tmp_path)
-    x = np.concatenate([recorded[0], recorded[1], recorded[2]])[:, :15].copy()
+    x = np.concatenate(recorded)[:, :15].copy()
+    cmds = np.concatenate(recorded)[:, CMD]
     n0 = len(recorded[0]) + len(recorded[1])
     n_first = len(recorded[0])  # the generated controller runs the episodes back to back: the first from init
     x[n0 + 10, 0] = math.nan  # a fault: the stepper resets, armed again arm_s later
     rows = ",\n".join("{" + ", ".join(repr(float(v)) if math.isfinite(v) else "NAN" for v in r) + "}" for r in x)
+    crows = ",\n".join("{" + ", ".join(repr(float(v)) for v in r) + "}" for r in cmds)
     (tmp_path / "cases.inc").write_text(f"#include <math.h>\n#define NFRAME {len(x)}\n"
-                                        f"static const double inputs[NFRAME][SP_NINPUT] = {{\n{rows}\n}};\n")
+                                        f"static const double inputs[NFRAME][SP_NINPUT] = {{\n{rows}\n}};\n"
+                                        f"static const double commands[NFRAME][2] = {{\n{crows}\n}};\n")
     (tmp_path / "driver.c").write_text(DRIVER)
     sh([CC, *C99, "driver.c", "sp.c", "-o", "driver", "-lm"], cwd=tmp_path)
     out = subprocess.run([str(tmp_path / "driver")], capture_output=True, text=True, check=True).stdout.splitlines()
+    assert out.pop().split() == ["inf", "-1", "0x0p+0", "0x0p+0"]
+    assert out.pop().split() == ["nan", "-1", "0x0p+0", "0x0p+0"]
+    assert out.pop().split() == ["clamp", "0", "0x1p+1", "-0x1p+1"]
     assert out.pop() == "off 0"  # step_on = 0: the network's targets, every frame
 
     ref = stepper.Stepper(stepper.vector(made.step), made.control_hz, stepper.joints(made.step, made.output_names))
@@ -164,7 +190,7 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
         if status != 0:
             ref.reset()
         else:
-            ref.apply(want, lo, hi, stepper.sensed(made, x[k]))
+            ref.apply(want, lo, hi, stepper.sensed(made, x[k]), cmds[k])
         s = ref.state()
         assert got_int == {f: s[f] for f in ints}, f"frame {k}"
         for f, vals in got.items():
@@ -386,7 +412,8 @@ def test_the_shipped_stepper_is_its_spec_run_to_the_bit():
     assert (SHIPPED / "spec.toml").read_text() == (SPECS_DIR / "stepping.toml").read_text() == made.spec["text"]
     assert made.module_names == ["posing", "standing", "recovery"]
     done = train.load_checkpoint(SHIPPED / "checkpoint.pkl")["completed"]["stepping"]
-    assert made.step["params"] == stepper.section([done["params"][n] for n in stepper.PARAM_NAMES])["params"]
+    assert stepper.vector(made.step) == stepper.vector(stepper.section([done["params"].get(n, stepper.DEFAULTS[n])
+                                                                         for n in stepper.PARAM_NAMES]))
     m = specmod.load(SHIPPED / "spec.toml").module("stepping")
     rig = step_search.StepRig(SHIPPED)
     val = perturb.draw_validation(m.perturb, m.validation_episodes, meta["seed"], m.index, rig.sim.body_id)

@@ -27,6 +27,8 @@ MOTOR_NPARAM = 30  # ONT_MOTOR_NPARAM (hierarchies/core/motor_layer.py's NPARAM)
 MOTOR_MAX_GROUP = 32  # ONT_MOTOR_MAX_GROUP
 MOTOR_MAX_DOF = 64  # ONT_MOTOR_MAX_DOF
 NOBJ = 6
+NCOMMAND = 16  # ont_offset.h's ONT_NCOMMAND: commands in a step episode's schedule
+OFFSET_TRACE = 16  # ont_offset.h's ONT_OFFSET_TRACE: per control frame of an offset episode's trace
 OBJECTIVES = ("rest", "rest_end", "com", "feet", "reach", "torque")
 REASONS = ("done", "pose", "com_low", "foot_high", "feet_apart", "arm", "diverged", "bad_network")
 FAIL_BITS = {"pose": 1, "com_low": 2, "foot_high": 4, "feet_apart": 8, "arm": 16}
@@ -83,6 +85,8 @@ class StepConfigStruct(ct.Structure):
         ("param", ct.c_double * stepper.NPARAM),
         ("joint", ct.c_int * stepper.NOFF),
         ("hz", ct.c_double),
+        ("ncommand", ct.c_int),
+        ("command", (ct.c_double * 3) * NCOMMAND),
     ]
 
 
@@ -96,13 +100,23 @@ class StepStateStruct(ct.Structure):
     ]
 
 
-STEP_TRACE = 15 + stepper.NOFF + 4 + stepper.NOFF  # ont_offset.h's ONT_STEP_TRACE
+STEP_TRACE = 15 + stepper.NOFF + 4 + stepper.NOFF + 2  # ont_offset.h's ONT_STEP_TRACE
 
 
-def step_config(p, joint, hz: float) -> StepConfigStruct:
+def step_config(p, joint, hz: float, commands=()) -> StepConfigStruct:
     """An ont_step_config of a parameter vector (stepper.PARAMS' order), the DoF per offset (-1:
-    none) and the control rate."""
+    none), the control rate and a schedule of commands ((from s, forward, left m/s), times
+    ascending, at most NCOMMAND; none: stand)."""
+    commands = [tuple(float(v) for v in c) for c in commands]
+    if len(commands) > NCOMMAND or any(len(c) != 3 for c in commands):
+        raise ValueError(f"a command schedule is at most {NCOMMAND} (time, forward, left) triples, got {commands!r}")
+    if any(b[0] < a[0] for a, b in zip(commands, commands[1:])):
+        raise ValueError(f"a command schedule's times ascend, got {[c[0] for c in commands]}")
     cfg = StepConfigStruct()
+    cfg.ncommand = len(commands)
+    for k, c in enumerate(commands):
+        for i in range(3):
+            cfg.command[k][i] = c[i]
     for k, v in enumerate(p):
         cfg.param[k] = float(v)
     for k, j in enumerate(joint):
@@ -328,7 +342,8 @@ def lib() -> ct.CDLL:
         L.ont_step_reset.argtypes = [ct.POINTER(StepStateStruct)]
         L.ont_step_frame.restype = ct.c_int
         L.ont_step_frame.argtypes = [ct.POINTER(StepStateStruct), ct.POINTER(ct.c_double), ct.c_double,
-                                     ct.POINTER(ct.c_double), ct.POINTER(ct.c_double), ct.POINTER(ct.c_double)]
+                                     ct.POINTER(ct.c_double), ct.POINTER(ct.c_double), ct.POINTER(ct.c_double),
+                                     ct.POINTER(ct.c_double)]
         _lib = L
     return _lib
 

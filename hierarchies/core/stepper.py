@@ -105,7 +105,15 @@ PARAMS = (
     ("swing_max_s", 0.02, 10.0, 0.9, "touchdown by this long after lift-off at the latest"),
     ("return_s", 0.01, 10.0, 2.0, "the targets held at touchdown fade to the network's over this"),
     ("max_steps", 1.0, 1000.0, 1000.0, "steps in a row before the offsets must return (a whole number)"),
+    ("walk_lean_rad", -1.0, 1.0, 0.08, "walking (a velocity commanded): the pelvis's lean the stance hip holds, added to torso_pitch_rad"),
+    ("walk_lean_per_mps", -1.0, 1.0, 0.0, "walking: more lean per m/s of forward speed commanded, rad"),
+    ("walk_place_v", -5.0, 5.0, 0.2, "walking: place_v's role, rad per m/s of COM velocity from the commanded one"),
+    ("walk_place_v_side", -5.0, 5.0, 0.2, "walking: place_v_side's role, across"),
+    ("walk_place_per_mps", -5.0, 5.0, 0.0, "walking: swing thigh forward per m/s commanded forward, rad"),
+    ("walk_place_side_per_mps", -5.0, 5.0, 0.0, "walking: swing thigh to the left per m/s commanded to the left, rad"),
 )
+# parameters a step section may leave out (sections written before walking existed): their defaults
+OPTIONAL = tuple(p[0] for p in PARAMS if p[0].startswith("walk_"))
 PARAM_NAMES = tuple(p[0] for p in PARAMS)
 NPARAM = len(PARAMS)
 IDX = {n: k for k, n in enumerate(PARAM_NAMES)}
@@ -125,6 +133,8 @@ def parse(doc, outputs: list, inputs: list, path, error=StepError, where: str = 
     params = checks.mapping(checks.required(doc, "params", E, path, where + "."), E, path, where + ".params")
     checks.known_keys(params, set(PARAM_NAMES), E, path, where + ".params.")
     for name, lo, hi, _default, _doc in PARAMS:
+        if name in OPTIONAL and name not in params:
+            continue
         checks.number(checks.required(params, name, E, path, where + ".params."), E, path, f"{where}.params.{name}",
                       lo=lo, hi=hi)
     if float(params["max_steps"]) != int(params["max_steps"]):
@@ -151,8 +161,9 @@ def parse(doc, outputs: list, inputs: list, path, error=StepError, where: str = 
 
 
 def vector(step: dict) -> list:
-    """The parameter vector p (PARAMS' order) of a step section, as doubles."""
-    return [float(step["params"][n]) for n in PARAM_NAMES]
+    """The parameter vector p (PARAMS' order) of a step section, as doubles (OPTIONAL ones left
+    out: their defaults)."""
+    return [float(step["params"].get(n, DEFAULTS[n])) for n in PARAM_NAMES]
 
 
 def section(p, outputs=ROLES, source: str | None = None) -> dict:
@@ -239,15 +250,20 @@ class Stepper:
         self.init = [sig * fx, -fy]
         self.hold = [n + o for n, o in zip(net, self.off)]  # the targets of now, held
 
-    def frame(self, x, net=None) -> list:
+    def frame(self, x, net=None, cmd=None) -> list:
         """x: the NREAD sensed values (READS' order); net: the network's targets of the eight roles
-        (0 where a role drives no output; None: all 0). The eight offsets."""
+        (0 where a role drives no output; None: all 0); cmd: the commanded velocity (forward, to
+        the left, m/s in the heading frame; None: 0, stand). The eight offsets."""
         p, hz = self.p, self.hz
         cx, cy, vx, vy, fx, fy, hr, hl, pitch, roll = (float(v) for v in x[:10])  # x[10:12]: the spin (_hip_hold)
         net = [0.0] * NOFF if net is None else [float(v) for v in net]
+        kx, ky = (0.0, 0.0) if cmd is None else (float(cmd[0]), float(cmd[1]))
+        walk = kx != 0.0 or ky != 0.0  # walking: a step after every step
+        ux, uy = vx - kx, vy - ky  # the velocity the capture point and the balance law see: from the commanded one
+        lean = p[IDX["torso_pitch_rad"]] + (p[IDX["walk_lean_rad"]] + p[IDX["walk_lean_per_mps"]] * kx if walk else 0.0)
         omega = math.sqrt(G / p[IDX["com_height_m"]])
-        xi_x = cx + vx / omega
-        xi_y = cy + vy / omega
+        xi_x = cx + ux / omega
+        xi_y = cy + uy / omega
         contact = [hr < p[IDX["contact_height_m"]] and abs(hr - self.prev_h[0]) * hz < p[IDX["contact_speed_mps"]],
                    hl < p[IDX["contact_height_m"]] and abs(hl - self.prev_h[1]) * hz < p[IDX["contact_speed_mps"]]]
         self.prev_h = [hr, hl]
@@ -255,7 +271,7 @@ class Stepper:
         if not armed:
             self.since += 1
         out = self._outside(xi_x, xi_y, fx, fy)
-        more = self.steps < p[IDX["max_steps"]]
+        more = walk or self.steps < p[IDX["max_steps"]]  # max_steps bounds a recovery, not a walk
         ex, ey = fx - 0.0, fy + p[IDX["stance_width_m"]]  # the soles from their quiet place
         apart = ex * ex + ey * ey > p[IDX["close_tol_m"]] * p[IDX["close_tol_m"]]
         if self.phase == SWING:
@@ -265,21 +281,23 @@ class Stepper:
                 self.lifted = 1
             landed = self.lifted and contact[self.swing]
             if tl >= p[IDX["swing_min_s"]] and (landed or tl >= p[IDX["swing_max_s"]]):
-                if out and more and landed:
+                if (out or walk) and more and landed:
                     self._start(1 - self.swing, fx, fy, 0, net)
                 else:
                     self.phase, self.frames, self.fade = RETURN, 0, 0
                     self.hold = [n + o for n, o in zip(net, self.off)]
-        elif armed and more and (out or apart):
+        elif armed and more and (out or walk or apart):
             if out:
                 leg, cross = self._choose(xi_x, xi_y, fx, fy)
+            elif walk:  # walking on speed: the foot farther across from xi (the unloaded one)
+                leg, cross = (0 if abs(xi_y - 0.5 * fy) > abs(xi_y - -(0.5 * fy)) else 1), 0
             else:  # captured, the soles apart: the sole farther from xi closes up
                 rx, ry = xi_x - 0.5 * fx, xi_y - 0.5 * fy
                 lx, ly = xi_x + 0.5 * fx, xi_y + 0.5 * fy
                 leg, cross = (0 if rx * rx + ry * ry > lx * lx + ly * ly else 1), 0
             if contact[1 - leg]:  # on a stance foot
                 self._start(leg, fx, fy, cross, net)
-                self.close = 0 if out else 1
+                self.close = 0 if out or walk else 1
         if self.phase != QUIET:  # the held offsets' clock (bounded: QUIET holds none)
             self.fade += 1
         keep = 1.0 - _smooth(self.fade / hz / p[IDX["return_s"]])
@@ -298,14 +316,18 @@ class Stepper:
                 tx = (p[IDX["swing_hip_a_rad"]] - p[IDX["swing_hip_b_rad"]] if lift else 0.0) + (0.0 - dx) / L
                 ty = (-sig * p[IDX["stance_width_m"]] - (dy - sig * p[IDX["hip_half_m"]])) / L
             else:
-                tx = (p[IDX["swing_hip_a_rad"]] if lift else p[IDX["swing_hip_b_rad"]]) + p[IDX["place_d"]] * dx + \
-                    p[IDX["place_v"]] * vx
-                ty = -sig * p[IDX["swing_out_rad"]] + p[IDX["place_d_side"]] * dy + p[IDX["place_v_side"]] * vy
+                gv = p[IDX["walk_place_v"]] if walk else p[IDX["place_v"]]
+                gvs = p[IDX["walk_place_v_side"]] if walk else p[IDX["place_v_side"]]
+                tx = (p[IDX["swing_hip_a_rad"]] if lift else p[IDX["swing_hip_b_rad"]]) + p[IDX["place_d"]] * dx + gv * ux
+                ty = -sig * p[IDX["swing_out_rad"]] + p[IDX["place_d_side"]] * dy + gvs * uy
+                if walk:  # the stride of the speed wanted (Raibert's neutral point moves with it)
+                    tx = tx + p[IDX["walk_place_per_mps"]] * kx
+                    ty = ty + p[IDX["walk_place_side_per_mps"]] * ky
             self.target = [tx, ty]
             want = [tx + pitch, sig * (ty + roll), p[IDX["swing_knee_a_rad"]] if lift else p[IDX["swing_knee_b_rad"]],
                     p[IDX["swing_ankle_a_rad"]] if lift else p[IDX["swing_ankle_b_rad"]]]
             # the stance hip turns the pelvis to torso_pitch_rad and upright, alone
-            stance = self._hip_hold(-sig, 1.0, dx, dy, vx, vy, x) + [p[IDX["stance_knee_rad"]], p[IDX["stance_ankle_rad"]]]
+            stance = self._hip_hold(-sig, 1.0, dx, dy, vx, vy, x, lean) + [p[IDX["stance_knee_rad"]], p[IDX["stance_ankle_rad"]]]
             b, st = 4 * leg, 4 * (1 - leg)
             for k in range(4):
                 off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k])
@@ -319,22 +341,22 @@ class Stepper:
             # the pelvis's hold (not the touchdown's targets: the stance hip's was a torque), fading
             for leg in (0, 1):
                 sg = 1.0 if leg == 0 else -1.0  # this leg's side: right +1
-                qx, qy = self._hip_hold(sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x)
+                qx, qy = self._hip_hold(sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x, lean)
                 off[4 * leg] = keep * (qx - net[4 * leg])
                 off[4 * leg + 1] = keep * (qy - net[4 * leg + 1])
         self.off = off
         self.out = self._balance(list(off), xi_x, xi_y, fx)
         return list(self.out)
 
-    def _hip_hold(self, sg: float, share: float, dx: float, dy: float, vx: float, vy: float, x) -> list:
+    def _hip_hold(self, sg: float, share: float, dx: float, dy: float, vx: float, vy: float, x, lean: float) -> list:
         """A hip's targets (flexion, adduction) that hold its leg where it is and put share of
-        SIMBICON's torso torque (the pelvis to torso_pitch_rad and upright) on the pelvis, as PD
+        SIMBICON's torso torque (the pelvis to lean, torso_pitch_rad or walking's, and upright) on the pelvis, as PD
         targets: the hip's angles estimated from the COM (dx, dy from its sole; vx, vy) and the
         pelvis's tilt, leading by hip_lag_s x their speed. sg: the leg's side, right +1."""
         p = self.p
         pitch, roll, spin_f, spin_l = (float(v) for v in x[8:12])
         L, kt, kd, lag = p[IDX["leg_length_m"]], p[IDX["torso_kp"]], p[IDX["torso_kd_s"]], p[IDX["hip_lag_s"]]
-        hold_x = kt * (p[IDX["torso_pitch_rad"]] - pitch) - kd * spin_l
+        hold_x = kt * (lean - pitch) - kd * spin_l
         hold_y = kt * (0.0 - roll) - kd * -spin_f
         return [-dx / L + pitch + share * hold_x + lag * (-vx / L + spin_l),
                 sg * ((-dy + sg * p[IDX["hip_half_m"]]) / L + roll) + sg * share * hold_y + lag * sg * (-vy / L + -spin_f)]
@@ -359,9 +381,9 @@ class Stepper:
             out[5] = out[5] - ks * xi_y
         return out
 
-    def apply(self, target: list, lo, hi, x) -> int:
+    def apply(self, target: list, lo, hi, x, cmd=None) -> int:
         """One good control tick: the offsets added to the driven targets, clamped; the phase."""
-        off = self.frame(x, [target[j] if j >= 0 else 0.0 for j in self.joint])
+        off = self.frame(x, [target[j] if j >= 0 else 0.0 for j in self.joint], cmd)
         for k in range(NOFF):
             j = self.joint[k]
             if j < 0:

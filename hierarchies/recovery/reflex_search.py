@@ -44,7 +44,7 @@ SIGMA0 = 0.25  # rad, CMA-ES's initial step
 BOUND = 1.2  # rad, the largest offset a knot may take
 STOOD = -WINDOW_S - 5.0  # a force whose objective is below this was stood
 WORST_WEIGHT = 0.2  # see combine
-TRACE = 16  # ont_offset.h's ONT_OFFSET_TRACE
+TRACE = runtime.OFFSET_TRACE
 OFFSET_ERRORS = {-1: "out of memory", -2: "a perturbation that changes the model", -3: "a push before the snapshot",
                  -4: "a network that is not one output per DoF"}
 REASONS = {2: "com_low", 3: "foot_high", 4: "feet_apart", 6: "diverged"}  # ont_reason

@@ -297,12 +297,15 @@ def _check_told(rows, generations: int, path, key: str, whole: str, each: str) -
 
 
 def _check_step_params(params, path, key: str) -> None:
-    """A stepper's parameters: every name of stepper.PARAMS, each finite and inside its bounds."""
-    if not isinstance(params, dict) or set(params) != set(stepper.PARAM_NAMES):
+    """A stepper's parameters: every name of stepper.PARAMS (the OPTIONAL ones may be absent: a
+    checkpoint written before walking existed), each finite and inside its bounds."""
+    if not isinstance(params, dict) or not set(stepper.PARAM_NAMES) - set(stepper.OPTIONAL) <= set(params) <= \
+            set(stepper.PARAM_NAMES):
         checks.refuse(TrainError, path, key, f"a table of the stepper's {stepper.NPARAM} parameters",
                       got=f"got {type(params).__name__}")
     for name, lo, hi, _d, _doc in stepper.PARAMS:
-        checks.number(params[name], TrainError, path, f"{key}.{name}", lo=lo, hi=hi)
+        if name in params:
+            checks.number(params[name], TrainError, path, f"{key}.{name}", lo=lo, hi=hi)
 
 
 def _check_stepper(cur: dict, path, module) -> None:
@@ -859,7 +862,8 @@ class Trainer:
                 source = (f"module {m.name!r} of spec {self.spec.name!r} (CMA-ES under random pushes, generation "
                           f"{c['best_generation']}, validation {c['validation_stood']}/{m.validation_episodes} stood)"
                           + (f", trained by: {self.command}" if self.command else ""))
-                ctl = stepper.with_step(ctl, stepper.section([c["params"][n] for n in stepper.PARAM_NAMES],
+                ctl = stepper.with_step(ctl, stepper.section([c["params"].get(n, stepper.DEFAULTS[n])
+                                                              for n in stepper.PARAM_NAMES],
                                                              source=source))
         return ctl
 
