@@ -101,15 +101,15 @@ static void PFX_step_start(PFX_step_state* s, int leg, double fx, double fy, int
 }
 
 /* A hip's targets q = {flexion, adduction} that hold its leg where it is and put share of
- * SIMBICON's torso torque (the pelvis to lean, rad forward, and upright) on the pelvis, as PD
+ * SIMBICON's torso torque (the pelvis to torso_pitch_rad and upright) on the pelvis, as PD
  * targets: the hip's angles estimated from the COM (dx, dy from its sole; vx, vy) and the
  * pelvis's tilt (x[8], x[9]), leading by hip_lag_s x their speed (spin: x[10], x[11]). sg: the
  * leg's side, right +1. */
 static void PFX_step_hip_hold(const double* p, double sg, double share, double dx, double dy, double vx, double vy,
-                              const double* x, double lean, double q[2]) {
+                              const double* x, double q[2]) {
   const double pitch = x[8], roll = x[9], spin_f = x[10], spin_l = x[11], L = p[UPFX_STEP_LEG_LENGTH_M];
   const double kt = p[UPFX_STEP_TORSO_KP], kd = p[UPFX_STEP_TORSO_KD_S], lag = p[UPFX_STEP_HIP_LAG_S];
-  const double hold_x = kt * (lean - pitch) - kd * spin_l, hold_y = kt * (0.0 - roll) - kd * -spin_f;
+  const double hold_x = kt * (p[UPFX_STEP_TORSO_PITCH_RAD] - pitch) - kd * spin_l, hold_y = kt * (0.0 - roll) - kd * -spin_f;
   q[0] = -dx / L + pitch + share * hold_x + lag * (-vx / L + spin_l);
   q[1] = sg * ((-dy + sg * p[UPFX_STEP_HIP_HALF_M]) / L + roll) + sg * share * hold_y + lag * sg * (-vy / L + -spin_f);
 }
@@ -146,11 +146,16 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
                       const double cmd[2], const double net[UPFX_NSTEP_OFF], double off[UPFX_NSTEP_OFF]) {
   double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
   const double kx = cmd[0], ky = cmd[1];
-  const int walk = kx != 0.0 || ky != 0.0; /* walking: a step after every step */
+  const int walk = kx != 0.0 || ky != 0.0; /* walking: a step after every step, walking's gait */
   const double ux = vx - kx, uy = vy - ky;  /* the velocity xi and the balance law see: from the commanded one */
-  const double lean = p[UPFX_STEP_TORSO_PITCH_RAD] + (walk ? p[UPFX_STEP_WALK_LEAN_RAD] + p[UPFX_STEP_WALK_LEAN_PER_MPS] * kx : 0.0);
-  double omega, xi_x, xi_y, box[4], ex, ey, t, keep;
+  double omega, xi_x, xi_y, box[4], ex, ey, t, keep, pw[UPFX_NSTEP_PARAM];
   int contact[2], armed, out, more, apart, landed, k;
+  if (walk) { /* the parameters of a walking tick: each GAIT one replaced by its walk_ copy */
+    for (k = 0; k < UPFX_NSTEP_PARAM; k++) pw[k] = p[k];
+GAIT_SWAP
+    pw[UPFX_STEP_TORSO_PITCH_RAD] = p[UPFX_STEP_WALK_TORSO_PITCH_RAD] + p[UPFX_STEP_WALK_LEAN_PER_MPS] * kx;
+    p = pw;
+  }
   omega = sqrt(UPFX_STEP_G / p[UPFX_STEP_COM_HEIGHT_M]);
   xi_x = cx + ux / omega;
   xi_y = cy + uy / omega;
@@ -216,10 +221,9 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
       tx = (lift ? p[UPFX_STEP_SWING_HIP_A_RAD] - p[UPFX_STEP_SWING_HIP_B_RAD] : 0.0) + (0.0 - dx) / L;
       ty = (-sig * p[UPFX_STEP_STANCE_WIDTH_M] - (dy - sig * p[UPFX_STEP_HIP_HALF_M])) / L;
     } else {
-      const double gv = walk ? p[UPFX_STEP_WALK_PLACE_V] : p[UPFX_STEP_PLACE_V];
-      const double gvs = walk ? p[UPFX_STEP_WALK_PLACE_V_SIDE] : p[UPFX_STEP_PLACE_V_SIDE];
-      tx = (lift ? p[UPFX_STEP_SWING_HIP_A_RAD] : p[UPFX_STEP_SWING_HIP_B_RAD]) + p[UPFX_STEP_PLACE_D] * dx + gv * ux;
-      ty = -sig * p[UPFX_STEP_SWING_OUT_RAD] + p[UPFX_STEP_PLACE_D_SIDE] * dy + gvs * uy;
+      tx = (lift ? p[UPFX_STEP_SWING_HIP_A_RAD] : p[UPFX_STEP_SWING_HIP_B_RAD]) + p[UPFX_STEP_PLACE_D] * dx +
+           p[UPFX_STEP_PLACE_V] * ux;
+      ty = -sig * p[UPFX_STEP_SWING_OUT_RAD] + p[UPFX_STEP_PLACE_D_SIDE] * dy + p[UPFX_STEP_PLACE_V_SIDE] * uy;
       if (walk) { /* the stride of the speed wanted (Raibert's neutral point moves with it) */
         tx = tx + p[UPFX_STEP_WALK_PLACE_PER_MPS] * kx;
         ty = ty + p[UPFX_STEP_WALK_PLACE_SIDE_PER_MPS] * ky;
@@ -229,7 +233,7 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     want[0] = tx + pitch, want[1] = sig * (ty + roll);
     want[2] = lift ? p[UPFX_STEP_SWING_KNEE_A_RAD] : p[UPFX_STEP_SWING_KNEE_B_RAD];
     want[3] = lift ? p[UPFX_STEP_SWING_ANKLE_A_RAD] : p[UPFX_STEP_SWING_ANKLE_B_RAD];
-    PFX_step_hip_hold(p, -sig, 1.0, dx, dy, vx, vy, x, lean, stance); /* the stance hip holds the pelvis, alone */
+    PFX_step_hip_hold(p, -sig, 1.0, dx, dy, vx, vy, x, stance); /* the stance hip holds the pelvis, alone */
     stance[2] = p[UPFX_STEP_STANCE_KNEE_RAD], stance[3] = p[UPFX_STEP_STANCE_ANKLE_RAD];
     for (k = 0; k < 4; k++) off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k]);
     for (k = 0; k < 4; k++) off[st + k] = (1.0 - a) * off[st + k] + a * (stance[k] - net[st + k]);
@@ -243,7 +247,7 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     for (leg = 0; leg < 2; leg++) {
       const double sg = leg == 0 ? 1.0 : -1.0; /* this leg's side: right +1 */
       double q[2];
-      PFX_step_hip_hold(p, sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x, lean, q);
+      PFX_step_hip_hold(p, sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x, q);
       off[4 * leg] = keep * (q[0] - net[4 * leg]);
       off[4 * leg + 1] = keep * (q[1] - net[4 * leg + 1]);
     }
@@ -278,7 +282,8 @@ def _param_enum() -> str:
 
 def render(text: str, prefix: str, static: bool) -> str:
     """HEADER or CORE with this prefix; static functions for generated code, external for runtime_c."""
-    text = text.replace("PARAM_ENUM", _param_enum()).replace("NREAD_VALUE", str(stepmod.NREAD))
+    swap = "\n".join(f"    pw[UPFX_STEP_{n.upper()}] = p[UPFX_STEP_WALK_{n.upper()}];" for n in stepmod.GAIT)
+    text = text.replace("PARAM_ENUM", _param_enum()).replace("NREAD_VALUE", str(stepmod.NREAD)).replace("GAIT_SWAP", swap)
     text = text.replace("UPFX_", f"{prefix.upper()}_").replace("PFX_", f"{prefix}_")
     return text.replace("LINK", "static " if static else "")
 
@@ -337,6 +342,8 @@ def header(spec) -> str:
     P, U = spec.prefix, spec.upper
     p = c.step["params"]
     _s = _short
+    p_or = lambda n: p.get(n, stepmod.DEFAULTS[n])  # noqa: E731 (OPTIONAL: absent, its default)
+    wp = lambda n: p_or("walk_" + n)  # noqa: E731
     import textwrap
 
     driven = "\n * ".join(textwrap.wrap("The offsets add to the targets of " + ", ".join(c.step["outputs"]) +
@@ -393,11 +400,13 @@ def header(spec) -> str:
  * fall; so this controller's fall rules are the body's alone ({U}_FELL_COM_LOW: the COM below its
  * standing height by {U}_FALL_COM_DROP), in the harness, `ontogeny robustness` and {P}_fallen.
  * Walking: {P}_set_command(s, forward, left) sets the velocity wanted (m/s, heading frame:
- * the frame the inputs are in). While it is not 0, 0 the stepper steps after every step and
- * sees the velocity from the commanded one (the capture point and the balance law on v - the
- * command: SIMBICON's speed regulation), and the stance hip leans the pelvis {_s(p.get('walk_lean_rad', stepmod.DEFAULTS['walk_lean_rad']))} rad more (plus
- * {_s(p.get('walk_lean_per_mps', stepmod.DEFAULTS['walk_lean_per_mps']))} rad per m/s forward); back to 0, 0 it steps until captured and stands. {P}_init
- * sets 0, 0; a fault keeps the command. No turning yet.
+ * the frame the inputs are in). While it is not 0, 0 the stepper steps after every step with
+ * walking's own gait (each swing, stance and torso parameter replaced by its walk_ copy:
+ * {U}_STEP_WALK_*; the pelvis leaning {_s(wp('torso_pitch_rad'))} rad plus {_s(p_or('walk_lean_per_mps'))} per m/s forward), and sees the
+ * velocity from the commanded one (the capture point and the balance law on v - the command:
+ * SIMBICON's speed regulation), the stride moved {_s(p_or('walk_place_per_mps'))} rad per m/s forward, {_s(p_or('walk_place_side_per_mps'))} to the
+ * left. Back to 0, 0 it steps until captured and stands with the recovery's parameters, which
+ * walking leaves as they were. {P}_init sets 0, 0; a fault keeps the command. No turning yet.
  */
 extern const double {P}_step_param[{U}_NSTEP_PARAM];
 #define {U}_COMMAND_MAX 2.0 /* m/s: a command's components are clamped to +-this */

@@ -48,15 +48,15 @@ static void ont_step_start(ont_step_state* s, int leg, double fx, double fy, int
 }
 
 /* A hip's targets q = {flexion, adduction} that hold its leg where it is and put share of
- * SIMBICON's torso torque (the pelvis to lean, rad forward, and upright) on the pelvis, as PD
+ * SIMBICON's torso torque (the pelvis to torso_pitch_rad and upright) on the pelvis, as PD
  * targets: the hip's angles estimated from the COM (dx, dy from its sole; vx, vy) and the
  * pelvis's tilt (x[8], x[9]), leading by hip_lag_s x their speed (spin: x[10], x[11]). sg: the
  * leg's side, right +1. */
 static void ont_step_hip_hold(const double* p, double sg, double share, double dx, double dy, double vx, double vy,
-                              const double* x, double lean, double q[2]) {
+                              const double* x, double q[2]) {
   const double pitch = x[8], roll = x[9], spin_f = x[10], spin_l = x[11], L = p[ONT_STEP_LEG_LENGTH_M];
   const double kt = p[ONT_STEP_TORSO_KP], kd = p[ONT_STEP_TORSO_KD_S], lag = p[ONT_STEP_HIP_LAG_S];
-  const double hold_x = kt * (lean - pitch) - kd * spin_l, hold_y = kt * (0.0 - roll) - kd * -spin_f;
+  const double hold_x = kt * (p[ONT_STEP_TORSO_PITCH_RAD] - pitch) - kd * spin_l, hold_y = kt * (0.0 - roll) - kd * -spin_f;
   q[0] = -dx / L + pitch + share * hold_x + lag * (-vx / L + spin_l);
   q[1] = sg * ((-dy + sg * p[ONT_STEP_HIP_HALF_M]) / L + roll) + sg * share * hold_y + lag * sg * (-vy / L + -spin_f);
 }
@@ -93,11 +93,36 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
                       const double cmd[2], const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]) {
   double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
   const double kx = cmd[0], ky = cmd[1];
-  const int walk = kx != 0.0 || ky != 0.0; /* walking: a step after every step */
+  const int walk = kx != 0.0 || ky != 0.0; /* walking: a step after every step, walking's gait */
   const double ux = vx - kx, uy = vy - ky;  /* the velocity xi and the balance law see: from the commanded one */
-  const double lean = p[ONT_STEP_TORSO_PITCH_RAD] + (walk ? p[ONT_STEP_WALK_LEAN_RAD] + p[ONT_STEP_WALK_LEAN_PER_MPS] * kx : 0.0);
-  double omega, xi_x, xi_y, box[4], ex, ey, t, keep;
+  double omega, xi_x, xi_y, box[4], ex, ey, t, keep, pw[ONT_NSTEP_PARAM];
   int contact[2], armed, out, more, apart, landed, k;
+  if (walk) { /* the parameters of a walking tick: each GAIT one replaced by its walk_ copy */
+    for (k = 0; k < ONT_NSTEP_PARAM; k++) pw[k] = p[k];
+    pw[ONT_STEP_SWING_HIP_A_RAD] = p[ONT_STEP_WALK_SWING_HIP_A_RAD];
+    pw[ONT_STEP_SWING_KNEE_A_RAD] = p[ONT_STEP_WALK_SWING_KNEE_A_RAD];
+    pw[ONT_STEP_SWING_ANKLE_A_RAD] = p[ONT_STEP_WALK_SWING_ANKLE_A_RAD];
+    pw[ONT_STEP_SWING_HIP_B_RAD] = p[ONT_STEP_WALK_SWING_HIP_B_RAD];
+    pw[ONT_STEP_SWING_KNEE_B_RAD] = p[ONT_STEP_WALK_SWING_KNEE_B_RAD];
+    pw[ONT_STEP_SWING_ANKLE_B_RAD] = p[ONT_STEP_WALK_SWING_ANKLE_B_RAD];
+    pw[ONT_STEP_PLACE_D] = p[ONT_STEP_WALK_PLACE_D];
+    pw[ONT_STEP_PLACE_V] = p[ONT_STEP_WALK_PLACE_V];
+    pw[ONT_STEP_PLACE_D_SIDE] = p[ONT_STEP_WALK_PLACE_D_SIDE];
+    pw[ONT_STEP_PLACE_V_SIDE] = p[ONT_STEP_WALK_PLACE_V_SIDE];
+    pw[ONT_STEP_SWING_OUT_RAD] = p[ONT_STEP_WALK_SWING_OUT_RAD];
+    pw[ONT_STEP_STANCE_KNEE_RAD] = p[ONT_STEP_WALK_STANCE_KNEE_RAD];
+    pw[ONT_STEP_STANCE_ANKLE_RAD] = p[ONT_STEP_WALK_STANCE_ANKLE_RAD];
+    pw[ONT_STEP_TORSO_KP] = p[ONT_STEP_WALK_TORSO_KP];
+    pw[ONT_STEP_TORSO_KD_S] = p[ONT_STEP_WALK_TORSO_KD_S];
+    pw[ONT_STEP_TORSO_PITCH_RAD] = p[ONT_STEP_WALK_TORSO_PITCH_RAD];
+    pw[ONT_STEP_ANKLE_FB_PER_M] = p[ONT_STEP_WALK_ANKLE_FB_PER_M];
+    pw[ONT_STEP_HIP_FB_PER_M] = p[ONT_STEP_WALK_HIP_FB_PER_M];
+    pw[ONT_STEP_SWING_MIN_S] = p[ONT_STEP_WALK_SWING_MIN_S];
+    pw[ONT_STEP_SWING_S] = p[ONT_STEP_WALK_SWING_S];
+    pw[ONT_STEP_SWING_MAX_S] = p[ONT_STEP_WALK_SWING_MAX_S];
+    pw[ONT_STEP_TORSO_PITCH_RAD] = p[ONT_STEP_WALK_TORSO_PITCH_RAD] + p[ONT_STEP_WALK_LEAN_PER_MPS] * kx;
+    p = pw;
+  }
   omega = sqrt(ONT_STEP_G / p[ONT_STEP_COM_HEIGHT_M]);
   xi_x = cx + ux / omega;
   xi_y = cy + uy / omega;
@@ -163,10 +188,9 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
       tx = (lift ? p[ONT_STEP_SWING_HIP_A_RAD] - p[ONT_STEP_SWING_HIP_B_RAD] : 0.0) + (0.0 - dx) / L;
       ty = (-sig * p[ONT_STEP_STANCE_WIDTH_M] - (dy - sig * p[ONT_STEP_HIP_HALF_M])) / L;
     } else {
-      const double gv = walk ? p[ONT_STEP_WALK_PLACE_V] : p[ONT_STEP_PLACE_V];
-      const double gvs = walk ? p[ONT_STEP_WALK_PLACE_V_SIDE] : p[ONT_STEP_PLACE_V_SIDE];
-      tx = (lift ? p[ONT_STEP_SWING_HIP_A_RAD] : p[ONT_STEP_SWING_HIP_B_RAD]) + p[ONT_STEP_PLACE_D] * dx + gv * ux;
-      ty = -sig * p[ONT_STEP_SWING_OUT_RAD] + p[ONT_STEP_PLACE_D_SIDE] * dy + gvs * uy;
+      tx = (lift ? p[ONT_STEP_SWING_HIP_A_RAD] : p[ONT_STEP_SWING_HIP_B_RAD]) + p[ONT_STEP_PLACE_D] * dx +
+           p[ONT_STEP_PLACE_V] * ux;
+      ty = -sig * p[ONT_STEP_SWING_OUT_RAD] + p[ONT_STEP_PLACE_D_SIDE] * dy + p[ONT_STEP_PLACE_V_SIDE] * uy;
       if (walk) { /* the stride of the speed wanted (Raibert's neutral point moves with it) */
         tx = tx + p[ONT_STEP_WALK_PLACE_PER_MPS] * kx;
         ty = ty + p[ONT_STEP_WALK_PLACE_SIDE_PER_MPS] * ky;
@@ -176,7 +200,7 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     want[0] = tx + pitch, want[1] = sig * (ty + roll);
     want[2] = lift ? p[ONT_STEP_SWING_KNEE_A_RAD] : p[ONT_STEP_SWING_KNEE_B_RAD];
     want[3] = lift ? p[ONT_STEP_SWING_ANKLE_A_RAD] : p[ONT_STEP_SWING_ANKLE_B_RAD];
-    ont_step_hip_hold(p, -sig, 1.0, dx, dy, vx, vy, x, lean, stance); /* the stance hip holds the pelvis, alone */
+    ont_step_hip_hold(p, -sig, 1.0, dx, dy, vx, vy, x, stance); /* the stance hip holds the pelvis, alone */
     stance[2] = p[ONT_STEP_STANCE_KNEE_RAD], stance[3] = p[ONT_STEP_STANCE_ANKLE_RAD];
     for (k = 0; k < 4; k++) off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k]);
     for (k = 0; k < 4; k++) off[st + k] = (1.0 - a) * off[st + k] + a * (stance[k] - net[st + k]);
@@ -190,7 +214,7 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     for (leg = 0; leg < 2; leg++) {
       const double sg = leg == 0 ? 1.0 : -1.0; /* this leg's side: right +1 */
       double q[2];
-      ont_step_hip_hold(p, sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x, lean, q);
+      ont_step_hip_hold(p, sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x, q);
       off[4 * leg] = keep * (q[0] - net[4 * leg]);
       off[4 * leg + 1] = keep * (q[1] - net[4 * leg + 1]);
     }

@@ -52,12 +52,30 @@ enum {
   ONT_STEP_SWING_MAX_S = 35, /* touchdown by this long after lift-off at the latest [0.02, 10] */
   ONT_STEP_RETURN_S = 36, /* the targets held at touchdown fade to the network's over this [0.01, 10] */
   ONT_STEP_MAX_STEPS = 37, /* steps in a row before the offsets must return (a whole number) [1, 1000] */
-  ONT_STEP_WALK_LEAN_RAD = 38, /* walking (a velocity commanded): the pelvis's lean the stance hip holds, added to torso_pitch_rad [-1, 1] */
-  ONT_STEP_WALK_LEAN_PER_MPS = 39, /* walking: more lean per m/s of forward speed commanded, rad [-1, 1] */
-  ONT_STEP_WALK_PLACE_V = 40, /* walking: place_v's role, rad per m/s of COM velocity from the commanded one [-5, 5] */
-  ONT_STEP_WALK_PLACE_V_SIDE = 41, /* walking: place_v_side's role, across [-5, 5] */
-  ONT_STEP_WALK_PLACE_PER_MPS = 42, /* walking: swing thigh forward per m/s commanded forward, rad [-5, 5] */
-  ONT_STEP_WALK_PLACE_SIDE_PER_MPS = 43, /* walking: swing thigh to the left per m/s commanded to the left, rad [-5, 5] */
+  ONT_STEP_WALK_LEAN_PER_MPS = 38, /* walking: more pelvis lean per m/s of forward speed commanded, rad [-1, 1] */
+  ONT_STEP_WALK_PLACE_PER_MPS = 39, /* walking: swing thigh forward per m/s commanded forward, rad [-5, 5] */
+  ONT_STEP_WALK_PLACE_SIDE_PER_MPS = 40, /* walking: swing thigh to the left per m/s commanded to the left, rad [-5, 5] */
+  ONT_STEP_WALK_SWING_HIP_A_RAD = 41, /* walking: swing_hip_a_rad's role [-2.5, 2.5] */
+  ONT_STEP_WALK_SWING_KNEE_A_RAD = 42, /* walking: swing_knee_a_rad's role [-2.5, 2.5] */
+  ONT_STEP_WALK_SWING_ANKLE_A_RAD = 43, /* walking: swing_ankle_a_rad's role [-2, 2] */
+  ONT_STEP_WALK_SWING_HIP_B_RAD = 44, /* walking: swing_hip_b_rad's role [-2.5, 2.5] */
+  ONT_STEP_WALK_SWING_KNEE_B_RAD = 45, /* walking: swing_knee_b_rad's role [-2.5, 2.5] */
+  ONT_STEP_WALK_SWING_ANKLE_B_RAD = 46, /* walking: swing_ankle_b_rad's role [-2, 2] */
+  ONT_STEP_WALK_PLACE_D = 47, /* walking: place_d's role [-5, 5] */
+  ONT_STEP_WALK_PLACE_V = 48, /* walking: place_v's role [-5, 5] */
+  ONT_STEP_WALK_PLACE_D_SIDE = 49, /* walking: place_d_side's role [-5, 5] */
+  ONT_STEP_WALK_PLACE_V_SIDE = 50, /* walking: place_v_side's role [-5, 5] */
+  ONT_STEP_WALK_SWING_OUT_RAD = 51, /* walking: swing_out_rad's role [-1, 1] */
+  ONT_STEP_WALK_STANCE_KNEE_RAD = 52, /* walking: stance_knee_rad's role [-1, 2] */
+  ONT_STEP_WALK_STANCE_ANKLE_RAD = 53, /* walking: stance_ankle_rad's role [-1, 1] */
+  ONT_STEP_WALK_TORSO_KP = 54, /* walking: torso_kp's role [0, 20] */
+  ONT_STEP_WALK_TORSO_KD_S = 55, /* walking: torso_kd_s's role [0, 5] */
+  ONT_STEP_WALK_TORSO_PITCH_RAD = 56, /* walking: torso_pitch_rad's role [-1, 1] */
+  ONT_STEP_WALK_ANKLE_FB_PER_M = 57, /* walking: ankle_fb_per_m's role [-20, 20] */
+  ONT_STEP_WALK_HIP_FB_PER_M = 58, /* walking: hip_fb_per_m's role [-20, 20] */
+  ONT_STEP_WALK_SWING_MIN_S = 59, /* walking: swing_min_s's role [0, 5] */
+  ONT_STEP_WALK_SWING_S = 60, /* walking: swing_s's role [0.02, 5] */
+  ONT_STEP_WALK_SWING_MAX_S = 61, /* walking: swing_max_s's role [0.02, 10] */
   ONT_NSTEP_PARAM
 };
 enum { ONT_STEP_QUIET = 0, ONT_STEP_SWING = 1, ONT_STEP_RETURN = 2 }; /* ont_step_state.phase */

@@ -157,6 +157,16 @@ static int setup(hs_sim* s, const hs_options* o, char* notes[], int* nnotes) {
     q->start = p->start;
     q->end = p->start + p->duration;
   }
+#ifndef CTL_NSTEP_OFF
+  if (o->ncommand) {
+    fprintf(stderr, "harness: --command: this controller has no stepper (controller.json's step section); "
+            "a command is a velocity for the stepper to walk at\n");
+    return 2;
+  }
+#endif
+  s->ncommand = o->ncommand;
+  for (int k = 0; k < o->ncommand; k++)
+    for (int i = 0; i < 3; i++) s->command[k][i] = o->command[k][i];
   if (o->physics_hz != CTL_PHYSICS_HZ || o->control_hz != CTL_CONTROL_HZ) {
     char trained[100];
     snprintf(trained, sizeof(trained), "physics %g Hz, control %g Hz", CTL_PHYSICS_HZ, CTL_CONTROL_HZ);

@@ -27,6 +27,10 @@ static const char usage[] =
     "                        at the body's centre of mass (xfrc_applied; no torque), on physics step k\n"
     "                        (from the reset at 0) when START <= k * timestep < START + DURATION, set\n"
     "                        before the step's physics: at 500 Hz, 2 s for 0.1 s is steps 1000-1049\n"
+    "  --command SPEC        T:FORWARD:SIDE:TURN, e.g. 1:0.6:0:0: from T s on, walk FORWARD m/s ahead and\n"
+    "                        SIDE m/s to the left (heading frame; ctl_set_command, clamped to +-2); TURN\n"
+    "                        must be 0 (no turning yet); repeatable, T ascending; 0:0:0:0 stands.\n"
+    "                        A controller with a stepper only\n"
     "  --engine NAME         mujoco (default) or bullet (Bullet's btMultiBody; the harness-bullet build)\n"
     "  --conventions FILE    check the engine's conventions against MuJoCo's (JSON into FILE), then exit\n"
     "  --model FILE          MJCF file (default: the model the controller was trained on)\n"
@@ -228,6 +232,22 @@ int hs_parse_args(int argc, char** argv, hs_options* o) {
         return fail("--push %s: expected BODY:FORCE:DX,DY,DZ:START:DURATION (N >= 0, a non-zero "
                     "direction, s >= 0, s > 0), e.g. thorax:150:1,0,0:2:0.2%s", value, "");
       o->npush++;
+    } else if (FLAG("--command")) {
+      NEED();
+      double c[4];
+      char tail;
+      if (o->ncommand >= HS_MAX_COMMAND) return fail("--command %s: at most 32 commands%s", value, "");
+      if (sscanf(value, "%lf:%lf:%lf:%lf%c", &c[0], &c[1], &c[2], &c[3], &tail) != 4 || !isfinite(c[0]) ||
+          !isfinite(c[1]) || !isfinite(c[2]) || !isfinite(c[3]) || c[0] < 0)
+        return fail("--command %s: expected T:FORWARD:SIDE:TURN (s >= 0, m/s, m/s, rad/s), e.g. 1:0.6:0:0%s",
+                    value, "");
+      if (c[3] != 0.0)
+        return fail("--command %s: TURN must be 0: the stepper walks forward and to the side, it does not "
+                    "turn yet%s", value, "");
+      if (o->ncommand && c[0] < o->command[o->ncommand - 1][0])
+        return fail("--command %s: T before the last command's; give the schedule in time order%s", value, "");
+      o->command[o->ncommand][0] = c[0], o->command[o->ncommand][1] = c[1], o->command[o->ncommand][2] = c[2];
+      o->ncommand++;
     } else {
       return fail("unknown option '%s' (see --help)%s", name, "");
     }

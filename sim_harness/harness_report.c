@@ -154,8 +154,22 @@ int hs_write_json(const char* path, const hs_report* r, const hs_sim* s) {
   json_num(f, e->error[ONT_OBJ_REACH] * s->task.scale[ONT_OBJ_REACH]);
   fprintf(f, ", \"hand_travel_max_m\": ");
   json_num(f, s->hand_travel);
-  fprintf(f, ", \"controller_faults\": %ld, \"reflex_fired\": %ld, \"steps_taken\": %ld},\n", s->bad_status,
-          s->reflex_fired, s->steps_taken);
+  fprintf(f, ", \"controller_faults\": %ld, \"reflex_fired\": %ld, \"steps_taken\": %ld, \"commands\": [",
+          s->bad_status, s->reflex_fired, s->steps_taken);
+  for (int k = 0; k < s->ncommand; k++) { /* measured: the COM's mean velocity, world x and y, after settling */
+    const double dt = s->command_t[k][1] - s->command_t[k][0];
+    fprintf(f, "%s{\"from_s\": %.17g, \"forward_mps\": %.17g, \"left_mps\": %.17g, \"measured_from_s\": ",
+            k ? ", " : "", s->command[k][0], s->command[k][1], s->command[k][2]);
+    json_num(f, s->command_seen[k] && dt > 0 ? s->command_t[k][0] : NAN);
+    fprintf(f, ", \"measured_s\": ");
+    json_num(f, s->command_seen[k] && dt > 0 ? dt : NAN);
+    fprintf(f, ", \"measured_x_mps\": ");
+    json_num(f, s->command_seen[k] && dt > 0 ? (s->command_com[k][2] - s->command_com[k][0]) / dt : NAN);
+    fprintf(f, ", \"measured_y_mps\": ");
+    json_num(f, s->command_seen[k] && dt > 0 ? (s->command_com[k][3] - s->command_com[k][1]) / dt : NAN);
+    fputs("}", f);
+  }
+  fputs("]},\n", f);
   fprintf(f, " \"episode\": {\"fitness\": %.17g, \"fitness_max\": %.17g, \"fraction\": %.17g, \"frames\": %d, "
           "\"frames_target\": %d, \"reason\": \"%s\", \"reaches\": %d, \"returns\": %d, \"min_com_height\": %.17g, "
           "\"max_foot_height\": %.17g, \"max_feet_apart\": %.17g, \"hand_error\": %.17g, \"error\": {",
@@ -245,6 +259,16 @@ void hs_print_table(const hs_report* r, const hs_sim* s) {
     printf("  reaching: %d reaches, %d returns; hand %.3f m from its goal at the end, %.3f m on average, "
            "at most %.3f m from its rest position\n", e->reaches, e->returns, e->hand_error,
            e->error[ONT_OBJ_REACH] * s->task.scale[ONT_OBJ_REACH], s->hand_travel);
+  for (int k = 0; k < s->ncommand; k++) {
+    const double dt = s->command_t[k][1] - s->command_t[k][0];
+    printf("  command from %.2f s: forward %.2f, left %.2f m/s; ", s->command[k][0], s->command[k][1], s->command[k][2]);
+    if (s->command_seen[k] && dt > 0)
+      printf("the COM moved %.2f m/s along x, %.2f along y (world) over %.1f s from %.1f s\n",
+             (s->command_com[k][2] - s->command_com[k][0]) / dt, (s->command_com[k][3] - s->command_com[k][1]) / dt,
+             dt, s->command_t[k][0]);
+    else
+      printf("not measured (shorter than %.0f s)\n", HS_COMMAND_SETTLE_S);
+  }
   printf("  episode (task '%s'): fitness %.2f of %.2f (%.3f), %d/%d frames, %s\n", harness_task_module,
          e->fitness, e->fitness_max, e->fitness_max > 0 ? e->fitness / e->fitness_max : 0.0, e->frames,
          e->frames_target, hs_reason_names[e->reason]);

@@ -36,6 +36,7 @@ void hs_reset(hs_sim* s) {
   s->steps_taken = 0, s->step_taken_last = 0;
   s->hand_travel = 0.0;
   s->pushing = 0;
+  for (int k = 0; k < HS_MAX_COMMAND; k++) s->command_seen[k] = 0;
 }
 
 /* xfrc_applied = the pushes acting at this step's time */
@@ -92,6 +93,21 @@ int hs_step(hs_sim* s, int stop_on_failure) {
     }
     if (s->engine->body) ctl_sense(&body, ont_objectives_reach_input(&s->obj), s->in);
     else ont_character_inputs(&s->c, m, d, ont_objectives_reach_input(&s->obj), s->in);
+    if (s->ncommand) { /* the schedule's command of now (as runtime_c's step episode), and its measure */
+      const double t = (double)s->step * s->dt, *com = d->subtree_com + 3 * s->c.root_body;
+      int now = -1;
+      for (int k = 0; k < s->ncommand; k++)
+        if (s->command[k][0] <= t) now = k;
+#ifdef CTL_NSTEP_OFF
+      (void)ctl_set_command(&s->ctl, now < 0 ? 0.0 : s->command[now][1], now < 0 ? 0.0 : s->command[now][2]);
+#endif
+      if (now >= 0 && t >= s->command[now][0] + HS_COMMAND_SETTLE_S) {
+        if (!s->command_seen[now])
+          s->command_seen[now] = 1, s->command_t[now][0] = t, s->command_com[now][0] = com[0],
+          s->command_com[now][1] = com[1];
+        s->command_t[now][1] = t, s->command_com[now][2] = com[0], s->command_com[now][3] = com[1];
+      }
+    }
     int64_t ts = hs_now();
     s->status = ctl_control_step(&s->ctl, s->in);
     if (s->status != CTL_OK) s->bad_status++;

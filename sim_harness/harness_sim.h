@@ -18,6 +18,8 @@
 #include "ont_episode.h"
 
 #define HS_MAX_PUSH 32
+#define HS_MAX_COMMAND 32 /* --command schedule entries */
+#define HS_COMMAND_SETTLE_S 2.0 /* a command's measured speed counts from this long after it starts */
 
 /* --- a scheduled push: a force on a body's centre of mass over [start, end) ------------- */
 typedef ont_push hs_push; /* runtime_c's, applied by ont_push_apply as training applies it */
@@ -39,6 +41,11 @@ typedef struct hs_sim {
   long step;                /* physics steps since the reset */
   int npush;
   hs_push push[HS_MAX_PUSH];
+  int ncommand;             /* the --command schedule, set on the controller every control tick */
+  double command[HS_MAX_COMMAND][3];  /* from time [0] s on: forward [1], to the left [2], m/s */
+  int command_seen[HS_MAX_COMMAND];   /* 1: the segment ran past its settling time */
+  double command_t[HS_MAX_COMMAND][2];   /* the measured part of its segment: from, to (s) */
+  double command_com[HS_MAX_COMMAND][4]; /* the COM (world x, y) then and at its end, m */
   int pushing;              /* a push acted on the last step */
   /* what happened */
   int failure;              /* first ont_reason of the training task's rules (0: none) */

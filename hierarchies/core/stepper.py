@@ -105,13 +105,22 @@ PARAMS = (
     ("swing_max_s", 0.02, 10.0, 0.9, "touchdown by this long after lift-off at the latest"),
     ("return_s", 0.01, 10.0, 2.0, "the targets held at touchdown fade to the network's over this"),
     ("max_steps", 1.0, 1000.0, 1000.0, "steps in a row before the offsets must return (a whole number)"),
-    ("walk_lean_rad", -1.0, 1.0, 0.08, "walking (a velocity commanded): the pelvis's lean the stance hip holds, added to torso_pitch_rad"),
-    ("walk_lean_per_mps", -1.0, 1.0, 0.0, "walking: more lean per m/s of forward speed commanded, rad"),
-    ("walk_place_v", -5.0, 5.0, 0.2, "walking: place_v's role, rad per m/s of COM velocity from the commanded one"),
-    ("walk_place_v_side", -5.0, 5.0, 0.2, "walking: place_v_side's role, across"),
+    ("walk_lean_per_mps", -1.0, 1.0, 0.0, "walking: more pelvis lean per m/s of forward speed commanded, rad"),
     ("walk_place_per_mps", -5.0, 5.0, 0.0, "walking: swing thigh forward per m/s commanded forward, rad"),
     ("walk_place_side_per_mps", -5.0, 5.0, 0.0, "walking: swing thigh to the left per m/s commanded to the left, rad"),
 )
+# Walking (a velocity commanded) has a gait of its own: while it walks, the stepper runs with
+# each of these parameters replaced by its walk_ copy, so a walking module searches its gait and
+# leaves the recovery's (the command 0, 0) as it was, to the bit. The copies' defaults are
+# SIMBICON's published gait (PARAMS' defaults), the pelvis leaning 0.08 rad forward and a
+# 0.3 s lift: the probe that walked untuned (docs/stepper/simbicon-probe/walk.py).
+GAIT = ("swing_hip_a_rad", "swing_knee_a_rad", "swing_ankle_a_rad", "swing_hip_b_rad", "swing_knee_b_rad",
+        "swing_ankle_b_rad", "place_d", "place_v", "place_d_side", "place_v_side", "swing_out_rad", "stance_knee_rad",
+        "stance_ankle_rad", "torso_kp", "torso_kd_s", "torso_pitch_rad", "ankle_fb_per_m", "hip_fb_per_m",
+        "swing_min_s", "swing_s", "swing_max_s")
+_WALK_DEFAULT = {"torso_pitch_rad": 0.08, "swing_s": 0.3, "stance_knee_rad": 0.05}
+PARAMS = PARAMS + tuple((f"walk_{n}", lo, hi, _WALK_DEFAULT.get(n, d), f"walking: {n}'s role")
+                        for n, lo, hi, d, _doc in PARAMS if n in GAIT)
 # parameters a step section may leave out (sections written before walking existed): their defaults
 OPTIONAL = tuple(p[0] for p in PARAMS if p[0].startswith("walk_"))
 PARAM_NAMES = tuple(p[0] for p in PARAMS)
@@ -201,6 +210,7 @@ class Stepper:
             raise ValueError(f"a step parameter vector has {NPARAM} numbers, got {len(self.p)}")
         self.hz = float(control_hz)
         self.joint = list(joint) if joint is not None else [-1] * NOFF
+        self.q = self.p
         self.reset()
 
     def reset(self) -> None:
@@ -210,6 +220,15 @@ class Stepper:
         self.prev_h = [float("inf"), float("inf")]
         self.init, self.target = [0.0, 0.0], [0.0, 0.0]
         self.hold, self.off, self.out = [0.0] * NOFF, [0.0] * NOFF, [0.0] * NOFF
+
+    def p_walk(self, kx: float) -> list:
+        """The parameters a walking tick runs with: each of GAIT replaced by its walk_ copy, the
+        lean walk_torso_pitch_rad + walk_lean_per_mps x the forward command kx."""
+        q = list(self.p)
+        for n in GAIT:
+            q[IDX[n]] = q[IDX["walk_" + n]]
+        q[IDX["torso_pitch_rad"]] = q[IDX["walk_torso_pitch_rad"]] + q[IDX["walk_lean_per_mps"]] * kx
+        return q
 
     def state(self) -> dict:
         return {f: copy.copy(getattr(self, f)) for f in self.FIELDS}
@@ -258,9 +277,11 @@ class Stepper:
         cx, cy, vx, vy, fx, fy, hr, hl, pitch, roll = (float(v) for v in x[:10])  # x[10:12]: the spin (_hip_hold)
         net = [0.0] * NOFF if net is None else [float(v) for v in net]
         kx, ky = (0.0, 0.0) if cmd is None else (float(cmd[0]), float(cmd[1]))
-        walk = kx != 0.0 or ky != 0.0  # walking: a step after every step
+        walk = kx != 0.0 or ky != 0.0  # walking: a step after every step, walking's gait
+        if walk:
+            p = self.p_walk(kx)
+        self.q = p  # the parameters of this tick (_hip_hold, _balance)
         ux, uy = vx - kx, vy - ky  # the velocity the capture point and the balance law see: from the commanded one
-        lean = p[IDX["torso_pitch_rad"]] + (p[IDX["walk_lean_rad"]] + p[IDX["walk_lean_per_mps"]] * kx if walk else 0.0)
         omega = math.sqrt(G / p[IDX["com_height_m"]])
         xi_x = cx + ux / omega
         xi_y = cy + uy / omega
@@ -316,10 +337,9 @@ class Stepper:
                 tx = (p[IDX["swing_hip_a_rad"]] - p[IDX["swing_hip_b_rad"]] if lift else 0.0) + (0.0 - dx) / L
                 ty = (-sig * p[IDX["stance_width_m"]] - (dy - sig * p[IDX["hip_half_m"]])) / L
             else:
-                gv = p[IDX["walk_place_v"]] if walk else p[IDX["place_v"]]
-                gvs = p[IDX["walk_place_v_side"]] if walk else p[IDX["place_v_side"]]
-                tx = (p[IDX["swing_hip_a_rad"]] if lift else p[IDX["swing_hip_b_rad"]]) + p[IDX["place_d"]] * dx + gv * ux
-                ty = -sig * p[IDX["swing_out_rad"]] + p[IDX["place_d_side"]] * dy + gvs * uy
+                tx = (p[IDX["swing_hip_a_rad"]] if lift else p[IDX["swing_hip_b_rad"]]) + p[IDX["place_d"]] * dx + \
+                    p[IDX["place_v"]] * ux
+                ty = -sig * p[IDX["swing_out_rad"]] + p[IDX["place_d_side"]] * dy + p[IDX["place_v_side"]] * uy
                 if walk:  # the stride of the speed wanted (Raibert's neutral point moves with it)
                     tx = tx + p[IDX["walk_place_per_mps"]] * kx
                     ty = ty + p[IDX["walk_place_side_per_mps"]] * ky
@@ -327,7 +347,7 @@ class Stepper:
             want = [tx + pitch, sig * (ty + roll), p[IDX["swing_knee_a_rad"]] if lift else p[IDX["swing_knee_b_rad"]],
                     p[IDX["swing_ankle_a_rad"]] if lift else p[IDX["swing_ankle_b_rad"]]]
             # the stance hip turns the pelvis to torso_pitch_rad and upright, alone
-            stance = self._hip_hold(-sig, 1.0, dx, dy, vx, vy, x, lean) + [p[IDX["stance_knee_rad"]], p[IDX["stance_ankle_rad"]]]
+            stance = self._hip_hold(-sig, 1.0, dx, dy, vx, vy, x) + [p[IDX["stance_knee_rad"]], p[IDX["stance_ankle_rad"]]]
             b, st = 4 * leg, 4 * (1 - leg)
             for k in range(4):
                 off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k])
@@ -341,22 +361,22 @@ class Stepper:
             # the pelvis's hold (not the touchdown's targets: the stance hip's was a torque), fading
             for leg in (0, 1):
                 sg = 1.0 if leg == 0 else -1.0  # this leg's side: right +1
-                qx, qy = self._hip_hold(sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x, lean)
+                qx, qy = self._hip_hold(sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x)
                 off[4 * leg] = keep * (qx - net[4 * leg])
                 off[4 * leg + 1] = keep * (qy - net[4 * leg + 1])
         self.off = off
         self.out = self._balance(list(off), xi_x, xi_y, fx)
         return list(self.out)
 
-    def _hip_hold(self, sg: float, share: float, dx: float, dy: float, vx: float, vy: float, x, lean: float) -> list:
+    def _hip_hold(self, sg: float, share: float, dx: float, dy: float, vx: float, vy: float, x) -> list:
         """A hip's targets (flexion, adduction) that hold its leg where it is and put share of
-        SIMBICON's torso torque (the pelvis to lean, torso_pitch_rad or walking's, and upright) on the pelvis, as PD
+        SIMBICON's torso torque (the pelvis to torso_pitch_rad and upright) on the pelvis, as PD
         targets: the hip's angles estimated from the COM (dx, dy from its sole; vx, vy) and the
         pelvis's tilt, leading by hip_lag_s x their speed. sg: the leg's side, right +1."""
-        p = self.p
+        p = self.q
         pitch, roll, spin_f, spin_l = (float(v) for v in x[8:12])
         L, kt, kd, lag = p[IDX["leg_length_m"]], p[IDX["torso_kp"]], p[IDX["torso_kd_s"]], p[IDX["hip_lag_s"]]
-        hold_x = kt * (lean - pitch) - kd * spin_l
+        hold_x = kt * (p[IDX["torso_pitch_rad"]] - pitch) - kd * spin_l
         hold_y = kt * (0.0 - roll) - kd * -spin_f
         return [-dx / L + pitch + share * hold_x + lag * (-vx / L + spin_l),
                 sg * ((-dy + sg * p[IDX["hip_half_m"]]) / L + roll) + sg * share * hold_y + lag * sg * (-vy / L + -spin_f)]
@@ -365,7 +385,7 @@ class Stepper:
         """The stance legs' balance feedback (ankle and hip strategies) on the step's offsets
         (not held: each tick's own). Both feet down: on both legs, xi from the midpoint; in a
         swing: on the stance leg, xi along from the stance sole."""
-        p = self.p
+        p = self.q
         ka, kh, ks = p[IDX["ankle_fb_per_m"]], p[IDX["hip_fb_per_m"]], p[IDX["side_fb_per_m"]]
         if self.phase == SWING:
             st = 4 * (1 - self.swing)

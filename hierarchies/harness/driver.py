@@ -357,7 +357,7 @@ def cli(run_arg: str, args: list) -> int:
 # --- the harness binary's options, checked before anything is built --------------------
 
 # sim_harness/harness_options.c's parser, option by option: what takes a value, what is a flag.
-VALUE_OPTIONS = ("--duration", "--physics-hz", "--control-hz", "--modules", "--without", "--push", "--model",
+VALUE_OPTIONS = ("--duration", "--physics-hz", "--control-hz", "--modules", "--without", "--push", "--command", "--model",
                  "--mass-scale", "--friction-scale",
                  "--json", "--trajectory", "--fps", "--frames", "--screenshot", "--size", "--engine", "--conventions")
 FLAG_OPTIONS = ("--realtime", "--no-rt", "--stop-on-failure", "--quiet", "--view", "--help")
@@ -365,6 +365,7 @@ DURATION_MAX_S = 86_400.0
 STEPS_MAX = 50_000_000  # the harness keeps 16 bytes of timings per physics step
 RATE_MAX_HZ = 100_000.0
 PUSH_MAX = 32  # HS_MAX_PUSH
+COMMAND_MAX = 32  # HS_MAX_COMMAND
 PUSH_FORCE_MAX_N = 1e6
 _DECIMAL = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
 
@@ -501,9 +502,30 @@ def check_options(args, ctl: ctlmod.Controller, t: Tasks) -> None:
         if t0 >= duration:
             checks.refuse(HarnessError, None, "--push (START, s)", f"a start before the run ends (--duration {duration:g} s)",
                           got=f"got {checks.show(start)} in {checks.show(value)}: the push would never act")
+    commands = [v for n, v in opts if n == "--command"]
+    if len(commands) > COMMAND_MAX:
+        checks.refuse(HarnessError, None, "--command", f"given at most {COMMAND_MAX} times", got=f"got {len(commands)}")
+    last_t = 0.0
+    for value in commands:
+        fields = value.split(":")
+        if len(fields) != 4:
+            checks.refuse(HarnessError, None, "--command", "T:FORWARD:SIDE:TURN, e.g. 1:0.6:0:0", value)
+        t0 = _option_number(fields[0], "--command (T, s)", lo=0.0, hi=DURATION_MAX_S)
+        _option_number(fields[1], "--command (FORWARD, m/s)", lo=-1e6, hi=1e6)
+        _option_number(fields[2], "--command (SIDE, m/s)", lo=-1e6, hi=1e6)
+        if _option_number(fields[3], "--command (TURN, rad/s)", lo=-1e6, hi=1e6) != 0.0:
+            checks.refuse(HarnessError, None, "--command (TURN, rad/s)", "0: the stepper walks forward and to the side, "
+                          "it does not turn yet", fields[3])
+        if t0 < last_t:
+            checks.refuse(HarnessError, None, "--command (T, s)", f"at least the last command's {last_t:g} s (the "
+                          "schedule in time order)", fields[0])
+        last_t = t0
+    if commands and getattr(ctl, "step", None) is None:
+        checks.refuse(HarnessError, None, "--command", "a controller with a stepper (controller.json's step section): "
+                      "a command is a velocity for the stepper to walk at", got="this controller has none")
     for name in sorted({n for n, _ in opts}):  # the binary takes the last of each: a second one is a mistake
-        if name != "--push" and sum(n == name for n, _ in opts) > 1:
-            checks.refuse(HarnessError, None, name, "given once (--push may repeat)", got=f"got it "
+        if name not in ("--push", "--command") and sum(n == name for n, _ in opts) > 1:
+            checks.refuse(HarnessError, None, name, "given once (--push and --command may repeat)", got=f"got it "
                           f"{sum(n == name for n, _ in opts)} times")
     for name, value in opts:
         if name in ("--modules", "--without"):
