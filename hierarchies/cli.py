@@ -176,6 +176,26 @@ def _step_train(args: argparse.Namespace) -> int:
     return step_train.run_args(args)
 
 
+def _walk_train(args: argparse.Namespace) -> int:
+    from ontogeny.train import walk_train
+
+    for option, value, lo, hi in (("--generations", args.generations, 1, 100_000),
+                                  ("--per-generation", args.per_generation, 1, 10_000),
+                                  ("--popsize", args.popsize, 2, 1_000), ("--validation", args.validation, 1, 100_000),
+                                  ("--threads", args.threads, 1, 256)):  # bounded work: a cap on every count
+        _whole(str(value), option, lo, hi)
+    return walk_train.run_args(args)
+
+
+def _walk_report(args: argparse.Namespace) -> int:
+    from ontogeny.robustness import walking
+
+    _whole(str(args.threads), "--threads", 1, 256)
+    if not 0.0 <= args.long <= 3600.0:
+        raise CliError(f"--long {args.long:g}: expected 0 to 3600 s")
+    return walking.run_args(args)
+
+
 def _reflex_train(args: argparse.Namespace) -> int:
     from ontogeny.recovery import reflex_train
 
@@ -480,6 +500,33 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--threads", type=_positive_int, default=2, help="episodes at a time (default 2)")
     p.add_argument("--seconds", type=_positive_float, default=float("inf"), help="wall-clock budget (default none)")
     p.set_defaults(func=_step_train)
+
+    p = sub.add_parser("walk-train", help="search walking's parameters under commanded velocities: a controller that walks",
+                       description="CMA-ES over the stepper's walk_ parameters (its walking gait; the recovery's are "
+                       "kept) in runtime_c's episode, each generation on its own commanded velocities (two per "
+                       "episode), the best chosen on held-out ones; writes OUT/controller.json and OUT/walk_train.json.")
+    p.add_argument("base", metavar="BASE", help="a run folder or controller.json with a stepper (step section)")
+    p.add_argument("out", metavar="OUT", help="output folder")
+    p.add_argument("--seed", type=_seed, default=1, help="CMA-ES's and the commands' seed (default 1)")
+    p.add_argument("--generations", type=_positive_int, default=20, help="CMA-ES generations (default 20)")
+    p.add_argument("--per-generation", type=_positive_int, default=8,
+                   help="episodes (command schedules) per candidate per generation (default 8)")
+    p.add_argument("--popsize", type=_positive_int, default=12, help="candidates per generation (default 12)")
+    p.add_argument("--validation", type=_positive_int, default=16, help="held-out schedules (default 16)")
+    p.add_argument("--threads", type=_positive_int, default=2, help="episodes at a time (default 2)")
+    p.add_argument("--seconds", type=_positive_float, default=float("inf"), help="wall-clock budget (default none)")
+    p.set_defaults(func=_walk_train)
+
+    p = sub.add_parser("walk-report", help="how a controller with a stepper walks when told: speeds, stop, footsteps",
+                       description="Commanded velocities from rest in runtime_c's episode (the harness's loop): "
+                       "measured against commanded, falls, steps, slip per step; a stop from 1 m/s; a table, JSON "
+                       "and a plot (speed tracking, footsteps from above).")
+    p.add_argument("run", metavar="RUN", help="a run folder or controller.json with a stepper")
+    p.add_argument("--out", default=None, help="output folder (default RUN/walk_report, runs/walk_report/NAME for a "
+                   "shipped controller)")
+    p.add_argument("--long", type=float, default=0.0, help="also walk this many seconds at 1 m/s (default 0: not)")
+    p.add_argument("--threads", type=_positive_int, default=2, help="episodes at a time (default 2)")
+    p.set_defaults(func=_walk_report)
 
     p = sub.add_parser("codegen", help="controller.json -> allocation-free C (header, source, MuJoCo adapter, examples, CMake, Makefile)")
     p.add_argument("controller", type=str, help="a trained controller.json (RUN/controller.json)")

@@ -303,14 +303,14 @@ def test_step_train_rig_writes_a_controller_the_harness_runs_with_the_same_verdi
     commands = [(0.5, 0.6, 0.0), (1.5, 0.0, 0.0)]
     beh = harness.run_json(b, ["--duration", "4", *[a for c in commands for a in ("--command", f"{c[0]!r}:{c[1]!r}:"
                                                                                        f"{c[2]!r}:0")]])["behaviour"]
-    fell, _, taken, _, com = rig.run(p, None, duration_s=4.0, commands=commands, stop_on_fall=False, com_trace=True)
+    fell, _, taken, _, com = rig.run(p, None, duration_s=4.0, commands=commands, stop_on_fall=False, offset_trace=True)
     assert beh["steps_taken"] == taken >= 2
     seg = beh["commands"]
     assert [(c["from_s"], c["forward_mps"], c["left_mps"]) for c in seg] == commands
     assert seg[0]["measured_s"] is None  # 1 s long: shorter than the settling time
     k0, k1 = round(seg[1]["measured_from_s"] * 100), round((seg[1]["measured_from_s"] + seg[1]["measured_s"]) * 100)
     assert seg[1]["measured_from_s"] == pytest.approx(3.5) and k1 == 399
-    assert seg[1]["measured_x_mps"] == pytest.approx((com[k1, 1] - com[k0, 1]) / (com[k1, 0] - com[k0, 0]), abs=1e-9)
+    assert seg[1]["measured_x_mps"] == pytest.approx((com[k1, 11] - com[k0, 11]) / (com[k1, 0] - com[k0, 0]), abs=1e-9)
 
 
 def test_step_train_draws_follow_the_random_pushes_law():

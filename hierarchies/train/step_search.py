@@ -130,31 +130,33 @@ class StepRig:
         return p
 
     def run(self, p, d: dict | None, window_s: float = WINDOW_S, duration_s: float | None = None,
-            trace: bool = False, stop_on_fall: bool = True, commands=(), com_trace: bool = False):
+            trace: bool = False, stop_on_fall: bool = True, commands=(), offset_trace: bool = False):
         """(fell: the body, fall time s or None, steps taken, step trace or None) of one episode
         from rest with the stepper of parameter vector p (None: no stepper), pushed by draw d,
         under a schedule of commands ((from s, forward, left m/s): runtime.step_config). With
-        com_trace, a fifth item: per control frame (time s, the root's COM x, y in the world)."""
+        offset_trace, a fifth item: ont_offset.h's trace per control frame (ONT_OFFSET_TRACE
+        columns: [0] time s, [4], [5] the soles' heights, [7:11] their world x, y, [11], [12] the
+        root's COM world x, y; NaN rows after a stop on a fall)."""
         dur = duration_s if duration_s is not None else onset_of(d) + window_s
         task, fall = self._task_pair(dur)
         pert = self.perturb(d)
         cfg = runtime.step_config(p, self.joint, self.control_hz, commands) if p is not None else None
         nframe = -(-task.nstep // task.control_every)
         tr = np.zeros((nframe, runtime.STEP_TRACE)) if trace else None
-        ot = np.full((nframe, runtime.OFFSET_TRACE), np.nan) if com_trace else None
+        ot = np.full((nframe, runtime.OFFSET_TRACE), np.nan) if offset_trace else None
         step, taken = ct.c_int(-1), ct.c_int(0)
         dp = ct.POINTER(ct.c_double)
         r = self.lib.ont_offset_episode_step(self.sim._ptr, ct.byref(task), ct.byref(fall), ct.byref(self.net.struct),
                                              ct.byref(pert), None, 0, ct.byref(cfg) if cfg is not None else None,
                                              int(stop_on_fall), ct.byref(step), None,
-                                             ot.ctypes.data_as(dp) if com_trace else None,
+                                             ot.ctypes.data_as(dp) if offset_trace else None,
                                              tr.ctypes.data_as(dp) if trace else None, ct.byref(taken))
         if r < 0:
             raise RuntimeError(f"ont_offset_episode_step refused ({r}: {OFFSET_ERRORS.get(r, 'unknown')})")
         with self._count:
             self.evaluations += 1
         out = bool(r), (step.value * self.sim.timestep if r else None), taken.value, tr
-        return out + (ot[:, [0, 11, 12]],) if com_trace else out
+        return out + (ot,) if offset_trace else out
 
     def objective(self, p, d, window_s: float = WINDOW_S, duration_s: float | None = None) -> float:
         """Minimised: -(s from the onset to the fall, at most the window), -STOOD_BONUS more for

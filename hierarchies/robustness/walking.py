@@ -1,0 +1,176 @@
+"""`ontogeny walk-report RUN`: how a controller with a stepper walks when told (issue 26).
+
+In runtime_c's step episode (the harness's loop; `ontogeny harness RUN --command` runs the same
+schedule on the generated C), from rest:
+
+  - **tracking**: each commanded velocity from 0 s for DURATION_S, the COM's mean velocity
+    (world x, y: the start faces +x and nothing turns) from SETTLE_S on, against it; falls, steps
+    and the soles' slip per step (a sole in contact on two ticks in a row, its travel);
+  - **stop**: STOP_FROM_MPS forward for STOP_AT_S, then 0, 0: the steps taken after the stop and
+    whether it stands (no fall by the end, the COM slower than QUIET_MPS over the last second);
+  - **long walk** (--long S): S seconds at STOP_FROM_MPS, fallen or not.
+
+Written to OUT: walk_report.json (every number), walk_report.md (the table) and walk_report.png
+(commanded against measured speed, and the footsteps of one walk seen from above).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from ontogeny.core import controller, stepper
+from ontogeny.core.paths import TRAINED_DIR
+from ontogeny.train import walk_search
+from ontogeny.train.step_search import StepRig
+
+FORWARD = (-0.5, 0.3, 0.6, 0.9, 1.2, 1.5)
+SIDE = (0.2, -0.2)
+DURATION_S, SETTLE_S = 12.0, walk_search.SETTLE_S
+STOP_FROM_MPS, STOP_AT_S, STOP_END_S, QUIET_MPS = 1.0, 6.0, 12.0, 0.05
+TAKEN = 15 + stepper.NOFF + 3  # the step trace's column of steps taken (ont_offset.h's ONT_STEP_TRACE)
+
+
+def track(rig: StepRig, p, forward: float, left: float) -> dict:
+    m = walk_search.measure(rig, p, [(0.0, forward, left)], DURATION_S)
+    seg = m["segments"][0]
+    return {"forward_mps": forward, "left_mps": left, "fell": m["fell"], "fall_s": m["fall_s"], "steps": m["steps"],
+            "measured_x_mps": None if seg is None else seg[2], "measured_y_mps": None if seg is None else seg[3],
+            "error_mps": None if seg is None else abs(seg[2] - forward) + abs(seg[3] - left),
+            "slip_per_step_m": m["slip_per_step_m"]}
+
+
+def stop(rig: StepRig, p) -> dict:
+    sched = [(0.0, STOP_FROM_MPS, 0.0), (STOP_AT_S, 0.0, 0.0)]
+    fell, t_fall, taken, tr, ot = rig.run(p, None, duration_s=STOP_END_S, commands=sched, trace=True,
+                                          stop_on_fall=True, offset_trace=True)
+    k_stop = int(round(STOP_AT_S * rig.control_hz))
+    before = int(tr[k_stop - 1, TAKEN]) if not fell or t_fall > STOP_AT_S else None
+    last = ot[~np.isnan(ot[:, 0])]
+    tail = last[last[:, 0] >= last[-1, 0] - 1.0]
+    speed = float(np.hypot(tail[-1, 11] - tail[0, 11], tail[-1, 12] - tail[0, 12]) / max(tail[-1, 0] - tail[0, 0], 1e-9))
+    return {"from_mps": STOP_FROM_MPS, "stop_at_s": STOP_AT_S, "fell": fell, "fall_s": t_fall,
+            "steps_after_stop": None if before is None else taken - before, "speed_last_second_mps": speed,
+            "standing": (not fell) and speed < QUIET_MPS}
+
+
+def long_walk(rig: StepRig, p, seconds: float) -> dict:
+    fell, t_fall, taken, _ = rig.run(p, None, duration_s=seconds, commands=[(0.0, STOP_FROM_MPS, 0.0)])
+    return {"forward_mps": STOP_FROM_MPS, "seconds": seconds, "fell": fell, "fall_s": t_fall, "steps": taken}
+
+
+def footsteps(rig: StepRig, p, forward: float) -> np.ndarray:
+    """The soles' world x, y at each touchdown of a walk at this speed (rows: x, y, 0 right / 1 left)."""
+    _f, _t, _n, _tr, ot = rig.run(p, None, duration_s=DURATION_S, commands=[(0.0, forward, 0.0)], offset_trace=True)
+    ot = ot[~np.isnan(ot[:, 0])]
+    rows = []
+    for leg, (h, x, y) in enumerate(((4, 7, 8), (5, 9, 10))):
+        down = ot[:, h] < walk_search.CONTACT_M
+        for k in np.flatnonzero(down[1:] & ~down[:-1]) + 1:
+            rows.append((ot[k, x], ot[k, y], leg))
+    return np.array(rows) if rows else np.zeros((0, 3))
+
+
+def report(run, out: Path | None = None, forward=FORWARD, side=SIDE, long_s: float = 0.0, threads: int = 2) -> dict:
+    rig = StepRig(run, threads=threads)
+    if rig.ctl.step is None:
+        raise ValueError(f"{rig.path}: key 'step': the controller has no stepper; walk-report measures one that steps")
+    p = stepper.vector(rig.ctl.step)
+    cmds = [(f, 0.0) for f in forward] + [(0.0, s) for s in side]
+    with ThreadPoolExecutor(threads) as pool:
+        rows = list(pool.map(lambda c: track(rig, p, *c), cmds))
+    result = {"controller": str(rig.path), "hash": rig.ctl.compute_hash(), "duration_s": DURATION_S,
+              "settle_s": SETTLE_S, "tracking": rows, "stop": stop(rig, p)}
+    fwd = [r for r in rows if r["left_mps"] == 0.0 and 0.3 <= r["forward_mps"] <= 1.2]
+    errs = [r["error_mps"] for r in fwd]
+    result["forward_0.3_1.2_error_mean_mps"] = None if any(e is None for e in errs) else float(np.mean(errs))
+    if long_s > 0:
+        result["long_walk"] = long_walk(rig, p, long_s)
+    result["footsteps"] = footsteps(rig, p, 0.9).tolist()
+    out = Path(out) if out is not None else default_out(rig.path)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out}: expected a folder, it is a file")
+    out.mkdir(parents=True, exist_ok=True)
+    controller.write_atomic(out / "walk_report.json", json.dumps(result, indent=1) + "\n")
+    controller.write_atomic(out / "walk_report.md", markdown(result))
+    plot(result, out / "walk_report.png")
+    return result
+
+
+def default_out(path: Path) -> Path:
+    """RUN/walk_report; for a shipped controller (in the package) runs/walk_report/NAME here."""
+    if path.parent.resolve().is_relative_to(TRAINED_DIR.resolve()):
+        return Path("runs") / "walk_report" / path.parent.name
+    return path.parent / "walk_report"
+
+
+def _num(v, fmt: str = "{:+.2f}") -> str:
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else fmt.format(v)
+
+
+def markdown(r: dict) -> str:
+    lines = [f"# Walking: `{r['controller']}`", "",
+             f"Commanded from rest at 0 s; measured: the COM's mean velocity (world x, y) from {r['settle_s']:g} s to "
+             f"{r['duration_s']:g} s (runtime_c's episode; `ontogeny walk-report`).", "",
+             "| forward (m/s) | left (m/s) | measured x | measured y | \\|error\\| | fell at (s) | steps | slip per step (cm) |",
+             "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+    for t in r["tracking"]:
+        lines.append(f"| {t['forward_mps']:+.2f} | {t['left_mps']:+.2f} | {_num(t['measured_x_mps'])} | "
+                     f"{_num(t['measured_y_mps'])} | {_num(t['error_mps'], '{:.2f}')} | "
+                     f"{_num(t['fall_s'], '{:.1f}') if t['fell'] else '-'} | {t['steps']} | "
+                     f"{100 * t['slip_per_step_m']:.1f} |")
+    s = r["stop"]
+    lines += ["", f"Mean \\|error\\| at 0.3-1.2 m/s forward: {_num(r['forward_0.3_1.2_error_mean_mps'], '{:.2f}')} m/s.", "",
+              f"Stop: {s['from_mps']:g} m/s, then 0, 0 at {s['stop_at_s']:g} s: "
+              + (f"fell at {s['fall_s']:.1f} s" if s["fell"] else
+                 f"{s['steps_after_stop']} steps after the stop, COM {s['speed_last_second_mps']:.2f} m/s over the last "
+                 f"second ({'standing' if s['standing'] else 'not standing'})") + "."]
+    if "long_walk" in r:
+        w = r["long_walk"]
+        lines.append(f"Long walk: {w['seconds']:g} s at {w['forward_mps']:g} m/s: "
+                     + (f"fell at {w['fall_s']:.1f} s" if w["fell"] else f"no fall, {w['steps']} steps") + ".")
+    return "\n".join(lines) + "\n"
+
+
+def plot(r: dict, path: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    fw = [t for t in r["tracking"] if t["left_mps"] == 0.0]
+    cmd = [t["forward_mps"] for t in fw]
+    a.plot([min(cmd), max(cmd)], [min(cmd), max(cmd)], color="0.7", lw=1, label="commanded")
+    a.plot([t["forward_mps"] for t in fw if not t["fell"]], [t["measured_x_mps"] for t in fw if not t["fell"]], "o",
+           label="measured (stood)")
+    fell = [t for t in fw if t["fell"]]
+    if fell:
+        a.plot([t["forward_mps"] for t in fell], [0.0] * len(fell), "x", color="C3", label="fell")
+    a.set_xlabel("commanded forward speed (m/s)")
+    a.set_ylabel("measured (m/s)")
+    a.set_title("speed tracking")
+    a.legend(fontsize=8)
+    steps = np.asarray(r["footsteps"]).reshape(-1, 3)
+    for leg, color, name in ((0, "C0", "right"), (1, "C1", "left")):
+        s = steps[steps[:, 2] == leg]
+        b.plot(s[:, 0], s[:, 1], "s", color=color, ms=4, label=f"{name} sole at touchdown")
+    b.set_aspect("equal", adjustable="datalim")
+    b.set_xlabel("x (m)")
+    b.set_ylabel("y (m)")
+    b.set_title("footsteps at 0.9 m/s, from above")
+    b.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def run_args(a) -> int:
+    r = report(a.run, a.out, long_s=a.long, threads=a.threads)
+    print(markdown(r), end="")
+    return 0

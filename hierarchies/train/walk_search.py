@@ -1,0 +1,186 @@
+"""Walking's search (issue 26): CMA-ES over the stepper's walk_ parameters (its walking gait,
+ontogeny.core.stepper.GAIT's copies, and the stride and lean per m/s commanded) on a controller
+that already steps, under commands drawn per episode and changed within it.
+
+The stepper's recovery parameters (the command 0, 0) are left as they are: a walking module is
+searched on a stepping one, which stays what it was, as every lower module of the hierarchy
+does. The prior is that stepping's own gait (each walk_ copy starts at the parameter it copies):
+a stable march in place, which the search turns into a walk (prior_of).
+
+An episode (`WalkRig.run`, runtime_c's step episode with a schedule of commands): from rest,
+stand until COMMAND_AT_S, then the first command, at COMMAND_AT_S + SEGMENT_S the second (each
+drawn by `commands`); each is measured over its segment after SETTLE_S (the harness's
+HS_COMMAND_SETTLE_S): the COM's mean velocity in the world's x and y against the command (the
+start faces +x and nothing turns, so the heading frame is the world's; a heading that drifts is
+an error). The objective (minimised) is the mean over a candidate's episodes of
+
+    |v_x - forward| + |v_y - left| per segment, averaged          (tracking, m/s)
+    + SLIP_WEIGHT x the soles' slip per step (m; a sole in contact on two control ticks in a row,
+      its travel along the floor: the exploit Wang, Fleet and Hertzmann's optimiser found)
+
+and a fall (of the body, as the stepper's search judges it) scores FALL + FALL x the share of
+the episode it did not stand. The figure reported is on a fixed validation set of draws that
+the search never sees.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ontogeny.core import stepper
+from ontogeny.train.step_search import SCALE as STEP_SCALE
+from ontogeny.train.step_search import StepRig
+
+COMMAND_AT_S, SEGMENT_S, SETTLE_S = 0.5, 6.0, 2.0
+DURATION_S = COMMAND_AT_S + 2 * SEGMENT_S
+FORWARD_MPS, LEFT_MPS, SIDE_SHARE = (-0.4, 1.2), (-0.3, 0.3), 0.3  # the command law (`commands`)
+FALL, SLIP_WEIGHT = 10.0, 2.0
+CONTACT_M = 0.03  # a sole below this height is in contact (the stepper's contact_height_m prior)
+SETTLED_S = 1.0  # slip and the soles' travel count from here
+# the parameters searched: every walk_ one; CMA-ES works on x, p = prior + scale * x
+SEARCHED = tuple(n for n in stepper.PARAM_NAMES if n.startswith("walk_"))
+SCALE = {**{f"walk_{n}": STEP_SCALE[n] for n in stepper.GAIT}, "walk_lean_per_mps": 0.03,
+         "walk_place_per_mps": 0.1, "walk_place_side_per_mps": 0.1}
+
+
+def commands(n: int, seed: int) -> list[list[tuple]]:
+    """n episodes' schedules, from numpy's PCG64 with this seed: [(from s, forward, left), x2],
+    forward uniform on FORWARD_MPS; left 0, or (SIDE_SHARE of them) uniform on LEFT_MPS."""
+    rng = np.random.Generator(np.random.PCG64(seed))
+    u = rng.random((n, 2, 3))
+    out = []
+    for k in range(n):
+        sched = []
+        for j in range(2):
+            fwd = FORWARD_MPS[0] + (FORWARD_MPS[1] - FORWARD_MPS[0]) * float(u[k, j, 0])
+            left = LEFT_MPS[0] + (LEFT_MPS[1] - LEFT_MPS[0]) * float(u[k, j, 2]) if u[k, j, 1] < SIDE_SHARE else 0.0
+            sched.append((COMMAND_AT_S + j * SEGMENT_S, fwd, left))
+        out.append(sched)
+    return out
+
+
+def prior_of(rig: StepRig) -> dict:
+    """The walk search's prior: the controller's step parameters, each walk_ copy of GAIT at the
+    value it copies (the stepping's gait), the per-m/s terms at their defaults."""
+    if rig.ctl.step is None:
+        raise ValueError(f"{rig.path}: key 'step': the controller has no stepper; walking is searched on one that steps "
+                         "(ontogeny step-train, or a spec's stepper module)")
+    prior = dict(stepper.DEFAULTS)
+    prior.update(rig.ctl.step["params"])
+    for n in stepper.GAIT:
+        prior["walk_" + n] = prior[n]
+    # but the stance leg's feedback on the capture point off: walking, the capture point is the
+    # commanded velocity's (cmd / omega behind the COM when standing still), and the standing
+    # gains on it brake the walk (a march in place from every command tried)
+    prior["walk_ankle_fb_per_m"] = prior["walk_hip_fb_per_m"] = 0.0
+    return prior
+
+
+def params_of(x, prior: dict) -> list:
+    """The full parameter vector of a search point x (SEARCHED' order), clipped to PARAMS' bounds."""
+    p = dict(prior)
+    for name, v in zip(SEARCHED, x):
+        p[name] = prior[name] + SCALE[name] * float(v)
+    for name, lo, hi, _d, _doc in stepper.PARAMS:
+        p[name] = min(hi, max(lo, p[name]))
+    p["walk_swing_max_s"] = max(p["walk_swing_max_s"], p["walk_swing_min_s"])
+    return [p[n] for n in stepper.PARAM_NAMES]
+
+
+def measure(rig: StepRig, p, schedule, duration_s: float = DURATION_S) -> dict:
+    """One walking episode: {fell, fall_s, steps, segments: [(forward, left, v_x, v_y) or None
+    if it fell before the segment's end], slip_m (the soles' travel in contact: path length, the
+    rocking of a sole site included), slip_per_step_m, soles_moved_m (the farther sole's distance
+    from where it was at SETTLED_S)}."""
+    fell, t_fall, taken, _tr, trace = rig.run(p, None, duration_s=duration_s, commands=schedule, stop_on_fall=True,
+                                              offset_trace=True)
+    t, com = trace[:, 0], trace[:, [0, 11, 12]]
+    segs = []
+    for k, (t0, fwd, left) in enumerate(schedule):
+        t1 = schedule[k + 1][0] if k + 1 < len(schedule) else duration_s
+        sel = np.flatnonzero((t >= t0 + SETTLE_S) & (t < t1) & ~np.isnan(t))
+        if fell and t_fall < t1 or len(sel) < 2:
+            segs.append(None)
+            continue
+        a, b = sel[0], sel[-1]
+        dt = t[b] - t[a]
+        segs.append((fwd, left, (com[b, 1] - com[a, 1]) / dt, (com[b, 2] - com[a, 2]) / dt))
+    # slip: a sole in contact on two ticks in a row, its travel along the floor (world x, y),
+    # from SETTLED_S (the rest keyframe's soles settle onto the floor, about 1 cm, before it)
+    ok = ~np.isnan(trace[:, 0]) & (trace[:, 0] >= SETTLED_S)
+    slip = 0.0
+    for h, xy in ((4, (7, 8)), (5, (9, 10))):
+        down = ok & (trace[:, h] < CONTACT_M)
+        both = down[1:] & down[:-1]
+        d = np.hypot(np.diff(trace[:, xy[0]]), np.diff(trace[:, xy[1]]))
+        slip += float(np.sum(d[both]))
+    first, last = (np.flatnonzero(ok)[[0, -1]] if ok.any() else (0, 0))
+    moved = max(float(np.hypot(trace[last, x] - trace[first, x], trace[last, y] - trace[first, y]))
+                for x, y in ((7, 8), (9, 10)))
+    return {"fell": fell, "fall_s": t_fall, "steps": taken, "segments": segs, "slip_m": slip,
+            "slip_per_step_m": slip / max(taken, 1), "soles_moved_m": moved}
+
+
+def objective(rig: StepRig, p, schedule, duration_s: float = DURATION_S) -> float:
+    """Minimised: tracking error (m/s, the segments' mean) + SLIP_WEIGHT x slip per step; a fall:
+    FALL + FALL x the share of the episode not stood."""
+    m = measure(rig, p, schedule, duration_s)
+    if m["fell"]:
+        return FALL + FALL * (1.0 - max(0.0, m["fall_s"]) / duration_s)
+    err = [abs(vx - f) + abs(vy - lf) for f, lf, vx, vy in m["segments"]]
+    return float(np.mean(err)) + SLIP_WEIGHT * m["slip_per_step_m"]
+
+
+class WalkSearch:
+    """CMA-ES over SEARCHED, one generation at a time, and the best by the validation objective.
+    As step_search.StepSearch: every candidate of a generation meets the same schedules; the
+    distribution's mean is validated every few generations on held-out schedules and kept when
+    its mean objective is the lowest so far (the prior first)."""
+
+    def __init__(self, rig: StepRig, seed: int, popsize: int = 12, sigma0: float = 1.0):
+        import cma
+
+        self.rig = rig
+        self.prior = prior_of(rig)
+        self.es = cma.CMAEvolutionStrategy(np.zeros(len(SEARCHED)), sigma0, {
+            "seed": seed, "popsize": popsize, "verbose": -9, "bounds": [-4.0, 4.0],
+            "randn": np.random.RandomState(seed).randn})
+        self.history: list = []
+        self.best: dict | None = None  # {"x", "validation_objective", "generation"}
+
+    def params(self, x) -> list:
+        return params_of(x, self.prior)
+
+    def score(self, x, schedules: list, pool) -> float:
+        p = self.params(x)
+        return float(np.mean(list(pool.map(lambda s: objective(self.rig, p, s), schedules))))
+
+    def validate(self, x, validation: list, generation: int, pool) -> float:
+        v = self.score(x, validation, pool)
+        if self.best is None or v < self.best["validation_objective"]:
+            self.best = {"x": np.asarray(x, dtype=float).tolist(), "validation_objective": v, "generation": generation}
+        return v
+
+    def generation(self, schedules: list, pool) -> list:
+        xs = self.es.ask()
+        fs = list(pool.map(lambda x: float(np.mean([objective(self.rig, self.params(x), s) for s in schedules])), xs))
+        self.es.tell(xs, fs)
+        return fs
+
+    def mean(self):
+        return self.es.result.xfavorite
+
+
+def report(rig: StepRig, p, schedules: list, pool) -> dict:
+    """Tracking on schedules: per segment (forward, left, v_x, v_y), falls, slip; the means."""
+    ms = list(pool.map(lambda s: measure(rig, p, s), schedules))
+    segs = [s for m in ms for s in m["segments"] if s is not None]
+    err_f = [abs(vx - f) for f, _l, vx, _vy in segs]
+    err_l = [abs(vy - lf) for _f, lf, _vx, vy in segs]
+    return {"episodes": len(ms), "fell": sum(m["fell"] for m in ms), "segments": [list(s) for s in segs],
+            "forward_error_mean_mps": float(np.mean(err_f)) if segs else math.nan,
+            "left_error_mean_mps": float(np.mean(err_l)) if segs else math.nan,
+            "slip_per_step_mean_m": float(np.mean([m["slip_per_step_m"] for m in ms if not m["fell"]] or [math.nan])),
+            "steps_mean": float(np.mean([m["steps"] for m in ms]))}

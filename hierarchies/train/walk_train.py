@@ -1,0 +1,91 @@
+"""`ontogeny walk-train BASE OUT --seed S`: walking's parameters (the stepper's walk_ ones) searched
+by CMA-ES on a controller that steps (issue 26), under commanded velocities drawn per episode and
+changed within it; ontogeny.train.walk_search holds the episode, the objective and the search.
+
+Each generation draws its own schedules (walk_search.commands); the figure reported is on a
+fixed validation set of schedules (seed 104729 + S) that the search never sees; the best
+candidate by that figure, checked every `validate_every` generations, is the one written:
+OUT/controller.json (BASE with the walk_ parameters set) and OUT/walk_train.json (the record,
+with the command that makes it again).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from ontogeny.core import controller, stepper
+from ontogeny.harness import driver as harness
+from ontogeny.train import walk_search
+from ontogeny.train.step_search import StepRig
+
+VALIDATION_SEED = 104729
+
+
+def search(rig: StepRig, seed: int, generations: int, per_generation: int, validation: list, popsize: int = 12,
+           sigma0: float = 1.0, validate_every: int = 5, seconds: float = math.inf, log=print) -> dict:
+    s = walk_search.WalkSearch(rig, seed, popsize, sigma0)
+    t0 = time.time()
+    run = 0
+    with ThreadPoolExecutor(rig.threads) as pool:
+        v0 = s.validate(np.zeros(len(walk_search.SEARCHED)), validation, 0, pool)
+        log(f"prior: validation objective {v0:.3f}")
+        for g in range(1, generations + 1):
+            run = g
+            fs = s.generation(walk_search.commands(per_generation, seed * 100_003 + g), pool)
+            row = {"generation": g, "best_f": min(fs), "median_f": float(np.median(fs)),
+                   "seconds": round(time.time() - t0, 1), "evaluations": rig.evaluations}
+            last = g == generations or time.time() - t0 > seconds
+            if g % validate_every == 0 or last:
+                row["validation_objective"] = s.validate(s.mean(), validation, g, pool)
+            s.history.append(row)
+            log(json.dumps(row))
+            if last:
+                break
+        best = dict(s.best)
+        best["params"] = dict(zip(stepper.PARAM_NAMES, s.params(best["x"])))
+        best["validation"] = walk_search.report(rig, s.params(best["x"]), validation, pool)
+    return {"seed": seed, "best": best, "history": s.history, "validation_n": len(validation), "generations_run": run,
+            "evaluations": rig.evaluations, "seconds": round(time.time() - t0, 1),
+            "searched": list(walk_search.SEARCHED), "prior": s.prior, "popsize": popsize,
+            "per_generation": per_generation}
+
+
+def train(base, out, seed: int = 1, generations: int = 20, per_generation: int = 8, popsize: int = 12,
+          validation: int = 16, threads: int = 2, seconds: float = math.inf, log=print) -> dict:
+    """The search on BASE (a controller with a stepper); OUT/controller.json and OUT/walk_train.json."""
+    rig = StepRig(harness.controller_path(base), threads=threads)
+    walk_search.prior_of(rig)  # refuses a controller without a stepper, before anything runs
+    out = Path(out)
+    if out.resolve() == rig.path.parent.resolve() or rig.path.parent.resolve() in out.resolve().parents:
+        raise ValueError(f"OUT {out}: is or is inside BASE's folder {rig.path.parent}; expected a folder outside it")
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"OUT {out}: is a file; expected a folder (made if missing)")
+    if (out / "controller.json").exists():
+        raise ValueError(f"OUT {out}: holds a controller.json already; expected a new folder (delete it to redo)")
+    val = walk_search.commands(validation, VALIDATION_SEED + seed)
+    result = search(rig, seed, generations, per_generation, val, popsize=popsize, seconds=seconds, log=log)
+    result["command"] = (f"ontogeny walk-train {base} {out} --seed {seed} --generations {result['generations_run']} "
+                         f"--per-generation {per_generation} --popsize {popsize} --validation {validation}")
+    out.mkdir(parents=True, exist_ok=True)  # the record, then the controller (its presence says done)
+    controller.write_atomic(out / "walk_train.json", json.dumps(result, indent=1) + "\n")
+    made = stepper.with_step(rig.ctl, stepper.section([result["best"]["params"][n] for n in stepper.PARAM_NAMES],
+                                                      source=result["command"]))
+    controller.write_atomic(out / "controller.json", json.dumps(made.to_json(), indent=1) + "\n")
+    return result
+
+
+def run_args(a) -> int:
+    result = train(a.base, a.out, a.seed, a.generations, a.per_generation, a.popsize, a.validation, a.threads,
+                   a.seconds)
+    v = result["best"]["validation"]
+    print(f"walk-train: wrote {Path(a.out) / 'controller.json'}: on {v['episodes']} held-out schedules, "
+          f"{v['fell']} fell, forward error {v['forward_error_mean_mps']:.3f} m/s, sideways "
+          f"{v['left_error_mean_mps']:.3f} m/s, slip {100 * v['slip_per_step_mean_m']:.1f} cm per step "
+          f"(generation {result['best']['generation']}, {result['evaluations']} episodes, {result['seconds']} s)")
+    return 0

@@ -1,0 +1,104 @@
+"""Walking (issue 26): the command law, the walk search's episode and objective (tracking, slip,
+falls), `ontogeny walk-train` (a small real budget: the recovery's parameters kept, the walk_
+ones written, the same seed the same controller) and `ontogeny walk-report` (its files and
+table), with their refusals in one line."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from ontogeny import cli
+from ontogeny.core import controller, stepper
+from ontogeny.core.paths import TRAINED_DIR
+from ontogeny.train import walk_search
+from ontogeny.train.step_search import StepRig
+
+STEPPING = TRAINED_DIR / "stepping"
+
+
+@pytest.fixture(scope="module")
+def rig():
+    return StepRig(STEPPING)
+
+
+def test_command_law_is_seeded_and_in_range():
+    a, b = walk_search.commands(200, 5), walk_search.commands(200, 5)
+    assert a == b and a != walk_search.commands(200, 6)
+    cmds = [c for sched in a for c in sched]
+    assert all(walk_search.FORWARD_MPS[0] <= f <= walk_search.FORWARD_MPS[1] for _t, f, _l in cmds)
+    assert all(walk_search.LEFT_MPS[0] <= left <= walk_search.LEFT_MPS[1] for _t, _f, left in cmds)
+    side = sum(left != 0.0 for _t, _f, left in cmds) / len(cmds)
+    assert 0.2 < side < 0.4  # SIDE_SHARE of them
+    assert [t for t, _f, _l in a[0]] == [walk_search.COMMAND_AT_S, walk_search.COMMAND_AT_S + walk_search.SEGMENT_S]
+
+
+def test_standing_still_the_soles_do_not_slide(rig):
+    """The command 0, 0 for 20 s unpushed: no step, and the soles end less than 1 cm from where
+    they were at 1 s, settled (the stepping issue's unpushed goal, measured), and less than 1 cm
+    of path in contact."""
+    p = stepper.vector(rig.ctl.step)
+    m = walk_search.measure(rig, p, [(0.0, 0.0, 0.0)], 20.0)
+    assert not m["fell"] and m["steps"] == 0
+    assert m["soles_moved_m"] < 0.01 and m["slip_m"] < 0.01, m
+    assert abs(m["segments"][0][2]) < 0.01  # and the COM stays where it is
+
+
+def test_walk_objective_scores_tracking_and_falls(rig):
+    prior = walk_search.prior_of(rig)
+    p = [prior[n] for n in stepper.PARAM_NAMES]
+    sched = [(0.5, 0.6, 0.0), (6.5, 0.0, 0.0)]
+    m = walk_search.measure(rig, p, sched)
+    f = walk_search.objective(rig, p, sched)
+    if m["fell"]:
+        assert f >= walk_search.FALL
+    else:
+        err = np.mean([abs(vx - c) + abs(vy - lf) for c, lf, vx, vy in m["segments"]])
+        assert f == pytest.approx(err + walk_search.SLIP_WEIGHT * m["slip_per_step_m"])
+        assert m["steps"] >= 10  # walking: a step after every step for 6 s
+    # the prior keeps the recovery: every parameter but the walk_ ones is the controller's
+    assert all(prior[n] == rig.ctl.step["params"][n] for n in rig.ctl.step["params"] if not n.startswith("walk_"))
+
+
+def test_walk_train_writes_a_controller_that_keeps_the_recovery(tmp_path, capsys):
+    args = ["walk-train", str(STEPPING), "", "--generations", "1", "--per-generation", "2", "--popsize", "4",
+            "--validation", "2", "--seed", "3"]
+    outs = []
+    for k in (0, 1):
+        args[2] = str(tmp_path / f"w{k}")
+        assert cli.main(args) == 0
+        outs.append(controller.load(tmp_path / f"w{k}" / "controller.json"))
+    assert "walk-train: wrote" in capsys.readouterr().out
+    a, b = outs
+    assert a.step["params"] == b.step["params"]  # the same seed, the same controller (OUT aside, in the source)
+    base = controller.load(STEPPING / "controller.json")
+    for n, v in base.step["params"].items():
+        if not n.startswith("walk_"):
+            assert a.step["params"][n] == v, n
+    rec = json.loads((tmp_path / "w0" / "walk_train.json").read_text())
+    assert rec["command"] == a.step["source"] and rec["command"].startswith("ontogeny walk-train ")
+    assert set(rec["searched"]) == {n for n in stepper.PARAM_NAMES if n.startswith("walk_")}
+    assert rec["best"]["validation"]["episodes"] == 2
+
+
+def test_walk_train_refusals_write_nothing(tmp_path, capsys):
+    base = TRAINED_DIR / "recovery-cma"
+    assert cli.main(["walk-train", str(base), str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "key 'step'" in err and "no stepper" in err
+    assert not (tmp_path / "o").exists()
+    assert cli.main(["walk-train", str(STEPPING), str(tmp_path / "o"), "--popsize", "1"]) == 2
+    assert "--popsize" in capsys.readouterr().err and not (tmp_path / "o").exists()
+
+
+def test_walk_report_writes_its_table_json_and_plot(tmp_path, capsys):
+    assert cli.main(["walk-report", str(STEPPING), "--out", str(tmp_path)]) == 0
+    r = json.loads((tmp_path / "walk_report.json").read_text())
+    assert len(r["tracking"]) == 8 and (tmp_path / "walk_report.png").stat().st_size > 1000
+    md = (tmp_path / "walk_report.md").read_text()
+    assert md.count("\n| ") == 10 and md == capsys.readouterr().out  # header, rule, 8 rows
+    for t in r["tracking"]:
+        assert t["fell"] or t["measured_x_mps"] is not None
+    assert r["stop"]["from_mps"] == 1.0 and r["footsteps"]
