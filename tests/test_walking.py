@@ -102,3 +102,14 @@ def test_walk_report_writes_its_table_json_and_plot(tmp_path, capsys):
     for t in r["tracking"]:
         assert t["fell"] or t["measured_x_mps"] is not None
     assert r["stop"]["from_mps"] == 1.0 and r["footsteps"]
+
+
+def test_the_viewer_builds_with_the_steering_keys_for_a_stepper():
+    """The viewer's arrow keys set the stepper's command (ctl_set_command): its code for a
+    controller with a stepper compiles (-Werror) where GLFW is there."""
+    from ontogeny.harness import driver as harness
+
+    b = harness.build(STEPPING, view=True)
+    if b.view_exe is None:
+        pytest.skip("no GLFW 3 at build time (Debian: libglfw3-dev; `make setup` installs it where it can)")
+    assert b.view_exe.is_file()
