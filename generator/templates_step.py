@@ -145,11 +145,13 @@ static void PFX_step_balance(const PFX_step_state* s, const double* p, double xi
 LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const double x[UPFX_NSTEP_READ],
                       const double cmd[2], const double net[UPFX_NSTEP_OFF], double off[UPFX_NSTEP_OFF]) {
   double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
-  const double kx = cmd[0], ky = cmd[1];
+  const int armed = (double)s->since / hz >= p[UPFX_STEP_ARM_S];
+  const double kx = armed ? cmd[0] : 0.0, ky = armed ? cmd[1] : 0.0; /* the command counts once armed */
   const int walk = kx != 0.0 || ky != 0.0; /* walking: a step after every step, walking's gait */
   const double ux = vx - kx, uy = vy - ky;  /* the velocity xi and the balance law see: from the commanded one */
   double omega, xi_x, xi_y, box[4], ex, ey, t, keep, pw[UPFX_NSTEP_PARAM];
-  int contact[2], armed, out, more, apart, landed, k;
+  int contact[2], out, more, apart, landed, k;
+  if (!armed) s->since++;
   if (walk) { /* the parameters of a walking tick: each GAIT one replaced by its walk_ copy */
     for (k = 0; k < UPFX_NSTEP_PARAM; k++) pw[k] = p[k];
 GAIT_SWAP
@@ -162,8 +164,6 @@ GAIT_SWAP
   contact[0] = hr < p[UPFX_STEP_CONTACT_HEIGHT_M] && fabs(hr - s->prev_h[0]) * hz < p[UPFX_STEP_CONTACT_SPEED_MPS];
   contact[1] = hl < p[UPFX_STEP_CONTACT_HEIGHT_M] && fabs(hl - s->prev_h[1]) * hz < p[UPFX_STEP_CONTACT_SPEED_MPS];
   s->prev_h[0] = hr, s->prev_h[1] = hl;
-  armed = (double)s->since / hz >= p[UPFX_STEP_ARM_S];
-  if (!armed) s->since++;
   PFX_step_box(p, fx, fy, box);
   out = xi_x < box[0] || xi_x > box[1] || xi_y < box[2] || xi_y > box[3];
   more = walk || (double)s->steps < p[UPFX_STEP_MAX_STEPS]; /* max_steps bounds a recovery, not a walk */

@@ -276,7 +276,11 @@ class Stepper:
         p, hz = self.p, self.hz
         cx, cy, vx, vy, fx, fy, hr, hl, pitch, roll = (float(v) for v in x[:10])  # x[10:12]: the spin (_hip_hold)
         net = [0.0] * NOFF if net is None else [float(v) for v in net]
-        kx, ky = (0.0, 0.0) if cmd is None else (float(cmd[0]), float(cmd[1]))
+        armed = self.since / hz >= p[IDX["arm_s"]]
+        if not armed:
+            self.since += 1
+        # the command counts once armed (before, no step may start: a stand)
+        kx, ky = (0.0, 0.0) if cmd is None or not armed else (float(cmd[0]), float(cmd[1]))
         walk = kx != 0.0 or ky != 0.0  # walking: a step after every step, walking's gait
         if walk:
             p = self.p_walk(kx)
@@ -288,9 +292,6 @@ class Stepper:
         contact = [hr < p[IDX["contact_height_m"]] and abs(hr - self.prev_h[0]) * hz < p[IDX["contact_speed_mps"]],
                    hl < p[IDX["contact_height_m"]] and abs(hl - self.prev_h[1]) * hz < p[IDX["contact_speed_mps"]]]
         self.prev_h = [hr, hl]
-        armed = self.since / hz >= p[IDX["arm_s"]]
-        if not armed:
-            self.since += 1
         out = self._outside(xi_x, xi_y, fx, fy)
         more = walk or self.steps < p[IDX["max_steps"]]  # max_steps bounds a recovery, not a walk
         ex, ey = fx - 0.0, fy + p[IDX["stance_width_m"]]  # the soles from their quiet place

@@ -15,7 +15,7 @@ start faces +x and nothing turns, so the heading frame is the world's; a heading
 an error). The objective (minimised) is the mean over a candidate's episodes of
 
     |v_x - forward| + |v_y - left| per segment, averaged          (tracking, m/s)
-    + SLIP_WEIGHT x the soles' slip per step (m; a sole in contact on two control ticks in a row,
+    + SLIP_WEIGHT x the soles' slip per step (m; a sole flat on the floor, below CONTACT_M, on two ticks in a row,
       its travel along the floor: the exploit Wang, Fleet and Hertzmann's optimiser found)
 
 and a fall (of the body, as the stepper's search judges it) scores FALL + FALL x the share of
@@ -36,8 +36,8 @@ from ontogeny.train.step_search import StepRig
 COMMAND_AT_S, SEGMENT_S, SETTLE_S = 0.5, 6.0, 2.0
 DURATION_S = COMMAND_AT_S + 2 * SEGMENT_S
 FORWARD_MPS, LEFT_MPS, SIDE_SHARE = (-0.4, 1.2), (-0.3, 0.3), 0.3  # the command law (`commands`)
-FALL, SLIP_WEIGHT = 10.0, 2.0
-CONTACT_M = 0.03  # a sole below this height is in contact (the stepper's contact_height_m prior)
+FALL, SLIP_WEIGHT = 10.0, 5.0
+CONTACT_M = 0.01  # a sole below this height is flat on the floor: its travel there is slip
 SETTLED_S = 1.0  # slip and the soles' travel count from here
 # the parameters searched: every walk_ one; CMA-ES works on x, p = prior + scale * x
 SEARCHED = tuple(n for n in stepper.PARAM_NAMES if n.startswith("walk_"))
@@ -107,7 +107,7 @@ def measure(rig: StepRig, p, schedule, duration_s: float = DURATION_S) -> dict:
         a, b = sel[0], sel[-1]
         dt = t[b] - t[a]
         segs.append((fwd, left, (com[b, 1] - com[a, 1]) / dt, (com[b, 2] - com[a, 2]) / dt))
-    # slip: a sole in contact on two ticks in a row, its travel along the floor (world x, y),
+    # slip: a sole flat on the floor (below CONTACT_M) on two ticks in a row, its travel (world x, y),
     # from SETTLED_S (the rest keyframe's soles settle onto the floor, about 1 cm, before it)
     ok = ~np.isnan(trace[:, 0]) & (trace[:, 0] >= SETTLED_S)
     slip = 0.0
