@@ -59,6 +59,7 @@ nav:
       - The harness and real-time timing: harness.md
       - Robustness and push recovery: robustness.md
       - Push recovery in depth: push-recovery.md
+      - Walking: walking.md
       - Muscles: muscles.md
   - Reference:
       - Spec reference: spec-reference.md
