@@ -121,6 +121,8 @@ def _robustness(args: argparse.Namespace) -> int:
 
     if args.random is not None or args.seed is not None:
         return _robustness_random(args)
+    if args.walk is not None:
+        raise CliError("--walk: expected with --random N (pushes while it walks)")
     s = robustness_settings.settings_from(threads=args.threads, directions=args.directions, durations=args.durations,
                                           variants=args.variants, body=args.body, push_at=args.push_at,
                                           window=args.window, tolerance=args.tolerance, max_force=args.max_force,
@@ -145,7 +147,7 @@ def _robustness_random(args: argparse.Namespace) -> int:
     n = _whole(args.random, "--random", 1, random_pushes.MAX_DRAWS)
     seed = _whole(args.seed, "--seed", 0, 2**63 - 1) if args.seed is not None else 1
     s = robustness_settings.settings_from(threads=args.threads, variants=args.variants or "nominal", window=args.window,
-                                          engine=args.engine, model=args.model, without=args.without)
+                                          engine=args.engine, model=args.model, without=args.without, walk=args.walk)
     for result, where in robustness.run_random(args.runs, Path(args.out) if args.out else None, s, n, seed,
                                                json_file=args.json, progress=not args.quiet):
         print(random_pushes.summary(result, where))
@@ -454,6 +456,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--model", default=None, metavar="FILE",
                    help="MJCF the runs and variants use (default: the controller's; e.g. the muscle humanoid)")
     p.add_argument("--without", default=None, metavar="LIST", help="modules switched off in every run (the harness's --without)")
+    p.add_argument("--walk", default=None, metavar="MPS", help="with --random: walk this fast forward (m/s, commanded from "
+                   "0 s: the harness's --command) while pushed; a controller with a stepper")
     p.add_argument("--random", default=None, metavar="N",
                    help="instead of bisections: N pushes drawn at random (impulse 0-80 N·s stratified in 10 N·s bins, "
                         "any direction, 0.05-0.2 s, thorax or pelvis, onset 1.5-4 s), survival per bin (default variants: nominal)")

@@ -174,8 +174,8 @@ static void push(view* v, int sideways) {
 /* The walking command, changed by the arrow keys (forward, left += df, dl) or set to 0, 0 (stop):
  * the harness's schedule becomes this one command, set on the controller every control tick. */
 static void steer(view* v, double df, double dl, int stop) {
-  hs_sim* s = v->s;
 #ifdef CTL_NSTEP_OFF
+  hs_sim* s = v->s;
   double f = stop ? 0.0 : (s->ncommand ? s->command[s->ncommand - 1][1] : 0.0) + df;
   double l = stop ? 0.0 : (s->ncommand ? s->command[s->ncommand - 1][2] : 0.0) + dl;
   f = f > CTL_COMMAND_MAX ? CTL_COMMAND_MAX : (f < -CTL_COMMAND_MAX ? -CTL_COMMAND_MAX : f);

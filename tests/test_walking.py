@@ -113,3 +113,35 @@ def test_the_viewer_builds_with_the_steering_keys_for_a_stepper():
     if b.view_exe is None:
         pytest.skip("no GLFW 3 at build time (Debian: libglfw3-dev; `make setup` installs it where it can)")
     assert b.view_exe.is_file()
+
+
+@pytest.mark.parametrize("args,words", [
+    (["--walk", "0.5"], "--walk: expected with --random N"),
+    (["--random", "4", "--walk", "5"], "--walk '5': expected a forward speed from -2 to 2 m/s"),
+    (["--random", "4", "--walk", "fast"], "--walk 'fast': expected a forward speed"),
+])
+def test_robustness_walk_refusals(tmp_path, capsys, args, words):
+    assert cli.main(["robustness", str(STEPPING), "--out", str(tmp_path / "o"), *args]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and words in err, err
+    assert not (tmp_path / "o").exists()
+
+
+def test_robustness_walk_needs_a_stepper(tmp_path, capsys):
+    base = TRAINED_DIR / "recovery-cma"
+    assert cli.main(["robustness", str(base), "--random", "4", "--walk", "0.5", "--out", str(tmp_path / "o")]) == 2
+    assert "has no stepper" in capsys.readouterr().err and not (tmp_path / "o").exists()
+
+
+def test_robustness_random_pushes_while_walking(tmp_path):
+    """--walk: every draw's harness run walks (--command 0:F:0:0): the record says so and the
+    verdicts differ from the same draws standing."""
+    for name, extra in (("walk", ["--walk", "0.4"]), ("stand", [])):
+        assert cli.main(["robustness", str(STEPPING), "--random", "4", "--seed", "5", "--window", "3", "--quiet",
+                         "--out", str(tmp_path / name), *extra]) == 0
+    walk = json.loads((tmp_path / "walk" / "random.json").read_text())
+    stand = json.loads((tmp_path / "stand" / "random.json").read_text())
+    assert walk["walk_mps"] == 0.4 and stand["walk_mps"] is None
+    assert "Walking: 0.4 m/s forward" in (tmp_path / "walk" / "random.md").read_text()
+    lows = [[d["min_com_height_m"] for d in r["variants"][0]["draws"]] for r in (walk, stand)]
+    assert lows[0] != lows[1]  # walking changed the runs

@@ -77,7 +77,7 @@ def push_option(d: dict) -> str:
 
 
 def run_draw(b: harness.Build, s: Settings, model, d: dict, body_floor_m: float) -> dict:
-    args = ["--duration", repr(d["onset_s"] + s.window), "--engine", s.engine, *s.without_args(),
+    args = ["--duration", repr(d["onset_s"] + s.window), "--engine", s.engine, *s.without_args(), *s.walk_args(),
             "--push", push_option(d)]
     if model is not None:
         args += ["--model", str(model)]
@@ -116,6 +116,12 @@ def measure_random(run, out: Path, s: Settings, n: int, seed: int, progress: boo
     t0 = time.perf_counter()
     pushes = draws(n, seed)
     path = harness.controller_path(run)
+    if s.walk is not None:
+        from ontogeny.core import controller
+
+        if controller.load(path).step is None:
+            raise RobustnessError(f"--walk {s.walk:g}: {path} has no stepper (controller.json's step section) to walk "
+                                  "with")
     b = harness.build(path, engine=s.engine)
     import mujoco
 
@@ -170,6 +176,7 @@ def _measure_random(b, path: Path, base: Path, s: Settings, n: int, seed: int, p
     result = {"format": FORMAT, "format_version": FORMAT_VERSION, "controller": str(path),
               "controller_hash": b.controller.hash, "name": run_name(path),
               "engine": s.engine, "n": n, "seed": seed, "window_s": s.window, "without": list(s.without),
+              "walk_mps": s.walk,
               "body_floor_m": floor, "fall_rules": list(b.tasks.fall.fail),
               "draw_ranges": {"impulse_bins_Ns": IMPULSE_BINS, "duration_s": DURATION_S, "onset_s": ONSET_S,
                               "bodies": BODIES},
@@ -188,6 +195,9 @@ def tables(result: dict) -> str:
     """Markdown: stood (body) per impulse bin for each variant, then per body and duration, and
     the harness's-rules count beside the body's (deterministic: no timings)."""
     lines = []
+    if result.get("walk_mps") is not None:
+        lines += [f"Walking: {result['walk_mps']:g} m/s forward commanded from 0 s (the harness's --command), pushed "
+                  "while it walks.", ""]
     bins = list(result["variants"][0]["rates"]["impulse"])
     lines += ["Stood (the body did not fall), per impulse bin, N·s:", "",
               "| model |" + "".join(f" {b} |" for b in bins), "| --- |" + " ---: |" * len(bins)]

@@ -29,6 +29,7 @@ MAX_RUN_S = 86_400.0
 # The bisection's floor: a tolerance below TOLERANCE_MIN_N says nothing the harness can resolve;
 # with MAX_FORCE_N it bounds a cell to log2(1e6 / 0.01) = 27 halvings (2000 N to 2 N takes 10).
 TOLERANCE_MIN_N = 0.01
+WALK_MAX_MPS = 2.0  # <PREFIX>_COMMAND_MAX
 
 
 class RobustnessError(ValueError):
@@ -49,6 +50,7 @@ class Settings:
     engine: str = "mujoco"  # the harness's physics (--engine): mujoco or bullet
     model: str | None = None  # --model: the MJCF file the runs and variants use (default: the controller's)
     without: tuple = ()  # modules switched off in every run (the harness's --without)
+    walk: float | None = None  # --walk: m/s forward commanded from 0 s (the harness's --command), or None
 
     @property
     def run_s(self) -> float:
@@ -62,6 +64,10 @@ class Settings:
     def without_args(self) -> list:
         """The harness's --without option for the modules switched off (none: no option)."""
         return ["--without", ",".join(self.without)] if self.without else []
+
+    def walk_args(self) -> list:
+        """The harness's --command for --walk (none: no option)."""
+        return ["--command", f"0:{self.walk!r}:0:0"] if self.walk is not None else []
 
 
 def _number(option: str, text, low: float | None = 0.0, strict: bool = True) -> float:
@@ -100,7 +106,8 @@ def parse_variant(name: str) -> tuple[str, float | None]:
 
 
 def settings_from(threads=None, directions=None, durations=None, variants=None, body=None, push_at=None,
-                  window=None, tolerance=None, max_force=None, engine=None, model=None, without=None) -> Settings:
+                  window=None, tolerance=None, max_force=None, engine=None, model=None, without=None,
+                  walk=None) -> Settings:
     """Settings from the command line's strings (None: the default); RobustnessError names the option."""
     s = Settings()
     if threads is not None:
@@ -145,6 +152,14 @@ def settings_from(threads=None, directions=None, durations=None, variants=None, 
         s.engine = engine
     if without is not None:
         s.without = tuple(_names("--without", without))
+    if walk is not None:
+        try:
+            s.walk = float(walk)
+        except ValueError:
+            s.walk = float("nan")
+        if not -WALK_MAX_MPS <= s.walk <= WALK_MAX_MPS:
+            raise RobustnessError(f"--walk {walk!r}: expected a forward speed from -{WALK_MAX_MPS:g} to {WALK_MAX_MPS:g} m/s "
+                                  "(the generated controller's COMMAND_MAX)")
     if model is not None:
         from ontogeny.core import model as modelmod
 
