@@ -110,6 +110,20 @@ static int parse_push(const char* text, hs_push_text* p) {
   return 0;
 }
 
+/* c = T:FORWARD:SIDE:TURN, four decimal numbers (each all of its field, finite): 0, else -1 */
+static int parse_command(const char* text, double c[4]) {
+  char buf[512];
+  if (strlen(text) >= sizeof(buf)) return -1;
+  strcpy(buf, text);
+  int nf = 0;
+  char* save = NULL;
+  for (char* tok = strtok_r(buf, ":", &save); tok; tok = strtok_r(NULL, ":", &save)) {
+    if (nf == 4 || parse_double(tok, &c[nf])) return -1;
+    nf++;
+  }
+  return nf == 4 && text[0] != ':' && text[strlen(text) - 1] != ':' && !strstr(text, "::") ? 0 : -1;
+}
+
 /* o = the options of argv with their defaults; 0, -1 after --help, else 2 after a message */
 int hs_parse_args(int argc, char** argv, hs_options* o) {
   memset(o, 0, sizeof(*o));
@@ -235,10 +249,8 @@ int hs_parse_args(int argc, char** argv, hs_options* o) {
     } else if (FLAG("--command")) {
       NEED();
       double c[4];
-      char tail;
       if (o->ncommand >= HS_MAX_COMMAND) return fail("--command %s: at most 32 commands%s", value, "");
-      if (sscanf(value, "%lf:%lf:%lf:%lf%c", &c[0], &c[1], &c[2], &c[3], &tail) != 4 || !isfinite(c[0]) ||
-          !isfinite(c[1]) || !isfinite(c[2]) || !isfinite(c[3]) || c[0] < 0)
+      if (parse_command(value, c) || c[0] < 0)
         return fail("--command %s: expected T:FORWARD:SIDE:TURN (s >= 0, m/s, m/s, rad/s), e.g. 1:0.6:0:0%s",
                     value, "");
       if (c[3] != 0.0)

@@ -91,3 +91,37 @@ def test_python_and_the_harness_agree_on_options(built):
         check()
         print(seen)
         assert seen["ran"] >= 20 and seen["refused"] >= 20, seen  # both sides really exercised
+
+
+STEPPING = Path(__file__).resolve().parents[1] / "hierarchies" / "trained" / "stepping" / "controller.json"
+COMMANDS = ["1:0.5:0:0", "0:0:0:0", "0.02:1.2:-0.3:0", "1:0.5:0", "1:0.5:0:0.3", "1:nan:0:0", "-1:0:0:0",
+            "1:1e400:0:0", "1:5:0:0", "0x1:0:0:0", "1:0:0:0:0", "0.04:0:0:0", " 1:0:0:0", "1:0:0:0 ", "1::0:0",
+            ":1:0:0", "1:0:0:", "1:-0:0:-0", "1e-3:+1:0:0"]
+
+
+def test_python_and_the_harness_agree_on_commands():
+    """--command on a controller with a stepper: Python refuses in one line naming the option, or
+    accepts and the binary runs the schedule (exit 0)."""
+    built = harness.build(STEPPING)
+    ctl = controller.load(STEPPING)
+    t = harness.tasks(ctl, STEPPING)
+    seen = {"refused": 0, "ran": 0}
+
+    @settings(max_examples=60, derandomize=True, database=None, deadline=None,
+              suppress_health_check=[HealthCheck.too_slow])
+    @given(st.lists(st.sampled_from(COMMANDS), min_size=1, max_size=4))
+    def check(commands):
+        args = [a for c in commands for a in ("--command", c)]
+        try:
+            harness.check_options(args, ctl, t)
+        except harness.HarnessError as err:
+            msg = str(err)
+            assert "\n" not in msg and msg.startswith("option --command"), msg
+            seen["refused"] += 1
+            return
+        r = harness.run(built, [*args, "--duration", "0.05", "--quiet"], capture=True, timeout=120)
+        assert r.returncode == 0, (args, r.returncode, r.stderr)
+        seen["ran"] += 1
+
+    check()
+    assert seen["ran"] >= 5 and seen["refused"] >= 5, seen
