@@ -57,6 +57,7 @@ typedef struct PFX_step_state_ {
   double hold[UPFX_NSTEP_OFF]; /* the targets held at the last touchdown or lift-off, rad */
   double off[UPFX_NSTEP_OFF];  /* this tick's step offsets (what a touchdown holds), rad */
   double out[UPFX_NSTEP_OFF];  /* this tick's offsets, the balance feedback's included: what is added, rad */
+  double walk_v[2];   /* the velocity walked at (forward, left, m/s): the command, approached at walk_accel_mps2 */
 } PFX_step_state;
 """
 
@@ -70,6 +71,7 @@ LINKvoid PFX_step_reset(PFX_step_state* s) {
   s->prev_h[0] = HUGE_VAL, s->prev_h[1] = HUGE_VAL;
   s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
   for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = 0.0, s->off[k] = 0.0, s->out[k] = 0.0;
+  s->walk_v[0] = 0.0, s->walk_v[1] = 0.0;
 }
 
 /* smoothstep on [0, 1] */
@@ -146,12 +148,19 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
                       const double cmd[2], const double net[UPFX_NSTEP_OFF], double off[UPFX_NSTEP_OFF]) {
   double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
   const int armed = (double)s->since / hz >= p[UPFX_STEP_ARM_S];
-  const double kx = armed ? cmd[0] : 0.0, ky = armed ? cmd[1] : 0.0; /* the command counts once armed */
-  const int walk = kx != 0.0 || ky != 0.0; /* walking: a step after every step, walking's gait */
-  const double ux = vx - kx, uy = vy - ky;  /* the velocity xi and the balance law see: from the commanded one */
-  double omega, xi_x, xi_y, box[4], ex, ey, t, keep, pw[UPFX_NSTEP_PARAM];
-  int contact[2], out, more, apart, landed, k;
+  const double dv = p[UPFX_STEP_WALK_ACCEL_MPS2] / hz;
+  double kx, ky, ux, uy, omega, xi_x, xi_y, box[4], ex, ey, t, keep, pw[UPFX_NSTEP_PARAM];
+  int contact[2], walk, out, more, apart, landed, k;
   if (!armed) s->since++;
+  /* the command counts once armed (before, no step may start: a stand); the velocity walked at
+   * approaches it at walk_accel_mps2 (exactly it once within a tick's change: 0 stands) */
+  for (k = 0; k < 2; k++) {
+    const double want = armed ? cmd[k] : 0.0, d = want - s->walk_v[k];
+    s->walk_v[k] = fabs(d) <= dv ? want : (d > 0.0 ? s->walk_v[k] + dv : s->walk_v[k] - dv);
+  }
+  kx = s->walk_v[0], ky = s->walk_v[1];
+  walk = kx != 0.0 || ky != 0.0; /* walking: a step after every step, walking's gait */
+  ux = vx - kx, uy = vy - ky;    /* the velocity xi and the balance law see: from the commanded one */
   if (walk) { /* the parameters of a walking tick: each GAIT one replaced by its walk_ copy */
     for (k = 0; k < UPFX_NSTEP_PARAM; k++) pw[k] = p[k];
 GAIT_SWAP

@@ -55,27 +55,28 @@ enum {
   ONT_STEP_WALK_LEAN_PER_MPS = 38, /* walking: more pelvis lean per m/s of forward speed commanded, rad [-1, 1] */
   ONT_STEP_WALK_PLACE_PER_MPS = 39, /* walking: swing thigh forward per m/s commanded forward, rad [-5, 5] */
   ONT_STEP_WALK_PLACE_SIDE_PER_MPS = 40, /* walking: swing thigh to the left per m/s commanded to the left, rad [-5, 5] */
-  ONT_STEP_WALK_SWING_HIP_A_RAD = 41, /* walking: swing_hip_a_rad's role [-2.5, 2.5] */
-  ONT_STEP_WALK_SWING_KNEE_A_RAD = 42, /* walking: swing_knee_a_rad's role [-2.5, 2.5] */
-  ONT_STEP_WALK_SWING_ANKLE_A_RAD = 43, /* walking: swing_ankle_a_rad's role [-2, 2] */
-  ONT_STEP_WALK_SWING_HIP_B_RAD = 44, /* walking: swing_hip_b_rad's role [-2.5, 2.5] */
-  ONT_STEP_WALK_SWING_KNEE_B_RAD = 45, /* walking: swing_knee_b_rad's role [-2.5, 2.5] */
-  ONT_STEP_WALK_SWING_ANKLE_B_RAD = 46, /* walking: swing_ankle_b_rad's role [-2, 2] */
-  ONT_STEP_WALK_PLACE_D = 47, /* walking: place_d's role [-5, 5] */
-  ONT_STEP_WALK_PLACE_V = 48, /* walking: place_v's role [-5, 5] */
-  ONT_STEP_WALK_PLACE_D_SIDE = 49, /* walking: place_d_side's role [-5, 5] */
-  ONT_STEP_WALK_PLACE_V_SIDE = 50, /* walking: place_v_side's role [-5, 5] */
-  ONT_STEP_WALK_SWING_OUT_RAD = 51, /* walking: swing_out_rad's role [-1, 1] */
-  ONT_STEP_WALK_STANCE_KNEE_RAD = 52, /* walking: stance_knee_rad's role [-1, 2] */
-  ONT_STEP_WALK_STANCE_ANKLE_RAD = 53, /* walking: stance_ankle_rad's role [-1, 1] */
-  ONT_STEP_WALK_TORSO_KP = 54, /* walking: torso_kp's role [0, 20] */
-  ONT_STEP_WALK_TORSO_KD_S = 55, /* walking: torso_kd_s's role [0, 5] */
-  ONT_STEP_WALK_TORSO_PITCH_RAD = 56, /* walking: torso_pitch_rad's role [-1, 1] */
-  ONT_STEP_WALK_ANKLE_FB_PER_M = 57, /* walking: ankle_fb_per_m's role [-20, 20] */
-  ONT_STEP_WALK_HIP_FB_PER_M = 58, /* walking: hip_fb_per_m's role [-20, 20] */
-  ONT_STEP_WALK_SWING_MIN_S = 59, /* walking: swing_min_s's role [0, 5] */
-  ONT_STEP_WALK_SWING_S = 60, /* walking: swing_s's role [0.02, 5] */
-  ONT_STEP_WALK_SWING_MAX_S = 61, /* walking: swing_max_s's role [0.02, 10] */
+  ONT_STEP_WALK_ACCEL_MPS2 = 41, /* walking: the velocity walked at approaches the commanded one at this rate, m/s^2 [0.01, 100] */
+  ONT_STEP_WALK_SWING_HIP_A_RAD = 42, /* walking: swing_hip_a_rad's role [-2.5, 2.5] */
+  ONT_STEP_WALK_SWING_KNEE_A_RAD = 43, /* walking: swing_knee_a_rad's role [-2.5, 2.5] */
+  ONT_STEP_WALK_SWING_ANKLE_A_RAD = 44, /* walking: swing_ankle_a_rad's role [-2, 2] */
+  ONT_STEP_WALK_SWING_HIP_B_RAD = 45, /* walking: swing_hip_b_rad's role [-2.5, 2.5] */
+  ONT_STEP_WALK_SWING_KNEE_B_RAD = 46, /* walking: swing_knee_b_rad's role [-2.5, 2.5] */
+  ONT_STEP_WALK_SWING_ANKLE_B_RAD = 47, /* walking: swing_ankle_b_rad's role [-2, 2] */
+  ONT_STEP_WALK_PLACE_D = 48, /* walking: place_d's role [-5, 5] */
+  ONT_STEP_WALK_PLACE_V = 49, /* walking: place_v's role [-5, 5] */
+  ONT_STEP_WALK_PLACE_D_SIDE = 50, /* walking: place_d_side's role [-5, 5] */
+  ONT_STEP_WALK_PLACE_V_SIDE = 51, /* walking: place_v_side's role [-5, 5] */
+  ONT_STEP_WALK_SWING_OUT_RAD = 52, /* walking: swing_out_rad's role [-1, 1] */
+  ONT_STEP_WALK_STANCE_KNEE_RAD = 53, /* walking: stance_knee_rad's role [-1, 2] */
+  ONT_STEP_WALK_STANCE_ANKLE_RAD = 54, /* walking: stance_ankle_rad's role [-1, 1] */
+  ONT_STEP_WALK_TORSO_KP = 55, /* walking: torso_kp's role [0, 20] */
+  ONT_STEP_WALK_TORSO_KD_S = 56, /* walking: torso_kd_s's role [0, 5] */
+  ONT_STEP_WALK_TORSO_PITCH_RAD = 57, /* walking: torso_pitch_rad's role [-1, 1] */
+  ONT_STEP_WALK_ANKLE_FB_PER_M = 58, /* walking: ankle_fb_per_m's role [-20, 20] */
+  ONT_STEP_WALK_HIP_FB_PER_M = 59, /* walking: hip_fb_per_m's role [-20, 20] */
+  ONT_STEP_WALK_SWING_MIN_S = 60, /* walking: swing_min_s's role [0, 5] */
+  ONT_STEP_WALK_SWING_S = 61, /* walking: swing_s's role [0.02, 5] */
+  ONT_STEP_WALK_SWING_MAX_S = 62, /* walking: swing_max_s's role [0.02, 10] */
   ONT_NSTEP_PARAM
 };
 enum { ONT_STEP_QUIET = 0, ONT_STEP_SWING = 1, ONT_STEP_RETURN = 2 }; /* ont_step_state.phase */
@@ -100,6 +101,7 @@ typedef struct ont_step_state_ {
   double hold[ONT_NSTEP_OFF]; /* the targets held at the last touchdown or lift-off, rad */
   double off[ONT_NSTEP_OFF];  /* this tick's step offsets (what a touchdown holds), rad */
   double out[ONT_NSTEP_OFF];  /* this tick's offsets, the balance feedback's included: what is added, rad */
+  double walk_v[2];   /* the velocity walked at (forward, left, m/s): the command, approached at walk_accel_mps2 */
 } ont_step_state;
 
 void ont_step_reset(ont_step_state* s);

@@ -102,7 +102,7 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
             got = {f: getattr(st, f) for f in ("phase", "swing", "cross", "close", "lifted", "frames", "since", "fade", "steps",
                                              "taken")}
             assert got == {f: s[f] for f in got}, f"frame {k}"
-            for f in ("prev_h", "init", "target", "hold", "off", "out"):
+            for f in ("prev_h", "init", "target", "hold", "off", "out", "walk_v"):
                 assert [float(v).hex() for v in getattr(st, f)] == [v.hex() for v in s[f]], f"frame {k}: {f}"
             phases.add(s["phase"])
             crossed |= s["cross"] == 1
@@ -136,6 +136,7 @@ int main(void) {
            s.step.frames,
            s.step.since, s.step.fade, s.step.steps, s.step.taken);
     pr(s.step.prev_h, 2), pr(s.step.init, 2), pr(s.step.target, 2), pr(s.step.hold, 8), pr(s.step.off, 8), pr(s.step.out, 8);
+    pr(s.step.walk_v, 2);
     pr(net, SP_NJOINT), pr(s.target, SP_NJOINT);
     for (j = 0; j < SP_NJOINT; j++)
       if (off.target[j] != net[j] || off.step.phase != 0) off_differs = 1;
@@ -184,8 +185,9 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
         status = int(w[0])
         got_int = dict(zip(ints, map(int, w[1:11])))
         v = [float.fromhex(t) for t in w[11:]]
-        got = {"prev_h": v[0:2], "init": v[2:4], "target": v[4:6], "hold": v[6:14], "off": v[14:22], "out": v[22:30]}
-        net, targets = v[30:30 + nj], v[30 + nj:30 + 2 * nj]
+        got = {"prev_h": v[0:2], "init": v[2:4], "target": v[4:6], "hold": v[6:14], "off": v[14:22], "out": v[22:30],
+               "walk_v": v[30:32]}
+        net, targets = v[32:32 + nj], v[32 + nj:32 + 2 * nj]
         want = list(net)
         if status != 0:
             ref.reset()
@@ -200,7 +202,7 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
             assert [a.hex() for a in got["out"]] == [float(b).hex() for b in runtime_rows[k, 15:15 + NOFF]], f"frame {k}"
             assert got_int["phase"] == runtime_rows[k, 15 + NOFF] and got_int["taken"] == runtime_rows[k, 18 + NOFF]
     # a step really moved the targets
-    assert any(line.split()[10 + 30:10 + 30 + nj] != line.split()[10 + 30 + nj:] for line in out)
+    assert any(line.split()[11 + 32:11 + 32 + nj] != line.split()[11 + 32 + nj:] for line in out)
 
 
 def test_generated_step_section_is_strict_clean_c99_and_cxx(tmp_path, made):

@@ -108,6 +108,7 @@ PARAMS = (
     ("walk_lean_per_mps", -1.0, 1.0, 0.0, "walking: more pelvis lean per m/s of forward speed commanded, rad"),
     ("walk_place_per_mps", -5.0, 5.0, 0.0, "walking: swing thigh forward per m/s commanded forward, rad"),
     ("walk_place_side_per_mps", -5.0, 5.0, 0.0, "walking: swing thigh to the left per m/s commanded to the left, rad"),
+    ("walk_accel_mps2", 0.01, 100.0, 0.5, "walking: the velocity walked at approaches the commanded one at this rate, m/s^2"),
 )
 # Walking (a velocity commanded) has a gait of its own: while it walks, the stepper runs with
 # each of these parameters replaced by its walk_ copy, so a walking module searches its gait and
@@ -202,7 +203,7 @@ class Stepper:
     the eight offsets; apply(target, lo, hi, x) adds them to the driven targets (in place)."""
 
     FIELDS = ("phase", "swing", "cross", "close", "lifted", "frames", "since", "fade", "steps", "taken", "prev_h",
-              "init", "target", "hold", "off", "out")
+              "init", "target", "hold", "off", "out", "walk_v")
 
     def __init__(self, p, control_hz: float, joint=None):
         self.p = [float(v) for v in p]
@@ -220,6 +221,7 @@ class Stepper:
         self.prev_h = [float("inf"), float("inf")]
         self.init, self.target = [0.0, 0.0], [0.0, 0.0]
         self.hold, self.off, self.out = [0.0] * NOFF, [0.0] * NOFF, [0.0] * NOFF
+        self.walk_v = [0.0, 0.0]
 
     def p_walk(self, kx: float) -> list:
         """The parameters a walking tick runs with: each of GAIT replaced by its walk_ copy, the
@@ -279,8 +281,14 @@ class Stepper:
         armed = self.since / hz >= p[IDX["arm_s"]]
         if not armed:
             self.since += 1
-        # the command counts once armed (before, no step may start: a stand)
-        kx, ky = (0.0, 0.0) if cmd is None or not armed else (float(cmd[0]), float(cmd[1]))
+        # the command counts once armed (before, no step may start: a stand); the velocity walked
+        # at approaches it at walk_accel_mps2 (exactly it once within a tick's change: 0 stands)
+        want = (0.0, 0.0) if cmd is None or not armed else (float(cmd[0]), float(cmd[1]))
+        dv = p[IDX["walk_accel_mps2"]] / hz
+        for i in (0, 1):
+            d = want[i] - self.walk_v[i]
+            self.walk_v[i] = want[i] if abs(d) <= dv else (self.walk_v[i] + dv if d > 0.0 else self.walk_v[i] - dv)
+        kx, ky = self.walk_v
         walk = kx != 0.0 or ky != 0.0  # walking: a step after every step, walking's gait
         if walk:
             p = self.p_walk(kx)

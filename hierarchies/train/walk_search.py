@@ -42,7 +42,7 @@ SETTLED_S = 1.0  # slip and the soles' travel count from here
 # the parameters searched: every walk_ one; CMA-ES works on x, p = prior + scale * x
 SEARCHED = tuple(n for n in stepper.PARAM_NAMES if n.startswith("walk_"))
 SCALE = {**{f"walk_{n}": STEP_SCALE[n] for n in stepper.GAIT}, "walk_lean_per_mps": 0.03,
-         "walk_place_per_mps": 0.1, "walk_place_side_per_mps": 0.1}
+         "walk_place_per_mps": 0.1, "walk_place_side_per_mps": 0.1, "walk_accel_mps2": 0.1}
 
 
 def commands(n: int, seed: int) -> list[list[tuple]]:
