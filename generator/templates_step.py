@@ -57,6 +57,7 @@ typedef struct PFX_step_state_ {
   double hold[UPFX_NSTEP_OFF]; /* the targets held at the last touchdown or lift-off, rad */
   double off[UPFX_NSTEP_OFF];  /* this tick's step offsets (what a touchdown holds), rad */
   double out[UPFX_NSTEP_OFF];  /* this tick's offsets, the balance feedback's included: what is added, rad */
+  double walk_v[2];   /* the velocity walked at (forward, left, m/s): the command, approached at walk_accel_mps2 */
 } PFX_step_state;
 """
 
@@ -70,6 +71,7 @@ LINKvoid PFX_step_reset(PFX_step_state* s) {
   s->prev_h[0] = HUGE_VAL, s->prev_h[1] = HUGE_VAL;
   s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
   for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = 0.0, s->off[k] = 0.0, s->out[k] = 0.0;
+  s->walk_v[0] = 0.0, s->walk_v[1] = 0.0;
 }
 
 /* smoothstep on [0, 1] */
@@ -138,25 +140,42 @@ static void PFX_step_balance(const PFX_step_state* s, const double* p, double xi
 
 /* One control tick: x = the sensed com_forward, com_left, vel_forward, vel_left, feet_forward,
  * feet_left, sole_r_height, sole_l_height, tilt_forward, tilt_left, spin_forward, spin_left
- * (inputs times their scale: m, m/s, the pelvis's up axis, rad/s), net = the network's targets
+ * (inputs times their scale: m, m/s, the pelvis's up axis, rad/s), cmd = the commanded
+ * velocity (forward, to the left, m/s, heading frame; 0, 0: stand), net = the network's targets
  * of the eight roles (0 where a role drives no joint), p the parameters, hz the control rate;
  * writes the eight offsets (rad) to off and s->out (s->off: the step's share); returns the phase. */
 LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const double x[UPFX_NSTEP_READ],
-                      const double net[UPFX_NSTEP_OFF], double off[UPFX_NSTEP_OFF]) {
+                      const double cmd[2], const double net[UPFX_NSTEP_OFF], double off[UPFX_NSTEP_OFF]) {
   double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
-  double omega, xi_x, xi_y, box[4], ex, ey, t, keep;
-  int contact[2], armed, out, more, apart, landed, k;
+  const int armed = (double)s->since / hz >= p[UPFX_STEP_ARM_S];
+  const double dv = p[UPFX_STEP_WALK_ACCEL_MPS2] / hz;
+  double kx, ky, ux, uy, omega, xi_x, xi_y, box[4], ex, ey, t, keep, pw[UPFX_NSTEP_PARAM];
+  int contact[2], walk, out, more, apart, landed, k;
+  if (!armed) s->since++;
+  /* the command counts once armed (before, no step may start: a stand); the velocity walked at
+   * approaches it at walk_accel_mps2 (exactly it once within a tick's change: 0 stands) */
+  for (k = 0; k < 2; k++) {
+    const double want = armed ? cmd[k] : 0.0, d = want - s->walk_v[k];
+    s->walk_v[k] = fabs(d) <= dv ? want : (d > 0.0 ? s->walk_v[k] + dv : s->walk_v[k] - dv);
+  }
+  kx = s->walk_v[0], ky = s->walk_v[1];
+  walk = kx != 0.0 || ky != 0.0; /* walking: a step after every step, walking's gait */
+  ux = vx - kx, uy = vy - ky;    /* the velocity xi and the balance law see: from the commanded one */
+  if (walk) { /* the parameters of a walking tick: each GAIT one replaced by its walk_ copy */
+    for (k = 0; k < UPFX_NSTEP_PARAM; k++) pw[k] = p[k];
+GAIT_SWAP
+    pw[UPFX_STEP_TORSO_PITCH_RAD] = p[UPFX_STEP_WALK_TORSO_PITCH_RAD] + p[UPFX_STEP_WALK_LEAN_PER_MPS] * kx;
+    p = pw;
+  }
   omega = sqrt(UPFX_STEP_G / p[UPFX_STEP_COM_HEIGHT_M]);
-  xi_x = cx + vx / omega;
-  xi_y = cy + vy / omega;
+  xi_x = cx + ux / omega;
+  xi_y = cy + uy / omega;
   contact[0] = hr < p[UPFX_STEP_CONTACT_HEIGHT_M] && fabs(hr - s->prev_h[0]) * hz < p[UPFX_STEP_CONTACT_SPEED_MPS];
   contact[1] = hl < p[UPFX_STEP_CONTACT_HEIGHT_M] && fabs(hl - s->prev_h[1]) * hz < p[UPFX_STEP_CONTACT_SPEED_MPS];
   s->prev_h[0] = hr, s->prev_h[1] = hl;
-  armed = (double)s->since / hz >= p[UPFX_STEP_ARM_S];
-  if (!armed) s->since++;
   PFX_step_box(p, fx, fy, box);
   out = xi_x < box[0] || xi_x > box[1] || xi_y < box[2] || xi_y > box[3];
-  more = (double)s->steps < p[UPFX_STEP_MAX_STEPS];
+  more = walk || (double)s->steps < p[UPFX_STEP_MAX_STEPS]; /* max_steps bounds a recovery, not a walk */
   ex = fx - 0.0, ey = fy + p[UPFX_STEP_STANCE_WIDTH_M]; /* the soles from their quiet place */
   apart = ex * ex + ey * ey > p[UPFX_STEP_CLOSE_TOL_M] * p[UPFX_STEP_CLOSE_TOL_M];
   if (s->phase == UPFX_STEP_SWING) {
@@ -165,14 +184,14 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     if (!contact[s->swing]) s->lifted = 1;
     landed = s->lifted && contact[s->swing];
     if (t >= p[UPFX_STEP_SWING_MIN_S] && (landed || t >= p[UPFX_STEP_SWING_MAX_S])) { /* touchdown */
-      if (out && more && landed) {
+      if ((out || walk) && more && landed) {
         PFX_step_start(s, 1 - s->swing, fx, fy, 0, net); /* the next step, with the other foot */
       } else {
         s->phase = UPFX_STEP_RETURN, s->frames = 0, s->fade = 0;
         for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = net[k] + s->off[k];
       }
     }
-  } else if (armed && more && (out || apart)) { /* which foot: across, near (side step) or far (crossing); else unloaded */
+  } else if (armed && more && (out || walk || apart)) { /* which foot: across, near (side step) or far (crossing); else unloaded */
     int cross = 0;
     if (out) {
       ex = xi_x > box[1] ? xi_x - box[1] : (xi_x < box[0] ? xi_x - box[0] : 0.0);
@@ -183,13 +202,15 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
       } else {
         k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
       }
+    } else if (walk) { /* walking on speed: the foot farther across from xi (the unloaded one) */
+      k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
     } else { /* captured, the soles apart: the sole farther from xi closes up */
       const double rx = xi_x - 0.5 * fx, ry = xi_y - 0.5 * fy, lx = xi_x + 0.5 * fx, ly = xi_y + 0.5 * fy;
       k = rx * rx + ry * ry > lx * lx + ly * ly ? 0 : 1;
     }
     if (contact[1 - k]) { /* on a stance foot */
       PFX_step_start(s, k, fx, fy, cross, net);
-      s->close = out ? 0 : 1;
+      s->close = out || walk ? 0 : 1;
     }
   }
   if (s->phase != UPFX_STEP_QUIET) s->fade++;
@@ -210,8 +231,12 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
       ty = (-sig * p[UPFX_STEP_STANCE_WIDTH_M] - (dy - sig * p[UPFX_STEP_HIP_HALF_M])) / L;
     } else {
       tx = (lift ? p[UPFX_STEP_SWING_HIP_A_RAD] : p[UPFX_STEP_SWING_HIP_B_RAD]) + p[UPFX_STEP_PLACE_D] * dx +
-           p[UPFX_STEP_PLACE_V] * vx;
-      ty = -sig * p[UPFX_STEP_SWING_OUT_RAD] + p[UPFX_STEP_PLACE_D_SIDE] * dy + p[UPFX_STEP_PLACE_V_SIDE] * vy;
+           p[UPFX_STEP_PLACE_V] * ux;
+      ty = -sig * p[UPFX_STEP_SWING_OUT_RAD] + p[UPFX_STEP_PLACE_D_SIDE] * dy + p[UPFX_STEP_PLACE_V_SIDE] * uy;
+      if (walk) { /* the stride of the speed wanted (Raibert's neutral point moves with it) */
+        tx = tx + p[UPFX_STEP_WALK_PLACE_PER_MPS] * kx;
+        ty = ty + p[UPFX_STEP_WALK_PLACE_SIDE_PER_MPS] * ky;
+      }
     }
     s->target[0] = tx, s->target[1] = ty;
     want[0] = tx + pitch, want[1] = sig * (ty + roll);
@@ -266,7 +291,8 @@ def _param_enum() -> str:
 
 def render(text: str, prefix: str, static: bool) -> str:
     """HEADER or CORE with this prefix; static functions for generated code, external for runtime_c."""
-    text = text.replace("PARAM_ENUM", _param_enum()).replace("NREAD_VALUE", str(stepmod.NREAD))
+    swap = "\n".join(f"    pw[UPFX_STEP_{n.upper()}] = p[UPFX_STEP_WALK_{n.upper()}];" for n in stepmod.GAIT)
+    text = text.replace("PARAM_ENUM", _param_enum()).replace("NREAD_VALUE", str(stepmod.NREAD)).replace("GAIT_SWAP", swap)
     text = text.replace("UPFX_", f"{prefix.upper()}_").replace("PFX_", f"{prefix}_")
     return text.replace("LINK", "static " if static else "")
 
@@ -285,7 +311,7 @@ def runtime_files() -> dict:
          f"#define ONT_STEP_G {_d(stepmod.G)} /* m/s^2 */\n" + render(HEADER, "ont", False) +
          "\nvoid ont_step_reset(ont_step_state* s);\n"
          "int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[ONT_NSTEP_READ],\n"
-         "                   const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]);\n"
+         "                   const double cmd[2], const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]);\n"
          "void ont_step_add(const double off[ONT_NSTEP_OFF], const int joint[ONT_NSTEP_OFF], const double* lo,\n"
          "                  const double* hi, double* target);\n"
          "\n#ifdef __cplusplus\n}\n#endif\n#endif /* ONT_STEP_H */\n")
@@ -302,6 +328,7 @@ def state_fields(spec) -> list:
     return [
         ("int step_on;", "1 after init: the stepper may step (0: never; a step under way stops)"),
         (f"{P}_step_state step;", "the stepper's state machine (see The stepper)"),
+        ("double command[2];", f"the commanded velocity, forward and to the left, m/s ({P}_set_command; 0, 0: stand)"),
     ]
 
 
@@ -324,6 +351,8 @@ def header(spec) -> str:
     P, U = spec.prefix, spec.upper
     p = c.step["params"]
     _s = _short
+    p_or = lambda n: p.get(n, stepmod.DEFAULTS[n])  # noqa: E731 (OPTIONAL: absent, its default)
+    wp = lambda n: p_or("walk_" + n)  # noqa: E731
     import textwrap
 
     driven = "\n * ".join(textwrap.wrap("The offsets add to the targets of " + ", ".join(c.step["outputs"]) +
@@ -379,8 +408,20 @@ def header(spec) -> str:
  * standing module's feet_apart and foot_high rules (an early end for training a stance) call a
  * fall; so this controller's fall rules are the body's alone ({U}_FELL_COM_LOW: the COM below its
  * standing height by {U}_FALL_COM_DROP), in the harness, `ontogeny robustness` and {P}_fallen.
+ * Walking: {P}_set_command(s, forward, left) sets the velocity wanted (m/s, heading frame:
+ * the frame the inputs are in). While it is not 0, 0 the stepper steps after every step with
+ * walking's own gait (each swing, stance and torso parameter replaced by its walk_ copy:
+ * {U}_STEP_WALK_*; the pelvis leaning {_s(wp('torso_pitch_rad'))} rad plus {_s(p_or('walk_lean_per_mps'))} per m/s forward), and sees the
+ * velocity from the commanded one (the capture point and the balance law on v - the command:
+ * SIMBICON's speed regulation), the stride moved {_s(p_or('walk_place_per_mps'))} rad per m/s forward, {_s(p_or('walk_place_side_per_mps'))} to the
+ * left. Back to 0, 0 it steps until captured and stands with the recovery's parameters, which
+ * walking leaves as they were. {P}_init sets 0, 0; a fault keeps the command. No turning yet.
  */
 extern const double {P}_step_param[{U}_NSTEP_PARAM];
+#define {U}_COMMAND_MAX 2.0 /* m/s: a command's components are clamped to +-this */
+/* The velocity wanted: forward and to the left, m/s in the heading frame (0, 0: stand). Each is
+ * clamped to +-{U}_COMMAND_MAX; NaN or infinite: the command becomes 0, 0 and this returns -1 (else 0). */
+int {P}_set_command({P}_state* s, double forward_mps, double left_mps);
 """
 
 
@@ -408,6 +449,16 @@ static const double {P}_step_lo[{U}_NJOINT] = {{{lo}}};
 static const double {P}_step_hi[{U}_NJOINT] = {{{hi}}};
 
 {render(CORE, P, True)}
+int {P}_set_command({P}_state* s, double forward_mps, double left_mps) {{
+  if (!(forward_mps - forward_mps == 0.0) || !(left_mps - left_mps == 0.0)) {{ /* NaN or infinite */
+    s->command[0] = 0.0, s->command[1] = 0.0;
+    return -1;
+  }}
+  s->command[0] = forward_mps < -{U}_COMMAND_MAX ? -{U}_COMMAND_MAX : (forward_mps > {U}_COMMAND_MAX ? {U}_COMMAND_MAX : forward_mps);
+  s->command[1] = left_mps < -{U}_COMMAND_MAX ? -{U}_COMMAND_MAX : (left_mps > {U}_COMMAND_MAX ? {U}_COMMAND_MAX : left_mps);
+  return 0;
+}}
+
 /* One control tick, after the network (and the reflex) wrote s->target (a good step). */
 static void {P}_step_control({P}_state* s, const {P}_real input[{U}_NINPUT]) {{
   double x[{U}_NSTEP_READ], net[{U}_NSTEP_OFF], off[{U}_NSTEP_OFF], t[{U}_NJOINT];
@@ -419,7 +470,7 @@ static void {P}_step_control({P}_state* s, const {P}_real input[{U}_NINPUT]) {{
 {sense}
   for (j = 0; j < {U}_NJOINT; j++) t[j] = (double)s->target[j];
   for (j = 0; j < {U}_NSTEP_OFF; j++) net[j] = {P}_step_joint[j] >= 0 ? t[{P}_step_joint[j]] : 0.0;
-  {P}_step_frame(&s->step, {P}_step_param, {_d(c.control_hz)}, x, net, off);
+  {P}_step_frame(&s->step, {P}_step_param, {_d(c.control_hz)}, x, s->command, net, off);
   {P}_step_add(off, {P}_step_joint, {P}_step_lo, {P}_step_hi, t);
   for (j = 0; j < {U}_NJOINT; j++) s->target[j] = ({R})t[j];
 }}

@@ -17,6 +17,7 @@ void ont_step_reset(ont_step_state* s) {
   s->prev_h[0] = HUGE_VAL, s->prev_h[1] = HUGE_VAL;
   s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
   for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = 0.0, s->off[k] = 0.0, s->out[k] = 0.0;
+  s->walk_v[0] = 0.0, s->walk_v[1] = 0.0;
 }
 
 /* smoothstep on [0, 1] */
@@ -85,25 +86,62 @@ static void ont_step_balance(const ont_step_state* s, const double* p, double xi
 
 /* One control tick: x = the sensed com_forward, com_left, vel_forward, vel_left, feet_forward,
  * feet_left, sole_r_height, sole_l_height, tilt_forward, tilt_left, spin_forward, spin_left
- * (inputs times their scale: m, m/s, the pelvis's up axis, rad/s), net = the network's targets
+ * (inputs times their scale: m, m/s, the pelvis's up axis, rad/s), cmd = the commanded
+ * velocity (forward, to the left, m/s, heading frame; 0, 0: stand), net = the network's targets
  * of the eight roles (0 where a role drives no joint), p the parameters, hz the control rate;
  * writes the eight offsets (rad) to off and s->out (s->off: the step's share); returns the phase. */
 int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[ONT_NSTEP_READ],
-                      const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]) {
+                      const double cmd[2], const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]) {
   double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
-  double omega, xi_x, xi_y, box[4], ex, ey, t, keep;
-  int contact[2], armed, out, more, apart, landed, k;
+  const int armed = (double)s->since / hz >= p[ONT_STEP_ARM_S];
+  const double dv = p[ONT_STEP_WALK_ACCEL_MPS2] / hz;
+  double kx, ky, ux, uy, omega, xi_x, xi_y, box[4], ex, ey, t, keep, pw[ONT_NSTEP_PARAM];
+  int contact[2], walk, out, more, apart, landed, k;
+  if (!armed) s->since++;
+  /* the command counts once armed (before, no step may start: a stand); the velocity walked at
+   * approaches it at walk_accel_mps2 (exactly it once within a tick's change: 0 stands) */
+  for (k = 0; k < 2; k++) {
+    const double want = armed ? cmd[k] : 0.0, d = want - s->walk_v[k];
+    s->walk_v[k] = fabs(d) <= dv ? want : (d > 0.0 ? s->walk_v[k] + dv : s->walk_v[k] - dv);
+  }
+  kx = s->walk_v[0], ky = s->walk_v[1];
+  walk = kx != 0.0 || ky != 0.0; /* walking: a step after every step, walking's gait */
+  ux = vx - kx, uy = vy - ky;    /* the velocity xi and the balance law see: from the commanded one */
+  if (walk) { /* the parameters of a walking tick: each GAIT one replaced by its walk_ copy */
+    for (k = 0; k < ONT_NSTEP_PARAM; k++) pw[k] = p[k];
+    pw[ONT_STEP_SWING_HIP_A_RAD] = p[ONT_STEP_WALK_SWING_HIP_A_RAD];
+    pw[ONT_STEP_SWING_KNEE_A_RAD] = p[ONT_STEP_WALK_SWING_KNEE_A_RAD];
+    pw[ONT_STEP_SWING_ANKLE_A_RAD] = p[ONT_STEP_WALK_SWING_ANKLE_A_RAD];
+    pw[ONT_STEP_SWING_HIP_B_RAD] = p[ONT_STEP_WALK_SWING_HIP_B_RAD];
+    pw[ONT_STEP_SWING_KNEE_B_RAD] = p[ONT_STEP_WALK_SWING_KNEE_B_RAD];
+    pw[ONT_STEP_SWING_ANKLE_B_RAD] = p[ONT_STEP_WALK_SWING_ANKLE_B_RAD];
+    pw[ONT_STEP_PLACE_D] = p[ONT_STEP_WALK_PLACE_D];
+    pw[ONT_STEP_PLACE_V] = p[ONT_STEP_WALK_PLACE_V];
+    pw[ONT_STEP_PLACE_D_SIDE] = p[ONT_STEP_WALK_PLACE_D_SIDE];
+    pw[ONT_STEP_PLACE_V_SIDE] = p[ONT_STEP_WALK_PLACE_V_SIDE];
+    pw[ONT_STEP_SWING_OUT_RAD] = p[ONT_STEP_WALK_SWING_OUT_RAD];
+    pw[ONT_STEP_STANCE_KNEE_RAD] = p[ONT_STEP_WALK_STANCE_KNEE_RAD];
+    pw[ONT_STEP_STANCE_ANKLE_RAD] = p[ONT_STEP_WALK_STANCE_ANKLE_RAD];
+    pw[ONT_STEP_TORSO_KP] = p[ONT_STEP_WALK_TORSO_KP];
+    pw[ONT_STEP_TORSO_KD_S] = p[ONT_STEP_WALK_TORSO_KD_S];
+    pw[ONT_STEP_TORSO_PITCH_RAD] = p[ONT_STEP_WALK_TORSO_PITCH_RAD];
+    pw[ONT_STEP_ANKLE_FB_PER_M] = p[ONT_STEP_WALK_ANKLE_FB_PER_M];
+    pw[ONT_STEP_HIP_FB_PER_M] = p[ONT_STEP_WALK_HIP_FB_PER_M];
+    pw[ONT_STEP_SWING_MIN_S] = p[ONT_STEP_WALK_SWING_MIN_S];
+    pw[ONT_STEP_SWING_S] = p[ONT_STEP_WALK_SWING_S];
+    pw[ONT_STEP_SWING_MAX_S] = p[ONT_STEP_WALK_SWING_MAX_S];
+    pw[ONT_STEP_TORSO_PITCH_RAD] = p[ONT_STEP_WALK_TORSO_PITCH_RAD] + p[ONT_STEP_WALK_LEAN_PER_MPS] * kx;
+    p = pw;
+  }
   omega = sqrt(ONT_STEP_G / p[ONT_STEP_COM_HEIGHT_M]);
-  xi_x = cx + vx / omega;
-  xi_y = cy + vy / omega;
+  xi_x = cx + ux / omega;
+  xi_y = cy + uy / omega;
   contact[0] = hr < p[ONT_STEP_CONTACT_HEIGHT_M] && fabs(hr - s->prev_h[0]) * hz < p[ONT_STEP_CONTACT_SPEED_MPS];
   contact[1] = hl < p[ONT_STEP_CONTACT_HEIGHT_M] && fabs(hl - s->prev_h[1]) * hz < p[ONT_STEP_CONTACT_SPEED_MPS];
   s->prev_h[0] = hr, s->prev_h[1] = hl;
-  armed = (double)s->since / hz >= p[ONT_STEP_ARM_S];
-  if (!armed) s->since++;
   ont_step_box(p, fx, fy, box);
   out = xi_x < box[0] || xi_x > box[1] || xi_y < box[2] || xi_y > box[3];
-  more = (double)s->steps < p[ONT_STEP_MAX_STEPS];
+  more = walk || (double)s->steps < p[ONT_STEP_MAX_STEPS]; /* max_steps bounds a recovery, not a walk */
   ex = fx - 0.0, ey = fy + p[ONT_STEP_STANCE_WIDTH_M]; /* the soles from their quiet place */
   apart = ex * ex + ey * ey > p[ONT_STEP_CLOSE_TOL_M] * p[ONT_STEP_CLOSE_TOL_M];
   if (s->phase == ONT_STEP_SWING) {
@@ -112,14 +150,14 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     if (!contact[s->swing]) s->lifted = 1;
     landed = s->lifted && contact[s->swing];
     if (t >= p[ONT_STEP_SWING_MIN_S] && (landed || t >= p[ONT_STEP_SWING_MAX_S])) { /* touchdown */
-      if (out && more && landed) {
+      if ((out || walk) && more && landed) {
         ont_step_start(s, 1 - s->swing, fx, fy, 0, net); /* the next step, with the other foot */
       } else {
         s->phase = ONT_STEP_RETURN, s->frames = 0, s->fade = 0;
         for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = net[k] + s->off[k];
       }
     }
-  } else if (armed && more && (out || apart)) { /* which foot: across, near (side step) or far (crossing); else unloaded */
+  } else if (armed && more && (out || walk || apart)) { /* which foot: across, near (side step) or far (crossing); else unloaded */
     int cross = 0;
     if (out) {
       ex = xi_x > box[1] ? xi_x - box[1] : (xi_x < box[0] ? xi_x - box[0] : 0.0);
@@ -130,13 +168,15 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
       } else {
         k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
       }
+    } else if (walk) { /* walking on speed: the foot farther across from xi (the unloaded one) */
+      k = fabs(xi_y - 0.5 * fy) > fabs(xi_y - -(0.5 * fy)) ? 0 : 1;
     } else { /* captured, the soles apart: the sole farther from xi closes up */
       const double rx = xi_x - 0.5 * fx, ry = xi_y - 0.5 * fy, lx = xi_x + 0.5 * fx, ly = xi_y + 0.5 * fy;
       k = rx * rx + ry * ry > lx * lx + ly * ly ? 0 : 1;
     }
     if (contact[1 - k]) { /* on a stance foot */
       ont_step_start(s, k, fx, fy, cross, net);
-      s->close = out ? 0 : 1;
+      s->close = out || walk ? 0 : 1;
     }
   }
   if (s->phase != ONT_STEP_QUIET) s->fade++;
@@ -157,8 +197,12 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
       ty = (-sig * p[ONT_STEP_STANCE_WIDTH_M] - (dy - sig * p[ONT_STEP_HIP_HALF_M])) / L;
     } else {
       tx = (lift ? p[ONT_STEP_SWING_HIP_A_RAD] : p[ONT_STEP_SWING_HIP_B_RAD]) + p[ONT_STEP_PLACE_D] * dx +
-           p[ONT_STEP_PLACE_V] * vx;
-      ty = -sig * p[ONT_STEP_SWING_OUT_RAD] + p[ONT_STEP_PLACE_D_SIDE] * dy + p[ONT_STEP_PLACE_V_SIDE] * vy;
+           p[ONT_STEP_PLACE_V] * ux;
+      ty = -sig * p[ONT_STEP_SWING_OUT_RAD] + p[ONT_STEP_PLACE_D_SIDE] * dy + p[ONT_STEP_PLACE_V_SIDE] * uy;
+      if (walk) { /* the stride of the speed wanted (Raibert's neutral point moves with it) */
+        tx = tx + p[ONT_STEP_WALK_PLACE_PER_MPS] * kx;
+        ty = ty + p[ONT_STEP_WALK_PLACE_SIDE_PER_MPS] * ky;
+      }
     }
     s->target[0] = tx, s->target[1] = ty;
     want[0] = tx + pitch, want[1] = sig * (ty + roll);

@@ -27,6 +27,10 @@ static const char usage[] =
     "                        at the body's centre of mass (xfrc_applied; no torque), on physics step k\n"
     "                        (from the reset at 0) when START <= k * timestep < START + DURATION, set\n"
     "                        before the step's physics: at 500 Hz, 2 s for 0.1 s is steps 1000-1049\n"
+    "  --command SPEC        T:FORWARD:SIDE:TURN, e.g. 1:0.6:0:0: from T s on, walk FORWARD m/s ahead and\n"
+    "                        SIDE m/s to the left (heading frame; ctl_set_command, clamped to +-2); TURN\n"
+    "                        must be 0 (no turning yet); repeatable, T ascending; 0:0:0:0 stands.\n"
+    "                        A controller with a stepper only\n"
     "  --engine NAME         mujoco (default) or bullet (Bullet's btMultiBody; the harness-bullet build)\n"
     "  --conventions FILE    check the engine's conventions against MuJoCo's (JSON into FILE), then exit\n"
     "  --model FILE          MJCF file (default: the model the controller was trained on)\n"
@@ -104,6 +108,20 @@ static int parse_push(const char* text, hs_push_text* p) {
   if (!(nrm > 0) || p->force < 0 || p->start < 0 || !(p->duration > 0)) return -1;
   for (int i = 0; i < 3; i++) p->dir[i] /= nrm;
   return 0;
+}
+
+/* c = T:FORWARD:SIDE:TURN, four decimal numbers (each all of its field, finite): 0, else -1 */
+static int parse_command(const char* text, double c[4]) {
+  char buf[512];
+  if (strlen(text) >= sizeof(buf)) return -1;
+  strcpy(buf, text);
+  int nf = 0;
+  char* save = NULL;
+  for (char* tok = strtok_r(buf, ":", &save); tok; tok = strtok_r(NULL, ":", &save)) {
+    if (nf == 4 || parse_double(tok, &c[nf])) return -1;
+    nf++;
+  }
+  return nf == 4 && text[0] != ':' && text[strlen(text) - 1] != ':' && !strstr(text, "::") ? 0 : -1;
 }
 
 /* o = the options of argv with their defaults; 0, -1 after --help, else 2 after a message */
@@ -228,6 +246,20 @@ int hs_parse_args(int argc, char** argv, hs_options* o) {
         return fail("--push %s: expected BODY:FORCE:DX,DY,DZ:START:DURATION (N >= 0, a non-zero "
                     "direction, s >= 0, s > 0), e.g. thorax:150:1,0,0:2:0.2%s", value, "");
       o->npush++;
+    } else if (FLAG("--command")) {
+      NEED();
+      double c[4];
+      if (o->ncommand >= HS_MAX_COMMAND) return fail("--command %s: at most 32 commands%s", value, "");
+      if (parse_command(value, c) || c[0] < 0)
+        return fail("--command %s: expected T:FORWARD:SIDE:TURN (s >= 0, m/s, m/s, rad/s), e.g. 1:0.6:0:0%s",
+                    value, "");
+      if (c[3] != 0.0)
+        return fail("--command %s: TURN must be 0: the stepper walks forward and to the side, it does not "
+                    "turn yet%s", value, "");
+      if (o->ncommand && c[0] < o->command[o->ncommand - 1][0])
+        return fail("--command %s: T before the last command's; give the schedule in time order%s", value, "");
+      o->command[o->ncommand][0] = c[0], o->command[o->ncommand][1] = c[1], o->command[o->ncommand][2] = c[2];
+      o->ncommand++;
     } else {
       return fail("unknown option '%s' (see --help)%s", name, "");
     }

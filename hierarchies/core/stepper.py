@@ -105,7 +105,25 @@ PARAMS = (
     ("swing_max_s", 0.02, 10.0, 0.9, "touchdown by this long after lift-off at the latest"),
     ("return_s", 0.01, 10.0, 2.0, "the targets held at touchdown fade to the network's over this"),
     ("max_steps", 1.0, 1000.0, 1000.0, "steps in a row before the offsets must return (a whole number)"),
+    ("walk_lean_per_mps", -1.0, 1.0, 0.0, "walking: more pelvis lean per m/s of forward speed commanded, rad"),
+    ("walk_place_per_mps", -5.0, 5.0, 0.0, "walking: swing thigh forward per m/s commanded forward, rad"),
+    ("walk_place_side_per_mps", -5.0, 5.0, 0.0, "walking: swing thigh to the left per m/s commanded to the left, rad"),
+    ("walk_accel_mps2", 0.01, 100.0, 0.5, "walking: the velocity walked at approaches the commanded one at this rate, m/s^2"),
 )
+# Walking (a velocity commanded) has a gait of its own: while it walks, the stepper runs with
+# each of these parameters replaced by its walk_ copy, so a walking module searches its gait and
+# leaves the recovery's (the command 0, 0) as it was, to the bit. The copies' defaults are
+# SIMBICON's published gait (PARAMS' defaults), the pelvis leaning 0.08 rad forward and a
+# 0.3 s lift: the probe that walked untuned (docs/stepper/simbicon-probe/walk.py).
+GAIT = ("swing_hip_a_rad", "swing_knee_a_rad", "swing_ankle_a_rad", "swing_hip_b_rad", "swing_knee_b_rad",
+        "swing_ankle_b_rad", "place_d", "place_v", "place_d_side", "place_v_side", "swing_out_rad", "stance_knee_rad",
+        "stance_ankle_rad", "torso_kp", "torso_kd_s", "torso_pitch_rad", "ankle_fb_per_m", "hip_fb_per_m",
+        "swing_min_s", "swing_s", "swing_max_s")
+_WALK_DEFAULT = {"torso_pitch_rad": 0.08, "swing_s": 0.3, "stance_knee_rad": 0.05}
+PARAMS = PARAMS + tuple((f"walk_{n}", lo, hi, _WALK_DEFAULT.get(n, d), f"walking: {n}'s role")
+                        for n, lo, hi, d, _doc in PARAMS if n in GAIT)
+# parameters a step section may leave out (sections written before walking existed): their defaults
+OPTIONAL = tuple(p[0] for p in PARAMS if p[0].startswith("walk_"))
 PARAM_NAMES = tuple(p[0] for p in PARAMS)
 NPARAM = len(PARAMS)
 IDX = {n: k for k, n in enumerate(PARAM_NAMES)}
@@ -125,6 +143,8 @@ def parse(doc, outputs: list, inputs: list, path, error=StepError, where: str = 
     params = checks.mapping(checks.required(doc, "params", E, path, where + "."), E, path, where + ".params")
     checks.known_keys(params, set(PARAM_NAMES), E, path, where + ".params.")
     for name, lo, hi, _default, _doc in PARAMS:
+        if name in OPTIONAL and name not in params:
+            continue
         checks.number(checks.required(params, name, E, path, where + ".params."), E, path, f"{where}.params.{name}",
                       lo=lo, hi=hi)
     if float(params["max_steps"]) != int(params["max_steps"]):
@@ -151,8 +171,9 @@ def parse(doc, outputs: list, inputs: list, path, error=StepError, where: str = 
 
 
 def vector(step: dict) -> list:
-    """The parameter vector p (PARAMS' order) of a step section, as doubles."""
-    return [float(step["params"][n]) for n in PARAM_NAMES]
+    """The parameter vector p (PARAMS' order) of a step section, as doubles (OPTIONAL ones left
+    out: their defaults)."""
+    return [float(step["params"].get(n, DEFAULTS[n])) for n in PARAM_NAMES]
 
 
 def section(p, outputs=ROLES, source: str | None = None) -> dict:
@@ -182,7 +203,7 @@ class Stepper:
     the eight offsets; apply(target, lo, hi, x) adds them to the driven targets (in place)."""
 
     FIELDS = ("phase", "swing", "cross", "close", "lifted", "frames", "since", "fade", "steps", "taken", "prev_h",
-              "init", "target", "hold", "off", "out")
+              "init", "target", "hold", "off", "out", "walk_v")
 
     def __init__(self, p, control_hz: float, joint=None):
         self.p = [float(v) for v in p]
@@ -190,6 +211,7 @@ class Stepper:
             raise ValueError(f"a step parameter vector has {NPARAM} numbers, got {len(self.p)}")
         self.hz = float(control_hz)
         self.joint = list(joint) if joint is not None else [-1] * NOFF
+        self.q = self.p
         self.reset()
 
     def reset(self) -> None:
@@ -199,6 +221,16 @@ class Stepper:
         self.prev_h = [float("inf"), float("inf")]
         self.init, self.target = [0.0, 0.0], [0.0, 0.0]
         self.hold, self.off, self.out = [0.0] * NOFF, [0.0] * NOFF, [0.0] * NOFF
+        self.walk_v = [0.0, 0.0]
+
+    def p_walk(self, kx: float) -> list:
+        """The parameters a walking tick runs with: each of GAIT replaced by its walk_ copy, the
+        lean walk_torso_pitch_rad + walk_lean_per_mps x the forward command kx."""
+        q = list(self.p)
+        for n in GAIT:
+            q[IDX[n]] = q[IDX["walk_" + n]]
+        q[IDX["torso_pitch_rad"]] = q[IDX["walk_torso_pitch_rad"]] + q[IDX["walk_lean_per_mps"]] * kx
+        return q
 
     def state(self) -> dict:
         return {f: copy.copy(getattr(self, f)) for f in self.FIELDS}
@@ -239,23 +271,37 @@ class Stepper:
         self.init = [sig * fx, -fy]
         self.hold = [n + o for n, o in zip(net, self.off)]  # the targets of now, held
 
-    def frame(self, x, net=None) -> list:
+    def frame(self, x, net=None, cmd=None) -> list:
         """x: the NREAD sensed values (READS' order); net: the network's targets of the eight roles
-        (0 where a role drives no output; None: all 0). The eight offsets."""
+        (0 where a role drives no output; None: all 0); cmd: the commanded velocity (forward, to
+        the left, m/s in the heading frame; None: 0, stand). The eight offsets."""
         p, hz = self.p, self.hz
         cx, cy, vx, vy, fx, fy, hr, hl, pitch, roll = (float(v) for v in x[:10])  # x[10:12]: the spin (_hip_hold)
         net = [0.0] * NOFF if net is None else [float(v) for v in net]
-        omega = math.sqrt(G / p[IDX["com_height_m"]])
-        xi_x = cx + vx / omega
-        xi_y = cy + vy / omega
-        contact = [hr < p[IDX["contact_height_m"]] and abs(hr - self.prev_h[0]) * hz < p[IDX["contact_speed_mps"]],
-                   hl < p[IDX["contact_height_m"]] and abs(hl - self.prev_h[1]) * hz < p[IDX["contact_speed_mps"]]]
-        self.prev_h = [hr, hl]
         armed = self.since / hz >= p[IDX["arm_s"]]
         if not armed:
             self.since += 1
+        # the command counts once armed (before, no step may start: a stand); the velocity walked
+        # at approaches it at walk_accel_mps2 (exactly it once within a tick's change: 0 stands)
+        want = (0.0, 0.0) if cmd is None or not armed else (float(cmd[0]), float(cmd[1]))
+        dv = p[IDX["walk_accel_mps2"]] / hz
+        for i in (0, 1):
+            d = want[i] - self.walk_v[i]
+            self.walk_v[i] = want[i] if abs(d) <= dv else (self.walk_v[i] + dv if d > 0.0 else self.walk_v[i] - dv)
+        kx, ky = self.walk_v
+        walk = kx != 0.0 or ky != 0.0  # walking: a step after every step, walking's gait
+        if walk:
+            p = self.p_walk(kx)
+        self.q = p  # the parameters of this tick (_hip_hold, _balance)
+        ux, uy = vx - kx, vy - ky  # the velocity the capture point and the balance law see: from the commanded one
+        omega = math.sqrt(G / p[IDX["com_height_m"]])
+        xi_x = cx + ux / omega
+        xi_y = cy + uy / omega
+        contact = [hr < p[IDX["contact_height_m"]] and abs(hr - self.prev_h[0]) * hz < p[IDX["contact_speed_mps"]],
+                   hl < p[IDX["contact_height_m"]] and abs(hl - self.prev_h[1]) * hz < p[IDX["contact_speed_mps"]]]
+        self.prev_h = [hr, hl]
         out = self._outside(xi_x, xi_y, fx, fy)
-        more = self.steps < p[IDX["max_steps"]]
+        more = walk or self.steps < p[IDX["max_steps"]]  # max_steps bounds a recovery, not a walk
         ex, ey = fx - 0.0, fy + p[IDX["stance_width_m"]]  # the soles from their quiet place
         apart = ex * ex + ey * ey > p[IDX["close_tol_m"]] * p[IDX["close_tol_m"]]
         if self.phase == SWING:
@@ -265,21 +311,23 @@ class Stepper:
                 self.lifted = 1
             landed = self.lifted and contact[self.swing]
             if tl >= p[IDX["swing_min_s"]] and (landed or tl >= p[IDX["swing_max_s"]]):
-                if out and more and landed:
+                if (out or walk) and more and landed:
                     self._start(1 - self.swing, fx, fy, 0, net)
                 else:
                     self.phase, self.frames, self.fade = RETURN, 0, 0
                     self.hold = [n + o for n, o in zip(net, self.off)]
-        elif armed and more and (out or apart):
+        elif armed and more and (out or walk or apart):
             if out:
                 leg, cross = self._choose(xi_x, xi_y, fx, fy)
+            elif walk:  # walking on speed: the foot farther across from xi (the unloaded one)
+                leg, cross = (0 if abs(xi_y - 0.5 * fy) > abs(xi_y - -(0.5 * fy)) else 1), 0
             else:  # captured, the soles apart: the sole farther from xi closes up
                 rx, ry = xi_x - 0.5 * fx, xi_y - 0.5 * fy
                 lx, ly = xi_x + 0.5 * fx, xi_y + 0.5 * fy
                 leg, cross = (0 if rx * rx + ry * ry > lx * lx + ly * ly else 1), 0
             if contact[1 - leg]:  # on a stance foot
                 self._start(leg, fx, fy, cross, net)
-                self.close = 0 if out else 1
+                self.close = 0 if out or walk else 1
         if self.phase != QUIET:  # the held offsets' clock (bounded: QUIET holds none)
             self.fade += 1
         keep = 1.0 - _smooth(self.fade / hz / p[IDX["return_s"]])
@@ -299,8 +347,11 @@ class Stepper:
                 ty = (-sig * p[IDX["stance_width_m"]] - (dy - sig * p[IDX["hip_half_m"]])) / L
             else:
                 tx = (p[IDX["swing_hip_a_rad"]] if lift else p[IDX["swing_hip_b_rad"]]) + p[IDX["place_d"]] * dx + \
-                    p[IDX["place_v"]] * vx
-                ty = -sig * p[IDX["swing_out_rad"]] + p[IDX["place_d_side"]] * dy + p[IDX["place_v_side"]] * vy
+                    p[IDX["place_v"]] * ux
+                ty = -sig * p[IDX["swing_out_rad"]] + p[IDX["place_d_side"]] * dy + p[IDX["place_v_side"]] * uy
+                if walk:  # the stride of the speed wanted (Raibert's neutral point moves with it)
+                    tx = tx + p[IDX["walk_place_per_mps"]] * kx
+                    ty = ty + p[IDX["walk_place_side_per_mps"]] * ky
             self.target = [tx, ty]
             want = [tx + pitch, sig * (ty + roll), p[IDX["swing_knee_a_rad"]] if lift else p[IDX["swing_knee_b_rad"]],
                     p[IDX["swing_ankle_a_rad"]] if lift else p[IDX["swing_ankle_b_rad"]]]
@@ -331,7 +382,7 @@ class Stepper:
         SIMBICON's torso torque (the pelvis to torso_pitch_rad and upright) on the pelvis, as PD
         targets: the hip's angles estimated from the COM (dx, dy from its sole; vx, vy) and the
         pelvis's tilt, leading by hip_lag_s x their speed. sg: the leg's side, right +1."""
-        p = self.p
+        p = self.q
         pitch, roll, spin_f, spin_l = (float(v) for v in x[8:12])
         L, kt, kd, lag = p[IDX["leg_length_m"]], p[IDX["torso_kp"]], p[IDX["torso_kd_s"]], p[IDX["hip_lag_s"]]
         hold_x = kt * (p[IDX["torso_pitch_rad"]] - pitch) - kd * spin_l
@@ -343,7 +394,7 @@ class Stepper:
         """The stance legs' balance feedback (ankle and hip strategies) on the step's offsets
         (not held: each tick's own). Both feet down: on both legs, xi from the midpoint; in a
         swing: on the stance leg, xi along from the stance sole."""
-        p = self.p
+        p = self.q
         ka, kh, ks = p[IDX["ankle_fb_per_m"]], p[IDX["hip_fb_per_m"]], p[IDX["side_fb_per_m"]]
         if self.phase == SWING:
             st = 4 * (1 - self.swing)
@@ -359,9 +410,9 @@ class Stepper:
             out[5] = out[5] - ks * xi_y
         return out
 
-    def apply(self, target: list, lo, hi, x) -> int:
+    def apply(self, target: list, lo, hi, x, cmd=None) -> int:
         """One good control tick: the offsets added to the driven targets, clamped; the phase."""
-        off = self.frame(x, [target[j] if j >= 0 else 0.0 for j in self.joint])
+        off = self.frame(x, [target[j] if j >= 0 else 0.0 for j in self.joint], cmd)
         for k in range(NOFF):
             j = self.joint[k]
             if j < 0:
