@@ -352,6 +352,9 @@ def header(spec) -> str:
     p = c.step["params"]
     _s = _short
     p_or = lambda n: p.get(n, stepmod.DEFAULTS[n])  # noqa: E731 (OPTIONAL: absent, its default)
+    untrained = ("" if any(n in p for n in stepmod.OPTIONAL) else
+                 "\n * This controller's walk_ parameters are their defaults: it was not trained to walk\n"
+                 " * (ontogeny walk-train makes one that is).")
     wp = lambda n: p_or("walk_" + n)  # noqa: E731
     import textwrap
 
@@ -414,8 +417,9 @@ def header(spec) -> str:
  * {U}_STEP_WALK_*; the pelvis leaning {_s(wp('torso_pitch_rad'))} rad plus {_s(p_or('walk_lean_per_mps'))} per m/s forward), and sees the
  * velocity from the commanded one (the capture point and the balance law on v - the command:
  * SIMBICON's speed regulation), the stride moved {_s(p_or('walk_place_per_mps'))} rad per m/s forward, {_s(p_or('walk_place_side_per_mps'))} to the
- * left. Back to 0, 0 it steps until captured and stands with the recovery's parameters, which
- * walking leaves as they were. {P}_init sets 0, 0; a fault keeps the command. No turning yet.
+ * left. The velocity walked at (s->step.walk_v) approaches the command at {_s(p_or('walk_accel_mps2'))} m/s^2. Back to
+ * 0, 0 it steps until captured and stands with the recovery's parameters, which walking leaves
+ * as they were. {P}_init sets 0, 0; a fault keeps the command. No turning yet.{untrained}
  */
 extern const double {P}_step_param[{U}_NSTEP_PARAM];
 #define {U}_COMMAND_MAX 2.0 /* m/s: a command's components are clamped to +-this */
