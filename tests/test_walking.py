@@ -145,3 +145,30 @@ def test_robustness_random_pushes_while_walking(tmp_path):
     assert "Walking: 0.4 m/s forward" in (tmp_path / "walk" / "random.md").read_text()
     lows = [[d["min_com_height_m"] for d in r["variants"][0]["draws"]] for r in (walk, stand)]
     assert lows[0] != lows[1]  # walking changed the runs
+
+
+WALKING = TRAINED_DIR / "walking"
+
+
+def test_the_shipped_walking_is_its_walk_train_run_to_the_bit():
+    """hierarchies/trained/walking: `ontogeny walk-train` on the shipped stepping (its record's
+    command, its README's): the recovery's parameters are stepping's, the walk_ ones the record's
+    best, and the best's held-out validation objective comes out again to the bit."""
+    from ontogeny.train import walk_train
+
+    made = controller.load(WALKING / "controller.json")
+    rec = json.loads((WALKING / "walk_train.json").read_text())
+    assert rec["command"].startswith("ontogeny walk-train hierarchies/trained/stepping ")
+    assert made.step["source"] == rec["command"]
+    assert (WALKING / "README.md").read_text().count(rec["command"]) == 1
+    base = controller.load(STEPPING / "controller.json")
+    assert made.network_json() == base.network_json()
+    for n, v in base.step["params"].items():
+        assert made.step["params"][n] == v, n
+    assert {n: made.step["params"][n] for n in walk_search.SEARCHED} == \
+        {n: rec["best"]["params"][n] for n in walk_search.SEARCHED}
+    rig = StepRig(WALKING)
+    p = stepper.vector(made.step)
+    val = walk_search.commands(rec["validation_n"], walk_train.VALIDATION_SEED + rec["seed"])
+    got = float(np.mean([walk_search.objective(rig, p, s) for s in val]))
+    assert got == rec["best"]["validation_objective"]
