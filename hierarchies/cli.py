@@ -179,7 +179,7 @@ def _step_train(args: argparse.Namespace) -> int:
 
 
 def _walk_train(args: argparse.Namespace) -> int:
-    from ontogeny.train import walk_train
+    from ontogeny.recovery import walk_train
 
     for option, value, lo, hi in (("--generations", args.generations, 1, 100_000),
                                   ("--per-generation", args.per_generation, 1, 10_000),

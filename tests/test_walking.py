@@ -154,7 +154,7 @@ def test_the_shipped_walking_is_its_walk_train_run_to_the_bit():
     """hierarchies/trained/walking: `ontogeny walk-train` on the shipped stepping (its record's
     command, its README's): the recovery's parameters are stepping's, the walk_ ones the record's
     best, and the best's held-out validation objective comes out again to the bit."""
-    from ontogeny.train import walk_train
+    from ontogeny.recovery import walk_train
 
     made = controller.load(WALKING / "controller.json")
     rec = json.loads((WALKING / "walk_train.json").read_text())

@@ -70,6 +70,18 @@ def write(base, out: Path, params, source: str) -> Path:
     return path
 
 
+def check_out(out, base_folder: Path) -> Path:
+    """OUT as a search writes it: a new folder (or one without a controller.json) outside BASE's."""
+    out = Path(out)
+    if out.resolve() == base_folder.resolve() or base_folder.resolve() in out.resolve().parents:
+        raise ValueError(f"OUT {out}: is or is inside BASE's folder {base_folder}; expected a folder outside it")
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"OUT {out}: is a file; expected a folder (made if missing)")
+    if (out / "controller.json").exists():
+        raise ValueError(f"OUT {out}: holds a controller.json already; expected a new folder (delete it to redo)")
+    return out
+
+
 def train(base, out, seed: int = 1, generations: int = 20, per_generation: int = 12, popsize: int = 8,
           validation: int = 32, window_s: float = WINDOW_S, max_impulse: float = 60.0, threads: int = 2,
           seconds: float = math.inf, log=print, min_impulse: float = 0.0) -> dict:
@@ -82,13 +94,7 @@ def train(base, out, seed: int = 1, generations: int = 20, per_generation: int =
     if rig.ctl.step is not None:
         raise ValueError(f"{rig.path}: key 'step': BASE has a stepper already; expected the controller it was made "
                          "on (a search starts from the network alone)")
-    out = Path(out)
-    if out.resolve() == rig.path.parent.resolve() or rig.path.parent.resolve() in out.resolve().parents:
-        raise ValueError(f"OUT {out}: is or is inside BASE's folder {rig.path.parent}; expected a folder outside it")
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"OUT {out}: is a file; expected a folder (made if missing)")
-    if (out / "controller.json").exists():
-        raise ValueError(f"OUT {out}: holds a controller.json already; expected a new folder (delete it to redo)")
+    out = check_out(out, rig.path.parent)
     val = draws(validation, 7919 + seed, max_impulse, min_impulse)
     result = search(rig, seed, generations, per_generation, val, popsize=popsize, window_s=window_s,
                     max_impulse=max_impulse, seconds=seconds, log=log, min_impulse=min_impulse)

@@ -178,14 +178,16 @@ def onset_of(d) -> float:
     return d["onset_s"]
 
 
-def params_of(x, prior: dict) -> list:
-    """The full parameter vector of a search point x (SEARCHED' order), clipped to PARAMS' bounds."""
+def params_of(x, prior: dict, searched=SEARCHED, scale=SCALE) -> list:
+    """The full parameter vector of a search point x (searched's order: p = prior + scale * x),
+    clipped to PARAMS' bounds, each swing's latest touchdown no earlier than its first."""
     p = dict(prior)
-    for name, v in zip(SEARCHED, x):
-        p[name] = prior[name] + SCALE[name] * float(v)
+    for name, v in zip(searched, x):
+        p[name] = prior[name] + scale[name] * float(v)
     for name, lo, hi, _d, _doc in stepper.PARAMS:
         p[name] = min(hi, max(lo, p[name]))
-    p["swing_max_s"] = max(p["swing_max_s"], p["swing_min_s"])
+    for gait in ("", "walk_"):
+        p[gait + "swing_max_s"] = max(p[gait + "swing_max_s"], p[gait + "swing_min_s"])
     return [p[n] for n in stepper.PARAM_NAMES]
 
 

@@ -30,6 +30,7 @@ import math
 import numpy as np
 
 from ontogeny.core import stepper
+from ontogeny.train import step_search
 from ontogeny.train.step_search import SCALE as STEP_SCALE
 from ontogeny.train.step_search import StepRig
 
@@ -80,13 +81,7 @@ def prior_of(rig: StepRig) -> dict:
 
 def params_of(x, prior: dict) -> list:
     """The full parameter vector of a search point x (SEARCHED' order), clipped to PARAMS' bounds."""
-    p = dict(prior)
-    for name, v in zip(SEARCHED, x):
-        p[name] = prior[name] + SCALE[name] * float(v)
-    for name, lo, hi, _d, _doc in stepper.PARAMS:
-        p[name] = min(hi, max(lo, p[name]))
-    p["walk_swing_max_s"] = max(p["walk_swing_max_s"], p["walk_swing_min_s"])
-    return [p[n] for n in stepper.PARAM_NAMES]
+    return step_search.params_of(x, prior, SEARCHED, SCALE)
 
 
 def measure(rig: StepRig, p, schedule, duration_s: float = DURATION_S) -> dict:

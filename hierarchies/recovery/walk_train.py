@@ -21,6 +21,7 @@ import numpy as np
 
 from ontogeny.core import controller, stepper
 from ontogeny.harness import driver as harness
+from ontogeny.recovery import step_train
 from ontogeny.train import walk_search
 from ontogeny.train.step_search import StepRig
 
@@ -61,13 +62,7 @@ def train(base, out, seed: int = 1, generations: int = 20, per_generation: int =
     """The search on BASE (a controller with a stepper); OUT/controller.json and OUT/walk_train.json."""
     rig = StepRig(harness.controller_path(base), threads=threads)
     walk_search.prior_of(rig)  # refuses a controller without a stepper, before anything runs
-    out = Path(out)
-    if out.resolve() == rig.path.parent.resolve() or rig.path.parent.resolve() in out.resolve().parents:
-        raise ValueError(f"OUT {out}: is or is inside BASE's folder {rig.path.parent}; expected a folder outside it")
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"OUT {out}: is a file; expected a folder (made if missing)")
-    if (out / "controller.json").exists():
-        raise ValueError(f"OUT {out}: holds a controller.json already; expected a new folder (delete it to redo)")
+    out = step_train.check_out(out, rig.path.parent)
     val = walk_search.commands(validation, VALIDATION_SEED + seed)
     result = search(rig, seed, generations, per_generation, val, popsize=popsize, seconds=seconds, log=log)
     result["command"] = (f"ontogeny walk-train {base} {out} --seed {seed} --generations {result['generations_run']} "
