@@ -40,7 +40,8 @@ def track(rig: StepRig, p, forward: float, left: float) -> dict:
     seg = m["segments"][0]
     return {"forward_mps": forward, "left_mps": left, "fell": m["fell"], "fall_s": m["fall_s"], "steps": m["steps"],
             "measured_x_mps": None if seg is None else seg[2], "measured_y_mps": None if seg is None else seg[3],
-            "error_mps": None if seg is None else abs(seg[2] - forward) + abs(seg[3] - left),
+            "forward_error_mps": None if seg is None else abs(seg[2] - forward),
+            "left_error_mps": None if seg is None else abs(seg[3] - left),
             "slip_per_step_m": m["slip_per_step_m"]}
 
 
@@ -86,8 +87,10 @@ def report(run, out: Path | None = None, forward=FORWARD, side=SIDE, long_s: flo
     result = {"controller": str(rig.path), "hash": rig.ctl.compute_hash(), "duration_s": DURATION_S,
               "settle_s": SETTLE_S, "tracking": rows, "stop": stop(rig, p)}
     fwd = [r for r in rows if r["left_mps"] == 0.0 and 0.3 <= r["forward_mps"] <= 1.2]
-    errs = [r["error_mps"] for r in fwd]
-    result["forward_0.3_1.2_error_mean_mps"] = None if any(e is None for e in errs) else float(np.mean(errs))
+    for key, col in (("forward_0.3_1.2_error_mean_mps", "forward_error_mps"), ("forward_0.3_1.2_drift_mean_mps",
+                                                                             "left_error_mps")):
+        errs = [r[col] for r in fwd]
+        result[key] = None if not errs or any(e is None for e in errs) else float(np.mean(errs))
     if long_s > 0:
         result["long_walk"] = long_walk(rig, p, long_s)
     result["footsteps"] = footsteps(rig, p, 0.9).tolist()
@@ -116,15 +119,18 @@ def markdown(r: dict) -> str:
     lines = [f"# Walking: `{r['controller']}`", "",
              f"Commanded from rest at 0 s; measured: the COM's mean velocity (world x, y) from {r['settle_s']:g} s to "
              f"{r['duration_s']:g} s (runtime_c's episode; `ontogeny walk-report`).", "",
-             "| forward (m/s) | left (m/s) | measured x | measured y | \\|error\\| | fell at (s) | steps | slip per step (cm) |",
-             "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+             "| forward (m/s) | left (m/s) | measured x | measured y | \\|x error\\| | \\|y error\\| | fell at (s) | steps | "
+             "slip per step (cm) |",
+             "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for t in r["tracking"]:
         lines.append(f"| {t['forward_mps']:+.2f} | {t['left_mps']:+.2f} | {_num(t['measured_x_mps'])} | "
-                     f"{_num(t['measured_y_mps'])} | {_num(t['error_mps'], '{:.2f}')} | "
+                     f"{_num(t['measured_y_mps'])} | {_num(t['forward_error_mps'], '{:.2f}')} | "
+                     f"{_num(t['left_error_mps'], '{:.2f}')} | "
                      f"{_num(t['fall_s'], '{:.1f}') if t['fell'] else '-'} | {t['steps']} | "
                      f"{100 * t['slip_per_step_m']:.1f} |")
     s = r["stop"]
-    lines += ["", f"Mean \\|error\\| at 0.3-1.2 m/s forward: {_num(r['forward_0.3_1.2_error_mean_mps'], '{:.2f}')} m/s.", "",
+    lines += ["", f"Commanded 0.3-1.2 m/s forward: mean \\|x error\\| {_num(r['forward_0.3_1.2_error_mean_mps'], '{:.2f}')} m/s, "
+              f"mean sideways drift {_num(r['forward_0.3_1.2_drift_mean_mps'], '{:.2f}')} m/s.", "",
               f"Stop: {s['from_mps']:g} m/s, then 0, 0 at {s['stop_at_s']:g} s: "
               + (f"fell at {s['fall_s']:.1f} s" if s["fell"] else
                  f"{s['steps_after_stop']} steps after the stop, COM {s['speed_last_second_mps']:.2f} m/s over the last "
