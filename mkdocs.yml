@@ -32,6 +32,7 @@ not_in_nav: |
   */*/robustness.md
   step-reflex/scan.md
   step-reflex/fine/scan.md
+  walking-report/walk_report.md
 
 exclude_docs: |
   hooks/
@@ -83,6 +84,7 @@ nav:
       - Random pushes, stepping, 12 s: robustness-random/stepping-12s/random.md
       - Random pushes, stepping, model variants: robustness-random/stepping-variants/random.md
       - Random pushes, stepping, Bullet: robustness-random/stepping-bullet/random.md
+      - Random pushes while walking 1 m/s, walking: robustness-random/walking-1mps/random.md
       - Random pushes, stepping (the sole-path law): robustness-random/stepping-sole-path/random.md
       - Random pushes, stepping (the sole-path law), model variants: robustness-random/stepping-sole-path-variants/random.md
       - Random pushes, stepping (the sole-path law), Bullet: robustness-random/stepping-sole-path-bullet/random.md
