@@ -166,6 +166,7 @@ def test_bench_controller_measures_the_stepper_side_by_side(tmp_path):
     r = bench_controller.stepper_cost(seconds=0.2)
     assert r["steps_taken"] >= 1 and r["frames"] == 200 and r["on"] > 0 and r["off"] > 0
     assert 0.5 < r["cost_ratio"] < 10, r
-    assert "costs" in bench_controller.format_stepper(r)
+    assert r["walk"] > 0 and 0.5 < r["walk_cost_ratio"] < 10, r  # and walking, commanded
+    assert "costs" in bench_controller.format_stepper(r) and "walking" in bench_controller.format_stepper(r)
     with pytest.raises(ValueError, match="key 'step' is missing"):
         bench_controller.stepper_cost(TRAINED_DIR / "recovery-cma" / "controller.json")

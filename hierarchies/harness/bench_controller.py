@@ -364,6 +364,7 @@ def activation_rates(cases) -> list[dict]:
 
 
 STEPPING = TRAINED_DIR / "stepping" / "controller.json"
+WALK_MPS = 1.0  # the walking command of the stepper's cost
 STEP_PUSH = {"impulse_Ns": 30.0, "angle_deg": 180.0, "duration_s": 0.1, "force_N": 300.0, "body": "thorax",
              "onset_s": 2.0}  # a 30 N*s backward push: the stepper steps (QUIET, SWING, RETURN all run)
 
@@ -372,7 +373,8 @@ def stepper_cost(path: Path = STEPPING, seconds: float = 4.0) -> dict:
     """A controller with a stepper (issue 25's goal: its control step costs at most 2x the one
     without): <prefix>_control_step of its generated C (double) with the stepper on and with
     step_on = 0, side by side in one run, on the inputs of a pushed episode (runtime_c's, the
-    first 2 s after STEP_PUSH's onset, in a cycle)."""
+    first 2 s after STEP_PUSH's onset, in a cycle); and walking: the stepper on with the command
+    WALK_MPS forward, on the inputs of an unpushed episode walking at it (from 2 s to 4 s)."""
     from ontogeny.core import stepper
     from ontogeny.train import step_search
 
@@ -384,13 +386,18 @@ def stepper_cost(path: Path = STEPPING, seconds: float = 4.0) -> dict:
     first = int(round(STEP_PUSH["onset_s"] * rig.control_hz))
     rows = trace[first:, :c.net.ninput]
     ninput, nframe = c.net.ninput, len(rows)
+    _, _, _, walk_trace = rig.run(stepper.vector(c.step), None, duration_s=4.0, trace=True, stop_on_fall=False,
+                                  commands=[(0.0, WALK_MPS, 0.0)])
+    walk_rows = walk_trace[int(round(2.0 * rig.control_hz)):, :c.net.ninput]
     with tempfile.TemporaryDirectory(prefix="ontogeny-bench-") as tmp:
         work = Path(tmp)
         files = codegen.render(c, prefix="sc", real="double")
         (work / "sc.h").write_text(files["sc.h"])
         (work / "sc.c").write_text(files["sc.c"])
         data = [_c_array("double", "inputs_d", [float(v) for row in rows for v in row]),
-                f"#define NIN {ninput}\n#define NFRAME {nframe}\n#define TOTAL_SECONDS {float(seconds)!r}\n", '#include "sc.h"\n']
+                _c_array("double", "inputs_w", [float(v) for row in walk_rows for v in row]),
+                f"#define NIN {ninput}\n#define NFRAME {nframe}\n#define NWALK {len(walk_rows)}\n"
+                f"#define TOTAL_SECONDS {float(seconds)!r}\n", '#include "sc.h"\n']
         (work / "bench_data.h").write_text("".join(data))
         body = "\n".join(f"""
 static double step_{name}(long n) {{
@@ -404,16 +411,30 @@ static double step_{name}(long n) {{
   }}
   return acc;
 }}""" for name, on in (("on", 1), ("off", 0)))
-        body += '\nstatic const bench_fn fns[] = {step_on, step_off};\nstatic const char* const names[] = {"0 on", "0 off"};\n'
+        body += f"""
+static double step_walk(long n) {{
+  sc_state s;
+  double acc = 0;
+  sc_init(&s);
+  (void)sc_set_command(&s, {WALK_MPS!r}, 0.0);
+  for (long i = 0; i < n; i++) {{
+    sc_control_step(&s, inputs_w + (i % NWALK) * NIN);
+    acc += s.target[i % SC_NJOINT];
+  }}
+  return acc;
+}}"""
+        body += ('\nstatic const bench_fn fns[] = {step_on, step_off, step_walk};\n'
+                 'static const char* const names[] = {"0 on", "0 off", "0 walk"};\n')
         (work / "bench.c").write_text(DRIVER.replace("BENCH_FUNCTIONS", body))
         exe = work / "bench"
         cmd = [os.environ.get("CC", "cc"), "-std=c99", "-O2", "-ffp-contract=off", f"-I{work}", f"-I{RUNTIME_C_DIR}",
                str(work / "bench.c"), str(work / "sc.c"), "-lm", "-o", str(exe)]
         subprocess.run(cmd, check=True, capture_output=True, text=True)
         out = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
-    rate = {m.group(1): float(m.group(2)) for m in re.finditer(r"0 (on|off) ([\d.]+)", out)}
+    rate = {m.group(1): float(m.group(2)) for m in re.finditer(r"0 (on|off|walk) ([\d.]+)", out)}
     return {"controller": str(path), "frames": nframe, "steps_taken": taken, "on": rate["on"], "off": rate["off"],
-            "cost_ratio": rate["off"] / rate["on"], "cpu": _cpu(), "cc": _cc_version()}
+            "cost_ratio": rate["off"] / rate["on"], "walk": rate["walk"], "walk_cost_ratio": rate["off"] / rate["walk"],
+            "cpu": _cpu(), "cc": _cc_version()}
 
 
 def format_stepper(r: dict) -> str:
@@ -424,6 +445,7 @@ def format_stepper(r: dict) -> str:
         f"  stepper on  {r['on']:>14,.0f}",
         f"  stepper off {r['off']:>14,.0f}  (step_on = 0: the network and the reflex alone)",
         f"  a control step with the stepper costs {r['cost_ratio']:.2f}x one without (goal: at most 2x)",
+        f"  walking ({WALK_MPS:g} m/s commanded) {r['walk']:>10,.0f}: {r['walk_cost_ratio']:.2f}x one without the stepper",
     ])
 
 
