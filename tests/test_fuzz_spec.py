@@ -1,8 +1,8 @@
 """Property-based fuzzing of hierarchy specs (Hypothesis, pinned in the dev extra).
 
 Each example takes a shipped spec (standing.toml, reaching.toml, recovery.toml, whose pushes,
-randomize and episodes keys and recovery inputs get mutated too, or stepping.toml, whose stepper
-module's keys and `stepper` table do) as parsed by tomllib, applies
+randomize and episodes keys and recovery inputs get mutated too, or stepping.toml and walking.toml,
+whose stepper and walker modules' keys and `stepper` tables do) as parsed by tomllib, applies
 one to three mutations (a value replaced by a hostile one, a key added or removed, a number
 nudged, a module copied), writes it back as TOML (tests/toml_writer.py) and loads it. Exactly
 one of two things must happen:
@@ -44,7 +44,8 @@ from ontogeny.core.paths import SPECS_DIR
 from ontogeny.core.runtime import FAIL_BITS, OBJECTIVES
 
 EXAMPLES = 500
-SHIPPED = {n: tomllib.loads((SPECS_DIR / f"{n}.toml").read_text()) for n in ("standing", "reaching", "recovery", "stepping")}
+SHIPPED = {n: tomllib.loads((SPECS_DIR / f"{n}.toml").read_text()) for n in ("standing", "reaching", "recovery", "stepping",
+                                                                                   "walking")}
 DOFS = ["hip_r_flexion", "elbow_r_flexion", "lumbar_rotation", "mtp_l_flexion"]
 JOINTS = ["hip_r", "elbow_r", "lumbar", "wrist_l", "shoulder_r"]
 NAMES = ["posing", "standing", "reaching", "tail", "all", "POSING", "tail_wag", "bias", "reach", "com_height",
@@ -55,7 +56,7 @@ KEYS = [*spec.MODULE_KEYS, *OBJECTIVES, *THESIS_PARAMS, *FAIL_BITS, "connect", "
 
 HOSTILE = st.one_of(
     st.sampled_from([math.nan, math.inf, -math.inf, 0, -1, 1, 2, 0.5, 1.5, 2**31, 2**31 - 1, -2**31 - 1, 2**63,
-                     1e-300, 1e300, -0.0, True, False, "", "tail", "all", "balance", "none", "stepper", "cma", "p" * 300, [], {},
+                     1e-300, 1e300, -0.0, True, False, "", "tail", "all", "balance", "none", "stepper", "walker", "cma", "p" * 300, [], {},
                      [math.nan, 0, 0], [0.3, 0.0, 0.2], ["tail"], {"tail": 1}, {"hip": math.nan}, {"rest": 1.0},
                      [0.5, 2.0], [2.0, 0.5], [0, 1e6], {"force": [10.0, 20.0]}, {"mass_scale": [0.9, 1.1]}]),
     st.floats(allow_nan=True, allow_infinity=True),
@@ -153,8 +154,11 @@ def usable(hier: spec.HierarchySpec, path: Path, full_run: bool, tmp: Path) -> s
     assert not (tmp / "run").exists()
     frozen = []
     for m in hier.modules:
-        if m.optimizer == "stepper":  # no network: its options in range, its task built for the C runtime
-            assert m.builds_on and m.perturb.pushes is not None and m.validation_episodes >= 1
+        if m.optimizer in spec.SEARCH_OPTIMIZERS:  # no network: its options in range, its task built for the C runtime
+            assert m.builds_on and m.validation_episodes >= 1
+            assert m.perturb.pushes is not None or m.optimizer == "walker"
+            if m.optimizer == "walker":  # on the stepper module alone
+                assert [hier.module(b).optimizer for b in m.builds_on] == ["stepper"]
             for key, (lo, hi, _d) in spec.STEPPER_KEYS.items():
                 assert lo <= m.stepper[key] <= hi, (key, m.stepper)
             assert m.name in t.task_structs and m.task.fail == ("com_low",)
@@ -185,7 +189,7 @@ def usable(hier: spec.HierarchySpec, path: Path, full_run: bool, tmp: Path) -> s
     steps = sum(m.task.nstep for m in hier.modules)
     # a stepper module's search runs its validation pushes at least twice (tens of seconds even at
     # population 2): tests/test_stepper_module.py trains one end to end instead
-    if not full_run or steps > 30_000 or any(m.optimizer == "stepper" for m in hier.modules):
+    if not full_run or steps > 30_000 or any(m.optimizer in spec.SEARCH_OPTIMIZERS for m in hier.modules):
         return "accepted"
     ctl = train.Trainer(path, tmp / "run", seed=7, threads=1, population=2, max_generations=2, progress=False).run()
     again = controller.load(tmp / "run" / "controller.json")

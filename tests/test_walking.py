@@ -172,3 +172,96 @@ def test_the_shipped_walking_is_its_walk_train_run_to_the_bit():
     val = walk_search.commands(rec["validation_n"], walk_train.VALIDATION_SEED + rec["seed"])
     got = float(np.mean([walk_search.objective(rig, p, s) for s in val]))
     assert got == rec["best"]["validation_objective"]
+
+
+WALK_SPEC = TRAINED_DIR.parent / "specs" / "walking.toml"
+WALK_SMALL = ["posing.max_generations=1", "standing.max_generations=1", "recovery.max_generations=1",
+              "posing.population=8", "standing.population=8", "recovery.cma.population=4",
+              "stepping.max_generations=1", "stepping.episodes=2", "stepping.validation_episodes=2",
+              "stepping.stepper.popsize=4", "walking.max_generations=2", "walking.episodes=2",
+              "walking.validation_episodes=2", "walking.stepper.popsize=4", "walking.stepper.validate_every=1"]
+
+
+def test_the_walking_spec_is_stepping_and_a_walker_on_it():
+    import tomllib
+
+    from ontogeny.train import spec
+
+    hier = spec.load(WALK_SPEC)
+    assert [(m.name, m.optimizer) for m in hier.modules] == [
+        ("posing", "neat"), ("standing", "neat"), ("recovery", "cma"), ("stepping", "stepper"), ("walking", "walker")]
+    mine, theirs = tomllib.loads(WALK_SPEC.read_text()), tomllib.loads((TRAINED_DIR.parent / "specs" / "stepping.toml").read_text())
+    assert mine["module"][:4] == theirs["module"] and mine["defaults"] == theirs["defaults"]
+
+
+@pytest.mark.parametrize("edit,key,words", [
+    (lambda m: m.update(builds_on=["recovery"]), "module[4].builds_on", "the stepper module whose walking gait"),
+    (lambda m: m.update(stepper={"popsize": 1}), "module[4].stepper.popsize", "2"),
+    (lambda m: m.update(weights={"com": 1.0}), "module[4].weights", "does not apply to a walker module"),
+])
+def test_a_walker_module_is_checked_key_by_key(tmp_path, edit, key, words):
+    import tomllib
+
+    from toml_writer import dumps
+
+    from ontogeny.train import spec
+
+    doc = tomllib.loads(WALK_SPEC.read_text())
+    edit(doc["module"][4])
+    path = tmp_path / "walking-mutated.toml"
+    path.write_text(dumps(doc))
+    with pytest.raises(spec.SpecError) as err:
+        spec.load(path)
+    msg = str(err.value)
+    assert "\n" not in msg and f"'{key}'" in msg and words in msg, msg
+
+
+class Killed(Exception):
+    pass
+
+
+def test_a_walking_spec_trains_end_to_end_and_a_killed_run_resumes_to_the_same_bits(tmp_path):
+    """`ontogeny train hierarchies/specs/walking.toml` at a small budget: the controller's step
+    section is the stepper's, its walk_ parameters searched (the recovery ones the stepping
+    module's); killed after the walker's first generation and resumed on 1 thread, the same
+    controller to the bit; the recorded validation objective comes out again."""
+    from ontogeny.train import spec, trainer as train
+
+    whole = tmp_path / "whole"
+    ctl = train.Trainer(WALK_SPEC, whole, seed=5, threads=2, progress=False, sets=WALK_SMALL).run()
+    assert ctl.module_names == ["posing", "standing", "recovery"] and ctl.step is not None
+    state = train.load_checkpoint(whole / "checkpoint.pkl")
+    stepping, walking = state["completed"]["stepping"]["params"], state["completed"]["walking"]["params"]
+    assert all(walking[n] == stepping[n] for n in stepping if not n.startswith("walk_"))
+    assert any(walking[n] != v for n, v in walk_search.prior_of(StepRig(whole)).items() if n.startswith("walk_")) or \
+        state["completed"]["walking"]["best_generation"] == 0
+    run = json.loads((whole / "run.json").read_text())
+    entry = run["modules"][-1]
+    assert entry["name"] == "walking" and entry["optimizer"] == "walker" and entry["validation_n"] == 2
+    assert entry["evaluations"] == 2 + 2 * (4 * 2 + 2)  # the prior, 2 x (candidates x schedules, validation)
+    hier = spec.load(whole / "spec.toml")
+    m = hier.module("walking")
+    seed = int(np.random.SeedSequence([25, 1, 5, m.index]).generate_state(1)[0])
+    val = walk_search.commands(m.validation_episodes, seed)
+    rig = StepRig(whole)
+    assert float(np.mean([walk_search.objective(rig, stepper.vector(ctl.step), s) for s in val])) == \
+        entry["validation_objective"]
+
+    killed = tmp_path / "killed"
+
+    def kill(line):
+        if line["module"] == "walking" and line["generation"] == 0:
+            raise Killed
+
+    with pytest.raises(Killed):
+        train.Trainer(WALK_SPEC, killed, seed=5, threads=2, progress=False, sets=WALK_SMALL, on_generation=kill).run()
+    state = train.load_checkpoint(killed / "checkpoint.pkl")
+    assert state["current"]["module"] == "walking" and state["current"]["generation"] == 1
+    bad = json.loads(json.dumps(state["current"]["walk_search"]))
+    bad["told"][0][1] = float("nan")
+    broken = dict(state, current=dict(state["current"], walk_search=bad))
+    with pytest.raises(train.TrainError, match=r"current\.walk_search\.told\[0\]\[1\]"):
+        train.check_checkpoint(broken, killed / "checkpoint.pkl", hier, 10 ** 6)
+    train.Trainer(None, killed, threads=1, progress=False).run(resume=True)
+    again = controller.load(killed / "controller.json")
+    assert json.dumps(again.step, sort_keys=True) == json.dumps(ctl.step, sort_keys=True)

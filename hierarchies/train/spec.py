@@ -85,7 +85,7 @@ MODULE_KEYS = {
     "kp": (dict, {}, "a table of proportional gains by anatomical joint or DoF name"),
     "neat": (dict, {}, f"a table of NEAT parameters over {', '.join(THESIS_PARAMS)}"),
     "baseline": (bool, False, "true for Table A.3's baseline column (fewer structural mutations)"),
-    "optimizer": (str, "neat", "'neat' (the thesis's), 'cma' (CMA-ES on the weights of the initial topology) or 'stepper' (CMA-ES on the stepper's parameters: ontogeny.core.stepper, no network)"),
+    "optimizer": (str, "neat", "'neat' (the thesis's), 'cma' (CMA-ES on the weights of the initial topology), 'stepper' (CMA-ES on the stepper's parameters: ontogeny.core.stepper, no network) or 'walker' (CMA-ES on the stepper's walk_ parameters, on a stepper module: ontogeny.train.walk_search)"),
     "cma": (dict, {}, "a table of CMA-ES options: sigma0 (> 0, default 0.05), population (>= 2, default 4 + 3 ln n)"),
     "start": (str, "random", "'random' (NEAT's small random weights), 'rest_pose' (bias weights that put every target at its rest angle), 'reach_pose' (reach-input weights that move the arm to the reach goal) or 'step_prior' (ontogeny.train.step_prior's stepping module, hidden nodes included; CMA-ES keeps them fixed)"),
     "episodes": (int, 1, "episodes per evaluation, each with its own pushes and model parameters; the fitness is their mean"),
@@ -94,7 +94,7 @@ MODULE_KEYS = {
     "randomize": (dict, {}, "a table of model parameters drawn per episode: mass_scale, friction_scale = [lo, hi]"),
     "stepper": (dict, {}, "a table of the stepper search's options: popsize (2..1000, default 8), sigma0 (in (0, 4], default 1), validate_every (generations, default 5)"),
 }
-OPTIMIZERS = ("neat", "cma", "stepper")
+OPTIMIZERS = ("neat", "cma", "stepper", "walker")
 # A stepper module (optimizer = "stepper", issue 25) adds no network: CMA-ES searches the stepper's
 # parameters (ontogeny.train.step_search) on the merged network of the modules it builds on,
 # under its pushes, and the controller gets its `step` section. These are its keys (of the
@@ -104,6 +104,13 @@ STEPPER_MODULE_KEYS = ("name", "builds_on", "optimizer", "threshold", "max_gener
                        "validation_episodes", "pushes", "duration_s", "physics_hz", "control_hz", "kp", "com_drop",
                        "stepper")
 STEPPER_KEYS = {"popsize": (2, 1000, 8), "sigma0": (0.0, 4.0, 1.0), "validate_every": (1, 1000, 5)}
+# A walker module (optimizer = "walker", issue 26) builds on a stepper module and searches the
+# stepper's walk_ parameters (its walking gait) under commanded velocities, leaving the
+# stepper's recovery as it was. Its keys are a stepper module's; `episodes` are the command
+# schedules per candidate per generation (ontogeny.train.walk_search.commands), `threshold` the
+# held-out validation objective (m/s of tracking error plus the slip term) that ends the search
+# early, `pushes` are not drawn yet, and `stepper` holds the search's options.
+SEARCH_OPTIMIZERS = ("stepper", "walker")  # no network: CMA-ES on the stepper's parameters
 STARTS = ("random", "rest_pose", "reach_pose", "step_prior")
 CMA_KEYS = {"sigma0": "a finite number > 0", "population": "an integer >= 2"}
 DEFAULTABLE = set(MODULE_KEYS) - {"name", "builds_on"}
@@ -283,15 +290,17 @@ def model_facts(model_path: Path, path: Path) -> ModelFacts:
     return facts
 
 
-def _stepper_module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts: ModelFacts) -> ModuleSpec:
-    """A stepper module (optimizer = 'stepper'): its own keys, checked as every module's are, a task
-    whose only fall rule is the body's, and the stepper's reads as its inputs."""
+def _stepper_module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts: ModelFacts,
+                    optimizer: str = "stepper") -> ModuleSpec:
+    """A stepper or walker module (optimizer = 'stepper' or 'walker'): its own keys, checked as
+    every module's are, a task whose only fall rule is the body's, and the stepper's reads as its
+    inputs."""
     from ontogeny.core import stepper as stepmod
 
     for key in raw:
         if key in MODULE_KEYS and key not in STEPPER_MODULE_KEYS:
-            raise SpecError(f"{path}: key '{where}.{key_part(key)}' does not apply to a stepper module (optimizer = "
-                            f"'stepper': no network, falls of the body); expected only {', '.join(STEPPER_MODULE_KEYS)}")
+            raise SpecError(f"{path}: key '{where}.{key_part(key)}' does not apply to a {optimizer} module (optimizer = "
+                            f"'{optimizer}': no network, falls of the body); expected only {', '.join(STEPPER_MODULE_KEYS)}")
     fixed = {"weights": {"com": 1.0}, "fail": ["com_low"], "optimizer": "neat",
              "topology": {"connect": "none", "inputs": list(stepmod.READS)}}
     m = _module({**{k: v for k, v in raw.items() if k != "stepper"}, **fixed},
@@ -300,7 +309,7 @@ def _stepper_module(raw: dict, defaults: dict, where: str, path: Path, index: in
     if not m.builds_on:
         raise SpecError(f"{path}: key '{where}.builds_on' is missing; a stepper module steps a standing body: "
                         "expected the module(s) whose network it runs on")
-    if m.perturb.pushes is None:
+    if m.perturb.pushes is None and optimizer == "stepper":
         raise SpecError(f"{path}: key '{where}.pushes' is missing; a stepper module is searched under pushes "
                         "(e.g. impulse = [10.0, 60.0], direction_range = [0, 360])")
     if m.validation_episodes < 1:
@@ -319,17 +328,18 @@ def _stepper_module(raw: dict, defaults: dict, where: str, path: Path, index: in
             opts[key] = checks.integer(value, SpecError, path, f"{at}.{key}", lo=lo, hi=hi)
         else:
             opts[key] = checks.number(value, SpecError, path, f"{at}.{key}", lo=lo, lo_open=True, hi=hi)
-    m.optimizer, m.stepper, m.raw = "stepper", opts, raw
+    m.optimizer, m.stepper, m.raw = optimizer, opts, raw
     m.population = opts["popsize"]
     return m
 
 
 def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts: ModelFacts) -> ModuleSpec:
-    if raw.get("optimizer", defaults.get("optimizer")) == "stepper":
+    if raw.get("optimizer", defaults.get("optimizer")) in SEARCH_OPTIMIZERS:
+        opt = raw.get("optimizer", defaults.get("optimizer"))
         if "optimizer" not in raw:
-            raise SpecError(f"{path}: key 'defaults.optimizer' 'stepper' is for one module; set it in that module "
-                            "(a stepper module runs on the networks of the modules it builds on)")
-        return _stepper_module(raw, defaults, where, path, index, facts)
+            raise SpecError(f"{path}: key 'defaults.optimizer' '{opt}' is for one module; set it in that module "
+                            f"(a {opt} module runs on the modules it builds on)")
+        return _stepper_module(raw, defaults, where, path, index, facts, opt)
     for key in raw:
         if key not in MODULE_KEYS:
             raise SpecError(f"{path}: unknown key '{where}.{key_part(key)}'; expected one of {', '.join(MODULE_KEYS)}")
@@ -390,7 +400,7 @@ def _module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts
     if abs(facts.timestep * physics_hz - 1.0) > 1e-9:
         checks.refuse(SpecError, path, at("physics_hz"), f"{1.0 / facts.timestep:g} Hz, the model's timestep ({facts.timestep:g} s)", v("physics_hz"))
     ratio = physics_hz / control_hz
-    if abs(ratio - round(ratio)) > 1e-9 or not 1 <= round(ratio) <= CONTROL_EVERY_MAX:
+    if not ratio <= CONTROL_EVERY_MAX + 1 or abs(ratio - round(ratio)) > 1e-9 or not 1 <= round(ratio) <= CONTROL_EVERY_MAX:
         checks.refuse(SpecError, path, at("control_hz"), f"a whole divisor of physics_hz {physics_hz:g} "
                       f"(at most {CONTROL_EVERY_MAX} physics steps per control step)", v("control_hz"))
     if round(numbers["duration_s"] * physics_hz) < 1:
@@ -668,11 +678,20 @@ def from_dict(doc: dict, path: Path, text: str = "") -> HierarchySpec:
     if len(steppers) > 1:
         raise SpecError(f"{path}: key '{steppers[1].where}.optimizer': a second stepper module; a controller has one "
                         f"stepper ({steppers[0].name!r})")
+    walkers = [m for m in ordered if m.optimizer == "walker"]
+    if len(walkers) > 1:
+        raise SpecError(f"{path}: key '{walkers[1].where}.optimizer': a second walker module; a controller has one "
+                        f"stepper and one walking gait ({walkers[0].name!r})")
+    for m in walkers:  # walking is the stepper's gait: it builds on the stepper module, and on nothing else
+        if len(m.builds_on) != 1 or by_name[m.builds_on[0]].optimizer != "stepper":
+            raise SpecError(f"{path}: key '{m.where}.builds_on' should name one module, the stepper module whose "
+                            f"walking gait it searches (optimizer = 'stepper'); got {m.builds_on}")
     for m in ordered:  # a stepper adds no network: a module on it would train without it
         for k, dep in enumerate(m.builds_on):
-            if by_name[dep].optimizer == "stepper":
-                raise SpecError(f"{path}: key '{m.where}.builds_on[{k}]' names stepper module {dep!r}; a stepper adds "
-                                "no network and runs after every module's, so build on the modules it builds on")
+            if by_name[dep].optimizer == "walker" or (by_name[dep].optimizer == "stepper" and m.optimizer != "walker"):
+                raise SpecError(f"{path}: key '{m.where}.builds_on[{k}]' names {by_name[dep].optimizer} module {dep!r}; "
+                                f"a {by_name[dep].optimizer} adds no network and runs after every module's, so build on "
+                                "the modules it builds on")
         if m.optimizer == "stepper" and not any(b.task.weights.get("com", 0.0) > 0 for b in _below(m, by_name)):
             raise SpecError(f"{path}: key '{m.where}.builds_on': a stepper steps a standing body: it must build on a "
                             f"module that balances (com in its weights); {', '.join(m.builds_on)} and below have none")

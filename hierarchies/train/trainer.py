@@ -118,6 +118,8 @@ CURRENT_KEYS = {"module", "generation", "population", "species", "best", "wall_s
 CMA_CURRENT_KEYS = {"module", "generation", "best", "wall_s", "evaluations", "cma_seed", "cma_fitness"}  # CmaSearch's
 STEPPER_CURRENT_KEYS = {"module", "generation", "wall_s", "evaluations", "cma_seed", "step_search"}  # _train_stepper's
 STEPPER_COMPLETED_KEYS = (COMPLETED_KEYS - {"genome"}) | {"params", "validation_stood", "validation_fraction"}
+WALKER_CURRENT_KEYS = {"module", "generation", "wall_s", "evaluations", "cma_seed", "walk_search"}  # _train_walker's
+WALKER_COMPLETED_KEYS = (COMPLETED_KEYS - {"genome"}) | {"params", "validation_objective"}
 BEST_KEYS = {"genome", "fitness", "fraction", "generation", "reason", "frames"}
 VALIDATED = {"validation_fraction"}  # in completed and current.best where the module has validation_episodes
 
@@ -188,6 +190,10 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
             _check_step_params(c["params"], path, f"{key}.params")
             checks.integer(c["validation_stood"], err, path, f"{key}.validation_stood", lo=0,
                            hi=spec.module(name).validation_episodes)
+        elif spec.module(name).optimizer == "walker":
+            _check_keys(c, WALKER_COMPLETED_KEYS, path, key)
+            _check_step_params(c["params"], path, f"{key}.params")
+            checks.number(c["validation_objective"], err, path, f"{key}.validation_objective", lo=0.0)
         else:
             _check_keys(c, COMPLETED_KEYS, path, key, VALIDATED)
             _check_genome(c["genome"], ndof, path, f"{key}.genome")
@@ -204,8 +210,8 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
         return
     optimizer = spec.module(cur["module"]).optimizer if isinstance(cur, dict) and cur.get("module") in names else None
     is_cma = optimizer == "cma"
-    _check_keys(cur, {"cma": CMA_CURRENT_KEYS, "stepper": STEPPER_CURRENT_KEYS}.get(optimizer, CURRENT_KEYS), path,
-                "current")
+    _check_keys(cur, {"cma": CMA_CURRENT_KEYS, "stepper": STEPPER_CURRENT_KEYS,
+                      "walker": WALKER_CURRENT_KEYS}.get(optimizer, CURRENT_KEYS), path, "current")
     name = cur["module"]
     if name not in names or name in completed:
         checks.refuse(err, path, "current.module", f"a module of the spec not yet done ({', '.join(n for n in names if n not in completed)})", name)
@@ -217,6 +223,9 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
     checks.number(cur["wall_s"], err, path, "current.wall_s", lo=0.0)
     if optimizer == "stepper":
         _check_stepper(cur, path, spec.module(name))
+        return
+    if optimizer == "walker":
+        _check_walker(cur, path)
         return
     if is_cma:
         _check_cma(cur, path)
@@ -336,6 +345,33 @@ def _check_stepper(cur: dict, path, module) -> None:
         checks.refuse(err, path, "current.step_search.history", "a list", got=f"got {type(snap['history']).__name__}")
 
 
+def _check_walker(cur: dict, path) -> None:
+    """A walker module's state: its CMA-ES seed and WalkSearch's snapshot (as a stepper's, the
+    best judged by its validation objective)."""
+    from ontogeny.train import walk_search
+
+    err = TrainError
+    checks.integer(cur["cma_seed"], err, path, "current.cma_seed", lo=1, hi=2**31 - 2)
+    snap = cur["walk_search"]
+    if snap is None:
+        if cur["generation"]:
+            checks.refuse(err, path, "current.walk_search", "the search's snapshot after a generation", snap)
+        return
+    _check_keys(snap, {"told", "best", "history"}, path, "current.walk_search")
+    _check_told(snap["told"], cur["generation"], path, "current.walk_search.told",
+                f"a list of {cur['generation']} generations' objectives", "a list of one objective per candidate")
+    best = snap["best"]
+    _check_keys(best, {"x", "validation_objective", "generation"}, path, "current.walk_search.best")
+    n = len(walk_search.SEARCHED)
+    x = checks.array(best["x"], err, path, "current.walk_search.best.x", lo=n, hi=n, what=f"{n} numbers")
+    for k, v in enumerate(x):
+        checks.number(v, err, path, f"current.walk_search.best.x[{k}]")
+    checks.number(best["validation_objective"], err, path, "current.walk_search.best.validation_objective", lo=0.0)
+    checks.integer(best["generation"], err, path, "current.walk_search.best.generation", lo=0, hi=cur["generation"])
+    if not isinstance(snap["history"], list):
+        checks.refuse(err, path, "current.walk_search.history", "a list", got=f"got {type(snap['history']).__name__}")
+
+
 def read_run_json(path: Path) -> dict:
     """run.json of an existing run: a JSON object whose command and resumes are strings."""
     doc = checks.read_json(path, TrainError, "not a run folder that --resume can continue", "; nothing was changed")
@@ -446,7 +482,7 @@ class Trainer:
                 self.sim.evaluate(ts, [])  # no episode: ont_task_check alone
             except (ValueError, runtime.RuntimeError_) as exc:
                 raise specmod.SpecError(f"{spec.path}: key '{m.where}': the C runtime refuses its task: {checks.show(str(exc), 200)}") from None
-            if m.optimizer == "stepper":  # no network: CMA-ES on the stepper's parameters (_train_stepper)
+            if m.optimizer in specmod.SEARCH_OPTIMIZERS:  # no network: CMA-ES on the stepper's parameters
                 self.task_structs[m.name] = ts
                 continue
             pop, _ = self._budget(m)
@@ -616,6 +652,8 @@ class Trainer:
     def _train_module(self, module: specmod.ModuleSpec) -> None:
         if module.optimizer == "stepper":
             return self._train_stepper(module)
+        if module.optimizer == "walker":
+            return self._train_walker(module)
         pop_size, max_gens = self._budget(module)
         if module.optimizer == "cma":  # its own population option; --population still overrides
             pop_size = self.overrides["population"] or module.cma["population"]
@@ -841,11 +879,106 @@ class Trainer:
         if bar:
             bar.close()
 
+    def _train_walker(self, module: specmod.ModuleSpec) -> None:
+        """A walker module: CMA-ES on the stepper's walk_ parameters (ontogeny.train.walk_search's
+        WalkSearch) on the controller of the modules below (the stepper module's section
+        included, kept as it is). Every candidate of a generation meets that generation's
+        `episodes` command schedules; the distribution's mean is run on `validation_episodes`
+        held-out schedules every stepper.validate_every generations and at the end, and the best
+        (the lowest mean objective) is the module's result. It ends when that best is at most
+        `threshold` or at max_generations. A checkpoint after every generation holds the
+        search's snapshot, so a killed run resumes to the same controller."""
+        from concurrent.futures import ThreadPoolExecutor
+
+        import numpy as np
+
+        from ontogeny.train import step_search, walk_search
+
+        st, opts = self.state, module.stepper
+        popsize = self.overrides["population"] or opts["popsize"]
+        max_gens = self.overrides["max_generations"] or module.max_generations
+        base = self._controller([m for m in self.spec.closure(module.name) if m.name != module.name])
+        threads = self.threads or os.cpu_count() or 1
+        rig = step_search.StepRig(self.out / "controller.json", threads=threads, ctl=base)
+        rig.fall.com_drop = module.task.com_drop
+        seed_of = lambda *tag: int(np.random.SeedSequence([*tag, self.seed & 0xFFFFFFFF, module.index]).generate_state(1)[0])  # noqa: E731
+        validation = walk_search.commands(module.validation_episodes, seed_of(perturb.VALIDATION_TAG, 1))
+        cur = st["current"]
+        if cur is None:
+            cur = {"module": module.name, "generation": 0, "wall_s": 0.0, "evaluations": 0,
+                   "cma_seed": seed_of(perturb.VALIDATION_TAG) % (2**31 - 2) + 1, "walk_search": None}
+            st["current"] = cur
+        elif cur["module"] != module.name:
+            raise TrainError(f"{self.out}/checkpoint.pkl: checkpoint is inside module {cur['module']!r}, expected {module.name!r}")
+        search = walk_search.WalkSearch(rig, cur["cma_seed"], popsize, opts["sigma0"], snapshot=cur["walk_search"])
+        bar = None
+        if self.progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=max_gens, initial=cur["generation"], desc=f"{module.name:>10}", unit="gen",
+                       file=sys.stderr, dynamic_ncols=True, leave=True)
+        start_t = time.perf_counter() - cur["wall_s"]
+        n_val = module.validation_episodes
+        with ThreadPoolExecutor(threads) as pool:
+            if search.best is None:  # the prior first: the result is never worse than it
+                search.validate(np.zeros(len(walk_search.SEARCHED)), validation, 0, pool)
+                cur["evaluations"] += n_val
+            done = False
+            while not done:
+                gen = cur["generation"]
+                t0 = time.perf_counter()
+                schedules = walk_search.commands(module.episodes, seed_of(gen))
+                fs = search.generation(schedules, pool)
+                cur["evaluations"] += len(fs) * module.episodes
+                validated = None
+                last = gen + 1 >= max_gens
+                if (gen + 1) % opts["validate_every"] == 0 or last:
+                    validated = search.validate(search.mean(), validation, gen + 1, pool)
+                    cur["evaluations"] += n_val
+                best = search.best["validation_objective"]
+                passed = best <= module.threshold
+                done = passed or last
+                line = {"module": module.name, "generation": gen, "best_fitness": -float(min(fs)),
+                        "best_fraction": best, "mean_fitness": -float(np.mean(fs)),  # a walker's: its objective
+                        "median_fitness": -float(np.median(fs)), "species": 1, "compat_threshold": None,
+                        "best_nodes": 0, "best_links": 0, "eval_s": time.perf_counter() - t0, "reproduce_s": 0.0,
+                        "module_wall_s": time.perf_counter() - start_t, "evaluations": cur["evaluations"],
+                        "time": time.time(), "optimizer": "walker", "sigma": float(search.es.sigma),
+                        "validation_objective": validated}
+                search.history.append({"generation": gen + 1, "best_f": float(min(fs)), "median_f": float(np.median(fs)),
+                                       "evaluations": cur["evaluations"],
+                                       **({"validation_objective": validated} if validated is not None else {})})
+                with open(self.out / "metrics.jsonl", "a") as f:
+                    f.write(json.dumps(line) + "\n")
+                st["metrics_lines"] += 1
+                if bar:
+                    bar.set_postfix_str(f"validation objective {best:.3f} (target {module.threshold:.2f}), "
+                                        f"sigma {search.es.sigma:.3g}")
+                    bar.update(1)
+                cur["generation"] = gen + 1
+                cur["wall_s"] = time.perf_counter() - start_t
+                cur["walk_search"] = search.snapshot()
+                if done:
+                    b = search.best
+                    st["completed"][module.name] = {
+                        "params": dict(zip(stepper.PARAM_NAMES, search.params(b["x"]))),
+                        "validation_objective": b["validation_objective"], "generations": gen + 1,
+                        "wall_s": cur["wall_s"], "fitness": b["validation_objective"],
+                        "fraction": b["validation_objective"], "threshold": module.threshold, "reached": passed,
+                        "evaluations": cur["evaluations"], "best_generation": b["generation"], "population": popsize,
+                    }
+                    st["current"] = None
+                self._checkpoint()
+                if self.on_generation is not None:
+                    self.on_generation(line)
+        if bar:
+            bar.close()
+
     def _controller(self, trained) -> controller.Controller:
         """The controller of these network modules (trained, in training order): their merged
         network and the character's joints; a stepper module among them gives its step section."""
         st = self.state
-        nets = [m for m in trained if m.optimizer != "stepper"]
+        nets = [m for m in trained if m.optimizer not in specmod.SEARCH_OPTIMIZERS]
         gc = neat_config.make_config({"DefaultGenome": {"num_inputs": self.spec.ninput}}).genome_config
         net = network.merge([(m.index, st["completed"][m.name]["genome"]) for m in nets], gc.input_keys, gc.output_keys)
         dofs = model.describe(model.load(self.spec.model, passive_springs=self.spec.passive_springs)).dofs
@@ -856,12 +989,14 @@ class Trainer:
             control_hz=first.control_hz, model_file=self.spec.model,
             spec={"name": self.spec.name, "sha256": self.spec.sha256, "text": self.spec.text},
         )
-        for m in trained:
-            if m.optimizer == "stepper":
+        for m in trained:  # a walker's parameters (the stepper's, its walk_ ones searched) come after the stepper's
+            if m.optimizer in specmod.SEARCH_OPTIMIZERS:
                 c = st["completed"][m.name]
-                source = (f"module {m.name!r} of spec {self.spec.name!r} (CMA-ES under random pushes, generation "
-                          f"{c['best_generation']}, validation {c['validation_stood']}/{m.validation_episodes} stood)"
-                          + (f", trained by: {self.command}" if self.command else ""))
+                judged = (f"validation {c['validation_stood']}/{m.validation_episodes} stood" if m.optimizer == "stepper"
+                          else f"validation objective {c['validation_objective']:.4f}")
+                source = (f"module {m.name!r} of spec {self.spec.name!r} (CMA-ES under random "
+                          f"{'pushes' if m.optimizer == 'stepper' else 'commands'}, generation "
+                          f"{c['best_generation']}, {judged})" + (f", trained by: {self.command}" if self.command else ""))
                 ctl = stepper.with_step(ctl, stepper.section([c["params"].get(n, stepper.DEFAULTS[n])
                                                               for n in stepper.PARAM_NAMES],
                                                              source=source))
@@ -870,7 +1005,7 @@ class Trainer:
     def _result(self, m) -> dict:
         """A trained module's entry in controller.json's and run.json's modules."""
         c = self.state["completed"][m.name]
-        hidden, links = genome_size(c["genome"]) if m.optimizer != "stepper" else (0, 0)
+        hidden, links = genome_size(c["genome"]) if m.optimizer not in specmod.SEARCH_OPTIMIZERS else (0, 0)
         return {"name": m.name, "index": m.index, "depends_on": m.builds_on,
                 "generations": c["generations"], "wall_s": round(c["wall_s"], 3),
                 "fitness": c["fitness"], "fraction": c["fraction"], "threshold": c["threshold"],
@@ -880,7 +1015,9 @@ class Trainer:
                 **({"validation_fraction": c["validation_fraction"]}
                    if c.get("validation_fraction") is not None else {}),
                 **({"validation_stood": c["validation_stood"], "validation_n": m.validation_episodes}
-                   if m.optimizer == "stepper" else {})}
+                   if m.optimizer == "stepper" else {}),
+                **({"validation_objective": c["validation_objective"], "validation_n": m.validation_episodes}
+                   if m.optimizer == "walker" else {})}
 
     def results(self) -> list:
         """Every trained module's entry (run.json's modules), in training order."""
