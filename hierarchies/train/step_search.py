@@ -202,34 +202,52 @@ def stood(rig: StepRig, p, ds, window_s: float, pool, duration_s: float | None =
     return list(pool.map(lambda d: not rig.run(p, d, window_s, duration_s)[0], ds))
 
 
-class StepSearch:
-    """CMA-ES over SEARCHED, one generation at a time, and the best by validation survival.
+class ParamSearch:
+    """CMA-ES over n of the stepper's parameters from x = 0 (the prior), with its state as plain
+    data: every generation's told objectives, the best, the history (`snapshot`). Built from a
+    snapshot, CMA-ES replays its generations (its own arithmetic only, no episodes) and stands
+    where it stood, bit for bit, so a killed training resumes to the same controller. StepSearch
+    and walk_search.WalkSearch say what a generation and a validation are."""
 
-    x is the search point (p = prior + SCALE * x, params_of); each generation asks the
-    distribution for popsize points, scores each by its mean objective on that generation's
-    draws and tells CMA-ES. `validate` runs the distribution's mean on the validation draws and
-    keeps it when it stands more than the best so far. The state is plain data (`snapshot`: the
-    seed, every generation's told objectives, the best, the history): built from it, CMA-ES
-    replays its generations (its own arithmetic only, no episodes) and stands where it stood,
-    bit for bit, so a killed training resumes to the same controller."""
-
-    def __init__(self, rig: StepRig, seed: int, popsize: int = 10, sigma0: float = 1.0, snapshot: dict | None = None):
+    def __init__(self, n: int, seed: int, popsize: int, sigma0: float, snapshot: dict | None = None):
         import cma
 
-        self.rig = rig
-        self.prior = prior_of(rig)
-        x0 = np.zeros(len(SEARCHED))
-        self.es = cma.CMAEvolutionStrategy(x0, sigma0, {"seed": seed, "popsize": popsize, "verbose": -9,
-                                                        "bounds": [-4.0, 4.0],
-                                                        "randn": np.random.RandomState(seed).randn})
+        self.es = cma.CMAEvolutionStrategy(np.zeros(n), sigma0, {"seed": seed, "popsize": popsize, "verbose": -9,
+                                                                 "bounds": [-4.0, 4.0],
+                                                                 "randn": np.random.RandomState(seed).randn})
         self.told: list = []  # every generation's objectives, in ask order
         self.history: list = []
-        self.best: dict | None = None  # {"x", "validation_stood", "generation"}
+        self.best: dict | None = None
         for fs in (snapshot or {}).get("told", []):
             self.es.tell(self.es.ask(), [float(f) for f in fs])
             self.told.append([float(f) for f in fs])
         if snapshot:
             self.best, self.history = snapshot["best"], list(snapshot["history"])
+
+    def tell(self, xs, fs: list) -> list:
+        self.es.tell(xs, fs)
+        self.told.append(fs)
+        return fs
+
+    def mean(self):
+        return self.es.result.xfavorite  # the distribution's mean
+
+    def snapshot(self) -> dict:
+        return {"told": [list(f) for f in self.told], "best": self.best, "history": list(self.history)}
+
+
+class StepSearch(ParamSearch):
+    """CMA-ES over SEARCHED, one generation at a time, and the best by validation survival.
+
+    x is the search point (p = prior + SCALE * x, params_of); each generation asks the
+    distribution for popsize points, scores each by its mean objective on that generation's
+    draws and tells CMA-ES. `validate` runs the distribution's mean on the validation draws and
+    keeps it when it stands more than the best so far. Its state: ParamSearch's snapshot."""
+
+    def __init__(self, rig: StepRig, seed: int, popsize: int = 10, sigma0: float = 1.0, snapshot: dict | None = None):
+        super().__init__(len(SEARCHED), seed, popsize, sigma0, snapshot)  # best: {"x", "validation_stood", "generation"}
+        self.rig = rig
+        self.prior = prior_of(rig)
 
     def params(self, x) -> list:
         return params_of(x, self.prior)
@@ -247,12 +265,4 @@ class StepSearch:
         xs = self.es.ask()
         fs = list(pool.map(lambda x: float(np.mean([self.rig.objective(self.params(x), d, window_s, duration_s)
                                                     for d in ds])), xs))
-        self.es.tell(xs, fs)
-        self.told.append(fs)
-        return fs
-
-    def mean(self):
-        return self.es.result.xfavorite  # the distribution's mean
-
-    def snapshot(self) -> dict:
-        return {"told": [list(f) for f in self.told], "best": self.best, "history": list(self.history)}
+        return self.tell(xs, fs)

@@ -128,31 +128,16 @@ def objective(rig: StepRig, p, schedule, duration_s: float = DURATION_S) -> floa
     return float(np.mean(err)) + SLIP_WEIGHT * m["slip_per_step_m"]
 
 
-class WalkSearch:
+class WalkSearch(step_search.ParamSearch):
     """CMA-ES over SEARCHED, one generation at a time, and the best by the validation objective.
     As step_search.StepSearch: every candidate of a generation meets the same schedules; the
     distribution's mean is validated every few generations on held-out schedules and kept when
-    its mean objective is the lowest so far (the prior first). The state is plain data
-    (`snapshot`: every generation's told objectives, the best, the history): built from it,
-    CMA-ES replays its generations (its own arithmetic only) and stands where it stood, bit for
-    bit, so a killed training resumes to the same controller."""
+    its mean objective is the lowest so far (the prior first). Its state: ParamSearch's snapshot."""
 
     def __init__(self, rig: StepRig, seed: int, popsize: int = 12, sigma0: float = 1.0, snapshot: dict | None = None):
-        import cma
-
+        super().__init__(len(SEARCHED), seed, popsize, sigma0, snapshot)  # best: {"x", "validation_objective", "generation"}
         self.rig = rig
         self.prior = prior_of(rig)
-        self.es = cma.CMAEvolutionStrategy(np.zeros(len(SEARCHED)), sigma0, {
-            "seed": seed, "popsize": popsize, "verbose": -9, "bounds": [-4.0, 4.0],
-            "randn": np.random.RandomState(seed).randn})
-        self.told: list = []  # every generation's objectives, in ask order
-        self.history: list = []
-        self.best: dict | None = None  # {"x", "validation_objective", "generation"}
-        for fs in (snapshot or {}).get("told", []):
-            self.es.tell(self.es.ask(), [float(f) for f in fs])
-            self.told.append([float(f) for f in fs])
-        if snapshot:
-            self.best, self.history = snapshot["best"], list(snapshot["history"])
 
     def params(self, x) -> list:
         return params_of(x, self.prior)
@@ -170,15 +155,7 @@ class WalkSearch:
     def generation(self, schedules: list, pool) -> list:
         xs = self.es.ask()
         fs = list(pool.map(lambda x: float(np.mean([objective(self.rig, self.params(x), s) for s in schedules])), xs))
-        self.es.tell(xs, fs)
-        self.told.append(fs)
-        return fs
-
-    def mean(self):
-        return self.es.result.xfavorite
-
-    def snapshot(self) -> dict:
-        return {"told": [list(f) for f in self.told], "best": self.best, "history": list(self.history)}
+        return self.tell(xs, fs)
 
 
 def report(rig: StepRig, p, schedules: list, pool) -> dict:
