@@ -1,12 +1,13 @@
 """MkDocs hook: the generated C reference page, made at build time from a real generated header.
 
-At every build it runs the project's own generator on two shipped controllers
+At every build it runs the project's own generator on three shipped controllers
 
     ontogeny codegen hierarchies/trained/reaching/controller.json --out TMP/reaching
     ontogeny codegen hierarchies/trained/recovery-cma-reflex/controller.json --out TMP/reflex
+    ontogeny codegen hierarchies/trained/walking/controller.json --out TMP/walking
 
 and replaces the markers in docs/generated-c.md with what it wrote: the header's opening comment
-(its usage and promises), its contract section, the step reflex's section, the MuJoCo adapter's
+(its usage and promises), its contract section, the step reflex's and the stepper's sections, the MuJoCo adapter's
 opening comment, the list of files and the whole header. So the page is the generator's output
 of today, not a copy. A marker missing from the page, a failing codegen or a header without the
 sections fails the build.
@@ -25,7 +26,8 @@ from mkdocs.exceptions import PluginError
 
 PAGE = "generated-c.md"
 CONTROLLERS = {"reaching": "hierarchies/trained/reaching/controller.json",
-               "reflex": "hierarchies/trained/recovery-cma-reflex/controller.json"}
+               "reflex": "hierarchies/trained/recovery-cma-reflex/controller.json",
+               "walking": "hierarchies/trained/walking/controller.json"}
 _cache: dict = {}
 
 
@@ -77,6 +79,7 @@ def on_page_markdown(markdown, page, config, files):
     header = (d / "reaching" / "ontogeny.h").read_text()
     adapter = (d / "reaching" / "ontogeny_mujoco.h").read_text()
     reflex_header = (d / "reflex" / "ontogeny.h").read_text()
+    walking_header = (d / "walking" / "ontogeny.h").read_text()
     listing = "\n".join(f"| `{f.name}` | {f.stat().st_size:,} bytes |"
                         for f in sorted((d / "reaching").iterdir()) if f.is_file())
     fill = {
@@ -86,6 +89,7 @@ def on_page_markdown(markdown, page, config, files):
         "<!-- c:reach -->": _code(_section(header, "The reach state machine")),
         "<!-- c:falling -->": _code(_section(header, "Falling")),
         "<!-- c:reflex -->": _code(_section(reflex_header, "The step reflex")),
+        "<!-- c:stepper -->": _code(_section(walking_header, "The stepper")),
         "<!-- c:adapter-comment -->": _code(_first_comment(adapter)),
         "<!-- c:files -->": "| file | size |\n| --- | ---: |\n" + listing,
         "<!-- c:header -->": _code(header.rstrip()),
