@@ -372,6 +372,13 @@ def _check_walker(cur: dict, path) -> None:
         checks.refuse(err, path, "current.walk_search.history", "a list", got=f"got {type(snap['history']).__name__}")
 
 
+def _module_seed(seed: int, index: int, *tag) -> int:
+    """A module's own 32-bit seed for a purpose (tag) from the run's seed: numpy's SeedSequence."""
+    import numpy as np
+
+    return int(np.random.SeedSequence([*tag, seed & 0xFFFFFFFF, index]).generate_state(1)[0])
+
+
 def read_run_json(path: Path) -> dict:
     """run.json of an existing run: a JSON object whose command and resumes are strings."""
     doc = checks.read_json(path, TrainError, "not a run folder that --resume can continue", "; nothing was changed")
@@ -794,31 +801,11 @@ class Trainer:
         from ontogeny.train import step_search
 
         st, opts = self.state, module.stepper
-        popsize = self.overrides["population"] or opts["popsize"]
-        max_gens = self.overrides["max_generations"] or module.max_generations
-        base = self._controller([m for m in self.spec.closure(module.name) if m.name != module.name])
-        threads = self.threads or os.cpu_count() or 1
-        rig = step_search.StepRig(self.out / "controller.json", threads=threads, ctl=base)
-        rig.fall.com_drop = module.task.com_drop  # the module's own fall of the body
+        popsize, max_gens, threads, rig, cur, bar = self._search_start(module, "step_search")
         duration = module.task.duration_s
-        body_id = rig.sim.body_id
-        validation = perturb.draw_validation(module.perturb, module.validation_episodes, self.seed, module.index, body_id)
-        cur = st["current"]
-        if cur is None:
-            cma_seed = int(np.random.SeedSequence([perturb.VALIDATION_TAG, self.seed & 0xFFFFFFFF,
-                                                   module.index]).generate_state(1)[0]) % (2**31 - 2) + 1
-            cur = {"module": module.name, "generation": 0, "wall_s": 0.0, "evaluations": 0, "cma_seed": cma_seed,
-                   "step_search": None}
-            st["current"] = cur
-        elif cur["module"] != module.name:
-            raise TrainError(f"{self.out}/checkpoint.pkl: checkpoint is inside module {cur['module']!r}, expected {module.name!r}")
+        validation = perturb.draw_validation(module.perturb, module.validation_episodes, self.seed, module.index,
+                                             rig.sim.body_id)
         search = step_search.StepSearch(rig, cur["cma_seed"], popsize, opts["sigma0"], snapshot=cur["step_search"])
-        bar = None
-        if self.progress:
-            from tqdm import tqdm
-
-            bar = tqdm(total=max_gens, initial=cur["generation"], desc=f"{module.name:>10}", unit="gen",
-                       file=sys.stderr, dynamic_ncols=True, leave=True)
         start_t = time.perf_counter() - cur["wall_s"]
         n_val = module.validation_episodes
         with ThreadPoolExecutor(threads) as pool:
@@ -829,7 +816,7 @@ class Trainer:
             while not done:
                 gen = cur["generation"]
                 t0 = time.perf_counter()
-                ds = perturb.draw(module.perturb, module.episodes, self.seed, module.index, gen, body_id)
+                ds = perturb.draw(module.perturb, module.episodes, self.seed, module.index, gen, rig.sim.body_id)
                 fs = search.generation(ds, pool, duration_s=duration)
                 cur["evaluations"] += len(fs) * module.episodes
                 validated = None
@@ -879,6 +866,35 @@ class Trainer:
         if bar:
             bar.close()
 
+    def _search_start(self, module: specmod.ModuleSpec, snapshot_key: str) -> tuple:
+        """What a stepper's and a walker's search start from: the budget, a rig on the controller
+        of the modules below (the module's own fall of the body), the checkpoint's current state
+        (a new one: generation 0, its CMA-ES seed from the run's seed and the module's index,
+        snapshot_key's search state None) and the progress bar (or None)."""
+        popsize = self.overrides["population"] or module.stepper["popsize"]
+        max_gens = self.overrides["max_generations"] or module.max_generations
+        from ontogeny.train import step_search
+
+        base = self._controller([m for m in self.spec.closure(module.name) if m.name != module.name])
+        threads = self.threads or os.cpu_count() or 1
+        rig = step_search.StepRig(self.out / "controller.json", threads=threads, ctl=base)
+        rig.fall.com_drop = module.task.com_drop
+        cur = self.state["current"]
+        if cur is None:
+            cur = {"module": module.name, "generation": 0, "wall_s": 0.0, "evaluations": 0,
+                   "cma_seed": _module_seed(self.seed, module.index, perturb.VALIDATION_TAG) % (2**31 - 2) + 1,
+                   snapshot_key: None}
+            self.state["current"] = cur
+        elif cur["module"] != module.name:
+            raise TrainError(f"{self.out}/checkpoint.pkl: checkpoint is inside module {cur['module']!r}, expected {module.name!r}")
+        bar = None
+        if self.progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=max_gens, initial=cur["generation"], desc=f"{module.name:>10}", unit="gen",
+                       file=sys.stderr, dynamic_ncols=True, leave=True)
+        return popsize, max_gens, threads, rig, cur, bar
+
     def _train_walker(self, module: specmod.ModuleSpec) -> None:
         """A walker module: CMA-ES on the stepper's walk_ parameters (ontogeny.train.walk_search's
         WalkSearch) on the controller of the modules below (the stepper module's section
@@ -892,31 +908,13 @@ class Trainer:
 
         import numpy as np
 
-        from ontogeny.train import step_search, walk_search
+        from ontogeny.train import walk_search
 
         st, opts = self.state, module.stepper
-        popsize = self.overrides["population"] or opts["popsize"]
-        max_gens = self.overrides["max_generations"] or module.max_generations
-        base = self._controller([m for m in self.spec.closure(module.name) if m.name != module.name])
-        threads = self.threads or os.cpu_count() or 1
-        rig = step_search.StepRig(self.out / "controller.json", threads=threads, ctl=base)
-        rig.fall.com_drop = module.task.com_drop
-        seed_of = lambda *tag: int(np.random.SeedSequence([*tag, self.seed & 0xFFFFFFFF, module.index]).generate_state(1)[0])  # noqa: E731
+        popsize, max_gens, threads, rig, cur, bar = self._search_start(module, "walk_search")
+        seed_of = lambda *tag: _module_seed(self.seed, module.index, *tag)  # noqa: E731
         validation = walk_search.commands(module.validation_episodes, seed_of(perturb.VALIDATION_TAG, 1))
-        cur = st["current"]
-        if cur is None:
-            cur = {"module": module.name, "generation": 0, "wall_s": 0.0, "evaluations": 0,
-                   "cma_seed": seed_of(perturb.VALIDATION_TAG) % (2**31 - 2) + 1, "walk_search": None}
-            st["current"] = cur
-        elif cur["module"] != module.name:
-            raise TrainError(f"{self.out}/checkpoint.pkl: checkpoint is inside module {cur['module']!r}, expected {module.name!r}")
         search = walk_search.WalkSearch(rig, cur["cma_seed"], popsize, opts["sigma0"], snapshot=cur["walk_search"])
-        bar = None
-        if self.progress:
-            from tqdm import tqdm
-
-            bar = tqdm(total=max_gens, initial=cur["generation"], desc=f"{module.name:>10}", unit="gen",
-                       file=sys.stderr, dynamic_ncols=True, leave=True)
         start_t = time.perf_counter() - cur["wall_s"]
         n_val = module.validation_episodes
         with ThreadPoolExecutor(threads) as pool:
