@@ -308,7 +308,7 @@ def source(spec) -> str:
     if has_step:
         reflex_decl += (f"static void {P}_step_reset({P}_step_state* s);\n"
                         f"static void {P}_step_control({P}_state* s, const {P}_real input[{U}_NINPUT]);\n")
-        reflex_init += f"\n  s->step_on = 1;\n  s->command[0] = 0.0, s->command[1] = 0.0;\n  {P}_step_reset(&s->step);"
+        reflex_init += f"\n  s->step_on = 1;\n  s->command[0] = 0.0, s->command[1] = 0.0, s->command[2] = 0.0;\n  {P}_step_reset(&s->step);"
         reflex_step += (f"\n  if (s->status == {U}_OK) {P}_step_control(s, input); /* the stepper, after the reflex */"
                         f"\n  else {P}_step_reset(&s->step);")
     return f"""\

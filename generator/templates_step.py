@@ -36,7 +36,9 @@ PARAM_ENUM
   UPFX_NSTEP_PARAM
 };
 enum { UPFX_STEP_QUIET = 0, UPFX_STEP_SWING = 1, UPFX_STEP_RETURN = 2 }; /* PFX_step_state.phase */
-#define UPFX_NSTEP_OFF 8 /* offsets: hip flexion, hip adduction, knee flexion, ankle dorsiflexion; right, left */
+#define UPFX_NSTEP_OFF 10 /* offsets: hip flexion, hip adduction, knee flexion, ankle dorsiflexion; right, left;
+                          * then the hips' yaws (inward), right, left: turning's */
+#define UPFX_STEP_TURN 8 /* off[UPFX_STEP_TURN + leg]: that hip's yaw */
 #define UPFX_NSTEP_READ NREAD_VALUE /* the sensed values it reads (ontogeny.core.stepper.READS) */
 
 /* The stepper's state: plain data, reset by PFX_step_reset. */
@@ -58,6 +60,8 @@ typedef struct PFX_step_state_ {
   double off[UPFX_NSTEP_OFF];  /* this tick's step offsets (what a touchdown holds), rad */
   double out[UPFX_NSTEP_OFF];  /* this tick's offsets, the balance feedback's included: what is added, rad */
   double walk_v[2];   /* the velocity walked at (forward, left, m/s): the command, approached at walk_accel_mps2 */
+  double yaw;         /* this step's hip yaw, rad: walk_turn_s x the turn commanded at lift-off */
+  double yaw_hold[2]; /* the hips' yaw offsets at the last touchdown (right, left), fading in RETURN, rad */
 } PFX_step_state;
 """
 
@@ -72,6 +76,7 @@ LINKvoid PFX_step_reset(PFX_step_state* s) {
   s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
   for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = 0.0, s->off[k] = 0.0, s->out[k] = 0.0;
   s->walk_v[0] = 0.0, s->walk_v[1] = 0.0;
+  s->yaw = 0.0, s->yaw_hold[0] = 0.0, s->yaw_hold[1] = 0.0;
 }
 
 /* smoothstep on [0, 1] */
@@ -90,10 +95,11 @@ static void PFX_step_box(const double* p, double fx, double fy, double box[4]) {
   box[3] = (ry > ly ? ry : ly) + p[UPFX_STEP_SUPPORT_SIDE_M];
 }
 
-/* A step begins: swing foot leg, lift-off sole measured, the offsets of now held. */
-static void PFX_step_start(PFX_step_state* s, int leg, double fx, double fy, int cross, const double* net) {
+/* A step begins: swing foot leg, lift-off sole measured, the offsets of now held, its hip yaw. */
+static void PFX_step_start(PFX_step_state* s, int leg, double fx, double fy, int cross, const double* net, double yaw) {
   double sig = leg == 0 ? 1.0 : -1.0;
   int k;
+  s->yaw = yaw;
   s->swing = leg, s->cross = cross, s->close = 0, s->lifted = 0;
   s->phase = UPFX_STEP_SWING, s->frames = 0, s->fade = 0;
   s->steps++;
@@ -140,15 +146,16 @@ static void PFX_step_balance(const PFX_step_state* s, const double* p, double xi
 
 /* One control tick: x = the sensed com_forward, com_left, vel_forward, vel_left, feet_forward,
  * feet_left, sole_r_height, sole_l_height, tilt_forward, tilt_left, spin_forward, spin_left
- * (inputs times their scale: m, m/s, the pelvis's up axis, rad/s), cmd = the commanded
- * velocity (forward, to the left, m/s, heading frame; 0, 0: stand), net = the network's targets
- * of the eight roles (0 where a role drives no joint), p the parameters, hz the control rate;
- * writes the eight offsets (rad) to off and s->out (s->off: the step's share); returns the phase. */
+ * (inputs times their scale: m, m/s, the pelvis's up axis, rad/s), cmd = the command (forward,
+ * to the left, m/s, heading frame; the turn rate, rad/s to the left; 0, 0, 0: stand), net = the
+ * network's targets of the UPFX_NSTEP_OFF roles (0 where a role drives no joint), p the
+ * parameters, hz the control rate; writes the offsets (rad) to off and s->out (s->off: the
+ * step's share); returns the phase. */
 LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const double x[UPFX_NSTEP_READ],
-                      const double cmd[2], const double net[UPFX_NSTEP_OFF], double off[UPFX_NSTEP_OFF]) {
+                      const double cmd[3], const double net[UPFX_NSTEP_OFF], double off[UPFX_NSTEP_OFF]) {
   double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
   const int armed = (double)s->since / hz >= p[UPFX_STEP_ARM_S];
-  const double dv = p[UPFX_STEP_WALK_ACCEL_MPS2] / hz;
+  const double dv = p[UPFX_STEP_WALK_ACCEL_MPS2] / hz, turn = armed ? cmd[2] : 0.0; /* the turn counts at once */
   double kx, ky, ux, uy, omega, xi_x, xi_y, box[4], ex, ey, t, keep, pw[UPFX_NSTEP_PARAM];
   int contact[2], walk, out, more, apart, landed, k;
   if (!armed) s->since++;
@@ -159,7 +166,7 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
     s->walk_v[k] = fabs(d) <= dv ? want : (d > 0.0 ? s->walk_v[k] + dv : s->walk_v[k] - dv);
   }
   kx = s->walk_v[0], ky = s->walk_v[1];
-  walk = kx != 0.0 || ky != 0.0; /* walking: a step after every step, walking's gait */
+  walk = kx != 0.0 || ky != 0.0 || turn != 0.0; /* walking: a step after every step, walking's gait */
   ux = vx - kx, uy = vy - ky;    /* the velocity xi and the balance law see: from the commanded one */
   if (walk) { /* the parameters of a walking tick: each GAIT one replaced by its walk_ copy */
     for (k = 0; k < UPFX_NSTEP_PARAM; k++) pw[k] = p[k];
@@ -185,10 +192,11 @@ GAIT_SWAP
     landed = s->lifted && contact[s->swing];
     if (t >= p[UPFX_STEP_SWING_MIN_S] && (landed || t >= p[UPFX_STEP_SWING_MAX_S])) { /* touchdown */
       if ((out || walk) && more && landed) {
-        PFX_step_start(s, 1 - s->swing, fx, fy, 0, net); /* the next step, with the other foot */
+        PFX_step_start(s, 1 - s->swing, fx, fy, 0, net, p[UPFX_STEP_WALK_TURN_S] * turn); /* the next, the other foot */
       } else {
         s->phase = UPFX_STEP_RETURN, s->frames = 0, s->fade = 0;
         for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = net[k] + s->off[k];
+        s->yaw_hold[0] = s->off[UPFX_STEP_TURN], s->yaw_hold[1] = s->off[UPFX_STEP_TURN + 1];
       }
     }
   } else if (armed && more && (out || walk || apart)) { /* which foot: across, near (side step) or far (crossing); else unloaded */
@@ -209,7 +217,7 @@ GAIT_SWAP
       k = rx * rx + ry * ry > lx * lx + ly * ly ? 0 : 1;
     }
     if (contact[1 - k]) { /* on a stance foot */
-      PFX_step_start(s, k, fx, fy, cross, net);
+      PFX_step_start(s, k, fx, fy, cross, net, p[UPFX_STEP_WALK_TURN_S] * turn);
       s->close = out || walk ? 0 : 1;
     }
   }
@@ -246,9 +254,13 @@ GAIT_SWAP
     stance[2] = p[UPFX_STEP_STANCE_KNEE_RAD], stance[3] = p[UPFX_STEP_STANCE_ANKLE_RAD];
     for (k = 0; k < 4; k++) off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k]);
     for (k = 0; k < 4; k++) off[st + k] = (1.0 - a) * off[st + k] + a * (stance[k] - net[st + k]);
+    /* turning (the step's yaw, set at lift-off): the swing foot yaws toward the turn and the pelvis
+     * the same way over the stance foot; both are inward yaw for sig (right +1) */
+    off[UPFX_STEP_TURN] = off[UPFX_STEP_TURN + 1] = a * (sig * s->yaw);
   } else if (s->phase == UPFX_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
     s->phase = UPFX_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1, s->cross = 0, s->close = 0;
     for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;
+    s->yaw = 0.0, s->yaw_hold[0] = 0.0, s->yaw_hold[1] = 0.0;
   } else if (s->phase == UPFX_STEP_RETURN) { /* both feet down: the hips hold the legs where they are and
                                                * share the pelvis's hold (not the touchdown's targets: the
                                                * stance hip's was a torque), fading */
@@ -259,6 +271,7 @@ GAIT_SWAP
       PFX_step_hip_hold(p, sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x, q);
       off[4 * leg] = keep * (q[0] - net[4 * leg]);
       off[4 * leg + 1] = keep * (q[1] - net[4 * leg + 1]);
+      off[UPFX_STEP_TURN + leg] = keep * s->yaw_hold[leg]; /* the touchdown's yaw, fading (0 unless it turned) */
     }
   }
   for (k = 0; k < UPFX_NSTEP_OFF; k++) s->off[k] = off[k];
@@ -311,7 +324,7 @@ def runtime_files() -> dict:
          f"#define ONT_STEP_G {_d(stepmod.G)} /* m/s^2 */\n" + render(HEADER, "ont", False) +
          "\nvoid ont_step_reset(ont_step_state* s);\n"
          "int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[ONT_NSTEP_READ],\n"
-         "                   const double cmd[2], const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]);\n"
+         "                   const double cmd[3], const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]);\n"
          "void ont_step_add(const double off[ONT_NSTEP_OFF], const int joint[ONT_NSTEP_OFF], const double* lo,\n"
          "                  const double* hi, double* target);\n"
          "\n#ifdef __cplusplus\n}\n#endif\n#endif /* ONT_STEP_H */\n")
@@ -328,7 +341,7 @@ def state_fields(spec) -> list:
     return [
         ("int step_on;", "1 after init: the stepper may step (0: never; a step under way stops)"),
         (f"{P}_step_state step;", "the stepper's state machine (see The stepper)"),
-        ("double command[2];", f"the commanded velocity, forward and to the left, m/s ({P}_set_command; 0, 0: stand)"),
+        ("double command[3];", f"the command: forward and to the left, m/s, the turn rate, rad/s to the left ({P}_set_command; 0, 0, 0: stand)"),
     ]
 
 
@@ -352,6 +365,8 @@ def header(spec) -> str:
     p = c.step["params"]
     _s = _short
     p_or = lambda n: p.get(n, stepmod.DEFAULTS[n])  # noqa: E731 (OPTIONAL: absent, its default)
+    drives = all(n in c.step["outputs"] for n in stepmod.ROLES[stepmod.TURN:])
+    turns = " (this one does)" if drives else " (this one does not: a turn steps in place)"
     untrained = ("" if any(n in p for n in stepmod.OPTIONAL) else
                  "\n * This controller's walk_ parameters are their defaults: it was not trained to walk\n"
                  " * (ontogeny walk-train makes one that is).")
@@ -411,21 +426,26 @@ def header(spec) -> str:
  * standing module's feet_apart and foot_high rules (an early end for training a stance) call a
  * fall; so this controller's fall rules are the body's alone ({U}_FELL_COM_LOW: the COM below its
  * standing height by {U}_FALL_COM_DROP), in the harness, `ontogeny robustness` and {P}_fallen.
- * Walking: {P}_set_command(s, forward, left) sets the velocity wanted (m/s, heading frame:
- * the frame the inputs are in). While it is not 0, 0 the stepper steps after every step with
+ * Walking: {P}_set_command(s, forward, left, turn) sets the velocity wanted (m/s, heading frame:
+ * the frame the inputs are in) and the turn rate (rad/s, to the left). While it is not 0, 0, 0
+ * the stepper steps after every step with
  * walking's own gait (each swing, stance and torso parameter replaced by its walk_ copy:
  * {U}_STEP_WALK_*; the pelvis leaning {_s(wp('torso_pitch_rad'))} rad plus {_s(p_or('walk_lean_per_mps'))} per m/s forward), and sees the
  * velocity from the commanded one (the capture point and the balance law on v - the command:
  * SIMBICON's speed regulation), the stride moved {_s(p_or('walk_place_per_mps'))} rad per m/s forward, {_s(p_or('walk_place_side_per_mps'))} to the
- * left. The velocity walked at (s->step.walk_v) approaches the command at {_s(p_or('walk_accel_mps2'))} m/s^2. Back to
- * 0, 0 it steps until captured and stands with the recovery's parameters, which walking leaves
- * as they were. {P}_init sets 0, 0; a fault keeps the command. No turning yet.{untrained}
+ * left. The velocity walked at (s->step.walk_v) approaches the command at {_s(p_or('walk_accel_mps2'))} m/s^2.
+ * Turning (open loop: nothing senses yaw): in every swing both hips yaw {_s(p_or('walk_turn_s'))} x the turn rate
+ * (rad per rad/s), the swing foot toward the turn and the pelvis over the stance foot the same
+ * way, when the section drives hip_r_rotation and hip_l_rotation{turns}. Back to 0, 0, 0 it steps
+ * until captured and stands with the recovery's parameters, which walking leaves as they were.
+ * {P}_init sets 0, 0, 0; a fault keeps the command.{untrained}
  */
 extern const double {P}_step_param[{U}_NSTEP_PARAM];
-#define {U}_COMMAND_MAX 2.0 /* m/s: a command's components are clamped to +-this */
-/* The velocity wanted: forward and to the left, m/s in the heading frame (0, 0: stand). Each is
- * clamped to +-{U}_COMMAND_MAX; NaN or infinite: the command becomes 0, 0 and this returns -1 (else 0). */
-int {P}_set_command({P}_state* s, double forward_mps, double left_mps);
+#define {U}_COMMAND_MAX 2.0 /* m/s, rad/s: a command's components are clamped to +-this */
+/* The velocity wanted, forward and to the left, m/s in the heading frame, and the turn rate,
+ * rad/s to the left (0, 0, 0: stand). Each is clamped to +-{U}_COMMAND_MAX; any NaN or infinite:
+ * the command becomes 0, 0, 0 and this returns -1 (else 0). */
+int {P}_set_command({P}_state* s, double forward_mps, double left_mps, double turn_radps);
 """
 
 
@@ -446,20 +466,21 @@ def source(spec) -> str:
 /* ---- the stepper (ontogeny.core.stepper.Stepper, operation for operation; runtime_c/ont_step.c) -- */
 
 const double {P}_step_param[{U}_NSTEP_PARAM] = {{{", ".join(_d(v) for v in vec)}}};
-/* per offset (right hip flexion, adduction, knee, ankle, then left): the joint it drives, or -1 */
+/* per offset (right hip flexion, adduction, knee, ankle, then left; the hips' yaws): the joint it drives, or -1 */
 static const int {P}_step_joint[{U}_NSTEP_OFF] = {{{", ".join(str(j) for j in joint)}}};
 /* the joint ranges in double, as the reference clamps (a float build's {P}_joint_lo is float) */
 static const double {P}_step_lo[{U}_NJOINT] = {{{lo}}};
 static const double {P}_step_hi[{U}_NJOINT] = {{{hi}}};
 
 {render(CORE, P, True)}
-int {P}_set_command({P}_state* s, double forward_mps, double left_mps) {{
-  if (!(forward_mps - forward_mps == 0.0) || !(left_mps - left_mps == 0.0)) {{ /* NaN or infinite */
-    s->command[0] = 0.0, s->command[1] = 0.0;
+int {P}_set_command({P}_state* s, double forward_mps, double left_mps, double turn_radps) {{
+  if (!(forward_mps - forward_mps == 0.0) || !(left_mps - left_mps == 0.0) || !(turn_radps - turn_radps == 0.0)) {{
+    s->command[0] = 0.0, s->command[1] = 0.0, s->command[2] = 0.0; /* NaN or infinite */
     return -1;
   }}
   s->command[0] = forward_mps < -{U}_COMMAND_MAX ? -{U}_COMMAND_MAX : (forward_mps > {U}_COMMAND_MAX ? {U}_COMMAND_MAX : forward_mps);
   s->command[1] = left_mps < -{U}_COMMAND_MAX ? -{U}_COMMAND_MAX : (left_mps > {U}_COMMAND_MAX ? {U}_COMMAND_MAX : left_mps);
+  s->command[2] = turn_radps < -{U}_COMMAND_MAX ? -{U}_COMMAND_MAX : (turn_radps > {U}_COMMAND_MAX ? {U}_COMMAND_MAX : turn_radps);
   return 0;
 }}
 

@@ -66,6 +66,7 @@ static void offset_run(ont_sim* sim, const ont_task* task, const ont_net* net, c
         t[7] = sr[0], t[8] = sr[1], t[9] = sl[0], t[10] = sl[1];
         t[11] = d->subtree_com[3 * c->root_body], t[12] = d->subtree_com[3 * c->root_body + 1];
         t[13] = r;
+        t[16] = atan2(d->xmat[9 * c->root_body + 3], d->xmat[9 * c->root_body]); /* the pelvis x axis's yaw */
       }
       if (r && !s->fall) {
         s->fall = r, s->fall_step = step;
@@ -91,10 +92,10 @@ static void offset_run(ont_sim* sim, const ont_task* task, const ont_net* net, c
         x[6] = in[ONT_IN_SOLE_R_HEIGHT] * ONT_SCALE_SOLE, x[7] = in[ONT_IN_SOLE_L_HEIGHT] * ONT_SCALE_SOLE;
         x[8] = in[ONT_IN_TILT_FORWARD] * ONT_SCALE_TILT, x[9] = in[ONT_IN_TILT_LEFT] * ONT_SCALE_TILT;
         x[10] = in[ONT_IN_SPIN_FORWARD] * ONT_SCALE_SPIN, x[11] = in[ONT_IN_SPIN_LEFT] * ONT_SCALE_SPIN;
-        double cmd[2] = {0.0, 0.0}; /* the schedule's command of now */
+        double cmd[3] = {0.0, 0.0, 0.0}; /* the schedule's command of now */
         for (int i = 0; i < stepper->ncommand && i < ONT_NCOMMAND; i++)
           if (stepper->command[i][0] <= (double)step * m->opt.timestep)
-            cmd[0] = stepper->command[i][1], cmd[1] = stepper->command[i][2];
+            cmd[0] = stepper->command[i][1], cmd[1] = stepper->command[i][2], cmd[2] = stepper->command[i][3];
         for (int i = 0; i < ONT_NSTEP_OFF; i++) net[i] = stepper->joint[i] >= 0 ? s->target[stepper->joint[i]] : 0.0;
         ont_step_frame(&s->stepper, stepper->param, stepper->hz, x, cmd, net, off);
         ont_step_add(off, stepper->joint, c->lo, c->hi, s->target);
@@ -106,6 +107,7 @@ static void offset_run(ont_sim* sim, const ont_task* task, const ont_net* net, c
           u[ONT_NINPUT + ONT_NSTEP_OFF + 2] = s->stepper.steps, u[ONT_NINPUT + ONT_NSTEP_OFF + 3] = s->stepper.taken;
           for (int i = 0; i < ONT_NSTEP_OFF; i++) u[ONT_NINPUT + ONT_NSTEP_OFF + 4 + i] = net[i];
           u[ONT_NINPUT + 2 * ONT_NSTEP_OFF + 4] = cmd[0], u[ONT_NINPUT + 2 * ONT_NSTEP_OFF + 5] = cmd[1];
+          u[ONT_NINPUT + 2 * ONT_NSTEP_OFF + 6] = cmd[2];
         }
       }
     }

@@ -29,8 +29,9 @@ extern "C" {
 
 /* per control frame of a trace: t, COM offset (2), COM height error, sole heights (2), feet
  * apart, right sole xy, left sole xy, COM xy (world), fall rule, then the sensed COM velocity
- * along the heading (forward, left; m/s: the vel_forward and vel_left inputs times their scale) */
-#define ONT_OFFSET_TRACE 16
+ * along the heading (forward, left; m/s: the vel_forward and vel_left inputs times their scale),
+ * then the heading's world yaw (the pelvis's x axis, atan2; rad) */
+#define ONT_OFFSET_TRACE 17
 
 typedef struct ont_offset_snapshot_ ont_offset_snapshot;
 
@@ -55,24 +56,25 @@ int ont_offset_episode(ont_sim* sim, const ont_task* task, const ont_task* fall_
                        int offset_frames, int stop_on_fall, int* fall_step, double* stance, double* trace);
 
 /* The stepper (ont_step.h; ontogeny.core.stepper) in the episode: its parameter vector, the DoF
- * each of its eight offsets drives (-1: none), the control rate it runs at (the controller's
+ * each of its offsets drives (-1: none), the control rate it runs at (the controller's
  * control_hz, exactly: the generated controller's constant) and a schedule of commands, as an
  * engine calls <prefix>_set_command: command[i] = {from this time (s), forward, to the left
- * (m/s)}, times ascending; before the first (or with none) the command is 0, 0 (stand). */
+ * (m/s), the turn rate (rad/s to the left)}, times ascending; before the first (or with none)
+ * the command is 0, 0, 0 (stand). */
 #define ONT_NCOMMAND 16
 typedef struct ont_step_config_ {
   double param[ONT_NSTEP_PARAM];
   int joint[ONT_NSTEP_OFF];
   double hz;
   int ncommand;
-  double command[ONT_NCOMMAND][3];
+  double command[ONT_NCOMMAND][4];
 } ont_step_config;
 
 /* per control frame of a step trace: the network inputs (ONT_NINPUT), the stepper's offsets
  * (ONT_NSTEP_OFF), then its phase, swing foot, steps in this sequence and steps taken, then the
- * network's targets of its eight roles (0 where a role drives no joint), then the command
- * (forward, to the left, m/s) */
-#define ONT_STEP_TRACE (ONT_NINPUT + ONT_NSTEP_OFF + 4 + ONT_NSTEP_OFF + 2)
+ * network's targets of its roles (0 where a role drives no joint), then the command (forward,
+ * to the left, m/s; the turn rate, rad/s) */
+#define ONT_STEP_TRACE (ONT_NINPUT + ONT_NSTEP_OFF + 4 + ONT_NSTEP_OFF + 3)
 
 /* ont_offset_episode from rest with the stepper run on every control frame after the network
  * and the offset, as the generated controller's <prefix>_control_step runs it after the network

@@ -18,6 +18,7 @@ void ont_step_reset(ont_step_state* s) {
   s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
   for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = 0.0, s->off[k] = 0.0, s->out[k] = 0.0;
   s->walk_v[0] = 0.0, s->walk_v[1] = 0.0;
+  s->yaw = 0.0, s->yaw_hold[0] = 0.0, s->yaw_hold[1] = 0.0;
 }
 
 /* smoothstep on [0, 1] */
@@ -36,10 +37,11 @@ static void ont_step_box(const double* p, double fx, double fy, double box[4]) {
   box[3] = (ry > ly ? ry : ly) + p[ONT_STEP_SUPPORT_SIDE_M];
 }
 
-/* A step begins: swing foot leg, lift-off sole measured, the offsets of now held. */
-static void ont_step_start(ont_step_state* s, int leg, double fx, double fy, int cross, const double* net) {
+/* A step begins: swing foot leg, lift-off sole measured, the offsets of now held, its hip yaw. */
+static void ont_step_start(ont_step_state* s, int leg, double fx, double fy, int cross, const double* net, double yaw) {
   double sig = leg == 0 ? 1.0 : -1.0;
   int k;
+  s->yaw = yaw;
   s->swing = leg, s->cross = cross, s->close = 0, s->lifted = 0;
   s->phase = ONT_STEP_SWING, s->frames = 0, s->fade = 0;
   s->steps++;
@@ -86,15 +88,16 @@ static void ont_step_balance(const ont_step_state* s, const double* p, double xi
 
 /* One control tick: x = the sensed com_forward, com_left, vel_forward, vel_left, feet_forward,
  * feet_left, sole_r_height, sole_l_height, tilt_forward, tilt_left, spin_forward, spin_left
- * (inputs times their scale: m, m/s, the pelvis's up axis, rad/s), cmd = the commanded
- * velocity (forward, to the left, m/s, heading frame; 0, 0: stand), net = the network's targets
- * of the eight roles (0 where a role drives no joint), p the parameters, hz the control rate;
- * writes the eight offsets (rad) to off and s->out (s->off: the step's share); returns the phase. */
+ * (inputs times their scale: m, m/s, the pelvis's up axis, rad/s), cmd = the command (forward,
+ * to the left, m/s, heading frame; the turn rate, rad/s to the left; 0, 0, 0: stand), net = the
+ * network's targets of the ONT_NSTEP_OFF roles (0 where a role drives no joint), p the
+ * parameters, hz the control rate; writes the offsets (rad) to off and s->out (s->off: the
+ * step's share); returns the phase. */
 int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[ONT_NSTEP_READ],
-                      const double cmd[2], const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]) {
+                      const double cmd[3], const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]) {
   double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
   const int armed = (double)s->since / hz >= p[ONT_STEP_ARM_S];
-  const double dv = p[ONT_STEP_WALK_ACCEL_MPS2] / hz;
+  const double dv = p[ONT_STEP_WALK_ACCEL_MPS2] / hz, turn = armed ? cmd[2] : 0.0; /* the turn counts at once */
   double kx, ky, ux, uy, omega, xi_x, xi_y, box[4], ex, ey, t, keep, pw[ONT_NSTEP_PARAM];
   int contact[2], walk, out, more, apart, landed, k;
   if (!armed) s->since++;
@@ -105,7 +108,7 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     s->walk_v[k] = fabs(d) <= dv ? want : (d > 0.0 ? s->walk_v[k] + dv : s->walk_v[k] - dv);
   }
   kx = s->walk_v[0], ky = s->walk_v[1];
-  walk = kx != 0.0 || ky != 0.0; /* walking: a step after every step, walking's gait */
+  walk = kx != 0.0 || ky != 0.0 || turn != 0.0; /* walking: a step after every step, walking's gait */
   ux = vx - kx, uy = vy - ky;    /* the velocity xi and the balance law see: from the commanded one */
   if (walk) { /* the parameters of a walking tick: each GAIT one replaced by its walk_ copy */
     for (k = 0; k < ONT_NSTEP_PARAM; k++) pw[k] = p[k];
@@ -151,10 +154,11 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     landed = s->lifted && contact[s->swing];
     if (t >= p[ONT_STEP_SWING_MIN_S] && (landed || t >= p[ONT_STEP_SWING_MAX_S])) { /* touchdown */
       if ((out || walk) && more && landed) {
-        ont_step_start(s, 1 - s->swing, fx, fy, 0, net); /* the next step, with the other foot */
+        ont_step_start(s, 1 - s->swing, fx, fy, 0, net, p[ONT_STEP_WALK_TURN_S] * turn); /* the next, the other foot */
       } else {
         s->phase = ONT_STEP_RETURN, s->frames = 0, s->fade = 0;
         for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = net[k] + s->off[k];
+        s->yaw_hold[0] = s->off[ONT_STEP_TURN], s->yaw_hold[1] = s->off[ONT_STEP_TURN + 1];
       }
     }
   } else if (armed && more && (out || walk || apart)) { /* which foot: across, near (side step) or far (crossing); else unloaded */
@@ -175,7 +179,7 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
       k = rx * rx + ry * ry > lx * lx + ly * ly ? 0 : 1;
     }
     if (contact[1 - k]) { /* on a stance foot */
-      ont_step_start(s, k, fx, fy, cross, net);
+      ont_step_start(s, k, fx, fy, cross, net, p[ONT_STEP_WALK_TURN_S] * turn);
       s->close = out || walk ? 0 : 1;
     }
   }
@@ -212,9 +216,13 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     stance[2] = p[ONT_STEP_STANCE_KNEE_RAD], stance[3] = p[ONT_STEP_STANCE_ANKLE_RAD];
     for (k = 0; k < 4; k++) off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k]);
     for (k = 0; k < 4; k++) off[st + k] = (1.0 - a) * off[st + k] + a * (stance[k] - net[st + k]);
+    /* turning (the step's yaw, set at lift-off): the swing foot yaws toward the turn and the pelvis
+     * the same way over the stance foot; both are inward yaw for sig (right +1) */
+    off[ONT_STEP_TURN] = off[ONT_STEP_TURN + 1] = a * (sig * s->yaw);
   } else if (s->phase == ONT_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
     s->phase = ONT_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1, s->cross = 0, s->close = 0;
     for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;
+    s->yaw = 0.0, s->yaw_hold[0] = 0.0, s->yaw_hold[1] = 0.0;
   } else if (s->phase == ONT_STEP_RETURN) { /* both feet down: the hips hold the legs where they are and
                                                * share the pelvis's hold (not the touchdown's targets: the
                                                * stance hip's was a torque), fading */
@@ -225,6 +233,7 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
       ont_step_hip_hold(p, sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x, q);
       off[4 * leg] = keep * (q[0] - net[4 * leg]);
       off[4 * leg + 1] = keep * (q[1] - net[4 * leg + 1]);
+      off[ONT_STEP_TURN + leg] = keep * s->yaw_hold[leg]; /* the touchdown's yaw, fading (0 unless it turned) */
     }
   }
   for (k = 0; k < ONT_NSTEP_OFF; k++) s->off[k] = off[k];

@@ -56,31 +56,34 @@ enum {
   ONT_STEP_WALK_PLACE_PER_MPS = 39, /* walking: swing thigh forward per m/s commanded forward, rad [-5, 5] */
   ONT_STEP_WALK_PLACE_SIDE_PER_MPS = 40, /* walking: swing thigh to the left per m/s commanded to the left, rad [-5, 5] */
   ONT_STEP_WALK_ACCEL_MPS2 = 41, /* walking: the velocity walked at approaches the commanded one at this rate, m/s^2 [0.01, 100] */
-  ONT_STEP_WALK_SWING_HIP_A_RAD = 42, /* walking: swing_hip_a_rad's role [-2.5, 2.5] */
-  ONT_STEP_WALK_SWING_KNEE_A_RAD = 43, /* walking: swing_knee_a_rad's role [-2.5, 2.5] */
-  ONT_STEP_WALK_SWING_ANKLE_A_RAD = 44, /* walking: swing_ankle_a_rad's role [-2, 2] */
-  ONT_STEP_WALK_SWING_HIP_B_RAD = 45, /* walking: swing_hip_b_rad's role [-2.5, 2.5] */
-  ONT_STEP_WALK_SWING_KNEE_B_RAD = 46, /* walking: swing_knee_b_rad's role [-2.5, 2.5] */
-  ONT_STEP_WALK_SWING_ANKLE_B_RAD = 47, /* walking: swing_ankle_b_rad's role [-2, 2] */
-  ONT_STEP_WALK_PLACE_D = 48, /* walking: place_d's role [-5, 5] */
-  ONT_STEP_WALK_PLACE_V = 49, /* walking: place_v's role [-5, 5] */
-  ONT_STEP_WALK_PLACE_D_SIDE = 50, /* walking: place_d_side's role [-5, 5] */
-  ONT_STEP_WALK_PLACE_V_SIDE = 51, /* walking: place_v_side's role [-5, 5] */
-  ONT_STEP_WALK_SWING_OUT_RAD = 52, /* walking: swing_out_rad's role [-1, 1] */
-  ONT_STEP_WALK_STANCE_KNEE_RAD = 53, /* walking: stance_knee_rad's role [-1, 2] */
-  ONT_STEP_WALK_STANCE_ANKLE_RAD = 54, /* walking: stance_ankle_rad's role [-1, 1] */
-  ONT_STEP_WALK_TORSO_KP = 55, /* walking: torso_kp's role [0, 20] */
-  ONT_STEP_WALK_TORSO_KD_S = 56, /* walking: torso_kd_s's role [0, 5] */
-  ONT_STEP_WALK_TORSO_PITCH_RAD = 57, /* walking: torso_pitch_rad's role [-1, 1] */
-  ONT_STEP_WALK_ANKLE_FB_PER_M = 58, /* walking: ankle_fb_per_m's role [-20, 20] */
-  ONT_STEP_WALK_HIP_FB_PER_M = 59, /* walking: hip_fb_per_m's role [-20, 20] */
-  ONT_STEP_WALK_SWING_MIN_S = 60, /* walking: swing_min_s's role [0, 5] */
-  ONT_STEP_WALK_SWING_S = 61, /* walking: swing_s's role [0.02, 5] */
-  ONT_STEP_WALK_SWING_MAX_S = 62, /* walking: swing_max_s's role [0.02, 10] */
+  ONT_STEP_WALK_TURN_S = 42, /* turning: in a swing each hip yaws this x the turn rate commanded (rad per rad/s), the swing foot toward the turn and the pelvis over the stance foot the same way: the heading turns about twice that per step [-1, 1] */
+  ONT_STEP_WALK_SWING_HIP_A_RAD = 43, /* walking: swing_hip_a_rad's role [-2.5, 2.5] */
+  ONT_STEP_WALK_SWING_KNEE_A_RAD = 44, /* walking: swing_knee_a_rad's role [-2.5, 2.5] */
+  ONT_STEP_WALK_SWING_ANKLE_A_RAD = 45, /* walking: swing_ankle_a_rad's role [-2, 2] */
+  ONT_STEP_WALK_SWING_HIP_B_RAD = 46, /* walking: swing_hip_b_rad's role [-2.5, 2.5] */
+  ONT_STEP_WALK_SWING_KNEE_B_RAD = 47, /* walking: swing_knee_b_rad's role [-2.5, 2.5] */
+  ONT_STEP_WALK_SWING_ANKLE_B_RAD = 48, /* walking: swing_ankle_b_rad's role [-2, 2] */
+  ONT_STEP_WALK_PLACE_D = 49, /* walking: place_d's role [-5, 5] */
+  ONT_STEP_WALK_PLACE_V = 50, /* walking: place_v's role [-5, 5] */
+  ONT_STEP_WALK_PLACE_D_SIDE = 51, /* walking: place_d_side's role [-5, 5] */
+  ONT_STEP_WALK_PLACE_V_SIDE = 52, /* walking: place_v_side's role [-5, 5] */
+  ONT_STEP_WALK_SWING_OUT_RAD = 53, /* walking: swing_out_rad's role [-1, 1] */
+  ONT_STEP_WALK_STANCE_KNEE_RAD = 54, /* walking: stance_knee_rad's role [-1, 2] */
+  ONT_STEP_WALK_STANCE_ANKLE_RAD = 55, /* walking: stance_ankle_rad's role [-1, 1] */
+  ONT_STEP_WALK_TORSO_KP = 56, /* walking: torso_kp's role [0, 20] */
+  ONT_STEP_WALK_TORSO_KD_S = 57, /* walking: torso_kd_s's role [0, 5] */
+  ONT_STEP_WALK_TORSO_PITCH_RAD = 58, /* walking: torso_pitch_rad's role [-1, 1] */
+  ONT_STEP_WALK_ANKLE_FB_PER_M = 59, /* walking: ankle_fb_per_m's role [-20, 20] */
+  ONT_STEP_WALK_HIP_FB_PER_M = 60, /* walking: hip_fb_per_m's role [-20, 20] */
+  ONT_STEP_WALK_SWING_MIN_S = 61, /* walking: swing_min_s's role [0, 5] */
+  ONT_STEP_WALK_SWING_S = 62, /* walking: swing_s's role [0.02, 5] */
+  ONT_STEP_WALK_SWING_MAX_S = 63, /* walking: swing_max_s's role [0.02, 10] */
   ONT_NSTEP_PARAM
 };
 enum { ONT_STEP_QUIET = 0, ONT_STEP_SWING = 1, ONT_STEP_RETURN = 2 }; /* ont_step_state.phase */
-#define ONT_NSTEP_OFF 8 /* offsets: hip flexion, hip adduction, knee flexion, ankle dorsiflexion; right, left */
+#define ONT_NSTEP_OFF 10 /* offsets: hip flexion, hip adduction, knee flexion, ankle dorsiflexion; right, left;
+                          * then the hips' yaws (inward), right, left: turning's */
+#define ONT_STEP_TURN 8 /* off[ONT_STEP_TURN + leg]: that hip's yaw */
 #define ONT_NSTEP_READ 12 /* the sensed values it reads (ontogeny.core.stepper.READS) */
 
 /* The stepper's state: plain data, reset by ont_step_reset. */
@@ -102,11 +105,13 @@ typedef struct ont_step_state_ {
   double off[ONT_NSTEP_OFF];  /* this tick's step offsets (what a touchdown holds), rad */
   double out[ONT_NSTEP_OFF];  /* this tick's offsets, the balance feedback's included: what is added, rad */
   double walk_v[2];   /* the velocity walked at (forward, left, m/s): the command, approached at walk_accel_mps2 */
+  double yaw;         /* this step's hip yaw, rad: walk_turn_s x the turn commanded at lift-off */
+  double yaw_hold[2]; /* the hips' yaw offsets at the last touchdown (right, left), fading in RETURN, rad */
 } ont_step_state;
 
 void ont_step_reset(ont_step_state* s);
 int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x[ONT_NSTEP_READ],
-                   const double cmd[2], const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]);
+                   const double cmd[3], const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]);
 void ont_step_add(const double off[ONT_NSTEP_OFF], const int joint[ONT_NSTEP_OFF], const double* lo,
                   const double* hi, double* target);
 

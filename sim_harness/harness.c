@@ -166,7 +166,7 @@ static int setup(hs_sim* s, const hs_options* o, char* notes[], int* nnotes) {
 #endif
   s->ncommand = o->ncommand;
   for (int k = 0; k < o->ncommand; k++)
-    for (int i = 0; i < 3; i++) s->command[k][i] = o->command[k][i];
+    for (int i = 0; i < 4; i++) s->command[k][i] = o->command[k][i];
   if (o->physics_hz != CTL_PHYSICS_HZ || o->control_hz != CTL_CONTROL_HZ) {
     char trained[100];
     snprintf(trained, sizeof(trained), "physics %g Hz, control %g Hz", CTL_PHYSICS_HZ, CTL_CONTROL_HZ);

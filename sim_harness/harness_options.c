@@ -27,9 +27,9 @@ static const char usage[] =
     "                        at the body's centre of mass (xfrc_applied; no torque), on physics step k\n"
     "                        (from the reset at 0) when START <= k * timestep < START + DURATION, set\n"
     "                        before the step's physics: at 500 Hz, 2 s for 0.1 s is steps 1000-1049\n"
-    "  --command SPEC        T:FORWARD:SIDE:TURN, e.g. 1:0.6:0:0: from T s on, walk FORWARD m/s ahead and\n"
-    "                        SIDE m/s to the left (heading frame; ctl_set_command, clamped to +-2); TURN\n"
-    "                        must be 0 (no turning yet); repeatable, T ascending; 0:0:0:0 stands.\n"
+    "  --command SPEC        T:FORWARD:SIDE:TURN, e.g. 1:0.6:0:0.3: from T s on, walk FORWARD m/s ahead and\n"
+    "                        SIDE m/s to the left (heading frame), turning TURN rad/s to the left\n"
+    "                        (ctl_set_command, each clamped to +-2); repeatable, T ascending; 0:0:0:0 stands.\n"
     "                        A controller with a stepper only\n"
     "  --engine NAME         mujoco (default) or bullet (Bullet's btMultiBody; the harness-bullet build)\n"
     "  --conventions FILE    check the engine's conventions against MuJoCo's (JSON into FILE), then exit\n"
@@ -253,12 +253,9 @@ int hs_parse_args(int argc, char** argv, hs_options* o) {
       if (parse_command(value, c) || c[0] < 0)
         return fail("--command %s: expected T:FORWARD:SIDE:TURN (s >= 0, m/s, m/s, rad/s), e.g. 1:0.6:0:0%s",
                     value, "");
-      if (c[3] != 0.0)
-        return fail("--command %s: TURN must be 0: the stepper walks forward and to the side, it does not "
-                    "turn yet%s", value, "");
       if (o->ncommand && c[0] < o->command[o->ncommand - 1][0])
         return fail("--command %s: T before the last command's; give the schedule in time order%s", value, "");
-      o->command[o->ncommand][0] = c[0], o->command[o->ncommand][1] = c[1], o->command[o->ncommand][2] = c[2];
+      for (int i = 0; i < 4; i++) o->command[o->ncommand][i] = c[i];
       o->ncommand++;
     } else {
       return fail("unknown option '%s' (see --help)%s", name, "");

@@ -28,7 +28,7 @@ typedef struct hs_options {
   int npush;
   hs_push_text push[HS_MAX_PUSH];
   int ncommand;
-  double command[HS_MAX_COMMAND][3]; /* --command T:FORWARD:SIDE:TURN as given (TURN 0): t, forward, left */
+  double command[HS_MAX_COMMAND][4]; /* --command T:FORWARD:SIDE:TURN as given: t, forward, left, turn */
 } hs_options;
 
 /* Fill o from argv: 0, -1 after --help (printed; exit 0), or 2 after a one-line message. */

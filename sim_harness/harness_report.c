@@ -158,8 +158,8 @@ int hs_write_json(const char* path, const hs_report* r, const hs_sim* s) {
           s->bad_status, s->reflex_fired, s->steps_taken);
   for (int k = 0; k < s->ncommand; k++) { /* measured: the COM's mean velocity, world x and y, after settling */
     const double dt = s->command_t[k][1] - s->command_t[k][0];
-    fprintf(f, "%s{\"from_s\": %.17g, \"forward_mps\": %.17g, \"left_mps\": %.17g, \"measured_from_s\": ",
-            k ? ", " : "", s->command[k][0], s->command[k][1], s->command[k][2]);
+    fprintf(f, "%s{\"from_s\": %.17g, \"forward_mps\": %.17g, \"left_mps\": %.17g, \"turn_radps\": %.17g, "
+            "\"measured_from_s\": ", k ? ", " : "", s->command[k][0], s->command[k][1], s->command[k][2], s->command[k][3]);
     json_num(f, s->command_seen[k] && dt > 0 ? s->command_t[k][0] : NAN);
     fprintf(f, ", \"measured_s\": ");
     json_num(f, s->command_seen[k] && dt > 0 ? dt : NAN);
@@ -167,6 +167,8 @@ int hs_write_json(const char* path, const hs_report* r, const hs_sim* s) {
     json_num(f, s->command_seen[k] && dt > 0 ? (s->command_com[k][2] - s->command_com[k][0]) / dt : NAN);
     fprintf(f, ", \"measured_y_mps\": ");
     json_num(f, s->command_seen[k] && dt > 0 ? (s->command_com[k][3] - s->command_com[k][1]) / dt : NAN);
+    fprintf(f, ", \"measured_turn_radps\": ");
+    json_num(f, s->command_seen[k] && dt > 0 ? (s->command_yaw[k][1] - s->command_yaw[k][0]) / dt : NAN);
     fputs("}", f);
   }
   fputs("]},\n", f);
@@ -261,10 +263,12 @@ void hs_print_table(const hs_report* r, const hs_sim* s) {
            e->error[ONT_OBJ_REACH] * s->task.scale[ONT_OBJ_REACH], s->hand_travel);
   for (int k = 0; k < s->ncommand; k++) {
     const double dt = s->command_t[k][1] - s->command_t[k][0];
-    printf("  command from %.2f s: forward %.2f, left %.2f m/s; ", s->command[k][0], s->command[k][1], s->command[k][2]);
+    printf("  command from %.2f s: forward %.2f, left %.2f m/s, turn %.2f rad/s; ", s->command[k][0], s->command[k][1],
+           s->command[k][2], s->command[k][3]);
     if (s->command_seen[k] && dt > 0)
-      printf("the COM moved %.2f m/s along x, %.2f along y (world) over %.1f s from %.1f s\n",
-             (s->command_com[k][2] - s->command_com[k][0]) / dt, (s->command_com[k][3] - s->command_com[k][1]) / dt,
+      printf("the COM moved %.2f m/s along x, %.2f along y (world), the heading turned %.2f rad/s, over %.1f s from "
+             "%.1f s\n", (s->command_com[k][2] - s->command_com[k][0]) / dt,
+             (s->command_com[k][3] - s->command_com[k][1]) / dt, (s->command_yaw[k][1] - s->command_yaw[k][0]) / dt,
              dt, s->command_t[k][0]);
     else
       printf("not measured (shorter than %.0f s)\n", HS_COMMAND_SETTLE_S);

@@ -37,6 +37,8 @@ void hs_reset(hs_sim* s) {
   s->hand_travel = 0.0;
   s->pushing = 0;
   for (int k = 0; k < HS_MAX_COMMAND; k++) s->command_seen[k] = 0;
+  s->heading_raw = atan2(s->d->xmat[9 * s->c.root_body + 3], s->d->xmat[9 * s->c.root_body]);
+  s->heading = s->heading_raw;
 }
 
 /* xfrc_applied = the pushes acting at this step's time */
@@ -95,17 +97,23 @@ int hs_step(hs_sim* s, int stop_on_failure) {
     else ont_character_inputs(&s->c, m, d, ont_objectives_reach_input(&s->obj), s->in);
     if (s->ncommand) { /* the schedule's command of now (as runtime_c's step episode), and its measure */
       const double t = (double)s->step * s->dt, *com = d->subtree_com + 3 * s->c.root_body;
+      const double raw = atan2(d->xmat[9 * s->c.root_body + 3], d->xmat[9 * s->c.root_body]);
+      double turned = raw - s->heading_raw; /* the yaw since the last tick, into (-pi, pi]: unwrapped */
       int now = -1;
+      turned = turned > M_PI ? turned - 2.0 * M_PI : (turned <= -M_PI ? turned + 2.0 * M_PI : turned);
+      s->heading += turned, s->heading_raw = raw;
       for (int k = 0; k < s->ncommand; k++)
         if (s->command[k][0] <= t) now = k;
 #ifdef CTL_NSTEP_OFF
-      (void)ctl_set_command(&s->ctl, now < 0 ? 0.0 : s->command[now][1], now < 0 ? 0.0 : s->command[now][2]);
+      (void)ctl_set_command(&s->ctl, now < 0 ? 0.0 : s->command[now][1], now < 0 ? 0.0 : s->command[now][2],
+                            now < 0 ? 0.0 : s->command[now][3]);
 #endif
       if (now >= 0 && t >= s->command[now][0] + HS_COMMAND_SETTLE_S) {
         if (!s->command_seen[now])
           s->command_seen[now] = 1, s->command_t[now][0] = t, s->command_com[now][0] = com[0],
-          s->command_com[now][1] = com[1];
+          s->command_com[now][1] = com[1], s->command_yaw[now][0] = s->heading;
         s->command_t[now][1] = t, s->command_com[now][2] = com[0], s->command_com[now][3] = com[1];
+        s->command_yaw[now][1] = s->heading;
       }
     }
     int64_t ts = hs_now();

@@ -42,10 +42,13 @@ typedef struct hs_sim {
   int npush;
   hs_push push[HS_MAX_PUSH];
   int ncommand;             /* the --command schedule, set on the controller every control tick */
-  double command[HS_MAX_COMMAND][3];  /* from time [0] s on: forward [1], to the left [2], m/s */
+  double command[HS_MAX_COMMAND][4];  /* from time [0] s on: forward [1], to the left [2], m/s; turn [3], rad/s */
   int command_seen[HS_MAX_COMMAND];   /* 1: the segment ran past its settling time */
   double command_t[HS_MAX_COMMAND][2];   /* the measured part of its segment: from, to (s) */
   double command_com[HS_MAX_COMMAND][4]; /* the COM (world x, y) then and at its end, m */
+  double command_yaw[HS_MAX_COMMAND][2]; /* the heading (unwrapped) then and at its end, rad */
+  double heading;           /* the pelvis x axis's world yaw, unwrapped since the reset, rad */
+  double heading_raw;       /* its last atan2 (-pi, pi] */
   int pushing;              /* a push acted on the last step */
   /* what happened */
   int failure;              /* first ont_reason of the training task's rules (0: none) */

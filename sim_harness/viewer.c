@@ -7,8 +7,9 @@
  *   1-9    toggle module 1-9                 P / O   push the thorax forward / to the left
  *   Space  pause                              Right   one physics step while paused
  *   S      step the reach state machine       R       reset to the rest pose
- *   Up / Down  walk 0.1 m/s faster / slower   Left / Right (running)  0.1 m/s more to the left / right
- *   K      stand (the command 0, 0)           H       help on or off; Esc, Q  quit
+ *   Up / Down  walk 0.1 m/s faster / slower   Left / Right (running)  turn 0.1 rad/s more to the left / right
+ *   Shift + Left / Right  0.1 m/s more to the left / right
+ *   K      stand (the command 0, 0, 0)        H       help on or off; Esc, Q  quit
  * (the arrows and K set the stepper's command, ctl_set_command: a controller with a stepper)
  * Mouse: left drag rotates, right drag moves, scroll or middle drag zooms.
  */
@@ -171,27 +172,30 @@ static void push(view* v, int sideways) {
            PUSH_TIME);
 }
 
-/* The walking command, changed by the arrow keys (forward, left += df, dl) or set to 0, 0 (stop):
- * the harness's schedule becomes this one command, set on the controller every control tick. */
-static void steer(view* v, double df, double dl, int stop) {
+/* The walking command, changed by the arrow keys (forward, left, turn += df, dl, dt) or set to
+ * 0, 0, 0 (stop): the harness's schedule becomes this one command, set on the controller every
+ * control tick. */
+static void steer(view* v, double df, double dl, double dt, int stop) {
 #ifdef CTL_NSTEP_OFF
   hs_sim* s = v->s;
-  double f = stop ? 0.0 : (s->ncommand ? s->command[s->ncommand - 1][1] : 0.0) + df;
-  double l = stop ? 0.0 : (s->ncommand ? s->command[s->ncommand - 1][2] : 0.0) + dl;
-  f = f > CTL_COMMAND_MAX ? CTL_COMMAND_MAX : (f < -CTL_COMMAND_MAX ? -CTL_COMMAND_MAX : f);
-  l = l > CTL_COMMAND_MAX ? CTL_COMMAND_MAX : (l < -CTL_COMMAND_MAX ? -CTL_COMMAND_MAX : l);
-  f = fabs(f) < 1e-9 ? 0.0 : f, l = fabs(l) < 1e-9 ? 0.0 : l; /* sums of 0.1s back to 0 stand */
+  double c[3];
+  for (int i = 0; i < 3; i++) {
+    double x = stop ? 0.0 : (s->ncommand ? s->command[s->ncommand - 1][1 + i] : 0.0) + (i == 0 ? df : i == 1 ? dl : dt);
+    x = x > CTL_COMMAND_MAX ? CTL_COMMAND_MAX : (x < -CTL_COMMAND_MAX ? -CTL_COMMAND_MAX : x);
+    c[i] = fabs(x) < 1e-9 ? 0.0 : x; /* sums of 0.1s back to 0 stand */
+  }
   s->ncommand = 1;
-  s->command[0][0] = 0.0, s->command[0][1] = f, s->command[0][2] = l;
-  snprintf(v->message, sizeof(v->message), "walk: %.1f m/s forward, %.1f m/s to the left", f, l);
+  s->command[0][0] = 0.0, s->command[0][1] = c[0], s->command[0][2] = c[1], s->command[0][3] = c[2];
+  snprintf(v->message, sizeof(v->message), "walk: %.1f m/s forward, %.1f m/s to the left, turn %.1f rad/s", c[0], c[1],
+           c[2]);
 #else
-  (void)df, (void)dl, (void)stop;
+  (void)df, (void)dl, (void)dt, (void)stop;
   snprintf(v->message, sizeof(v->message), "this controller has no stepper: it does not walk");
 #endif
 }
 
 static void on_key(GLFWwindow* w, int key, int scancode, int act, int mods) {
-  (void)scancode, (void)mods;
+  (void)scancode;
   view* v = (view*)glfwGetWindowUserPointer(w);
   hs_sim* s = v->s;
   if (act == GLFW_RELEASE) return;
@@ -214,12 +218,16 @@ static void on_key(GLFWwindow* w, int key, int scancode, int act, int mods) {
       break;
     case GLFW_KEY_RIGHT:
       if (v->paused) v->step_once = 1;
-      else steer(v, 0.0, -0.1, 0);
+      else if (mods & GLFW_MOD_SHIFT) steer(v, 0.0, -0.1, 0.0, 0);
+      else steer(v, 0.0, 0.0, -0.1, 0);
       break;
-    case GLFW_KEY_LEFT: steer(v, 0.0, 0.1, 0); break;
-    case GLFW_KEY_UP: steer(v, 0.1, 0.0, 0); break;
-    case GLFW_KEY_DOWN: steer(v, -0.1, 0.0, 0); break;
-    case GLFW_KEY_K: steer(v, 0.0, 0.0, 1); break;
+    case GLFW_KEY_LEFT:
+      if (mods & GLFW_MOD_SHIFT) steer(v, 0.0, 0.1, 0.0, 0);
+      else steer(v, 0.0, 0.0, 0.1, 0);
+      break;
+    case GLFW_KEY_UP: steer(v, 0.1, 0.0, 0.0, 0); break;
+    case GLFW_KEY_DOWN: steer(v, -0.1, 0.0, 0.0, 0); break;
+    case GLFW_KEY_K: steer(v, 0.0, 0.0, 0.0, 1); break;
     case GLFW_KEY_R:
     case GLFW_KEY_BACKSPACE:
       hs_reset(s);
@@ -333,8 +341,9 @@ static void overlay(view* v, mjrRect rect) {
   mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, rect, titles, values, &v->con);
   if (v->help)
     mjr_overlay(mjFONT_NORMAL, mjGRID_BOTTOMRIGHT, rect,
-                "1-9\nP / O\nUp / Down\nLeft / Right\nK\nSpace\nRight\nS\nR\nMouse\nH\nEsc, Q",
-                "toggle a module\npush forward / left\nwalk faster / slower\nwalk to the left / right\nstand\n"
+                "1-9\nP / O\nUp / Down\nLeft / Right\nShift + Left / Right\nK\nSpace\nRight\nS\nR\nMouse\nH\nEsc, Q",
+                "toggle a module\npush forward / left\nwalk faster / slower\nturn to the left / right\n"
+                "walk to the left / right\nstand\n"
                 "pause\none step (paused)\nstep the reach state machine\n"
                 "reset\nrotate, move, zoom\nhelp off\nquit",
                 &v->con);

@@ -343,7 +343,7 @@ BAD_OPTIONS = [
     (["--push", "thorax:100:1,0,0:1:0"], "option --push (DURATION, s) should be a finite number > 0"),
     (["--push", "thorax:1:1,0,0:1:1"] * 33, "option --push should be given at most 32 times"),
     (["--command", "1:0.5:0"], "option --command should be T:FORWARD:SIDE:TURN"),
-    (["--command", "1:0.5:0:0.3"], "option --command (TURN, rad/s) should be 0: the stepper walks forward"),
+    (["--command", "1:0.5:0:inf"], "option --command (TURN, rad/s) should be a finite number"),
     (["--command", "2:0.5:0:0", "--command", "1:0:0:0"], "option --command (T, s) should be at least the last command's 2 s"),
     (["--command", "1:nan:0:0"], "option --command (FORWARD, m/s) should be a finite number"),
     (["--command", "1:0:0:0"] * 33, "option --command should be given at most 32 times"),

@@ -58,13 +58,13 @@ def recorded(made):
         fell, _, taken, tr = rig.run(p, d, duration_s=2.6, trace=True, stop_on_fall=False)
         rows.append(tr)
     fell, _, taken, tr = rig.run(p, None, duration_s=2.6, trace=True, stop_on_fall=False,
-                                 commands=[(0.4, 0.6, 0.0), (1.4, 0.0, 0.3), (2.2, 0.0, 0.0)])
+                                 commands=[(0.4, 0.6, 0.0), (0.9, 0.0, 0.3), (1.2, 0.0, 0.0, 0.8), (1.9, 0.0, 0.0)])
     assert taken >= 3, "walking: a step after every step"
     rows.append(tr)
     return rows
 
 
-CMD = slice(15 + 2 * NOFF + 4, 15 + 2 * NOFF + 6)  # a step trace's command columns
+CMD = slice(15 + 2 * NOFF + 4, 15 + 2 * NOFF + 7)  # a step trace's command columns (forward, left, turn)
 
 
 def test_rendered_runtime_files_are_current():
@@ -82,7 +82,7 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
     x = (ct.c_double * stepper.NREAD)()
     net = (ct.c_double * NOFF)()
     off = (ct.c_double * NOFF)()
-    phases, taken, crossed, commanded = set(), 0, False, set()
+    phases, taken, crossed, commanded, yawed = set(), 0, False, set(), False
     for tr in recorded:  # each episode from a reset, as it ran
         lib.ont_step_reset(ct.byref(st))
         ref.reset()
@@ -94,7 +94,7 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
             for i, v in enumerate(nets):
                 net[i] = v
             cmd = [float(v) for v in row[CMD]]
-            lib.ont_step_frame(ct.byref(st), p, made.control_hz, x, (ct.c_double * 2)(*cmd), net, off)
+            lib.ont_step_frame(ct.byref(st), p, made.control_hz, x, (ct.c_double * 3)(*cmd), net, off)
             want = ref.frame(sensed, nets, cmd)
             assert [v.hex() for v in off] == [v.hex() for v in want], f"frame {k}"
             assert [v.hex() for v in row[15:15 + NOFF]] == [v.hex() for v in want], f"frame {k}: the episode's"
@@ -102,14 +102,17 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
             got = {f: getattr(st, f) for f in ("phase", "swing", "cross", "close", "lifted", "frames", "since", "fade", "steps",
                                              "taken")}
             assert got == {f: s[f] for f in got}, f"frame {k}"
-            for f in ("prev_h", "init", "target", "hold", "off", "out", "walk_v"):
+            for f in ("prev_h", "init", "target", "hold", "off", "out", "walk_v", "yaw_hold"):
                 assert [float(v).hex() for v in getattr(st, f)] == [v.hex() for v in s[f]], f"frame {k}: {f}"
+            assert st.yaw.hex() == s["yaw"].hex(), f"frame {k}: yaw"
             phases.add(s["phase"])
             crossed |= s["cross"] == 1
             commanded.add(tuple(cmd))
+            yawed |= any(v != 0.0 for v in s["yaw_hold"])
         taken += ref.taken
     assert phases == {stepper.QUIET, stepper.SWING, stepper.RETURN} and taken >= 6 and crossed
-    assert commanded == {(0.0, 0.0), (0.6, 0.0), (0.0, 0.3)}
+    assert commanded == {(0.0, 0.0, 0.0), (0.6, 0.0, 0.0), (0.0, 0.3, 0.0), (0.0, 0.0, 0.8)}
+    assert yawed, "a turn's touchdown holds the hips' yaws, to fade in RETURN"
 
 
 DRIVER = r"""
@@ -129,27 +132,29 @@ int main(void) {
   off.step_on = 0;
   for (k = 0; k < NFRAME; k++) {
     int st = sp_network(inputs[k], s.mask, net);
-    if (sp_set_command(&s, commands[k][0], commands[k][1]) != 0) return 1;
+    if (sp_set_command(&s, commands[k][0], commands[k][1], commands[k][2]) != 0) return 1;
     sp_control_step(&s, inputs[k]);
     sp_control_step(&off, inputs[k]);
     printf("%d %d %d %d %d %d %d %d %d %d %d", st, s.step.phase, s.step.swing, s.step.cross, s.step.close, s.step.lifted,
            s.step.frames,
            s.step.since, s.step.fade, s.step.steps, s.step.taken);
-    pr(s.step.prev_h, 2), pr(s.step.init, 2), pr(s.step.target, 2), pr(s.step.hold, 8), pr(s.step.off, 8), pr(s.step.out, 8);
-    pr(s.step.walk_v, 2);
+    pr(s.step.prev_h, 2), pr(s.step.init, 2), pr(s.step.target, 2);
+    pr(s.step.hold, SP_NSTEP_OFF), pr(s.step.off, SP_NSTEP_OFF), pr(s.step.out, SP_NSTEP_OFF);
+    pr(s.step.walk_v, 2), pr(s.step.yaw_hold, 2), pr(&s.step.yaw, 1);
     pr(net, SP_NJOINT), pr(s.target, SP_NJOINT);
     for (j = 0; j < SP_NJOINT; j++)
       if (off.target[j] != net[j] || off.step.phase != 0) off_differs = 1;
     printf("\n");
   }
   printf("off %d\n", off_differs);
-  /* the command's edges: clamped to +-SP_COMMAND_MAX; NaN or infinite: 0, 0 and -1 */
-  k = sp_set_command(&s, 5.0, -5.0); /* (a call before the printf: argument order is unspecified) */
-  printf("clamp %d %a %a\n", k, s.command[0], s.command[1]);
-  k = sp_set_command(&s, NAN, 0.5);
-  printf("nan %d %a %a\n", k, s.command[0], s.command[1]);
-  k = sp_set_command(&s, 0.5, -HUGE_VAL);
-  printf("inf %d %a %a\n", k, s.command[0], s.command[1]);
+  /* the command's edges: clamped to +-SP_COMMAND_MAX; NaN or infinite: 0, 0, 0 and -1 */
+  k = sp_set_command(&s, 5.0, -5.0, 3.0); /* (a call before the printf: argument order is unspecified) */
+  printf("clamp %d %a %a %a\n", k, s.command[0], s.command[1], s.command[2]);
+  k = sp_set_command(&s, NAN, 0.5, 0.5);
+  printf("nan %d %a %a %a\n", k, s.command[0], s.command[1], s.command[2]);
+  (void)sp_set_command(&s, 0.5, 0.5, 0.5);
+  k = sp_set_command(&s, 0.5, 0.5, -HUGE_VAL);
+  printf("inf %d %a %a %a\n", k, s.command[0], s.command[1], s.command[2]);
   return 0;
 }
 """
@@ -166,13 +171,13 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
     crows = ",\n".join("{" + ", ".join(repr(float(v)) for v in r) + "}" for r in cmds)
     (tmp_path / "cases.inc").write_text(f"#include <math.h>\n#define NFRAME {len(x)}\n"
                                         f"static const double inputs[NFRAME][SP_NINPUT] = {{\n{rows}\n}};\n"
-                                        f"static const double commands[NFRAME][2] = {{\n{crows}\n}};\n")
+                                        f"static const double commands[NFRAME][3] = {{\n{crows}\n}};\n")
     (tmp_path / "driver.c").write_text(DRIVER)
     sh([CC, *C99, "driver.c", "sp.c", "-o", "driver", "-lm"], cwd=tmp_path)
     out = subprocess.run([str(tmp_path / "driver")], capture_output=True, text=True, check=True).stdout.splitlines()
-    assert out.pop().split() == ["inf", "-1", "0x0p+0", "0x0p+0"]
-    assert out.pop().split() == ["nan", "-1", "0x0p+0", "0x0p+0"]
-    assert out.pop().split() == ["clamp", "0", "0x1p+1", "-0x1p+1"]
+    assert out.pop().split() == ["inf", "-1", "0x0p+0", "0x0p+0", "0x0p+0"]
+    assert out.pop().split() == ["nan", "-1", "0x0p+0", "0x0p+0", "0x0p+0"]
+    assert out.pop().split() == ["clamp", "0", "0x1p+1", "-0x1p+1", "0x1p+1"]
     assert out.pop() == "off 0"  # step_on = 0: the network's targets, every frame
 
     ref = stepper.Stepper(stepper.vector(made.step), made.control_hz, stepper.joints(made.step, made.output_names))
@@ -185,9 +190,10 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
         status = int(w[0])
         got_int = dict(zip(ints, map(int, w[1:11])))
         v = [float.fromhex(t) for t in w[11:]]
-        got = {"prev_h": v[0:2], "init": v[2:4], "target": v[4:6], "hold": v[6:14], "off": v[14:22], "out": v[22:30],
-               "walk_v": v[30:32]}
-        net, targets = v[32:32 + nj], v[32 + nj:32 + 2 * nj]
+        n = 6 + 3 * NOFF  # prev_h, init, target, then hold, off, out
+        got = {"prev_h": v[0:2], "init": v[2:4], "target": v[4:6], "hold": v[6:6 + NOFF], "off": v[6 + NOFF:6 + 2 * NOFF],
+               "out": v[6 + 2 * NOFF:n], "walk_v": v[n:n + 2], "yaw_hold": v[n + 2:n + 4], "yaw": v[n + 4:n + 5]}
+        net, targets = v[n + 5:n + 5 + nj], v[n + 5 + nj:n + 5 + 2 * nj]
         want = list(net)
         if status != 0:
             ref.reset()
@@ -196,13 +202,14 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
         s = ref.state()
         assert got_int == {f: s[f] for f in ints}, f"frame {k}"
         for f, vals in got.items():
-            assert [a.hex() for a in vals] == [b.hex() for b in s[f]], f"frame {k}: {f}"
+            assert [a.hex() for a in vals] == [b.hex() for b in (s[f] if f != "yaw" else [s[f]])], f"frame {k}: {f}"
         assert [a.hex() for a in targets] == [b.hex() for b in want], f"frame {k}: targets"
         if k < n_first:  # the first episode: the runtime's own stepper, the same bits
             assert [a.hex() for a in got["out"]] == [float(b).hex() for b in runtime_rows[k, 15:15 + NOFF]], f"frame {k}"
             assert got_int["phase"] == runtime_rows[k, 15 + NOFF] and got_int["taken"] == runtime_rows[k, 18 + NOFF]
     # a step really moved the targets
-    assert any(line.split()[11 + 32:11 + 32 + nj] != line.split()[11 + 32 + nj:] for line in out)
+    n = 11 + 6 + 3 * NOFF + 5
+    assert any(line.split()[n:n + nj] != line.split()[n + nj:] for line in out)
 
 
 def test_generated_step_section_is_strict_clean_c99_and_cxx(tmp_path, made):
@@ -302,17 +309,22 @@ def test_step_train_rig_writes_a_controller_the_harness_runs_with_the_same_verdi
     assert max(steps) >= 1  # and the count is not trivially 0
     # walking: the harness's --command schedule is the episode's (ctl_set_command every tick), so
     # the steps and the COM's travel agree with runtime_c's; the harness measures after 2 s
-    commands = [(0.5, 0.6, 0.0), (1.5, 0.0, 0.0)]
-    beh = harness.run_json(b, ["--duration", "4", *[a for c in commands for a in ("--command", f"{c[0]!r}:{c[1]!r}:"
-                                                                                       f"{c[2]!r}:0")]])["behaviour"]
-    fell, _, taken, _, com = rig.run(p, None, duration_s=4.0, commands=commands, stop_on_fall=False, offset_trace=True)
+    # (then a turn in place: the heading turns, as runtime_c's trace of the pelvis's yaw says)
+    commands = [(0.5, 0.6, 0.0, 0.0), (1.5, 0.0, 0.0, 0.0), (4.0, 0.0, 0.0, 0.8)]
+    beh = harness.run_json(b, ["--duration", "6.5", *[a for c in commands for a in ("--command", ":".join(map(repr, c)))]])
+    beh = beh["behaviour"]
+    fell, _, taken, _, com = rig.run(p, None, duration_s=6.5, commands=commands, stop_on_fall=False, offset_trace=True)
     assert beh["steps_taken"] == taken >= 2
     seg = beh["commands"]
-    assert [(c["from_s"], c["forward_mps"], c["left_mps"]) for c in seg] == commands
+    assert [(c["from_s"], c["forward_mps"], c["left_mps"], c["turn_radps"]) for c in seg] == commands
     assert seg[0]["measured_s"] is None  # 1 s long: shorter than the settling time
     k0, k1 = round(seg[1]["measured_from_s"] * 100), round((seg[1]["measured_from_s"] + seg[1]["measured_s"]) * 100)
     assert seg[1]["measured_from_s"] == pytest.approx(3.5) and k1 == 399
     assert seg[1]["measured_x_mps"] == pytest.approx((com[k1, 11] - com[k0, 11]) / (com[k1, 0] - com[k0, 0]), abs=1e-9)
+    yaw = np.unwrap(com[:, 16])
+    k0, k1 = round(seg[2]["measured_from_s"] * 100), round((seg[2]["measured_from_s"] + seg[2]["measured_s"]) * 100)
+    turned = (yaw[k1] - yaw[k0]) / (com[k1, 0] - com[k0, 0])
+    assert seg[2]["measured_turn_radps"] == pytest.approx(turned, abs=1e-9) and turned > 0.05  # to the left
 
 
 def test_the_search_objective_pays_for_a_quiet_stance_after_a_push(made):

@@ -28,11 +28,13 @@ def test_command_law_is_seeded_and_in_range():
     a, b = walk_search.commands(200, 5), walk_search.commands(200, 5)
     assert a == b and a != walk_search.commands(200, 6)
     cmds = [c for sched in a for c in sched]
-    assert all(walk_search.FORWARD_MPS[0] <= f <= walk_search.FORWARD_MPS[1] for _t, f, _l in cmds)
-    assert all(walk_search.LEFT_MPS[0] <= left <= walk_search.LEFT_MPS[1] for _t, _f, left in cmds)
-    side = sum(left != 0.0 for _t, _f, left in cmds) / len(cmds)
-    assert 0.2 < side < 0.4  # SIDE_SHARE of them
-    assert [t for t, _f, _l in a[0]] == [walk_search.COMMAND_AT_S, walk_search.COMMAND_AT_S + walk_search.SEGMENT_S]
+    assert all(walk_search.FORWARD_MPS[0] <= f <= walk_search.FORWARD_MPS[1] for _t, f, _l, _w in cmds)
+    assert all(walk_search.LEFT_MPS[0] <= left <= walk_search.LEFT_MPS[1] for _t, _f, left, _w in cmds)
+    assert all(walk_search.TURN_RADPS[0] <= w <= walk_search.TURN_RADPS[1] for _t, _f, _l, w in cmds)
+    side = sum(left != 0.0 for _t, _f, left, _w in cmds) / len(cmds)
+    turning = sum(w != 0.0 for _t, _f, _l, w in cmds) / len(cmds)
+    assert 0.2 < side < 0.4 and 0.3 < turning < 0.5  # SIDE_SHARE, TURN_SHARE of them
+    assert [c[0] for c in a[0]] == [walk_search.COMMAND_AT_S, walk_search.COMMAND_AT_S + walk_search.SEGMENT_S]
 
 
 def test_standing_still_the_soles_do_not_slide(rig):
@@ -43,19 +45,20 @@ def test_standing_still_the_soles_do_not_slide(rig):
     m = walk_search.measure(rig, p, [(0.0, 0.0, 0.0)], 20.0)
     assert not m["fell"] and m["steps"] == 0
     assert m["soles_moved_m"] < 0.01 and m["slip_m"] < 0.01, m
-    assert abs(m["segments"][0][2]) < 0.01  # and the COM stays where it is
+    assert abs(m["segments"][0][3]) < 0.01 and abs(m["segments"][0][5]) < 0.01  # the COM and the heading stay
 
 
 def test_walk_objective_scores_tracking_and_falls(rig):
     prior = walk_search.prior_of(rig)
     p = [prior[n] for n in stepper.PARAM_NAMES]
-    sched = [(0.5, 0.6, 0.0), (6.5, 0.0, 0.0)]
+    sched = [(0.5, 0.6, 0.0, 0.0), (6.5, 0.0, 0.0, 0.5)]
     m = walk_search.measure(rig, p, sched)
     f = walk_search.objective(rig, p, sched)
     if m["fell"]:
         assert f >= walk_search.FALL
     else:
-        err = np.mean([abs(vx - c) + abs(vy - lf) for c, lf, vx, vy in m["segments"]])
+        err = np.mean([abs(vf - c) + abs(vl - lf) + walk_search.TURN_WEIGHT * abs(w - tn)
+                       for c, lf, tn, vf, vl, w in m["segments"]])
         assert f == pytest.approx(err + walk_search.SLIP_WEIGHT * m["slip_per_step_m"])
         assert m["steps"] >= 10  # walking: a step after every step for 6 s
     # the prior keeps the recovery: every parameter but the walk_ ones is the controller's
@@ -96,11 +99,11 @@ def test_walk_train_refusals_write_nothing(tmp_path, capsys):
 def test_walk_report_writes_its_table_json_and_plot(tmp_path, capsys):
     assert cli.main(["walk-report", str(STEPPING), "--out", str(tmp_path)]) == 0
     r = json.loads((tmp_path / "walk_report.json").read_text())
-    assert len(r["tracking"]) == 8 and (tmp_path / "walk_report.png").stat().st_size > 1000
+    assert len(r["tracking"]) == 12 and (tmp_path / "walk_report.png").stat().st_size > 1000
     md = (tmp_path / "walk_report.md").read_text()
-    assert md.count("\n| ") == 10 and md == capsys.readouterr().out  # header, rule, 8 rows
+    assert md.count("\n| ") == 14 and md == capsys.readouterr().out  # header, rule, 12 rows
     for t in r["tracking"]:
-        assert t["fell"] or t["measured_x_mps"] is not None
+        assert t["fell"] or t["measured_forward_mps"] is not None
     assert r["stop"]["from_mps"] == 1.0 and r["footsteps"]
 
 

@@ -28,7 +28,7 @@ MOTOR_MAX_GROUP = 32  # ONT_MOTOR_MAX_GROUP
 MOTOR_MAX_DOF = 64  # ONT_MOTOR_MAX_DOF
 NOBJ = 6
 NCOMMAND = 16  # ont_offset.h's ONT_NCOMMAND: commands in a step episode's schedule
-OFFSET_TRACE = 16  # ont_offset.h's ONT_OFFSET_TRACE: per control frame of an offset episode's trace
+OFFSET_TRACE = 17  # ont_offset.h's ONT_OFFSET_TRACE: per control frame of an offset episode's trace
 OBJECTIVES = ("rest", "rest_end", "com", "feet", "reach", "torque")
 REASONS = ("done", "pose", "com_low", "foot_high", "feet_apart", "arm", "diverged", "bad_network")
 FAIL_BITS = {"pose": 1, "com_low": 2, "foot_high": 4, "feet_apart": 8, "arm": 16}
@@ -86,7 +86,7 @@ class StepConfigStruct(ct.Structure):
         ("joint", ct.c_int * stepper.NOFF),
         ("hz", ct.c_double),
         ("ncommand", ct.c_int),
-        ("command", (ct.c_double * 3) * NCOMMAND),
+        ("command", (ct.c_double * 4) * NCOMMAND),
     ]
 
 
@@ -96,27 +96,29 @@ class StepStateStruct(ct.Structure):
         ("phase", ct.c_int), ("swing", ct.c_int), ("cross", ct.c_int), ("close", ct.c_int), ("lifted", ct.c_int), ("frames", ct.c_int), ("since", ct.c_int), ("fade", ct.c_int),
         ("steps", ct.c_int), ("taken", ct.c_int), ("prev_h", ct.c_double * 2), ("init", ct.c_double * 2),
         ("target", ct.c_double * 2), ("hold", ct.c_double * stepper.NOFF), ("off", ct.c_double * stepper.NOFF),
-        ("out", ct.c_double * stepper.NOFF), ("walk_v", ct.c_double * 2),
+        ("out", ct.c_double * stepper.NOFF), ("walk_v", ct.c_double * 2), ("yaw", ct.c_double),
+        ("yaw_hold", ct.c_double * 2),
     ]
 
 
-STEP_TRACE = 15 + stepper.NOFF + 4 + stepper.NOFF + 2  # ont_offset.h's ONT_STEP_TRACE
+STEP_TRACE = 15 + stepper.NOFF + 4 + stepper.NOFF + 3  # ont_offset.h's ONT_STEP_TRACE
 STEP_PHASE = 15 + stepper.NOFF  # a step trace's column of the stepper's phase
 
 
 def step_config(p, joint, hz: float, commands=()) -> StepConfigStruct:
     """An ont_step_config of a parameter vector (stepper.PARAMS' order), the DoF per offset (-1:
-    none), the control rate and a schedule of commands ((from s, forward, left m/s), times
-    ascending, at most NCOMMAND; none: stand)."""
+    none), the control rate and a schedule of commands ((from s, forward, left m/s[, turn
+    rad/s to the left: 0 when left out]), times ascending, at most NCOMMAND; none: stand)."""
     commands = [tuple(float(v) for v in c) for c in commands]
-    if len(commands) > NCOMMAND or any(len(c) != 3 for c in commands):
-        raise ValueError(f"a command schedule is at most {NCOMMAND} (time, forward, left) triples, got {commands!r}")
+    if len(commands) > NCOMMAND or any(len(c) not in (3, 4) for c in commands):
+        raise ValueError(f"a command schedule is at most {NCOMMAND} (time, forward, left[, turn]) tuples, got {commands!r}")
+    commands = [c + (0.0,) * (4 - len(c)) for c in commands]
     if any(b[0] < a[0] for a, b in zip(commands, commands[1:])):
         raise ValueError(f"a command schedule's times ascend, got {[c[0] for c in commands]}")
     cfg = StepConfigStruct()
     cfg.ncommand = len(commands)
     for k, c in enumerate(commands):
-        for i in range(3):
+        for i in range(4):
             cfg.command[k][i] = c[i]
     for k, v in enumerate(p):
         cfg.param[k] = float(v)

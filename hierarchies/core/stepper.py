@@ -57,10 +57,14 @@ from ontogeny.core import checks
 G = 9.81  # m/s^2, omega = sqrt(G / com_height_m)
 QUIET, SWING, RETURN = 0, 1, 2
 PHASES = ("quiet", "swing", "return")
-# the eight offsets, in this order: right leg, then left (index 4 * leg + k)
+# the offsets, in this order: right leg, then left (index 4 * leg + k), then the hips' yaws
+# (index TURN + leg), which only turning moves (0 otherwise: a section that leaves them out
+# walks and recovers the same, to the bit)
 ROLES = ("hip_r_flexion", "hip_r_adduction", "knee_r_flexion", "ankle_r_dorsiflexion",
-         "hip_l_flexion", "hip_l_adduction", "knee_l_flexion", "ankle_l_dorsiflexion")
+         "hip_l_flexion", "hip_l_adduction", "knee_l_flexion", "ankle_l_dorsiflexion", "hip_r_rotation", "hip_l_rotation")
 NOFF = len(ROLES)
+TURN = 8  # ROLES[TURN + leg]: the hip's yaw (positive: inward, both legs)
+LEG_ROLES = ROLES[:TURN]  # a recovery's (a stepper that never turns)
 # the inputs it reads, in the order of the C's x[NREAD] (each input times its scale)
 READS = ("com_forward", "com_left", "vel_forward", "vel_left", "feet_forward", "feet_left", "sole_r_height",
          "sole_l_height", "tilt_forward", "tilt_left", "spin_forward", "spin_left")
@@ -109,6 +113,9 @@ PARAMS = (
     ("walk_place_per_mps", -5.0, 5.0, 0.0, "walking: swing thigh forward per m/s commanded forward, rad"),
     ("walk_place_side_per_mps", -5.0, 5.0, 0.0, "walking: swing thigh to the left per m/s commanded to the left, rad"),
     ("walk_accel_mps2", 0.01, 100.0, 0.5, "walking: the velocity walked at approaches the commanded one at this rate, m/s^2"),
+    ("walk_turn_s", -1.0, 1.0, 0.35, "turning: in a swing each hip yaws this x the turn rate commanded (rad per rad/s), "
+     "the swing foot toward the turn and the pelvis over the stance foot the same way: the heading turns about twice "
+     "that per step"),
 )
 # Walking (a velocity commanded) has a gait of its own: while it walks, the stepper runs with
 # each of these parameters replaced by its walk_ copy, so a walking module searches its gait and
@@ -203,7 +210,7 @@ class Stepper:
     the eight offsets; apply(target, lo, hi, x) adds them to the driven targets (in place)."""
 
     FIELDS = ("phase", "swing", "cross", "close", "lifted", "frames", "since", "fade", "steps", "taken", "prev_h",
-              "init", "target", "hold", "off", "out", "walk_v")
+              "init", "target", "hold", "off", "out", "walk_v", "yaw", "yaw_hold")
 
     def __init__(self, p, control_hz: float, joint=None):
         self.p = [float(v) for v in p]
@@ -222,6 +229,8 @@ class Stepper:
         self.init, self.target = [0.0, 0.0], [0.0, 0.0]
         self.hold, self.off, self.out = [0.0] * NOFF, [0.0] * NOFF, [0.0] * NOFF
         self.walk_v = [0.0, 0.0]
+        self.yaw = 0.0  # this step's hip yaw, rad: walk_turn_s x the turn commanded at lift-off
+        self.yaw_hold = [0.0, 0.0]  # the hips' yaw offsets at the last touchdown, fading in RETURN
 
     def p_walk(self, kx: float) -> list:
         """The parameters a walking tick runs with: each of GAIT replaced by its walk_ copy, the
@@ -262,8 +271,9 @@ class Stepper:
             return (0 if ey > 0.0 else 1), 1
         return (0 if abs(xi_y - ry) > abs(xi_y - ly) else 1), 0  # the foot farther across: unloaded
 
-    def _start(self, leg: int, fx: float, fy: float, cross: int, net: list) -> None:
+    def _start(self, leg: int, fx: float, fy: float, cross: int, net: list, yaw: float) -> None:
         sig = 1.0 if leg == 0 else -1.0
+        self.yaw = yaw
         self.swing, self.cross, self.close, self.lifted = leg, cross, 0, 0
         self.phase, self.frames, self.fade = SWING, 0, 0
         self.steps += 1
@@ -272,9 +282,10 @@ class Stepper:
         self.hold = [n + o for n, o in zip(net, self.off)]  # the targets of now, held
 
     def frame(self, x, net=None, cmd=None) -> list:
-        """x: the NREAD sensed values (READS' order); net: the network's targets of the eight roles
-        (0 where a role drives no output; None: all 0); cmd: the commanded velocity (forward, to
-        the left, m/s in the heading frame; None: 0, stand). The eight offsets."""
+        """x: the NREAD sensed values (READS' order); net: the network's targets of the NOFF roles
+        (0 where a role drives no output; None: all 0); cmd: the command (forward, to the left,
+        m/s in the heading frame, and the turn rate, rad/s to the left; None: 0, 0, 0, stand).
+        The NOFF offsets."""
         p, hz = self.p, self.hz
         cx, cy, vx, vy, fx, fy, hr, hl, pitch, roll = (float(v) for v in x[:10])  # x[10:12]: the spin (_hip_hold)
         net = [0.0] * NOFF if net is None else [float(v) for v in net]
@@ -284,12 +295,13 @@ class Stepper:
         # the command counts once armed (before, no step may start: a stand); the velocity walked
         # at approaches it at walk_accel_mps2 (exactly it once within a tick's change: 0 stands)
         want = (0.0, 0.0) if cmd is None or not armed else (float(cmd[0]), float(cmd[1]))
+        turn = 0.0 if cmd is None or not armed else float(cmd[2])  # the turn counts at once
         dv = p[IDX["walk_accel_mps2"]] / hz
         for i in (0, 1):
             d = want[i] - self.walk_v[i]
             self.walk_v[i] = want[i] if abs(d) <= dv else (self.walk_v[i] + dv if d > 0.0 else self.walk_v[i] - dv)
         kx, ky = self.walk_v
-        walk = kx != 0.0 or ky != 0.0  # walking: a step after every step, walking's gait
+        walk = kx != 0.0 or ky != 0.0 or turn != 0.0  # walking: a step after every step, walking's gait
         if walk:
             p = self.p_walk(kx)
         self.q = p  # the parameters of this tick (_hip_hold, _balance)
@@ -312,10 +324,11 @@ class Stepper:
             landed = self.lifted and contact[self.swing]
             if tl >= p[IDX["swing_min_s"]] and (landed or tl >= p[IDX["swing_max_s"]]):
                 if (out or walk) and more and landed:
-                    self._start(1 - self.swing, fx, fy, 0, net)
+                    self._start(1 - self.swing, fx, fy, 0, net, p[IDX["walk_turn_s"]] * turn)
                 else:
                     self.phase, self.frames, self.fade = RETURN, 0, 0
                     self.hold = [n + o for n, o in zip(net, self.off)]
+                    self.yaw_hold = self.off[TURN:TURN + 2]
         elif armed and more and (out or walk or apart):
             if out:
                 leg, cross = self._choose(xi_x, xi_y, fx, fy)
@@ -326,7 +339,7 @@ class Stepper:
                 lx, ly = xi_x + 0.5 * fx, xi_y + 0.5 * fy
                 leg, cross = (0 if rx * rx + ry * ry > lx * lx + ly * ly else 1), 0
             if contact[1 - leg]:  # on a stance foot
-                self._start(leg, fx, fy, cross, net)
+                self._start(leg, fx, fy, cross, net, p[IDX["walk_turn_s"]] * turn)
                 self.close = 0 if out or walk else 1
         if self.phase != QUIET:  # the held offsets' clock (bounded: QUIET holds none)
             self.fade += 1
@@ -362,9 +375,13 @@ class Stepper:
                 off[b + k] = (1.0 - a) * off[b + k] + a * (want[k] - net[b + k])
             for k in range(4):
                 off[st + k] = (1.0 - a) * off[st + k] + a * (stance[k] - net[st + k])
+            # turning (the step's yaw, set at lift-off): the swing foot yaws toward the turn and
+            # the pelvis the same way over the stance foot; both are inward yaw for sig (right +1)
+            off[TURN] = off[TURN + 1] = a * (sig * self.yaw)
         elif self.phase == RETURN and keep <= 0.0:
             self.phase, self.frames, self.steps, self.swing, self.cross, self.close = QUIET, 0, 0, -1, 0, 0
             self.hold = [0.0] * NOFF
+            self.yaw, self.yaw_hold = 0.0, [0.0, 0.0]
             off = [0.0] * NOFF
         elif self.phase == RETURN:  # both feet down: the hips hold the legs where they are and share
             # the pelvis's hold (not the touchdown's targets: the stance hip's was a torque), fading
@@ -373,6 +390,7 @@ class Stepper:
                 qx, qy = self._hip_hold(sg, 0.5, cx - sg * 0.5 * fx, cy - sg * 0.5 * fy, vx, vy, x)
                 off[4 * leg] = keep * (qx - net[4 * leg])
                 off[4 * leg + 1] = keep * (qy - net[4 * leg + 1])
+                off[TURN + leg] = keep * self.yaw_hold[leg]  # the touchdown's yaw, fading (0 unless it turned)
         self.off = off
         self.out = self._balance(list(off), xi_x, xi_y, fx)
         return list(self.out)

@@ -513,9 +513,7 @@ def check_options(args, ctl: ctlmod.Controller, t: Tasks) -> None:
         t0 = _option_number(fields[0], "--command (T, s)", lo=0.0, hi=DURATION_MAX_S)
         _option_number(fields[1], "--command (FORWARD, m/s)", lo=-1e6, hi=1e6)
         _option_number(fields[2], "--command (SIDE, m/s)", lo=-1e6, hi=1e6)
-        if _option_number(fields[3], "--command (TURN, rad/s)", lo=-1e6, hi=1e6) != 0.0:
-            checks.refuse(HarnessError, None, "--command (TURN, rad/s)", "0: the stepper walks forward and to the side, "
-                          "it does not turn yet", fields[3])
+        _option_number(fields[3], "--command (TURN, rad/s)", lo=-1e6, hi=1e6)
         if t0 < last_t:
             checks.refuse(HarnessError, None, "--command (T, s)", f"at least the last command's {last_t:g} s (the "
                           "schedule in time order)", fields[0])

@@ -60,7 +60,7 @@ def search(rig: StepRig, seed: int, generations: int, per_generation: int, valid
 def train(base, out, seed: int = 1, generations: int = 20, per_generation: int = 8, popsize: int = 12,
           validation: int = 16, threads: int = 2, seconds: float = math.inf, log=print) -> dict:
     """The search on BASE (a controller with a stepper); OUT/controller.json and OUT/walk_train.json."""
-    rig = StepRig(harness.controller_path(base), threads=threads)
+    rig = StepRig(harness.controller_path(base), threads=threads, roles=stepper.ROLES)  # the hips' yaws too: turning
     walk_search.prior_of(rig)  # refuses a controller without a stepper, before anything runs
     out = step_train.check_out(out, rig.path.parent)
     val = walk_search.commands(validation, VALIDATION_SEED + seed)
@@ -81,6 +81,7 @@ def run_args(a) -> int:
     v = result["best"]["validation"]
     print(f"walk-train: wrote {Path(a.out) / 'controller.json'}: on {v['episodes']} held-out schedules, "
           f"{v['fell']} fell, forward error {v['forward_error_mean_mps']:.3f} m/s, sideways "
-          f"{v['left_error_mean_mps']:.3f} m/s, slip {100 * v['slip_per_step_mean_m']:.1f} cm per step "
+          f"{v['left_error_mean_mps']:.3f} m/s, turn {v['turn_error_mean_radps']:.3f} rad/s, slip "
+          f"{100 * v['slip_per_step_mean_m']:.1f} cm per step "
           f"(generation {result['best']['generation']}, {result['evaluations']} episodes, {result['seconds']} s)")
     return 0

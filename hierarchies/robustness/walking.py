@@ -3,9 +3,10 @@
 In runtime_c's step episode (the harness's loop; `ontogeny harness RUN --command` runs the same
 schedule on the generated C), from rest:
 
-  - **tracking**: each commanded velocity from 0 s for DURATION_S, the COM's mean velocity
-    (world x, y: the start faces +x and nothing turns) from SETTLE_S on, against it; falls, steps
-    and the soles' slip per step (a sole in contact on two ticks in a row, its travel);
+  - **tracking**: each command (FORWARD, SIDE, then TURN: turning while walking and in place)
+    from 0 s for DURATION_S, the COM's mean velocity in the heading frame and the heading's turn
+    rate from SETTLE_S on (walk_search.measure), against it; falls, steps and the soles' slip
+    per step (a sole in contact on two ticks in a row, its travel);
   - **stop**: STOP_FROM_MPS forward for STOP_AT_S, then 0, 0: the steps taken after the stop and
     whether it stands (no fall by the end, the COM slower than QUIET_MPS over the last second);
   - **long walk** (--long S): S seconds at STOP_FROM_MPS, fallen or not.
@@ -30,18 +31,22 @@ from ontogeny.train.step_search import StepRig
 
 FORWARD = (-0.5, 0.3, 0.6, 0.9, 1.2, 1.5)
 SIDE = (0.2, -0.2)
+TURN = ((0.6, 0.5), (0.6, -0.5), (0.6, 1.0), (0.0, 0.5))  # (forward m/s, turn rad/s)
 DURATION_S, SETTLE_S = 12.0, walk_search.SETTLE_S
 STOP_FROM_MPS, STOP_AT_S, STOP_END_S, QUIET_MPS = 1.0, 6.0, 12.0, 0.05
 TAKEN = 15 + stepper.NOFF + 3  # the step trace's column of steps taken (ont_offset.h's ONT_STEP_TRACE)
 
 
-def track(rig: StepRig, p, forward: float, left: float) -> dict:
-    m = walk_search.measure(rig, p, [(0.0, forward, left)], DURATION_S)
+def track(rig: StepRig, p, forward: float, left: float, turn: float = 0.0) -> dict:
+    m = walk_search.measure(rig, p, [(0.0, forward, left, turn)], DURATION_S)
     seg = m["segments"][0]
-    return {"forward_mps": forward, "left_mps": left, "fell": m["fell"], "fall_s": m["fall_s"], "steps": m["steps"],
-            "measured_x_mps": None if seg is None else seg[2], "measured_y_mps": None if seg is None else seg[3],
-            "forward_error_mps": None if seg is None else abs(seg[2] - forward),
-            "left_error_mps": None if seg is None else abs(seg[3] - left),
+    got = (None, None, None) if seg is None else seg[3:]
+    return {"forward_mps": forward, "left_mps": left, "turn_radps": turn, "fell": m["fell"], "fall_s": m["fall_s"],
+            "steps": m["steps"], "measured_forward_mps": got[0], "measured_left_mps": got[1],
+            "measured_turn_radps": got[2],
+            "forward_error_mps": None if seg is None else abs(got[0] - forward),
+            "left_error_mps": None if seg is None else abs(got[1] - left),
+            "turn_error_radps": None if seg is None else abs(got[2] - turn),
             "slip_per_step_m": m["slip_per_step_m"]}
 
 
@@ -64,9 +69,11 @@ def long_walk(rig: StepRig, p, seconds: float) -> dict:
     return {"forward_mps": STOP_FROM_MPS, "seconds": seconds, "fell": fell, "fall_s": t_fall, "steps": taken}
 
 
-def footsteps(rig: StepRig, p, forward: float) -> np.ndarray:
-    """The soles' world x, y at each touchdown of a walk at this speed (rows: x, y, 0 right / 1 left)."""
-    _f, _t, _n, _tr, ot = rig.run(p, None, duration_s=DURATION_S, commands=[(0.0, forward, 0.0)], offset_trace=True)
+def footsteps(rig: StepRig, p, forward: float, turn: float = 0.0) -> np.ndarray:
+    """The soles' world x, y at each touchdown of a walk at this speed and turn rate (rows: x, y,
+    0 right / 1 left)."""
+    _f, _t, _n, _tr, ot = rig.run(p, None, duration_s=DURATION_S, commands=[(0.0, forward, 0.0, turn)],
+                                  offset_trace=True)
     ot = ot[~np.isnan(ot[:, 0])]
     rows = []
     for leg, (h, x, y) in enumerate(((4, 7, 8), (5, 9, 10))):
@@ -76,17 +83,18 @@ def footsteps(rig: StepRig, p, forward: float) -> np.ndarray:
     return np.array(rows) if rows else np.zeros((0, 3))
 
 
-def report(run, out: Path | None = None, forward=FORWARD, side=SIDE, long_s: float = 0.0, threads: int = 2) -> dict:
+def report(run, out: Path | None = None, forward=FORWARD, side=SIDE, turn=TURN, long_s: float = 0.0,
+           threads: int = 2) -> dict:
     rig = StepRig(run, threads=threads)
     if rig.ctl.step is None:
         raise ValueError(f"{rig.path}: key 'step': the controller has no stepper; walk-report measures one that steps")
     p = stepper.vector(rig.ctl.step)
-    cmds = [(f, 0.0) for f in forward] + [(0.0, s) for s in side]
+    cmds = [(f, 0.0, 0.0) for f in forward] + [(0.0, s, 0.0) for s in side] + [(f, 0.0, w) for f, w in turn]
     with ThreadPoolExecutor(threads) as pool:
         rows = list(pool.map(lambda c: track(rig, p, *c), cmds))
     result = {"controller": str(rig.path), "hash": rig.ctl.compute_hash(), "duration_s": DURATION_S,
               "settle_s": SETTLE_S, "tracking": rows, "stop": stop(rig, p)}
-    fwd = [r for r in rows if r["left_mps"] == 0.0 and 0.3 <= r["forward_mps"] <= 1.2]
+    fwd = [r for r in rows if r["left_mps"] == 0.0 and r["turn_radps"] == 0.0 and 0.3 <= r["forward_mps"] <= 1.2]
     for key, col in (("forward_0.3_1.2_error_mean_mps", "forward_error_mps"), ("forward_0.3_1.2_drift_mean_mps",
                                                                              "left_error_mps")):
         errs = [r[col] for r in fwd]
@@ -94,6 +102,7 @@ def report(run, out: Path | None = None, forward=FORWARD, side=SIDE, long_s: flo
     if long_s > 0:
         result["long_walk"] = long_walk(rig, p, long_s)
     result["footsteps"] = footsteps(rig, p, 0.9).tolist()
+    result["footsteps_turning"] = footsteps(rig, p, 0.6, 0.5).tolist()  # 0.6 m/s turning 0.5 rad/s
     out = Path(out) if out is not None else default_out(rig.path)
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out}: expected a folder, it is a file")
@@ -117,20 +126,22 @@ def _num(v, fmt: str = "{:+.2f}") -> str:
 
 def markdown(r: dict) -> str:
     lines = [f"# Walking: `{r['controller']}`", "",
-             f"Commanded from rest at 0 s; measured: the COM's mean velocity (world x, y) from {r['settle_s']:g} s to "
-             f"{r['duration_s']:g} s (runtime_c's episode; `ontogeny walk-report`).", "",
-             "| forward (m/s) | left (m/s) | measured x | measured y | \\|x error\\| | \\|y error\\| | fell at (s) | steps | "
-             "slip per step (cm) |",
-             "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+             f"Commanded from rest at 0 s; measured from {r['settle_s']:g} s to {r['duration_s']:g} s: the COM's mean "
+             "velocity in the heading frame (forward, left) and the heading's turn rate (runtime_c's episode; "
+             "`ontogeny walk-report`).", "",
+             "| forward (m/s) | left (m/s) | turn (rad/s) | measured forward | measured left | measured turn | "
+             "\\|forward error\\| | \\|left error\\| | \\|turn error\\| | fell at (s) | steps | slip per step (cm) |",
+             "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for t in r["tracking"]:
-        lines.append(f"| {t['forward_mps']:+.2f} | {t['left_mps']:+.2f} | {_num(t['measured_x_mps'])} | "
-                     f"{_num(t['measured_y_mps'])} | {_num(t['forward_error_mps'], '{:.2f}')} | "
-                     f"{_num(t['left_error_mps'], '{:.2f}')} | "
+        lines.append(f"| {t['forward_mps']:+.2f} | {t['left_mps']:+.2f} | {t['turn_radps']:+.2f} | "
+                     f"{_num(t['measured_forward_mps'])} | {_num(t['measured_left_mps'])} | "
+                     f"{_num(t['measured_turn_radps'])} | {_num(t['forward_error_mps'], '{:.2f}')} | "
+                     f"{_num(t['left_error_mps'], '{:.2f}')} | {_num(t['turn_error_radps'], '{:.2f}')} | "
                      f"{_num(t['fall_s'], '{:.1f}') if t['fell'] else '-'} | {t['steps']} | "
                      f"{100 * t['slip_per_step_m']:.1f} |")
     s = r["stop"]
-    lines += ["", f"Commanded 0.3-1.2 m/s forward: mean \\|x error\\| {_num(r['forward_0.3_1.2_error_mean_mps'], '{:.2f}')} m/s, "
-              f"mean sideways drift {_num(r['forward_0.3_1.2_drift_mean_mps'], '{:.2f}')} m/s.", "",
+    lines += ["", f"Commanded 0.3-1.2 m/s forward: mean \\|forward error\\| {_num(r['forward_0.3_1.2_error_mean_mps'], '{:.2f}')} m/s, "
+              f"mean sideways drift {_num(r['forward_0.3_1.2_drift_mean_mps'], '{:.2f}')} m/s (heading frame).", "",
               f"Stop: {s['from_mps']:g} m/s, then 0, 0 at {s['stop_at_s']:g} s: "
               + (f"fell at {s['fall_s']:.1f} s" if s["fell"] else
                  f"{s['steps_after_stop']} steps after the stop, COM {s['speed_last_second_mps']:.2f} m/s over the last "
@@ -149,10 +160,10 @@ def plot(r: dict, path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
-    fw = [t for t in r["tracking"] if t["left_mps"] == 0.0]
+    fw = [t for t in r["tracking"] if t["left_mps"] == 0.0 and t["turn_radps"] == 0.0]
     cmd = [t["forward_mps"] for t in fw]
     a.plot([min(cmd), max(cmd)], [min(cmd), max(cmd)], color="0.7", lw=1, label="commanded")
-    a.plot([t["forward_mps"] for t in fw if not t["fell"]], [t["measured_x_mps"] for t in fw if not t["fell"]], "o",
+    a.plot([t["forward_mps"] for t in fw if not t["fell"]], [t["measured_forward_mps"] for t in fw if not t["fell"]], "o",
            label="measured (stood)")
     fell = [t for t in fw if t["fell"]]
     if fell:
@@ -161,14 +172,16 @@ def plot(r: dict, path: Path) -> Path:
     a.set_ylabel("measured (m/s)")
     a.set_title("speed tracking")
     a.legend(fontsize=8)
-    steps = np.asarray(r["footsteps"]).reshape(-1, 3)
-    for leg, color, name in ((0, "C0", "right"), (1, "C1", "left")):
-        s = steps[steps[:, 2] == leg]
-        b.plot(s[:, 0], s[:, 1], "s", color=color, ms=4, label=f"{name} sole at touchdown")
+    for key, marker, what in (("footsteps", "s", "0.9 m/s"), ("footsteps_turning", "o", "0.6 m/s, 0.5 rad/s")):
+        steps = np.asarray(r[key]).reshape(-1, 3)
+        for leg, color, name in ((0, "C0", "right"), (1, "C1", "left")):
+            s = steps[steps[:, 2] == leg]
+            b.plot(s[:, 0], s[:, 1], marker, color=color, ms=4, mfc="none" if marker == "o" else color,
+                   label=f"{name} sole, {what}")
     b.set_aspect("equal", adjustable="datalim")
     b.set_xlabel("x (m)")
     b.set_ylabel("y (m)")
-    b.set_title("footsteps at 0.9 m/s, from above")
+    b.set_title("footsteps from above (touchdowns)")
     b.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=100)

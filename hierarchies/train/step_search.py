@@ -81,9 +81,11 @@ def draws(n: int, seed: int, max_impulse: float = 80.0, min_impulse: float = 0.0
 class StepRig:
     """A controller in runtime_c's episode with the stepper after its network; pushes of any shape."""
 
-    def __init__(self, run, threads: int = 1, ctl: controller.Controller | None = None):
+    def __init__(self, run, threads: int = 1, ctl: controller.Controller | None = None, roles=None):
         """run: a run folder or controller.json; or, with ctl (a controller in memory, as the
-        trainer builds one from its modules), the controller.json path it stands for."""
+        trainer builds one from its modules), the controller.json path it stands for. roles: the
+        stepper roles its offsets drive (default: the controller's step section's outputs, as
+        its generated C drives them; all of stepper.ROLES for a controller without one)."""
         path = Path(run)
         if ctl is None and path.is_dir():
             path = path / "controller.json"
@@ -105,7 +107,9 @@ class StepRig:
         self.fall.fail = ["com_low"]  # a fall of the body (the harness's feet_apart would fell a wide stand)
         self.net = runtime.NetHandle(self.ctl.net)
         self.standing_com_height = float(self.sim.standing_com_height)
-        self.joint = stepper.joints({"outputs": list(stepper.ROLES)}, self.names)
+        if roles is None:
+            roles = self.ctl.step["outputs"] if getattr(self.ctl, "step", None) else stepper.ROLES
+        self.joint = stepper.joints({"outputs": list(roles)}, self.names)
         self.threads = threads
         self.evaluations = 0
         self._count = threading.Lock()

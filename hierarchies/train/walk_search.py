@@ -10,11 +10,12 @@ a stable march in place, which the search turns into a walk (prior_of).
 An episode (`WalkRig.run`, runtime_c's step episode with a schedule of commands): from rest,
 stand until COMMAND_AT_S, then the first command, at COMMAND_AT_S + SEGMENT_S the second (each
 drawn by `commands`); each is measured over its segment after SETTLE_S (the harness's
-HS_COMMAND_SETTLE_S): the COM's mean velocity in the world's x and y against the command (the
-start faces +x and nothing turns, so the heading frame is the world's; a heading that drifts is
-an error). The objective (minimised) is the mean over a candidate's episodes of
+HS_COMMAND_SETTLE_S): the COM's mean velocity in the heading frame (the sensed vel_forward and
+vel_left, averaged) and the heading's turn rate (the pelvis's yaw, unwrapped, from the segment's
+start to its end) against the command. The objective (minimised) is the mean over a
+candidate's episodes of
 
-    |v_x - forward| + |v_y - left| per segment, averaged          (tracking, m/s)
+    |v_f - forward| + |v_l - left| + TURN_WEIGHT |w - turn| per segment, averaged    (tracking)
     + SLIP_WEIGHT x the soles' slip per step (m; a sole flat on the floor, below CONTACT_M, on two ticks in a row,
       its travel along the floor: the exploit Wang, Fleet and Hertzmann's optimiser found)
 
@@ -37,27 +38,31 @@ from ontogeny.train.step_search import StepRig
 COMMAND_AT_S, SEGMENT_S, SETTLE_S = 0.5, 6.0, 2.0
 DURATION_S = COMMAND_AT_S + 2 * SEGMENT_S
 FORWARD_MPS, LEFT_MPS, SIDE_SHARE = (-0.4, 1.2), (-0.3, 0.3), 0.3  # the command law (`commands`)
+TURN_RADPS, TURN_SHARE = (-1.0, 1.0), 0.4
 FALL, SLIP_WEIGHT = 10.0, 5.0
+TURN_WEIGHT = 0.5  # per rad/s of turn-rate error: a 1 m stride's worth of heading error is 1 rad
 CONTACT_M = 0.01  # a sole below this height is flat on the floor: its travel there is slip
 SETTLED_S = 1.0  # slip and the soles' travel count from here
 # the parameters searched: every walk_ one; CMA-ES works on x, p = prior + scale * x
 SEARCHED = tuple(n for n in stepper.PARAM_NAMES if n.startswith("walk_"))
 SCALE = {**{f"walk_{n}": STEP_SCALE[n] for n in stepper.GAIT}, "walk_lean_per_mps": 0.03,
-         "walk_place_per_mps": 0.1, "walk_place_side_per_mps": 0.1, "walk_accel_mps2": 0.1}
+         "walk_place_per_mps": 0.1, "walk_place_side_per_mps": 0.1, "walk_accel_mps2": 0.1, "walk_turn_s": 0.03}
 
 
 def commands(n: int, seed: int) -> list[list[tuple]]:
-    """n episodes' schedules, from numpy's PCG64 with this seed: [(from s, forward, left), x2],
-    forward uniform on FORWARD_MPS; left 0, or (SIDE_SHARE of them) uniform on LEFT_MPS."""
+    """n episodes' schedules, from numpy's PCG64 with this seed: [(from s, forward, left, turn),
+    x2], forward uniform on FORWARD_MPS; left 0, or (SIDE_SHARE of them) uniform on LEFT_MPS;
+    turn 0, or (TURN_SHARE of them) uniform on TURN_RADPS."""
     rng = np.random.Generator(np.random.PCG64(seed))
-    u = rng.random((n, 2, 3))
+    u = rng.random((n, 2, 5))
     out = []
     for k in range(n):
         sched = []
         for j in range(2):
             fwd = FORWARD_MPS[0] + (FORWARD_MPS[1] - FORWARD_MPS[0]) * float(u[k, j, 0])
             left = LEFT_MPS[0] + (LEFT_MPS[1] - LEFT_MPS[0]) * float(u[k, j, 2]) if u[k, j, 1] < SIDE_SHARE else 0.0
-            sched.append((COMMAND_AT_S + j * SEGMENT_S, fwd, left))
+            turn = TURN_RADPS[0] + (TURN_RADPS[1] - TURN_RADPS[0]) * float(u[k, j, 4]) if u[k, j, 3] < TURN_SHARE else 0.0
+            sched.append((COMMAND_AT_S + j * SEGMENT_S, fwd, left, turn))
         out.append(sched)
     return out
 
@@ -85,23 +90,26 @@ def params_of(x, prior: dict) -> list:
 
 
 def measure(rig: StepRig, p, schedule, duration_s: float = DURATION_S) -> dict:
-    """One walking episode: {fell, fall_s, steps, segments: [(forward, left, v_x, v_y) or None
-    if it fell before the segment's end], slip_m (the soles' travel in contact: path length, the
+    """One walking episode: {fell, fall_s, steps, segments: [(forward, left, turn, v_f, v_l, w)
+    (the command, then the heading-frame velocity and the turn rate measured) or None if it
+    fell before the segment's end], slip_m (the soles' travel in contact: path length, the
     rocking of a sole site included), slip_per_step_m, soles_moved_m (the farther sole's distance
     from where it was at SETTLED_S)}."""
+    schedule = [tuple(c) + (0.0,) * (4 - len(c)) for c in schedule]  # (from s, forward, left[, turn: 0])
     fell, t_fall, taken, _tr, trace = rig.run(p, None, duration_s=duration_s, commands=schedule, stop_on_fall=True,
                                               offset_trace=True)
-    t, com = trace[:, 0], trace[:, [0, 11, 12]]
+    t = trace[:, 0]
+    yaw = np.unwrap(np.nan_to_num(trace[:, 16]))
     segs = []
-    for k, (t0, fwd, left) in enumerate(schedule):
+    for k, (t0, fwd, left, turn) in enumerate(schedule):
         t1 = schedule[k + 1][0] if k + 1 < len(schedule) else duration_s
         sel = np.flatnonzero((t >= t0 + SETTLE_S) & (t < t1) & ~np.isnan(t))
         if fell and t_fall < t1 or len(sel) < 2:
             segs.append(None)
             continue
         a, b = sel[0], sel[-1]
-        dt = t[b] - t[a]
-        segs.append((fwd, left, (com[b, 1] - com[a, 1]) / dt, (com[b, 2] - com[a, 2]) / dt))
+        segs.append((fwd, left, turn, float(np.mean(trace[sel, 14])), float(np.mean(trace[sel, 15])),
+                     (yaw[b] - yaw[a]) / (t[b] - t[a])))
     # slip: a sole flat on the floor (below CONTACT_M) on two ticks in a row, its travel (world x, y),
     # from SETTLED_S (the rest keyframe's soles settle onto the floor, about 1 cm, before it)
     ok = ~np.isnan(trace[:, 0]) & (trace[:, 0] >= SETTLED_S)
@@ -119,12 +127,12 @@ def measure(rig: StepRig, p, schedule, duration_s: float = DURATION_S) -> dict:
 
 
 def objective(rig: StepRig, p, schedule, duration_s: float = DURATION_S) -> float:
-    """Minimised: tracking error (m/s, the segments' mean) + SLIP_WEIGHT x slip per step; a fall:
+    """Minimised: tracking error (the segments' mean) + SLIP_WEIGHT x slip per step; a fall:
     FALL + FALL x the share of the episode not stood."""
     m = measure(rig, p, schedule, duration_s)
     if m["fell"]:
         return FALL + FALL * (1.0 - max(0.0, m["fall_s"]) / duration_s)
-    err = [abs(vx - f) + abs(vy - lf) for f, lf, vx, vy in m["segments"]]
+    err = [abs(vf - f) + abs(vl - lf) + TURN_WEIGHT * abs(w - tn) for f, lf, tn, vf, vl, w in m["segments"]]
     return float(np.mean(err)) + SLIP_WEIGHT * m["slip_per_step_m"]
 
 
@@ -159,13 +167,15 @@ class WalkSearch(step_search.ParamSearch):
 
 
 def report(rig: StepRig, p, schedules: list, pool) -> dict:
-    """Tracking on schedules: per segment (forward, left, v_x, v_y), falls, slip; the means."""
+    """Tracking on schedules: per segment (forward, left, turn, v_f, v_l, w), falls, slip; the means."""
     ms = list(pool.map(lambda s: measure(rig, p, s), schedules))
     segs = [s for m in ms for s in m["segments"] if s is not None]
-    err_f = [abs(vx - f) for f, _l, vx, _vy in segs]
-    err_l = [abs(vy - lf) for _f, lf, _vx, vy in segs]
+    err_f = [abs(vf - f) for f, _l, _t, vf, _vl, _w in segs]
+    err_l = [abs(vl - lf) for _f, lf, _t, _vf, vl, _w in segs]
+    err_t = [abs(w - tn) for _f, _l, tn, _vf, _vl, w in segs]
     return {"episodes": len(ms), "fell": sum(m["fell"] for m in ms), "segments": [list(s) for s in segs],
             "forward_error_mean_mps": float(np.mean(err_f)) if segs else math.nan,
             "left_error_mean_mps": float(np.mean(err_l)) if segs else math.nan,
+            "turn_error_mean_radps": float(np.mean(err_t)) if segs else math.nan,
             "slip_per_step_mean_m": float(np.mean([m["slip_per_step_m"] for m in ms if not m["fell"]] or [math.nan])),
             "steps_mean": float(np.mean([m["steps"] for m in ms]))}
