@@ -446,6 +446,25 @@ extern const double {P}_step_param[{U}_NSTEP_PARAM];
  * rad/s to the left (0, 0, 0: stand). Each is clamped to +-{U}_COMMAND_MAX; any NaN or infinite:
  * the command becomes 0, 0, 0 and this returns -1 (else 0). */
 int {P}_set_command({P}_state* s, double forward_mps, double left_mps, double turn_radps);
+
+/* Walking to a goal: the command for {P}_set_command that brings the reach point (the rest hand
+ * plus the reach offset, {U}_REST_HAND_* + {U}_REACH_OFFSET_*: where the hand goes when it
+ * reaches, heading frame from the pelvis) onto goal (world, m; its height is the reach's own):
+ * turn until the goal lies on the reach point's line; farther than {U}_GOAL_FAR_M, walk to it
+ * once facing it within {U}_GOAL_FACING_RAD; nearer, forward or back at most {U}_GOAL_NEAR_MPS
+ * (no side steps: they turn the heading). Each speed is
+ * {U}_GOAL_GAIN_PER_S per m (or rad) to go, so it slows as it nears. Returns 1 with 0, 0, 0 once
+ * the reach point is within {U}_GOAL_TOL_M of the goal along and across: then stop (0, 0, 0)
+ * and give the reach input 1; 0 while it walks; -1 with 0, 0, 0 for a goal or body not finite.
+ * Call it every control tick with the body of now: it keeps no state. */
+#define {U}_GOAL_SPEED_MPS 0.4  /* the fastest walk toward a goal */
+#define {U}_GOAL_NEAR_MPS 0.15
+#define {U}_GOAL_TURN_RADPS 0.8 /* the fastest turn toward it */
+#define {U}_GOAL_GAIN_PER_S 0.5
+#define {U}_GOAL_FACING_RAD 0.4
+#define {U}_GOAL_FAR_M 1.5
+#define {U}_GOAL_TOL_M 0.1
+int {P}_goal_command(const {P}_body* b, const double goal[3], double cmd[3]);
 """
 
 
@@ -473,6 +492,36 @@ static const double {P}_step_lo[{U}_NJOINT] = {{{lo}}};
 static const double {P}_step_hi[{U}_NJOINT] = {{{hi}}};
 
 {render(CORE, P, True)}
+int {P}_goal_command(const {P}_body* b, const double goal[3], double cmd[3]) {{
+  const double rx = {U}_REST_HAND_FORWARD + {U}_REACH_OFFSET_FORWARD, ry = {U}_REST_HAND_LEFT + {U}_REACH_OFFSET_LEFT;
+  const double pi = 3.14159265358979323846;
+  double fwd[2], left[2], g[3], d, turn, ex, ey;
+  int k;
+  cmd[0] = 0.0, cmd[1] = 0.0, cmd[2] = 0.0;
+  for (k = 0; k < 3; k++)
+    if (!(goal[k] - goal[k] == 0.0) || !(b->pelvis_pos[k] - b->pelvis_pos[k] == 0.0) ||
+        !(b->pelvis_x[k] - b->pelvis_x[k] == 0.0))
+      return -1;
+  {P}_sense_heading(b->pelvis_x, fwd, left);
+  {P}_sense_to_heading(b->pelvis_pos, fwd, left, goal, g);
+  ex = g[0] - rx, ey = g[1] - ry; /* the goal from the reach point */
+  if (fabs(ex) <= {U}_GOAL_TOL_M && fabs(ey) <= {U}_GOAL_TOL_M) return 1;
+  d = sqrt(g[0] * g[0] + g[1] * g[1]);
+  /* the turn that puts the goal on the reach point's line: its bearing less asin(ry / d) */
+  turn = atan2(g[1], g[0]) - (d > fabs(ry) ? asin(ry / d) : (ry > 0.0 ? 0.5 * pi : -0.5 * pi));
+  turn = turn > pi ? turn - 2.0 * pi : (turn < -pi ? turn + 2.0 * pi : turn);
+  cmd[2] = {U}_GOAL_GAIN_PER_S * turn; /* face it: the goal on the reach point's line */
+  if (d > {U}_GOAL_FAR_M) {{ /* far: walk once facing it */
+    const double v = {U}_GOAL_GAIN_PER_S * ex;
+    cmd[0] = fabs(turn) >= {U}_GOAL_FACING_RAD ? 0.0 : (v > {U}_GOAL_SPEED_MPS ? {U}_GOAL_SPEED_MPS : (v < 0.0 ? 0.0 : v));
+  }} else {{ /* near: forward or back to it, slowly (no side steps: they turn the heading) */
+    const double v = {U}_GOAL_GAIN_PER_S * ex;
+    cmd[0] = v > {U}_GOAL_NEAR_MPS ? {U}_GOAL_NEAR_MPS : (v < -{U}_GOAL_NEAR_MPS ? -{U}_GOAL_NEAR_MPS : v);
+  }}
+  cmd[2] = cmd[2] > {U}_GOAL_TURN_RADPS ? {U}_GOAL_TURN_RADPS : (cmd[2] < -{U}_GOAL_TURN_RADPS ? -{U}_GOAL_TURN_RADPS : cmd[2]);
+  return 0;
+}}
+
 int {P}_set_command({P}_state* s, double forward_mps, double left_mps, double turn_radps) {{
   if (!(forward_mps - forward_mps == 0.0) || !(left_mps - left_mps == 0.0) || !(turn_radps - turn_radps == 0.0)) {{
     s->command[0] = 0.0, s->command[1] = 0.0, s->command[2] = 0.0; /* NaN or infinite */

@@ -164,6 +164,19 @@ static int setup(hs_sim* s, const hs_options* o, char* notes[], int* nnotes) {
     return 2;
   }
 #endif
+#ifndef CTL_NSTEP_OFF
+  if (o->goal_set) {
+    fprintf(stderr, "harness: --goal: this controller has no stepper (controller.json's step section); "
+            "it cannot walk to a goal\n");
+    return 2;
+  }
+#endif
+  if (o->goal_set && o->ncommand) {
+    fprintf(stderr, "harness: --goal with --command: the goal sets the command every tick; give one of them\n");
+    return 2;
+  }
+  s->goal_set = o->goal_set;
+  for (int k = 0; k < 3; k++) s->goal[k] = o->goal[k];
   s->ncommand = o->ncommand;
   for (int k = 0; k < o->ncommand; k++)
     for (int i = 0; i < 4; i++) s->command[k][i] = o->command[k][i];

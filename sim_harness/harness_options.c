@@ -31,6 +31,9 @@ static const char usage[] =
     "                        SIDE m/s to the left (heading frame), turning TURN rad/s to the left\n"
     "                        (ctl_set_command, each clamped to +-2); repeatable, T ascending; 0:0:0:0 stands.\n"
     "                        A controller with a stepper only\n"
+    "  --goal X,Y,Z          walk to where the reach puts the right hand at this world point (ctl_goal_command\n"
+    "                        every control tick), stop, and reach (the reach input 1 from arrival); not\n"
+    "                        with --command. A controller with a stepper only\n"
     "  --engine NAME         mujoco (default) or bullet (Bullet's btMultiBody; the harness-bullet build)\n"
     "  --conventions FILE    check the engine's conventions against MuJoCo's (JSON into FILE), then exit\n"
     "  --model FILE          MJCF file (default: the model the controller was trained on)\n"
@@ -257,6 +260,17 @@ int hs_parse_args(int argc, char** argv, hs_options* o) {
         return fail("--command %s: T before the last command's; give the schedule in time order%s", value, "");
       for (int i = 0; i < 4; i++) o->command[o->ncommand][i] = c[i];
       o->ncommand++;
+    } else if (FLAG("--goal")) {
+      NEED();
+      char buf[256], *save = NULL;
+      int nf = 0;
+      if (strlen(value) >= sizeof(buf)) return fail("--goal %s: expected X,Y,Z (m, world), e.g. 3,0,1%s", "(long)", "");
+      strcpy(buf, value);
+      for (char* tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save))
+        if (nf == 3 || parse_double(tok, &o->goal[nf++])) return fail("--goal %s: expected X,Y,Z (m, world), e.g. 3,0,1%s", value, "");
+      if (nf != 3 || value[0] == ',' || value[strlen(value) - 1] == ',' || strstr(value, ",,"))
+        return fail("--goal %s: expected X,Y,Z (m, world), e.g. 3,0,1%s", value, "");
+      o->goal_set = 1;
     } else {
       return fail("unknown option '%s' (see --help)%s", name, "");
     }

@@ -171,7 +171,17 @@ int hs_write_json(const char* path, const hs_report* r, const hs_sim* s) {
     json_num(f, s->command_seen[k] && dt > 0 ? (s->command_yaw[k][1] - s->command_yaw[k][0]) / dt : NAN);
     fputs("}", f);
   }
-  fputs("]},\n", f);
+  fputs("]", f);
+  if (s->goal_set) { /* --goal: when it arrived, how close the hand came */
+    fprintf(f, ", \"goal\": {\"goal_m\": [%.17g, %.17g, %.17g], \"arrived_s\": ", s->goal[0], s->goal[1], s->goal[2]);
+    json_num(f, s->goal_arrived_t >= 0 ? s->goal_arrived_t : NAN);
+    fprintf(f, ", \"hand_min_m\": ");
+    json_num(f, s->goal_hand_min);
+    fprintf(f, ", \"hand_last_m\": ");
+    json_num(f, s->goal_hand_last);
+    fputs("}", f);
+  }
+  fputs("},\n", f);
   fprintf(f, " \"episode\": {\"fitness\": %.17g, \"fitness_max\": %.17g, \"fraction\": %.17g, \"frames\": %d, "
           "\"frames_target\": %d, \"reason\": \"%s\", \"reaches\": %d, \"returns\": %d, \"min_com_height\": %.17g, "
           "\"max_foot_height\": %.17g, \"max_feet_apart\": %.17g, \"hand_error\": %.17g, \"error\": {",
@@ -272,6 +282,14 @@ void hs_print_table(const hs_report* r, const hs_sim* s) {
              dt, s->command_t[k][0]);
     else
       printf("not measured (shorter than %.0f s)\n", HS_COMMAND_SETTLE_S);
+  }
+  if (s->goal_set) {
+    printf("  goal (%.2f, %.2f, %.2f) m: ", s->goal[0], s->goal[1], s->goal[2]);
+    if (s->goal_arrived_t >= 0)
+      printf("arrived at %.2f s; the hand came within %.3f m of it, %.3f m at the end\n", s->goal_arrived_t,
+             s->goal_hand_min, s->goal_hand_last);
+    else
+      printf("not reached\n");
   }
   printf("  episode (task '%s'): fitness %.2f of %.2f (%.3f), %d/%d frames, %s\n", harness_task_module,
          e->fitness, e->fitness_max, e->fitness_max > 0 ? e->fitness / e->fitness_max : 0.0, e->frames,

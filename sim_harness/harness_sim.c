@@ -10,6 +10,7 @@
 #include "harness_sim.h"
 
 #include <math.h>
+#include <string.h>
 #include <time.h>
 
 /* ns since an arbitrary start, CLOCK_MONOTONIC */
@@ -39,6 +40,7 @@ void hs_reset(hs_sim* s) {
   for (int k = 0; k < HS_MAX_COMMAND; k++) s->command_seen[k] = 0;
   s->heading_raw = atan2(s->d->xmat[9 * s->c.root_body + 3], s->d->xmat[9 * s->c.root_body]);
   s->heading = s->heading_raw;
+  s->goal_arrived_t = -1.0, s->goal_hand_min = NAN, s->goal_hand_last = NAN;
 }
 
 /* xfrc_applied = the pushes acting at this step's time */
@@ -93,8 +95,34 @@ int hs_step(hs_sim* s, int stop_on_failure) {
       s->t_pd = s->t_controller = 0;
       return reason;
     }
-    if (s->engine->body) ctl_sense(&body, ont_objectives_reach_input(&s->obj), s->in);
-    else ont_character_inputs(&s->c, m, d, ont_objectives_reach_input(&s->obj), s->in);
+    double reach = ont_objectives_reach_input(&s->obj);
+#ifdef CTL_NSTEP_OFF
+    if (s->goal_set) { /* walk to the goal, then reach: the generated law on the body of now */
+      double cmd[3];
+      ctl_body g;
+      if (!s->engine->body) { /* MuJoCo's own points: the pelvis is all the law reads */
+        ont_body ob;
+        ont_character_body(&s->c, d, &ob);
+        memset(&g, 0, sizeof(g));
+        for (int k = 0; k < 3; k++) g.pelvis_pos[k] = ob.pelvis_pos[k], g.pelvis_x[k] = ob.pelvis_x[k];
+      } else {
+        g = body;
+      }
+      const double t = (double)s->step * s->dt;
+      if (s->goal_arrived_t < 0 && ctl_goal_command(&g, s->goal, cmd) == 1) s->goal_arrived_t = t;
+      if (s->goal_arrived_t >= 0) cmd[0] = cmd[1] = cmd[2] = 0.0; /* arrived: stand and reach */
+      (void)ctl_set_command(&s->ctl, cmd[0], cmd[1], cmd[2]);
+      reach = s->goal_arrived_t >= 0 ? 1.0 : 0.0;
+      if (s->goal_arrived_t >= 0) {
+        const double* h = s->engine->body ? body.hand_r : d->site_xpos + 3 * s->c.hand_site;
+        const double dx = h[0] - s->goal[0], dy = h[1] - s->goal[1], dz = h[2] - s->goal[2];
+        s->goal_hand_last = sqrt(dx * dx + dy * dy + dz * dz);
+        if (!(s->goal_hand_min <= s->goal_hand_last)) s->goal_hand_min = s->goal_hand_last;
+      }
+    }
+#endif
+    if (s->engine->body) ctl_sense(&body, reach, s->in);
+    else ont_character_inputs(&s->c, m, d, reach, s->in);
     if (s->ncommand) { /* the schedule's command of now (as runtime_c's step episode), and its measure */
       const double t = (double)s->step * s->dt, *com = d->subtree_com + 3 * s->c.root_body;
       const double raw = atan2(d->xmat[9 * s->c.root_body + 3], d->xmat[9 * s->c.root_body]);

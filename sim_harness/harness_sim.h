@@ -49,6 +49,11 @@ typedef struct hs_sim {
   double command_yaw[HS_MAX_COMMAND][2]; /* the heading (unwrapped) then and at its end, rad */
   double heading;           /* the pelvis x axis's world yaw, unwrapped since the reset, rad */
   double heading_raw;       /* its last atan2 (-pi, pi] */
+  int goal_set;             /* --goal: walk to it (ctl_goal_command) and reach */
+  double goal[3];           /* world, m */
+  double goal_arrived_t;    /* when ctl_goal_command first said arrived (s; -1 not yet): the reach input is 1 from then */
+  double goal_hand_min;     /* the hand's least distance to the goal since arriving, m (NaN before) */
+  double goal_hand_last;    /* and at the last control tick */
   int pushing;              /* a push acted on the last step */
   /* what happened */
   int failure;              /* first ont_reason of the training task's rules (0: none) */

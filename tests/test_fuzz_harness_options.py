@@ -96,7 +96,7 @@ def test_python_and_the_harness_agree_on_options(built):
 STEPPING = Path(__file__).resolve().parents[1] / "hierarchies" / "trained" / "stepping" / "controller.json"
 COMMANDS = ["1:0.5:0:0", "0:0:0:0", "0.02:1.2:-0.3:0", "1:0.5:0", "1:0.5:0:0.3", "1:nan:0:0", "-1:0:0:0",
             "1:1e400:0:0", "1:5:0:0", "0x1:0:0:0", "1:0:0:0:0", "0.04:0:0:0", " 1:0:0:0", "1:0:0:0 ", "1::0:0",
-            ":1:0:0", "1:0:0:", "1:-0:0:-0", "1e-3:+1:0:0"]
+            ":1:0:0", "1:0:0:", "1:-0:0:-0", "1e-3:+1:0:0", "1:0:0:inf", "0:0.3:0:-1.5"]
 
 
 def test_python_and_the_harness_agree_on_commands():

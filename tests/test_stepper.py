@@ -466,3 +466,57 @@ def test_the_shipped_stepper_is_its_spec_run_to_the_bit():
     stood = sum(not rig.run(p, d, duration_s=m.task.duration_s)[0] for d in val)
     assert stood == done["validation_stood"] == meta["modules"][-1]["validation_stood"]
     assert (SHIPPED / "README.md").read_text().count(meta["command"]) == 1
+
+
+GOAL_DRIVER = r"""
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include "sp.h"
+static int law(double px, double py, double yaw, double gx, double gy, double cmd[3]) {
+  sp_body b;
+  double goal[3];
+  memset(&b, 0, sizeof(b));
+  b.pelvis_pos[0] = px, b.pelvis_pos[1] = py, b.pelvis_pos[2] = 1.0;
+  b.pelvis_x[0] = cos(yaw), b.pelvis_x[1] = sin(yaw);
+  goal[0] = gx, goal[1] = gy, goal[2] = 1.0;
+  return sp_goal_command(&b, goal, cmd);
+}
+int main(void) {
+  const double rx = SP_REST_HAND_FORWARD + SP_REACH_OFFSET_FORWARD, ry = SP_REST_HAND_LEFT + SP_REACH_OFFSET_LEFT;
+  double c[3];
+  int r;
+  r = law(0, 0, 0, rx + 0.02, ry - 0.02, c); /* at the reach point: arrived, stand */
+  printf("at %d %a %a %a\n", r, c[0], c[1], c[2]);
+  r = law(0, 0, 0, 4.0, ry, c); /* far, on the reach point's line ahead: walk at the top speed, no turn */
+  printf("ahead %d %a %a\n", r, c[0], fabs(c[2]));
+  r = law(1, 2, 1.0, 1 - 3 * cos(1.0), 2 - 3 * sin(1.0), c); /* behind, facing away: turn, no walk */
+  printf("behind %d %a %a\n", r, c[0], fabs(c[2]));
+  r = law(0, 0, 0, rx - 0.3, ry, c); /* just past it: back up, slowly */
+  printf("past %d %a\n", r, c[0]);
+  r = law(0, 0, 0, NAN, 0, c);
+  printf("nan %d %a %a %a\n", r, c[0], c[1], c[2]);
+  return 0;
+}
+"""
+
+
+def test_goal_command_turns_walks_and_stops_at_the_reach_point(tmp_path, made):
+    """<prefix>_goal_command: arrived (1, 0, 0, 0) at the reach point; far ahead on its line, the
+    top speed and no turn; behind, a turn at the top rate and no walk; just past, back at the near
+    speed; a NaN goal -1 and 0, 0, 0."""
+    codegen.write_files(codegen.render(made, prefix="sp"), tmp_path)
+    (tmp_path / "goal.c").write_text(GOAL_DRIVER)
+    sh([CC, *C99, "goal.c", "sp.c", "-o", "goal", "-lm"], cwd=tmp_path)
+    out = dict((w[0], w[1:]) for w in (line.split() for line in subprocess.run(
+        [str(tmp_path / "goal")], capture_output=True, text=True, check=True).stdout.splitlines()))
+    h = (tmp_path / "sp.h").read_text()
+    const = {n: float(h.split(f"#define SP_GOAL_{n} ")[1].split()[0])
+             for n in ("SPEED_MPS", "NEAR_MPS", "TURN_RADPS", "GAIN_PER_S")}
+    assert out["at"] == ["1", "0x0p+0", "0x0p+0", "0x0p+0"]
+    assert out["ahead"][0] == "0" and float.fromhex(out["ahead"][1]) == const["SPEED_MPS"]
+    assert float.fromhex(out["ahead"][2]) < 1e-12
+    assert out["behind"][0] == "0" and float.fromhex(out["behind"][1]) == 0.0
+    assert float.fromhex(out["behind"][2]) == const["TURN_RADPS"]
+    assert out["past"][0] == "0" and float.fromhex(out["past"][1]) == max(-const["NEAR_MPS"], -0.3 * const["GAIN_PER_S"])
+    assert out["nan"] == ["-1", "0x0p+0", "0x0p+0", "0x0p+0"]

@@ -268,3 +268,48 @@ def test_a_walking_spec_trains_end_to_end_and_a_killed_run_resumes_to_the_same_b
     train.Trainer(None, killed, threads=1, progress=False).run(resume=True)
     again = controller.load(killed / "controller.json")
     assert json.dumps(again.step, sort_keys=True) == json.dumps(ctl.step, sort_keys=True)
+
+
+def test_the_character_spec_is_walking_and_reaching_beside_it():
+    """hierarchies/specs/character.toml: walking.toml's five modules key for key (the same seed,
+    the same networks, stepper and gait) and reaching.toml's reaching module, on the recovery."""
+    import tomllib
+
+    from ontogeny.train import spec
+
+    path = TRAINED_DIR.parent / "specs" / "character.toml"
+    hier = spec.load(path)
+    assert [(m.name, m.optimizer, m.builds_on) for m in hier.modules][-1] == ("reaching", "neat", ["recovery"])
+    mine = tomllib.loads(path.read_text())
+    walking = tomllib.loads(WALK_SPEC.read_text())
+    reaching = tomllib.loads((TRAINED_DIR.parent / "specs" / "reaching.toml").read_text())
+    assert mine["module"][:5] == walking["module"] and mine["defaults"] == walking["defaults"]
+    theirs = dict(reaching["module"][2], builds_on=["recovery"])
+    assert mine["module"][5] == theirs
+
+
+def test_the_harness_walks_to_a_goal_and_says_when_it_arrived():
+    """--goal X,Y,Z: the generated <prefix>_goal_command on the body of every control tick turns
+    the character toward the goal and walks it there (the shipped walking turns): it arrives,
+    the reach point (the rest hand plus the reach offset) within the law's tolerance, and stands."""
+    from ontogeny.harness import driver as harness
+
+    b = harness.build(WALKING)
+    beh = harness.run_json(b, ["--goal", "1.5,1.5,1.0", "--duration", "20"])["behaviour"]
+    g = beh["goal"]
+    assert g["goal_m"] == [1.5, 1.5, 1.0] and g["arrived_s"] is not None and g["arrived_s"] < 20.0
+    assert not beh["fell"] and g["hand_min_m"] < 1.0
+
+
+@pytest.mark.parametrize("args,words", [
+    (["--goal", "1,2"], "option --goal should be X,Y,Z (m, world)"),
+    (["--goal", "1,nan,1"], "option --goal (Y, m) should be a finite number"),
+    (["--goal", "1,1,1", "--command", "1:0.5:0:0"], "option --goal should be without --command"),
+])
+def test_goal_refusals_name_the_option(args, words):
+    from ontogeny.harness import driver as harness
+
+    ctl = controller.load(WALKING / "controller.json")
+    with pytest.raises(harness.HarnessError) as err:
+        harness.check_options(args, ctl, harness.tasks(ctl, WALKING / "controller.json"))
+    assert words in str(err.value) and "\n" not in str(err.value)

@@ -416,7 +416,7 @@ static double step_walk(long n) {{
   sc_state s;
   double acc = 0;
   sc_init(&s);
-  (void)sc_set_command(&s, {WALK_MPS!r}, 0.0);
+  (void)sc_set_command(&s, {WALK_MPS!r}, 0.0, 0.0);
   for (long i = 0; i < n; i++) {{
     sc_control_step(&s, inputs_w + (i % NWALK) * NIN);
     acc += s.target[i % SC_NJOINT];

@@ -357,7 +357,8 @@ def cli(run_arg: str, args: list) -> int:
 # --- the harness binary's options, checked before anything is built --------------------
 
 # sim_harness/harness_options.c's parser, option by option: what takes a value, what is a flag.
-VALUE_OPTIONS = ("--duration", "--physics-hz", "--control-hz", "--modules", "--without", "--push", "--command", "--model",
+VALUE_OPTIONS = ("--duration", "--physics-hz", "--control-hz", "--modules", "--without", "--push", "--command", "--goal",
+                 "--model",
                  "--mass-scale", "--friction-scale",
                  "--json", "--trajectory", "--fps", "--frames", "--screenshot", "--size", "--engine", "--conventions")
 FLAG_OPTIONS = ("--realtime", "--no-rt", "--stop-on-failure", "--quiet", "--view", "--help")
@@ -521,6 +522,18 @@ def check_options(args, ctl: ctlmod.Controller, t: Tasks) -> None:
     if commands and getattr(ctl, "step", None) is None:
         checks.refuse(HarnessError, None, "--command", "a controller with a stepper (controller.json's step section): "
                       "a command is a velocity for the stepper to walk at", got="this controller has none")
+    for value in [v for n, v in opts if n == "--goal"]:
+        fields = value.split(",")
+        if len(fields) != 3:
+            checks.refuse(HarnessError, None, "--goal", "X,Y,Z (m, world), e.g. 3,0,1", value)
+        for f, what in zip(fields, "XYZ"):
+            _option_number(f, f"--goal ({what}, m)", lo=-1e6, hi=1e6)
+        if commands:
+            checks.refuse(HarnessError, None, "--goal", "without --command (the goal sets the command every tick)",
+                          got=f"{len(commands)} --command given too")
+        if getattr(ctl, "step", None) is None:
+            checks.refuse(HarnessError, None, "--goal", "a controller with a stepper (controller.json's step section): "
+                          "it walks to the goal", got="this controller has none")
     for name in sorted({n for n, _ in opts}):  # the binary takes the last of each: a second one is a mistake
         if name not in ("--push", "--command") and sum(n == name for n, _ in opts) > 1:
             checks.refuse(HarnessError, None, name, "given once (--push and --command may repeat)", got=f"got it "
