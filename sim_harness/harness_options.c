@@ -252,7 +252,7 @@ int hs_parse_args(int argc, char** argv, hs_options* o) {
     } else if (FLAG("--command")) {
       NEED();
       double c[4];
-      if (o->ncommand >= HS_MAX_COMMAND) return fail("--command %s: at most 32 commands%s", value, "");
+      if (o->ncommand >= HS_MAX_COMMAND) return fail("--command %s: at most 256 commands%s", value, "");
       if (parse_command(value, c) || c[0] < 0)
         return fail("--command %s: expected T:FORWARD:SIDE:TURN (s >= 0, m/s, m/s, rad/s), e.g. 1:0.6:0:0%s",
                     value, "");

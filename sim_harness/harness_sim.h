@@ -18,7 +18,7 @@
 #include "ont_episode.h"
 
 #define HS_MAX_PUSH 32
-#define HS_MAX_COMMAND 32 /* --command schedule entries */
+#define HS_MAX_COMMAND 256 /* --command schedule entries (5 min of a new command every 2 s: 150) */
 #define HS_COMMAND_SETTLE_S 2.0 /* a command's measured speed counts from this long after it starts */
 
 /* --- a scheduled push: a force on a body's centre of mass over [start, end) ------------- */

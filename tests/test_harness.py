@@ -346,7 +346,7 @@ BAD_OPTIONS = [
     (["--command", "1:0.5:0:inf"], "option --command (TURN, rad/s) should be a finite number"),
     (["--command", "2:0.5:0:0", "--command", "1:0:0:0"], "option --command (T, s) should be at least the last command's 2 s"),
     (["--command", "1:nan:0:0"], "option --command (FORWARD, m/s) should be a finite number"),
-    (["--command", "1:0:0:0"] * 33, "option --command should be given at most 32 times"),
+    (["--command", "1:0:0:0"] * 257, "option --command should be given at most 256 times"),
     (["--command", "1:0.5:0:0"], "option --command should be a controller with a stepper"),
     (["--json", "/nonexistent-folder/r.json"], "option --json should be a file in a folder that exists and is writable"),
     (["--json", "."], "option --json should be a file path (not a folder)"),

@@ -327,24 +327,6 @@ def test_step_train_rig_writes_a_controller_the_harness_runs_with_the_same_verdi
     assert seg[2]["measured_turn_radps"] == pytest.approx(turned, abs=1e-9) and turned > 0.05  # to the left
 
 
-def test_the_search_objective_pays_for_a_quiet_stance_after_a_push(made):
-    """Stood and quiet at the end: -window - STOOD_BONUS - QUIET_BONUS; stood with the stepper
-    still returning from its steps at the end (its return 1 s longer): QUIET_BONUS less."""
-    from ontogeny.train import step_search
-
-    rig = step_search.StepRig(BASE)
-    p = stepper.vector(made.step)
-    d = {"angle_deg": 315.0, "force_N": 450.0, "duration_s": 0.1, "body": "pelvis", "onset_s": 1.5}
-    late = list(p)
-    late[stepper.IDX["return_s"]] += 1.0
-    for q in (p, late):
-        fell, _, taken, _ = rig.run(q, d, window_s=3.0)
-        assert not fell and taken == 2
-    quiet = -3.0 - step_search.STOOD_BONUS - step_search.QUIET_BONUS
-    assert rig.objective(p, d, window_s=3.0) == quiet and rig.objective(p, None, duration_s=3.0) == quiet
-    assert rig.objective(late, d, window_s=3.0) == -3.0 - step_search.STOOD_BONUS
-
-
 def test_step_train_draws_follow_the_random_pushes_law():
     from ontogeny.train import step_search
 

@@ -366,7 +366,7 @@ DURATION_MAX_S = 86_400.0
 STEPS_MAX = 50_000_000  # the harness keeps 16 bytes of timings per physics step
 RATE_MAX_HZ = 100_000.0
 PUSH_MAX = 32  # HS_MAX_PUSH
-COMMAND_MAX = 32  # HS_MAX_COMMAND
+COMMAND_MAX = 256  # HS_MAX_COMMAND
 PUSH_FORCE_MAX_N = 1e6
 _DECIMAL = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
 

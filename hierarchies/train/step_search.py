@@ -12,9 +12,7 @@ for operation) with the stepper run after the network on every control frame
 The search (after Wang, Fleet and Hertzmann 2010): every candidate of a generation meets the
 same draws, so the ranking is fair within it and the optimum is robust rather than tuned to one
 push. A candidate's objective (minimised) is the mean over its pushes of -(seconds from the
-onset to the fall of the body, at most the window), -10 more for a push stood and -2 more for
-one stood and quiet at the end (no step for the return's length: a stepper that marches in place
-after a push has stood but is not back; `objective`).
+onset to the fall of the body, at most the window), -10 more for a push stood (`objective`).
 The figure reported is on a fixed validation set of draws that the search never sees.
 
 Falls are judged by the body (the COM below the standing height minus the fall task's com_drop),
@@ -37,9 +35,6 @@ from ontogeny.train.controller_task import tasks as controller_tasks
 # falls when it stops has not stood (with 3 s, and 6, searches found exactly that)
 WINDOW_S = 10.0
 STOOD_BONUS = 10.0
-# more for a push stood and quiet at the end of the window; 2 (not 10): quiet on about five pushes
-# outweighs a fall on one of a generation's 24, so the search keeps standing first
-QUIET_BONUS = 2.0
 IMPULSE_BINS = tuple((10.0 * k, 10.0 * (k + 1)) for k in range(8))  # N·s, as robustness --random
 DURATION_S, ONSET_S, BODIES = (0.05, 0.2), (1.5, 4.0), ("thorax", "pelvis")
 # the parameters searched (the others keep the prior's values: the character's constants)
@@ -169,15 +164,13 @@ class StepRig:
 
     def objective(self, p, d, window_s: float = WINDOW_S, duration_s: float | None = None) -> float:
         """Minimised: -(s from the onset to the fall, at most the window), -STOOD_BONUS more for
-        a push stood, -QUIET_BONUS more for one stood with the stepper quiet at the end. The
-        window: window_s after the onset, or up to duration_s when given."""
-        fell, t_fall, _, tr = self.run(p, d, window_s, duration_s, trace=True)
+        a push stood. The window: window_s after the onset, or up to duration_s when given."""
+        fell, t_fall, _, _ = self.run(p, d, window_s, duration_s)
         onset = onset_of(d)
         window = window_s if duration_s is None else duration_s - onset
         if fell:
             return -min(window, max(0.0, t_fall - onset))
-        quiet = p is not None and tr[-1, runtime.STEP_PHASE] == stepper.QUIET
-        return -window - STOOD_BONUS - (QUIET_BONUS if quiet else 0.0)
+        return -window - STOOD_BONUS
 
 
 def onset_of(d) -> float:
