@@ -520,6 +520,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--validation", type=_positive_int, default=16, help="held-out schedules (default 16)")
     p.add_argument("--threads", type=_positive_int, default=2, help="episodes at a time (default 2)")
     p.add_argument("--seconds", type=_positive_float, default=float("inf"), help="wall-clock budget (default none)")
+    p.add_argument("--start", default=None, metavar="FILE",
+                   help="start from a gait found before: a walk_train.json record or a controller with one "
+                        "(default: the stepping's own gait)")
     p.set_defaults(func=_walk_train)
 
     p = sub.add_parser("walk-report", help="how a controller with a stepper walks when told: speeds, stop, footsteps",

@@ -313,3 +313,21 @@ def test_goal_refusals_name_the_option(args, words):
     with pytest.raises(harness.HarnessError) as err:
         harness.check_options(args, ctl, harness.tasks(ctl, WALKING / "controller.json"))
     assert words in str(err.value) and "\n" not in str(err.value)
+
+
+def test_walk_train_can_start_from_a_gait_found_before(tmp_path, capsys):
+    """--start RECORD: the search's prior is the record's walk_ parameters (the shipped walking's
+    start); the command recorded names it; a start without a gait is refused in one line."""
+    start = WALKING / "start" / "walk_train.json"
+    out = tmp_path / "w"
+    assert cli.main(["walk-train", str(STEPPING), str(out), "--start", str(start), "--generations", "1",
+                     "--per-generation", "1", "--popsize", "2", "--validation", "1"]) == 0
+    rec = json.loads((out / "walk_train.json").read_text())
+    gait = json.loads(start.read_text())["best"]["params"]
+    assert rec["start"]["gait"] == {n: gait[n] for n in walk_search.SEARCHED if n in gait}
+    assert all(rec["prior"][n] == v for n, v in rec["start"]["gait"].items())
+    assert f"--start {start}" in rec["command"]
+    capsys.readouterr()
+    assert cli.main(["walk-train", str(STEPPING), str(tmp_path / "x"), "--start", str(STEPPING)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--start" in err and "no walking gait" in err and not (tmp_path / "x").exists()

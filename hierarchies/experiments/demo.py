@@ -2,9 +2,10 @@
 
 Trains the default `reaching` hierarchy (posing -> standing -> reaching) into runs/demo,
 generates C, builds the harness against MuJoCo's C API, runs it headless in real time for a
-few seconds (once with every module, once with reaching switched off), writes the report, and
-prints what it did and where everything is. A finished runs/demo is reused; a killed one
-resumes.
+few seconds (once with every module, once with reaching switched off), writes the report; then
+runs the shipped character (hierarchies/trained/character: it stands, steps, walks, turns and
+reaches) walking to a goal GOAL and reaching for it; and prints what it did and where everything
+is. A finished runs/demo is reused; a killed one resumes.
 """
 
 from __future__ import annotations
@@ -16,6 +17,9 @@ from pathlib import Path
 from ontogeny.core import controller as ctlmod
 from ontogeny.experiments import report
 from ontogeny.train import trainer as train
+
+
+GOAL = (1.5, 1.5, 1.0)  # m, world: the character starts at the origin facing +x
 
 
 def _say(text: str) -> None:
@@ -64,6 +68,16 @@ def run(out: Path = Path("runs/demo"), seed: int = 1, threads: int = 0, seconds:
     # 4. the report
     rep = report.write([out], out / "report", with_frames=frames, with_rates=True)
     summary["report"] = str(rep)
+
+    # 5. the shipped character walks to a goal and reaches for it (the generated C, headless)
+    from ontogeny.core.paths import TRAINED_DIR
+
+    character = TRAINED_DIR / "character"
+    cb = harness.build(character)
+    goal = ",".join(repr(v) for v in GOAL)
+    summary["character"] = harness.run_json(cb, ["--goal", goal, "--duration", "25"])
+    _say(f"the shipped character walked to the goal ({goal}) and reached: ontogeny harness {character} --goal {goal} "
+         "--view shows it")
     summary["wall_s"] = {"train": t_train - t0, "total": time.perf_counter() - t0}
     print(format_summary(summary, out))
     return summary
@@ -91,6 +105,13 @@ def format_summary(s: dict, out: Path) -> str:
                      f"controller p50 {_get(r, 'timing', 'controller_ns', 'p50'):.0f} ns, "
                      f"physics p50 {_get(r, 'timing', 'physics_ns', 'p50'):.0f} ns per tick; "
                      f"real-time factor {_get(r, 'run', 'real_time_factor'):.3f}; deadline misses {_get(r, 'realtime', 'deadline_misses', default='?')}")
+    if "character" in s:
+        g = _get(s["character"], "behaviour", "goal", default={})
+        arrived = g.get("arrived_s") if isinstance(g, dict) else None
+        lines.append(f"character, walk to {tuple(g.get('goal_m', ())) if isinstance(g, dict) else '?'} and reach: "
+                     + (f"arrived at {arrived:.1f} s, the hand within {g['hand_min_m']:.2f} m of the goal"
+                        if arrived is not None else "did not arrive")
+                     + f"; {'FELL' if _get(s['character'], 'behaviour', 'fell', default=None) else 'stood'}")
     lines += ["", f"training {s['wall_s']['train'] / 60:.1f} min, demo total {s['wall_s']['total'] / 60:.1f} min",
               f"controller   {out}/controller.json", f"generated C  {out}/c/", f"report       {s['report']}",
               f"harness      {out}/harness.json", ""]

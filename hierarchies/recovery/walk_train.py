@@ -6,7 +6,8 @@ Each generation draws its own schedules (walk_search.commands); the figure repor
 fixed validation set of schedules (seed 104729 + S) that the search never sees; the best
 candidate by that figure, checked every `validate_every` generations, is the one written:
 OUT/controller.json (BASE with the walk_ parameters set) and OUT/walk_train.json (the record,
-with the command that makes it again).
+with the command that makes it again). `--start FILE` starts the search from a gait found before
+(a walk_train.json record's best, or a controller with a walking gait) instead of the stepping's.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ontogeny.core import controller, stepper
+from ontogeny.core import checks, controller, stepper
 from ontogeny.harness import driver as harness
 from ontogeny.recovery import step_train
 from ontogeny.train import walk_search
@@ -29,8 +30,9 @@ VALIDATION_SEED = 104729
 
 
 def search(rig: StepRig, seed: int, generations: int, per_generation: int, validation: list, popsize: int = 12,
-           sigma0: float = 1.0, validate_every: int = 5, seconds: float = math.inf, log=print) -> dict:
-    s = walk_search.WalkSearch(rig, seed, popsize, sigma0)
+           sigma0: float = 1.0, validate_every: int = 5, seconds: float = math.inf, log=print,
+           start: dict | None = None) -> dict:
+    s = walk_search.WalkSearch(rig, seed, popsize, sigma0, start=start)
     t0 = time.time()
     run = 0
     with ThreadPoolExecutor(rig.threads) as pool:
@@ -57,16 +59,37 @@ def search(rig: StepRig, seed: int, generations: int, per_generation: int, valid
             "per_generation": per_generation}
 
 
+def start_gait(path) -> dict:
+    """The walk_ parameters of a gait found before: a walk_train.json record's best, or a
+    controller (run folder or controller.json) whose step section has them."""
+    path = Path(path)
+    if path.is_file() and path.name != "controller.json":
+        doc = checks.read_json(path, ValueError, "expected a walk_train.json record")
+        params = doc.get("best", {}).get("params") if isinstance(doc, dict) and isinstance(doc.get("best"), dict) else None
+        if not isinstance(params, dict):
+            raise ValueError(f"--start {path}: key 'best.params' is missing; expected a walk_train.json record")
+    else:
+        ctl = controller.load(harness.controller_path(path))
+        params = (ctl.step or {}).get("params", {})
+    gait = {n: v for n, v in params.items() if n in walk_search.SEARCHED}
+    if not gait or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in gait.values()):
+        raise ValueError(f"--start {path}: no walking gait (walk_ parameters, finite numbers) in it")
+    return gait
+
+
 def train(base, out, seed: int = 1, generations: int = 20, per_generation: int = 8, popsize: int = 12,
-          validation: int = 16, threads: int = 2, seconds: float = math.inf, log=print) -> dict:
+          validation: int = 16, threads: int = 2, seconds: float = math.inf, log=print, start=None) -> dict:
     """The search on BASE (a controller with a stepper); OUT/controller.json and OUT/walk_train.json."""
     rig = StepRig(harness.controller_path(base), threads=threads, roles=stepper.ROLES)  # the hips' yaws too: turning
     walk_search.prior_of(rig)  # refuses a controller without a stepper, before anything runs
+    gait = start_gait(start) if start is not None else None
     out = step_train.check_out(out, rig.path.parent)
     val = walk_search.commands(validation, VALIDATION_SEED + seed)
-    result = search(rig, seed, generations, per_generation, val, popsize=popsize, seconds=seconds, log=log)
-    result["command"] = (f"ontogeny walk-train {base} {out} --seed {seed} --generations {result['generations_run']} "
+    result = search(rig, seed, generations, per_generation, val, popsize=popsize, seconds=seconds, log=log, start=gait)
+    result["command"] = (f"ontogeny walk-train {base} {out}" + (f" --start {start}" if start is not None else "") +
+                         f" --seed {seed} --generations {result['generations_run']} "
                          f"--per-generation {per_generation} --popsize {popsize} --validation {validation}")
+    result["start"] = None if start is None else {"path": str(start), "gait": gait}
     out.mkdir(parents=True, exist_ok=True)  # the record, then the controller (its presence says done)
     controller.write_atomic(out / "walk_train.json", json.dumps(result, indent=1) + "\n")
     made = stepper.with_step(rig.ctl, stepper.section([result["best"]["params"][n] for n in stepper.PARAM_NAMES],
@@ -77,7 +100,7 @@ def train(base, out, seed: int = 1, generations: int = 20, per_generation: int =
 
 def run_args(a) -> int:
     result = train(a.base, a.out, a.seed, a.generations, a.per_generation, a.popsize, a.validation, a.threads,
-                   a.seconds)
+                   a.seconds, start=a.start)
     v = result["best"]["validation"]
     print(f"walk-train: wrote {Path(a.out) / 'controller.json'}: on {v['episodes']} held-out schedules, "
           f"{v['fell']} fell, forward error {v['forward_error_mean_mps']:.3f} m/s, sideways "

@@ -67,9 +67,10 @@ def commands(n: int, seed: int) -> list[list[tuple]]:
     return out
 
 
-def prior_of(rig: StepRig) -> dict:
+def prior_of(rig: StepRig, start: dict | None = None) -> dict:
     """The walk search's prior: the controller's step parameters, each walk_ copy of GAIT at the
-    value it copies (the stepping's gait), the per-m/s terms at their defaults."""
+    value it copies (the stepping's gait), the per-m/s terms at their defaults; or, given start
+    (step parameters of a gait found before: {name: value}), its walk_ values where it has them."""
     if rig.ctl.step is None:
         raise ValueError(f"{rig.path}: key 'step': the controller has no stepper; walking is searched on one that steps "
                          "(ontogeny step-train, or a spec's stepper module)")
@@ -81,6 +82,7 @@ def prior_of(rig: StepRig) -> dict:
     # commanded velocity's (cmd / omega behind the COM when standing still), and the standing
     # gains on it brake the walk (a march in place from every command tried)
     prior["walk_ankle_fb_per_m"] = prior["walk_hip_fb_per_m"] = 0.0
+    prior.update({n: float(v) for n, v in (start or {}).items() if n in SEARCHED})
     return prior
 
 
@@ -142,10 +144,11 @@ class WalkSearch(step_search.ParamSearch):
     distribution's mean is validated every few generations on held-out schedules and kept when
     its mean objective is the lowest so far (the prior first). Its state: ParamSearch's snapshot."""
 
-    def __init__(self, rig: StepRig, seed: int, popsize: int = 12, sigma0: float = 1.0, snapshot: dict | None = None):
+    def __init__(self, rig: StepRig, seed: int, popsize: int = 12, sigma0: float = 1.0, snapshot: dict | None = None,
+                 start: dict | None = None):
         super().__init__(len(SEARCHED), seed, popsize, sigma0, snapshot)  # best: {"x", "validation_objective", "generation"}
         self.rig = rig
-        self.prior = prior_of(rig)
+        self.prior = prior_of(rig, start)
 
     def params(self, x) -> list:
         return params_of(x, self.prior)
