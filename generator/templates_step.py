@@ -48,6 +48,7 @@ typedef struct PFX_step_state_ {
   int cross;          /* 1: this step crosses (its target may pass the stance foot) */
   int close;          /* 1: a closing step (captured, the soles back to their quiet place) */
   int lifted;         /* 1: the swing sole has left contact since lift-off */
+  int walked;         /* 1: walking, or stopping (the steps after a walk, walking's gait) until QUIET */
   int frames;         /* control ticks since this phase (or this step) began */
   int since;          /* ticks since the reset, up to arm_s */
   int fade;           /* ticks since the held offsets began to fade */
@@ -70,7 +71,7 @@ CORE = """\
 LINKvoid PFX_step_reset(PFX_step_state* s) {
   int k;
   s->phase = UPFX_STEP_QUIET, s->swing = -1, s->frames = 0, s->since = 0, s->fade = 0, s->steps = 0;
-  s->cross = 0, s->close = 0, s->lifted = 0;
+  s->cross = 0, s->close = 0, s->lifted = 0, s->walked = 0;
   s->taken = 0;
   s->prev_h[0] = HUGE_VAL, s->prev_h[1] = HUGE_VAL;
   s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
@@ -167,8 +168,11 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
   }
   kx = s->walk_v[0], ky = s->walk_v[1];
   walk = kx != 0.0 || ky != 0.0 || turn != 0.0; /* walking: a step after every step, walking's gait */
+  /* stopping: the steps after a walk keep walking's gait (it holds the body still; the recovery's
+   * would carry it on) until quiet; from a quiet stance it is the recovery's */
+  s->walked = walk ? 1 : (s->phase == UPFX_STEP_QUIET ? 0 : s->walked);
   ux = vx - kx, uy = vy - ky;    /* the velocity xi and the balance law see: from the commanded one */
-  if (walk) { /* the parameters of a walking tick: each GAIT one replaced by its walk_ copy */
+  if (walk || s->walked) { /* the parameters of a walking tick: each GAIT one replaced by its walk_ copy */
     for (k = 0; k < UPFX_NSTEP_PARAM; k++) pw[k] = p[k];
 GAIT_SWAP
     pw[UPFX_STEP_TORSO_PITCH_RAD] = p[UPFX_STEP_WALK_TORSO_PITCH_RAD] + p[UPFX_STEP_WALK_LEAN_PER_MPS] * kx;
@@ -428,16 +432,17 @@ def header(spec) -> str:
  * standing height by {U}_FALL_COM_DROP), in the harness, `ontogeny robustness` and {P}_fallen.
  * Walking: {P}_set_command(s, forward, left, turn) sets the velocity wanted (m/s, heading frame:
  * the frame the inputs are in) and the turn rate (rad/s, to the left). While it is not 0, 0, 0
- * the stepper steps after every step with
- * walking's own gait (each swing, stance and torso parameter replaced by its walk_ copy:
+ * the stepper steps after every step with walking's own gait (each swing, stance and torso
+ * parameter replaced by its walk_ copy:
  * {U}_STEP_WALK_*; the pelvis leaning {_s(wp('torso_pitch_rad'))} rad plus {_s(p_or('walk_lean_per_mps'))} per m/s forward), and sees the
  * velocity from the commanded one (the capture point and the balance law on v - the command:
  * SIMBICON's speed regulation), the stride moved {_s(p_or('walk_place_per_mps'))} rad per m/s forward, {_s(p_or('walk_place_side_per_mps'))} to the
  * left. The velocity walked at (s->step.walk_v) approaches the command at {_s(p_or('walk_accel_mps2'))} m/s^2.
  * Turning (open loop: nothing senses yaw): in every swing both hips yaw {_s(p_or('walk_turn_s'))} x the turn rate
  * (rad per rad/s), the swing foot toward the turn and the pelvis over the stance foot the same
- * way, when the section drives hip_r_rotation and hip_l_rotation{turns}. Back to 0, 0, 0 it steps
- * until captured and stands with the recovery's parameters, which walking leaves as they were.
+ * way, when the section drives hip_r_rotation and hip_l_rotation{turns}.
+ * Back to 0, 0, 0 it steps until captured and stands with the recovery's parameters, which
+ * walking leaves as they were.
  * {P}_init sets 0, 0, 0; a fault keeps the command.{untrained}
  */
 extern const double {P}_step_param[{U}_NSTEP_PARAM];
@@ -452,8 +457,8 @@ int {P}_set_command({P}_state* s, double forward_mps, double left_mps, double tu
  * reaches, heading frame from the pelvis) onto goal (world, m; its height is the reach's own):
  * turn until the goal lies on the reach point's line; farther than {U}_GOAL_FAR_M, walk to it
  * once facing it within {U}_GOAL_FACING_RAD; nearer, forward or back at most {U}_GOAL_NEAR_MPS
- * (no side steps: they turn the heading). Each speed is
- * {U}_GOAL_GAIN_PER_S per m (or rad) to go, so it slows as it nears. Returns 1 with 0, 0, 0 once
+ * (no side steps: they turn the heading). Each speed is {U}_GOAL_GAIN_PER_S per m (or rad) to
+ * go, so it slows as it nears. Returns 1 with 0, 0, 0 once
  * the reach point is within {U}_GOAL_TOL_M of the goal along and across: then stop (0, 0, 0)
  * and give the reach input 1; 0 while it walks; -1 with 0, 0, 0 for a goal or body not finite.
  * Call it every control tick with the body of now: it keeps no state. */

@@ -12,7 +12,7 @@
 void ont_step_reset(ont_step_state* s) {
   int k;
   s->phase = ONT_STEP_QUIET, s->swing = -1, s->frames = 0, s->since = 0, s->fade = 0, s->steps = 0;
-  s->cross = 0, s->close = 0, s->lifted = 0;
+  s->cross = 0, s->close = 0, s->lifted = 0, s->walked = 0;
   s->taken = 0;
   s->prev_h[0] = HUGE_VAL, s->prev_h[1] = HUGE_VAL;
   s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
@@ -109,8 +109,11 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
   }
   kx = s->walk_v[0], ky = s->walk_v[1];
   walk = kx != 0.0 || ky != 0.0 || turn != 0.0; /* walking: a step after every step, walking's gait */
+  /* stopping: the steps after a walk keep walking's gait (it holds the body still; the recovery's
+   * would carry it on) until quiet; from a quiet stance it is the recovery's */
+  s->walked = walk ? 1 : (s->phase == ONT_STEP_QUIET ? 0 : s->walked);
   ux = vx - kx, uy = vy - ky;    /* the velocity xi and the balance law see: from the commanded one */
-  if (walk) { /* the parameters of a walking tick: each GAIT one replaced by its walk_ copy */
+  if (walk || s->walked) { /* the parameters of a walking tick: each GAIT one replaced by its walk_ copy */
     for (k = 0; k < ONT_NSTEP_PARAM; k++) pw[k] = p[k];
     pw[ONT_STEP_SWING_HIP_A_RAD] = p[ONT_STEP_WALK_SWING_HIP_A_RAD];
     pw[ONT_STEP_SWING_KNEE_A_RAD] = p[ONT_STEP_WALK_SWING_KNEE_A_RAD];

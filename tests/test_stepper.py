@@ -99,8 +99,8 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
             assert [v.hex() for v in off] == [v.hex() for v in want], f"frame {k}"
             assert [v.hex() for v in row[15:15 + NOFF]] == [v.hex() for v in want], f"frame {k}: the episode's"
             s = ref.state()
-            got = {f: getattr(st, f) for f in ("phase", "swing", "cross", "close", "lifted", "frames", "since", "fade", "steps",
-                                             "taken")}
+            got = {f: getattr(st, f) for f in ("phase", "swing", "cross", "close", "lifted", "walked", "frames", "since",
+                                             "fade", "steps", "taken")}
             assert got == {f: s[f] for f in got}, f"frame {k}"
             for f in ("prev_h", "init", "target", "hold", "off", "out", "walk_v", "yaw_hold"):
                 assert [float(v).hex() for v in getattr(st, f)] == [v.hex() for v in s[f]], f"frame {k}: {f}"
@@ -135,8 +135,8 @@ int main(void) {
     if (sp_set_command(&s, commands[k][0], commands[k][1], commands[k][2]) != 0) return 1;
     sp_control_step(&s, inputs[k]);
     sp_control_step(&off, inputs[k]);
-    printf("%d %d %d %d %d %d %d %d %d %d %d", st, s.step.phase, s.step.swing, s.step.cross, s.step.close, s.step.lifted,
-           s.step.frames,
+    printf("%d %d %d %d %d %d %d %d %d %d %d %d", st, s.step.phase, s.step.swing, s.step.cross, s.step.close,
+           s.step.lifted, s.step.walked, s.step.frames,
            s.step.since, s.step.fade, s.step.steps, s.step.taken);
     pr(s.step.prev_h, 2), pr(s.step.init, 2), pr(s.step.target, 2);
     pr(s.step.hold, SP_NSTEP_OFF), pr(s.step.off, SP_NSTEP_OFF), pr(s.step.out, SP_NSTEP_OFF);
@@ -184,12 +184,12 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
     lo, hi = [o["lo"] for o in made.outputs], [o["hi"] for o in made.outputs]
     nj = len(made.outputs)
     runtime_rows = np.concatenate(recorded)
-    ints = ("phase", "swing", "cross", "close", "lifted", "frames", "since", "fade", "steps", "taken")
+    ints = ("phase", "swing", "cross", "close", "lifted", "walked", "frames", "since", "fade", "steps", "taken")
     for k, line in enumerate(out):
         w = line.split()
         status = int(w[0])
-        got_int = dict(zip(ints, map(int, w[1:11])))
-        v = [float.fromhex(t) for t in w[11:]]
+        got_int = dict(zip(ints, map(int, w[1:12])))
+        v = [float.fromhex(t) for t in w[12:]]
         n = 6 + 3 * NOFF  # prev_h, init, target, then hold, off, out
         got = {"prev_h": v[0:2], "init": v[2:4], "target": v[4:6], "hold": v[6:6 + NOFF], "off": v[6 + NOFF:6 + 2 * NOFF],
                "out": v[6 + 2 * NOFF:n], "walk_v": v[n:n + 2], "yaw_hold": v[n + 2:n + 4], "yaw": v[n + 4:n + 5]}
@@ -208,7 +208,7 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
             assert [a.hex() for a in got["out"]] == [float(b).hex() for b in runtime_rows[k, 15:15 + NOFF]], f"frame {k}"
             assert got_int["phase"] == runtime_rows[k, 15 + NOFF] and got_int["taken"] == runtime_rows[k, 18 + NOFF]
     # a step really moved the targets
-    n = 11 + 6 + 3 * NOFF + 5
+    n = 12 + 6 + 3 * NOFF + 5
     assert any(line.split()[n:n + nj] != line.split()[n + nj:] for line in out)
 
 

@@ -164,6 +164,9 @@ def test_the_shipped_walking_is_its_walk_train_run_to_the_bit():
     assert rec["command"].startswith("ontogeny walk-train hierarchies/trained/stepping ")
     assert made.step["source"] == rec["command"]
     assert (WALKING / "README.md").read_text().count(rec["command"]) == 1
+    if rec["start"] is not None:  # its search's start, kept beside it, is the gait the record names
+        start = TRAINED_DIR.parents[1] / rec["start"]["path"]  # the command's paths are the repository's
+        assert walk_train.start_gait(start) == rec["start"]["gait"] and start.resolve().is_relative_to(WALKING.resolve())
     base = controller.load(STEPPING / "controller.json")
     assert made.network_json() == base.network_json()
     for n, v in base.step["params"].items():

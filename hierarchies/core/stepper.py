@@ -209,7 +209,7 @@ class Stepper:
     network's targets of the eight roles, and returns
     the eight offsets; apply(target, lo, hi, x) adds them to the driven targets (in place)."""
 
-    FIELDS = ("phase", "swing", "cross", "close", "lifted", "frames", "since", "fade", "steps", "taken", "prev_h",
+    FIELDS = ("phase", "swing", "cross", "close", "lifted", "walked", "frames", "since", "fade", "steps", "taken", "prev_h",
               "init", "target", "hold", "off", "out", "walk_v", "yaw", "yaw_hold")
 
     def __init__(self, p, control_hz: float, joint=None):
@@ -223,7 +223,7 @@ class Stepper:
 
     def reset(self) -> None:
         self.phase, self.swing, self.frames, self.since, self.fade, self.steps = QUIET, -1, 0, 0, 0, 0
-        self.cross, self.close, self.lifted = 0, 0, 0
+        self.cross, self.close, self.lifted, self.walked = 0, 0, 0, 0
         self.taken = 0
         self.prev_h = [float("inf"), float("inf")]
         self.init, self.target = [0.0, 0.0], [0.0, 0.0]
@@ -302,7 +302,10 @@ class Stepper:
             self.walk_v[i] = want[i] if abs(d) <= dv else (self.walk_v[i] + dv if d > 0.0 else self.walk_v[i] - dv)
         kx, ky = self.walk_v
         walk = kx != 0.0 or ky != 0.0 or turn != 0.0  # walking: a step after every step, walking's gait
-        if walk:
+        # stopping: the steps after a walk keep walking's gait (it holds the body still; the
+        # recovery's would carry it on) until quiet; from a quiet stance it is the recovery's
+        self.walked = 1 if walk else (0 if self.phase == QUIET else self.walked)
+        if walk or self.walked:
             p = self.p_walk(kx)
         self.q = p  # the parameters of this tick (_hip_hold, _balance)
         ux, uy = vx - kx, vy - ky  # the velocity the capture point and the balance law see: from the commanded one
