@@ -20,7 +20,7 @@ def schedule(seconds: float, seed: int) -> list:
             c = (0.0, 0.0, 0.0)
         else:
             c = (-0.3 + 1.3 * u[1], (-0.2 + 0.4 * u[3]) if u[2] < 0.3 else 0.0, (-0.8 + 1.6 * u[5]) if u[4] < 0.4 else 0.0)
-        out.append((round(t, 3),) + tuple(round(v, 3) for v in c))
+        out.append((round(t, 3),) + tuple(round(float(v), 3) for v in c))
         t += 2.0 + 3.0 * float(rng.random())
     return out
 

@@ -76,8 +76,9 @@ def footsteps(rig: StepRig, p, forward: float, turn: float = 0.0) -> np.ndarray:
                                   offset_trace=True)
     ot = ot[~np.isnan(ot[:, 0])]
     rows = []
+    contact = p[stepper.IDX["contact_height_m"]]  # the stepper's own touchdown height
     for leg, (h, x, y) in enumerate(((4, 7, 8), (5, 9, 10))):
-        down = ot[:, h] < walk_search.CONTACT_M
+        down = ot[:, h] < contact
         for k in np.flatnonzero(down[1:] & ~down[:-1]) + 1:
             rows.append((ot[k, x], ot[k, y], leg))
     return np.array(rows) if rows else np.zeros((0, 3))
