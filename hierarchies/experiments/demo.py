@@ -3,9 +3,9 @@
 Trains the default `reaching` hierarchy (posing -> standing -> reaching) into runs/demo,
 generates C, builds the harness against MuJoCo's C API, runs it headless in real time for a
 few seconds (once with every module, once with reaching switched off), writes the report; then
-runs the shipped character (hierarchies/trained/character: it stands, steps, walks, turns and
-reaches) walking to a goal GOAL and reaching for it; and prints what it did and where everything
-is. A finished runs/demo is reused; a killed one resumes.
+runs the shipped walking (hierarchies/trained/walking: it stands, steps, walks and turns)
+walking to a goal GOAL; and prints what it did and where everything is. A finished runs/demo is
+reused; a killed one resumes.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from ontogeny.experiments import report
 from ontogeny.train import trainer as train
 
 
-GOAL = (1.5, 1.5, 1.0)  # m, world: the character starts at the origin facing +x
+GOAL = (1.5, 1.5, 1.2)  # m, world: the character starts at the origin facing +x
 
 
 def _say(text: str) -> None:
@@ -69,15 +69,14 @@ def run(out: Path = Path("runs/demo"), seed: int = 1, threads: int = 0, seconds:
     rep = report.write([out], out / "report", with_frames=frames, with_rates=True)
     summary["report"] = str(rep)
 
-    # 5. the shipped character walks to a goal and reaches for it (the generated C, headless)
+    # 5. the shipped walking walks to a goal (the generated C, headless)
     from ontogeny.core.paths import TRAINED_DIR
 
-    character = TRAINED_DIR / "character"
-    cb = harness.build(character)
+    walking = TRAINED_DIR / "walking"
+    wb = harness.build(walking)
     goal = ",".join(repr(v) for v in GOAL)
-    summary["character"] = harness.run_json(cb, ["--goal", goal, "--duration", "25"])
-    _say(f"the shipped character walked to the goal ({goal}) and reached: ontogeny harness {character} --goal {goal} "
-         "--view shows it")
+    summary["walking"] = harness.run_json(wb, ["--goal", goal, "--duration", "20"])
+    _say(f"the shipped walking walked to a goal: ontogeny harness {walking} --goal {goal} --view shows it")
     summary["wall_s"] = {"train": t_train - t0, "total": time.perf_counter() - t0}
     print(format_summary(summary, out))
     return summary
@@ -105,13 +104,12 @@ def format_summary(s: dict, out: Path) -> str:
                      f"controller p50 {_get(r, 'timing', 'controller_ns', 'p50'):.0f} ns, "
                      f"physics p50 {_get(r, 'timing', 'physics_ns', 'p50'):.0f} ns per tick; "
                      f"real-time factor {_get(r, 'run', 'real_time_factor'):.3f}; deadline misses {_get(r, 'realtime', 'deadline_misses', default='?')}")
-    if "character" in s:
-        g = _get(s["character"], "behaviour", "goal", default={})
+    if "walking" in s:
+        g = _get(s["walking"], "behaviour", "goal", default={})
         arrived = g.get("arrived_s") if isinstance(g, dict) else None
-        lines.append(f"character, walk to {tuple(g.get('goal_m', ())) if isinstance(g, dict) else '?'} and reach: "
-                     + (f"arrived at {arrived:.1f} s, the hand within {g['hand_min_m']:.2f} m of the goal"
-                        if arrived is not None else "did not arrive")
-                     + f"; {'FELL' if _get(s['character'], 'behaviour', 'fell', default=None) else 'stood'}")
+        lines.append(f"walking, to the goal {tuple(g.get('goal_m', ())) if isinstance(g, dict) else '?'}: "
+                     + (f"arrived at {arrived:.1f} s" if arrived is not None else "did not arrive")
+                     + f"; {'FELL' if _get(s['walking'], 'behaviour', 'fell', default=None) else 'stood'}")
     lines += ["", f"training {s['wall_s']['train'] / 60:.1f} min, demo total {s['wall_s']['total'] / 60:.1f} min",
               f"controller   {out}/controller.json", f"generated C  {out}/c/", f"report       {s['report']}",
               f"harness      {out}/harness.json", ""]
