@@ -158,16 +158,10 @@ static int setup(hs_sim* s, const hs_options* o, char* notes[], int* nnotes) {
     q->end = p->start + p->duration;
   }
 #ifndef CTL_NSTEP_OFF
-  if (o->ncommand) {
-    fprintf(stderr, "harness: --command: this controller has no stepper (controller.json's step section); "
-            "a command is a velocity for the stepper to walk at\n");
-    return 2;
-  }
-#endif
-#ifndef CTL_NSTEP_OFF
-  if (o->goal_set) {
-    fprintf(stderr, "harness: --goal: this controller has no stepper (controller.json's step section); "
-            "it cannot walk to a goal\n");
+  if (o->ncommand || o->goal_set) {
+    fprintf(stderr, "harness: %s: this controller has no stepper (controller.json's step section); %s\n",
+            o->ncommand ? "--command" : "--goal",
+            o->ncommand ? "a command is a velocity for the stepper to walk at" : "it cannot walk to a goal");
     return 2;
   }
 #endif
