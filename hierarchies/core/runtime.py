@@ -102,7 +102,6 @@ class StepStateStruct(ct.Structure):
 
 
 STEP_TRACE = 15 + stepper.NOFF + 4 + stepper.NOFF + 3  # ont_offset.h's ONT_STEP_TRACE
-STEP_PHASE = 15 + stepper.NOFF  # a step trace's column of the stepper's phase
 
 
 def step_config(p, joint, hz: float, commands=()) -> StepConfigStruct:

@@ -835,36 +835,48 @@ class Trainer:
                         "module_wall_s": time.perf_counter() - start_t, "evaluations": cur["evaluations"],
                         "time": time.time(), "optimizer": "stepper", "sigma": float(search.es.sigma),
                         "validation_fraction": validated}
-                search.history.append({"generation": gen + 1, "best_f": float(min(fs)),
-                                       "median_f": float(np.median(fs)), "evaluations": cur["evaluations"],
-                                       **({"validation_stood": round(validated * n_val)} if validated is not None
-                                          else {})})
-                with open(self.out / "metrics.jsonl", "a") as f:
-                    f.write(json.dumps(line) + "\n")
-                st["metrics_lines"] += 1
-                if bar:
-                    bar.set_postfix_str(f"validation {search.best['validation_stood']}/{n_val} stood "
-                                        f"(target {module.threshold:.2f}), sigma {search.es.sigma:.3g}")
-                    bar.update(1)
-                cur["generation"] = gen + 1
-                cur["wall_s"] = time.perf_counter() - start_t
-                cur["step_search"] = search.snapshot()
-                if done:
-                    best = search.best
-                    st["completed"][module.name] = {
-                        "params": dict(zip(stepper.PARAM_NAMES, search.params(best["x"]))),
-                        "validation_stood": best["validation_stood"], "generations": gen + 1,
-                        "wall_s": cur["wall_s"], "fitness": best_fraction, "fraction": best_fraction,
-                        "threshold": module.threshold, "reached": passed, "evaluations": cur["evaluations"],
-                        "best_generation": best["generation"], "population": popsize,
-                        "validation_fraction": best_fraction,
-                    }
-                    st["current"] = None
-                self._checkpoint()
-                if self.on_generation is not None:
-                    self.on_generation(line)
+                record = {"validation_stood": round(validated * n_val)} if validated is not None else {}
+                done_row = None if not done else lambda wall_s, b=search.best: {
+                    "params": dict(zip(stepper.PARAM_NAMES, search.params(b["x"]))),
+                    "validation_stood": b["validation_stood"], "generations": gen + 1,
+                    "wall_s": wall_s, "fitness": best_fraction, "fraction": best_fraction,
+                    "threshold": module.threshold, "reached": passed, "evaluations": cur["evaluations"],
+                    "best_generation": b["generation"], "population": popsize,
+                    "validation_fraction": best_fraction,
+                }
+                self._search_generation_done(module, search, "step_search", gen, fs, line, record, bar,
+                                             f"validation {search.best['validation_stood']}/{n_val} stood "
+                                             f"(target {module.threshold:.2f}), sigma {search.es.sigma:.3g}",
+                                             start_t, done_row)
         if bar:
             bar.close()
+
+    def _search_generation_done(self, module, search, snapshot_key: str, gen: int, fs, line: dict, record: dict,
+                                bar, postfix: str, start_t: float, done_row) -> None:
+        """A stepper's or a walker's generation, after it ran: its history row (record: the
+        validation figure, if any), the metrics line, the bar, the search's state in the
+        checkpoint and, when done_row (wall_s -> the module's result) is given, the module
+        completed; then the checkpoint is written."""
+        import numpy as np
+
+        st, cur = self.state, self.state["current"]
+        search.history.append({"generation": gen + 1, "best_f": float(min(fs)), "median_f": float(np.median(fs)),
+                               "evaluations": cur["evaluations"], **record})
+        with open(self.out / "metrics.jsonl", "a") as f:
+            f.write(json.dumps(line) + "\n")
+        st["metrics_lines"] += 1
+        if bar:
+            bar.set_postfix_str(postfix)
+            bar.update(1)
+        cur["generation"] = gen + 1
+        cur["wall_s"] = time.perf_counter() - start_t
+        cur[snapshot_key] = search.snapshot()
+        if done_row is not None:
+            st["completed"][module.name] = done_row(cur["wall_s"])
+            st["current"] = None
+        self._checkpoint()
+        if self.on_generation is not None:
+            self.on_generation(line)
 
     def _search_start(self, module: specmod.ModuleSpec, snapshot_key: str) -> tuple:
         """What a stepper's and a walker's search start from: the budget, a rig on the controller
@@ -943,32 +955,17 @@ class Trainer:
                         "module_wall_s": time.perf_counter() - start_t, "evaluations": cur["evaluations"],
                         "time": time.time(), "optimizer": "walker", "sigma": float(search.es.sigma),
                         "validation_objective": validated}
-                search.history.append({"generation": gen + 1, "best_f": float(min(fs)), "median_f": float(np.median(fs)),
-                                       "evaluations": cur["evaluations"],
-                                       **({"validation_objective": validated} if validated is not None else {})})
-                with open(self.out / "metrics.jsonl", "a") as f:
-                    f.write(json.dumps(line) + "\n")
-                st["metrics_lines"] += 1
-                if bar:
-                    bar.set_postfix_str(f"validation objective {best:.3f} (target {module.threshold:.2f}), "
-                                        f"sigma {search.es.sigma:.3g}")
-                    bar.update(1)
-                cur["generation"] = gen + 1
-                cur["wall_s"] = time.perf_counter() - start_t
-                cur["walk_search"] = search.snapshot()
-                if done:
-                    b = search.best
-                    st["completed"][module.name] = {
-                        "params": dict(zip(stepper.PARAM_NAMES, search.params(b["x"]))),
-                        "validation_objective": b["validation_objective"], "generations": gen + 1,
-                        "wall_s": cur["wall_s"], "fitness": b["validation_objective"],
-                        "fraction": b["validation_objective"], "threshold": module.threshold, "reached": passed,
-                        "evaluations": cur["evaluations"], "best_generation": b["generation"], "population": popsize,
-                    }
-                    st["current"] = None
-                self._checkpoint()
-                if self.on_generation is not None:
-                    self.on_generation(line)
+                record = {"validation_objective": validated} if validated is not None else {}
+                done_row = None if not done else lambda wall_s, b=search.best: {
+                    "params": dict(zip(stepper.PARAM_NAMES, search.params(b["x"]))),
+                    "validation_objective": b["validation_objective"], "generations": gen + 1,
+                    "wall_s": wall_s, "fitness": b["validation_objective"],
+                    "fraction": b["validation_objective"], "threshold": module.threshold, "reached": passed,
+                    "evaluations": cur["evaluations"], "best_generation": b["generation"], "population": popsize,
+                }
+                self._search_generation_done(module, search, "walk_search", gen, fs, line, record, bar,
+                                             f"validation objective {best:.3f} (target {module.threshold:.2f}), "
+                                             f"sigma {search.es.sigma:.3g}", start_t, done_row)
         if bar:
             bar.close()
 
