@@ -166,7 +166,7 @@ def test_the_shipped_walking_is_its_walk_train_run_to_the_bit():
     assert (WALKING / "README.md").read_text().count(rec["command"]) == 1
     if rec["start"] is not None:  # its search's start, kept beside it, is the gait the record names
         start = TRAINED_DIR.parents[1] / rec["start"]["path"]  # the command's paths are the repository's
-        assert walk_train.start_gait(start) == rec["start"]["gait"] and start.resolve().is_relative_to(WALKING.resolve())
+        assert walk_search.gait_of(start) == rec["start"]["gait"] and start.resolve().is_relative_to(WALKING.resolve())
     base = controller.load(STEPPING / "controller.json")
     assert made.network_json() == base.network_json()
     for n, v in base.step["params"].items():
@@ -204,6 +204,8 @@ def test_the_walking_spec_is_stepping_and_a_walker_on_it():
     (lambda m: m.update(builds_on=["recovery"]), "module[4].builds_on", "the stepper module whose walking gait"),
     (lambda m: m.update(stepper={"popsize": 1}), "module[4].stepper.popsize", "2"),
     (lambda m: m.update(weights={"com": 1.0}), "module[4].weights", "does not apply to a walker module"),
+    (lambda m: m.update(stepper={"start": 3}), "module[4].stepper.start", "a path (relative to the spec file's folder)"),
+    (lambda m: m.update(stepper={"start": ""}), "module[4].stepper.start", "a walk_train.json record"),
 ])
 def test_a_walker_module_is_checked_key_by_key(tmp_path, edit, key, words):
     import tomllib
@@ -224,6 +226,51 @@ def test_a_walker_module_is_checked_key_by_key(tmp_path, edit, key, words):
 
 class Killed(Exception):
     pass
+
+
+def test_a_walker_module_starts_from_the_gait_its_spec_names_and_resumes_without_the_file(tmp_path, monkeypatch):
+    """stepper.start: the walker's search starts from that gait (walk_search.gait_of: the shipped
+    walking's record here), read once when the run begins: the checkpoint and run.json keep it,
+    so a killed run resumes with the file gone; a start that is no gait is refused before
+    anything is written, naming the spec key; a stepper module has no such key."""
+    from ontogeny.train import spec, trainer as train
+
+    record = tmp_path / "gait.json"
+    record.write_text((WALKING / "walk_train.json").read_text())
+    gait = walk_search.gait_of(record)
+    seen = []
+    made = walk_search.WalkSearch.__init__
+
+    def spy(self, *a, start=None, **k):
+        seen.append(start)
+        made(self, *a, start=start, **k)
+
+    monkeypatch.setattr(walk_search.WalkSearch, "__init__", spy)
+    sets = WALK_SMALL + [f'walking.stepper.start="{record}"']
+    killed = tmp_path / "killed"
+
+    def kill(line):
+        if line["module"] == "walking" and line["generation"] == 0:
+            raise Killed
+
+    with pytest.raises(Killed):
+        train.Trainer(WALK_SPEC, killed, seed=5, threads=2, progress=False, sets=sets, on_generation=kill).run()
+    assert seen == [gait] and train.load_checkpoint(killed / "checkpoint.pkl")["starts"] == {"walking": gait}
+    assert json.loads((killed / "run.json").read_text())["walker_starts"]["walking"] == {"path": str(record), "gait": gait}
+    record.unlink()
+    train.Trainer(None, killed, threads=1, progress=False).run(resume=True)
+    assert seen == [gait, gait] and controller.load(killed / "controller.json").step is not None
+
+    for bad, words in [(STEPPING / "controller.json", "no walking gait"), (tmp_path / "none.json", "no such file")]:
+        with pytest.raises(spec.SpecError) as err:
+            train.Trainer(WALK_SPEC, tmp_path / "x", progress=False, sets=WALK_SMALL + [f'walking.stepper.start="{bad}"']).run()
+        msg = str(err.value)
+        assert "module[4].stepper.start" in msg and words in msg and "\n" not in msg, msg
+        assert not (tmp_path / "x").exists()
+    from ontogeny.train.overrides import OverrideError
+
+    with pytest.raises(OverrideError, match=r"unknown key 'module\[3\]\.stepper\.start'"):
+        train.Trainer(WALK_SPEC, tmp_path / "x", progress=False, sets=[f'stepping.stepper.start="{record}"']).run()
 
 
 def test_a_walking_spec_trains_end_to_end_and_a_killed_run_resumes_to_the_same_bits(tmp_path):
@@ -275,20 +322,22 @@ def test_a_walking_spec_trains_end_to_end_and_a_killed_run_resumes_to_the_same_b
 
 def test_the_character_spec_is_walking_and_reaching_beside_it():
     """hierarchies/specs/character.toml: walking.toml's five modules key for key (the same seed,
-    the same networks, stepper and gait) and reaching.toml's reaching module, on the recovery."""
+    the same networks and stepper), the walker started from the shipped walking's record, and
+    reaching.toml's reaching module on the standing from the analytic reach start (a branch)."""
     import tomllib
 
     from ontogeny.train import spec
 
     path = TRAINED_DIR.parent / "specs" / "character.toml"
     hier = spec.load(path)
-    assert [(m.name, m.optimizer, m.builds_on) for m in hier.modules][-1] == ("reaching", "neat", ["recovery"])
+    assert [(m.name, m.optimizer, m.builds_on) for m in hier.modules][-1] == ("reaching", "neat", ["standing"])
     mine = tomllib.loads(path.read_text())
     walking = tomllib.loads(WALK_SPEC.read_text())
     reaching = tomllib.loads((TRAINED_DIR.parent / "specs" / "reaching.toml").read_text())
+    start = mine["module"][4]["stepper"].pop("start")
     assert mine["module"][:5] == walking["module"] and mine["defaults"] == walking["defaults"]
-    theirs = dict(reaching["module"][2], builds_on=["recovery"])
-    assert mine["module"][5] == theirs
+    assert (path.parent / start).resolve() == (WALKING / "walk_train.json").resolve()
+    assert mine["module"][5] == dict(reaching["module"][2], start="reach_pose")
 
 
 def test_the_harness_walks_to_a_goal_and_says_when_it_arrived():

@@ -122,6 +122,7 @@ def _tables() -> dict:
     rows = ["| key | default | range |", "| --- | --- | --- |"]
     rows += [f"| `{k}` | {_value(d)} | {_range(lo, hi, isinstance(d, float))}{' (integer)' if isinstance(d, int) else ''} |"
              for k, (lo, hi, d) in spec.STEPPER_KEYS.items()]
+    rows.append(f"| `start` | none | a walker module's only: {_cell(spec.WALKER_START)} |")
     out["<!-- spec:stepper -->"] = ("Its keys (any other module key is refused on it): "
                                     + ", ".join(f"`{k}`" for k in spec.STEPPER_MODULE_KEYS) + ".\n\n"
                                     + "The `stepper` table:\n\n" + "\n".join(rows))

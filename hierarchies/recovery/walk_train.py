@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ontogeny.core import checks, controller, stepper
+from ontogeny.core import controller, stepper
 from ontogeny.harness import driver as harness
 from ontogeny.recovery import step_train
 from ontogeny.train import walk_search
@@ -59,30 +59,12 @@ def search(rig: StepRig, seed: int, generations: int, per_generation: int, valid
             "per_generation": per_generation}
 
 
-def start_gait(path) -> dict:
-    """The walk_ parameters of a gait found before: a walk_train.json record's best, or a
-    controller (run folder or controller.json) whose step section has them."""
-    path = Path(path)
-    if path.is_file() and path.name != "controller.json":
-        doc = checks.read_json(path, ValueError, "expected a walk_train.json record")
-        params = doc.get("best", {}).get("params") if isinstance(doc, dict) and isinstance(doc.get("best"), dict) else None
-        if not isinstance(params, dict):
-            raise ValueError(f"--start {path}: key 'best.params' is missing; expected a walk_train.json record")
-    else:
-        ctl = controller.load(harness.controller_path(path))
-        params = (ctl.step or {}).get("params", {})
-    gait = {n: v for n, v in params.items() if n in walk_search.SEARCHED}
-    if not gait or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in gait.values()):
-        raise ValueError(f"--start {path}: no walking gait (walk_ parameters, finite numbers) in it")
-    return gait
-
-
 def train(base, out, seed: int = 1, generations: int = 20, per_generation: int = 8, popsize: int = 12,
           validation: int = 16, threads: int = 2, seconds: float = math.inf, log=print, start=None) -> dict:
     """The search on BASE (a controller with a stepper); OUT/controller.json and OUT/walk_train.json."""
     rig = StepRig(harness.controller_path(base), threads=threads, roles=stepper.ROLES)  # the hips' yaws too: turning
     walk_search.prior_of(rig)  # refuses a controller without a stepper, before anything runs
-    gait = start_gait(start) if start is not None else None
+    gait = walk_search.gait_of(start) if start is not None else None
     out = step_train.check_out(out, rig.path.parent)
     val = walk_search.commands(validation, VALIDATION_SEED + seed)
     result = search(rig, seed, generations, per_generation, val, popsize=popsize, seconds=seconds, log=log, start=gait)

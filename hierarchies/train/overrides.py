@@ -33,7 +33,7 @@ from ontogeny.core.runtime import OBJECTIVES
 TOP_SETTABLE = ("passive_springs", "model", "description")  # name and the module list stay as written
 MODULE_SETTABLE = [k for k in specmod.MODULE_KEYS if k != "name"]
 # the sub-keys of a module key that is a table; kp's are the model's names (checked by the spec)
-SUBKEYS = {"neat": tuple(THESIS_PARAMS), "cma": tuple(specmod.CMA_KEYS), "stepper": tuple(specmod.STEPPER_KEYS),
+SUBKEYS = {"neat": tuple(THESIS_PARAMS), "cma": tuple(specmod.CMA_KEYS), "stepper": (*specmod.STEPPER_KEYS, "start"),
            "weights": tuple(OBJECTIVES),
            "scales": tuple(OBJECTIVES), "topology": ("connect", "outputs", "inputs"), "kp": None}
 

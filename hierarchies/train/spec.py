@@ -92,7 +92,7 @@ MODULE_KEYS = {
     "pushes": (dict, {}, "a table of pushes during episodes: force = [lo, hi] N or impulse = [lo, hi] N·s, body or bodies (one drawn per push), directions (degrees) or direction_range, ramp_generations, duration_s or duration_range_s = [lo, hi], start_s = [lo, hi], count, interval_s"),
     "validation_episodes": (int, 0, "episodes drawn once from their own seed that the threshold is judged on as well (0: the generation's own draws alone); each generation's best that reaches the threshold is run on them"),
     "randomize": (dict, {}, "a table of model parameters drawn per episode: mass_scale, friction_scale = [lo, hi]"),
-    "stepper": (dict, {}, "a table of the stepper search's options: popsize (2..1000, default 8), sigma0 (in (0, 4], default 1), validate_every (generations, default 5)"),
+    "stepper": (dict, {}, "a table of the stepper search's options: popsize (2..1000, default 8), sigma0 (in (0, 4], default 1), validate_every (generations, default 5); a walker's also start (the search from a gait found before: a walk_train.json record or a controller with one, relative to the spec file)"),
 }
 OPTIMIZERS = ("neat", "cma", "stepper", "walker")
 # A stepper module (optimizer = "stepper", issue 25) adds no network: CMA-ES searches the stepper's
@@ -110,6 +110,10 @@ STEPPER_KEYS = {"popsize": (2, 1000, 8), "sigma0": (0.0, 4.0, 1.0), "validate_ev
 # schedules per candidate per generation (ontogeny.train.walk_search.commands), `threshold` the
 # held-out validation objective (m/s of tracking error plus the slip term) that ends the search
 # early, `pushes` are not drawn yet, and `stepper` holds the search's options.
+# A walker's `stepper.start`: the search starts from that gait instead of the stepper's own
+# (ontogeny.train.walk_search.gait_of; `ontogeny walk-train --start` does the same).
+WALKER_START = ("a path (relative to the spec file's folder) of a walk_train.json record, or of a controller "
+                "(its run folder or controller.json) whose step section has a walking gait")
 SEARCH_OPTIMIZERS = ("stepper", "walker")  # no network: CMA-ES on the stepper's parameters
 STARTS = ("random", "rest_pose", "reach_pose", "step_prior")
 CMA_KEYS = {"sigma0": "a finite number > 0", "population": "an integer >= 2"}
@@ -319,15 +323,21 @@ def _stepper_module(raw: dict, defaults: dict, where: str, path: Path, index: in
     at = f"{where}.stepper" if "stepper" in raw else "defaults.stepper"
     _check_type(table, dict, at, path)
     opts = {}
+    known = (*STEPPER_KEYS, "start") if optimizer == "walker" else tuple(STEPPER_KEYS)
     for key, value in table.items():
-        if key not in STEPPER_KEYS:
-            raise SpecError(f"{path}: unknown key '{at}.{key_part(key)}'; expected one of {', '.join(STEPPER_KEYS)}")
+        if key not in known:
+            raise SpecError(f"{path}: unknown key '{at}.{key_part(key)}'; expected one of {', '.join(known)}")
     for key, (lo, hi, default) in STEPPER_KEYS.items():
         value = table.get(key, default)
         if isinstance(default, int):
             opts[key] = checks.integer(value, SpecError, path, f"{at}.{key}", lo=lo, hi=hi)
         else:
             opts[key] = checks.number(value, SpecError, path, f"{at}.{key}", lo=lo, lo_open=True, hi=hi)
+    if "start" in table:  # a walker's search from a gait found before (read by the trainer: WALKER_START)
+        start = table["start"]
+        if not isinstance(start, str) or not start.strip() or "\x00" in start:
+            raise SpecError(f"{path}: key '{at}.start' should be {WALKER_START}, got {checks.show(repr(start), 80)}")
+        opts["start"] = start
     m.optimizer, m.stepper, m.raw = optimizer, opts, raw
     m.population = opts["popsize"]
     return m

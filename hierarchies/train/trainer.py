@@ -159,7 +159,7 @@ def _check_keys(doc, keys: set, path, key: str, optional: set = frozenset()) -> 
 def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metrics_lines: int) -> None:
     """Every key of a checkpoint against the run's spec: types, ranges, module names, genomes."""
     err, ndof = TrainError, len(spec.dof_names)
-    _check_keys(state, CHECKPOINT_KEYS, path, "(top level)")
+    _check_keys(state, CHECKPOINT_KEYS, path, "(top level)", {"starts"})
     sha = state["spec_sha256"]
     if not isinstance(sha, str) or len(sha) != 64:
         checks.refuse(err, path, "spec_sha256", "a SHA-256 in hex", sha)
@@ -175,6 +175,7 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
     except Exception:  # noqa: BLE001 - any malformed state
         checks.refuse(err, path, "rng", "a state of Python's random module", got=f"got {type(state['rng']).__name__}")
     names = [m.name for m in spec.modules]
+    _check_starts(state.get("starts", {}), path, spec)
     completed = state["completed"]
     if not isinstance(completed, dict):
         checks.refuse(err, path, "completed", "a table of module results", got=f"got {type(completed).__name__}")
@@ -345,6 +346,24 @@ def _check_stepper(cur: dict, path, module) -> None:
         checks.refuse(err, path, "current.step_search.history", "a list", got=f"got {type(snap['history']).__name__}")
 
 
+def _check_starts(starts, path, spec: specmod.HierarchySpec) -> None:
+    """The gaits the walker modules start from (spec key stepper.start, read when the run began)."""
+    from ontogeny.train import walk_search
+
+    if not isinstance(starts, dict):
+        checks.refuse(TrainError, path, "starts", "a table of walker modules' starting gaits", got=f"got {type(starts).__name__}")
+    for name, gait in starts.items():
+        key = f"starts.{specmod.key_part(name)}"
+        if name not in [m.name for m in spec.modules if m.stepper.get("start")]:
+            checks.refuse(TrainError, path, key, "a walker module of the spec with stepper.start", name)
+        if not isinstance(gait, dict) or not gait:
+            checks.refuse(TrainError, path, key, "a table of walk_ parameters", got=f"got {type(gait).__name__}")
+        for n, v in gait.items():
+            if n not in walk_search.SEARCHED:
+                checks.refuse(TrainError, path, f"{key}.{specmod.key_part(n)}", "a walk_ parameter of the stepper", n)
+            checks.number(v, TrainError, path, f"{key}.{n}")
+
+
 def _check_walker(cur: dict, path) -> None:
     """A walker module's state: its CMA-ES seed and WalkSearch's snapshot (as a stepper's, the
     best judged by its validation objective)."""
@@ -451,6 +470,7 @@ class Trainer:
         self.only = list(only) if only else None  # train just these modules (and what they build on)
         self.command = shlex.join(self.argv) if self.argv else None  # quoted: a --set value with spaces reproduces
         self.resumed_by: list = []  # a resumed run keeps the command that started it, and lists the resumes
+        self.starts: dict = {}  # walker module -> the gait its search starts from (stepper.start), read once
 
     # --- validation: everything that could fail later, before anything is written -------
     def validate(self) -> None:
@@ -491,6 +511,13 @@ class Trainer:
                 raise specmod.SpecError(f"{spec.path}: key '{m.where}': the C runtime refuses its task: {checks.show(str(exc), 200)}") from None
             if m.optimizer in specmod.SEARCH_OPTIMIZERS:  # no network: CMA-ES on the stepper's parameters
                 self.task_structs[m.name] = ts
+                if m.stepper.get("start") and m.name not in self.starts:  # read when the run begins, kept in
+                    # the checkpoint: a resume (the run folder's spec.toml) needs the file no more
+                    from ontogeny.train import walk_search
+
+                    where = self.spec.path.parent / m.stepper["start"]
+                    self.starts[m.name] = walk_search.gait_of(
+                        where, specmod.SpecError, f"{spec.path}: key '{m.where}.stepper.start': ")
                 continue
             pop, _ = self._budget(m)
             try:
@@ -530,6 +557,7 @@ class Trainer:
                                   f"the SHA-256 of {self.spec.motor_layer} (the motor layer changed after the run started)", layer_sha)
             lines = read_metrics(out / "metrics.jsonl", self.spec)
             check_checkpoint(state, out / "checkpoint.pkl", self.spec, lines)
+            self.starts = dict(state.get("starts", {}))
             for key, value in self.overrides.items():
                 if value is not None and value != state["overrides"][key]:
                     raise TrainError(f"{out}: --{key.replace('_', '-')} {value} differs from the run's {state['overrides'][key]}")
@@ -614,6 +642,8 @@ class Trainer:
             "threads": self.threads,
             "overrides": self.overrides,
             **({"set": [f"{k}={v}" for k, v in self.sets]} if self.sets else {}),
+            **({"walker_starts": {n: {"path": self.spec.module(n).stepper["start"], "gait": g}
+                                  for n, g in self.starts.items()}} if self.starts else {}),
             "versions": controller.current_versions(),
             "state": state,
         }
@@ -630,7 +660,7 @@ class Trainer:
             random.seed(self.seed)
             state = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "spec_sha256": self.spec.sha256,
                      "seed": self.seed, "overrides": self.overrides, "completed": {}, "current": None,
-                     "metrics_lines": 0, "rng": None}
+                     "metrics_lines": 0, "rng": None, **({"starts": dict(self.starts)} if self.starts else {})}
         else:
             random.setstate(state["rng"])
             self._truncate_metrics(state["metrics_lines"])
@@ -926,7 +956,8 @@ class Trainer:
         popsize, max_gens, threads, rig, cur, bar = self._search_start(module, "walk_search")
         seed_of = lambda *tag: _module_seed(self.seed, module.index, *tag)  # noqa: E731
         validation = walk_search.commands(module.validation_episodes, seed_of(perturb.VALIDATION_TAG, 1))
-        search = walk_search.WalkSearch(rig, cur["cma_seed"], popsize, opts["sigma0"], snapshot=cur["walk_search"])
+        search = walk_search.WalkSearch(rig, cur["cma_seed"], popsize, opts["sigma0"], snapshot=cur["walk_search"],
+                                        start=self.starts.get(module.name))
         start_t = time.perf_counter() - cur["wall_s"]
         n_val = module.validation_episodes
         with ThreadPoolExecutor(threads) as pool:

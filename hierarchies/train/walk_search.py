@@ -27,10 +27,11 @@ the search never sees.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
-from ontogeny.core import stepper
+from ontogeny.core import checks, controller, stepper
 from ontogeny.train import step_search
 from ontogeny.train.step_search import SCALE as STEP_SCALE
 from ontogeny.train.step_search import StepRig
@@ -84,6 +85,33 @@ def prior_of(rig: StepRig, start: dict | None = None) -> dict:
     prior["walk_ankle_fb_per_m"] = prior["walk_hip_fb_per_m"] = 0.0
     prior.update({n: float(v) for n, v in (start or {}).items() if n in SEARCHED})
     return prior
+
+
+def gait_of(path, err=ValueError, what: str = "--start ") -> dict:
+    """The walk_ parameters of a gait found before (a search's start): a walk_train.json
+    record's best, or a controller (a run folder or its controller.json) whose step section has
+    them. A refusal starts with `what` (the option or the spec file and key that gave the path),
+    then names the file."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "controller.json"
+    if not path.is_file():
+        raise err(f"{what}{path}: no such file; expected a walk_train.json record, a controller.json or its run folder")
+    if path.name != "controller.json":
+        doc = checks.read_json(path, err, "expected a walk_train.json record")
+        params = doc.get("best", {}).get("params") if isinstance(doc, dict) and isinstance(doc.get("best"), dict) else None
+        if not isinstance(params, dict):
+            raise err(f"{what}{path}: key 'best.params' is missing; expected a walk_train.json record")
+    else:
+        try:
+            params = (controller.load(path).step or {}).get("params", {})
+        except ValueError as exc:
+            raise err(f"{what}{path}: {checks.show(str(exc), 300)}") from None
+    gait = {n: v for n, v in params.items() if n in SEARCHED}
+    if not gait or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                           for v in gait.values()):
+        raise err(f"{what}{path}: no walking gait (walk_ parameters, finite numbers) in it")
+    return {n: float(v) for n, v in gait.items()}
 
 
 def params_of(x, prior: dict) -> list:
