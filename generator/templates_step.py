@@ -470,6 +470,17 @@ int {P}_set_command({P}_state* s, double forward_mps, double left_mps, double tu
 #define {U}_GOAL_FAR_M 1.5
 #define {U}_GOAL_TOL_M 0.1
 int {P}_goal_command(const {P}_body* b, const double goal[3], double cmd[3]);
+
+/* Holding a heading: the stepper turns open loop (a yaw per step), so a walk drifts off its
+ * heading. For a game that keeps the heading it wants (rad about +z from world +x; integrate the
+ * player's turn rate into it every tick), this gives the command for {P}_set_command: want's
+ * forward and sideways speeds as they are and its turn rate plus {U}_HEADING_GAIN_PER_S times the
+ * heading still to turn (wrapped to +-pi; the extra clamped to +-{U}_HEADING_TURN_RADPS); want 0, 0, 0
+ * stays 0, 0, 0 (a stand: set the heading wanted to the body's before walking on). Returns 0;
+ * -1 with 0, 0, 0 for a heading, want or body not finite. It keeps no state, as {P}_goal_command. */
+#define {U}_HEADING_GAIN_PER_S 2.0
+#define {U}_HEADING_TURN_RADPS 2.0
+int {P}_heading_command(const {P}_body* b, double heading_rad, const double want[3], double cmd[3]);
 """
 
 
@@ -524,6 +535,24 @@ int {P}_goal_command(const {P}_body* b, const double goal[3], double cmd[3]) {{
     cmd[0] = v > {U}_GOAL_NEAR_MPS ? {U}_GOAL_NEAR_MPS : (v < -{U}_GOAL_NEAR_MPS ? -{U}_GOAL_NEAR_MPS : v);
   }}
   cmd[2] = cmd[2] > {U}_GOAL_TURN_RADPS ? {U}_GOAL_TURN_RADPS : (cmd[2] < -{U}_GOAL_TURN_RADPS ? -{U}_GOAL_TURN_RADPS : cmd[2]);
+  return 0;
+}}
+
+int {P}_heading_command(const {P}_body* b, double heading_rad, const double want[3], double cmd[3]) {{
+  const double pi = 3.14159265358979323846;
+  double fwd[2], left[2], e;
+  int k;
+  cmd[0] = 0.0, cmd[1] = 0.0, cmd[2] = 0.0;
+  if (!(heading_rad - heading_rad == 0.0)) return -1;
+  for (k = 0; k < 3; k++)
+    if (!(want[k] - want[k] == 0.0) || !(b->pelvis_x[k] - b->pelvis_x[k] == 0.0)) return -1;
+  if (want[0] == 0.0 && want[1] == 0.0 && want[2] == 0.0) return 0; /* a stand stays one: no turn in place */
+  {P}_sense_heading(b->pelvis_x, fwd, left);
+  e = fmod(heading_rad - atan2(fwd[1], fwd[0]), 2.0 * pi); /* the heading still to turn, into (-pi, pi] */
+  e = e > pi ? e - 2.0 * pi : (e <= -pi ? e + 2.0 * pi : e);
+  e = {U}_HEADING_GAIN_PER_S * e;
+  e = e > {U}_HEADING_TURN_RADPS ? {U}_HEADING_TURN_RADPS : (e < -{U}_HEADING_TURN_RADPS ? -{U}_HEADING_TURN_RADPS : e);
+  cmd[0] = want[0], cmd[1] = want[1], cmd[2] = want[2] + e;
   return 0;
 }}
 

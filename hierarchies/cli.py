@@ -409,7 +409,8 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Generate the controller's C, build sim_harness against MuJoCo and run it. "
                        "Options after RUN go to the harness binary (`ontogeny harness RUN --help` lists them): "
                        "--duration S, --physics-hz HZ, --control-hz HZ, --realtime, --modules LIST, --without LIST, "
-                       "--push BODY:FORCE:DX,DY,DZ:START:DURATION, --model FILE, --json PATH, --stop-on-failure, "
+                       "--push BODY:FORCE:DX,DY,DZ:START:DURATION, --command T:FORWARD:SIDE:TURN, --hold-heading, --goal X,Y,Z, "
+                       "--model FILE, --json PATH, --stop-on-failure, "
                        "--no-rt, --bench [N], --view [--frames N --screenshot FILE --size WxH], --quiet. "
                        "Taken here: --rebuild, --build-dir DIR, --record DIR (PNG frames, headless), --record-size WxH.",
                        epilog="A push, --push BODY:FORCE:DX,DY,DZ:START:DURATION (repeatable; e.g. "

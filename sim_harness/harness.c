@@ -4,6 +4,7 @@
  *
  *   harness [--duration S] [--physics-hz HZ] [--control-hz HZ] [--realtime] [--modules LIST]
  *           [--without LIST] [--push BODY:FORCE:DX,DY,DZ:START:DURATION] [--model FILE]
+ *           [--command T:FORWARD:SIDE:TURN] [--hold-heading] [--goal X,Y,Z]
  *           [--json PATH] [--stop-on-failure] [--no-rt] [--trajectory FILE] [--fps N]
  *           [--bench [REPEATS]] [--view [--frames N] [--screenshot FILE]] [--quiet]
  *           [--engine mujoco|bullet] [--conventions FILE]
@@ -165,11 +166,16 @@ static int setup(hs_sim* s, const hs_options* o, char* notes[], int* nnotes) {
     return 2;
   }
 #endif
+  if (o->hold_heading && !o->ncommand && !o->view) {
+    fprintf(stderr, "harness: --hold-heading holds the heading of a --command schedule or the viewer's; give --command or --view too\n");
+    return 2;
+  }
   if (o->goal_set && o->ncommand) {
     fprintf(stderr, "harness: --goal with --command: the goal sets the command every tick; give one of them\n");
     return 2;
   }
   s->goal_set = o->goal_set;
+  s->hold_heading = o->hold_heading;
   for (int k = 0; k < 3; k++) s->goal[k] = o->goal[k];
   s->ncommand = o->ncommand;
   for (int k = 0; k < o->ncommand; k++)

@@ -40,6 +40,8 @@ static const char usage[] =
     "  --mass-scale K        every body's mass and inertia times K (training's randomize.mass_scale)\n"
     "  --friction-scale K    every geom's sliding friction times K (training's randomize.friction_scale)\n"
     "  --json PATH           write the report as JSON (keys: README \"Harness\")\n"
+    "  --hold-heading        with --command or --view: hold the heading, the turn rates integrated into the\n"
+    "                        heading wanted (ctl_heading_command closes the loop the stepper leaves open)\n"
     "  --stop-on-failure     end at the first failure rule of the training task, as training does\n"
     "  --no-rt               --realtime without SCHED_FIFO, mlockall and timer slack\n"
     "  --trajectory FILE     write time, reach state, mask, goal and qpos at --fps as .npy\n"
@@ -186,6 +188,8 @@ int hs_parse_args(int argc, char** argv, hs_options* o) {
       o->realtime = 1;
     } else if (FLAG("--no-rt")) {
       o->no_rt = 1;
+    } else if (FLAG("--hold-heading")) {
+      o->hold_heading = 1;
     } else if (FLAG("--stop-on-failure")) {
       o->stop_on_failure = 1;
     } else if (FLAG("--quiet")) {

@@ -31,6 +31,7 @@ typedef struct hs_options {
   double command[HS_MAX_COMMAND][4]; /* --command T:FORWARD:SIDE:TURN as given: t, forward, left, turn */
   int goal_set;
   double goal[3]; /* --goal X,Y,Z: walk to it and reach for it (world, m) */
+  int hold_heading; /* --hold-heading: the --command schedule's turns as a heading held (ctl_heading_command) */
 } hs_options;
 
 /* Fill o from argv: 0, -1 after --help (printed; exit 0), or 2 after a one-line message. */

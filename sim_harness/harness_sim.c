@@ -40,6 +40,7 @@ void hs_reset(hs_sim* s) {
   for (int k = 0; k < HS_MAX_COMMAND; k++) s->command_seen[k] = 0;
   s->heading_raw = atan2(s->d->xmat[9 * s->c.root_body + 3], s->d->xmat[9 * s->c.root_body]);
   s->heading = s->heading_raw;
+  s->heading_want = s->heading;
   s->goal_arrived_t = -1.0, s->goal_hand_min = NAN, s->goal_hand_last = NAN;
 }
 
@@ -97,17 +98,17 @@ int hs_step(hs_sim* s, int stop_on_failure) {
     }
     double reach = ont_objectives_reach_input(&s->obj);
 #ifdef CTL_NSTEP_OFF
+    ctl_body g; /* the body the steering laws read (ctl_goal_command, ctl_heading_command) */
+    if (!s->engine->body) { /* MuJoCo's own points: the pelvis is all the laws read */
+      ont_body ob;
+      ont_character_body(&s->c, d, &ob);
+      memset(&g, 0, sizeof(g));
+      for (int k = 0; k < 3; k++) g.pelvis_pos[k] = ob.pelvis_pos[k], g.pelvis_x[k] = ob.pelvis_x[k];
+    } else {
+      g = body;
+    }
     if (s->goal_set) { /* walk to the goal, then reach: the generated law on the body of now */
       double cmd[3];
-      ctl_body g;
-      if (!s->engine->body) { /* MuJoCo's own points: the pelvis is all the law reads */
-        ont_body ob;
-        ont_character_body(&s->c, d, &ob);
-        memset(&g, 0, sizeof(g));
-        for (int k = 0; k < 3; k++) g.pelvis_pos[k] = ob.pelvis_pos[k], g.pelvis_x[k] = ob.pelvis_x[k];
-      } else {
-        g = body;
-      }
       const double t = (double)s->step * s->dt;
       if (s->goal_arrived_t < 0 && ctl_goal_command(&g, s->goal, cmd) == 1) s->goal_arrived_t = t;
       if (s->goal_arrived_t >= 0) cmd[0] = cmd[1] = cmd[2] = 0.0; /* arrived: stand and reach */
@@ -133,8 +134,15 @@ int hs_step(hs_sim* s, int stop_on_failure) {
       for (int k = 0; k < s->ncommand; k++)
         if (s->command[k][0] <= t) now = k;
 #ifdef CTL_NSTEP_OFF
-      (void)ctl_set_command(&s->ctl, now < 0 ? 0.0 : s->command[now][1], now < 0 ? 0.0 : s->command[now][2],
-                            now < 0 ? 0.0 : s->command[now][3]);
+      double want[3] = {now < 0 ? 0.0 : s->command[now][1], now < 0 ? 0.0 : s->command[now][2],
+                        now < 0 ? 0.0 : s->command[now][3]};
+      if (s->hold_heading) { /* the turn rate as a heading held: the generated law closes the loop */
+        double cmd[3];
+        s->heading_want = want[0] == 0.0 && want[1] == 0.0 && want[2] == 0.0 ? s->heading /* a stand: from here */
+                                                                               : s->heading_want + want[2] * s->dt * (double)s->every;
+        if (ctl_heading_command(&g, s->heading_want, want, cmd) == 0) want[0] = cmd[0], want[1] = cmd[1], want[2] = cmd[2];
+      }
+      (void)ctl_set_command(&s->ctl, want[0], want[1], want[2]);
 #endif
       if (now >= 0 && t >= s->command[now][0] + HS_COMMAND_SETTLE_S) {
         if (!s->command_seen[now])

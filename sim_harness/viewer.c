@@ -10,7 +10,8 @@
  *   Up / Down  walk 0.1 m/s faster / slower   Left / Right (running)  turn 0.1 rad/s more to the left / right
  *   Shift + Left / Right  0.1 m/s more to the left / right
  *   K      stand (the command 0, 0, 0)        H       help on or off; Esc, Q  quit
- * (the arrows and K set the stepper's command, ctl_set_command: a controller with a stepper)
+ * (the arrows and K set the stepper's command, ctl_set_command: a controller with a stepper;
+ * with --hold-heading the turn rate steers a heading held, ctl_heading_command, not the hips' yaw alone)
  * Mouse: left drag rotates, right drag moves, scroll or middle drag zooms.
  */
 #define _GNU_SOURCE /* nanosleep */

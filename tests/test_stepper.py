@@ -483,6 +483,60 @@ int main(void) {
 """
 
 
+HEADING_DRIVER = r"""
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include "sp.h"
+static int law(double yaw, double heading, double f, double l, double t, double cmd[3]) {
+  sp_body b;
+  const double want[3] = {f, l, t};
+  memset(&b, 0, sizeof(b));
+  b.pelvis_pos[2] = 1.0, b.pelvis_x[0] = cos(yaw), b.pelvis_x[1] = sin(yaw);
+  return sp_heading_command(&b, heading, want, cmd);
+}
+int main(void) {
+  double c[3];
+  int r;
+  r = law(0.5, 0.5, 0.6, 0.1, 0.2, c); /* on its heading: the command as it is */
+  printf("on %d %a %a %a\n", r, c[0], c[1], c[2]);
+  r = law(0.5, 0.7, 0.6, 0.0, 0.0, c); /* 0.2 rad to the left of it: turn left */
+  printf("left %d %a\n", r, c[2]);
+  r = law(3.0, -3.0 + 4.0 * 3.14159265358979323846, 0.6, 0.0, 0.0, c); /* 0.28 rad to the left, across +-pi, wound */
+  printf("wrap %d %a\n", r, c[2]);
+  r = law(0.0, -3.0, 0.6, 0.0, 0.5, c); /* far to the right: the extra clamped */
+  printf("far %d %a\n", r, c[2]);
+  r = law(0.0, 1.0, 0.0, 0.0, 0.0, c); /* a stand stays one */
+  printf("stand %d %a %a %a\n", r, c[0], c[1], c[2]);
+  r = law(0.0, NAN, 0.6, 0.0, 0.0, c);
+  printf("nan %d %a %a %a\n", r, c[0], c[1], c[2]);
+  return 0;
+}
+"""
+
+
+def test_heading_command_closes_the_loop_on_the_heading(tmp_path, made):
+    """<prefix>_heading_command: on its heading the command as given; off it, the turn rate plus
+    the gain times the heading still to turn (across +-pi the short way), the extra clamped; a
+    stand stays 0, 0, 0; a NaN heading -1 and 0, 0, 0."""
+    import math
+
+    codegen.write_files(codegen.render(made, prefix="sp"), tmp_path)
+    (tmp_path / "heading.c").write_text(HEADING_DRIVER)
+    sh([CC, *C99, "heading.c", "sp.c", "-o", "heading", "-lm"], cwd=tmp_path)
+    out = dict((w[0], w[1:]) for w in (line.split() for line in subprocess.run(
+        [str(tmp_path / "heading")], capture_output=True, text=True, check=True).stdout.splitlines()))
+    h = (tmp_path / "sp.h").read_text()
+    gain, most = (float(h.split(f"#define SP_HEADING_{n} ")[1].split()[0]) for n in ("GAIN_PER_S", "TURN_RADPS"))
+    num = lambda v: float.fromhex(v)  # noqa: E731
+    assert out["on"][0] == "0" and [num(v) for v in out["on"][1:]] == pytest.approx([0.6, 0.1, 0.2], abs=1e-12)
+    assert num(out["left"][1]) == pytest.approx(gain * 0.2, abs=1e-9) and out["left"][0] == "0"
+    assert num(out["wrap"][1]) == pytest.approx(min(most, gain * (2 * math.pi - 6.0)), abs=1e-9)
+    assert num(out["far"][1]) == 0.5 - most
+    assert out["stand"] == ["0", "0x0p+0", "0x0p+0", "0x0p+0"]
+    assert out["nan"] == ["-1", "0x0p+0", "0x0p+0", "0x0p+0"]
+
+
 def test_goal_command_turns_walks_and_stops_at_the_reach_point(tmp_path, made):
     """<prefix>_goal_command: arrived (1, 0, 0, 0) at the reach point; far ahead on its line, the
     top speed and no turn; behind, a turn at the top rate and no walk; just past, back at the near

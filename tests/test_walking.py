@@ -353,7 +353,23 @@ def test_the_harness_walks_to_a_goal_and_says_when_it_arrived():
     assert not beh["fell"] and g["hand_min_m"] < 1.0
 
 
+def test_the_harness_holds_the_heading_it_is_told_to():
+    """--hold-heading: the schedule's turn rates integrated into a heading that the generated
+    <prefix>_heading_command holds. Walking 1 m/s straight for 20 s, the heading turns less than
+    0.05 rad/s (open loop the shipped gait turns about -0.3 rad/s: docs/walking.md); told to
+    turn 0.5 rad/s in place it turns within 20 % of that; the report says it held."""
+    from ontogeny.harness import driver as harness
+
+    b = harness.build(WALKING)
+    for command, turn, tol in (("0.5:1.0:0:0", 0.0, 0.05), ("0.5:0:0:0.5", 0.5, 0.1)):
+        rep = harness.run_json(b, ["--command", command, "--hold-heading", "--duration", "20"])
+        seg = rep["behaviour"]["commands"][0]
+        assert rep["run"]["hold_heading"] is True and not rep["behaviour"]["fell"]
+        assert abs(seg["measured_turn_radps"] - turn) < tol, seg
+
+
 @pytest.mark.parametrize("args,words", [
+    (["--hold-heading"], "option --hold-heading should be with --command or --view"),
     (["--goal", "1,2"], "option --goal should be X,Y,Z (m, world)"),
     (["--goal", "1,nan,1"], "option --goal (Y, m) should be a finite number"),
     (["--goal", "1,1,1", "--command", "1:0.5:0:0"], "option --goal should be without --command"),
