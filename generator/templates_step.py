@@ -475,11 +475,15 @@ int {P}_goal_command(const {P}_body* b, const double goal[3], double cmd[3]);
  * heading. For a game that keeps the heading it wants (rad about +z from world +x; integrate the
  * player's turn rate into it every tick), this gives the command for {P}_set_command: want's
  * forward and sideways speeds as they are and its turn rate plus {U}_HEADING_GAIN_PER_S times the
- * heading still to turn (wrapped to +-pi; the extra clamped to +-{U}_HEADING_TURN_RADPS); want 0, 0, 0
- * stays 0, 0, 0 (a stand: set the heading wanted to the body's before walking on). Returns 0;
+ * heading still to turn (wrapped to +-pi; the extra clamped to +-{U}_HEADING_TURN_RADPS). Keep the
+ * heading wanted within {U}_HEADING_LEAD_RAD of the body's (no wind-up: a turn faster than the body
+ * can follow would otherwise pile up). Want 0, 0, 0 stays 0, 0, 0 (a stand: set the heading wanted
+ * to the body's before walking on); walking backward (forward < 0) the command is want as it is
+ * (backward, the hips' yaws turn the heading unreliably: closing the loop spun it). Returns 0;
  * -1 with 0, 0, 0 for a heading, want or body not finite. It keeps no state, as {P}_goal_command. */
 #define {U}_HEADING_GAIN_PER_S 2.0
-#define {U}_HEADING_TURN_RADPS 2.0
+#define {U}_HEADING_TURN_RADPS 1.0
+#define {U}_HEADING_LEAD_RAD 0.5 /* keep the heading wanted within this of the body's (no wind-up) */
 int {P}_heading_command(const {P}_body* b, double heading_rad, const double want[3], double cmd[3]);
 """
 
@@ -547,6 +551,10 @@ int {P}_heading_command(const {P}_body* b, double heading_rad, const double want
   for (k = 0; k < 3; k++)
     if (!(want[k] - want[k] == 0.0) || !(b->pelvis_x[k] - b->pelvis_x[k] == 0.0)) return -1;
   if (want[0] == 0.0 && want[1] == 0.0 && want[2] == 0.0) return 0; /* a stand stays one: no turn in place */
+  if (want[0] < 0.0) {{ /* backward, the hips' yaws turn the heading unreliably (docs/walking.md): as told */
+    cmd[0] = want[0], cmd[1] = want[1], cmd[2] = want[2];
+    return 0;
+  }}
   {P}_sense_heading(b->pelvis_x, fwd, left);
   e = fmod(heading_rad - atan2(fwd[1], fwd[0]), 2.0 * pi); /* the heading still to turn, into (-pi, pi] */
   e = e > pi ? e - 2.0 * pi : (e <= -pi ? e + 2.0 * pi : e);

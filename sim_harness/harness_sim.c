@@ -140,6 +140,9 @@ int hs_step(hs_sim* s, int stop_on_failure) {
         double cmd[3];
         s->heading_want = want[0] == 0.0 && want[1] == 0.0 && want[2] == 0.0 ? s->heading /* a stand: from here */
                                                                                : s->heading_want + want[2] * s->dt * (double)s->every;
+        /* no wind-up: the heading wanted leads the body's by at most CTL_HEADING_LEAD_RAD */
+        if (s->heading_want > s->heading + CTL_HEADING_LEAD_RAD) s->heading_want = s->heading + CTL_HEADING_LEAD_RAD;
+        if (s->heading_want < s->heading - CTL_HEADING_LEAD_RAD) s->heading_want = s->heading - CTL_HEADING_LEAD_RAD;
         if (ctl_heading_command(&g, s->heading_want, want, cmd) == 0) want[0] = cmd[0], want[1] = cmd[1], want[2] = cmd[2];
       }
       (void)ctl_set_command(&s->ctl, want[0], want[1], want[2]);

@@ -3,7 +3,9 @@ harness (the generated C), in MuJoCo and in Bullet: fell or not, and the steps t
 
 Each command: forward uniform on -0.3..1.0 m/s; 30 % of them also up to 0.2 m/s to the side;
 40 % turning up to 0.8 rad/s either way; 10 % a stop (0, 0, 0). Seeded (numpy's PCG64).
-Usage: python docs/walking-report/random_commands.py RUN [SECONDS] [SEED ...]"""
+With --hold-heading the harness holds the heading (the turn rates integrated,
+<prefix>_heading_command).
+Usage: python docs/walking-report/random_commands.py RUN [--hold-heading] [SECONDS] [SEED ...]"""
 import sys
 
 import numpy as np
@@ -25,10 +27,13 @@ def schedule(seconds: float, seed: int) -> list:
     return out
 
 
-run = sys.argv[1]
-seconds = float(sys.argv[2]) if len(sys.argv) > 2 else 300.0
-seeds = [int(s) for s in sys.argv[3:]] or [1, 2, 3]
-print(f"{run}: {seconds:g} s of random commands (a new one every 2-5 s), the harness (generated C)")
+argv = [a for a in sys.argv[1:] if a != "--hold-heading"]
+held = len(argv) < len(sys.argv) - 1
+run = argv[0]
+seconds = float(argv[1]) if len(argv) > 1 else 300.0
+seeds = [int(s) for s in argv[2:]] or [1, 2, 3]
+print(f"{run}: {seconds:g} s of random commands (a new one every 2-5 s), the harness (generated C)"
+      + (", the heading held" if held else ""))
 print("| engine | seed | commands | fell | steps |")
 print("| --- | ---: | ---: | --- | ---: |")
 for engine in ("mujoco", "bullet"):
@@ -42,6 +47,8 @@ for engine in ("mujoco", "bullet"):
         args = ["--duration", repr(seconds), *[a for c in sched for a in ("--command", ":".join(map(repr, c)))]]
         if engine == "bullet":
             args += ["--engine", "bullet"]
+        if held:
+            args += ["--hold-heading"]
         beh = harness.run_json(b, args, timeout=3600)["behaviour"]
         fell = f"at {beh['fall_time_s']:.1f} s" if beh["fell"] else "no"
         print(f"| {engine} | {seed} | {len(sched)} | {fell} | {beh['steps_taken']} |", flush=True)
