@@ -475,7 +475,8 @@ int {P}_goal_command(const {P}_body* b, const double goal[3], double cmd[3]);
  * heading. For a game that keeps the heading it wants (rad about +z from world +x; integrate the
  * player's turn rate into it every tick), this gives the command for {P}_set_command: want's
  * forward and sideways speeds as they are and its turn rate plus {U}_HEADING_GAIN_PER_S times the
- * heading still to turn (wrapped to +-pi; the extra clamped to +-{U}_HEADING_TURN_RADPS). Keep the
+ * heading still to turn (wrapped to +-pi), the sum at most {U}_HEADING_TURN_RADPS (or want's turn
+ * rate, if faster: a fast turn told is not made faster). Keep the
  * heading wanted within {U}_HEADING_LEAD_RAD of the body's (no wind-up: a turn faster than the body
  * can follow would otherwise pile up). Want 0, 0, 0 stays 0, 0, 0 (a stand: set the heading wanted
  * to the body's before walking on); walking backward (forward < 0) the command is want as it is
@@ -544,7 +545,7 @@ int {P}_goal_command(const {P}_body* b, const double goal[3], double cmd[3]) {{
 
 int {P}_heading_command(const {P}_body* b, double heading_rad, const double want[3], double cmd[3]) {{
   const double pi = 3.14159265358979323846;
-  double fwd[2], left[2], e;
+  double fwd[2], left[2], e, most;
   int k;
   cmd[0] = 0.0, cmd[1] = 0.0, cmd[2] = 0.0;
   if (!(heading_rad - heading_rad == 0.0)) return -1;
@@ -559,8 +560,9 @@ int {P}_heading_command(const {P}_body* b, double heading_rad, const double want
   e = fmod(heading_rad - atan2(fwd[1], fwd[0]), 2.0 * pi); /* the heading still to turn, into (-pi, pi] */
   e = e > pi ? e - 2.0 * pi : (e <= -pi ? e + 2.0 * pi : e);
   e = {U}_HEADING_GAIN_PER_S * e;
-  e = e > {U}_HEADING_TURN_RADPS ? {U}_HEADING_TURN_RADPS : (e < -{U}_HEADING_TURN_RADPS ? -{U}_HEADING_TURN_RADPS : e);
-  cmd[0] = want[0], cmd[1] = want[1], cmd[2] = want[2] + e;
+  most = fabs(want[2]) > {U}_HEADING_TURN_RADPS ? fabs(want[2]) : {U}_HEADING_TURN_RADPS; /* the turn, all told */
+  e = want[2] + e;
+  cmd[0] = want[0], cmd[1] = want[1], cmd[2] = e > most ? most : (e < -most ? -most : e);
   return 0;
 }}
 

@@ -517,7 +517,7 @@ int main(void) {
 
 def test_heading_command_closes_the_loop_on_the_heading(tmp_path, made):
     """<prefix>_heading_command: on its heading the command as given; off it, the turn rate plus
-    the gain times the heading still to turn (across +-pi the short way), the extra clamped; a
+    the gain times the heading still to turn (across +-pi the short way), the sum clamped; a
     stand stays 0, 0, 0; a NaN heading -1 and 0, 0, 0."""
     import math
 
@@ -532,7 +532,7 @@ def test_heading_command_closes_the_loop_on_the_heading(tmp_path, made):
     assert out["on"][0] == "0" and [num(v) for v in out["on"][1:]] == pytest.approx([0.6, 0.1, 0.2], abs=1e-12)
     assert num(out["left"][1]) == pytest.approx(gain * 0.2, abs=1e-9) and out["left"][0] == "0"
     assert num(out["wrap"][1]) == pytest.approx(min(most, gain * (2 * math.pi - 6.0)), abs=1e-9)
-    assert num(out["far"][1]) == 0.5 - most
+    assert num(out["far"][1]) == -most  # the turn all told at most the law's (or the one told, if faster)
     assert out["stand"] == ["0", "0x0p+0", "0x0p+0", "0x0p+0"]
     assert out["nan"] == ["-1", "0x0p+0", "0x0p+0", "0x0p+0"]
 
