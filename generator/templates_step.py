@@ -48,7 +48,7 @@ typedef struct PFX_step_state_ {
   int cross;          /* 1: this step crosses (its target may pass the stance foot) */
   int close;          /* 1: a closing step (captured, the soles back to their quiet place) */
   int lifted;         /* 1: the swing sole has left contact since lift-off */
-  int walked;         /* 1: walking, or stopping (the steps after a walk, walking's gait) until QUIET */
+  int walked;         /* 1: walking, or stopping (after a walk: walking's march, in place) until QUIET */
   int frames;         /* control ticks since this phase (or this step) began */
   int since;          /* ticks since the reset, up to arm_s */
   int fade;           /* ticks since the held offsets began to fade */
@@ -168,8 +168,9 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
   }
   kx = s->walk_v[0], ky = s->walk_v[1];
   walk = kx != 0.0 || ky != 0.0 || turn != 0.0; /* walking: a step after every step, walking's gait */
-  /* stopping: the steps after a walk keep walking's gait (it holds the body still; the recovery's
-   * would carry it on) until quiet; from a quiet stance it is the recovery's */
+  /* stopping: after a walk the stepper keeps walking's gait and its march, a step at every
+   * touchdown and no closing step (the recovery's gait carried the body on; walking's closing step,
+   * the soles 0.5 m across, fell), until quiet; from a quiet stance it is the recovery's */
   s->walked = walk ? 1 : (s->phase == UPFX_STEP_QUIET ? 0 : s->walked);
   ux = vx - kx, uy = vy - ky;    /* the velocity xi and the balance law see: from the commanded one */
   if (walk || s->walked) { /* the parameters of a walking tick: each GAIT one replaced by its walk_ copy */
@@ -195,7 +196,7 @@ GAIT_SWAP
     if (!contact[s->swing]) s->lifted = 1;
     landed = s->lifted && contact[s->swing];
     if (t >= p[UPFX_STEP_SWING_MIN_S] && (landed || t >= p[UPFX_STEP_SWING_MAX_S])) { /* touchdown */
-      if ((out || walk) && more && landed) {
+      if ((out || walk || s->walked) && more && landed) { /* stopping: walking's march, no closing step */
         PFX_step_start(s, 1 - s->swing, fx, fy, 0, net, p[UPFX_STEP_WALK_TURN_S] * turn); /* the next, the other foot */
       } else {
         s->phase = UPFX_STEP_RETURN, s->frames = 0, s->fade = 0;
@@ -203,7 +204,7 @@ GAIT_SWAP
         s->yaw_hold[0] = s->off[UPFX_STEP_TURN], s->yaw_hold[1] = s->off[UPFX_STEP_TURN + 1];
       }
     }
-  } else if (armed && more && (out || walk || apart)) { /* which foot: across, near (side step) or far (crossing); else unloaded */
+  } else if (armed && more && (out || walk || (apart && !s->walked))) { /* which foot: across, near (side step) or far (crossing); else unloaded */
     int cross = 0;
     if (out) {
       ex = xi_x > box[1] ? xi_x - box[1] : (xi_x < box[0] ? xi_x - box[0] : 0.0);
@@ -441,8 +442,9 @@ def header(spec) -> str:
  * Turning (open loop: nothing senses yaw): in every swing both hips yaw {_s(p_or('walk_turn_s'))} x the turn rate
  * (rad per rad/s), the swing foot toward the turn and the pelvis over the stance foot the same
  * way, when the section drives hip_r_rotation and hip_l_rotation{turns}.
- * Back to 0, 0, 0 it steps until captured and stands with the recovery's parameters, which
- * walking leaves as they were.
+ * Back to 0, 0, 0 after a walk it marches in place with walking's gait (it stays where it
+ * stopped, but steps on: no quiet stance yet); from a quiet stance 0, 0, 0 is the recovery, whose
+ * parameters walking leaves as they were.
  * {P}_init sets 0, 0, 0; a fault keeps the command.{untrained}
  */
 extern const double {P}_step_param[{U}_NSTEP_PARAM];

@@ -109,8 +109,9 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
   }
   kx = s->walk_v[0], ky = s->walk_v[1];
   walk = kx != 0.0 || ky != 0.0 || turn != 0.0; /* walking: a step after every step, walking's gait */
-  /* stopping: the steps after a walk keep walking's gait (it holds the body still; the recovery's
-   * would carry it on) until quiet; from a quiet stance it is the recovery's */
+  /* stopping: after a walk the stepper keeps walking's gait and its march, a step at every
+   * touchdown and no closing step (the recovery's gait carried the body on; walking's closing step,
+   * the soles 0.5 m across, fell), until quiet; from a quiet stance it is the recovery's */
   s->walked = walk ? 1 : (s->phase == ONT_STEP_QUIET ? 0 : s->walked);
   ux = vx - kx, uy = vy - ky;    /* the velocity xi and the balance law see: from the commanded one */
   if (walk || s->walked) { /* the parameters of a walking tick: each GAIT one replaced by its walk_ copy */
@@ -156,7 +157,7 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     if (!contact[s->swing]) s->lifted = 1;
     landed = s->lifted && contact[s->swing];
     if (t >= p[ONT_STEP_SWING_MIN_S] && (landed || t >= p[ONT_STEP_SWING_MAX_S])) { /* touchdown */
-      if ((out || walk) && more && landed) {
+      if ((out || walk || s->walked) && more && landed) { /* stopping: walking's march, no closing step */
         ont_step_start(s, 1 - s->swing, fx, fy, 0, net, p[ONT_STEP_WALK_TURN_S] * turn); /* the next, the other foot */
       } else {
         s->phase = ONT_STEP_RETURN, s->frames = 0, s->fade = 0;
@@ -164,7 +165,7 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
         s->yaw_hold[0] = s->off[ONT_STEP_TURN], s->yaw_hold[1] = s->off[ONT_STEP_TURN + 1];
       }
     }
-  } else if (armed && more && (out || walk || apart)) { /* which foot: across, near (side step) or far (crossing); else unloaded */
+  } else if (armed && more && (out || walk || (apart && !s->walked))) { /* which foot: across, near (side step) or far (crossing); else unloaded */
     int cross = 0;
     if (out) {
       ex = xi_x > box[1] ? xi_x - box[1] : (xi_x < box[0] ? xi_x - box[0] : 0.0);

@@ -93,7 +93,7 @@ typedef struct ont_step_state_ {
   int cross;          /* 1: this step crosses (its target may pass the stance foot) */
   int close;          /* 1: a closing step (captured, the soles back to their quiet place) */
   int lifted;         /* 1: the swing sole has left contact since lift-off */
-  int walked;         /* 1: walking, or stopping (the steps after a walk, walking's gait) until QUIET */
+  int walked;         /* 1: walking, or stopping (after a walk: walking's march, in place) until QUIET */
   int frames;         /* control ticks since this phase (or this step) began */
   int since;          /* ticks since the reset, up to arm_s */
   int fade;           /* ticks since the held offsets began to fade */

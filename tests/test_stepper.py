@@ -61,10 +61,29 @@ def recorded(made):
                                  commands=[(0.4, 0.6, 0.0), (0.9, 0.0, 0.3), (1.2, 0.0, 0.0, 0.8), (1.9, 0.0, 0.0)])
     assert taken >= 3, "walking: a step after every step"
     rows.append(tr)
+    fell, _, taken, tr = rig.run(p, None, duration_s=3.4, trace=True, stop_on_fall=False,
+                                 commands=[(0.4, -0.4, 0.0), (1.6, 0.0, 0.0)])  # back, then stop: walking's march
+    rows.append(tr)
     return rows
 
 
 CMD = slice(15 + 2 * NOFF + 4, 15 + 2 * NOFF + 7)  # a step trace's command columns (forward, left, turn)
+
+
+def test_a_stop_after_a_backward_walk_marches_on_and_stands():
+    """Stopped after a walk, the stepper keeps walking's march (a step at every touchdown, no
+    closing step: closing in walking's gait, 0.49 m across, fell 1.6 s after a stop from -0.3 m/s
+    and 3.5 s after one from -0.5). The shipped walking, runtime_c's episode: back 5 s, then
+    0, 0, 0 for 9.5 s: it stands, and steps all the while."""
+    from ontogeny.train.step_search import StepRig
+
+    rig = StepRig(TRAINED_DIR / "walking")
+    p = stepper.vector(rig.ctl.step)
+    for back in (-0.3, -0.5):
+        fell, t_fall, taken, tr = rig.run(p, None, duration_s=15.0, trace=True, commands=[(0.5, back, 0.0), (5.5, 0.0, 0.0)])
+        assert not fell, (back, t_fall)
+        steps = tr[:, 15 + NOFF + 3]
+        assert steps[-1] - steps[int(5.5 * rig.control_hz)] >= 20, back
 
 
 def test_rendered_runtime_files_are_current():
@@ -111,7 +130,7 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
             yawed |= any(v != 0.0 for v in s["yaw_hold"])
         taken += ref.taken
     assert phases == {stepper.QUIET, stepper.SWING, stepper.RETURN} and taken >= 6 and crossed
-    assert commanded == {(0.0, 0.0, 0.0), (0.6, 0.0, 0.0), (0.0, 0.3, 0.0), (0.0, 0.0, 0.8)}
+    assert commanded == {(0.0, 0.0, 0.0), (0.6, 0.0, 0.0), (0.0, 0.3, 0.0), (0.0, 0.0, 0.8), (-0.4, 0.0, 0.0)}
     assert yawed, "a turn's touchdown holds the hips' yaws, to fade in RETURN"
 
 

@@ -302,8 +302,9 @@ class Stepper:
             self.walk_v[i] = want[i] if abs(d) <= dv else (self.walk_v[i] + dv if d > 0.0 else self.walk_v[i] - dv)
         kx, ky = self.walk_v
         walk = kx != 0.0 or ky != 0.0 or turn != 0.0  # walking: a step after every step, walking's gait
-        # stopping: the steps after a walk keep walking's gait (it holds the body still; the
-        # recovery's would carry it on) until quiet; from a quiet stance it is the recovery's
+        # stopping: after a walk the stepper keeps walking's gait and its march, a step at every
+        # touchdown and no closing step (the recovery's gait carried the body on; walking's closing
+        # step, the soles 0.5 m across, fell), until quiet; from a quiet stance it is the recovery's
         self.walked = 1 if walk else (0 if self.phase == QUIET else self.walked)
         if walk or self.walked:
             p = self.p_walk(kx)
@@ -326,13 +327,13 @@ class Stepper:
                 self.lifted = 1
             landed = self.lifted and contact[self.swing]
             if tl >= p[IDX["swing_min_s"]] and (landed or tl >= p[IDX["swing_max_s"]]):
-                if (out or walk) and more and landed:
+                if (out or walk or self.walked) and more and landed:  # stopping: walking's march, no closing step
                     self._start(1 - self.swing, fx, fy, 0, net, p[IDX["walk_turn_s"]] * turn)
                 else:
                     self.phase, self.frames, self.fade = RETURN, 0, 0
                     self.hold = [n + o for n, o in zip(net, self.off)]
                     self.yaw_hold = self.off[TURN:TURN + 2]
-        elif armed and more and (out or walk or apart):
+        elif armed and more and (out or walk or (apart and not self.walked)):
             if out:
                 leg, cross = self._choose(xi_x, xi_y, fx, fy)
             elif walk:  # walking on speed: the foot farther across from xi (the unloaded one)
