@@ -187,7 +187,9 @@ GAIT_SWAP
   s->prev_h[0] = hr, s->prev_h[1] = hl;
   PFX_step_box(p, fx, fy, box);
   out = xi_x < box[0] || xi_x > box[1] || xi_y < box[2] || xi_y > box[3];
-  more = walk || (double)s->steps < p[UPFX_STEP_MAX_STEPS]; /* max_steps bounds a recovery, not a walk */
+  /* max_steps bounds a recovery, not a walk nor the march after one (its 1000th step, some 260 s
+   * on, ended the march and the body fell) */
+  more = walk || s->walked || (double)s->steps < p[UPFX_STEP_MAX_STEPS];
   ex = fx - 0.0, ey = fy + p[UPFX_STEP_STANCE_WIDTH_M]; /* the soles from their quiet place */
   apart = ex * ex + ey * ey > p[UPFX_STEP_CLOSE_TOL_M] * p[UPFX_STEP_CLOSE_TOL_M];
   if (s->phase == UPFX_STEP_SWING) {

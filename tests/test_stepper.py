@@ -86,6 +86,22 @@ def test_a_stop_after_a_backward_walk_marches_on_and_stands():
         assert steps[-1] - steps[int(5.5 * rig.control_hz)] >= 20, back
 
 
+def test_max_steps_bounds_a_recovery_not_the_march_after_a_walk(made):
+    """made's section allows 2 steps in a row: a recovery stops there, but the march after a
+    walk goes on (the 1000th step of the shipped walking's march, some 260 s into a stop, ended
+    it and the body fell: docs/walking.md)."""
+    from ontogeny.train.step_search import StepRig
+
+    assert made.step["params"]["max_steps"] == 2.0
+    rig = StepRig(BASE, ctl=made)
+    p = stepper.vector(made.step)
+    fell, _, taken, tr = rig.run(p, None, duration_s=4.0, trace=True, stop_on_fall=False,
+                                 commands=[(0.4, 0.4, 0.0), (1.6, 0.0, 0.0)])
+    steps = tr[:, 15 + NOFF + 3]
+    k = int(2.0 * rig.control_hz)  # walk_v is 0 again by 1.6 s + 0.4 / walk_accel
+    assert steps[-1] - steps[k] > 2, (steps[k], steps[-1])
+
+
 def test_rendered_runtime_files_are_current():
     for path, text in templates_step.runtime_files().items():
         assert path.read_text() == text, f"{path} is stale: python -m ontogeny.generator.templates_step --write"
@@ -101,7 +117,7 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
     x = (ct.c_double * stepper.NREAD)()
     net = (ct.c_double * NOFF)()
     off = (ct.c_double * NOFF)()
-    phases, taken, crossed, commanded, yawed = set(), 0, False, set(), False
+    phases, taken, crossed, commanded = set(), 0, False, set()
     for tr in recorded:  # each episode from a reset, as it ran
         lib.ont_step_reset(ct.byref(st))
         ref.reset()
@@ -127,11 +143,38 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
             phases.add(s["phase"])
             crossed |= s["cross"] == 1
             commanded.add(tuple(cmd))
-            yawed |= any(v != 0.0 for v in s["yaw_hold"])
         taken += ref.taken
     assert phases == {stepper.QUIET, stepper.SWING, stepper.RETURN} and taken >= 6 and crossed
     assert commanded == {(0.0, 0.0, 0.0), (0.6, 0.0, 0.0), (0.0, 0.3, 0.0), (0.0, 0.0, 0.8), (-0.4, 0.0, 0.0)}
-    assert yawed, "a turn's touchdown holds the hips' yaws, to fade in RETURN"
+
+
+def test_a_turning_swing_that_never_lands_fades_its_yaw_in_both_to_the_bit(made):
+    """The one way a turn now ends in RETURN (after a walk the march goes on): a swing that never
+    lands (the swing sole held 5 cm up) ends at swing_max_s and its hips' yaws fade with the held
+    targets. Synthetic frames, a standing body, the turn commanded then taken back; ont_step_frame
+    against Stepper.frame, every frame, to the bit."""
+    lib = runtime.lib()
+    p = stepper.vector(made.step)
+    pc = (ct.c_double * stepper.NPARAM)(*p)
+    st = runtime.StepStateStruct()
+    lib.ont_step_reset(ct.byref(st))
+    ref = stepper.Stepper(p, made.control_hz)
+    off = (ct.c_double * NOFF)()
+    net = [0.1 * k for k in range(NOFF)]
+    held, phases = False, []
+    for k in range(600):
+        up = ref.phase == stepper.SWING and ref.frames > 2  # the swing sole off the floor, and never back
+        h = [0.05 if up and ref.swing == leg else 0.0 for leg in (0, 1)]
+        x = [0.0, 0.0, 0.0, 0.0, 0.0, -0.18, h[0], h[1], 0.0, 0.0, 0.0, 0.0]
+        cmd = [0.0, 0.0, 0.8] if 150 <= k < 160 else [0.0, 0.0, 0.0]
+        lib.ont_step_frame(ct.byref(st), pc, made.control_hz, (ct.c_double * stepper.NREAD)(*x), (ct.c_double * 3)(*cmd),
+                           (ct.c_double * NOFF)(*net), off)
+        want = ref.frame(x, net, cmd)
+        assert [v.hex() for v in off] == [v.hex() for v in want], f"frame {k}"
+        assert [float(v).hex() for v in st.yaw_hold] == [v.hex() for v in ref.yaw_hold], f"frame {k}"
+        held |= ref.phase == stepper.RETURN and any(v != 0.0 for v in ref.yaw_hold) and want[stepper.TURN] != 0.0
+        phases.append(ref.phase)
+    assert held and phases[-1] == stepper.QUIET, "the yaw held at the missed touchdown, faded, then quiet"
 
 
 DRIVER = r"""

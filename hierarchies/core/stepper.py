@@ -317,7 +317,9 @@ class Stepper:
                    hl < p[IDX["contact_height_m"]] and abs(hl - self.prev_h[1]) * hz < p[IDX["contact_speed_mps"]]]
         self.prev_h = [hr, hl]
         out = self._outside(xi_x, xi_y, fx, fy)
-        more = walk or self.steps < p[IDX["max_steps"]]  # max_steps bounds a recovery, not a walk
+        # max_steps bounds a recovery, not a walk nor the march after one (its 1000th step, some
+        # 260 s on, ended the march and the body fell)
+        more = walk or bool(self.walked) or self.steps < p[IDX["max_steps"]]
         ex, ey = fx - 0.0, fy + p[IDX["stance_width_m"]]  # the soles from their quiet place
         apart = ex * ex + ey * ey > p[IDX["close_tol_m"]] * p[IDX["close_tol_m"]]
         if self.phase == SWING:
