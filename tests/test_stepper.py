@@ -577,18 +577,24 @@ int main(void) {
 """
 
 
+def _steering_driver(tmp_path, made, name: str, source: str) -> tuple:
+    """A C driver of the generated steering laws, built against made's C as prefix sp and run:
+    its lines by first word ({word: the rest}), and sp.h's text."""
+    codegen.write_files(codegen.render(made, prefix="sp"), tmp_path)
+    (tmp_path / f"{name}.c").write_text(source)
+    sh([CC, *C99, f"{name}.c", "sp.c", "-o", name, "-lm"], cwd=tmp_path)
+    out = dict((w[0], w[1:]) for w in (line.split() for line in subprocess.run(
+        [str(tmp_path / name)], capture_output=True, text=True, check=True).stdout.splitlines()))
+    return out, (tmp_path / "sp.h").read_text()
+
+
 def test_heading_command_closes_the_loop_on_the_heading(tmp_path, made):
     """<prefix>_heading_command: on its heading the command as given; off it, the turn rate plus
     the gain times the heading still to turn (across +-pi the short way), the sum clamped; a
     stand stays 0, 0, 0; a NaN heading -1 and 0, 0, 0."""
     import math
 
-    codegen.write_files(codegen.render(made, prefix="sp"), tmp_path)
-    (tmp_path / "heading.c").write_text(HEADING_DRIVER)
-    sh([CC, *C99, "heading.c", "sp.c", "-o", "heading", "-lm"], cwd=tmp_path)
-    out = dict((w[0], w[1:]) for w in (line.split() for line in subprocess.run(
-        [str(tmp_path / "heading")], capture_output=True, text=True, check=True).stdout.splitlines()))
-    h = (tmp_path / "sp.h").read_text()
+    out, h = _steering_driver(tmp_path, made, "heading", HEADING_DRIVER)
     gain, most = (float(h.split(f"#define SP_HEADING_{n} ")[1].split()[0]) for n in ("GAIN_PER_S", "TURN_RADPS"))
     num = lambda v: float.fromhex(v)  # noqa: E731
     assert out["on"][0] == "0" and [num(v) for v in out["on"][1:]] == pytest.approx([0.6, 0.1, 0.2], abs=1e-12)
@@ -603,12 +609,7 @@ def test_goal_command_turns_walks_and_stops_at_the_reach_point(tmp_path, made):
     """<prefix>_goal_command: arrived (1, 0, 0, 0) at the reach point; far ahead on its line, the
     top speed and no turn; behind, a turn at the top rate and no walk; just past, back at the near
     speed; a NaN goal -1 and 0, 0, 0."""
-    codegen.write_files(codegen.render(made, prefix="sp"), tmp_path)
-    (tmp_path / "goal.c").write_text(GOAL_DRIVER)
-    sh([CC, *C99, "goal.c", "sp.c", "-o", "goal", "-lm"], cwd=tmp_path)
-    out = dict((w[0], w[1:]) for w in (line.split() for line in subprocess.run(
-        [str(tmp_path / "goal")], capture_output=True, text=True, check=True).stdout.splitlines()))
-    h = (tmp_path / "sp.h").read_text()
+    out, h = _steering_driver(tmp_path, made, "goal", GOAL_DRIVER)
     const = {n: float(h.split(f"#define SP_GOAL_{n} ")[1].split()[0])
              for n in ("SPEED_MPS", "NEAR_MPS", "TURN_RADPS", "GAIN_PER_S")}
     assert out["at"] == ["1", "0x0p+0", "0x0p+0", "0x0p+0"]
