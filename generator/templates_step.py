@@ -465,7 +465,8 @@ int {P}_set_command({P}_state* s, double forward_mps, double left_mps, double tu
  * go, so it slows as it nears. Returns 1 with 0, 0, 0 once
  * the reach point is within {U}_GOAL_TOL_M of the goal along and across: then stop (0, 0, 0)
  * and give the reach input 1; 0 while it walks; -1 with 0, 0, 0 for a goal or body not finite.
- * Call it every control tick with the body of now: it keeps no state. */
+ * Call it every control tick with the body of now: it keeps no state. A reaching module was not
+ * trained to walk: keep it masked off on the way and switch it on at arrival (--goal does). */
 #define {U}_GOAL_SPEED_MPS 0.4  /* the fastest walk toward a goal */
 #define {U}_GOAL_NEAR_MPS 0.15
 #define {U}_GOAL_TURN_RADPS 0.8 /* the fastest turn toward it */

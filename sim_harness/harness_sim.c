@@ -113,6 +113,9 @@ int hs_step(hs_sim* s, int stop_on_failure) {
       if (s->goal_arrived_t < 0 && ctl_goal_command(&g, s->goal, cmd) == 1) s->goal_arrived_t = t;
       if (s->goal_arrived_t >= 0) cmd[0] = cmd[1] = cmd[2] = 0.0; /* arrived: stand and reach */
       (void)ctl_set_command(&s->ctl, cmd[0], cmd[1], cmd[2]);
+#ifdef CTL_MODULE_REACHING /* reaching was not trained to walk: masked off on the way, on from arrival */
+      s->ctl.mask = s->goal_arrived_t >= 0 ? s->mask : s->mask & ~CTL_MODULE_REACHING;
+#endif
       reach = s->goal_arrived_t >= 0 ? 1.0 : 0.0;
       if (s->goal_arrived_t >= 0) {
         const double* h = s->engine->body ? body.hand_r : d->site_xpos + 3 * s->c.hand_site;

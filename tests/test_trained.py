@@ -50,7 +50,7 @@ def test_shipped_controller_is_complete(name, modules):
 
 
 @pytest.mark.parametrize("name", ["reaching", "standing", "standing-baseline", "standing-baseline-cma", "recovery",
-                                  "recovery-cma"])
+                                  "recovery-cma", "character"])
 def test_each_module_reevaluates_to_its_recorded_fitness(name, sim):
     """Each module, with the modules it builds on, on its own training task: the very bits
     training recorded (determinism from the file alone; a pushed module on the pushes of the

@@ -3,16 +3,23 @@ the loop the stepper's turning leaves open), in the harness (the generated C), M
 beside the same commands open loop. Each row: from rest, the command from 0.5 s, measured from
 2.5 s to the end (the harness's measure: the COM's mean world velocity and the heading's mean
 turn rate, unwrapped). The heading starts along world +x, so held, world x is forward.
-Usage: python docs/walking-report/held_heading.py RUN [SECONDS]"""
+--without LIST masks modules off in every run (the harness's; e.g. the character's reaching,
+which was not trained to walk).
+Usage: python docs/walking-report/held_heading.py RUN [SECONDS] [--without LIST]"""
 import sys
 
 from ontogeny.harness import driver as harness
 
 ROWS = [(0.3, 0.0), (0.6, 0.0), (0.9, 0.0), (1.0, 0.0), (1.2, 0.0), (-0.5, 0.0), (0.0, 0.5), (0.6, 0.5), (0.6, -0.5), (0.0, 1.0),
         (0.6, 1.0)]
-run = sys.argv[1]
-seconds = float(sys.argv[2]) if len(sys.argv) > 2 else 12.0
-print(f"{run}: {seconds:g} s per row, the harness (generated C)")
+argv = sys.argv[1:]
+without = []
+if "--without" in argv:
+    k = argv.index("--without")
+    without, argv = ["--without", argv[k + 1]], argv[:k] + argv[k + 2:]
+run = argv[0]
+seconds = float(argv[1]) if len(argv) > 1 else 12.0
+print(f"{run}: {seconds:g} s per row, the harness (generated C)" + (f", {without[1]} masked off" if without else ""))
 print("| engine | forward, turn commanded | open loop: x (m/s), turn (rad/s) | held: x (m/s), turn (rad/s) |")
 print("| --- | --- | --- | --- |")
 for engine in ("mujoco", "bullet"):
@@ -25,7 +32,7 @@ for engine in ("mujoco", "bullet"):
         cells = []
         for held in (False, True):
             args = ["--command", f"0.5:{fwd}:0:{turn}", "--duration", repr(seconds)] + (["--hold-heading"] if held else [])
-            args += ["--engine", "bullet"] if engine == "bullet" else []
+            args += (["--engine", "bullet"] if engine == "bullet" else []) + without
             beh = harness.run_json(b, args, timeout=3600)["behaviour"]
             seg = beh["commands"][0]
             cells.append(f"falls at {beh['fall_time_s']:.1f} s" if beh["fell"] else

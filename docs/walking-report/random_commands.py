@@ -5,7 +5,8 @@ Each command: forward uniform on -0.3..1.0 m/s; 30 % of them also up to 0.2 m/s 
 40 % turning up to 0.8 rad/s either way; 10 % a stop (0, 0, 0). Seeded (numpy's PCG64).
 With --hold-heading the harness holds the heading (the turn rates integrated,
 <prefix>_heading_command).
-Usage: python docs/walking-report/random_commands.py RUN [--hold-heading] [SECONDS] [SEED ...]"""
+--without LIST masks modules off (the harness's).
+Usage: python docs/walking-report/random_commands.py RUN [--hold-heading] [--without LIST] [SECONDS] [SEED ...]"""
 import sys
 
 import numpy as np
@@ -29,11 +30,15 @@ def schedule(seconds: float, seed: int) -> list:
 
 argv = [a for a in sys.argv[1:] if a != "--hold-heading"]
 held = len(argv) < len(sys.argv) - 1
+without = []
+if "--without" in argv:
+    k = argv.index("--without")
+    without, argv = ["--without", argv[k + 1]], argv[:k] + argv[k + 2:]
 run = argv[0]
 seconds = float(argv[1]) if len(argv) > 1 else 300.0
 seeds = [int(s) for s in argv[2:]] or [1, 2, 3]
 print(f"{run}: {seconds:g} s of random commands (a new one every 2-5 s), the harness (generated C)"
-      + (", the heading held" if held else ""))
+      + (", the heading held" if held else "") + (f", {without[1]} masked off" if without else ""))
 print("| engine | seed | commands | fell | steps |")
 print("| --- | ---: | ---: | --- | ---: |")
 for engine in ("mujoco", "bullet"):
@@ -49,6 +54,7 @@ for engine in ("mujoco", "bullet"):
             args += ["--engine", "bullet"]
         if held:
             args += ["--hold-heading"]
+        args += without
         beh = harness.run_json(b, args, timeout=3600)["behaviour"]
         fell = f"at {beh['fall_time_s']:.1f} s" if beh["fell"] else "no"
         print(f"| {engine} | {seed} | {len(sched)} | {fell} | {beh['steps_taken']} |", flush=True)
