@@ -488,7 +488,7 @@ int {P}_goal_command(const {P}_body* b, const double goal[3], double cmd[3]);
  * (backward, the hips' yaws turn the heading unreliably: closing the loop spun it). Returns 0;
  * -1 with 0, 0, 0 for a heading, want or body not finite. It keeps no state, as {P}_goal_command. */
 #define {U}_HEADING_GAIN_PER_S 2.0
-#define {U}_HEADING_TURN_RADPS 1.0
+#define {U}_HEADING_TURN_RADPS 0.75
 #define {U}_HEADING_LEAD_RAD 0.5 /* keep the heading wanted within this of the body's (no wind-up) */
 int {P}_heading_command(const {P}_body* b, double heading_rad, const double want[3], double cmd[3]);
 """

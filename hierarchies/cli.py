@@ -410,6 +410,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "Options after RUN go to the harness binary (`ontogeny harness RUN --help` lists them): "
                        "--duration S, --physics-hz HZ, --control-hz HZ, --realtime, --modules LIST, --without LIST, "
                        "--push BODY:FORCE:DX,DY,DZ:START:DURATION, --command T:FORWARD:SIDE:TURN, --hold-heading, --goal X,Y,Z, "
+                       "--stepper-off, "
                        "--model FILE, --json PATH, --stop-on-failure, "
                        "--no-rt, --bench [N], --view [--frames N --screenshot FILE --size WxH], --quiet. "
                        "Taken here: --rebuild, --build-dir DIR, --record DIR (PNG frames, headless), --record-size WxH.",

@@ -166,6 +166,12 @@ static int setup(hs_sim* s, const hs_options* o, char* notes[], int* nnotes) {
     return 2;
   }
 #endif
+#ifndef CTL_NSTEP_OFF
+  if (o->stepper_off) {
+    fprintf(stderr, "harness: --stepper-off: this controller has no stepper (controller.json's step section)\n");
+    return 2;
+  }
+#endif
   if (o->hold_heading && !o->ncommand && !o->view) {
     fprintf(stderr, "harness: --hold-heading holds the heading of a --command schedule or the viewer's; give --command or --view too\n");
     return 2;
@@ -176,6 +182,7 @@ static int setup(hs_sim* s, const hs_options* o, char* notes[], int* nnotes) {
   }
   s->goal_set = o->goal_set;
   s->hold_heading = o->hold_heading;
+  s->stepper_off = o->stepper_off;
   for (int k = 0; k < 3; k++) s->goal[k] = o->goal[k];
   s->ncommand = o->ncommand;
   for (int k = 0; k < o->ncommand; k++)

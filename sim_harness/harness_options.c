@@ -42,6 +42,7 @@ static const char usage[] =
     "  --json PATH           write the report as JSON (keys: README \"Harness\")\n"
     "  --hold-heading        with --command or --view: hold the heading, the turn rates integrated into the\n"
     "                        heading wanted (ctl_heading_command closes the loop the stepper leaves open)\n"
+    "  --stepper-off         a controller with a stepper: the stepper off (the state's step_on 0), the network alone\n"
     "  --stop-on-failure     end at the first failure rule of the training task, as training does\n"
     "  --no-rt               --realtime without SCHED_FIFO, mlockall and timer slack\n"
     "  --trajectory FILE     write time, reach state, mask, goal and qpos at --fps as .npy\n"
@@ -190,6 +191,8 @@ int hs_parse_args(int argc, char** argv, hs_options* o) {
       o->no_rt = 1;
     } else if (FLAG("--hold-heading")) {
       o->hold_heading = 1;
+    } else if (FLAG("--stepper-off")) {
+      o->stepper_off = 1;
     } else if (FLAG("--stop-on-failure")) {
       o->stop_on_failure = 1;
     } else if (FLAG("--quiet")) {

@@ -32,6 +32,7 @@ typedef struct hs_options {
   int goal_set;
   double goal[3]; /* --goal X,Y,Z: walk to it and reach for it (world, m) */
   int hold_heading; /* --hold-heading: the --command schedule's turns as a heading held (ctl_heading_command) */
+  int stepper_off;  /* --stepper-off: the controller's stepper off (step_on 0) */
 } hs_options;
 
 /* Fill o from argv: 0, -1 after --help (printed; exit 0), or 2 after a one-line message. */

@@ -95,8 +95,9 @@ int hs_write_json(const char* path, const hs_report* r, const hs_sim* s) {
   json_num(f, r->wall_s > 0 ? (double)r->steps / r->wall_s : NAN);
   fprintf(f, ", \"steal_ms\": ");
   json_num(f, r->steal_ms >= 0 ? r->steal_ms : NAN);
-  fprintf(f, ", \"stop_on_failure\": %s, \"hold_heading\": %s, \"end\": \"%s\", \"view_frames\": %ld, \"pushes\": [",
-          o->stop_on_failure ? "true" : "false", o->hold_heading ? "true" : "false", r->end, r->view_frames);
+  fprintf(f, ", \"stop_on_failure\": %s, \"hold_heading\": %s, \"stepper_off\": %s, \"end\": \"%s\", \"view_frames\": %ld, \"pushes\": [",
+          o->stop_on_failure ? "true" : "false", o->hold_heading ? "true" : "false", o->stepper_off ? "true" : "false", r->end,
+          r->view_frames);
   for (int k = 0; k < s->npush; k++) {
     const hs_push* p = &s->push[k];
     fprintf(f, "%s{\"body\": ", k ? ", " : "");

@@ -26,6 +26,9 @@ void hs_reset(hs_sim* s) {
   s->engine->reset(s->eng, s->m, s->d);
   ctl_init(&s->ctl);
   s->ctl.mask = s->mask;
+#ifdef CTL_NSTEP_OFF
+  if (s->stepper_off) s->ctl.step_on = 0; /* --stepper-off: the network alone */
+#endif
   ont_objectives_reset(&s->obj, &s->task, s->c.rest_hand);
   ont_objectives_reset(&s->fall_obj, &s->fall_task, s->c.rest_hand);
   s->step = 0;

@@ -51,6 +51,7 @@ typedef struct hs_sim {
   double heading_raw;       /* its last atan2 (-pi, pi] */
   int goal_set;             /* --goal: walk to it (ctl_goal_command) and reach */
   int hold_heading;         /* --hold-heading: the schedule's turns integrated into heading_want, held */
+  int stepper_off;          /* --stepper-off: the generated state's step_on 0 from every reset */
   double heading_want;      /* the heading held (unwrapped, rad): the reset's, plus each tick's turn x its period */
   double goal[3];           /* world, m */
   double goal_arrived_t;    /* when ctl_goal_command first said arrived (s; -1 not yet): the reach input is 1 from then */

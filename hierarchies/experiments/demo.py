@@ -3,8 +3,8 @@
 Trains the default `reaching` hierarchy (posing -> standing -> reaching) into runs/demo,
 generates C, builds the harness against MuJoCo's C API, runs it headless in real time for a
 few seconds (once with every module, once with reaching switched off), writes the report; then
-runs the shipped walking (hierarchies/trained/walking: it stands, steps, walks and turns)
-walking to a goal GOAL; and prints what it did and where everything is. A finished runs/demo is
+runs the shipped character (hierarchies/trained/character: it stands, steps, walks, turns and
+reaches) walking to a goal GOAL and reaching there; and prints what it did and where everything is. A finished runs/demo is
 reused; a killed one resumes.
 """
 
@@ -69,14 +69,14 @@ def run(out: Path = Path("runs/demo"), seed: int = 1, threads: int = 0, seconds:
     rep = report.write([out], out / "report", with_frames=frames, with_rates=True)
     summary["report"] = str(rep)
 
-    # 5. the shipped walking walks to a goal (the generated C, headless)
+    # 5. the shipped character walks to a goal and reaches there (the generated C, headless)
     from ontogeny.core.paths import TRAINED_DIR
 
-    walking = TRAINED_DIR / "walking"
-    wb = harness.build(walking)
+    character = TRAINED_DIR / "character"
+    wb = harness.build(character)
     goal = ",".join(repr(v) for v in GOAL)
     summary["walking"] = harness.run_json(wb, ["--goal", goal, "--duration", "20"])
-    _say(f"the shipped walking walked to a goal: ontogeny harness {walking} --goal {goal} --view shows it")
+    _say(f"the shipped character walked to a goal: ontogeny harness {character} --goal {goal} --view shows it")
     summary["wall_s"] = {"train": t_train - t0, "total": time.perf_counter() - t0}
     print(format_summary(summary, out))
     return summary
@@ -107,8 +107,9 @@ def format_summary(s: dict, out: Path) -> str:
     if "walking" in s:
         g = _get(s["walking"], "behaviour", "goal", default={})
         arrived = g.get("arrived_s") if isinstance(g, dict) else None
-        lines.append(f"walking, to the goal {tuple(g.get('goal_m', ())) if isinstance(g, dict) else '?'}: "
-                     + (f"arrived at {arrived:.1f} s" if arrived is not None else "did not arrive")
+        lines.append(f"the character, to the goal {tuple(g.get('goal_m', ())) if isinstance(g, dict) else '?'}: "
+                     + (f"arrived at {arrived:.1f} s, the hand then within {g.get('hand_min_m', float('nan')):.2f} m of it"
+                        if arrived is not None else "did not arrive")
                      + f"; {'FELL' if _get(s['walking'], 'behaviour', 'fell', default=None) else 'stood'}")
     lines += ["", f"training {s['wall_s']['train'] / 60:.1f} min, demo total {s['wall_s']['total'] / 60:.1f} min",
               f"controller   {out}/controller.json", f"generated C  {out}/c/", f"report       {s['report']}",

@@ -361,7 +361,7 @@ VALUE_OPTIONS = ("--duration", "--physics-hz", "--control-hz", "--modules", "--w
                  "--model",
                  "--mass-scale", "--friction-scale",
                  "--json", "--trajectory", "--fps", "--frames", "--screenshot", "--size", "--engine", "--conventions")
-FLAG_OPTIONS = ("--realtime", "--no-rt", "--stop-on-failure", "--hold-heading", "--quiet", "--view", "--help")
+FLAG_OPTIONS = ("--realtime", "--no-rt", "--stop-on-failure", "--hold-heading", "--stepper-off", "--quiet", "--view", "--help")
 DURATION_MAX_S = 86_400.0
 STEPS_MAX = 50_000_000  # the harness keeps 16 bytes of timings per physics step
 RATE_MAX_HZ = 100_000.0
@@ -522,6 +522,9 @@ def check_options(args, ctl: ctlmod.Controller, t: Tasks) -> None:
     if commands and getattr(ctl, "step", None) is None:
         checks.refuse(HarnessError, None, "--command", "a controller with a stepper (controller.json's step section): "
                       "a command is a velocity for the stepper to walk at", got="this controller has none")
+    if "--stepper-off" in given and getattr(ctl, "step", None) is None:
+        checks.refuse(HarnessError, None, "--stepper-off", "a controller with a stepper (controller.json's step section)",
+                      got="this controller has none")
     if any(n == "--hold-heading" for n, _ in opts) and not commands and "--view" not in given:
         checks.refuse(HarnessError, None, "--hold-heading", "with --command or --view (it holds the heading of a "
                       "command schedule, its turn rates integrated)", got="neither given")
