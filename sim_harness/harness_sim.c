@@ -102,13 +102,13 @@ int hs_step(hs_sim* s, int stop_on_failure) {
     double reach = ont_objectives_reach_input(&s->obj);
 #ifdef CTL_NSTEP_OFF
     ctl_body g; /* the body the steering laws read (ctl_goal_command, ctl_heading_command) */
-    if (!s->engine->body) { /* MuJoCo's own points: the pelvis is all the laws read */
+    memset(&g, 0, sizeof(g));
+    if (s->engine->body) {
+      g = body;
+    } else if (s->goal_set || s->hold_heading) { /* MuJoCo's own points: the pelvis is all the laws read */
       ont_body ob;
       ont_character_body(&s->c, d, &ob);
-      memset(&g, 0, sizeof(g));
       for (int k = 0; k < 3; k++) g.pelvis_pos[k] = ob.pelvis_pos[k], g.pelvis_x[k] = ob.pelvis_x[k];
-    } else {
-      g = body;
     }
     if (s->goal_set) { /* walk to the goal, then reach: the generated law on the body of now */
       double cmd[3];
