@@ -26,6 +26,14 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _module_list(text: str) -> tuple:
+    """MODULE[,MODULE...]: module names (checked against the controller where it is loaded)."""
+    names = tuple(n.strip() for n in text.split(","))
+    if not all(names):
+        raise argparse.ArgumentTypeError(f"expected comma-separated module names, got {text!r}")
+    return names
+
+
 def _seed(text: str) -> int:
     """A seed: a whole number 0..2**32-1 (what every generator the trainers use accepts)."""
     try:
@@ -535,6 +543,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="output folder (default RUN/walk_report, runs/walk_report/NAME for a "
                    "shipped controller)")
     p.add_argument("--long", type=float, default=0.0, help="also walk this many seconds at 1 m/s (default 0: not)")
+    p.add_argument("--without", type=_module_list, default=(), metavar="LIST",
+                   help="modules masked off, comma-separated (e.g. the character's reaching, not trained to walk)")
     p.add_argument("--threads", type=_positive_int, default=2, help="episodes at a time (default 2)")
     p.set_defaults(func=_walk_report)
 

@@ -39,15 +39,16 @@ def test_the_character_is_its_spec_run_to_the_bit():
     assert state["starts"]["walking"] == walk_search.gait_of(start) == meta["walker_starts"]["walking"]["gait"]
     seed = train._module_seed(meta["seed"], m.index, perturb.VALIDATION_TAG, 1)
     val = walk_search.commands(m.validation_episodes, seed)
-    # the walker's episodes ran on the controller below it (no reaching yet), as the trainer builds it
+    # the walker's episodes ran on the controller below it (no reaching yet): the trainer's
+    # controller of those modules, and this one with reaching masked off, to the bit
     t = train.Trainer(CHARACTER / "spec.toml", CHARACTER, progress=False)
     t.spec, t.state, t.starts = hier, state, dict(state["starts"])
     t.validate()
     below = t._controller([x for x in hier.closure("walking") if x.name != "walking"])
-    rig = StepRig(CHARACTER / "controller.json", ctl=below)
     p = stepper.vector(made.step)
-    got = float(np.mean([walk_search.objective(rig, p, s) for s in val]))
-    assert got == state["completed"]["walking"]["validation_objective"]
+    for rig in (StepRig(CHARACTER / "controller.json", ctl=below), StepRig(CHARACTER, without=("reaching",))):
+        got = float(np.mean([walk_search.objective(rig, p, s) for s in val]))
+        assert got == state["completed"]["walking"]["validation_objective"]
 
 
 def test_the_character_steps_as_the_shipped_stepping_with_reaching_off():
@@ -94,3 +95,30 @@ def test_with_its_stepper_off_the_character_reaches():
         assert "--stepper-off" in str(err) and "\n" not in str(err)
     else:
         raise AssertionError("--stepper-off on a controller without a stepper was not refused")
+
+
+def test_a_masked_network_evaluates_as_the_mask_does():
+    """network.masked (for runtime_c's step episodes, which take no mask): the character's
+    network with reaching's links out gives, with every module on, what the interpreter gives
+    under the mask without reaching, on random inputs, to the bit."""
+    from ontogeny.core import network
+
+    ctl = controller.load(CHARACTER / "controller.json")
+    mask = ctl.mask_of(["posing", "standing", "recovery"])
+    cut = network.masked(ctl.net, mask)
+    assert cut.nlink < ctl.net.nlink and cut.nnode == ctl.net.nnode
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        x = rng.uniform(-2.0, 2.0, ctl.net.ninput).tolist()
+        assert [v.hex() for v in network.evaluate(cut, x)] == [v.hex() for v in network.evaluate(ctl.net, x, mask)]
+
+
+def test_walk_report_masks_modules_and_refuses_one_the_controller_lacks(tmp_path, capsys):
+    """walk-report --without LIST: an unknown module is refused in one line (exit 2), nothing
+    written."""
+    from ontogeny import cli
+
+    assert cli.main(["walk-report", str(CHARACTER), "--without", "reachin", "--out", str(tmp_path / "w")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "reachin" in err and "posing, standing, recovery, reaching" in err
+    assert not (tmp_path / "w").exists()

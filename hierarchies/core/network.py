@@ -90,6 +90,19 @@ def evaluate(net: FlatNet, inputs, mask: int = 0xFFFFFFFF) -> list[float]:
     return [value[k] for k in net.output_node.tolist()]
 
 
+def masked(net: FlatNet, mask: int) -> FlatNet:
+    """The network with the links of the modules outside mask taken out: evaluated with every
+    module on it gives what net gives under mask, to the bit (ont_net_eval skips those links and
+    sums the rest in the same order). For episodes that take no mask (runtime_c's step episodes)."""
+    keep = np.array([(mask >> int(m)) & 1 == 1 for m in net.link_module], dtype=bool)
+    counts = [int(keep[net.first_link[i]:net.first_link[i + 1]].sum()) for i in range(len(net.first_link) - 1)]
+    first = np.concatenate([[0], np.cumsum(counts)]).astype(net.first_link.dtype)
+    return FlatNet(net.ninput, net.noutput, first, net.link_src[keep].copy(), net.link_w[keep].copy(),
+                   net.link_module[keep].copy(), net.output_node.copy(),
+                   None if net.node_module is None else net.node_module.copy(),
+                   None if net.node_key is None else list(net.node_key))
+
+
 def merge(modules, input_keys, output_keys) -> FlatNet:
     """Merge module genomes into one flat network.
 

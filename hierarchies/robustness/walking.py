@@ -85,8 +85,8 @@ def footsteps(rig: StepRig, p, forward: float, turn: float = 0.0) -> np.ndarray:
 
 
 def report(run, out: Path | None = None, forward=FORWARD, side=SIDE, turn=TURN, long_s: float = 0.0,
-           threads: int = 2) -> dict:
-    rig = StepRig(run, threads=threads)
+           threads: int = 2, without=()) -> dict:
+    rig = StepRig(run, threads=threads, without=without)
     if rig.ctl.step is None:
         raise ValueError(f"{rig.path}: key 'step': the controller has no stepper; walk-report measures one that steps")
     p = stepper.vector(rig.ctl.step)
@@ -191,6 +191,6 @@ def plot(r: dict, path: Path) -> Path:
 
 
 def run_args(a) -> int:
-    r = report(a.run, a.out, long_s=a.long, threads=a.threads)
+    r = report(a.run, a.out, long_s=a.long, threads=a.threads, without=a.without)
     print(markdown(r), end="")
     return 0

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ontogeny.core import controller, runtime, stepper
+from ontogeny.core import controller, network, runtime, stepper
 from ontogeny.train.controller_task import tasks as controller_tasks
 
 # s after the onset a training push is judged on: a stepper that steps for a few seconds and
@@ -76,11 +76,13 @@ def draws(n: int, seed: int, max_impulse: float = 80.0, min_impulse: float = 0.0
 class StepRig:
     """A controller in runtime_c's episode with the stepper after its network; pushes of any shape."""
 
-    def __init__(self, run, threads: int = 1, ctl: controller.Controller | None = None, roles=None):
+    def __init__(self, run, threads: int = 1, ctl: controller.Controller | None = None, roles=None, without=()):
         """run: a run folder or controller.json; or, with ctl (a controller in memory, as the
         trainer builds one from its modules), the controller.json path it stands for. roles: the
         stepper roles its offsets drive (default: the controller's step section's outputs, as
-        its generated C drives them; all of stepper.ROLES for a controller without one)."""
+        its generated C drives them; all of stepper.ROLES for a controller without one). without:
+        modules masked off (their links out of the network, network.masked: as the harness's
+        --without, to the bit; runtime_c's step episodes take no mask)."""
         path = Path(run)
         if ctl is None and path.is_dir():
             path = path / "controller.json"
@@ -100,7 +102,10 @@ class StepRig:
         self.control_hz = float(self.ctl.control_hz)
         self.main, self.fall = tasks.task, tasks.fall
         self.fall.fail = ["com_low"]  # a fall of the body (the harness's feet_apart would fell a wide stand)
-        self.net = runtime.NetHandle(self.ctl.net)
+        net = self.ctl.net
+        if without:
+            net = network.masked(net, self.ctl.mask_of(self.ctl.module_names) & ~self.ctl.mask_of(without))
+        self.net = runtime.NetHandle(net)
         self.standing_com_height = float(self.sim.standing_com_height)
         if roles is None:
             roles = self.ctl.step["outputs"] if getattr(self.ctl, "step", None) else stepper.ROLES
