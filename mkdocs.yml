@@ -33,6 +33,7 @@ not_in_nav: |
   step-reflex/scan.md
   step-reflex/fine/scan.md
   walking-report/walk_report.md
+  walking-report/character/walk_report.md
 
 exclude_docs: |
   hooks/
