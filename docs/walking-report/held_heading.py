@@ -8,31 +8,24 @@ which was not trained to walk).
 Usage: python docs/walking-report/held_heading.py RUN [SECONDS] [--without LIST]"""
 import sys
 
+from harness_args import engines, take
+
 from ontogeny.harness import driver as harness
 
 ROWS = [(0.3, 0.0), (0.6, 0.0), (0.9, 0.0), (1.0, 0.0), (1.2, 0.0), (-0.5, 0.0), (0.0, 0.5), (0.6, 0.5), (0.6, -0.5), (0.0, 1.0),
         (0.6, 1.0)]
-argv = sys.argv[1:]
-without = []
-if "--without" in argv:
-    k = argv.index("--without")
-    without, argv = ["--without", argv[k + 1]], argv[:k] + argv[k + 2:]
+without, argv = take(sys.argv[1:], "--without")
 run = argv[0]
 seconds = float(argv[1]) if len(argv) > 1 else 12.0
 print(f"{run}: {seconds:g} s per row, the harness (generated C)" + (f", {without[1]} masked off" if without else ""))
 print("| engine | forward, turn commanded | open loop: x (m/s), turn (rad/s) | held: x (m/s), turn (rad/s) |")
 print("| --- | --- | --- | --- |")
-for engine in ("mujoco", "bullet"):
-    try:
-        b = harness.build(run, engine=engine)
-    except harness.HarnessError as err:
-        print(f"| {engine} | - | not built: {str(err).splitlines()[0]} | |")
-        continue
+for engine, b, on in engines(run, 1):
     for fwd, turn in ROWS:
         cells = []
         for held in (False, True):
             args = ["--command", f"0.5:{fwd}:0:{turn}", "--duration", repr(seconds)] + (["--hold-heading"] if held else [])
-            args += (["--engine", "bullet"] if engine == "bullet" else []) + without
+            args += on + without
             beh = harness.run_json(b, args, timeout=3600)["behaviour"]
             seg = beh["commands"][0]
             cells.append(f"falls at {beh['fall_time_s']:.1f} s" if beh["fell"] else

@@ -11,6 +11,8 @@ import sys
 
 import numpy as np
 
+from harness_args import engines, take
+
 from ontogeny.harness import driver as harness
 
 
@@ -30,10 +32,7 @@ def schedule(seconds: float, seed: int) -> list:
 
 argv = [a for a in sys.argv[1:] if a != "--hold-heading"]
 held = len(argv) < len(sys.argv) - 1
-without = []
-if "--without" in argv:
-    k = argv.index("--without")
-    without, argv = ["--without", argv[k + 1]], argv[:k] + argv[k + 2:]
+without, argv = take(argv, "--without")
 run = argv[0]
 seconds = float(argv[1]) if len(argv) > 1 else 300.0
 seeds = [int(s) for s in argv[2:]] or [1, 2, 3]
@@ -41,20 +40,11 @@ print(f"{run}: {seconds:g} s of random commands (a new one every 2-5 s), the har
       + (", the heading held" if held else "") + (f", {without[1]} masked off" if without else ""))
 print("| engine | seed | commands | fell | steps |")
 print("| --- | ---: | ---: | --- | ---: |")
-for engine in ("mujoco", "bullet"):
-    try:
-        b = harness.build(run, engine=engine)
-    except harness.HarnessError as err:
-        print(f"| {engine} | - | - | not built: {str(err).splitlines()[0]} | - |")
-        continue
+for engine, b, on in engines(run, 2):
     for seed in seeds:
         sched = schedule(seconds, seed)
         args = ["--duration", repr(seconds), *[a for c in sched for a in ("--command", ":".join(map(repr, c)))]]
-        if engine == "bullet":
-            args += ["--engine", "bullet"]
-        if held:
-            args += ["--hold-heading"]
-        args += without
+        args += on + (["--hold-heading"] if held else []) + without
         beh = harness.run_json(b, args, timeout=3600)["behaviour"]
         fell = f"at {beh['fall_time_s']:.1f} s" if beh["fell"] else "no"
         print(f"| {engine} | {seed} | {len(sched)} | {fell} | {beh['steps_taken']} |", flush=True)
