@@ -59,9 +59,20 @@ def stop(rig: StepRig, p) -> dict:
     last = ot[~np.isnan(ot[:, 0])]
     tail = last[last[:, 0] >= last[-1, 0] - 1.0]
     speed = float(np.hypot(tail[-1, 11] - tail[0, 11], tail[-1, 12] - tail[0, 12]) / max(tail[-1, 0] - tail[0, 0], 1e-9))
+    k1 = max(0, len(last) - 1 - int(round(rig.control_hz)))  # the steps in the last second: 0 is a quiet stance
+    steps_last = None if fell else int(tr[len(last) - 1, TAKEN] - tr[k1, TAKEN])
     return {"from_mps": STOP_FROM_MPS, "stop_at_s": STOP_AT_S, "fell": fell, "fall_s": t_fall,
             "steps_after_stop": None if before is None else taken - before, "speed_last_second_mps": speed,
-            "standing": (not fell) and speed < QUIET_MPS}
+            "standing": (not fell) and speed < QUIET_MPS, "steps_last_second": steps_last}
+
+
+def _stop_word(s: dict) -> str:
+    """Where the stop ended: moving on, in place but stepping (the march), or standing still."""
+    if not s["standing"]:
+        return "not in place"
+    if s.get("steps_last_second"):
+        return f"in place, but stepping: {s['steps_last_second']} steps in the last second"
+    return "standing still"
 
 
 def long_walk(rig: StepRig, p, seconds: float) -> dict:
@@ -146,7 +157,7 @@ def markdown(r: dict) -> str:
               f"Stop: {s['from_mps']:g} m/s, then 0, 0 at {s['stop_at_s']:g} s: "
               + (f"fell at {s['fall_s']:.1f} s" if s["fell"] else
                  f"{s['steps_after_stop']} steps after the stop, COM {s['speed_last_second_mps']:.2f} m/s over the last "
-                 f"second ({'standing' if s['standing'] else 'not standing'})") + "."]
+                 f"second ({_stop_word(s)})") + "."]
     if "long_walk" in r:
         w = r["long_walk"]
         lines.append(f"Long walk: {w['seconds']:g} s at {w['forward_mps']:g} m/s: "
