@@ -12,6 +12,7 @@ typedef struct offset_state_ {
   double target[ONT_MAX_DOF];         /* the targets of the last control frame */
   int step;                           /* the next physics step */
   int fall, fall_step;                /* the first fall rule that fired, and when */
+  double work;                        /* J: sum of |torque x joint speed| x timestep so far */
   ont_step_state stepper;             /* the stepper's state (ont_offset_episode_step) */
 } offset_state;
 
@@ -34,6 +35,7 @@ static void offset_reset(ont_sim* sim, const ont_task* task, const ont_task* fal
   mj_resetDataKeyframe(sim->model, s->d, c->rest_key);
   memset(s->target, 0, sizeof s->target);
   s->step = 0, s->fall = 0, s->fall_step = -1;
+  s->work = 0.0;
   ont_step_reset(&s->stepper);
 }
 
@@ -67,6 +69,7 @@ static void offset_run(ont_sim* sim, const ont_task* task, const ont_net* net, c
         t[11] = d->subtree_com[3 * c->root_body], t[12] = d->subtree_com[3 * c->root_body + 1];
         t[13] = r;
         t[16] = atan2(d->xmat[9 * c->root_body + 3], d->xmat[9 * c->root_body]); /* the pelvis x axis's yaw */
+        t[17] = s->work;
       }
       if (r && !s->fall) {
         s->fall = r, s->fall_step = step;
@@ -116,6 +119,7 @@ static void offset_run(ont_sim* sim, const ont_task* task, const ont_net* net, c
     if (c->motor) ont_character_motor_ctrl(c, d, s->target, d->ctrl); /* the evolved layer, as ont_episode_run */
     else ont_character_ctrl(c, m, d, tau, d->ctrl);
     ont_objectives_torque(&s->o, tau, c->ndof);
+    for (int j = 0; j < c->ndof; j++) s->work += fabs(tau[j] * d->qvel[c->dof[j]]) * m->opt.timestep;
     mj_step2(m, d);
     if (ont_diverged(m, d)) {
       if (!s->fall) s->fall = ONT_END_DIVERGED, s->fall_step = step;

@@ -30,8 +30,10 @@ extern "C" {
 /* per control frame of a trace: t, COM offset (2), COM height error, sole heights (2), feet
  * apart, right sole xy, left sole xy, COM xy (world), fall rule, then the sensed COM velocity
  * along the heading (forward, left; m/s: the vel_forward and vel_left inputs times their scale),
- * then the heading's world yaw (the pelvis's x axis, atan2; rad) */
-#define ONT_OFFSET_TRACE 17
+ * then the heading's world yaw (the pelvis's x axis, atan2; rad), then the joints' mechanical work
+ * so far (J: the sum over physics steps and joints of |torque x joint speed| x timestep, the
+ * PD's torques; for the cost of transport) */
+#define ONT_OFFSET_TRACE 18
 
 typedef struct ont_offset_snapshot_ ont_offset_snapshot;
 

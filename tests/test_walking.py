@@ -107,6 +107,26 @@ def test_walk_report_writes_its_table_json_and_plot(tmp_path, capsys):
     assert r["stop"]["from_mps"] == 1.0 and r["footsteps"]
 
 
+def test_the_cost_of_transport_is_the_joints_work_over_weight_times_path():
+    """runtime_c's offset trace carries the joints' work so far (|torque x joint speed| x dt,
+    from 0, never falling); walk-report's cost of transport is that work over a row's measured
+    part, over the weight times the COM's path, and none for a turn in place."""
+    from ontogeny.core import runtime
+    from ontogeny.robustness import walking
+
+    rig = StepRig(WALKING)
+    p = stepper.vector(rig.ctl.step)
+    _f, _t, _n, _tr, ot = rig.run(p, None, duration_s=6.0, commands=[(0.0, 0.6, 0.0)], offset_trace=True)
+    assert ot.shape[1] == runtime.OFFSET_TRACE and ot[0, 17] >= 0.0 and np.all(np.diff(ot[:, 17]) >= 0.0)
+    assert ot[-1, 17] > 100.0  # some hundreds of J in 6 s of walking
+    row = walking.track(rig, p, 0.6, 0.0)
+    m = walk_search.measure(rig, p, [(0.0, 0.6, 0.0, 0.0)], walking.DURATION_S)
+    work, path, chord = m["segment_work"][0]
+    assert path >= chord >= walking.COT_MIN_M and row["cost_of_transport"] == work / (rig.mass_kg * walking.G * path)
+    assert 0.5 < row["cost_of_transport"] < 10.0 and 70.0 < rig.mass_kg < 80.0
+    assert walking.track(rig, p, 0.0, 0.0, 0.5)["cost_of_transport"] is None
+
+
 def test_the_viewer_builds_with_the_steering_keys_for_a_stepper():
     """The viewer's arrow keys set the stepper's command (ctl_set_command): its code for a
     controller with a stepper compiles (-Werror) where GLFW is there."""

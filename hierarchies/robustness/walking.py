@@ -9,10 +9,14 @@ schedule on the generated C), from rest:
     per step (a sole in contact on two ticks in a row, its travel);
   - **stop**: STOP_FROM_MPS forward for STOP_AT_S, then 0, 0: the steps taken after the stop and
     whether it stands (no fall by the end, the COM slower than QUIET_MPS over the last second);
-  - **long walk** (--long S): S seconds at STOP_FROM_MPS, fallen or not.
+  - **long walk** (--long S): S seconds at STOP_FROM_MPS, fallen or not;
+  - **cost of transport** of each row that ended COT_MIN_M or farther from where its measured part began: the
+    joints' mechanical work (the PD torques times the joint speeds, |.|, summed) over the body's
+    weight times the length of the COM's path, dimensionless (runtime_c's offset trace).
 
 Written to OUT: walk_report.json (every number), walk_report.md (the table) and walk_report.png
-(commanded against measured speed, and the footsteps of one walk seen from above).
+(commanded against measured speed, the footsteps of one walk seen from above, and the cost of
+transport against the speed walked).
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ SIDE = (0.2, -0.2)
 TURN = ((0.6, 0.5), (0.6, -0.5), (0.6, 1.0), (0.0, 0.5))  # (forward m/s, turn rad/s)
 DURATION_S, SETTLE_S = 12.0, walk_search.SETTLE_S
 STOP_FROM_MPS, STOP_AT_S, STOP_END_S, QUIET_MPS = 1.0, 6.0, 12.0, 0.05
+COT_MIN_M, G = 0.5, 9.81  # a cost of transport over less than this distance says little
 TAKEN = 15 + stepper.NOFF + 3  # the step trace's column of steps taken (ont_offset.h's ONT_STEP_TRACE)
 
 
@@ -47,7 +52,14 @@ def track(rig: StepRig, p, forward: float, left: float, turn: float = 0.0) -> di
             "forward_error_mps": None if seg is None else abs(got[0] - forward),
             "left_error_mps": None if seg is None else abs(got[1] - left),
             "turn_error_radps": None if seg is None else abs(got[2] - turn),
-            "slip_per_step_m": m["slip_per_step_m"]}
+            "slip_per_step_m": m["slip_per_step_m"], "cost_of_transport": cost_of_transport(rig, m["segment_work"][0])}
+
+
+def cost_of_transport(rig: StepRig, work) -> float | None:
+    """The joints' work over the weight times the COM's path, for a segment of COT_MIN_M or more."""
+    if work is None or work[2] < COT_MIN_M:  # in place (its sway's path is no distance walked)
+        return None
+    return work[0] / (rig.mass_kg * G * work[1])
 
 
 def stop(rig: StepRig, p) -> dict:
@@ -142,15 +154,16 @@ def markdown(r: dict) -> str:
              "velocity in the heading frame (forward, left) and the heading's turn rate (runtime_c's episode; "
              "`ontogeny walk-report`).", "",
              "| forward (m/s) | left (m/s) | turn (rad/s) | measured forward | measured left | measured turn | "
-             "\\|forward error\\| | \\|left error\\| | \\|turn error\\| | fell at (s) | steps | slip per step (cm) |",
-             "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+             "\\|forward error\\| | \\|left error\\| | \\|turn error\\| | fell at (s) | steps | slip per step (cm) | "
+             "cost of transport |",
+             "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for t in r["tracking"]:
         lines.append(f"| {t['forward_mps']:+.2f} | {t['left_mps']:+.2f} | {t['turn_radps']:+.2f} | "
                      f"{_num(t['measured_forward_mps'])} | {_num(t['measured_left_mps'])} | "
                      f"{_num(t['measured_turn_radps'])} | {_num(t['forward_error_mps'], '{:.2f}')} | "
                      f"{_num(t['left_error_mps'], '{:.2f}')} | {_num(t['turn_error_radps'], '{:.2f}')} | "
                      f"{_num(t['fall_s'], '{:.1f}') if t['fell'] else '-'} | {t['steps']} | "
-                     f"{100 * t['slip_per_step_m']:.1f} |")
+                     f"{100 * t['slip_per_step_m']:.1f} | {_num(t.get('cost_of_transport'), '{:.2f}')} |")
     s = r["stop"]
     lines += ["", f"Commanded 0.3-1.2 m/s forward: mean \\|forward error\\| {_num(r['forward_0.3_1.2_error_mean_mps'], '{:.2f}')} m/s, "
               f"mean sideways drift {_num(r['forward_0.3_1.2_drift_mean_mps'], '{:.2f}')} m/s (heading frame).", "",
@@ -171,7 +184,7 @@ def plot(r: dict, path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(15, 4))
     fw = [t for t in r["tracking"] if t["left_mps"] == 0.0 and t["turn_radps"] == 0.0]
     cmd = [t["forward_mps"] for t in fw]
     a.plot([min(cmd), max(cmd)], [min(cmd), max(cmd)], color="0.7", lw=1, label="commanded")
@@ -195,6 +208,16 @@ def plot(r: dict, path: Path) -> Path:
     b.set_ylabel("y (m)")
     b.set_title("footsteps from above (touchdowns)")
     b.legend(fontsize=8)
+    cot = [t for t in r["tracking"] if t.get("cost_of_transport") is not None]
+    c.plot([math.hypot(t["measured_forward_mps"], t["measured_left_mps"]) for t in cot],
+           [t["cost_of_transport"] for t in cot], "o")
+    for t in cot:
+        c.annotate(f"{t['forward_mps']:g}, {t['left_mps']:g}, {t['turn_radps']:g}",
+                   (math.hypot(t["measured_forward_mps"], t["measured_left_mps"]), t["cost_of_transport"]), fontsize=7,
+                   xytext=(3, 3), textcoords="offset points")
+    c.set_xlabel("speed walked (m/s)")
+    c.set_ylabel("joint work / (weight x distance)")
+    c.set_title("cost of transport (labels: the command)")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ontogeny.core import controller, network, runtime, stepper
+from ontogeny.core import controller, model, network, runtime, stepper
 from ontogeny.train.controller_task import tasks as controller_tasks
 
 # s after the onset a training push is judged on: a stepper that steps for a few seconds and
@@ -107,6 +107,9 @@ class StepRig:
             net = network.masked(net, self.ctl.mask_of(self.ctl.module_names) & ~self.ctl.mask_of(without))
         self.net = runtime.NetHandle(net)
         self.standing_com_height = float(self.sim.standing_com_height)
+        import mujoco  # loaded already: the runtime's library needs it
+
+        self.mass_kg = float(mujoco.mj_getTotalmass(model.load(tasks.model, passive_springs=tasks.passive_springs)))
         if roles is None:
             roles = self.ctl.step["outputs"] if getattr(self.ctl, "step", None) else stepper.ROLES
         self.joint = stepper.joints({"outputs": list(roles)}, self.names)

@@ -122,7 +122,9 @@ def params_of(x, prior: dict) -> list:
 def measure(rig: StepRig, p, schedule, duration_s: float = DURATION_S) -> dict:
     """One walking episode: {fell, fall_s, steps, segments: [(forward, left, turn, v_f, v_l, w)
     (the command, then the heading-frame velocity and the turn rate measured) or None if it
-    fell before the segment's end], slip_m (the soles' travel in contact: path length, the
+    fell before the segment's end], segment_work: [(the joints' mechanical work J, the length of
+    the COM's path over the floor, and from where it started to where it ended, m) over each
+    segment's measured part, or None], slip_m (the soles' travel in contact: path length, the
     rocking of a sole site included), slip_per_step_m, soles_moved_m (the farther sole's distance
     from where it was at SETTLED_S)}."""
     schedule = [tuple(c) + (0.0,) * (4 - len(c)) for c in schedule]  # (from s, forward, left[, turn: 0])
@@ -130,14 +132,18 @@ def measure(rig: StepRig, p, schedule, duration_s: float = DURATION_S) -> dict:
                                               offset_trace=True)
     t = trace[:, 0]
     yaw = np.unwrap(np.nan_to_num(trace[:, 16]))
-    segs = []
+    segs, work = [], []
     for k, (t0, fwd, left, turn) in enumerate(schedule):
         t1 = schedule[k + 1][0] if k + 1 < len(schedule) else duration_s
         sel = np.flatnonzero((t >= t0 + SETTLE_S) & (t < t1) & ~np.isnan(t))
         if fell and t_fall < t1 or len(sel) < 2:
             segs.append(None)
+            work.append(None)
             continue
         a, b = sel[0], sel[-1]
+        path = float(np.sum(np.hypot(np.diff(trace[a:b + 1, 11]), np.diff(trace[a:b + 1, 12]))))  # a curve's whole length
+        chord = float(np.hypot(trace[b, 11] - trace[a, 11], trace[b, 12] - trace[a, 12]))
+        work.append((float(trace[b, 17] - trace[a, 17]), path, chord))
         segs.append((fwd, left, turn, float(np.mean(trace[sel, 14])), float(np.mean(trace[sel, 15])),
                      (yaw[b] - yaw[a]) / (t[b] - t[a])))
     # slip: a sole flat on the floor (below CONTACT_M) on two ticks in a row, its travel (world x, y),
@@ -152,7 +158,7 @@ def measure(rig: StepRig, p, schedule, duration_s: float = DURATION_S) -> dict:
     first, last = (np.flatnonzero(ok)[[0, -1]] if ok.any() else (0, 0))
     moved = max(float(np.hypot(trace[last, x] - trace[first, x], trace[last, y] - trace[first, y]))
                 for x, y in ((7, 8), (9, 10)))
-    return {"fell": fell, "fall_s": t_fall, "steps": taken, "segments": segs, "slip_m": slip,
+    return {"fell": fell, "fall_s": t_fall, "steps": taken, "segments": segs, "segment_work": work, "slip_m": slip,
             "slip_per_step_m": slip / max(taken, 1), "soles_moved_m": moved}
 
 
