@@ -114,9 +114,16 @@ def test_a_masked_network_evaluates_as_the_mask_does():
 
 
 def test_walk_report_masks_modules_and_refuses_one_the_controller_lacks(tmp_path, capsys):
-    """walk-report --without LIST: an unknown module is refused in one line (exit 2), nothing
-    written."""
+    """walk-report --without LIST, as docs/walking.md runs it on the character (one row here):
+    with reaching masked off it walks 0.6 m/s as told and its cost of transport is reported;
+    an unknown module is refused in one line (exit 2), nothing written."""
     from ontogeny import cli
+    from ontogeny.robustness import walking
+
+    r = walking.report(CHARACTER, tmp_path / "ok", forward=(0.6,), side=(), turn=(), without=("reaching",))
+    row = r["tracking"][0]
+    assert not row["fell"] and abs(row["measured_forward_mps"] - 0.6) < 0.1 and row["cost_of_transport"] > 0.0
+    assert "cost of transport" in (tmp_path / "ok" / "walk_report.md").read_text()
 
     assert cli.main(["walk-report", str(CHARACTER), "--without", "reachin", "--out", str(tmp_path / "w")]) == 2
     err = capsys.readouterr().err

@@ -248,6 +248,14 @@ class Killed(Exception):
     pass
 
 
+def kill_at(module: str, generation: int):
+    """A trainer's on_generation that kills the run after that module's generation."""
+    def kill(line):
+        if line["module"] == module and line["generation"] == generation:
+            raise Killed
+    return kill
+
+
 def test_a_walker_module_starts_from_the_gait_its_spec_names_and_resumes_without_the_file(tmp_path, monkeypatch):
     """stepper.start: the walker's search starts from that gait (walk_search.gait_of: the shipped
     walking's record here), read once when the run begins: the checkpoint and run.json keep it,
@@ -268,13 +276,9 @@ def test_a_walker_module_starts_from_the_gait_its_spec_names_and_resumes_without
     monkeypatch.setattr(walk_search.WalkSearch, "__init__", spy)
     sets = WALK_SMALL + [f'walking.stepper.start="{record}"']
     killed = tmp_path / "killed"
-
-    def kill(line):
-        if line["module"] == "walking" and line["generation"] == 0:
-            raise Killed
-
     with pytest.raises(Killed):
-        train.Trainer(WALK_SPEC, killed, seed=5, threads=2, progress=False, sets=sets, on_generation=kill).run()
+        train.Trainer(WALK_SPEC, killed, seed=5, threads=2, progress=False, sets=sets,
+                      on_generation=kill_at("walking", 0)).run()
     assert seen == [gait] and train.load_checkpoint(killed / "checkpoint.pkl")["starts"] == {"walking": gait}
     assert json.loads((killed / "run.json").read_text())["walker_starts"]["walking"] == {"path": str(record), "gait": gait}
     record.unlink()
@@ -321,13 +325,9 @@ def test_a_walking_spec_trains_end_to_end_and_a_killed_run_resumes_to_the_same_b
         entry["validation_objective"]
 
     killed = tmp_path / "killed"
-
-    def kill(line):
-        if line["module"] == "walking" and line["generation"] == 0:
-            raise Killed
-
     with pytest.raises(Killed):
-        train.Trainer(WALK_SPEC, killed, seed=5, threads=2, progress=False, sets=WALK_SMALL, on_generation=kill).run()
+        train.Trainer(WALK_SPEC, killed, seed=5, threads=2, progress=False, sets=WALK_SMALL,
+                      on_generation=kill_at("walking", 0)).run()
     state = train.load_checkpoint(killed / "checkpoint.pkl")
     assert state["current"]["module"] == "walking" and state["current"]["generation"] == 1
     bad = json.loads(json.dumps(state["current"]["walk_search"]))

@@ -22,6 +22,7 @@ as `robustness --random`'s fell_body: a character that steps wide and stands has
 from __future__ import annotations
 
 import ctypes as ct
+import functools
 import math
 import threading
 from pathlib import Path
@@ -107,9 +108,7 @@ class StepRig:
             net = network.masked(net, self.ctl.mask_of(self.ctl.module_names) & ~self.ctl.mask_of(without))
         self.net = runtime.NetHandle(net)
         self.standing_com_height = float(self.sim.standing_com_height)
-        import mujoco  # loaded already: the runtime's library needs it
-
-        self.mass_kg = float(mujoco.mj_getTotalmass(model.load(tasks.model, passive_springs=tasks.passive_springs)))
+        self._model = (tasks.model, tasks.passive_springs)
         if roles is None:
             roles = self.ctl.step["outputs"] if getattr(self.ctl, "step", None) else stepper.ROLES
         self.joint = stepper.joints({"outputs": list(roles)}, self.names)
@@ -117,6 +116,15 @@ class StepRig:
         self.evaluations = 0
         self._count = threading.Lock()
         self._tasks: dict = {}
+
+    @functools.cached_property
+    def mass_kg(self) -> float:
+        """The character's mass (MuJoCo's total of the model's bodies): for the cost of transport,
+        read once when asked (a search never asks)."""
+        import mujoco  # loaded already: the runtime's library needs it
+
+        path, springs = self._model
+        return float(mujoco.mj_getTotalmass(model.load(path, passive_springs=springs)))
 
     def _task_pair(self, duration_s: float):
         key = round(duration_s, 6)
