@@ -49,6 +49,7 @@ typedef struct PFX_step_state_ {
   int close;          /* 1: a closing step (captured, the soles back to their quiet place) */
   int lifted;         /* 1: the swing sole has left contact since lift-off */
   int walked;         /* 1: walking, or stopping (after a walk: walking's march, in place) until QUIET */
+  int stopped;        /* 1: quiet where a stop (stop_mode 1) ended: no closing step of the recovery's, until a step */
   int frames;         /* control ticks since this phase (or this step) began */
   int since;          /* ticks since the reset, up to arm_s */
   int fade;           /* ticks since the held offsets began to fade */
@@ -71,7 +72,7 @@ CORE = """\
 LINKvoid PFX_step_reset(PFX_step_state* s) {
   int k;
   s->phase = UPFX_STEP_QUIET, s->swing = -1, s->frames = 0, s->since = 0, s->fade = 0, s->steps = 0;
-  s->cross = 0, s->close = 0, s->lifted = 0, s->walked = 0;
+  s->cross = 0, s->close = 0, s->lifted = 0, s->walked = 0, s->stopped = 0;
   s->taken = 0;
   s->prev_h[0] = HUGE_VAL, s->prev_h[1] = HUGE_VAL;
   s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
@@ -105,6 +106,7 @@ static void PFX_step_start(PFX_step_state* s, int leg, double fx, double fy, int
   s->phase = UPFX_STEP_SWING, s->frames = 0, s->fade = 0;
   s->steps++;
   s->taken++;
+  s->stopped = 0;
   s->init[0] = sig * fx, s->init[1] = -fy;
   for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = net[k] + s->off[k]; /* the targets of now, held */
 }
@@ -156,9 +158,13 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
                       const double cmd[3], const double net[UPFX_NSTEP_OFF], double off[UPFX_NSTEP_OFF]) {
   double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
   const int armed = (double)s->since / hz >= p[UPFX_STEP_ARM_S];
-  const double dv = p[UPFX_STEP_WALK_ACCEL_MPS2] / hz, turn = armed ? cmd[2] : 0.0; /* the turn counts at once */
+  const double turn = armed ? cmd[2] : 0.0; /* the turn counts at once */
+  /* a stand commanded (0, 0, 0); with stop_mode 1 the velocity walked at falls to it at stop_accel_mps2 */
+  const int stand = (armed ? cmd[0] : 0.0) == 0.0 && (armed ? cmd[1] : 0.0) == 0.0 && turn == 0.0;
+  const int stop = p[UPFX_STEP_STOP_MODE] > 0.5;
+  const double dv = (stop && stand ? p[UPFX_STEP_STOP_ACCEL_MPS2] : p[UPFX_STEP_WALK_ACCEL_MPS2]) / hz;
   double kx, ky, ux, uy, omega, xi_x, xi_y, box[4], ex, ey, t, keep, pw[UPFX_NSTEP_PARAM];
-  int contact[2], walk, out, more, apart, landed, k;
+  int contact[2], walk, stopping, out, more, apart, landed, k;
   if (!armed) s->since++;
   /* the command counts once armed (before, no step may start: a stand); the velocity walked at
    * approaches it at walk_accel_mps2 (exactly it once within a tick's change: 0 stands) */
@@ -172,11 +178,16 @@ LINKint PFX_step_frame(PFX_step_state* s, const double* p, double hz, const doub
    * touchdown and no closing step (the recovery's gait carried the body on; walking's closing step,
    * the soles 0.5 m across, fell), until quiet; from a quiet stance it is the recovery's */
   s->walked = walk ? 1 : (s->phase == UPFX_STEP_QUIET ? 0 : s->walked);
+  s->stopped = walk ? 0 : s->stopped;
+  stopping = stop && !walk && s->walked; /* the stop gait, until QUIET */
   ux = vx - kx, uy = vy - ky;    /* the velocity xi and the balance law see: from the commanded one */
   if (walk || s->walked) { /* the parameters of a walking tick: each GAIT one replaced by its walk_ copy */
     for (k = 0; k < UPFX_NSTEP_PARAM; k++) pw[k] = p[k];
 GAIT_SWAP
     pw[UPFX_STEP_TORSO_PITCH_RAD] = p[UPFX_STEP_WALK_TORSO_PITCH_RAD] + p[UPFX_STEP_WALK_LEAN_PER_MPS] * kx;
+    if (stopping) { /* stopping: each STOP_GAIT one replaced by its stop_ copy, the support margins stop_support_m */
+STOP_SWAP
+    }
     p = pw;
   }
   omega = sqrt(UPFX_STEP_G / p[UPFX_STEP_COM_HEIGHT_M]);
@@ -198,7 +209,9 @@ GAIT_SWAP
     if (!contact[s->swing]) s->lifted = 1;
     landed = s->lifted && contact[s->swing];
     if (t >= p[UPFX_STEP_SWING_MIN_S] && (landed || t >= p[UPFX_STEP_SWING_MAX_S])) { /* touchdown */
-      if ((out || walk || s->walked) && more && landed) { /* stopping: walking's march, no closing step */
+      /* stopping: walking's march, no closing step; or (stop_mode 1) RETURN, whence a stop step with the
+       * foot the capture point calls for while it is out */
+      if ((out || walk || s->walked) && !stopping && more && landed) {
         PFX_step_start(s, 1 - s->swing, fx, fy, 0, net, p[UPFX_STEP_WALK_TURN_S] * turn); /* the next, the other foot */
       } else {
         s->phase = UPFX_STEP_RETURN, s->frames = 0, s->fade = 0;
@@ -206,7 +219,7 @@ GAIT_SWAP
         s->yaw_hold[0] = s->off[UPFX_STEP_TURN], s->yaw_hold[1] = s->off[UPFX_STEP_TURN + 1];
       }
     }
-  } else if (armed && more && (out || walk || (apart && !s->walked))) { /* which foot: across, near (side step) or far (crossing); else unloaded */
+  } else if (armed && more && (out || walk || (apart && (stopping || !(s->walked || s->stopped))))) { /* which foot: across, near (side step) or far (crossing); else unloaded */
     int cross = 0;
     if (out) {
       ex = xi_x > box[1] ? xi_x - box[1] : (xi_x < box[0] ? xi_x - box[0] : 0.0);
@@ -265,6 +278,7 @@ GAIT_SWAP
      * the same way over the stance foot; both are inward yaw for sig (right +1) */
     off[UPFX_STEP_TURN] = off[UPFX_STEP_TURN + 1] = a * (sig * s->yaw);
   } else if (s->phase == UPFX_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
+    if (stopping) s->stopped = 1; /* the stop's stance stays: its own closing step was stop_close_tol_m's */
     s->phase = UPFX_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1, s->cross = 0, s->close = 0;
     for (k = 0; k < UPFX_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;
     s->yaw = 0.0, s->yaw_hold[0] = 0.0, s->yaw_hold[1] = 0.0;
@@ -312,7 +326,10 @@ def _param_enum() -> str:
 def render(text: str, prefix: str, static: bool) -> str:
     """HEADER or CORE with this prefix; static functions for generated code, external for runtime_c."""
     swap = "\n".join(f"    pw[UPFX_STEP_{n.upper()}] = p[UPFX_STEP_WALK_{n.upper()}];" for n in stepmod.GAIT)
+    stop = "\n".join([f"      pw[UPFX_STEP_{n.upper()}] = p[UPFX_STEP_STOP_{n.upper()}];" for n in stepmod.STOP_GAIT] +
+                     [f"      pw[UPFX_STEP_{n.upper()}] = p[UPFX_STEP_STOP_SUPPORT_M];" for n in stepmod.STOP_BOX])
     text = text.replace("PARAM_ENUM", _param_enum()).replace("NREAD_VALUE", str(stepmod.NREAD)).replace("GAIT_SWAP", swap)
+    text = text.replace("STOP_SWAP", stop)
     text = text.replace("UPFX_", f"{prefix.upper()}_").replace("PFX_", f"{prefix}_")
     return text.replace("LINK", "static " if static else "")
 
@@ -380,6 +397,22 @@ def header(spec) -> str:
     wp = lambda n: p_or("walk_" + n)  # noqa: E731
     import textwrap
 
+    if p_or("stop_mode") > 0.5:
+        stop_text = (f"Back to 0, 0, 0 after a walk (stop_mode 1) the velocity walked at falls to 0 at {_s(p_or('stop_accel_mps2'))} m/s^2 "
+                     "and the steps go on with the stop gait (walking's swing, each of {U}_STEP_STOP_* in place of its "
+                     f"own: the stride {_s(p_or('stop_place_d'))} rad per m and {_s(p_or('stop_place_v'))} per m/s, the pelvis at "
+                     f"{_s(p_or('stop_torso_pitch_rad'))} rad); every touchdown goes to RETURN, whence the next step (the foot as "
+                     "a recovery's) while xi is outside the soles' box grown "
+                     f"{_s(p_or('stop_support_m'))} m every way; then RETURN and QUIET as after a recovery (a closing step "
+                     "if the soles are apart). From a quiet stance 0, 0, 0 is the recovery, whose parameters walking and "
+                     "stopping leave as they were.")
+    else:
+        stop_text = ("Back to 0, 0, 0 after a walk it marches in place with walking's gait (it stays where it "
+                     "stopped, but steps on: stop_mode 0, no quiet stance); from a quiet stance 0, 0, 0 is the "
+                     "recovery, whose parameters walking leaves as they were.")
+    stop_text = "\n * ".join(textwrap.wrap(stop_text.replace("{U}", U), 95))
+    import textwrap
+
     driven = "\n * ".join(textwrap.wrap("The offsets add to the targets of " + ", ".join(c.step["outputs"]) +
                                        ", each sum clamped to its joint's range.", 95))
     return f"""
@@ -444,9 +477,7 @@ def header(spec) -> str:
  * Turning (open loop: nothing senses yaw): in every swing both hips yaw {_s(p_or('walk_turn_s'))} x the turn rate
  * (rad per rad/s), the swing foot toward the turn and the pelvis over the stance foot the same
  * way, when the section drives hip_r_rotation and hip_l_rotation{turns}.
- * Back to 0, 0, 0 after a walk it marches in place with walking's gait (it stays where it
- * stopped, but steps on: no quiet stance yet); from a quiet stance 0, 0, 0 is the recovery, whose
- * parameters walking leaves as they were.
+ * {stop_text}
  * {P}_init sets 0, 0, 0; a fault keeps the command.{untrained}
  */
 extern const double {P}_step_param[{U}_NSTEP_PARAM];

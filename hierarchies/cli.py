@@ -254,7 +254,7 @@ def _train(args: argparse.Namespace) -> int:
     for m in trainer.results():
         state = "reached" if m["reached"] else "NOT reached"
         what = (f"validation {m['validation_stood']}/{m['validation_n']} pushes stood" if m["optimizer"] == "stepper"
-                else f"validation objective {m['validation_objective']:.3f} (at most)" if m["optimizer"] == "walker"
+                else f"validation objective {m['validation_objective']:.3f} (at most)" if m["optimizer"] in ("walker", "stopper")
                 else f"best {m['fraction']:.3f} of max")
         print(f"  {m['name']:<12} {m['generations']:>4} generations {m['wall_s']:>8.1f} s  "
               f"{what}, threshold {m['threshold']:.2f} {state}")

@@ -12,7 +12,7 @@
 void ont_step_reset(ont_step_state* s) {
   int k;
   s->phase = ONT_STEP_QUIET, s->swing = -1, s->frames = 0, s->since = 0, s->fade = 0, s->steps = 0;
-  s->cross = 0, s->close = 0, s->lifted = 0, s->walked = 0;
+  s->cross = 0, s->close = 0, s->lifted = 0, s->walked = 0, s->stopped = 0;
   s->taken = 0;
   s->prev_h[0] = HUGE_VAL, s->prev_h[1] = HUGE_VAL;
   s->init[0] = 0.0, s->init[1] = 0.0, s->target[0] = 0.0, s->target[1] = 0.0;
@@ -46,6 +46,7 @@ static void ont_step_start(ont_step_state* s, int leg, double fx, double fy, int
   s->phase = ONT_STEP_SWING, s->frames = 0, s->fade = 0;
   s->steps++;
   s->taken++;
+  s->stopped = 0;
   s->init[0] = sig * fx, s->init[1] = -fy;
   for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = net[k] + s->off[k]; /* the targets of now, held */
 }
@@ -97,9 +98,13 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
                       const double cmd[3], const double net[ONT_NSTEP_OFF], double off[ONT_NSTEP_OFF]) {
   double cx = x[0], cy = x[1], vx = x[2], vy = x[3], fx = x[4], fy = x[5], hr = x[6], hl = x[7], pitch = x[8], roll = x[9];
   const int armed = (double)s->since / hz >= p[ONT_STEP_ARM_S];
-  const double dv = p[ONT_STEP_WALK_ACCEL_MPS2] / hz, turn = armed ? cmd[2] : 0.0; /* the turn counts at once */
+  const double turn = armed ? cmd[2] : 0.0; /* the turn counts at once */
+  /* a stand commanded (0, 0, 0); with stop_mode 1 the velocity walked at falls to it at stop_accel_mps2 */
+  const int stand = (armed ? cmd[0] : 0.0) == 0.0 && (armed ? cmd[1] : 0.0) == 0.0 && turn == 0.0;
+  const int stop = p[ONT_STEP_STOP_MODE] > 0.5;
+  const double dv = (stop && stand ? p[ONT_STEP_STOP_ACCEL_MPS2] : p[ONT_STEP_WALK_ACCEL_MPS2]) / hz;
   double kx, ky, ux, uy, omega, xi_x, xi_y, box[4], ex, ey, t, keep, pw[ONT_NSTEP_PARAM];
-  int contact[2], walk, out, more, apart, landed, k;
+  int contact[2], walk, stopping, out, more, apart, landed, k;
   if (!armed) s->since++;
   /* the command counts once armed (before, no step may start: a stand); the velocity walked at
    * approaches it at walk_accel_mps2 (exactly it once within a tick's change: 0 stands) */
@@ -113,6 +118,8 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
    * touchdown and no closing step (the recovery's gait carried the body on; walking's closing step,
    * the soles 0.5 m across, fell), until quiet; from a quiet stance it is the recovery's */
   s->walked = walk ? 1 : (s->phase == ONT_STEP_QUIET ? 0 : s->walked);
+  s->stopped = walk ? 0 : s->stopped;
+  stopping = stop && !walk && s->walked; /* the stop gait, until QUIET */
   ux = vx - kx, uy = vy - ky;    /* the velocity xi and the balance law see: from the commanded one */
   if (walk || s->walked) { /* the parameters of a walking tick: each GAIT one replaced by its walk_ copy */
     for (k = 0; k < ONT_NSTEP_PARAM; k++) pw[k] = p[k];
@@ -138,6 +145,23 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     pw[ONT_STEP_SWING_S] = p[ONT_STEP_WALK_SWING_S];
     pw[ONT_STEP_SWING_MAX_S] = p[ONT_STEP_WALK_SWING_MAX_S];
     pw[ONT_STEP_TORSO_PITCH_RAD] = p[ONT_STEP_WALK_TORSO_PITCH_RAD] + p[ONT_STEP_WALK_LEAN_PER_MPS] * kx;
+    if (stopping) { /* stopping: each STOP_GAIT one replaced by its stop_ copy, the support margins stop_support_m */
+      pw[ONT_STEP_SWING_HIP_B_RAD] = p[ONT_STEP_STOP_SWING_HIP_B_RAD];
+      pw[ONT_STEP_PLACE_D] = p[ONT_STEP_STOP_PLACE_D];
+      pw[ONT_STEP_PLACE_V] = p[ONT_STEP_STOP_PLACE_V];
+      pw[ONT_STEP_PLACE_D_SIDE] = p[ONT_STEP_STOP_PLACE_D_SIDE];
+      pw[ONT_STEP_PLACE_V_SIDE] = p[ONT_STEP_STOP_PLACE_V_SIDE];
+      pw[ONT_STEP_SWING_OUT_RAD] = p[ONT_STEP_STOP_SWING_OUT_RAD];
+      pw[ONT_STEP_STANCE_KNEE_RAD] = p[ONT_STEP_STOP_STANCE_KNEE_RAD];
+      pw[ONT_STEP_TORSO_PITCH_RAD] = p[ONT_STEP_STOP_TORSO_PITCH_RAD];
+      pw[ONT_STEP_CLOSE_TOL_M] = p[ONT_STEP_STOP_CLOSE_TOL_M];
+      pw[ONT_STEP_RETURN_S] = p[ONT_STEP_STOP_RETURN_S];
+      pw[ONT_STEP_ANKLE_FB_PER_M] = p[ONT_STEP_STOP_ANKLE_FB_PER_M];
+      pw[ONT_STEP_HIP_FB_PER_M] = p[ONT_STEP_STOP_HIP_FB_PER_M];
+      pw[ONT_STEP_SUPPORT_FRONT_M] = p[ONT_STEP_STOP_SUPPORT_M];
+      pw[ONT_STEP_SUPPORT_BACK_M] = p[ONT_STEP_STOP_SUPPORT_M];
+      pw[ONT_STEP_SUPPORT_SIDE_M] = p[ONT_STEP_STOP_SUPPORT_M];
+    }
     p = pw;
   }
   omega = sqrt(ONT_STEP_G / p[ONT_STEP_COM_HEIGHT_M]);
@@ -159,7 +183,9 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
     if (!contact[s->swing]) s->lifted = 1;
     landed = s->lifted && contact[s->swing];
     if (t >= p[ONT_STEP_SWING_MIN_S] && (landed || t >= p[ONT_STEP_SWING_MAX_S])) { /* touchdown */
-      if ((out || walk || s->walked) && more && landed) { /* stopping: walking's march, no closing step */
+      /* stopping: walking's march, no closing step; or (stop_mode 1) RETURN, whence a stop step with the
+       * foot the capture point calls for while it is out */
+      if ((out || walk || s->walked) && !stopping && more && landed) {
         ont_step_start(s, 1 - s->swing, fx, fy, 0, net, p[ONT_STEP_WALK_TURN_S] * turn); /* the next, the other foot */
       } else {
         s->phase = ONT_STEP_RETURN, s->frames = 0, s->fade = 0;
@@ -167,7 +193,7 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
         s->yaw_hold[0] = s->off[ONT_STEP_TURN], s->yaw_hold[1] = s->off[ONT_STEP_TURN + 1];
       }
     }
-  } else if (armed && more && (out || walk || (apart && !s->walked))) { /* which foot: across, near (side step) or far (crossing); else unloaded */
+  } else if (armed && more && (out || walk || (apart && (stopping || !(s->walked || s->stopped))))) { /* which foot: across, near (side step) or far (crossing); else unloaded */
     int cross = 0;
     if (out) {
       ex = xi_x > box[1] ? xi_x - box[1] : (xi_x < box[0] ? xi_x - box[0] : 0.0);
@@ -226,6 +252,7 @@ int ont_step_frame(ont_step_state* s, const double* p, double hz, const double x
      * the same way over the stance foot; both are inward yaw for sig (right +1) */
     off[ONT_STEP_TURN] = off[ONT_STEP_TURN + 1] = a * (sig * s->yaw);
   } else if (s->phase == ONT_STEP_RETURN && keep <= 0.0) { /* the offsets are back to 0 */
+    if (stopping) s->stopped = 1; /* the stop's stance stays: its own closing step was stop_close_tol_m's */
     s->phase = ONT_STEP_QUIET, s->frames = 0, s->steps = 0, s->swing = -1, s->cross = 0, s->close = 0;
     for (k = 0; k < ONT_NSTEP_OFF; k++) s->hold[k] = 0.0, off[k] = 0.0;
     s->yaw = 0.0, s->yaw_hold[0] = 0.0, s->yaw_hold[1] = 0.0;

@@ -78,6 +78,21 @@ enum {
   ONT_STEP_WALK_SWING_MIN_S = 61, /* walking: swing_min_s's role [0, 5] */
   ONT_STEP_WALK_SWING_S = 62, /* walking: swing_s's role [0.02, 5] */
   ONT_STEP_WALK_SWING_MAX_S = 63, /* walking: swing_max_s's role [0.02, 10] */
+  ONT_STEP_STOP_MODE = 64, /* stopping after a walk: 0, walking's march in place; 1, the stop gait's steps until a touchdown with the capture point inside the stop box, then quiet (a whole number) [0, 1] */
+  ONT_STEP_STOP_ACCEL_MPS2 = 65, /* stopping (stop_mode 1, the command 0, 0, 0): the velocity walked at falls to 0 at this rate, m/s^2 [0.01, 100] */
+  ONT_STEP_STOP_SUPPORT_M = 66, /* stopping: the support box reaches this far beyond the soles every way [0, 1] */
+  ONT_STEP_STOP_SWING_HIP_B_RAD = 67, /* stopping: swing_hip_b_rad's role [-2.5, 2.5] */
+  ONT_STEP_STOP_PLACE_D = 68, /* stopping: place_d's role [-5, 5] */
+  ONT_STEP_STOP_PLACE_V = 69, /* stopping: place_v's role [-5, 5] */
+  ONT_STEP_STOP_PLACE_D_SIDE = 70, /* stopping: place_d_side's role [-5, 5] */
+  ONT_STEP_STOP_PLACE_V_SIDE = 71, /* stopping: place_v_side's role [-5, 5] */
+  ONT_STEP_STOP_SWING_OUT_RAD = 72, /* stopping: swing_out_rad's role [-1, 1] */
+  ONT_STEP_STOP_STANCE_KNEE_RAD = 73, /* stopping: stance_knee_rad's role [-1, 2] */
+  ONT_STEP_STOP_TORSO_PITCH_RAD = 74, /* stopping: torso_pitch_rad's role [-1, 1] */
+  ONT_STEP_STOP_ANKLE_FB_PER_M = 75, /* stopping: ankle_fb_per_m's role [-20, 20] */
+  ONT_STEP_STOP_HIP_FB_PER_M = 76, /* stopping: hip_fb_per_m's role [-20, 20] */
+  ONT_STEP_STOP_CLOSE_TOL_M = 77, /* stopping: close_tol_m's role [0, 2] */
+  ONT_STEP_STOP_RETURN_S = 78, /* stopping: return_s's role [0.01, 10] */
   ONT_NSTEP_PARAM
 };
 enum { ONT_STEP_QUIET = 0, ONT_STEP_SWING = 1, ONT_STEP_RETURN = 2 }; /* ont_step_state.phase */
@@ -94,6 +109,7 @@ typedef struct ont_step_state_ {
   int close;          /* 1: a closing step (captured, the soles back to their quiet place) */
   int lifted;         /* 1: the swing sole has left contact since lift-off */
   int walked;         /* 1: walking, or stopping (after a walk: walking's march, in place) until QUIET */
+  int stopped;        /* 1: quiet where a stop (stop_mode 1) ended: no closing step of the recovery's, until a step */
   int frames;         /* control ticks since this phase (or this step) began */
   int since;          /* ticks since the reset, up to arm_s */
   int fade;           /* ticks since the held offsets began to fade */

@@ -29,9 +29,9 @@ def test_the_character_is_its_spec_run_to_the_bit():
     assert made.module_names == ["posing", "standing", "recovery", "reaching"]
     state = train.load_checkpoint(CHARACTER / "checkpoint.pkl")
     stepping, walking = state["completed"]["stepping"]["params"], state["completed"]["walking"]["params"]
-    for n in stepper.PARAM_NAMES:
+    for n, got in zip(stepper.PARAM_NAMES, stepper.vector(made.step)):  # stop_ ones absent: their defaults
         want = walking[n] if n in walk_search.SEARCHED else stepping.get(n, stepper.DEFAULTS[n])
-        assert made.step["params"][n] == want, n
+        assert got == want, n
     # the walker started from the gait its spec names (read when the run began, kept in the checkpoint)
     hier = specmod.load(CHARACTER / "spec.toml")
     m = hier.module("walking")

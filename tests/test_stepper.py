@@ -67,6 +67,39 @@ def recorded(made):
     return rows
 
 
+@pytest.fixture(scope="module")
+def made_stop():
+    """The shipped walking with the stop gait on (stop_mode 1, the stop search's prior: each stop_
+    copy at its walking value), so the stop's steps, its RETURN, its closing step (a tolerance of
+    0.2 m) and the quiet stance it leaves (stopped) are checked too."""
+    from ontogeny.train import stop_search
+    from ontogeny.train.step_search import StepRig
+
+    rig = StepRig(TRAINED_DIR / "walking")
+    prior = dict(stop_search.prior_of(rig), stop_close_tol_m=0.2)
+    return stepper.with_step(rig.ctl, stepper.section([prior[n] for n in stepper.PARAM_NAMES]))
+
+
+@pytest.fixture(scope="module")
+def recorded_stop(made_stop):
+    """Runtime episodes of made_stop: forward 0.8 m/s then 0, 0, 0; back 0.3 m/s then 0, 0, 0
+    then pushed from behind (the recovery's step from the stopped stance); to the left then a turn
+    then 0, 0, 0."""
+    from ontogeny.train.step_search import StepRig
+
+    rig = StepRig(TRAINED_DIR / "walking", ctl=made_stop)
+    p = stepper.vector(made_stop.step)
+    rows = []
+    for cmds, push in (([(0.4, 0.8, 0.0), (2.4, 0.0, 0.0)], None),
+                       ([(0.4, -0.3, 0.0), (2.0, 0.0, 0.0)],
+                        {"angle_deg": 0.0, "force_N": 300.0, "duration_s": 0.1, "body": "thorax", "onset_s": 5.5}),
+                       ([(0.4, 0.0, 0.3), (1.6, 0.0, 0.0, 0.5), (2.6, 0.0, 0.0)], None)):
+        fell, _, taken, tr = rig.run(p, push, duration_s=7.0, trace=True, stop_on_fall=False, commands=cmds)
+        rows.append(tr)
+    return rows
+
+
+CASES = {"recovery": ("made", "recorded"), "stop gait": ("made_stop", "recorded_stop")}
 CMD = slice(15 + 2 * NOFF + 4, 15 + 2 * NOFF + 7)  # a step trace's command columns (forward, left, turn)
 
 
@@ -108,8 +141,11 @@ def test_rendered_runtime_files_are_current():
     assert templates_step.main(["--check"]) == 0
 
 
-def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded):
-    """ont_step_frame through ctypes against Stepper.frame, every state field, every frame."""
+@pytest.mark.parametrize("case", CASES)
+def test_runtime_ont_step_matches_the_python_reference_to_the_bit(request, case):
+    """ont_step_frame through ctypes against Stepper.frame, every state field, every frame: the
+    recovery and walking (made, recorded), the stop gait (made_stop, recorded_stop)."""
+    made, recorded = (request.getfixturevalue(n) for n in CASES[case])
     lib = runtime.lib()
     p = (ct.c_double * stepper.NPARAM)(*stepper.vector(made.step))
     st = runtime.StepStateStruct()
@@ -117,7 +153,7 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
     x = (ct.c_double * stepper.NREAD)()
     net = (ct.c_double * NOFF)()
     off = (ct.c_double * NOFF)()
-    phases, taken, crossed, commanded = set(), 0, False, set()
+    phases, taken, crossed, commanded, stopped = set(), 0, False, set(), set()
     for tr in recorded:  # each episode from a reset, as it ran
         lib.ont_step_reset(ct.byref(st))
         ref.reset()
@@ -134,8 +170,8 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
             assert [v.hex() for v in off] == [v.hex() for v in want], f"frame {k}"
             assert [v.hex() for v in row[15:15 + NOFF]] == [v.hex() for v in want], f"frame {k}: the episode's"
             s = ref.state()
-            got = {f: getattr(st, f) for f in ("phase", "swing", "cross", "close", "lifted", "walked", "frames", "since",
-                                             "fade", "steps", "taken")}
+            got = {f: getattr(st, f) for f in ("phase", "swing", "cross", "close", "lifted", "walked", "stopped", "frames",
+                                             "since", "fade", "steps", "taken")}
             assert got == {f: s[f] for f in got}, f"frame {k}"
             for f in ("prev_h", "init", "target", "hold", "off", "out", "walk_v", "yaw_hold"):
                 assert [float(v).hex() for v in getattr(st, f)] == [v.hex() for v in s[f]], f"frame {k}: {f}"
@@ -143,9 +179,14 @@ def test_runtime_ont_step_matches_the_python_reference_to_the_bit(made, recorded
             phases.add(s["phase"])
             crossed |= s["cross"] == 1
             commanded.add(tuple(cmd))
+            stopped.add((s["stopped"], s["close"], s["walked"]))
         taken += ref.taken
-    assert phases == {stepper.QUIET, stepper.SWING, stepper.RETURN} and taken >= 6 and crossed
-    assert commanded == {(0.0, 0.0, 0.0), (0.6, 0.0, 0.0), (0.0, 0.3, 0.0), (0.0, 0.0, 0.8), (-0.4, 0.0, 0.0)}
+    assert phases == {stepper.QUIET, stepper.SWING, stepper.RETURN} and taken >= 6
+    if case == "recovery":
+        assert crossed and {st for st, _c, _w in stopped} == {0}
+        assert commanded == {(0.0, 0.0, 0.0), (0.6, 0.0, 0.0), (0.0, 0.3, 0.0), (0.0, 0.0, 0.8), (-0.4, 0.0, 0.0)}
+    else:  # the stop's closing step (close in a walked tick), and its quiet stance, kept (stopped)
+        assert (0, 1, 1) in stopped and (1, 0, 0) in stopped, stopped
 
 
 def test_a_turning_swing_that_never_lands_fades_its_yaw_in_both_to_the_bit(made):
@@ -197,8 +238,8 @@ int main(void) {
     if (sp_set_command(&s, commands[k][0], commands[k][1], commands[k][2]) != 0) return 1;
     sp_control_step(&s, inputs[k]);
     sp_control_step(&off, inputs[k]);
-    printf("%d %d %d %d %d %d %d %d %d %d %d %d", st, s.step.phase, s.step.swing, s.step.cross, s.step.close,
-           s.step.lifted, s.step.walked, s.step.frames,
+    printf("%d %d %d %d %d %d %d %d %d %d %d %d %d", st, s.step.phase, s.step.swing, s.step.cross, s.step.close,
+           s.step.lifted, s.step.walked, s.step.stopped, s.step.frames,
            s.step.since, s.step.fade, s.step.steps, s.step.taken);
     pr(s.step.prev_h, 2), pr(s.step.init, 2), pr(s.step.target, 2);
     pr(s.step.hold, SP_NSTEP_OFF), pr(s.step.off, SP_NSTEP_OFF), pr(s.step.out, SP_NSTEP_OFF);
@@ -222,7 +263,9 @@ int main(void) {
 """
 
 
-def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_path, made, recorded):
+@pytest.mark.parametrize("case", CASES)
+def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_path, request, case):
+    made, recorded = (request.getfixturevalue(n) for n in CASES[case])
     codegen.write_files(codegen.render(made, prefix="sp"), tmp_path)
     x = np.concatenate(recorded)[:, :15].copy()
     cmds = np.concatenate(recorded)[:, CMD]
@@ -246,12 +289,12 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
     lo, hi = [o["lo"] for o in made.outputs], [o["hi"] for o in made.outputs]
     nj = len(made.outputs)
     runtime_rows = np.concatenate(recorded)
-    ints = ("phase", "swing", "cross", "close", "lifted", "walked", "frames", "since", "fade", "steps", "taken")
+    ints = ("phase", "swing", "cross", "close", "lifted", "walked", "stopped", "frames", "since", "fade", "steps", "taken")
     for k, line in enumerate(out):
         w = line.split()
         status = int(w[0])
-        got_int = dict(zip(ints, map(int, w[1:12])))
-        v = [float.fromhex(t) for t in w[12:]]
+        got_int = dict(zip(ints, map(int, w[1:13])))
+        v = [float.fromhex(t) for t in w[13:]]
         n = 6 + 3 * NOFF  # prev_h, init, target, then hold, off, out
         got = {"prev_h": v[0:2], "init": v[2:4], "target": v[4:6], "hold": v[6:6 + NOFF], "off": v[6 + NOFF:6 + 2 * NOFF],
                "out": v[6 + 2 * NOFF:n], "walk_v": v[n:n + 2], "yaw_hold": v[n + 2:n + 4], "yaw": v[n + 4:n + 5]}
@@ -270,7 +313,7 @@ def test_generated_stepper_matches_the_reference_and_the_runtime_to_the_bit(tmp_
             assert [a.hex() for a in got["out"]] == [float(b).hex() for b in runtime_rows[k, 15:15 + NOFF]], f"frame {k}"
             assert got_int["phase"] == runtime_rows[k, 15 + NOFF] and got_int["taken"] == runtime_rows[k, 18 + NOFF]
     # a step really moved the targets
-    n = 12 + 6 + 3 * NOFF + 5
+    n = 13 + 6 + 3 * NOFF + 5
     assert any(line.split()[n:n + nj] != line.split()[n + nj:] for line in out)
 
 
@@ -314,6 +357,8 @@ def _doc(made):
     (lambda s: s["params"].__setitem__("place_d", float("nan")), "step.params.place_d"),
     (lambda s: s["params"].__setitem__("swing_s", 0.0), "step.params.swing_s"),
     (lambda s: s["params"].__setitem__("max_steps", 2.5), "step.params.max_steps"),
+    (lambda s: s["params"].__setitem__("stop_mode", 0.5), "step.params.stop_mode"),
+    (lambda s: s["params"].__setitem__("stop_support_m", -0.1), "step.params.stop_support_m"),
     (lambda s: s["params"].__setitem__("com_height_m", "tall"), "step.params.com_height_m"),
     (lambda s: s["params"].__setitem__("swing_max_s", 0.01), "step.params.swing_max_s"),
     (lambda s: s.__setitem__("outputs", []), "step.outputs"),

@@ -93,7 +93,7 @@ class StepConfigStruct(ct.Structure):
 class StepStateStruct(ct.Structure):
     """ont_step.h's ont_step_state (ontogeny.core.stepper.Stepper's fields)."""
     _fields_ = [
-        ("phase", ct.c_int), ("swing", ct.c_int), ("cross", ct.c_int), ("close", ct.c_int), ("lifted", ct.c_int), ("walked", ct.c_int), ("frames", ct.c_int), ("since", ct.c_int), ("fade", ct.c_int),
+        ("phase", ct.c_int), ("swing", ct.c_int), ("cross", ct.c_int), ("close", ct.c_int), ("lifted", ct.c_int), ("walked", ct.c_int), ("stopped", ct.c_int), ("frames", ct.c_int), ("since", ct.c_int), ("fade", ct.c_int),
         ("steps", ct.c_int), ("taken", ct.c_int), ("prev_h", ct.c_double * 2), ("init", ct.c_double * 2),
         ("target", ct.c_double * 2), ("hold", ct.c_double * stepper.NOFF), ("off", ct.c_double * stepper.NOFF),
         ("out", ct.c_double * stepper.NOFF), ("walk_v", ct.c_double * 2), ("yaw", ct.c_double),

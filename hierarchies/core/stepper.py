@@ -129,8 +129,25 @@ GAIT = ("swing_hip_a_rad", "swing_knee_a_rad", "swing_ankle_a_rad", "swing_hip_b
 _WALK_DEFAULT = {"torso_pitch_rad": 0.08, "swing_s": 0.3, "stance_knee_rad": 0.05}
 PARAMS = PARAMS + tuple((f"walk_{n}", lo, hi, _WALK_DEFAULT.get(n, d), f"walking: {n}'s role")
                         for n, lo, hi, d, _doc in PARAMS if n in GAIT)
-# parameters a step section may leave out (sections written before walking existed): their defaults
-OPTIONAL = tuple(p[0] for p in PARAMS if p[0].startswith("walk_"))
+# Stopping (the command back to 0, 0, 0 after a walk) has a gait of its own too, when stop_mode
+# is 1: the stop steps run with walking's swing but each of STOP_GAIT replaced by its stop_ copy
+# (the support margins all stop_support_m); every touchdown goes to RETURN, whence the next step,
+# with the foot the capture point calls for (as a recovery's), while it is outside that box; a closing step (stop_close_tol_m) may follow at once, in the stop gait.
+# With stop_mode 0 (the default: every section written before it) the
+# stop is walking's march in place, to the bit. ontogeny.train.stop_search searches them.
+STOP_GAIT = ("swing_hip_b_rad", "place_d", "place_v", "place_d_side", "place_v_side", "swing_out_rad",
+             "stance_knee_rad", "torso_pitch_rad", "close_tol_m", "return_s", "ankle_fb_per_m", "hip_fb_per_m")
+STOP_BOX = ("support_front_m", "support_back_m", "support_side_m")
+PARAMS = PARAMS + (
+    ("stop_mode", 0.0, 1.0, 0.0, "stopping after a walk: 0, walking's march in place; 1, the stop gait's steps until a "
+     "touchdown with the capture point inside the stop box, then quiet (a whole number)"),
+    ("stop_accel_mps2", 0.01, 100.0, 0.5, "stopping (stop_mode 1, the command 0, 0, 0): the velocity walked at falls to "
+     "0 at this rate, m/s^2"),
+    ("stop_support_m", 0.0, 1.0, 0.05, "stopping: the support box reaches this far beyond the soles every way"),
+) + tuple((f"stop_{n}", lo, hi, d, f"stopping: {n}'s role") for n, lo, hi, d, _doc in PARAMS if n in STOP_GAIT)
+# parameters a step section may leave out (sections written before walking, or stopping,
+# existed): their defaults
+OPTIONAL = tuple(p[0] for p in PARAMS if p[0].startswith(("walk_", "stop_")))
 PARAM_NAMES = tuple(p[0] for p in PARAMS)
 NPARAM = len(PARAMS)
 IDX = {n: k for k, n in enumerate(PARAM_NAMES)}
@@ -156,6 +173,9 @@ def parse(doc, outputs: list, inputs: list, path, error=StepError, where: str = 
                       lo=lo, hi=hi)
     if float(params["max_steps"]) != int(params["max_steps"]):
         checks.refuse(E, path, where + ".params.max_steps", "a whole number from 1 to 1000", params["max_steps"])
+    if float(params.get("stop_mode", 0.0)) not in (0.0, 1.0):
+        checks.refuse(E, path, where + ".params.stop_mode", "0 (the march in place) or 1 (the stop gait)",
+                      params["stop_mode"])
     if float(params["swing_max_s"]) < float(params["swing_min_s"]):
         checks.refuse(E, path, where + ".params.swing_max_s", "at least swing_min_s", params["swing_max_s"])
     names = [o["name"] for o in outputs]
@@ -187,6 +207,7 @@ def section(p, outputs=ROLES, source: str | None = None) -> dict:
     """A step section from a parameter vector (PARAMS' order)."""
     doc = {"params": {n: float(v) for n, v in zip(PARAM_NAMES, p)}, "outputs": list(outputs)}
     doc["params"]["max_steps"] = float(int(round(doc["params"]["max_steps"])))
+    doc["params"]["stop_mode"] = float(int(round(doc["params"]["stop_mode"])))
     if source is not None:
         doc["source"] = source
     return doc
@@ -209,7 +230,7 @@ class Stepper:
     network's targets of the eight roles, and returns
     the eight offsets; apply(target, lo, hi, x) adds them to the driven targets (in place)."""
 
-    FIELDS = ("phase", "swing", "cross", "close", "lifted", "walked", "frames", "since", "fade", "steps", "taken", "prev_h",
+    FIELDS = ("phase", "swing", "cross", "close", "lifted", "walked", "stopped", "frames", "since", "fade", "steps", "taken", "prev_h",
               "init", "target", "hold", "off", "out", "walk_v", "yaw", "yaw_hold")
 
     def __init__(self, p, control_hz: float, joint=None):
@@ -224,6 +245,7 @@ class Stepper:
     def reset(self) -> None:
         self.phase, self.swing, self.frames, self.since, self.fade, self.steps = QUIET, -1, 0, 0, 0, 0
         self.cross, self.close, self.lifted, self.walked = 0, 0, 0, 0
+        self.stopped = 0  # 1: quiet where a stop (stop_mode 1) ended, no closing step of the recovery's, until a step
         self.taken = 0
         self.prev_h = [float("inf"), float("inf")]
         self.init, self.target = [0.0, 0.0], [0.0, 0.0]
@@ -241,11 +263,22 @@ class Stepper:
         q[IDX["torso_pitch_rad"]] = q[IDX["walk_torso_pitch_rad"]] + q[IDX["walk_lean_per_mps"]] * kx
         return q
 
+    def p_stop(self) -> list:
+        """The parameters a stopping tick runs with (stop_mode 1, after a walk, the command 0, 0,
+        0): walking's (p_walk(0)), each of STOP_GAIT replaced by its stop_ copy, the support
+        margins stop_support_m."""
+        q = self.p_walk(0.0)
+        for n in STOP_GAIT:
+            q[IDX[n]] = q[IDX["stop_" + n]]
+        for n in STOP_BOX:
+            q[IDX[n]] = q[IDX["stop_support_m"]]
+        return q
+
     def state(self) -> dict:
         return {f: copy.copy(getattr(self, f)) for f in self.FIELDS}
 
     def _outside(self, xi_x, xi_y, fx, fy) -> bool:
-        p = self.p
+        p = self.q
         rx, ry = 0.5 * fx, 0.5 * fy
         lx, ly = -rx, -ry
         x0 = (rx if rx < lx else lx) - p[IDX["support_back_m"]]
@@ -256,7 +289,7 @@ class Stepper:
 
     def _choose(self, xi_x, xi_y, fx, fy) -> tuple:
         """The swing foot (0 right, 1 left) of a step that starts now, and whether it crosses."""
-        p = self.p
+        p = self.q
         rx, ry = 0.5 * fx, 0.5 * fy
         lx, ly = -rx, -ry
         x0 = (rx if rx < lx else lx) - p[IDX["support_back_m"]]
@@ -278,6 +311,7 @@ class Stepper:
         self.phase, self.frames, self.fade = SWING, 0, 0
         self.steps += 1
         self.taken += 1
+        self.stopped = 0
         self.init = [sig * fx, -fy]
         self.hold = [n + o for n, o in zip(net, self.off)]  # the targets of now, held
 
@@ -296,7 +330,9 @@ class Stepper:
         # at approaches it at walk_accel_mps2 (exactly it once within a tick's change: 0 stands)
         want = (0.0, 0.0) if cmd is None or not armed else (float(cmd[0]), float(cmd[1]))
         turn = 0.0 if cmd is None or not armed else float(cmd[2])  # the turn counts at once
-        dv = p[IDX["walk_accel_mps2"]] / hz
+        stand = want[0] == 0.0 and want[1] == 0.0 and turn == 0.0
+        stop = p[IDX["stop_mode"]] > 0.5
+        dv = (p[IDX["stop_accel_mps2"]] if stop and stand else p[IDX["walk_accel_mps2"]]) / hz
         for i in (0, 1):
             d = want[i] - self.walk_v[i]
             self.walk_v[i] = want[i] if abs(d) <= dv else (self.walk_v[i] + dv if d > 0.0 else self.walk_v[i] - dv)
@@ -306,7 +342,11 @@ class Stepper:
         # touchdown and no closing step (the recovery's gait carried the body on; walking's closing
         # step, the soles 0.5 m across, fell), until quiet; from a quiet stance it is the recovery's
         self.walked = 1 if walk else (0 if self.phase == QUIET else self.walked)
-        if walk or self.walked:
+        self.stopped = 0 if walk else self.stopped
+        stopping = stop and not walk and bool(self.walked)  # the stop gait, until QUIET
+        if stopping:
+            p = self.p_stop()
+        elif walk or self.walked:
             p = self.p_walk(kx)
         self.q = p  # the parameters of this tick (_hip_hold, _balance)
         ux, uy = vx - kx, vy - ky  # the velocity the capture point and the balance law see: from the commanded one
@@ -329,13 +369,15 @@ class Stepper:
                 self.lifted = 1
             landed = self.lifted and contact[self.swing]
             if tl >= p[IDX["swing_min_s"]] and (landed or tl >= p[IDX["swing_max_s"]]):
-                if (out or walk or self.walked) and more and landed:  # stopping: walking's march, no closing step
+                # stopping: walking's march, no closing step; or (stop_mode 1) RETURN, whence a stop step
+                # with the foot the capture point calls for (_choose) while it is out
+                if (out or walk or self.walked) and not stopping and more and landed:
                     self._start(1 - self.swing, fx, fy, 0, net, p[IDX["walk_turn_s"]] * turn)
                 else:
                     self.phase, self.frames, self.fade = RETURN, 0, 0
                     self.hold = [n + o for n, o in zip(net, self.off)]
                     self.yaw_hold = self.off[TURN:TURN + 2]
-        elif armed and more and (out or walk or (apart and not self.walked)):
+        elif armed and more and (out or walk or (apart and (stopping or not (self.walked or self.stopped)))):
             if out:
                 leg, cross = self._choose(xi_x, xi_y, fx, fy)
             elif walk:  # walking on speed: the foot farther across from xi (the unloaded one)
@@ -385,6 +427,7 @@ class Stepper:
             # the pelvis the same way over the stance foot; both are inward yaw for sig (right +1)
             off[TURN] = off[TURN + 1] = a * (sig * self.yaw)
         elif self.phase == RETURN and keep <= 0.0:
+            self.stopped = 1 if stopping else self.stopped  # the stop's stance stays: its own closing step was stop_close_tol_m's
             self.phase, self.frames, self.steps, self.swing, self.cross, self.close = QUIET, 0, 0, -1, 0, 0
             self.hold = [0.0] * NOFF
             self.yaw, self.yaw_hold = 0.0, [0.0, 0.0]

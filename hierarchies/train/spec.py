@@ -85,7 +85,7 @@ MODULE_KEYS = {
     "kp": (dict, {}, "a table of proportional gains by anatomical joint or DoF name"),
     "neat": (dict, {}, f"a table of NEAT parameters over {', '.join(THESIS_PARAMS)}"),
     "baseline": (bool, False, "true for Table A.3's baseline column (fewer structural mutations)"),
-    "optimizer": (str, "neat", "'neat' (the thesis's), 'cma' (CMA-ES on the weights of the initial topology), 'stepper' (CMA-ES on the stepper's parameters: ontogeny.core.stepper, no network) or 'walker' (CMA-ES on the stepper's walk_ parameters, on a stepper module: ontogeny.train.walk_search)"),
+    "optimizer": (str, "neat", "'neat' (the thesis's), 'cma' (CMA-ES on the weights of the initial topology), 'stepper' (CMA-ES on the stepper's parameters: ontogeny.core.stepper, no network) , 'walker' (CMA-ES on the stepper's walk_ parameters, on a stepper module: ontogeny.train.walk_search) or 'stopper' (CMA-ES on the stepper's stop_ parameters, on a walker module: ontogeny.train.stop_search)"),
     "cma": (dict, {}, "a table of CMA-ES options: sigma0 (> 0, default 0.05), population (>= 2, default 4 + 3 ln n)"),
     "start": (str, "random", "'random' (NEAT's small random weights), 'rest_pose' (bias weights that put every target at its rest angle), 'reach_pose' (reach-input weights that move the arm to the reach goal) or 'step_prior' (ontogeny.train.step_prior's stepping module, hidden nodes included; CMA-ES keeps them fixed)"),
     "episodes": (int, 1, "episodes per evaluation, each with its own pushes and model parameters; the fitness is their mean"),
@@ -94,7 +94,7 @@ MODULE_KEYS = {
     "randomize": (dict, {}, "a table of model parameters drawn per episode: mass_scale, friction_scale = [lo, hi]"),
     "stepper": (dict, {}, "a table of the stepper search's options: popsize (2..1000, default 8), sigma0 (in (0, 4], default 1), validate_every (generations, default 5); a walker's also start (the search from a gait found before: a walk_train.json record or a controller with one, relative to the spec file)"),
 }
-OPTIMIZERS = ("neat", "cma", "stepper", "walker")
+OPTIMIZERS = ("neat", "cma", "stepper", "walker", "stopper")
 # A stepper module (optimizer = "stepper", issue 25) adds no network: CMA-ES searches the stepper's
 # parameters (ontogeny.train.step_search) on the merged network of the modules it builds on,
 # under its pushes, and the controller gets its `step` section. These are its keys (of the
@@ -114,7 +114,11 @@ STEPPER_KEYS = {"popsize": (2, 1000, 8), "sigma0": (0.0, 4.0, 1.0), "validate_ev
 # (ontogeny.train.walk_search.gait_of; `ontogeny walk-train --start` does the same).
 WALKER_START = ("a path (relative to the spec file's folder) of a walk_train.json record, or of a controller "
                 "(its run folder or controller.json) whose step section has a walking gait")
-SEARCH_OPTIMIZERS = ("stepper", "walker")  # no network: CMA-ES on the stepper's parameters
+# A stopper module (optimizer = "stopper", issue 26) builds on a walker module and searches the
+# stepper's stop_ parameters (the stop gait, stop_mode 1) on walks that end in 0, 0, 0
+# (ontogeny.train.stop_search): `episodes` are those stops per candidate per generation,
+# `threshold` the held-out validation objective that ends the search early.
+SEARCH_OPTIMIZERS = ("stepper", "walker", "stopper")  # no network: CMA-ES on the stepper's parameters
 STARTS = ("random", "rest_pose", "reach_pose", "step_prior")
 CMA_KEYS = {"sigma0": "a finite number > 0", "population": "an integer >= 2"}
 DEFAULTABLE = set(MODULE_KEYS) - {"name", "builds_on"}
@@ -296,7 +300,7 @@ def model_facts(model_path: Path, path: Path) -> ModelFacts:
 
 def _stepper_module(raw: dict, defaults: dict, where: str, path: Path, index: int, facts: ModelFacts,
                     optimizer: str = "stepper") -> ModuleSpec:
-    """A stepper or walker module (optimizer = 'stepper' or 'walker'): its own keys, checked as
+    """A stepper, walker or stopper module (optimizer = one of SEARCH_OPTIMIZERS): its own keys, checked as
     every module's are, a task whose only fall rule is the body's, and the stepper's reads as its
     inputs."""
     from ontogeny.core import stepper as stepmod
@@ -696,9 +700,18 @@ def from_dict(doc: dict, path: Path, text: str = "") -> HierarchySpec:
         if len(m.builds_on) != 1 or by_name[m.builds_on[0]].optimizer != "stepper":
             raise SpecError(f"{path}: key '{m.where}.builds_on' should name one module, the stepper module whose "
                             f"walking gait it searches (optimizer = 'stepper'); got {m.builds_on}")
+    stoppers = [m for m in ordered if m.optimizer == "stopper"]
+    if len(stoppers) > 1:
+        raise SpecError(f"{path}: key '{stoppers[1].where}.optimizer': a second stopper module; a controller has one "
+                        f"stepper and one stop gait ({stoppers[0].name!r})")
+    for m in stoppers:  # the stop ends a walk: it builds on the walker module, and on nothing else
+        if len(m.builds_on) != 1 or by_name[m.builds_on[0]].optimizer != "walker":
+            raise SpecError(f"{path}: key '{m.where}.builds_on' should name one module, the walker module whose "
+                            f"walks it stops (optimizer = 'walker'); got {m.builds_on}")
+    on = {"stepper": "walker", "walker": "stopper"}  # the one module each search may carry on
     for m in ordered:  # a stepper adds no network: a module on it would train without it
         for k, dep in enumerate(m.builds_on):
-            if by_name[dep].optimizer == "walker" or (by_name[dep].optimizer == "stepper" and m.optimizer != "walker"):
+            if by_name[dep].optimizer in SEARCH_OPTIMIZERS and m.optimizer != on.get(by_name[dep].optimizer):
                 raise SpecError(f"{path}: key '{m.where}.builds_on[{k}]' names {by_name[dep].optimizer} module {dep!r}; "
                                 f"a {by_name[dep].optimizer} adds no network and runs after every module's, so build on "
                                 "the modules it builds on")

@@ -119,7 +119,9 @@ CMA_CURRENT_KEYS = {"module", "generation", "best", "wall_s", "evaluations", "cm
 STEPPER_CURRENT_KEYS = {"module", "generation", "wall_s", "evaluations", "cma_seed", "step_search"}  # _train_stepper's
 STEPPER_COMPLETED_KEYS = (COMPLETED_KEYS - {"genome"}) | {"params", "validation_stood", "validation_fraction"}
 WALKER_CURRENT_KEYS = {"module", "generation", "wall_s", "evaluations", "cma_seed", "walk_search"}  # _train_walker's
-WALKER_COMPLETED_KEYS = (COMPLETED_KEYS - {"genome"}) | {"params", "validation_objective"}
+WALKER_COMPLETED_KEYS = (COMPLETED_KEYS - {"genome"}) | {"params", "validation_objective"}  # a stopper's too
+STOPPER_CURRENT_KEYS = {"module", "generation", "wall_s", "evaluations", "cma_seed", "stop_search"}  # _train_walker's, stopping
+SNAPSHOT_KEY = {"walker": "walk_search", "stopper": "stop_search"}  # the search's state in current
 BEST_KEYS = {"genome", "fitness", "fraction", "generation", "reason", "frames"}
 VALIDATED = {"validation_fraction"}  # in completed and current.best where the module has validation_episodes
 
@@ -191,7 +193,7 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
             _check_step_params(c["params"], path, f"{key}.params")
             checks.integer(c["validation_stood"], err, path, f"{key}.validation_stood", lo=0,
                            hi=spec.module(name).validation_episodes)
-        elif spec.module(name).optimizer == "walker":
+        elif spec.module(name).optimizer in SNAPSHOT_KEY:
             _check_keys(c, WALKER_COMPLETED_KEYS, path, key)
             _check_step_params(c["params"], path, f"{key}.params")
             checks.number(c["validation_objective"], err, path, f"{key}.validation_objective", lo=0.0)
@@ -212,7 +214,8 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
     optimizer = spec.module(cur["module"]).optimizer if isinstance(cur, dict) and cur.get("module") in names else None
     is_cma = optimizer == "cma"
     _check_keys(cur, {"cma": CMA_CURRENT_KEYS, "stepper": STEPPER_CURRENT_KEYS,
-                      "walker": WALKER_CURRENT_KEYS}.get(optimizer, CURRENT_KEYS), path, "current")
+                      "walker": WALKER_CURRENT_KEYS, "stopper": STOPPER_CURRENT_KEYS}.get(optimizer, CURRENT_KEYS), path,
+                "current")
     name = cur["module"]
     if name not in names or name in completed:
         checks.refuse(err, path, "current.module", f"a module of the spec not yet done ({', '.join(n for n in names if n not in completed)})", name)
@@ -225,8 +228,8 @@ def check_checkpoint(state: dict, path: Path, spec: specmod.HierarchySpec, metri
     if optimizer == "stepper":
         _check_stepper(cur, path, spec.module(name))
         return
-    if optimizer == "walker":
-        _check_walker(cur, path)
+    if optimizer in SNAPSHOT_KEY:
+        _check_walker(cur, path, optimizer)
         return
     if is_cma:
         _check_cma(cur, path)
@@ -364,31 +367,32 @@ def _check_starts(starts, path, spec: specmod.HierarchySpec) -> None:
             checks.number(v, TrainError, path, f"{key}.{n}")
 
 
-def _check_walker(cur: dict, path) -> None:
-    """A walker module's state: its CMA-ES seed and WalkSearch's snapshot (as a stepper's, the
-    best judged by its validation objective)."""
-    from ontogeny.train import walk_search
+def _check_walker(cur: dict, path, optimizer: str = "walker") -> None:
+    """A walker's or a stopper's state: its CMA-ES seed and WalkSearch's (StopSearch's) snapshot
+    (as a stepper's, the best judged by its validation objective)."""
+    from ontogeny.train import stop_search, walk_search
 
     err = TrainError
+    key = SNAPSHOT_KEY[optimizer]
     checks.integer(cur["cma_seed"], err, path, "current.cma_seed", lo=1, hi=2**31 - 2)
-    snap = cur["walk_search"]
+    snap = cur[key]
     if snap is None:
         if cur["generation"]:
-            checks.refuse(err, path, "current.walk_search", "the search's snapshot after a generation", snap)
+            checks.refuse(err, path, f"current.{key}", "the search's snapshot after a generation", snap)
         return
-    _check_keys(snap, {"told", "best", "history"}, path, "current.walk_search")
-    _check_told(snap["told"], cur["generation"], path, "current.walk_search.told",
+    _check_keys(snap, {"told", "best", "history"}, path, f"current.{key}")
+    _check_told(snap["told"], cur["generation"], path, f"current.{key}.told",
                 f"a list of {cur['generation']} generations' objectives", "a list of one objective per candidate")
     best = snap["best"]
-    _check_keys(best, {"x", "validation_objective", "generation"}, path, "current.walk_search.best")
-    n = len(walk_search.SEARCHED)
-    x = checks.array(best["x"], err, path, "current.walk_search.best.x", lo=n, hi=n, what=f"{n} numbers")
+    _check_keys(best, {"x", "validation_objective", "generation"}, path, f"current.{key}.best")
+    n = len((walk_search if optimizer == "walker" else stop_search).SEARCHED)
+    x = checks.array(best["x"], err, path, f"current.{key}.best.x", lo=n, hi=n, what=f"{n} numbers")
     for k, v in enumerate(x):
-        checks.number(v, err, path, f"current.walk_search.best.x[{k}]")
-    checks.number(best["validation_objective"], err, path, "current.walk_search.best.validation_objective", lo=0.0)
-    checks.integer(best["generation"], err, path, "current.walk_search.best.generation", lo=0, hi=cur["generation"])
+        checks.number(v, err, path, f"current.{key}.best.x[{k}]")
+    checks.number(best["validation_objective"], err, path, f"current.{key}.best.validation_objective", lo=0.0)
+    checks.integer(best["generation"], err, path, f"current.{key}.best.generation", lo=0, hi=cur["generation"])
     if not isinstance(snap["history"], list):
-        checks.refuse(err, path, "current.walk_search.history", "a list", got=f"got {type(snap['history']).__name__}")
+        checks.refuse(err, path, f"current.{key}.history", "a list", got=f"got {type(snap['history']).__name__}")
 
 
 def _module_seed(seed: int, index: int, *tag) -> int:
@@ -689,7 +693,7 @@ class Trainer:
     def _train_module(self, module: specmod.ModuleSpec) -> None:
         if module.optimizer == "stepper":
             return self._train_stepper(module)
-        if module.optimizer == "walker":
+        if module.optimizer in SNAPSHOT_KEY:
             return self._train_walker(module)
         pop_size, max_gens = self._budget(module)
         if module.optimizer == "cma":  # its own population option; --population still overrides
@@ -940,8 +944,9 @@ class Trainer:
     def _train_walker(self, module: specmod.ModuleSpec) -> None:
         """A walker module: CMA-ES on the stepper's walk_ parameters (ontogeny.train.walk_search's
         WalkSearch) on the controller of the modules below (the stepper module's section
-        included, kept as it is). Every candidate of a generation meets that generation's
-        `episodes` command schedules; the distribution's mean is run on `validation_episodes`
+        included, kept as it is); or a stopper module, the same on the stop_ parameters
+        (ontogeny.train.stop_search's StopSearch, its episodes stops). Every candidate of a
+        generation meets that generation's `episodes` command schedules (stops); the distribution's mean is run on `validation_episodes`
         held-out schedules every stepper.validate_every generations and at the end, and the best
         (the lowest mean objective) is the module's result. It ends when that best is at most
         `threshold` or at max_generations. A checkpoint after every generation holds the
@@ -950,25 +955,31 @@ class Trainer:
 
         import numpy as np
 
-        from ontogeny.train import walk_search
+        from ontogeny.train import stop_search, walk_search
 
         st, opts = self.state, module.stepper
-        popsize, max_gens, threads, rig, cur, bar = self._search_start(module, "walk_search")
+        key = SNAPSHOT_KEY[module.optimizer]
+        popsize, max_gens, threads, rig, cur, bar = self._search_start(module, key)
         seed_of = lambda *tag: _module_seed(self.seed, module.index, *tag)  # noqa: E731
-        validation = walk_search.commands(module.validation_episodes, seed_of(perturb.VALIDATION_TAG, 1))
-        search = walk_search.WalkSearch(rig, cur["cma_seed"], popsize, opts["sigma0"], snapshot=cur["walk_search"],
-                                        start=self.starts.get(module.name))
+        if module.optimizer == "walker":
+            kind, draws = walk_search, walk_search.commands
+            search = walk_search.WalkSearch(rig, cur["cma_seed"], popsize, opts["sigma0"], snapshot=cur[key],
+                                            start=self.starts.get(module.name))
+        else:
+            kind, draws = stop_search, stop_search.stops
+            search = stop_search.StopSearch(rig, cur["cma_seed"], popsize, opts["sigma0"], snapshot=cur[key])
+        validation = draws(module.validation_episodes, seed_of(perturb.VALIDATION_TAG, 1))
         start_t = time.perf_counter() - cur["wall_s"]
         n_val = module.validation_episodes
         with ThreadPoolExecutor(threads) as pool:
             if search.best is None:  # the prior first: the result is never worse than it
-                search.validate(np.zeros(len(walk_search.SEARCHED)), validation, 0, pool)
+                search.validate(np.zeros(len(kind.SEARCHED)), validation, 0, pool)
                 cur["evaluations"] += n_val
             done = False
             while not done:
                 gen = cur["generation"]
                 t0 = time.perf_counter()
-                schedules = walk_search.commands(module.episodes, seed_of(gen))
+                schedules = draws(module.episodes, seed_of(gen))
                 fs = search.generation(schedules, pool)
                 cur["evaluations"] += len(fs) * module.episodes
                 validated = None
@@ -984,7 +995,7 @@ class Trainer:
                         "median_fitness": -float(np.median(fs)), "species": 1, "compat_threshold": None,
                         "best_nodes": 0, "best_links": 0, "eval_s": time.perf_counter() - t0, "reproduce_s": 0.0,
                         "module_wall_s": time.perf_counter() - start_t, "evaluations": cur["evaluations"],
-                        "time": time.time(), "optimizer": "walker", "sigma": float(search.es.sigma),
+                        "time": time.time(), "optimizer": module.optimizer, "sigma": float(search.es.sigma),
                         "validation_objective": validated}
                 record = {"validation_objective": validated} if validated is not None else {}
                 done_row = None if not done else lambda wall_s, b=search.best: {
@@ -994,7 +1005,7 @@ class Trainer:
                     "fraction": b["validation_objective"], "threshold": module.threshold, "reached": passed,
                     "evaluations": cur["evaluations"], "best_generation": b["generation"], "population": popsize,
                 }
-                self._search_generation_done(module, search, "walk_search", gen, fs, line, record, bar,
+                self._search_generation_done(module, search, key, gen, fs, line, record, bar,
                                              f"validation objective {best:.3f} (target {module.threshold:.2f}), "
                                              f"sigma {search.es.sigma:.3g}", start_t, done_row)
         if bar:
@@ -1015,13 +1026,14 @@ class Trainer:
             control_hz=first.control_hz, model_file=self.spec.model,
             spec={"name": self.spec.name, "sha256": self.spec.sha256, "text": self.spec.text},
         )
-        for m in trained:  # a walker's parameters (the stepper's, its walk_ ones searched) come after the stepper's
+        for m in trained:  # a walker's parameters (the stepper's, its walk_ ones searched) come after the stepper's,
+            # a stopper's (the walker's, its stop_ ones searched) after the walker's
             if m.optimizer in specmod.SEARCH_OPTIMIZERS:
                 c = st["completed"][m.name]
                 judged = (f"validation {c['validation_stood']}/{m.validation_episodes} stood" if m.optimizer == "stepper"
                           else f"validation objective {c['validation_objective']:.4f}")
                 source = (f"module {m.name!r} of spec {self.spec.name!r} (CMA-ES under random "
-                          f"{'pushes' if m.optimizer == 'stepper' else 'commands'}, generation "
+                          f"{ {'stepper': 'pushes', 'walker': 'commands'}.get(m.optimizer, 'stops after walks')}, generation "
                           f"{c['best_generation']}, {judged})" + (f", trained by: {self.command}" if self.command else ""))
                 ctl = stepper.with_step(ctl, stepper.section([c["params"].get(n, stepper.DEFAULTS[n])
                                                               for n in stepper.PARAM_NAMES],
@@ -1043,7 +1055,7 @@ class Trainer:
                 **({"validation_stood": c["validation_stood"], "validation_n": m.validation_episodes}
                    if m.optimizer == "stepper" else {}),
                 **({"validation_objective": c["validation_objective"], "validation_n": m.validation_episodes}
-                   if m.optimizer == "walker" else {})}
+                   if m.optimizer in SNAPSHOT_KEY else {})}
 
     def results(self) -> list:
         """Every trained module's entry (run.json's modules), in training order."""

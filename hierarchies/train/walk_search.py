@@ -146,8 +146,19 @@ def measure(rig: StepRig, p, schedule, duration_s: float = DURATION_S) -> dict:
         work.append((float(trace[b, 17] - trace[a, 17]), path, chord))
         segs.append((fwd, left, turn, float(np.mean(trace[sel, 14])), float(np.mean(trace[sel, 15])),
                      (yaw[b] - yaw[a]) / (t[b] - t[a])))
-    # slip: a sole flat on the floor (below CONTACT_M) on two ticks in a row, its travel (world x, y),
-    # from SETTLED_S (the rest keyframe's soles settle onto the floor, about 1 cm, before it)
+    slip = slip_of(trace)
+    ok = ~np.isnan(trace[:, 0]) & (trace[:, 0] >= SETTLED_S)
+    first, last = (np.flatnonzero(ok)[[0, -1]] if ok.any() else (0, 0))
+    moved = max(float(np.hypot(trace[last, x] - trace[first, x], trace[last, y] - trace[first, y]))
+                for x, y in ((7, 8), (9, 10)))
+    return {"fell": fell, "fall_s": t_fall, "steps": taken, "segments": segs, "segment_work": work, "slip_m": slip,
+            "slip_per_step_m": slip / max(taken, 1), "soles_moved_m": moved}
+
+
+def slip_of(trace) -> float:
+    """The soles' slip in an offset trace, m: a sole flat on the floor (below CONTACT_M) on two
+    ticks in a row, its travel (world x, y), from SETTLED_S (the rest keyframe's soles settle
+    onto the floor, about 1 cm, before it)."""
     ok = ~np.isnan(trace[:, 0]) & (trace[:, 0] >= SETTLED_S)
     slip = 0.0
     for h, xy in ((4, (7, 8)), (5, (9, 10))):
@@ -155,11 +166,7 @@ def measure(rig: StepRig, p, schedule, duration_s: float = DURATION_S) -> dict:
         both = down[1:] & down[:-1]
         d = np.hypot(np.diff(trace[:, xy[0]]), np.diff(trace[:, xy[1]]))
         slip += float(np.sum(d[both]))
-    first, last = (np.flatnonzero(ok)[[0, -1]] if ok.any() else (0, 0))
-    moved = max(float(np.hypot(trace[last, x] - trace[first, x], trace[last, y] - trace[first, y]))
-                for x, y in ((7, 8), (9, 10)))
-    return {"fell": fell, "fall_s": t_fall, "steps": taken, "segments": segs, "segment_work": work, "slip_m": slip,
-            "slip_per_step_m": slip / max(taken, 1), "soles_moved_m": moved}
+    return slip
 
 
 def objective(rig: StepRig, p, schedule, duration_s: float = DURATION_S) -> float:
