@@ -197,6 +197,17 @@ def _walk_train(args: argparse.Namespace) -> int:
     return walk_train.run_args(args)
 
 
+def _stop_train(args: argparse.Namespace) -> int:
+    from ontogeny.recovery import stop_train
+
+    for option, value, lo, hi in (("--generations", args.generations, 1, 100_000),
+                                  ("--per-generation", args.per_generation, 1, 10_000),
+                                  ("--popsize", args.popsize, 2, 1_000), ("--validation", args.validation, 1, 100_000),
+                                  ("--threads", args.threads, 1, 256)):  # bounded work: a cap on every count
+        _whole(str(value), option, lo, hi)
+    return stop_train.run_args(args)
+
+
 def _walk_report(args: argparse.Namespace) -> int:
     from ontogeny.robustness import walking
 
@@ -534,6 +545,25 @@ def build_parser() -> argparse.ArgumentParser:
                    help="start from a gait found before: a walk_train.json record or a controller with one "
                         "(default: the stepping's own gait)")
     p.set_defaults(func=_walk_train)
+
+    p = sub.add_parser("stop-train", help="search the stop gait on a controller that walks: a stop after a walk",
+                       description="CMA-ES over the stepper's stop_ parameters (the stop gait, stop_mode 1; the "
+                       "recovery's and walking's are kept) in runtime_c's episode, each generation on its own walks "
+                       "that end in 0, 0, 0, the best chosen on held-out ones; writes OUT/controller.json and "
+                       "OUT/stop_train.json. Experimental: docs/walking.md, Stopping.")
+    p.add_argument("base", metavar="BASE", help="a run folder or controller.json that walks (walk_ parameters)")
+    p.add_argument("out", metavar="OUT", help="output folder")
+    p.add_argument("--seed", type=_seed, default=1, help="CMA-ES's and the walks' seed (default 1)")
+    p.add_argument("--generations", type=_positive_int, default=40, help="CMA-ES generations (default 40)")
+    p.add_argument("--per-generation", type=_positive_int, default=16,
+                   help="episodes (walks stopped) per candidate per generation (default 16)")
+    p.add_argument("--popsize", type=_positive_int, default=12, help="candidates per generation (default 12)")
+    p.add_argument("--validation", type=_positive_int, default=16, help="held-out stops (default 16)")
+    p.add_argument("--threads", type=_positive_int, default=2, help="episodes at a time (default 2)")
+    p.add_argument("--seconds", type=_positive_float, default=float("inf"), help="wall-clock budget (default none)")
+    p.add_argument("--without", type=_module_list, default=(), metavar="LIST",
+                   help="modules masked off in the episodes (e.g. the character's reaching, not trained to walk)")
+    p.set_defaults(func=_stop_train)
 
     p = sub.add_parser("walk-report", help="how a controller with a stepper walks when told: speeds, stop, footsteps",
                        description="Commanded velocities from rest in runtime_c's episode (the harness's loop): "

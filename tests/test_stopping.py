@@ -75,11 +75,12 @@ def test_a_stop_is_measured_and_scored_as_documented():
     assert m["stop_s"] == 3.5 and m["walk"] == (0.6, 0.0, 0.0)
     s = stop_search.score(m)
     if m["fell"]:
-        assert m["steps_after"] is None and 10.0 <= s <= 20.0
+        assert m["steps_after"] is None and 12.0 <= s <= 24.0
     else:
-        want = 0.4 * min(max(0, m["steps_after"] - 2), 10) + min(m["end_speed_mps"], 1.0) + \
-            (min(0.2 * m["quiet_s"], 3.0) if m["quiet"] else 3.0)
-        assert s == pytest.approx(want, rel=1e-12) and s < 10.0
+        assert 0 <= m["steps_late"] <= m["steps_after"]
+        want = 0.4 * min(max(0, m["steps_after"] - 2), 10) + 0.3 * min(m["steps_late"], 10) + \
+            min(m["end_speed_mps"], 1.0) + (min(0.2 * m["quiet_s"], 3.0) if m["quiet"] else 3.0)
+        assert s == pytest.approx(want, rel=1e-12) and s < 12.0
 
 
 def _spec(tmp_path, extra: str = STOPPER):
@@ -153,3 +154,47 @@ def test_a_stopper_module_trains_end_to_end_and_a_killed_run_resumes_to_the_same
     train.Trainer(None, killed, threads=1, progress=False).run(resume=True)
     again = controller.load(killed / "controller.json")
     assert json.dumps(again.step, sort_keys=True) == json.dumps(ctl.step, sort_keys=True)
+
+
+def test_stop_train_writes_a_controller_that_keeps_the_walk(tmp_path, capsys):
+    """`ontogeny stop-train`: the same seed, the same stop gait; every parameter but the stop_
+    ones as BASE had it, stop_mode 1; the record names the command, which is the section's source;
+    --without masks a module in the episodes only."""
+    from ontogeny import cli
+
+    args = ["stop-train", str(WALKING), "", "--generations", "1", "--per-generation", "2", "--popsize", "4",
+            "--validation", "2", "--seed", "3"]
+    outs = []
+    for k in (0, 1):
+        args[2] = str(tmp_path / f"s{k}")
+        assert cli.main(args) == 0
+        outs.append(controller.load(tmp_path / f"s{k}" / "controller.json"))
+    assert "stop-train: wrote" in capsys.readouterr().out
+    a, b = outs
+    assert a.step["params"] == b.step["params"] and a.step["params"]["stop_mode"] == 1.0
+    base = controller.load(WALKING / "controller.json")
+    assert all(a.step["params"][n] == v for n, v in base.step["params"].items() if not n.startswith("stop_"))
+    assert a.step["outputs"] == base.step["outputs"] and a.module_names == base.module_names
+    rec = json.loads((tmp_path / "s0" / "stop_train.json").read_text())
+    assert rec["command"] == a.step["source"] and rec["command"].startswith("ontogeny stop-train ")
+    assert rec["searched"] == list(stop_search.SEARCHED) and rec["best"]["validation"]["episodes"] == 2
+    character = TRAINED_DIR / "character"
+    out = tmp_path / "c"
+    assert cli.main(["stop-train", str(character), str(out), "--without", "reaching", "--generations", "1",
+                     "--per-generation", "1", "--popsize", "2", "--validation", "1"]) == 0
+    made = controller.load(out / "controller.json")
+    assert made.module_names == controller.load(character / "controller.json").module_names
+    assert "--without reaching" in made.step["source"]
+
+
+def test_stop_train_refusals_write_nothing(tmp_path, capsys):
+    from ontogeny import cli
+
+    assert cli.main(["stop-train", str(TRAINED_DIR / "stepping"), str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "does not walk" in err and not (tmp_path / "o").exists()
+    assert cli.main(["stop-train", str(WALKING), str(tmp_path / "o"), "--popsize", "1"]) == 2
+    assert "--popsize" in capsys.readouterr().err and not (tmp_path / "o").exists()
+    assert cli.main(["stop-train", str(TRAINED_DIR / "character"), str(tmp_path / "o"), "--without", "nope"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "nope" in err and not (tmp_path / "o").exists()

@@ -14,6 +14,7 @@ until COMMAND_AT_S, walk the draw's command (forward, left, turn) for its walk_s
 for AFTER_S. The objective (minimised), per episode:
 
     STEP_WEIGHT x the steps after the stop beyond STEPS_FREE (at most STEPS_COUNTED of them)
+    + LATE_WEIGHT x the steps of the last LATE_S (at most STEPS_COUNTED: how far a march has faded)
     + QUIET_WEIGHT x the seconds from the stop to the stepper's last QUIET (NOT_QUIET if it is
       not quiet at the end)
     + the COM's speed over the last half second (m/s, at most 1)
@@ -40,9 +41,10 @@ from ontogeny.train.step_search import StepRig
 COMMAND_AT_S, WALK_S, AFTER_S = 0.5, (3.0, 5.0), 6.0
 FORWARD_MPS, LEFT_MPS, SIDE_SHARE = (-0.4, 1.2), (-0.2, 0.2), 0.2  # the walks stopped from (`stops`)
 TURN_RADPS, TURN_SHARE = (-0.6, 0.6), 0.3
-FALL, STEP_WEIGHT, STEPS_FREE, STEPS_COUNTED = 10.0, 0.4, 2, 10  # issue 26: standing within 2 steps
-QUIET_WEIGHT, NOT_QUIET = 0.2, 3.0  # a stand scores at most 4 + 3 + 1 = 8 < FALL
+FALL, STEP_WEIGHT, STEPS_FREE, STEPS_COUNTED = 12.0, 0.4, 2, 10  # issue 26: standing within 2 steps
+QUIET_WEIGHT, NOT_QUIET = 0.2, 3.0  # a stand scores at most 4 + 3 + 3 + 1 = 11 < FALL
 END_S = 0.5  # the speed at the end: the COM's mean over this last stretch
+LATE_S, LATE_WEIGHT = 3.0, 0.3  # the steps of the last LATE_S: a march's fade, where quiet or not is all or nothing
 # the parameters searched: every stop_ one but the switch; CMA-ES works on x, p = prior + scale * x
 SEARCHED = tuple(n for n in stepper.PARAM_NAMES if n.startswith("stop_") and n != "stop_mode")
 # (wider than the stepper search's: a stop gait lies farther from its prior than a recovery from
@@ -113,8 +115,10 @@ def measure(rig: StepRig, p, draw) -> dict:
     busy = np.flatnonzero(phase[:last + 1] != stepper.QUIET)
     quiet = not fell and phase[last] == stepper.QUIET
     tail = ok & (ot[:, 0] >= ot[last, 0] - END_S)
+    k_late = max(k0, last - int(round(LATE_S * hz)))
     return {"fell": fell, "fall_s": t_fall, "stop_s": stop_s, "walk": (fwd, left, turn),
             "steps_after": None if fell else int(taken[last] - taken[k0]),
+            "steps_late": None if fell else int(taken[last] - taken[k_late]),
             "quiet": bool(quiet), "quiet_s": (max(0.0, (busy[-1] + 1) / hz - stop_s) if len(busy) else 0.0) if quiet else None,
             "end_speed_mps": float(np.hypot(*np.mean(ot[tail][:, 14:16], axis=0))),
             "feet_apart_m": float(np.hypot(ot[last, 7] - ot[last, 9], ot[last, 8] - ot[last, 10])),
@@ -127,7 +131,8 @@ def score(m: dict) -> float:
         return FALL + FALL * (1.0 - min(1.0, max(0.0, m["fall_s"] - m["stop_s"]) / AFTER_S))
     n = m["steps_after"]
     quiet = min(QUIET_WEIGHT * m["quiet_s"], NOT_QUIET) if m["quiet"] else NOT_QUIET
-    return STEP_WEIGHT * min(max(0, n - STEPS_FREE), STEPS_COUNTED) + quiet + min(m["end_speed_mps"], 1.0)
+    return (STEP_WEIGHT * min(max(0, n - STEPS_FREE), STEPS_COUNTED) + LATE_WEIGHT * min(m["steps_late"], STEPS_COUNTED) +
+            quiet + min(m["end_speed_mps"], 1.0))
 
 
 def objective(rig: StepRig, p, draw) -> float:
