@@ -15,48 +15,15 @@ from __future__ import annotations
 
 import json
 import math
-import time
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-
-import numpy as np
 
 from ontogeny.core import controller, stepper
 from ontogeny.harness import driver as harness
-from ontogeny.recovery import step_train
+from ontogeny.recovery import step_train, walk_train
 from ontogeny.train import stop_search
 from ontogeny.train.step_search import StepRig
 
 VALIDATION_SEED = 15485863
-
-
-def search(rig: StepRig, seed: int, generations: int, per_generation: int, validation: list, popsize: int = 12,
-           sigma0: float = 1.0, validate_every: int = 5, seconds: float = math.inf, log=print) -> dict:
-    s = stop_search.StopSearch(rig, seed, popsize, sigma0)
-    t0 = time.time()
-    run = 0
-    with ThreadPoolExecutor(rig.threads) as pool:
-        v0 = s.validate(np.zeros(len(stop_search.SEARCHED)), validation, 0, pool)
-        log(f"prior: validation objective {v0:.3f}")
-        for g in range(1, generations + 1):
-            run = g
-            fs = s.generation(stop_search.stops(per_generation, seed * 100_003 + g), pool)
-            row = {"generation": g, "best_f": min(fs), "median_f": float(np.median(fs)),
-                   "seconds": round(time.time() - t0, 1), "evaluations": rig.evaluations}
-            last = g == generations or time.time() - t0 > seconds
-            if g % validate_every == 0 or last:
-                row["validation_objective"] = s.validate(s.mean(), validation, g, pool)
-            s.history.append(row)
-            log(json.dumps(row))
-            if last:
-                break
-        best = dict(s.best)
-        best["params"] = dict(zip(stepper.PARAM_NAMES, s.params(best["x"])))
-        best["validation"] = stop_search.report(rig, s.params(best["x"]), validation, pool)
-    return {"seed": seed, "best": best, "history": s.history, "validation_n": len(validation), "generations_run": run,
-            "evaluations": rig.evaluations, "seconds": round(time.time() - t0, 1),
-            "searched": list(stop_search.SEARCHED), "prior": s.prior, "popsize": popsize,
-            "per_generation": per_generation}
 
 
 def train(base, out, seed: int = 1, generations: int = 40, per_generation: int = 16, popsize: int = 12,
@@ -67,7 +34,8 @@ def train(base, out, seed: int = 1, generations: int = 40, per_generation: int =
     stop_search.prior_of(rig)  # refuses a controller that does not walk, before anything runs
     out = step_train.check_out(out, rig.path.parent)
     val = stop_search.stops(validation, VALIDATION_SEED + seed)
-    result = search(rig, seed, generations, per_generation, val, popsize=popsize, seconds=seconds, log=log)
+    result = walk_train.search(rig, seed, generations, per_generation, val, popsize=popsize, seconds=seconds, log=log,
+                               kind=stop_search)
     result["command"] = (f"ontogeny stop-train {base} {out}" + (f" --without {','.join(without)}" if without else "") +
                          f" --seed {seed} --generations {result['generations_run']} "
                          f"--per-generation {per_generation} --popsize {popsize} --validation {validation}")

@@ -31,16 +31,18 @@ VALIDATION_SEED = 104729
 
 def search(rig: StepRig, seed: int, generations: int, per_generation: int, validation: list, popsize: int = 12,
            sigma0: float = 1.0, validate_every: int = 5, seconds: float = math.inf, log=print,
-           start: dict | None = None) -> dict:
-    s = walk_search.WalkSearch(rig, seed, popsize, sigma0, start=start)
+           start: dict | None = None, kind=walk_search) -> dict:
+    """The search of kind (walk_search, or stop_search for stop-train: its make_search, draws,
+    report and SEARCHED), generation by generation, validated every validate_every; the record."""
+    s = kind.make_search(rig, seed, popsize, sigma0, start)
     t0 = time.time()
     run = 0
     with ThreadPoolExecutor(rig.threads) as pool:
-        v0 = s.validate(np.zeros(len(walk_search.SEARCHED)), validation, 0, pool)
+        v0 = s.validate(np.zeros(len(kind.SEARCHED)), validation, 0, pool)
         log(f"prior: validation objective {v0:.3f}")
         for g in range(1, generations + 1):
             run = g
-            fs = s.generation(walk_search.commands(per_generation, seed * 100_003 + g), pool)
+            fs = s.generation(kind.draws(per_generation, seed * 100_003 + g), pool)
             row = {"generation": g, "best_f": min(fs), "median_f": float(np.median(fs)),
                    "seconds": round(time.time() - t0, 1), "evaluations": rig.evaluations}
             last = g == generations or time.time() - t0 > seconds
@@ -52,10 +54,10 @@ def search(rig: StepRig, seed: int, generations: int, per_generation: int, valid
                 break
         best = dict(s.best)
         best["params"] = dict(zip(stepper.PARAM_NAMES, s.params(best["x"])))
-        best["validation"] = walk_search.report(rig, s.params(best["x"]), validation, pool)
+        best["validation"] = kind.report(rig, s.params(best["x"]), validation, pool)
     return {"seed": seed, "best": best, "history": s.history, "validation_n": len(validation), "generations_run": run,
             "evaluations": rig.evaluations, "seconds": round(time.time() - t0, 1),
-            "searched": list(walk_search.SEARCHED), "prior": s.prior, "popsize": popsize,
+            "searched": list(kind.SEARCHED), "prior": s.prior, "popsize": popsize,
             "per_generation": per_generation}
 
 

@@ -161,10 +161,18 @@ class StopSearch(walk_search.WalkSearch):
         return self.tell(xs, fs)
 
 
-def report(rig: StepRig, p, draws: list, pool) -> dict:
+draws = stops  # a search's episodes (walk_train.search's kind)
+
+
+def make_search(rig: StepRig, seed: int, popsize: int, sigma0: float, start=None) -> StopSearch:
+    """StopSearch (no start: its prior is the recovery's gait)."""
+    return StopSearch(rig, seed, popsize, sigma0)
+
+
+def report(rig: StepRig, p, episodes: list, pool) -> dict:
     """Stops on draws: how many fell, were quiet at the end, within STEPS_FREE steps; the steps
     after the stop and the time to quiet (median, of those quiet)."""
-    ms = list(pool.map(lambda d: measure(rig, p, d), draws))
+    ms = list(pool.map(lambda d: measure(rig, p, d), episodes))
     quiet = [m for m in ms if m["quiet"]]
     return {"episodes": len(ms), "fell": sum(m["fell"] for m in ms), "quiet": len(quiet),
             "within_2_steps": sum(1 for m in quiet if m["steps_after"] <= STEPS_FREE),

@@ -210,6 +210,13 @@ class WalkSearch(step_search.ParamSearch):
         return self.tell(xs, fs)
 
 
+draws = commands  # a search's episodes (walk_train.search's kind)
+
+
+def make_search(rig: StepRig, seed: int, popsize: int, sigma0: float, start: dict | None = None) -> WalkSearch:
+    return WalkSearch(rig, seed, popsize, sigma0, start=start)
+
+
 def report(rig: StepRig, p, schedules: list, pool) -> dict:
     """Tracking on schedules: per segment (forward, left, turn, v_f, v_l, w), falls, slip; the means."""
     ms = list(pool.map(lambda s: measure(rig, p, s), schedules))
