@@ -23,7 +23,7 @@ threshold = 0.95
 
 
 @pytest.mark.parametrize("extra,fragment", [
-    ("optimizer = 'pso'\n", r"key 'module\[0\].optimizer' should be one of neat, cma, stepper, walker, got 'pso'"),
+    ("optimizer = 'pso'\n", r"key 'module\[0\].optimizer' should be one of neat, cma, stepper, walker, stopper, got 'pso'"),
     ("optimizer = 3\n", r"key 'module\[0\].optimizer' should be a string"),
     ("optimizer = 'cma'\ncma = { sigma0 = -0.1 }\n", r"key 'module\[0\].cma.sigma0' should be a finite number > 0"),
     ("optimizer = 'cma'\ncma = { sigma0 = nan }\n", r"key 'module\[0\].cma.sigma0' should be a finite number"),
