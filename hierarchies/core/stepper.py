@@ -132,9 +132,10 @@ PARAMS = PARAMS + tuple((f"walk_{n}", lo, hi, _WALK_DEFAULT.get(n, d), f"walking
 # Stopping (the command back to 0, 0, 0 after a walk) has a gait of its own too, when stop_mode
 # is 1: the stop steps run with walking's swing but each of STOP_GAIT replaced by its stop_ copy
 # (the support margins all stop_support_m); every touchdown goes to RETURN, whence the next step,
-# with the foot the capture point calls for (as a recovery's), while it is outside that box; a closing step (stop_close_tol_m) may follow at once, in the stop gait.
-# With stop_mode 0 (the default: every section written before it) the
-# stop is walking's march in place, to the bit. ontogeny.train.stop_search searches them.
+# with the foot the capture point calls for (as a recovery's), while it is outside that box, or a
+# closing step (stop_close_tol_m) in the stop gait; the stance it ends in is kept (stopped). With
+# stop_mode 0 (the default: every section written before it) the stop is walking's march in
+# place, to the bit. ontogeny.train.stop_search searches them (experimental: docs/walking.md).
 STOP_GAIT = ("swing_hip_b_rad", "place_d", "place_v", "place_d_side", "place_v_side", "swing_out_rad",
              "stance_knee_rad", "torso_pitch_rad", "close_tol_m", "return_s", "ankle_fb_per_m", "hip_fb_per_m")
 STOP_BOX = ("support_front_m", "support_back_m", "support_side_m")
@@ -230,8 +231,8 @@ class Stepper:
     network's targets of the eight roles, and returns
     the eight offsets; apply(target, lo, hi, x) adds them to the driven targets (in place)."""
 
-    FIELDS = ("phase", "swing", "cross", "close", "lifted", "walked", "stopped", "frames", "since", "fade", "steps", "taken", "prev_h",
-              "init", "target", "hold", "off", "out", "walk_v", "yaw", "yaw_hold")
+    FIELDS = ("phase", "swing", "cross", "close", "lifted", "walked", "stopped", "frames", "since", "fade", "steps", "taken",
+              "prev_h", "init", "target", "hold", "off", "out", "walk_v", "yaw", "yaw_hold")
 
     def __init__(self, p, control_hz: float, joint=None):
         self.p = [float(v) for v in p]
