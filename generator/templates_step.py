@@ -403,9 +403,11 @@ def header(spec) -> str:
                      f"own: the stride {_s(p_or('stop_place_d'))} rad per m and {_s(p_or('stop_place_v'))} per m/s, the pelvis at "
                      f"{_s(p_or('stop_torso_pitch_rad'))} rad); every touchdown goes to RETURN, whence the next step (the foot as "
                      "a recovery's) while xi is outside the soles' box grown "
-                     f"{_s(p_or('stop_support_m'))} m every way; then RETURN and QUIET as after a recovery (a closing step "
-                     "if the soles are apart). From a quiet stance 0, 0, 0 is the recovery, whose parameters walking and "
-                     "stopping leave as they were.")
+                     f"{_s(p_or('stop_support_m'))} m every way, or a closing step in the stop gait if the soles are "
+                     f"more than {_s(p_or('stop_close_tol_m'))} m from their quiet place; then QUIET, and the stance it ends in "
+                     "is kept (s->step.stopped: no closing step of the recovery's) until a step. From a quiet stance that "
+                     "never walked 0, 0, 0 is the recovery, whose parameters walking and stopping leave as they were. "
+                     "Experimental: it does not always stop (docs/walking.md, Stopping).")
     else:
         stop_text = ("Back to 0, 0, 0 after a walk it marches in place with walking's gait (it stays where it "
                      "stopped, but steps on: stop_mode 0, no quiet stance); from a quiet stance 0, 0, 0 is the "

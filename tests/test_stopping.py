@@ -198,3 +198,18 @@ def test_stop_train_refusals_write_nothing(tmp_path, capsys):
     assert cli.main(["stop-train", str(TRAINED_DIR / "character"), str(tmp_path / "o"), "--without", "nope"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "nope" in err and not (tmp_path / "o").exists()
+
+
+def test_the_generated_header_says_how_the_controller_stops():
+    """stop_mode 0: the march, as before; stop_mode 1: the stop gait, its numbers, experimental."""
+    from ontogeny.generator import codegen
+
+    base = controller.load(WALKING / "controller.json")
+    flat = lambda text: " ".join(text.replace("\n *", " ").split())  # noqa: E731 (the comment's prose, unwrapped)
+    march = flat(codegen.render(base, prefix="w")["w.h"])
+    assert "marches in place" in march and "after a walk (stop_mode 1)" not in march
+    prior = stop_search.prior_of(StepRig(WALKING))
+    made = stepper.with_step(base, stepper.section([prior[n] for n in stepper.PARAM_NAMES], outputs=base.step["outputs"]))
+    h = flat(codegen.render(made, prefix="w")["w.h"])
+    assert "after a walk (stop_mode 1)" in h and "W_STEP_STOP_*" in h and "Experimental" in h and "marches in place" not in h
+    assert f"{prior['stop_accel_mps2']:.3g} m/s^2" in h
