@@ -172,14 +172,33 @@ def _whole(text: str, option: str, lo: int, hi: int) -> int:
     return value
 
 
-def _step_train(args: argparse.Namespace) -> int:
-    from ontogeny.recovery import step_train
-
+def _check_search_counts(args: argparse.Namespace) -> None:
+    """step-train's, walk-train's and stop-train's counts: bounded work, a cap on every count."""
     for option, value, lo, hi in (("--generations", args.generations, 1, 100_000),
                                   ("--per-generation", args.per_generation, 1, 10_000),
                                   ("--popsize", args.popsize, 2, 1_000), ("--validation", args.validation, 1, 100_000),
-                                  ("--threads", args.threads, 1, 256)):  # bounded work: a cap on every count
+                                  ("--threads", args.threads, 1, 256)):
         _whole(str(value), option, lo, hi)
+
+
+def _search_arguments(p, seeded: str, generations: int, episodes: str, per_generation: int, held_out: str) -> None:
+    """walk-train's and stop-train's common arguments: BASE, OUT and the search's budget."""
+    p.add_argument("out", metavar="OUT", help="output folder")
+    p.add_argument("--seed", type=_seed, default=1, help=f"CMA-ES's and the {seeded}' seed (default 1)")
+    p.add_argument("--generations", type=_positive_int, default=generations,
+                   help=f"CMA-ES generations (default {generations})")
+    p.add_argument("--per-generation", type=_positive_int, default=per_generation,
+                   help=f"episodes ({episodes}) per candidate per generation (default {per_generation})")
+    p.add_argument("--popsize", type=_positive_int, default=12, help="candidates per generation (default 12)")
+    p.add_argument("--validation", type=_positive_int, default=16, help=f"held-out {held_out} (default 16)")
+    p.add_argument("--threads", type=_positive_int, default=2, help="episodes at a time (default 2)")
+    p.add_argument("--seconds", type=_positive_float, default=float("inf"), help="wall-clock budget (default none)")
+
+
+def _step_train(args: argparse.Namespace) -> int:
+    from ontogeny.recovery import step_train
+
+    _check_search_counts(args)
     if args.window > 60.0:
         raise CliError(f"--window {args.window:g}: expected at most 60 s after the onset")
 
@@ -189,22 +208,14 @@ def _step_train(args: argparse.Namespace) -> int:
 def _walk_train(args: argparse.Namespace) -> int:
     from ontogeny.recovery import walk_train
 
-    for option, value, lo, hi in (("--generations", args.generations, 1, 100_000),
-                                  ("--per-generation", args.per_generation, 1, 10_000),
-                                  ("--popsize", args.popsize, 2, 1_000), ("--validation", args.validation, 1, 100_000),
-                                  ("--threads", args.threads, 1, 256)):  # bounded work: a cap on every count
-        _whole(str(value), option, lo, hi)
+    _check_search_counts(args)
     return walk_train.run_args(args)
 
 
 def _stop_train(args: argparse.Namespace) -> int:
     from ontogeny.recovery import stop_train
 
-    for option, value, lo, hi in (("--generations", args.generations, 1, 100_000),
-                                  ("--per-generation", args.per_generation, 1, 10_000),
-                                  ("--popsize", args.popsize, 2, 1_000), ("--validation", args.validation, 1, 100_000),
-                                  ("--threads", args.threads, 1, 256)):  # bounded work: a cap on every count
-        _whole(str(value), option, lo, hi)
+    _check_search_counts(args)
     return stop_train.run_args(args)
 
 
@@ -532,15 +543,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "kept) in runtime_c's episode, each generation on its own commanded velocities (two per "
                        "episode), the best chosen on held-out ones; writes OUT/controller.json and OUT/walk_train.json.")
     p.add_argument("base", metavar="BASE", help="a run folder or controller.json with a stepper (step section)")
-    p.add_argument("out", metavar="OUT", help="output folder")
-    p.add_argument("--seed", type=_seed, default=1, help="CMA-ES's and the commands' seed (default 1)")
-    p.add_argument("--generations", type=_positive_int, default=20, help="CMA-ES generations (default 20)")
-    p.add_argument("--per-generation", type=_positive_int, default=8,
-                   help="episodes (command schedules) per candidate per generation (default 8)")
-    p.add_argument("--popsize", type=_positive_int, default=12, help="candidates per generation (default 12)")
-    p.add_argument("--validation", type=_positive_int, default=16, help="held-out schedules (default 16)")
-    p.add_argument("--threads", type=_positive_int, default=2, help="episodes at a time (default 2)")
-    p.add_argument("--seconds", type=_positive_float, default=float("inf"), help="wall-clock budget (default none)")
+    _search_arguments(p, "commands", 20, "command schedules", 8, "schedules")
     p.add_argument("--start", default=None, metavar="FILE",
                    help="start from a gait found before: a walk_train.json record or a controller with one "
                         "(default: the stepping's own gait)")
@@ -552,15 +555,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "that end in 0, 0, 0, the best chosen on held-out ones; writes OUT/controller.json and "
                        "OUT/stop_train.json. Experimental: docs/walking.md, Stopping.")
     p.add_argument("base", metavar="BASE", help="a run folder or controller.json that walks (walk_ parameters)")
-    p.add_argument("out", metavar="OUT", help="output folder")
-    p.add_argument("--seed", type=_seed, default=1, help="CMA-ES's and the walks' seed (default 1)")
-    p.add_argument("--generations", type=_positive_int, default=40, help="CMA-ES generations (default 40)")
-    p.add_argument("--per-generation", type=_positive_int, default=16,
-                   help="episodes (walks stopped) per candidate per generation (default 16)")
-    p.add_argument("--popsize", type=_positive_int, default=12, help="candidates per generation (default 12)")
-    p.add_argument("--validation", type=_positive_int, default=16, help="held-out stops (default 16)")
-    p.add_argument("--threads", type=_positive_int, default=2, help="episodes at a time (default 2)")
-    p.add_argument("--seconds", type=_positive_float, default=float("inf"), help="wall-clock budget (default none)")
+    _search_arguments(p, "walks", 40, "walks stopped", 16, "stops")
     p.add_argument("--without", type=_module_list, default=(), metavar="LIST",
                    help="modules masked off in the episodes (e.g. the character's reaching, not trained to walk)")
     p.set_defaults(func=_stop_train)

@@ -89,11 +89,6 @@ def prior_of(rig: StepRig) -> dict:
     return prior
 
 
-def params_of(x, prior: dict) -> list:
-    """The full parameter vector of a search point x (SEARCHED' order), clipped to PARAMS' bounds."""
-    return step_search.params_of(x, prior, SEARCHED, SCALE)
-
-
 def measure(rig: StepRig, p, draw) -> dict:
     """One stop: {fell, fall_s, stop_s (when 0, 0, 0 was commanded), steps_after (steps started
     from then on; None if it fell), quiet (the stepper QUIET at the end, standing), quiet_s (from
@@ -141,24 +136,18 @@ def objective(rig: StepRig, p, draw) -> float:
 
 class StopSearch(walk_search.WalkSearch):
     """CMA-ES over SEARCHED, as walk_search.WalkSearch (the same generation, validation and
-    snapshot), its episodes stops (`stops`' draws) and its objective this module's."""
+    snapshot), its episodes stops (`stops`' draws), its prior and objective this module's."""
+
+    searched, scale = SEARCHED, SCALE
 
     def __init__(self, rig: StepRig, seed: int, popsize: int = 12, sigma0: float = 1.0, snapshot: dict | None = None):
-        step_search.ParamSearch.__init__(self, len(SEARCHED), seed, popsize, sigma0, snapshot)
-        self.rig = rig
-        self.prior = prior_of(rig)
+        super().__init__(rig, seed, popsize, sigma0, snapshot)
 
-    def params(self, x) -> list:
-        return params_of(x, self.prior)
+    def prior_of(self, rig: StepRig, start=None) -> dict:
+        return prior_of(rig)
 
-    def score(self, x, draws: list, pool) -> float:
-        p = self.params(x)
-        return float(np.mean(list(pool.map(lambda d: objective(self.rig, p, d), draws))))
-
-    def generation(self, draws: list, pool) -> list:
-        xs = self.es.ask()
-        fs = list(pool.map(lambda x: float(np.mean([objective(self.rig, self.params(x), d) for d in draws])), xs))
-        return self.tell(xs, fs)
+    def objective(self, p, episode) -> float:
+        return objective(self.rig, p, episode)
 
 
 draws = stops  # a search's episodes (walk_train.search's kind)

@@ -185,18 +185,27 @@ class WalkSearch(step_search.ParamSearch):
     distribution's mean is validated every few generations on held-out schedules and kept when
     its mean objective is the lowest so far (the prior first). Its state: ParamSearch's snapshot."""
 
+    searched, scale = SEARCHED, SCALE  # (a subclass searches other parameters on other episodes: stop_search)
+
     def __init__(self, rig: StepRig, seed: int, popsize: int = 12, sigma0: float = 1.0, snapshot: dict | None = None,
                  start: dict | None = None):
-        super().__init__(len(SEARCHED), seed, popsize, sigma0, snapshot)  # best: {"x", "validation_objective", "generation"}
+        super().__init__(len(self.searched), seed, popsize, sigma0, snapshot)  # best: {"x", "validation_objective", "generation"}
         self.rig = rig
-        self.prior = prior_of(rig, start)
+        self.prior = self.prior_of(rig, start)
+
+    def prior_of(self, rig: StepRig, start: dict | None) -> dict:
+        return prior_of(rig, start)
+
+    def objective(self, p, episode) -> float:
+        """One episode's objective (minimised) for parameter vector p."""
+        return objective(self.rig, p, episode)
 
     def params(self, x) -> list:
-        return params_of(x, self.prior)
+        return step_search.params_of(x, self.prior, self.searched, self.scale)
 
-    def score(self, x, schedules: list, pool) -> float:
+    def score(self, x, episodes: list, pool) -> float:
         p = self.params(x)
-        return float(np.mean(list(pool.map(lambda s: objective(self.rig, p, s), schedules))))
+        return float(np.mean(list(pool.map(lambda e: self.objective(p, e), episodes))))
 
     def validate(self, x, validation: list, generation: int, pool) -> float:
         v = self.score(x, validation, pool)
@@ -206,7 +215,7 @@ class WalkSearch(step_search.ParamSearch):
 
     def generation(self, schedules: list, pool) -> list:
         xs = self.es.ask()
-        fs = list(pool.map(lambda x: float(np.mean([objective(self.rig, self.params(x), s) for s in schedules])), xs))
+        fs = list(pool.map(lambda x: float(np.mean([self.objective(self.params(x), s) for s in schedules])), xs))
         return self.tell(xs, fs)
 
 
