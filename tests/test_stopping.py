@@ -95,6 +95,7 @@ def _spec(tmp_path, extra: str = STOPPER):
     (STOPPER + STOPPER.replace('"stopping"', '"stopping2"'), "module[6].optimizer", "a second stopper module"),
     (STOPPER.replace("threshold = 0.01", "weights = { com = 1.0 }"), "module[5].weights", "does not apply to a stopper"),
     (STOPPER.replace("popsize = 4", "popsize = 1"), "module[5].stepper.popsize", "2"),
+    (STOPPER + 'pushes = { body = "thorax", force = [10.0, 20.0] }\n', "module[5].pushes", "does not apply to a stopper"),
     (STOPPER + '\n[[module]]\nname = "after"\nbuilds_on = ["stopping"]\nthreshold = 0.9\nweights = { com = 1.0 }\n', "module[6].builds_on[0]",
      "names stopper module 'stopping'; a stopper adds no network"),
 ])

@@ -85,7 +85,7 @@ MODULE_KEYS = {
     "kp": (dict, {}, "a table of proportional gains by anatomical joint or DoF name"),
     "neat": (dict, {}, f"a table of NEAT parameters over {', '.join(THESIS_PARAMS)}"),
     "baseline": (bool, False, "true for Table A.3's baseline column (fewer structural mutations)"),
-    "optimizer": (str, "neat", "'neat' (the thesis's), 'cma' (CMA-ES on the weights of the initial topology), 'stepper' (CMA-ES on the stepper's parameters: ontogeny.core.stepper, no network) , 'walker' (CMA-ES on the stepper's walk_ parameters, on a stepper module: ontogeny.train.walk_search) or 'stopper' (CMA-ES on the stepper's stop_ parameters, on a walker module: ontogeny.train.stop_search)"),
+    "optimizer": (str, "neat", "'neat' (the thesis's), 'cma' (CMA-ES on the weights of the initial topology), 'stepper' (CMA-ES on the stepper's parameters: ontogeny.core.stepper, no network), 'walker' (CMA-ES on the stepper's walk_ parameters, on a stepper module: ontogeny.train.walk_search) or 'stopper' (CMA-ES on the stepper's stop_ parameters, on a walker module: ontogeny.train.stop_search)"),
     "cma": (dict, {}, "a table of CMA-ES options: sigma0 (> 0, default 0.05), population (>= 2, default 4 + 3 ln n)"),
     "start": (str, "random", "'random' (NEAT's small random weights), 'rest_pose' (bias weights that put every target at its rest angle), 'reach_pose' (reach-input weights that move the arm to the reach goal) or 'step_prior' (ontogeny.train.step_prior's stepping module, hidden nodes included; CMA-ES keeps them fixed)"),
     "episodes": (int, 1, "episodes per evaluation, each with its own pushes and model parameters; the fitness is their mean"),
@@ -317,6 +317,9 @@ def _stepper_module(raw: dict, defaults: dict, where: str, path: Path, index: in
     if not m.builds_on:
         raise SpecError(f"{path}: key '{where}.builds_on' is missing; a stepper module steps a standing body: "
                         "expected the module(s) whose network it runs on")
+    if "pushes" in raw and optimizer == "stopper":  # its episodes are stops, unpushed (stop_search)
+        raise SpecError(f"{path}: key '{where}.pushes' does not apply to a stopper module: its episodes are walks "
+                        "that end in 0, 0, 0, unpushed; remove it")
     if m.perturb.pushes is None and optimizer == "stepper":
         raise SpecError(f"{path}: key '{where}.pushes' is missing; a stepper module is searched under pushes "
                         "(e.g. impulse = [10.0, 60.0], direction_range = [0, 360])")
